@@ -1,0 +1,56 @@
+"""Solve a scene file and write RESULT.npz / SUMMARY.json / RESULT.vtu."""
+from __future__ import annotations
+
+import sys
+
+from ..scene import SOLVER_METHODS, load_scene
+
+
+def add_args(p):
+    p.add_argument("scene", help="scene file (TOML)")
+    p.add_argument("--solver", choices=SOLVER_METHODS, help="override [solver].method")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override one scene value, e.g. discretization.spacing=0.00625 (repeatable)")
+    p.add_argument("--out", metavar="RESULT.npz", help="write points and displacements")
+    p.add_argument("--vtu", metavar="RESULT.vtu", help="write a ParaView file (.vtu or .xdmf)")
+    p.add_argument("--json", metavar="SUMMARY.json", help="write the summary")
+    p.add_argument("--no-fracture", action="store_true", help="skip the fracture parameters")
+    p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+
+
+def progress_printer(quiet: bool):
+    if quiet:
+        return None
+
+    def say(msg):
+        print(f"... {msg}", file=sys.stderr, flush=True)
+
+    return say
+
+
+def solve_and_write(scene, args) -> int:
+    from ..output import format_summary, summary_dict, write_json, write_npz
+    from ..pipeline import run
+
+    result = run(scene, method=args.solver, fracture=not getattr(args, "no_fracture", False),
+                 progress=progress_printer(args.quiet))
+    summary = summary_dict(result)
+    if getattr(args, "out", None):
+        write_npz(result, args.out)
+    if getattr(args, "json", None):
+        write_json(summary, args.json)
+    if getattr(args, "vtu", None):
+        from ..export import write_mesh
+
+        write_mesh(result, args.vtu)
+    if not args.quiet:
+        print(format_summary(result, summary))
+    if not result.converged:
+        print("error: solver: did not reach rtol; outputs are marked not converged", file=sys.stderr)
+        return 3
+    return 0
+
+
+def run(args) -> int:
+    scene = load_scene(args.scene, args.overrides)
+    return solve_and_write(scene, args)

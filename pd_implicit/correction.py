@@ -1,0 +1,178 @@
+"""Energy-method surface correction (seed Eqs. 23-26, model-notes section 3).
+
+Three geometric sums decide whether a point's horizon sums match their continuum integrals under a
+uniform test field in x1 (weight cos^2 etc.) and in x2 (weight sin^2 etc.):
+
+==========  =======================  ====================  ==========================
+factor      term                     sum over the family   continuum value (complete)
+==========  =======================  ====================  ==========================
+``D``       dilatation (ip and b)    c^2 V  /  s^2 V       h pi delta^2 / 2
+``S``       bond energy (ip and b)   c^4 xi V / s^4 xi V   h pi delta^3 / 4
+``T``       transverse shear         c^2 xi V / s^2 xi V   h pi delta^3 / 3
+==========  =======================  ====================  ==========================
+
+The in-plane and bending terms have the same test-field sums (a uniform curvature in x1 produces
+bending stretches ``-kappa c^2``, a uniform strain ``eps c^2``), so they share ``D`` and ``S``; the
+shear term has its own ``T``.  (Since the corrected dilatation equals the continuum one, the
+energy factor of Eq. 24 reduces to matching the b-term alone.)
+
+Two schemes combine the point factors into a bond factor by the ellipse rule (Eq. 26),
+``G = ((n1/g1)^2 + (n2/g2)^2)^(-1/2)``:
+
+``"point"`` (default)
+    the energy of point k uses k's own factors, ``g = g_k``.  For each point the pair (g1, g2) of each
+    kind is solved (2x2 Newton) so that the corrected sums of *both* test fields equal the continuum
+    values exactly, at every plate point, edges, corners and crack faces included.  In an energy
+    (Hessian) formulation nothing requires the factors of a bond to be symmetric: K stays symmetric
+    because it is the Hessian of a sum of point energies.
+``"paper"``
+    the seed's scheme: one-shot point factors ``D_k = target / raw sum`` (Eqs. 23-24), averaged per
+    bond (Eq. 25, ``g = (g_k + g_j)/2``).  Near edges its corrected sums still miss the continuum
+    values by up to ~20% because of the averaging.  (Iterating the averaged rule to a fixed point
+    does not work: the averaged map has a near-kernel and the iteration drifts to oscillating factors.)
+
+Ghost points (fictitious layers) carry the factor of a complete horizon.
+"""
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from .discretization import Grid
+
+#: column layout of the factor array
+FACTOR_COLUMNS = ("Dx", "Dy", "Sx", "Sy", "Tx", "Ty")
+
+
+def targets(h: float, delta: float) -> np.ndarray:
+    return np.array([h * math.pi * delta**2 / 2, h * math.pi * delta**3 / 4, h * math.pi * delta**3 / 3])
+
+
+@nb.njit(cache=True, inline="always")
+def ellipse(c, s, gx, gy):
+    return 1.0 / math.sqrt((c / gx) ** 2 + (s / gy) ** 2)
+
+
+@nb.njit(cache=True)
+def _weights(o_c, o_s, o_xi, o_vol):
+    """(n_off, 6) weights: x and y test-field sums of the three factor kinds."""
+    n = o_c.shape[0]
+    w = np.empty((n, 6))
+    for o in range(n):
+        c2, s2 = o_c[o] ** 2, o_s[o] ** 2
+        w[o, 0] = c2 * o_vol[o]
+        w[o, 1] = s2 * o_vol[o]
+        w[o, 2] = c2 * c2 * o_xi[o] * o_vol[o]
+        w[o, 3] = s2 * s2 * o_xi[o] * o_vol[o]
+        w[o, 4] = c2 * o_xi[o] * o_vol[o]
+        w[o, 5] = s2 * o_xi[o] * o_vol[o]
+    return w
+
+
+@nb.njit(cache=True, inline="always")
+def bond_factor(fac, k, j, col, mu, c, s):
+    """Ellipse-rule factor of kind ``col`` (0 D, 2 S, 4 T) for the energy of point k on bond k-j."""
+    gx = (1.0 - mu) * fac[k, col] + mu * fac[j, col]
+    gy = (1.0 - mu) * fac[k, col + 1] + mu * fac[j, col + 1]
+    return ellipse(c, s, gx, gy)
+
+
+@nb.njit(cache=True, parallel=True)
+def corrected_sums(fac, mu, n_real, fam_ptr, fam_j, fam_off, o_c, o_s, w):
+    """Corrected test-field sums (n_real, 6) for factors ``fac`` (n_all, 6) and averaging weight mu."""
+    out = np.zeros((n_real, 6))
+    for k in nb.prange(n_real):
+        for b in range(fam_ptr[k], fam_ptr[k + 1]):
+            j = fam_j[b]
+            o = fam_off[b]
+            c, s = o_c[o], o_s[o]
+            for t in range(3):
+                g = bond_factor(fac, k, j, 2 * t, mu, c, s)
+                out[k, 2 * t] += g * w[o, 2 * t]
+                out[k, 2 * t + 1] += g * w[o, 2 * t + 1]
+    return out
+
+
+@nb.njit(cache=True, parallel=True)
+def _solve_point_factors(fac, n_real, fam_ptr, fam_off, o_c, o_s, w, tgt, maxit, tol):
+    """Per point and kind: Newton on (g1, g2) so that both corrected sums hit the target."""
+    worst = np.zeros(n_real)
+    for k in nb.prange(n_real):
+        for t in range(3):
+            cx, cy = 2 * t, 2 * t + 1
+            raw_x = 0.0
+            raw_y = 0.0
+            for b in range(fam_ptr[k], fam_ptr[k + 1]):
+                o = fam_off[b]
+                raw_x += w[o, cx]
+                raw_y += w[o, cy]
+            if raw_x <= 0.0 or raw_y <= 0.0:
+                continue  # no bond with a component in x1 (or x2): keep the bulk factor
+            gx = tgt[t] / raw_x
+            gy = tgt[t] / raw_y
+            res = 1.0
+            for it in range(maxit):
+                fx = -tgt[t]
+                fy = -tgt[t]
+                jxx = 0.0
+                jxy = 0.0
+                jyx = 0.0
+                jyy = 0.0
+                for b in range(fam_ptr[k], fam_ptr[k + 1]):
+                    o = fam_off[b]
+                    c, s = o_c[o], o_s[o]
+                    g = ellipse(c, s, gx, gy)
+                    g3 = g * g * g
+                    dgx = g3 * c * c / (gx * gx * gx)
+                    dgy = g3 * s * s / (gy * gy * gy)
+                    fx += g * w[o, cx]
+                    fy += g * w[o, cy]
+                    jxx += dgx * w[o, cx]
+                    jxy += dgy * w[o, cx]
+                    jyx += dgx * w[o, cy]
+                    jyy += dgy * w[o, cy]
+                res = max(abs(fx), abs(fy)) / tgt[t]
+                if res < tol:
+                    break
+                det = jxx * jyy - jxy * jyx
+                dx_ = (jyy * fx - jxy * fy) / det
+                dy_ = (-jyx * fx + jxx * fy) / det
+                # damped: keep the factors positive
+                lam = 1.0
+                while gx - lam * dx_ <= 0.0 or gy - lam * dy_ <= 0.0:
+                    lam *= 0.5
+                gx -= lam * dx_
+                gy -= lam * dy_
+            fac[k, cx] = gx
+            fac[k, cy] = gy
+            worst[k] = max(worst[k], res)
+    return worst
+
+
+SCHEMES = {"point": 0.0, "paper": 0.5}
+
+
+def surface_factors(grid: Grid, *, enabled: bool = True, scheme: str = "point"):
+    """Point factors (n_all, 6) in the order of :data:`FACTOR_COLUMNS`, the averaging weight mu,
+    and a small report dict.  ``enabled=False`` gives factors of one (no correction at all)."""
+    fac = np.ones((grid.n_all, 6))
+    if not enabled:
+        return fac, 0.0, {"enabled": False}
+    mu = SCHEMES[scheme]
+    w = _weights(grid.off_c, grid.off_s, grid.off_xi, grid.off_vol)
+    tgt = targets(grid.h, grid.delta)
+    bulk = np.repeat(tgt, 2) / w.sum(axis=0)
+    fac[:] = bulk
+    if scheme == "point":
+        worst = _solve_point_factors(fac, grid.n_real, grid.fam_ptr, grid.fam_off, grid.off_c, grid.off_s,
+                                     w, tgt, 50, 1e-13)
+        mismatch = float(worst.max()) if worst.size else 0.0
+    else:
+        raw = corrected_sums(np.ones_like(fac), 0.0, grid.n_real, grid.fam_ptr, grid.fam_j, grid.fam_off,
+                             grid.off_c, grid.off_s, w)
+        ok = raw > 0
+        fac[: grid.n_real][ok] = (np.repeat(tgt, 2)[None, :] * np.ones_like(raw))[ok] / raw[ok]
+        mismatch = float("nan")
+    return fac, mu, {"enabled": True, "scheme": scheme, "max_mismatch": mismatch}

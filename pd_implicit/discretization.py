@@ -1,0 +1,290 @@
+"""Discretization: cell-centred points, fictitious layers, families, volume correction, crack masking.
+
+Points
+    The plate's own points come first (``0 .. n_real-1``, row-major: ``index = j * nx + i``), then the
+    fictitious (ghost) points of the layers that edge conditions need.  Free edges get no layer.
+
+Boundary map
+    Every point ``p`` carries ``rep[p]`` (the plate point whose DOFs it copies, ``-1`` for a fixed
+    point) and ``sign[p, c]`` for the five components ``u, v, w, theta_x, theta_y``.  This is the
+    linear map ``u_all = P u_free`` of model-notes section 4, stored point by point: a plate point maps
+    to itself with sign +1, a mirrored ghost to its mirror image with the mirror's signs, a clamped
+    ghost to nothing.  The assembler applies ``P^T K P`` on the fly.
+
+Families
+    Flat CSR arrays over *all* points: ``fam_ptr``, ``fam_j`` (neighbour), ``fam_off`` (index into the
+    offset table, which holds ``xi``, ``cos``, ``sin`` and the volume factor upsilon of Eq. 27).
+    Bonds cut by a crack are left out; ``n_broken[p]`` counts them.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from .scene import Scene
+
+#: component order of the 5 DOFs at a point
+COMPONENTS = ("u", "v", "w", "theta_x", "theta_y")
+#: components of each DOF block
+BLOCK_COMPONENTS = {"in_plane": (0, 1), "out_of_plane": (2, 3, 4)}
+
+# Mirror signs (u, v, w, theta_x, theta_y) for a simply supported edge.
+# Edge at y = const: w antisymmetric, theta_x = w_,y symmetric, theta_y = -w_,x antisymmetric;
+# in plane a roller: v (normal) antisymmetric, u (tangential) symmetric.
+_SS_SIGNS_Y = np.array([+1.0, -1.0, -1.0, +1.0, -1.0])
+# Edge at x = const: the roles of the rotations (and of u, v) swap.
+_SS_SIGNS_X = np.array([-1.0, +1.0, -1.0, -1.0, +1.0])
+# Symmetry plane at x = const (solution even in x): w even, theta_x even, theta_y odd; u odd, v even.
+SYM_SIGNS_X = np.array([-1.0, +1.0, +1.0, +1.0, -1.0])
+SYM_SIGNS_Y = np.array([+1.0, -1.0, +1.0, -1.0, +1.0])
+
+
+def volume_factor(xi: np.ndarray | float, delta: float, dx: float):
+    """Linear volume correction upsilon (Eq. 27, with the partial shell delta - r < xi < delta + r)."""
+    r = 0.5 * dx
+    xi = np.asarray(xi, dtype=float)
+    out = np.where(xi <= delta - r, 1.0, (delta + r - xi) / (2.0 * r))
+    return np.clip(out, 0.0, 1.0)
+
+
+def horizon_offsets(m: float):
+    """Integer offsets (di, dj) of a family and their xi/dx, for horizon m = delta/dx.
+
+    A neighbour belongs to the family when it has a positive volume factor, xi < delta + dx/2.
+    """
+    R = int(math.ceil(m + 0.5))
+    di, dj = np.meshgrid(np.arange(-R, R + 1), np.arange(-R, R + 1), indexing="ij")
+    di, dj = di.ravel(), dj.ravel()
+    rho = np.hypot(di, dj)
+    keep = (rho > 0) & (rho < m + 0.5 - 1e-12)
+    return di[keep].astype(np.int64), dj[keep].astype(np.int64), rho[keep]
+
+
+@dataclass
+class Grid:
+    """Points, boundary map and families of one scene (see module docstring)."""
+
+    dx: float
+    h: float
+    delta: float
+    nx: int
+    ny: int
+    n_real: int
+    x: np.ndarray          # (n_all, 2)
+    ij: np.ndarray         # (n_all, 2) integer cell indices (may be negative for ghosts)
+    rep: np.ndarray        # (n_all,) int64
+    sign: np.ndarray       # (n_all, 5)
+    fam_ptr: np.ndarray    # (n_all + 1,) int64
+    fam_j: np.ndarray      # (n_bonds,) int32
+    fam_off: np.ndarray    # (n_bonds,) int16
+    off_xi: np.ndarray     # (n_off,) bond length
+    off_c: np.ndarray      # (n_off,) cos phi
+    off_s: np.ndarray      # (n_off,) sin phi
+    off_vol: np.ndarray    # (n_off,) V_j = h dx^2 upsilon
+    n_broken: np.ndarray   # (n_all,) bonds removed by cracks
+    cracks: np.ndarray     # (n_cracks, 4)  x0, y0, x1, y1
+    img_ptr: np.ndarray    # (n_real + 1,) images of each plate point (itself first)
+    img: np.ndarray        # all points p with rep[p] == r
+
+    @property
+    def n_all(self) -> int:
+        return self.x.shape[0]
+
+    @property
+    def n_bonds(self) -> int:
+        return int(self.fam_j.shape[0])
+
+    @property
+    def points(self) -> np.ndarray:
+        return self.x[: self.n_real]
+
+    @property
+    def area(self) -> float:
+        return self.dx * self.dx
+
+    def family_size(self) -> np.ndarray:
+        return np.diff(self.fam_ptr)
+
+
+def build_grid(scene: Scene, *, mirror: dict[str, str] | None = None) -> Grid:
+    """Discretize a scene.
+
+    ``mirror`` optionally overrides the condition of an edge with ``"symmetry"`` (used by the
+    symmetry reduction); by default the edge conditions come from the scene's supports.
+    """
+    dx = scene.discretization.spacing
+    m = scene.discretization.horizon
+    delta = m * dx
+    h = scene.plate.thickness
+    nx, ny = scene.nx, scene.ny
+    W, L = scene.plate.width, scene.plate.length
+    kinds = {e: scene.support_kind(e) for e in ("left", "right", "bottom", "top")}
+    if mirror:
+        kinds.update(mirror)
+    nl_full = int(math.ceil(m + 0.5)) - 1
+    layers = {e: (nl_full if kinds[e] in ("simply_supported", "clamped", "symmetry") else 0) for e in kinds}
+
+    # ---- points on the extended index grid
+    i_lo, i_hi = -layers["left"], nx + layers["right"]
+    j_lo, j_hi = -layers["bottom"], ny + layers["top"]
+    ii, jj = np.meshgrid(np.arange(i_lo, i_hi), np.arange(j_lo, j_hi), indexing="xy")
+    ii, jj = ii.ravel(), jj.ravel()
+    out_x = (ii < 0) | (ii >= nx)
+    out_y = (jj < 0) | (jj >= ny)
+    inside = ~out_x & ~out_y
+    # corner ghosts only where both adjacent edges have layers (they do by construction of the range)
+    real_order = np.flatnonzero(inside)
+    ghost_order = np.flatnonzero(~inside)
+    order = np.concatenate([real_order, ghost_order])
+    ii, jj = ii[order], jj[order]
+    n_real = real_order.size
+    assert n_real == nx * ny
+    # real points sorted row-major (meshgrid 'xy' already gives j slow, i fast)
+    x = np.column_stack([-W / 2 + (ii + 0.5) * dx, -L / 2 + (jj + 0.5) * dx])
+
+    # ---- boundary map: reflect ghosts into the plate
+    sign = np.ones((ii.size, 5))
+    ri, rj = ii.copy(), jj.copy()
+    fixed = np.zeros(ii.size, dtype=bool)
+    for edge, sel, axis in (("left", ii < 0, "x"), ("right", ii >= nx, "x"),
+                            ("bottom", jj < 0, "y"), ("top", jj >= ny, "y")):
+        if not sel.any():
+            continue
+        kind = kinds[edge]
+        if kind == "clamped":
+            fixed |= sel
+            continue
+        if kind == "simply_supported":
+            s = _SS_SIGNS_X if axis == "x" else _SS_SIGNS_Y
+        elif kind == "symmetry":
+            s = SYM_SIGNS_X if axis == "x" else SYM_SIGNS_Y
+        else:  # pragma: no cover - free edges have no layer
+            raise AssertionError(edge)
+        sign[sel] *= s
+        if edge == "left":
+            ri[sel] = -1 - ii[sel]
+        elif edge == "right":
+            ri[sel] = 2 * nx - 1 - ii[sel]
+        elif edge == "bottom":
+            rj[sel] = -1 - jj[sel]
+        else:
+            rj[sel] = 2 * ny - 1 - jj[sel]
+    rep = np.where(fixed, -1, rj * nx + ri).astype(np.int64)
+    sign[fixed] = 0.0
+    rep[:n_real] = np.arange(n_real)
+    sign[:n_real] = 1.0
+
+    # ---- index lookup on the extended grid
+    lookup = -np.ones((j_hi - j_lo, i_hi - i_lo), dtype=np.int64)
+    lookup[jj - j_lo, ii - i_lo] = np.arange(ii.size)
+
+    # ---- offsets and bond geometry
+    odi, odj, orho = horizon_offsets(m)
+    off_xi = orho * dx
+    off_c = odi / orho
+    off_s = odj / orho
+    off_vol = h * dx * dx * volume_factor(off_xi, delta, dx)
+
+    cracks = np.array([[c.start[0], c.start[1], c.end[0], c.end[1]] for c in scene.cracks], dtype=float).reshape(-1, 4)
+    scale = max(W, L)
+    fam_ptr, fam_j, fam_off, n_broken = _families(
+        ii.astype(np.int64), jj.astype(np.int64), x, lookup, i_lo, j_lo, odi, odj, cracks, 1e-12 * scale * scale)
+
+    # ---- images: all points mapping to each plate point, the point itself first
+    mapped = np.flatnonzero(rep >= 0)
+    ghosts = mapped[mapped >= n_real]
+    keys = np.concatenate([np.arange(n_real), rep[ghosts]])
+    vals = np.concatenate([np.arange(n_real), ghosts])
+    srt = np.argsort(keys, kind="stable")
+    img = vals[srt].astype(np.int64)
+    img_ptr = np.zeros(n_real + 1, dtype=np.int64)
+    np.add.at(img_ptr, keys + 1, 1)
+    img_ptr = np.cumsum(img_ptr)
+
+    return Grid(dx=dx, h=h, delta=delta, nx=nx, ny=ny, n_real=n_real, x=x,
+                ij=np.column_stack([ii, jj]).astype(np.int64), rep=rep, sign=sign,
+                fam_ptr=fam_ptr, fam_j=fam_j, fam_off=fam_off, off_xi=off_xi, off_c=off_c, off_s=off_s,
+                off_vol=off_vol, n_broken=n_broken, cracks=cracks, img_ptr=img_ptr, img=img)
+
+
+# ------------------------------------------------------------------ kernels
+@nb.njit(cache=True, inline="always")
+def _orient(ax, ay, bx, by, px, py):
+    return (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+
+
+@nb.njit(cache=True)
+def bond_cut(px, py, qx, qy, cracks, tol):
+    """True when the bond p-q crosses any crack segment.
+
+    Conventions (symmetric in p and q, so masks are symmetric):
+    * a point lying on a crack's line (|orient| <= tol) counts as being on its left (positive) side,
+      so bonds along a crack line stay intact and a point on the crack keeps the bonds to one side;
+    * the crack segment is closed: a bond passing exactly through a crack end is cut.
+    """
+    for k in range(cracks.shape[0]):
+        ax, ay, bx, by = cracks[k, 0], cracks[k, 1], cracks[k, 2], cracks[k, 3]
+        # quick reject on bounding boxes
+        if max(px, qx) < min(ax, bx) or min(px, qx) > max(ax, bx) or \
+                max(py, qy) < min(ay, by) or min(py, qy) > max(ay, by):
+            continue
+        o1 = _orient(ax, ay, bx, by, px, py)
+        o2 = _orient(ax, ay, bx, by, qx, qy)
+        s1 = 1 if o1 >= -tol else -1
+        s2 = 1 if o2 >= -tol else -1
+        if s1 == s2:
+            continue
+        o3 = _orient(px, py, qx, qy, ax, ay)
+        o4 = _orient(px, py, qx, qy, bx, by)
+        if abs(o3) <= tol or abs(o4) <= tol or (o3 > 0) != (o4 > 0):
+            return True
+    return False
+
+
+@nb.njit(cache=True)
+def _families(ii, jj, x, lookup, i_lo, j_lo, odi, odj, cracks, tol):
+    n = ii.shape[0]
+    no = odi.shape[0]
+    ni, nj = lookup.shape[1], lookup.shape[0]
+    counts = np.zeros(n + 1, dtype=np.int64)
+    n_broken = np.zeros(n, dtype=np.int64)
+    # pass 1: count
+    for p in range(n):
+        c = 0
+        nbk = 0
+        for o in range(no):
+            gi = ii[p] + odi[o] - i_lo
+            gj = jj[p] + odj[o] - j_lo
+            if gi < 0 or gj < 0 or gi >= ni or gj >= nj:
+                continue
+            q = lookup[gj, gi]
+            if q < 0:
+                continue
+            if cracks.shape[0] > 0 and bond_cut(x[p, 0], x[p, 1], x[q, 0], x[q, 1], cracks, tol):
+                nbk += 1
+                continue
+            c += 1
+        counts[p + 1] = c
+        n_broken[p] = nbk
+    ptr = np.cumsum(counts)
+    fam_j = np.empty(ptr[n], dtype=np.int32)
+    fam_off = np.empty(ptr[n], dtype=np.int16)
+    for p in range(n):
+        b = ptr[p]
+        for o in range(no):
+            gi = ii[p] + odi[o] - i_lo
+            gj = jj[p] + odj[o] - j_lo
+            if gi < 0 or gj < 0 or gi >= ni or gj >= nj:
+                continue
+            q = lookup[gj, gi]
+            if q < 0:
+                continue
+            if cracks.shape[0] > 0 and bond_cut(x[p, 0], x[p, 1], x[q, 0], x[q, 1], cracks, tol):
+                continue
+            fam_j[b] = q
+            fam_off[b] = o
+            b += 1
+    return ptr, fam_j, fam_off, n_broken

@@ -1,0 +1,116 @@
+"""Result files: RESULT.npz, SUMMARY.json, and the readable terminal summary.
+
+RESULT.npz (``shared/interface.md``)
+    ``points`` (N, 2), ``u`` (N, 5) with columns ``u, v, w, theta_x, theta_y``; also
+    ``converged`` (bool), ``cracks`` (n, 4), ``spacing``, ``thickness`` and, when computed,
+    ``residual_history_<block>``.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+
+import numpy as np
+
+from .pipeline import Result, peak_memory_mb
+
+
+def summary_dict(result: Result) -> dict:
+    sols = result.blocks
+    first = next(iter(sols.values())) if sols else None
+    solver = {"method": None, "converged": True, "iterations": 0, "relative_residual": 0.0}
+    if first is not None:
+        solver = {
+            "method": "+".join(sorted({b.result.method for b in sols.values()})),
+            "converged": bool(result.converged),
+            "iterations": int(max(b.result.iterations for b in sols.values())),
+            "relative_residual": float(max(b.result.relative_residual for b in sols.values())),
+        }
+        solver["blocks"] = {name: b.result.summary() for name, b in sols.items()}
+    notes = list(result.notes)
+    for b in sols.values():
+        notes.extend(b.result.notes)
+    out = {
+        "points": int(result.grid.n_real),
+        "dofs": result.dofs,
+        "nnz": result.nnz,
+        "blocks": list(sols.keys()),
+        "solver": solver,
+        "timings_s": {k: round(float(v), 6) for k, v in result.timings.items()},
+        "peak_memory_mb": round(peak_memory_mb(), 1),
+        "fracture": result.fracture,
+        "rigid_modes_removed": any(b.rigid_modes_removed for b in sols.values()),
+        "surface_correction": result.correction_report,
+        "notes": notes,
+    }
+    return _finite(out)
+
+
+def _finite(obj):
+    """JSON has no NaN: non-finite numbers become null (and are never produced for results)."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return _finite(obj.item())
+    return obj
+
+
+def _ensure_dir(path) -> None:
+    d = os.path.dirname(os.path.abspath(path))
+    os.makedirs(d, exist_ok=True)
+
+
+def write_npz(result: Result, path) -> None:
+    _ensure_dir(path)
+    extra = {f"residual_history_{name}": np.asarray(b.result.residual_history, dtype=float)
+             for name, b in result.blocks.items() if b.result.residual_history}
+    np.savez_compressed(path, points=result.grid.points.copy(), u=result.u, converged=np.bool_(result.converged),
+                        cracks=result.grid.cracks, spacing=result.grid.dx, thickness=result.grid.h, **extra)
+
+
+def write_json(summary: dict, path) -> None:
+    _ensure_dir(path)
+    with open(path, "w") as fh:
+        json.dump(summary, fh, indent=2)
+        fh.write("\n")
+
+
+def format_summary(result: Result, summary: dict | None = None) -> str:
+    s = summary or summary_dict(result)
+    sv = s["solver"]
+    t = s["timings_s"]
+    lines = [
+        f"points {s['points']:,}   DOFs {s['dofs']:,} ({', '.join(s['blocks'])})   nonzeros {s['nnz']:,}",
+        f"solver {sv['method']}: {'converged' if sv['converged'] else 'NOT CONVERGED'}, "
+        f"{sv['iterations']} iterations, relative residual {sv['relative_residual']:.2e}",
+        "time  " + "  ".join(f"{k} {v:.2f} s" for k, v in t.items()) + f"   peak memory {s['peak_memory_mb']:.0f} MB",
+    ]
+    u = result.u
+    for name, col in (("u", 0), ("v", 1), ("w", 2), ("theta_x", 3), ("theta_y", 4)):
+        if np.any(u[:, col]):
+            k = int(np.argmax(np.abs(u[:, col])))
+            x, y = result.grid.points[k]
+            lines.append(f"max |{name}| = {abs(u[k, col]):.6e} at ({x:.4g}, {y:.4g})")
+    for note in s.get("notes", []):
+        lines.append(f"note: {note}")
+    if s.get("fracture"):
+        lines.append(format_fracture(s["fracture"]))
+    return "\n".join(lines)
+
+
+def format_fracture(tips: list) -> str:
+    rows = ["fracture parameters (per tip and domain [r_in, r_out] in spacings)",
+            f"{'tip':>20} {'domain':>10} {'J':>12} {'J_plate':>12} {'J_membrane':>12} {'K1':>12} {'K_I':>12}"]
+    for tip in tips:
+        pos = f"({tip['tip'][0]:.4g}, {tip['tip'][1]:.4g})"
+        for i, dom in enumerate(tip["domains"]):
+            rows.append(f"{pos:>20} {str(list(dom)):>10} {tip['J'][i]:12.5e} {tip['J_plate'][i]:12.5e} "
+                        f"{tip['J_membrane'][i]:12.5e} {tip['K1'][i]:12.5e} {tip['K_I'][i]:12.5e}")
+        rows.append(f"{pos:>20} {'mean':>10} {tip['J_mean']:12.5e} {'':>12} {'':>12} {tip['K1_mean']:12.5e} "
+                    f"{tip['K_I_mean']:12.5e}")
+    return "\n".join(rows)

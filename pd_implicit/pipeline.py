@@ -1,0 +1,195 @@
+"""Orchestration: scene -> grid -> factors -> operator per block -> solve -> (fracture) -> result.
+
+Nothing numerical lives here; each step calls the module that owns it and times it.
+"""
+from __future__ import annotations
+
+import resource
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+
+from .correction import surface_factors
+from .discretization import BLOCK_COMPONENTS, Grid, build_grid
+from .loads import load_vector, rigid_modes
+from .material import PDConstants
+from .operator import assemble
+from .scene import EDGES, Scene, SceneError
+from .solvers import SolveResult, SolverError, solve
+
+
+@dataclass
+class BlockSolution:
+    block: str
+    K: sp.csr_matrix
+    f: np.ndarray
+    result: SolveResult
+    rigid_modes_removed: bool = False
+
+
+@dataclass
+class Result:
+    scene: Scene
+    grid: Grid
+    u: np.ndarray                     # (n_real, 5)
+    blocks: dict = field(default_factory=dict)
+    timings: dict = field(default_factory=dict)
+    fracture: list = field(default_factory=list)
+    factors: np.ndarray | None = None
+    mu: float = 0.0
+    correction_report: dict = field(default_factory=dict)
+    notes: list = field(default_factory=list)
+
+    @property
+    def converged(self) -> bool:
+        return all(b.result.converged for b in self.blocks.values())
+
+    @property
+    def dofs(self) -> int:
+        return int(sum(b.K.shape[0] for b in self.blocks.values()))
+
+    @property
+    def nnz(self) -> int:
+        return int(sum(b.K.nnz for b in self.blocks.values()))
+
+
+def peak_memory_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def _ghost_edges(grid: Grid) -> np.ndarray:
+    """Bitmask of the edges (left 1, right 2, bottom 4, top 8) each point lies beyond."""
+    i, j = grid.ij[:, 0], grid.ij[:, 1]
+    return ((i < 0) * 1 + (i >= grid.nx) * 2 + (j < 0) * 4 + (j >= grid.ny) * 8).astype(np.int64)
+
+
+def check_held(scene: Scene, grid: Grid, blocks) -> None:
+    """Every piece the cracks leave must be held against the rigid modes of each loaded block."""
+    n = grid.n_real
+    p = np.repeat(np.arange(grid.n_all), np.diff(grid.fam_ptr))
+    q = grid.fam_j.astype(np.int64)
+    real = (p < n) & (q < n)
+    A = sp.csr_matrix((np.ones(real.sum()), (p[real], q[real])), shape=(n, n))
+    ncomp, label = connected_components(A, directed=False)
+    if ncomp == 1 and all(scene.support_kind(e) == "free" for e in EDGES):
+        return  # unsupported, self-equilibrated: rigid modes removed later
+    if ncomp > 1 and all(scene.support_kind(e) == "free" for e in EDGES):
+        sizes = np.bincount(label)
+        small = int(np.argmin(sizes))
+        c = grid.points[label == small].mean(axis=0)
+        raise SceneError("crack", f"the cracks cut the unsupported plate into {ncomp} pieces "
+                                  f"(one of {sizes[small]} points around ({c[0]:.4g}, {c[1]:.4g}))")
+    # supports each piece touches, through bonds from its points into the fictitious layers
+    edges = _ghost_edges(grid)
+    ghost = (p < n) & (q >= n)
+    kinds = {e: scene.support_kind(e) for e in EDGES}
+    bit = {"left": 1, "right": 2, "bottom": 4, "top": 8}
+    touch = np.zeros(ncomp, dtype=np.int64)
+    np.bitwise_or.at(touch, label[p[ghost]], edges[q[ghost]])
+    for c in range(ncomp):
+        t = int(touch[c])
+        clamped = any(t & bit[e] and kinds[e] == "clamped" for e in EDGES)
+        ss = [e for e in EDGES if t & bit[e] and kinds[e] == "simply_supported"]
+        ok = True
+        if "out_of_plane" in blocks and not (clamped or len(ss) >= 2):
+            ok = False
+        if "in_plane" in blocks and not (clamped or (any(e in ("left", "right") for e in ss)
+                                                      and any(e in ("bottom", "top") for e in ss))):
+            ok = False
+        if not ok:
+            pts = grid.points[label == c]
+            cx, cy = pts.mean(axis=0)
+            what = "the plate" if ncomp == 1 else f"a piece of {len(pts)} points around ({cx:.4g}, {cy:.4g})"
+            raise SceneError("crack" if ncomp > 1 else "support",
+                             f"{what} is not held by any support against rigid motion "
+                             f"(touches: {', '.join(ss) or 'no supported edge'})")
+
+
+def _pin_dofs(grid: Grid, block: str) -> np.ndarray:
+    """DOFs whose pinning removes the rigid modes of an unsupported block (then projected out)."""
+    nc = 3 if block == "out_of_plane" else 2
+    pts = grid.points
+    a = int(np.argmin(pts[:, 0] + pts[:, 1]))          # lower-left corner
+    b = int(np.argmax(pts[:, 0] - pts[:, 1]))          # lower-right corner
+    c = int(np.argmax(-pts[:, 0] + pts[:, 1]))         # upper-left corner
+    if block == "in_plane":
+        return np.array([a * nc + 0, a * nc + 1, b * nc + 1])
+    return np.array([a * nc, b * nc, c * nc])
+
+
+def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: float) -> BlockSolution:
+    nc = 3 if block == "out_of_plane" else 2
+    R = rigid_modes(grid, block)
+    unsupported = all(scene.support_kind(e) == "free" for e in EDGES)
+    kw = dict(B=R, maxiter=scene.solver.max_iterations, blocksize=nc)
+    if not unsupported:
+        return BlockSolution(block, K, f, solve(K, f, method, rtol, **kw))
+    # self-equilibrated load on a free plate: pin 3 DOFs, solve, project the rigid modes out
+    pins = _pin_dofs(grid, block)
+    keep = np.setdiff1d(np.arange(K.shape[0]), pins)
+    Kr = K[keep][:, keep].tocsr()
+    kw["B"] = R[keep]
+    res = solve(Kr, f[keep], method, rtol, **kw)
+    u = np.zeros(K.shape[0])
+    u[keep] = res.u
+    coef = np.linalg.lstsq(R, u, rcond=None)[0]
+    u -= R @ coef
+    res.u = u
+    res.relative_residual = float(np.linalg.norm(f - K @ u) / np.linalg.norm(f))
+    res.notes.append("unsupported plate under a self-equilibrated load: rigid-body modes removed "
+                     "(the solution is L2-orthogonal to them)")
+    return BlockSolution(block, K, f, res, rigid_modes_removed=True)
+
+
+def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progress=None) -> Result:
+    """Solve a scene end to end. ``progress(msg)`` is called at each stage if given."""
+    say = progress or (lambda msg: None)
+    method = method or scene.solver.method
+    t_all = time.perf_counter()
+    timings = {}
+
+    t = time.perf_counter()
+    say("discretizing")
+    grid = build_grid(scene)
+    fac, mu, corr = surface_factors(grid, enabled=scene.discretization.surface_correction)
+    blocks = scene.blocks
+    check_held(scene, grid, blocks)
+    timings["discretize"] = time.perf_counter() - t
+
+    mat = scene.material
+    consts = PDConstants.of(mat.E, mat.nu, scene.plate.thickness, grid.delta, mat.shear_correction)
+    u = np.zeros((grid.n_real, 5))
+    sols = {}
+    timings["assemble"] = 0.0
+    timings["solve"] = 0.0
+    for block in blocks:
+        t = time.perf_counter()
+        say(f"assembling the {block.replace('_', '-')} block")
+        K = assemble(grid, consts, fac, mu, block)
+        f = load_vector(scene, grid, block)
+        timings["assemble"] += time.perf_counter() - t
+        t = time.perf_counter()
+        say(f"solving {K.shape[0]} DOFs ({method})")
+        sol = solve_block(scene, grid, K, f, block, method, scene.solver.rtol)
+        timings["solve"] += time.perf_counter() - t
+        nc = len(BLOCK_COMPONENTS[block])
+        u[:, list(BLOCK_COMPONENTS[block])] = sol.result.u.reshape(-1, nc)
+        sols[block] = sol
+
+    result = Result(scene=scene, grid=grid, u=u, blocks=sols, timings=timings, factors=fac, mu=mu,
+                    correction_report=corr)
+    t = time.perf_counter()
+    if fracture and scene.cracks:
+        say("computing fracture parameters")
+        try:
+            from .fracture import fracture_parameters
+        except ImportError:  # pragma: no cover - module added by the fracture issue
+            fracture_parameters = None
+        if fracture_parameters is not None:
+            result.fracture = fracture_parameters(result)
+    timings["fracture"] = time.perf_counter() - t
+    timings["total"] = time.perf_counter() - t_all
+    return result

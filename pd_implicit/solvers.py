@@ -1,0 +1,118 @@
+"""Linear solvers behind one small interface: ``solve(K, f, method, rtol, ...) -> SolveResult``.
+
+Backends
+    ``direct``  SciPy SuperLU (COLAMD ordering; measured faster here than the symmetric orderings);
+    ``amg``     PyAMG smoothed aggregation as a preconditioner of CG, with the block's rigid modes
+                as near-nullspace;
+    ``adr``     adaptive dynamic relaxation (:mod:`pd_implicit.adr`);
+    ``auto``    direct for small systems, AMG above (falling back to direct when AMG stalls).
+
+Every result carries the *true* relative residual ``||f - K u|| / ||f||``; a solve that misses
+``rtol`` is returned with ``converged=False`` (the CLI exits with status 3), never as if it were fine.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+#: above this many DOFs ``auto`` prefers AMG to SuperLU
+AUTO_DIRECT_MAX_DOFS = 8_000
+
+
+class SolverError(RuntimeError):
+    """A solve that cannot produce an answer (singular system, out of memory)."""
+
+
+@dataclass
+class SolveResult:
+    u: np.ndarray
+    method: str
+    converged: bool
+    iterations: int
+    relative_residual: float
+    seconds: float = 0.0
+    residual_history: list = field(default_factory=list)
+    notes: list = field(default_factory=list)
+
+    def summary(self) -> dict:
+        return {"method": self.method, "converged": bool(self.converged), "iterations": int(self.iterations),
+                "relative_residual": float(self.relative_residual)}
+
+
+def relative_residual(K, u, f) -> float:
+    nf = np.linalg.norm(f)
+    r = np.linalg.norm(f - K @ u)
+    return float(r / nf) if nf > 0 else float(r)
+
+
+def solve_direct(K, f, rtol: float) -> SolveResult:
+    t0 = time.perf_counter()
+    try:
+        lu = spla.splu(sp.csc_matrix(K), permc_spec="COLAMD")
+        u = lu.solve(f)
+    except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
+        raise SolverError(f"the stiffness matrix is singular ({exc})") from None
+    if not np.all(np.isfinite(u)):
+        raise SolverError("the stiffness matrix is singular (the direct solve produced non-finite values)")
+    rr = relative_residual(K, u, f)
+    return SolveResult(u=u, method="direct", converged=rr <= max(rtol, 1e-10), iterations=1,
+                       relative_residual=rr, seconds=time.perf_counter() - t0)
+
+
+def amg_hierarchy(K, B, *, strength="symmetric"):
+    import pyamg
+
+    return pyamg.smoothed_aggregation_solver(
+        K, B=B, symmetry="hermitian", strength=strength,
+        smooth=("energy", {"krylov": "cg", "maxiter": 2}),
+        presmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
+        postsmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
+        max_coarse=500)
+
+
+def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: int = 1) -> SolveResult:
+    t0 = time.perf_counter()
+    if blocksize > 1 and K.shape[0] % blocksize == 0:
+        Kb = sp.bsr_matrix(K, blocksize=(blocksize, blocksize))
+    else:
+        Kb = K
+    ml = amg_hierarchy(Kb, B)
+    res: list = []
+    maxiter = maxiter or 500
+    u = ml.solve(f, tol=rtol, accel="cg", maxiter=maxiter, residuals=res)
+    rr = relative_residual(K, u, f)
+    conv = bool(np.all(np.isfinite(u))) and rr <= rtol * 1.0001
+    nf = np.linalg.norm(f) or 1.0
+    return SolveResult(u=u, method="amg", converged=conv, iterations=max(len(res) - 1, 0),
+                       relative_residual=rr, seconds=time.perf_counter() - t0,
+                       residual_history=[float(r / nf) for r in res])
+
+
+def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: int | None = None,
+          blocksize: int = 1, adr_options: dict | None = None) -> SolveResult:
+    """Solve ``K u = f`` with the named method (see module docstring)."""
+    if method == "direct":
+        return solve_direct(K, f, rtol)
+    if method == "amg":
+        return solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize)
+    if method == "adr":
+        from .adr import solve_adr
+
+        return solve_adr(K, f, rtol, maxiter=maxiter, **(adr_options or {}))
+    if method == "auto":
+        if K.shape[0] <= AUTO_DIRECT_MAX_DOFS:
+            r = solve_direct(K, f, rtol)
+            r.method = "direct"
+            return r
+        r = solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize)
+        if not r.converged:
+            r2 = solve_direct(K, f, rtol)
+            r2.notes.append(f"amg stalled at relative residual {r.relative_residual:.2e} after "
+                            f"{r.iterations} iterations; fell back to direct")
+            return r2
+        return r
+    raise ValueError(f"unknown solver method {method!r}")
