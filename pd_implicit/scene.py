@@ -351,7 +351,8 @@ def _check_supports(scene: Scene) -> None:
         held = any(k == "clamped" for k in kinds.values()) or n_ss >= 2
         none = all(k == "free" for k in kinds.values())
         if not held and not (none and _out_of_plane_self_equilibrated(scene)):
-            raise SceneError("support", "the out-of-plane load needs a clamped edge or two simply supported edges")
+            raise SceneError("support", "the out-of-plane load needs a clamped edge or two simply supported "
+                                        "edges (or no supports and self-equilibrated edge moments)")
     if "in_plane" in scene.blocks:
         clamped = any(k == "clamped" for k in kinds.values())
         ss_x = any(kinds[e] == "simply_supported" for e in ("left", "right"))
@@ -359,8 +360,11 @@ def _check_supports(scene: Scene) -> None:
         none = all(k == "free" for k in kinds.values())
         held = clamped or (ss_x and ss_y)
         if not held and not (none and _in_plane_self_equilibrated(scene)):
-            raise SceneError("support", "the in-plane load is not self-equilibrated and needs a clamped edge "
-                                        "or simply supported edges in both directions")
+            why = ("is not self-equilibrated (equal tractions on opposite edges)" if none
+                   else "is not held against in-plane rigid motion")
+            raise SceneError("support", f"the in-plane load {why}: it needs a clamped edge or simply supported "
+                                        "(roller) edges in both directions, or no supports and a "
+                                        "self-equilibrated load")
 
 
 def _edge_len(scene: Scene, edge: str) -> float:
@@ -427,6 +431,9 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
                     raise SceneError("--set", f"{text!r}: index {part} does not exist")
                 node = node[part]
             else:
+                if not isinstance(node, dict):
+                    where = ".".join(map(str, path[:i])) or "the scene"
+                    raise SceneError("--set", f"{text!r}: {where} is not a table")
                 if part not in node:
                     node[part] = [] if isinstance(nxt, int) else {}
                 node = node[part]
