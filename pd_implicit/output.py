@@ -104,13 +104,22 @@ def format_summary(result: Result, summary: dict | None = None) -> str:
 
 
 def format_fracture(tips: list) -> str:
-    rows = ["fracture parameters (per tip and domain [r_in, r_out] in spacings)",
-            f"{'tip':>20} {'domain':>10} {'J':>12} {'J_plate':>12} {'J_membrane':>12} {'K1':>12} {'K_I':>12}"]
+    """Readable table of the ``fracture`` block: one row per tip and domain, then the mean over domains
+    and the spread of K ((max - min) / |mean|) as a domain-independence check."""
+    rows = ["fracture parameters (domain = r_in-r_out in spacings; K1 moment intensity, K_I plane stress)",
+            f"{'tip':>18} {'dir':>13} {'domain':>7} {'J':>12} {'J_plate':>12} {'J_membrane':>12} "
+            f"{'K1':>12} {'K_I':>12}"]
     for tip in tips:
         pos = f"({tip['tip'][0]:.4g}, {tip['tip'][1]:.4g})"
+        dirn = f"({tip['direction'][0]:.2f}, {tip['direction'][1]:.2f})"
         for i, dom in enumerate(tip["domains"]):
-            rows.append(f"{pos:>20} {str(list(dom)):>10} {tip['J'][i]:12.5e} {tip['J_plate'][i]:12.5e} "
+            d = f"{dom[0]:g}-{dom[1]:g}"
+            rows.append(f"{pos:>18} {dirn:>13} {d:>7} {tip['J'][i]:12.5e} {tip['J_plate'][i]:12.5e} "
                         f"{tip['J_membrane'][i]:12.5e} {tip['K1'][i]:12.5e} {tip['K_I'][i]:12.5e}")
-        rows.append(f"{pos:>20} {'mean':>10} {tip['J_mean']:12.5e} {'':>12} {'':>12} {tip['K1_mean']:12.5e} "
-                    f"{tip['K_I_mean']:12.5e}")
+        spread = []
+        for key in ("K1", "K_I"):
+            m = tip[f"{key}_mean"]
+            spread.append(f"{key} {100 * (max(tip[key]) - min(tip[key])) / abs(m):.2f}%" if m else f"{key} -")
+        rows.append(f"{pos:>18} {dirn:>13} {'mean':>7} {tip['J_mean']:12.5e} {'':>12} {'':>12} "
+                    f"{tip['K1_mean']:12.5e} {tip['K_I_mean']:12.5e}   spread {', '.join(spread)}")
     return "\n".join(rows)

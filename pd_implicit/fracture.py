@@ -1,0 +1,164 @@
+"""Fracture parameters: J by the equivalent domain integral (seed Eq. 38), split into plate and membrane parts.
+
+Tips
+    Every crack end strictly inside the plate is a tip; it grows along the unit vector from the crack's
+    other end toward it (``e1``; ``e2`` = e1 rotated by +90 degrees).  The tip sits at the crack end as
+    given (``tip_offset`` shifts it along e1, in spacings; docs/fracture.md measures the effect).
+
+Domain integral, per tip and annular domain ``[r_in, r_out]`` (in spacings), over plate points i::
+
+    J_plate    = sum_i { [M_ab phi_a,1 + Q_b w_,1 - W_p delta_1b] q_,b  -  p w_,1 q }_i  A_i
+    J_membrane = sum_i { [N_ab u_a,1 - W_m delta_1b] q_,b }_i  A_i
+
+``( ),1 = e1 . grad``, ``delta_1b`` -> ``e1_b``; the contraction is frame invariant, so it is evaluated in
+global components.  ``q = 1`` for ``r <= r_in``, ``0`` for ``r >= r_out``, linear between; ``q_,b`` is
+its exact gradient ``-(x - x_tip)_b / (r (r_out - r_in))`` in the annulus (and zero elsewhere), so only
+points strictly inside the annulus enter the first sum.  ``A_i = dx^2``.  The second term of J_plate is
+the domain term of a transverse pressure p (``d_b P_b = -p w_,1`` by equilibrium ``Q_b,b = -p``); the
+seed's Eq. 38 leaves it out (``pressure_term=False`` reproduces that).  Gradients and resultants come from
+:mod:`pd_implicit.resultants` (nonlocal gradient, intact bonds only).
+
+Intensity factors: ``K1 = sqrt(E h^3 J_plate / (12 pi))`` (moment intensity),
+``K_I = sqrt(E J_membrane / h)`` (plane stress, J from force resultants).  A negative J (a closing
+crack) is reported as a negative K, ``sign(J) sqrt(|J| ...)``, never as NaN.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .resultants import Kinematics, result_kinematics
+
+__all__ = ["crack_tips", "domain_j", "fracture_parameters", "k_from_j"]
+
+
+def crack_tips(cracks: np.ndarray, width: float, length: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(tip, direction) for every crack end strictly inside the plate ``[-W/2, W/2] x [-L/2, L/2]``."""
+    tol = 1e-12 * max(width, length)
+    out = []
+    for x0, y0, x1, y1 in np.asarray(cracks, dtype=float).reshape(-1, 4):
+        a, b = np.array([x0, y0]), np.array([x1, y1])
+        for end, other in ((a, b), (b, a)):
+            if abs(end[0]) < width / 2 - tol and abs(end[1]) < length / 2 - tol:
+                d = end - other
+                out.append((end.copy(), d / np.linalg.norm(d)))
+    return out
+
+
+Q_SHAPES = ("linear", "smooth")
+#: the q-function used unless told otherwise (docs/fracture.md)
+DEFAULT_Q = "smooth"
+
+
+def q_weights(points: np.ndarray, tip, r_in: float, r_out: float, shape: str = "linear"):
+    """q (n,) and its gradient (n, 2) for the annular weight (radii in length units).
+
+    ``"linear"``: q = (r_out - r)/(r_out - r_in) in the annulus (the seed's choice);
+    ``"smooth"``: q = 1 - s^2 (3 - 2 s), s = (r - r_in)/(r_out - r_in), whose gradient vanishes on both
+    circles (measured alternative, docs/fracture.md).
+    """
+    if shape not in Q_SHAPES:
+        raise ValueError(f"q shape must be one of {Q_SHAPES}, got {shape!r}")
+    rel = np.asarray(points, dtype=float) - np.asarray(tip, dtype=float)[None, :]
+    r = np.hypot(rel[:, 0], rel[:, 1])
+    s = np.clip((r - r_in) / (r_out - r_in), 0.0, 1.0)
+    ring = (r > r_in) & (r < r_out)
+    dq = np.zeros_like(rel)
+    if shape == "linear":
+        q = 1.0 - s
+        dqdr = -np.ones(int(ring.sum())) / (r_out - r_in)
+    else:
+        q = 1.0 - s * s * (3.0 - 2.0 * s)
+        sr = s[ring]
+        dqdr = -6.0 * sr * (1.0 - sr) / (r_out - r_in)
+    dq[ring] = rel[ring] / r[ring, None] * dqdr[:, None]
+    return q, dq
+
+
+def domain_j(kin: Kinematics, points: np.ndarray, area: float, tip, direction, r_in: float, r_out: float, *,
+             pressure: float = 0.0, pressure_term: bool = True, q_grad: np.ndarray | None = None,
+             q_val: np.ndarray | None = None, mask: np.ndarray | None = None,
+             q_shape: str = DEFAULT_Q) -> tuple[float, float]:
+    """(J_plate, J_membrane) of one tip and one domain (radii in length units).
+
+    ``q_grad``/``q_val`` override the analytic weight (used to measure conventions); ``mask`` limits the
+    points that enter the sum.
+    """
+    e1 = np.asarray(direction, dtype=float)
+    q, dq = q_weights(points, tip, r_in, r_out, q_shape)
+    if q_grad is not None:
+        dq = q_grad
+    if q_val is not None:
+        q = q_val
+    sel = (np.abs(dq).sum(axis=1) > 0) | (q > 0)
+    if mask is not None:
+        sel &= mask
+    idx = np.flatnonzero(sel)
+    dq, q = dq[idx], q[idx]
+    dphi1 = kin.dphi[idx] @ e1           # phi_a,1   (n, 2)
+    dw1 = kin.dw[idx] @ e1               # w_,1      (n,)
+    du1 = kin.du[idx] @ e1               # u_a,1     (n, 2)
+    Pp = (np.einsum("nab,na->nb", kin.M[idx], dphi1) + kin.Q[idx] * dw1[:, None]
+          - kin.W_plate[idx, None] * e1[None, :])
+    Pm = np.einsum("nab,na->nb", kin.N[idx], du1) - kin.W_membrane[idx, None] * e1[None, :]
+    Jp = float(np.einsum("nb,nb->", Pp, dq)) * area
+    if pressure_term and pressure != 0.0:
+        Jp -= float(pressure * np.sum(dw1 * q)) * area
+    Jm = float(np.einsum("nb,nb->", Pm, dq)) * area
+    return Jp, Jm
+
+
+def k_from_j(J: float, factor: float) -> float:
+    """sign(J) sqrt(factor |J|)."""
+    return math.copysign(math.sqrt(factor * abs(J)), J) if J != 0.0 else 0.0
+
+
+def _pressure(scene) -> float:
+    return float(sum(ld.value for ld in scene.loads if ld.kind == "pressure"))
+
+
+def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressure_term: bool = True,
+                        q_shape: str = DEFAULT_Q, kin: Kinematics | None = None) -> list[dict]:
+    """The ``fracture`` block of SUMMARY.json: one dict per tip (plain floats, JSON-ready).
+
+    ``domains``: [(r_in, r_out)] in spacings (default: the scene's ``[fracture].domains``);
+    ``tip_offset``: shift of every tip along its growth direction, in spacings.
+    """
+    scene, grid = result.scene, result.grid
+    doms = [tuple(map(float, d)) for d in (domains if domains is not None else scene.fracture.domains)]
+    for d in doms:
+        if not (0.0 <= d[0] < d[1]) or not all(math.isfinite(v) for v in d):
+            raise ValueError(f"fracture domain {d}: needs 0 <= r_in < r_out")
+    tips = crack_tips(grid.cracks, scene.plate.width, scene.plate.length)
+    if not tips:
+        return []
+    if kin is None:
+        kin = result_kinematics(result)
+    mat = scene.material
+    h, dx = grid.h, grid.dx
+    p = _pressure(scene)
+    pts = grid.points
+    # points whose gradient is undefined (isolated by cracks) never enter a sum
+    finite = np.all(np.isfinite(kin.grad.reshape(grid.n_real, -1)), axis=1)
+    out = []
+    for tip, e1 in tips:
+        x_tip = tip + tip_offset * dx * e1
+        Jp, Jm = [], []
+        for r_in, r_out in doms:
+            jp, jm = domain_j(kin, pts, dx * dx, x_tip, e1, r_in * dx, r_out * dx, pressure=p,
+                              pressure_term=pressure_term, mask=finite, q_shape=q_shape)
+            Jp.append(jp)
+            Jm.append(jm)
+        J = [a + b for a, b in zip(Jp, Jm)]
+        K1 = [k_from_j(v, mat.E * h**3 / (12.0 * math.pi)) for v in Jp]
+        KI = [k_from_j(v, mat.E / h) for v in Jm]
+        out.append({
+            "tip": [float(tip[0]), float(tip[1])],
+            "direction": [float(e1[0]), float(e1[1])],
+            "domains": [[float(a), float(b)] for a, b in doms],
+            "J": [float(v) for v in J], "J_plate": [float(v) for v in Jp], "J_membrane": [float(v) for v in Jm],
+            "K1": [float(v) for v in K1], "K_I": [float(v) for v in KI],
+            "J_mean": float(np.mean(J)), "K1_mean": float(np.mean(K1)), "K_I_mean": float(np.mean(KI)),
+        })
+    return out

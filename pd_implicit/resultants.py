@@ -1,0 +1,92 @@
+"""Stress resultants of the Mindlin plate and the membrane from the nonlocal gradient (model-notes section 5).
+
+Rotations for post-processing: ``phi_x = theta_y``, ``phi_y = -theta_x`` (then the thin limit gives
+``gamma = 0``).  With ``D = E h^3 / (12 (1 - nu^2))``, ``G = E / (2 (1 + nu))``::
+
+    kappa_ab = (phi_a,b + phi_b,a) / 2              gamma_b = w_,b + phi_b
+    M_ab = D [(1 - nu) kappa_ab + nu kappa_gg delta_ab]
+    Q_b  = k_s G h gamma_b
+    eps_ab = (u_a,b + u_b,a) / 2                    N_ab = E h / (1 - nu^2) [(1 - nu) eps_ab + nu eps_gg delta_ab]
+
+Strain energy densities per unit area (seed Eq. 36 and its membrane counterpart)::
+
+    W_plate    = (M_ab phi_a,b + Q_b gamma_b) / 2
+    W_membrane = N_ab u_a,b / 2
+
+:func:`resultant_fields` gives these per plate point (for export); :func:`kinematics` the gradients
+the J-integral needs.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .gradient import nonlocal_gradient
+
+#: names of the fields :func:`resultant_fields` returns
+FIELD_NAMES = ("M_xx", "M_yy", "M_xy", "Q_x", "Q_y", "N_xx", "N_yy", "N_xy",
+               "W_plate", "W_membrane", "W")
+
+
+@dataclass
+class Kinematics:
+    """Gradients and resultants at the plate points (all arrays (n_real, ...))."""
+
+    grad: np.ndarray      # (n, 5, 2): d(u, v, w, theta_x, theta_y)/d(x, y)
+    phi: np.ndarray       # (n, 2): phi_x, phi_y
+    dphi: np.ndarray      # (n, 2, 2): dphi[a, b] = phi_a,b
+    dw: np.ndarray        # (n, 2)
+    du: np.ndarray        # (n, 2, 2): du[a, b] = u_a,b
+    M: np.ndarray         # (n, 2, 2)
+    Q: np.ndarray         # (n, 2)
+    N: np.ndarray         # (n, 2, 2)
+    W_plate: np.ndarray   # (n,)
+    W_membrane: np.ndarray
+
+
+def kinematics(grid, u: np.ndarray, E: float, nu: float, k_s: float) -> Kinematics:
+    """Nonlocal gradients of the solution ``u`` (n_real, 5) and the resultants built from them."""
+    u = np.asarray(u, dtype=float)
+    if u.shape != (grid.n_real, 5):
+        raise ValueError(f"u must have shape ({grid.n_real}, 5), got {u.shape}")
+    h = grid.h
+    g = nonlocal_gradient(grid, u)                        # (n, 5, 2)
+    phi = np.column_stack([u[:, 4], -u[:, 3]])
+    dphi = np.stack([g[:, 4, :], -g[:, 3, :]], axis=1)    # phi_a,b
+    dw = g[:, 2, :]
+    du = g[:, 0:2, :]
+    eye = np.eye(2)
+    D = E * h**3 / (12.0 * (1.0 - nu**2))
+    kap = 0.5 * (dphi + np.swapaxes(dphi, 1, 2))
+    trk = kap[:, 0, 0] + kap[:, 1, 1]
+    M = D * ((1.0 - nu) * kap + nu * trk[:, None, None] * eye)
+    G = E / (2.0 * (1.0 + nu))
+    gam = dw + phi
+    Q = k_s * G * h * gam
+    eps = 0.5 * (du + np.swapaxes(du, 1, 2))
+    tre = eps[:, 0, 0] + eps[:, 1, 1]
+    N = E * h / (1.0 - nu**2) * ((1.0 - nu) * eps + nu * tre[:, None, None] * eye)
+    W_p = 0.5 * (np.einsum("nab,nab->n", M, dphi) + np.einsum("nb,nb->n", Q, gam))
+    W_m = 0.5 * np.einsum("nab,nab->n", N, du)
+    return Kinematics(grad=g, phi=phi, dphi=dphi, dw=dw, du=du, M=M, Q=Q, N=N, W_plate=W_p, W_membrane=W_m)
+
+
+def result_kinematics(result) -> Kinematics:
+    mat = result.scene.material
+    return kinematics(result.grid, result.u, mat.E, mat.nu, mat.shear_correction)
+
+
+def resultant_fields(result) -> dict[str, np.ndarray]:
+    """Per plate point: M_xx, M_yy, M_xy, Q_x, Q_y, N_xx, N_yy, N_xy and the strain energy densities
+    W_plate, W_membrane, W (per unit area), each an (n_real,) array; see the module docstring.
+
+    Points whose shape tensor is singular (a point isolated by cracks) get NaN.
+    """
+    k = result_kinematics(result)
+    return {
+        "M_xx": k.M[:, 0, 0].copy(), "M_yy": k.M[:, 1, 1].copy(), "M_xy": k.M[:, 0, 1].copy(),
+        "Q_x": k.Q[:, 0].copy(), "Q_y": k.Q[:, 1].copy(),
+        "N_xx": k.N[:, 0, 0].copy(), "N_yy": k.N[:, 1, 1].copy(), "N_xy": k.N[:, 0, 1].copy(),
+        "W_plate": k.W_plate, "W_membrane": k.W_membrane, "W": k.W_plate + k.W_membrane,
+    }

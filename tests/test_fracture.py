@@ -1,0 +1,193 @@
+"""J, K1 and K_I by the equivalent domain integral (pd_implicit.fracture).
+
+Small grids (dx = 0.05 on the seed's 2 x 2 mm plate, 40 x 40 points) solved directly, so that the whole
+file runs in seconds; the numbers quoted as "measured" were taken with the same code and grid.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from pd_implicit.fracture import crack_tips, domain_j, fracture_parameters, k_from_j
+from pd_implicit.pipeline import run
+from pd_implicit.resultants import resultant_fields, result_kinematics
+from pd_implicit.scene import load_scene_text
+
+DX = 0.05
+E, NU, H = 1.0e6, 0.3, 0.5
+
+
+def plate(a=None, dx=DX, extra=""):
+    """Seed section 4.1 plate (W = L = 2, W/2h = 2, SS top/bottom, p0 = 1), crack from -a to a."""
+    crack = f"[[crack]]\nstart = [{-a!r}, 0.0]\nend = [{a!r}, 0.0]\n" if a else ""
+    return load_scene_text(f"""
+[plate]
+width = 2.0
+length = 2.0
+thickness = {H}
+[material]
+E = {E}
+nu = {NU}
+[discretization]
+spacing = {dx}
+{crack}
+[[support]]
+edge = "bottom"
+kind = "simply_supported"
+[[support]]
+edge = "top"
+kind = "simply_supported"
+[[load]]
+kind = "pressure"
+value = 1.0
+[solver]
+method = "direct"
+{extra}
+""")
+
+
+@pytest.fixture(scope="module")
+def cracked():
+    return run(plate(0.4))
+
+
+@pytest.fixture(scope="module")
+def uncracked():
+    return run(plate(None))
+
+
+def _j(result, tip, e1, r_in, r_out, **kw):
+    kin = result_kinematics(result)
+    return domain_j(kin, result.grid.points, DX * DX, np.asarray(tip, float), np.asarray(e1, float),
+                    r_in * DX, r_out * DX, pressure=1.0, **kw)[0]
+
+
+def test_uncracked_plate_has_zero_J(cracked, uncracked):
+    jc = _j(cracked, (0.4, 0.0), (1.0, 0.0), 4, 8)
+    assert jc > 0.0                                  # an opening crack has positive J
+    # Expected 0 (closed form: no singularity inside the domain).  On the symmetry axis x = 0 the discrete
+    # sum vanishes to round-off, because the uncracked solution is even in x and the annulus is symmetric.
+    j0 = _j(uncracked, (0.0, 0.0), (1.0, 0.0), 4, 8)
+    assert abs(j0) < 1e-9 * jc
+    # Off the axis, where the cracked plate's tip is, the field is not symmetric: what is left is
+    # discretization error.  Measured 4e-4 of the cracked J; without the pressure domain term
+    # (-p w_,1 q) it is 2.6e-2, which is why that term is included (docs/fracture.md).
+    j1 = _j(uncracked, (0.4, 0.0), (1.0, 0.0), 4, 8)
+    assert abs(j1) < 2e-3 * jc
+    j1_seed = _j(uncracked, (0.4, 0.0), (1.0, 0.0), 4, 8, pressure_term=False)
+    assert abs(j1_seed) > 1e-2 * jc
+
+
+def test_symmetric_tips_give_the_same_J(cracked):
+    fr = cracked.fracture
+    assert len(fr) == 2
+    a, b = fr
+    # Expected: mirror images of each other (the problem is symmetric about x = 0)
+    assert np.allclose(a["tip"], [-b["tip"][0], b["tip"][1]])
+    assert np.allclose(a["direction"], [-b["direction"][0], b["direction"][1]])
+    assert np.allclose(a["J"], b["J"], rtol=1e-8, atol=0.0)
+    assert np.allclose(a["K1"], b["K1"], rtol=1e-8, atol=0.0)
+
+
+def test_domain_independence_small_case(cracked):
+    # Band: 2% (max - min) / mean over seven annuli that fit between the tip and the other tip / the edges
+    # (r_out <= 10 dx = 0.5 < min(2a, 1 - a) = 0.6).  Measured with the smooth q: 1.3%; with the seed's
+    # linear q the same domains spread 5.6% (docs/fracture.md).
+    doms = [(2, 6), (3, 7), (4, 7), (4, 8), (4, 9), (4, 10), (3, 9)]
+    J = np.array(fracture_parameters(cracked, domains=doms)[1]["J_plate"])
+    assert (J.max() - J.min()) / J.mean() < 0.02
+
+
+def test_J_equals_energy_release_rate(cracked):
+    # Independent computation: G = -dPi/da from two solves, both tips advanced by one spacing,
+    # Pi = -f.u/2 (linear), G = -(Pi(a + dx) - Pi(a)) / (2 dx), compared with (J(a) + J(a + dx))/2
+    # (midpoint rule).  Measured agreement 0.02%; the band 1% leaves room for the midpoint rule.
+    longer = run(plate(0.4 + DX))
+    pi = [-0.5 * r.blocks["out_of_plane"].f @ r.blocks["out_of_plane"].result.u for r in (cracked, longer)]
+    G = -(pi[1] - pi[0]) / (2 * DX)
+    J = [fracture_parameters(r, domains=[(4, 8)])[1]["J_plate"][0] for r in (cracked, longer)]
+    assert G > 0
+    assert abs(0.5 * (J[0] + J[1]) - G) / G < 0.01
+
+
+def test_mode_I_in_plane_crack_tada():
+    # Central crack 2a in a strip of width 2b under remote tension s (plane stress).  Closed form:
+    # Tada, Paris & Irwin, The Stress Analysis of Cracks Handbook (3rd ed., 2000), p. 5.2 (Feddersen/
+    # Tada): K_I = s sqrt(pi a) (1 - 0.025 l^2 + 0.06 l^4) sqrt(sec(pi l / 2)), l = a/b (0.1% accurate).
+    # Strip height L = 2W here (finite-height effect on K measured < 0.2% between L = 4 and L = 6 at
+    # a/b = 0.25); a/b = 0.4, a = 10 dx.  Measured K_I / K_Tada = 1.021 on domain (4, 8).
+    s, a, b = 1.0, 0.4, 1.0
+    scene = load_scene_text(f"""
+[plate]
+width = {2 * b}
+length = 4.0
+thickness = 0.1
+[material]
+E = 1.0e3
+nu = 0.3
+[discretization]
+spacing = 0.04
+[[crack]]
+start = [{-a}, 0.0]
+end = [{a}, 0.0]
+[[load]]
+kind = "edge_traction"
+edge = "top"
+value = {s}
+[[load]]
+kind = "edge_traction"
+edge = "bottom"
+value = {s}
+[fracture]
+domains = [[4, 8], [4, 9]]
+""")
+    res = run(scene)
+    lam = a / b
+    k_ref = s * math.sqrt(math.pi * a) * (1 - 0.025 * lam**2 + 0.06 * lam**4) / math.sqrt(math.cos(math.pi * lam / 2))
+    for tip in res.fracture:
+        assert all(abs(k / k_ref - 1.0) < 0.03 for k in tip["K_I"])
+        # the in-plane problem has no plate part
+        assert all(j == 0.0 for j in tip["J_plate"])
+        assert tip["J"] == tip["J_membrane"]
+
+
+def test_fracture_block_matches_interface(cracked):
+    tip = cracked.fracture[1]
+    for key in ("tip", "direction", "domains", "J", "J_plate", "J_membrane", "K1", "K_I",
+                "J_mean", "K1_mean", "K_I_mean"):
+        assert key in tip
+    assert all(type(v) is float for v in tip["J"] + tip["K1"] + tip["tip"])
+    assert tip["domains"] == [list(map(float, d)) for d in cracked.scene.fracture.domains]
+    # K1 = sqrt(E h^3 J_plate / (12 pi)) (interface.md)
+    for j, k in zip(tip["J_plate"], tip["K1"]):
+        assert k == pytest.approx(math.sqrt(E * H**3 * j / (12 * math.pi)), rel=1e-12)
+    assert tip["J_mean"] == pytest.approx(np.mean(tip["J"]), rel=1e-12)
+
+
+def test_tips_and_sign_convention():
+    # edge crack from outside the plate: one tip, growing toward +x
+    tips = crack_tips(np.array([[-1.5, 0.0, -0.2, 0.0]]), 2.0, 2.0)
+    assert len(tips) == 1 and np.allclose(tips[0][0], [-0.2, 0.0]) and np.allclose(tips[0][1], [1.0, 0.0])
+    # a crack through the whole plate has no tip
+    assert crack_tips(np.array([[-1.0, 0.3, 1.0, 0.3]]), 2.0, 2.0) == []
+    # a negative J gives a negative K, never NaN
+    assert k_from_j(-4.0, 1.0) == -2.0 and k_from_j(0.0, 3.0) == 0.0
+
+
+def test_resultant_fields_uniform_curvature(uncracked):
+    # Expected (closed form, Mindlin plate): w = -x^2/2 k, theta_y = -w_,x = k x gives phi_x = k x,
+    # kappa_xx = k, M_xx = D k, M_yy = nu D k, Q = 0; applied to the grid directly (not solved).
+    import dataclasses
+    k = 1e-3
+    g = uncracked.grid
+    u = np.zeros((g.n_real, 5))
+    u[:, 2] = -0.5 * k * g.points[:, 0] ** 2
+    u[:, 4] = k * g.points[:, 0]
+    res = dataclasses.replace(uncracked, u=u)
+    f = resultant_fields(res)
+    D = E * H**3 / (12 * (1 - NU**2))
+    inner = (np.abs(g.points[:, 0]) < 0.6) & (np.abs(g.points[:, 1]) < 0.6)
+    assert np.allclose(f["M_xx"][inner], D * k, rtol=1e-9)
+    assert np.allclose(f["M_yy"][inner], NU * D * k, rtol=1e-9)
+    assert np.abs(f["Q_x"][inner]).max() < 1e-6 * D * k
+    assert np.allclose(f["W_plate"][inner], 0.5 * D * k * k, rtol=1e-9)

@@ -1,0 +1,332 @@
+"""Seed Table 1 / Fig. 7: F1 of a central crack in a square plate under pressure, against Sosa & Eischen.
+
+Scene (seed section 4.1): W = L = 2 mm, h = 0.5 mm (W/2h = 2), E = 1000 GPa = 1e6 MPa, nu = 0.3,
+p0 = 1 MPa, simply supported top and bottom, crack along y = 0 from -a to a, 2a/W = 0.1 ... 0.7,
+horizon 3.015 dx.  F1 = K1 / (p0 (W/2)^2 sqrt(a)).
+
+Usage::
+
+    python3 validation/table1.py solve --spacing 0.00625          # seven solves, rows written as they come
+    python3 validation/table1.py solve --spacing 0.05 0.025 0.0125
+    python3 validation/table1.py post  --spacing 0.00625          # redo the post-processing from the cache
+    python3 validation/table1.py report                           # Markdown table + convergence plot
+
+``solve`` caches every solution (``validation/results/cache/*.npz``, not committed), so conventions can be
+re-measured by ``post`` without solving again.  Results: ``validation/results/table1_<spacing>.csv``
+(one row per crack length, domain and post-processing variant), ``validation/results/table1.md``,
+``docs/figures/convergence_K1.png``.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import os
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, ROOT)
+
+from pd_implicit.fracture import DEFAULT_Q, crack_tips, domain_j, q_weights  # noqa: E402
+from pd_implicit.gradient import nonlocal_gradient  # noqa: E402
+from pd_implicit.pipeline import Result, run  # noqa: E402
+from pd_implicit.discretization import build_grid  # noqa: E402
+from pd_implicit.resultants import result_kinematics  # noqa: E402
+from pd_implicit.scene import load_scene_text  # noqa: E402
+
+RESULTS = os.path.join(HERE, "results")
+CACHE = os.path.join(RESULTS, "cache")
+FIG = os.path.join(ROOT, "docs", "figures", "convergence_K1.png")
+CRACKS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7)
+PAPER_DOMAINS = ((4, 6), (4, 7), (4, 8), (4, 9), (4, 10))
+EXTRA_DOMAINS = ((4, 12), (4, 16), (6, 16), (8, 20), (4, 20), (2, 16))
+DOMAINS = PAPER_DOMAINS + EXTRA_DOMAINS
+#: the recommended domain (docs/fracture.md)
+RECOMMENDED = (4, 16)
+W = L = 2.0
+H = 0.5
+E, NU, P0 = 1.0e6, 0.3, 1.0
+
+SCENE = """
+[plate]
+width = {W}
+length = {L}
+thickness = {H}
+[material]
+E = {E}
+nu = {NU}
+[discretization]
+spacing = {dx}
+horizon = 3.015
+[[crack]]
+start = [{ma}, 0.0]
+end = [{a}, 0.0]
+[[support]]
+edge = "bottom"
+kind = "simply_supported"
+[[support]]
+edge = "top"
+kind = "simply_supported"
+[[load]]
+kind = "pressure"
+value = {P0}
+[solver]
+method = "{method}"
+rtol = 1e-10
+"""
+
+FIELDS = ["spacing", "two_a_over_W", "a", "r_in", "r_out", "variant", "F1", "F1_other_tip", "J_plate",
+          "ref12", "rel_err", "clipped", "dofs", "iterations", "solve_s", "total_s"]
+#: post-processing variants (docs/fracture.md): default = smooth q, tip at the crack end, pressure term,
+#: analytic q gradient, every plate point in the annulus
+VARIANTS = ("default", "linear_q", "seed_eq38", "no_pressure_term", "tip_minus_half", "tip_plus_half",
+            "q_nonlocal", "skip_cut_points")
+
+
+def read_ref():
+    ref = {}
+    with open(os.path.join(HERE, "reference", "table1_sosa_eischen.csv")) as fh:
+        for row in csv.DictReader(fh):
+            ref[round(float(row["two_a_over_W"]), 3)] = float(row["F1"])
+    seed = {}
+    with open(os.path.join(HERE, "reference", "table1_seed_pd.csv")) as fh:
+        for row in csv.DictReader(fh):
+            seed[(round(float(row["two_a_over_W"]), 3), int(row["domain"]))] = float(row["F1"])
+    return ref, seed
+
+
+def scene_for(dx: float, c: float, method: str = "auto"):
+    a = c * W / 2
+    return load_scene_text(SCENE.format(W=W, L=L, H=H, E=E, NU=NU, P0=P0, dx=repr(dx), a=repr(a), ma=repr(-a),
+                                        method=method))
+
+
+def cache_path(dx: float, c: float) -> str:
+    return os.path.join(CACHE, f"table1_dx{dx:g}_c{c:g}.npz")
+
+
+def post(result, c: float, dx: float):
+    """Rows of F1 for every domain and variant, from a solved result."""
+    grid = result.grid
+    a = c * W / 2
+    kin = result_kinematics(result)
+    tips = crack_tips(grid.cracks, W, L)
+    finite = np.all(np.isfinite(kin.grad.reshape(grid.n_real, -1)), axis=1)
+    cut = grid.n_broken[: grid.n_real] > 0
+    norm = P0 * (W / 2) ** 2 * math.sqrt(a)
+    kfac = E * H**3 / (12 * math.pi)
+    rows = []
+    for r_in, r_out in DOMAINS:
+        ri, ro = r_in * dx, r_out * dx
+        clipped = ro >= min(W / 2 - a, L / 2, 2 * a)  # beyond an edge or reaching the other tip
+        for var in VARIANTS:
+            F = []
+            Jp0 = None
+            for tip, e1 in tips:
+                x_tip = tip.copy()
+                kw = dict(pressure=P0, mask=finite)
+                if var in ("linear_q", "seed_eq38"):
+                    kw["q_shape"] = "linear"
+                if var in ("no_pressure_term", "seed_eq38"):
+                    kw["pressure_term"] = False
+                if var == "tip_minus_half":
+                    x_tip = tip - 0.5 * dx * e1
+                if var == "tip_plus_half":
+                    x_tip = tip + 0.5 * dx * e1
+                if var == "q_nonlocal":
+                    q, _ = q_weights(grid.x[: grid.n_real], x_tip, ri, ro, DEFAULT_Q)
+                    kw["q_grad"] = np.nan_to_num(nonlocal_gradient(grid, q))
+                if var == "skip_cut_points":
+                    kw["mask"] = finite & ~cut
+                jp, _ = domain_j(kin, grid.points, dx * dx, x_tip, e1, ri, ro, **kw)
+                Jp0 = jp if Jp0 is None else Jp0
+                F.append(math.copysign(math.sqrt(kfac * abs(jp)), jp) / norm)
+            rows.append(dict(r_in=r_in, r_out=r_out, variant=var, F1=F[0], F1_other_tip=F[1], J_plate=Jp0,
+                             clipped=int(clipped)))
+    return rows
+
+
+def csv_path(dx: float) -> str:
+    return os.path.join(RESULTS, f"table1_{dx:g}.csv")
+
+
+def write_rows(dx, c, rows, extra, path, first):
+    ref, _ = read_ref()
+    mode = "w" if first else "a"
+    with open(path, mode, newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=FIELDS)
+        if first:
+            w.writeheader()
+        for r in rows:
+            r12 = ref[round(c, 3)]
+            w.writerow(dict(spacing=dx, two_a_over_W=c, a=c * W / 2, ref12=r12,
+                            rel_err=f"{(r['F1'] - r12) / r12:.5f}", **{k: (f"{v:.6g}" if isinstance(v, float) else v)
+                                                                      for k, v in r.items()}, **extra))
+
+
+def cmd_solve(args, solve: bool):
+    os.makedirs(CACHE, exist_ok=True)
+    for dx in args.spacing:
+        path = csv_path(dx)
+        first = True
+        for c in args.cases:
+            t0 = time.perf_counter()
+            scene = scene_for(dx, c, args.solver)
+            cp = cache_path(dx, c)
+            if solve or not os.path.exists(cp):
+                res = run(scene, fracture=False)
+                sol = res.blocks["out_of_plane"].result
+                extra = dict(dofs=res.dofs, iterations=sol.iterations, solve_s=f"{res.timings['solve']:.2f}")
+                if not res.converged:
+                    print(f"  WARNING: dx={dx} 2a/W={c}: solver did not converge", flush=True)
+                np.savez_compressed(cp, u=res.u, **{k: v for k, v in extra.items()},
+                                    timings=np.array([res.timings[k] for k in ("discretize", "assemble", "solve")]))
+            else:
+                d = np.load(cp)
+                grid = build_grid(scene)
+                res = Result(scene=scene, grid=grid, u=d["u"])
+                extra = dict(dofs=int(d["dofs"]), iterations=int(d["iterations"]), solve_s=str(d["solve_s"]))
+            t1 = time.perf_counter()
+            rows = post(res, c, dx)
+            extra["total_s"] = f"{time.perf_counter() - t0:.2f}"
+            write_rows(dx, c, rows, extra, path, first)
+            first = False
+            dflt = {(r["r_in"], r["r_out"]): r["F1"] for r in rows if r["variant"] == "default"}
+            print(f"dx={dx:g} 2a/W={c:.1f}: {extra['dofs']} DOFs, solve {extra['solve_s']} s, "
+                  f"post {time.perf_counter() - t1:.1f} s, F1 " +
+                  " ".join(f"{k[0]}-{k[1]}:{v:.4f}" for k, v in dflt.items()), flush=True)
+
+
+def load_csv(dx):
+    path = csv_path(dx)
+    if not os.path.exists(path):
+        return []
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+def table(rows, variant="default"):
+    out = {}
+    for r in rows:
+        if r["variant"] == variant:
+            out[(round(float(r["two_a_over_W"]), 3), (int(r["r_in"]), int(r["r_out"])))] = float(r["F1"])
+    return out
+
+
+def cmd_report(args):
+    ref, seed = read_ref()
+    lines = ["# Seed Table 1: F1 = K1 / (p0 (W/2)^2 sqrt(a)), central crack under pressure, W/2h = 2",
+             "",
+             "Generated by `validation/table1.py report` from `validation/results/table1_<spacing>.csv`.",
+             "Ref. [12] = Sosa & Eischen 1986 and the seed's own PD values are copied from the seed's Table 1",
+             "(`validation/reference/`). Ours: tip at the crack end, linear q, analytic q gradient, pressure",
+             "domain term included (docs/fracture.md).", ""]
+    fine = min(args.spacing)
+    for dx in sorted(args.spacing):
+        rows = load_csv(dx)
+        if not rows:
+            continue
+        t = table(rows)
+        cs = sorted({k[0] for k in t})
+        doms = [d for d in DOMAINS if any((c, d) in t for c in cs)]
+        lines.append(f"## spacing {dx:g} mm ({int(round(W / dx))} x {int(round(L / dx))} points)")
+        lines.append("")
+        head = "| 2a/W | Ref[12] | " + " | ".join(f"{d[0]}-{d[1]}" for d in doms) + " | mean 1-5 | seed PD 1-5 |"
+        lines += [head, "|" + "---|" * (len(doms) + 4)]
+        errs = {d: [] for d in doms}
+        errs["mean"] = []
+        for c in cs:
+            r12 = ref[c]
+            vals = [t.get((c, d), float("nan")) for d in doms]
+            m5 = float(np.mean([t[(c, d)] for d in PAPER_DOMAINS]))
+            for d, v in zip(doms, vals):
+                errs[d].append((v - r12) / r12)
+            errs["mean"].append((m5 - r12) / r12)
+            sd = "/".join(f"{seed[(c, i)]:.3f}" for i in range(1, 6)) if (c, 1) in seed else ""
+            lines.append(f"| {c:.1f} | {r12:.3f} | " + " | ".join(f"{v:.4f}" for v in vals) + f" | {m5:.4f} | {sd} |")
+        lines.append("| max abs err | | " + " | ".join(f"{100 * max(abs(e) for e in errs[d]):.2f}%" for d in doms)
+                     + f" | {100 * max(abs(e) for e in errs['mean']):.2f}% | |")
+        lines.append("")
+        if dx == fine:
+            spread = []
+            for c in cs:
+                v = [t[(c, d)] for d in PAPER_DOMAINS]
+                spread.append((max(v) - min(v)) / np.mean(v))
+            lines.append(f"Spread across the paper's five domains ((max - min) / mean): "
+                         + ", ".join(f"{100 * s:.2f}%" for s in spread) + ".")
+            lines.append("")
+            lines.append("Conventions (max |F1 - Ref[12]| / Ref[12] over the crack lengths, per domain):")
+            lines.append("")
+            lines.append("| variant | " + " | ".join(f"{d[0]}-{d[1]}" for d in doms) + " |")
+            lines.append("|" + "---|" * (len(doms) + 1))
+            for var in VARIANTS:
+                tv = table(rows, var)
+                if not tv:
+                    continue
+                cells = []
+                for d in doms:
+                    e = [abs(tv[(c, d)] - ref[c]) / ref[c] for c in cs if (c, d) in tv]
+                    cells.append(f"{100 * max(e):.2f}%" if e else "")
+                lines.append(f"| {var} | " + " | ".join(cells) + " |")
+            lines.append("")
+    md = os.path.join(RESULTS, "table1.md")
+    with open(md, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    _plot(args, ref)
+
+
+def _plot(args, ref):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    data = {}
+    for dx in args.spacing:
+        t = table(load_csv(dx))
+        for (c, d), v in t.items():
+            data.setdefault((c, d), {})[dx] = v
+    if not data:
+        return
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for c in CRACKS:
+        for ax, d in zip(axes, (RECOMMENDED, (4, 10))):
+            pts = sorted(data.get((c, d), {}).items())
+            if len(pts) < 2:
+                continue
+            h = [p[0] for p in pts]
+            e = [abs(p[1] - ref[c]) / ref[c] * 100 for p in pts]
+            ax.loglog(h, e, "o-", label=f"2a/W = {c:.1f}")
+    for ax, d in zip(axes, (RECOMMENDED, (4, 10))):
+        ax.set_xlabel("particle spacing dx [mm]")
+        ax.set_ylabel("|F1 - Ref[12]| / Ref[12]  [%]")
+        ax.set_title(f"domain r_in = {d[0]} dx, r_out = {d[1]} dx")
+        ax.axhline(1.0, color="k", lw=0.5, ls="--")
+        ax.grid(True, which="both", lw=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle("K1 convergence (seed Fig. 7 study): central crack under pressure, W/2h = 2")
+    fig.tight_layout()
+    os.makedirs(os.path.dirname(FIG), exist_ok=True)
+    fig.savefig(FIG, dpi=120)
+    print(f"wrote {FIG}")
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("command", choices=("solve", "post", "report"))
+    p.add_argument("--spacing", type=float, nargs="+", default=[0.05, 0.025, 0.0125, 0.00625])
+    p.add_argument("--cases", type=float, nargs="+", default=list(CRACKS))
+    p.add_argument("--solver", default="auto")
+    args = p.parse_args(argv)
+    if args.command == "report":
+        cmd_report(args)
+    else:
+        cmd_solve(args, solve=args.command == "solve")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
