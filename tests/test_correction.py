@@ -1,0 +1,252 @@
+"""Surface correction (energy method, seed Eqs. 23-26, model-notes section 3) against continuum values.
+
+The per-point energy densities come from the independent reference (tests/reference.py,
+point_energy_density), whose Hessian is checked against the Numba assembly in test_operator.py; the
+total energy of the Numba K is also compared directly.
+
+Continuum values (plane stress / Mindlin plate, per unit area):
+    in plane, uniaxial strain eps:     E h eps^2 / (2 (1 - nu^2))
+    in plane, equibiaxial strain eps:  E h eps^2 / (1 - nu)
+    in plane, pure shear eps_xy = g:   2 G h g^2          (u = g y, v = g x)
+    bending, uniaxial curvature kappa: D kappa^2 / 2,  D = E h^3 / (12 (1 - nu^2))
+    transverse shear gamma:            k_s G h gamma^2 / 2
+"""
+from __future__ import annotations
+
+import math
+import os
+import sys
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, os.path.dirname(__file__))
+import reference as ref  # noqa: E402
+
+from pd_implicit.correction import surface_factors  # noqa: E402
+from pd_implicit.discretization import build_grid  # noqa: E402
+from pd_implicit.material import PDConstants  # noqa: E402
+from pd_implicit.operator import assemble  # noqa: E402
+from pd_implicit.scene import Crack, Discretization, Load, Material, Plate, Scene, Support  # noqa: E402
+
+E, H, KS = 1.0, 0.2, 5.0 / 6.0
+M = 3.015
+
+
+def make_scene(nx, ny, dx=0.125, nu=0.3, cracks=(), supports=None):
+    sup = tuple(Support(edge=e, kind=k) for e, k in (supports or {}).items())
+    return Scene(plate=Plate(nx * dx, ny * dx, H), material=Material(E=E, nu=nu),
+                 discretization=Discretization(spacing=dx, horizon=M),
+                 cracks=tuple(Crack(tuple(a), tuple(b)) for a, b in cracks), supports=sup,
+                 loads=(Load("pressure", 1.0),))
+
+
+# free 12 x 10 plate ([-0.75, 0.75] x [-0.625, 0.625]) with an inclined interior crack, an edge crack
+# entering from the right, and a crack lying exactly on the row of points y = 0.3125 (j = 7)
+CRACKS = [((-0.45, -0.2), (0.1, 0.05)), ((0.9, -0.33), (0.42, -0.4)), ((-0.5, 0.3125), (0.2, 0.3125))]
+
+
+def fields(x, y, nu):
+    """name -> (fill(U) for the (n, 5) array, energy term, continuum density)."""
+    D = E * H**3 / (12 * (1 - nu**2))
+    G = E / (2 * (1 + nu))
+    eps, kap, gam = 1e-3, 0.7, 2e-3
+
+    def f(**comps):
+        def fill(U):
+            for name, val in comps.items():
+                U[:, ("u", "v", "w", "tx", "ty").index(name)] = val
+        return fill
+
+    return {
+        "eps_x": (f(u=eps * x), "ip", E * H * eps**2 / (2 * (1 - nu**2))),
+        "eps_y": (f(v=eps * y), "ip", E * H * eps**2 / (2 * (1 - nu**2))),
+        # theta_y = kappa x, w = -kappa x^2/2 (w_,x = -theta_y): shear strain vanishes exactly
+        "kappa_x": (f(ty=kap * x, w=-kap * x**2 / 2), "b", D * kap**2 / 2),
+        "kappa_y": (f(tx=kap * y, w=kap * y**2 / 2), "b", D * kap**2 / 2),
+        "gamma_x": (f(w=gam * x), "s", KS * G * H * gam**2 / 2),
+        "gamma_y": (f(w=gam * y), "s", KS * G * H * gam**2 / 2),
+    }
+
+
+def densities(grid, consts, fac, mu, fill):
+    U = np.zeros((grid.n_all, 5))
+    fill(U)
+    return ref.point_energy_density(grid, consts, fac, mu, U)
+
+
+def lattice_sums(m):
+    """Discrete horizon sums (units of dx) from a brute-force integer loop and Eq. 27 (r = 1/2)."""
+    R = int(math.ceil(m + 0.5))
+    acc = dict(n=0, v=0.0, vxi=0.0, c2=0.0, c4xi=0.0, c2s2xi=0.0, c2xi=0.0)
+    for i in range(-R, R + 1):
+        for j in range(-R, R + 1):
+            xi = math.hypot(i, j)
+            if xi == 0 or xi >= m + 0.5:
+                continue
+            ups = 1.0 if xi <= m - 0.5 else (m + 0.5 - xi)
+            c, s = i / xi, j / xi
+            acc["n"] += 1
+            acc["v"] += ups
+            acc["vxi"] += ups * xi
+            acc["c2"] += c * c * ups
+            acc["c4xi"] += c**4 * xi * ups
+            acc["c2s2xi"] += c * c * s * s * xi * ups
+            acc["c2xi"] += c * c * xi * ups
+    return acc
+
+
+@pytest.mark.parametrize("nu", [0.3, 0.0])
+def test_point_scheme_exact_at_every_point(nu):
+    # expected: continuum densities (module docstring) at EVERY plate point, edges, corners and crack
+    # faces included (the point scheme solves both x1 and x2 test-field sums exactly; Newton tol 1e-13)
+    grid = build_grid(make_scene(12, 10, nu=nu, cracks=CRACKS))
+    assert grid.n_broken[: grid.n_real].sum() > 0
+    consts = PDConstants.of(E, nu, H, grid.delta)
+    fac, mu, rep = surface_factors(grid, scheme="point")
+    assert mu == 0.0 and rep["max_mismatch"] < 1e-12
+    x, y = grid.x[:, 0], grid.x[:, 1]
+    for name, (fill, term, cont) in fields(x, y, nu).items():
+        W = densities(grid, consts, fac, mu, fill)
+        assert np.abs(W[term] / cont - 1).max() < 1e-11, name
+        # the other terms of the block vanish identically for these fields
+        others = [t for t in ("ip", "b", "s") if t != term]
+        assert max(np.abs(W[t]).max() for t in others) < 1e-14 * cont
+        # the corrected dilatation equals the continuum one (eps, or kappa for the bending block)
+        if term == "ip":
+            assert np.allclose(W["theta_ip"], 1e-3, rtol=1e-11, atol=0)
+        if term == "b":
+            assert np.allclose(np.abs(W["theta_b"]), 0.7, rtol=1e-11, atol=0)
+
+
+def test_point_scheme_exact_next_to_mirrored_edges():
+    # points beside simply supported / clamped edges see the ghost layer (complete horizons):
+    # the same exactness holds (field values given directly on all points, ghosts included)
+    grid = build_grid(make_scene(9, 8, supports={"left": "simply_supported", "top": "clamped",
+                                                 "bottom": "simply_supported"}))
+    consts = PDConstants.of(E, 0.3, H, grid.delta)
+    fac, mu, _ = surface_factors(grid, scheme="point")
+    x, y = grid.x[:, 0], grid.x[:, 1]
+    for name, (fill, term, cont) in fields(x, y, 0.3).items():
+        W = densities(grid, consts, fac, mu, fill)
+        assert np.abs(W[term] / cont - 1).max() < 1e-11, name
+
+
+@pytest.mark.parametrize("block,name", [("in_plane", "eps_x"), ("in_plane", "eps_y"),
+                                        ("out_of_plane", "kappa_x"), ("out_of_plane", "gamma_y")])
+def test_numba_K_energy_of_uniform_field_is_continuum(block, name):
+    # expected: u^T K u / 2 = dx^2 * n_points * continuum density on a free cracked plate (P = I),
+    # this time through the Numba assembly directly
+    grid = build_grid(make_scene(12, 10, cracks=CRACKS))
+    consts = PDConstants.of(E, 0.3, H, grid.delta)
+    fac, mu, _ = surface_factors(grid, scheme="point")
+    x, y = grid.points[:, 0], grid.points[:, 1]
+    fill, term, cont = fields(x, y, 0.3)[name]
+    U = np.zeros((grid.n_real, 5))
+    fill(U)
+    u = U[:, list(ref.BLOCKS[block])].ravel()
+    K = assemble(grid, consts, fac, mu, block)
+    e = 0.5 * u @ (K @ u)
+    assert abs(e / (grid.area * grid.n_real * cont) - 1) < 1e-11
+
+
+def test_without_correction_interior_and_edges_miss():
+    nu = 0.3
+    # 14 x 12 free plate with the edge crack only (complete families remain on the left)
+    grid = build_grid(make_scene(14, 12, nu=nu, cracks=[((0.95, -0.33), (0.42, -0.4))]))
+    consts = PDConstants.of(E, nu, H, grid.delta)
+    fac, mu, _ = surface_factors(grid, enabled=False)
+    assert np.all(fac == 1.0)
+    L = lattice_sums(M)
+    # model-notes section 3: 36 neighbours, sum upsilon = 0.967 pi m^2, sum upsilon xi = 1.018 * 2 pi m^3/3
+    assert L["n"] == 36
+    rD = L["v"] / (math.pi * M**2)
+    rT = L["vxi"] / (2 * math.pi * M**3 / 3)
+    assert round(rD, 3) == 0.967 and round(rT, 3) == 1.018
+    # interior closed form (complete family, all G = 1):
+    #   uniaxial: theta = rD eps (sum c^2 = sum upsilon / 2), W = a (rD eps)^2 + b eps^2 sum c^4 xi V
+    #   ratio = (a rD^2 + B rS) / (a + B), B = b h pi delta^3 / 4, rS = sum c^4 xi upsilon / (pi m^3/4)
+    #   transverse shear: ratio = sum c^2 xi upsilon / (pi m^3 / 3) = rT
+    rS = L["c4xi"] / (math.pi * M**3 / 4)
+    full = (np.diff(grid.fam_ptr)[: grid.n_real] == 36)
+    assert full.sum() >= 4
+    x, y = grid.x[:, 0], grid.x[:, 1]
+    corner = 0  # plate point (i, j) = (0, 0): its family is the quarter di, dj >= 0 (12 bonds)
+    assert np.diff(grid.fam_ptr)[corner] == 12
+    for name, (fill, term, cont) in fields(x, y, nu).items():
+        W = densities(grid, consts, fac, mu, fill)[term] / cont
+        if term == "s":
+            expect = rT
+        else:
+            a, b = (consts.a_ip, consts.b_ip) if term == "ip" else (consts.a_b, consts.b_b)
+            B = b * H * math.pi * grid.delta**3 / 4
+            expect = (a * rD**2 + B * rS) / (a + B)
+        assert np.abs(W[full] / expect - 1).max() < 1e-12, name
+        assert abs(expect - 1) > 0.015          # interior misses by 1.8% (shear) / 3.5% (ip, bending)
+        # corner: the same closed form over the quarter family (brute force here) -> far off
+        q = [(i, j) for i in range(0, 4) for j in range(0, 4) if 0 < math.hypot(i, j) < M + 0.5]
+        ups = [min(1.0, M + 0.5 - math.hypot(i, j)) for i, j in q]
+        cq = [(i / math.hypot(i, j), j / math.hypot(i, j), math.hypot(i, j)) for i, j in q]
+        axis = 0 if name.endswith("_x") else 1
+        if term == "s":
+            ec = sum(v * (cc[axis] ** 2) * cc[2] for v, cc in zip(ups, cq)) / (math.pi * M**3 / 3)
+        else:
+            tq = sum(v * cc[axis] ** 2 for v, cc in zip(ups, cq)) / (math.pi * M**2 / 2)
+            sq = sum(v * cc[axis] ** 4 * cc[2] for v, cc in zip(ups, cq)) / (math.pi * M**3 / 4)
+            ec = (a * tq**2 + B * sq) / (a + B)
+        assert abs(W[corner] / ec - 1) < 1e-12, name
+        assert W.min() < 0.4                       # edges: off by more than 60% (measured 0.33-0.38)
+
+
+def test_paper_scheme_exact_in_interior_not_at_edges():
+    # seed scheme (one-shot factors, averaged per bond, mu = 0.5): a point whose own and whose
+    # neighbours' horizons are complete gets bulk factors -> exact; near edges the averaging mixes
+    # in the edge points' factors.  Own measurement (16 x 16 free plate, nu = 0.3): edge densities
+    # off by up to 23% (uniaxial strain / curvature) and 25% (transverse shear).
+    nu = 0.3
+    grid = build_grid(make_scene(16, 16, nu=nu))
+    consts = PDConstants.of(E, nu, H, grid.delta)
+    fac, mu, _ = surface_factors(grid, scheme="paper")
+    assert mu == 0.5
+    nfam = np.diff(grid.fam_ptr)
+    deep = np.array([nfam[k] == 36 and np.all(nfam[grid.fam_j[grid.fam_ptr[k]:grid.fam_ptr[k + 1]]] == 36)
+                     for k in range(grid.n_real)])
+    assert deep.sum() == 16  # i, j in 6..9
+    x, y = grid.x[:, 0], grid.x[:, 1]
+    for name, (fill, term, cont) in fields(x, y, nu).items():
+        r = densities(grid, consts, fac, mu, fill)[term] / cont
+        assert np.abs(r[deep] - 1).max() < 1e-12, name
+        assert np.abs(r[~deep] - 1).max() > 0.15, name
+
+
+def test_point_scheme_general_fields_report():
+    # Honest limitation: the two test fields fix x1/x2 sums only.  Interior (complete family, G = bulk):
+    #   pure shear (u = g y, v = g x): ratio = [sum c^2 s^2 xi ups / (pi m^3/12)] / [sum c^4 xi ups / (pi m^3/4)]
+    #   equibiaxial: ratio = (4 a + B sum xi ups / sum c^4 xi ups) / (4 a + 8 B / 3)
+    # (closed forms from the lattice sums, i.e. lattice anisotropy of the 4th moment).  At edges and
+    # corners the error is larger (printed; measured on this grid: equibiaxial 0.88 .. 1.015, pure
+    # shear 0.56 .. 1.056; worst at the corner cut by the edge crack, 0.65 at the plate's corners).
+    nu = 0.3
+    grid = build_grid(make_scene(14, 12, nu=nu, cracks=[((0.95, -0.33), (0.42, -0.4))]))
+    consts = PDConstants.of(E, nu, H, grid.delta)
+    fac, mu, _ = surface_factors(grid, scheme="point")
+    x, y = grid.x[:, 0], grid.x[:, 1]
+    G = E / (2 * (1 + nu))
+    eps = 1e-3
+    L = lattice_sums(M)
+    B = consts.b_ip * H * math.pi * grid.delta**3 / 4
+    cases = {
+        "equibiaxial": ((x * eps, y * eps), E * H * eps**2 / (1 - nu),
+                        (4 * consts.a_ip + B * L["vxi"] / L["c4xi"]) / (4 * consts.a_ip + 8 * B / 3)),
+        "shear45": ((y * eps, x * eps), 2 * G * H * eps**2,
+                    (L["c2s2xi"] / (math.pi * M**3 / 12)) / (L["c4xi"] / (math.pi * M**3 / 4))),
+    }
+    full = np.diff(grid.fam_ptr)[: grid.n_real] == 36
+    assert full.sum() >= 4
+    for name, ((u, v), cont, interior) in cases.items():
+        U = np.zeros((grid.n_all, 5))
+        U[:, 0], U[:, 1] = u, v
+        r = ref.point_energy_density(grid, consts, fac, mu, U)["ip"] / cont
+        assert np.abs(r[full] / interior - 1).max() < 1e-12
+        print(f"\n[point scheme] {name}: interior {interior:.4f}, all points {r.min():.4f} .. {r.max():.4f}")
+        assert abs(interior - 1) > 0.01  # the interior is not exact for these fields (1.4%, 5.1%)

@@ -1,0 +1,319 @@
+"""Discretization: horizon sums, fictitious layers, mirror maps, families and crack masking.
+
+References: brute-force integer loops, Eq. 27 of the seed (volume factor), model-notes sections 3-4
+(sums, mirror signs), and an exact-arithmetic crack test (tests/reference.py, exact_bond_cut) with the
+conventions documented in pd_implicit.discretization.bond_cut.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+import os
+import sys
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, os.path.dirname(__file__))
+import reference as ref  # noqa: E402
+
+from pd_implicit.discretization import bond_cut, build_grid, horizon_offsets, volume_factor  # noqa: E402
+from pd_implicit.scene import Crack, Discretization, Load, Material, Plate, Scene, Support  # noqa: E402
+
+SS, CL = "simply_supported", "clamped"
+DX = 0.125
+
+
+def make_scene(nx=10, ny=9, dx=DX, m=3.015, cracks=(), supports=None, h=0.2):
+    sup = tuple(Support(edge=e, kind=k) for e, k in (supports or {}).items())
+    return Scene(plate=Plate(nx * dx, ny * dx, h), material=Material(E=1.0, nu=0.3),
+                 discretization=Discretization(spacing=dx, horizon=m),
+                 cracks=tuple(Crack(tuple(a), tuple(b)) for a, b in cracks), supports=sup,
+                 loads=(Load("pressure", 1.0),))
+
+
+# --------------------------------------------------------------- horizon and volume factor
+def test_horizon_sums_match_model_notes():
+    m = 3.015
+    di, dj, rho = horizon_offsets(m)
+    # brute force: integer offsets with 0 < |offset| < m + 1/2 (positive volume factor, Eq. 27)
+    brute = {(i, j) for i in range(-5, 6) for j in range(-5, 6) if 0 < i * i + j * j < (m + 0.5) ** 2}
+    assert set(zip(di.tolist(), dj.tolist())) == brute
+    assert len(brute) == 36                                    # model notes section 3
+    assert np.allclose(rho, np.hypot(di, dj), rtol=0, atol=1e-15)
+    ups = volume_factor(rho, m, 1.0)
+    # model notes section 3: sum upsilon = 0.967 pi m^2, sum upsilon xi = 1.018 * 2 pi m^3 / 3
+    assert round(float(ups.sum() / (math.pi * m * m)), 3) == 0.967
+    assert round(float((ups * rho).sum() / (2 * math.pi * m**3 / 3)), 3) == 1.018
+    # hand count: 20 offsets with xi <= m - 1/2 (=2.515) get 1; (2,2)x4, (3,0)x4, (3,1)x8 are partial
+    assert int((ups == 1.0).sum()) == 20
+    expect = 20 + 4 * (3.515 - math.sqrt(8)) + 4 * (3.515 - 3.0) + 8 * (3.515 - math.sqrt(10))
+    assert abs(ups.sum() - expect) < 1e-12
+
+
+def test_volume_factor_eq27():
+    # Eq. 27 with r = dx/2: 1 for xi <= delta - r, (delta + r - xi) / (2 r) between, 0 beyond delta + r
+    delta, dx = 0.3, 0.1
+    xi = np.array([0.1, 0.25, 0.27, 0.3, 0.33, 0.35, 0.4])
+    expect = np.array([1.0, 1.0, 0.8, 0.5, 0.2, 0.0, 0.0])
+    assert np.allclose(volume_factor(xi, delta, dx), expect, rtol=0, atol=1e-12)
+
+
+def test_offset_tables_of_grid():
+    g = build_grid(make_scene())
+    di, dj, rho = horizon_offsets(g.delta / g.dx)
+    assert np.allclose(g.off_xi, rho * g.dx)
+    assert np.allclose(g.off_c, di / rho) and np.allclose(g.off_s, dj / rho)
+    assert np.allclose(g.off_vol, g.h * g.dx**2 * ref.upsilon(rho * g.dx, g.delta, g.dx))
+    # every bond's stored offset agrees with the points' index difference
+    owner = np.repeat(np.arange(g.n_all), np.diff(g.fam_ptr))
+    d = g.ij[g.fam_j] - g.ij[owner]
+    assert np.array_equal(d[:, 0], di[g.fam_off]) and np.array_equal(d[:, 1], dj[g.fam_off])
+
+
+# --------------------------------------------------------------- layers and mirror maps
+SUPPORT_SETS = [
+    {},
+    {"bottom": SS, "top": SS},
+    {"left": SS, "right": CL},
+    {"left": SS, "bottom": SS, "right": SS, "top": SS},
+    {"left": CL, "bottom": SS, "top": CL},
+    {"right": SS, "top": SS},
+]
+
+
+def layer_width(m):
+    # ghosts at distance t dx (t = 1, 2, ...) from the edge point need t < m + 1/2 to be in a family
+    return max(t for t in range(1, 20) if t < m + 0.5)
+
+
+@pytest.mark.parametrize("m", [3.015, 2.0, 2.5])
+@pytest.mark.parametrize("supports", SUPPORT_SETS)
+def test_layers_only_beyond_supported_edges(supports, m):
+    nx, ny = 10, 9
+    g = build_grid(make_scene(nx, ny, m=m, supports=supports))
+    L = {e: (layer_width(m) if supports.get(e, "free") in (SS, CL) else 0)
+         for e in ("left", "right", "bottom", "top")}
+    expect = {(i, j) for i in range(-L["left"], nx + L["right"]) for j in range(-L["bottom"], ny + L["top"])}
+    got = {tuple(v) for v in g.ij.tolist()}
+    assert got == expect and len(got) == g.n_all          # no duplicates either
+    # plate points first, row-major, cell-centred
+    assert g.n_real == nx * ny
+    jj, ii = np.divmod(np.arange(g.n_real), nx)
+    assert np.array_equal(g.ij[: g.n_real], np.column_stack([ii, jj]))
+    W, Ln = nx * DX, ny * DX
+    assert np.allclose(g.x[:, 0], -W / 2 + (g.ij[:, 0] + 0.5) * DX)
+    assert np.allclose(g.x[:, 1], -Ln / 2 + (g.ij[:, 1] + 0.5) * DX)
+    ghost = g.x[g.n_real:]
+    inside = (np.abs(ghost[:, 0]) < W / 2) & (np.abs(ghost[:, 1]) < Ln / 2)
+    assert not inside.any()
+    # nothing beyond a free edge
+    for e, sel in (("left", ghost[:, 0] < -W / 2), ("right", ghost[:, 0] > W / 2),
+                   ("bottom", ghost[:, 1] < -Ln / 2), ("top", ghost[:, 1] > Ln / 2)):
+        assert sel.any() == (L[e] > 0), e
+
+
+# expected mirror signs (u, v, w, theta_x, theta_y), model notes section 4:
+# edge at y = const: w antisymmetric, theta_x = w_,y symmetric, theta_y = -w_,x antisymmetric;
+# in plane a roller: normal component v antisymmetric, tangential u symmetric.  Edge at x = const:
+# the rotations (and u, v) swap roles.
+SIGN_Y = (1, -1, -1, 1, -1)
+SIGN_X = (-1, 1, -1, -1, 1)
+
+
+@pytest.mark.parametrize("supports", SUPPORT_SETS[1:])
+def test_mirror_maps_and_signs(supports):
+    nx, ny = 10, 9
+    g = build_grid(make_scene(nx, ny, supports=supports))
+    W, Ln = nx * DX, ny * DX
+    assert np.array_equal(g.rep[: g.n_real], np.arange(g.n_real))
+    assert np.all(g.sign[: g.n_real] == 1.0)
+    for p in range(g.n_real, g.n_all):
+        x, y = g.x[p]
+        mx, my = x, y
+        sign = np.ones(5)
+        fixed = False
+        for edge, out, axis in (("left", x < -W / 2, 0), ("right", x > W / 2, 0),
+                                ("bottom", y < -Ln / 2, 1), ("top", y > Ln / 2, 1)):
+            if not out:
+                continue
+            kind = supports[edge]
+            if kind == CL:
+                fixed = True
+            # reflect about the edge line x = -+W/2 or y = -+L/2
+            if edge == "left":
+                mx = -W - x
+            elif edge == "right":
+                mx = W - x
+            elif edge == "bottom":
+                my = -Ln - y
+            else:
+                my = Ln - y
+            sign *= SIGN_X if axis == 0 else SIGN_Y
+        if fixed:
+            assert g.rep[p] == -1 and np.all(g.sign[p] == 0.0), p
+            continue
+        r = g.rep[p]
+        assert 0 <= r < g.n_real
+        assert np.allclose(g.x[r], (mx, my), rtol=0, atol=1e-12), p
+        assert np.array_equal(g.sign[p], sign), (p, g.sign[p], sign)
+    # images: every plate point's list = itself first, then exactly the ghosts mapped to it
+    for r in range(g.n_real):
+        im = g.img[g.img_ptr[r]:g.img_ptr[r + 1]]
+        assert im[0] == r
+        assert set(im[1:].tolist()) == set(np.flatnonzero(g.rep == r).tolist()) - {r}
+
+
+def test_mirror_reproduces_boundary_conditions():
+    # a field that satisfies the simply supported conditions w = 0, w_,yy = 0 on y = -L/2 (w odd in
+    # y' = y + L/2; theta_x = w_,y; theta_y = -w_,x) is continued exactly by the mirror map
+    nx, ny = 10, 9
+    g = build_grid(make_scene(nx, ny, supports={"bottom": SS, "left": SS}))
+    W, Ln = nx * DX, ny * DX
+    X, Y = g.x[:, 0] + W / 2, g.x[:, 1] + Ln / 2   # distances from the left / bottom edges
+    w = np.sin(1.3 * X) * np.sin(0.9 * Y)
+    # in plane: the normal component odd, the tangential one even about each edge
+    field = np.column_stack([np.sin(0.8 * X) * np.cos(0.6 * Y), np.cos(0.8 * X) * np.sin(0.6 * Y),
+                             w, 0.9 * np.sin(1.3 * X) * np.cos(0.9 * Y), -1.3 * np.cos(1.3 * X) * np.sin(0.9 * Y)])
+    mapped = ref.expand(g, field[: g.n_real])
+    assert np.allclose(mapped, field, rtol=0, atol=1e-12)
+    # ... and a field violating w = 0 at the edge is not
+    bad = field.copy()
+    bad[:, 2] += 1.0
+    assert not np.allclose(ref.expand(g, bad[: g.n_real]), bad, atol=1e-3)
+
+
+# --------------------------------------------------------------- families and crack masking
+def check_families(g):
+    """Grid families == brute-force exact families; symmetric; n_broken consistent."""
+    fam, broken, nofs = ref.exact_families(g, g.cracks)
+    for p in range(g.n_all):
+        got = g.fam_j[g.fam_ptr[p]:g.fam_ptr[p + 1]].tolist()
+        assert len(got) == len(set(got))
+        assert set(got) == fam[p], (p, g.ij[p], sorted(set(got) ^ fam[p]))
+        assert g.n_broken[p] == broken[p], p
+    for p in range(g.n_all):
+        for q in fam[p]:
+            assert p in fam[q]
+    return fam
+
+
+def plate_point(i, j, nx=10, ny=9):
+    return (-nx * DX / 2 + (i + 0.5) * DX, -ny * DX / 2 + (j + 0.5) * DX)
+
+
+RNG = np.random.default_rng(20261213)
+
+
+def random_crack(rng, box=0.5):
+    c = rng.uniform(-box, box, 2)
+    ang = rng.uniform(0, math.pi)
+    half = rng.uniform(0.1, 0.35)
+    d = half * np.array([math.cos(ang), math.sin(ang)])
+    return (tuple(c - d), tuple(c + d))
+
+
+CRACK_SETS = {
+    "none": ([], {}),
+    "random_1": ([random_crack(RNG)], {}),
+    "random_2": ([random_crack(RNG)], {"left": SS, "top": CL}),
+    "random_3": ([random_crack(RNG)], {"bottom": SS}),
+    "several_random": ([random_crack(RNG) for _ in range(3)], {"right": SS}),
+    "edge_crack_left": ([((-0.9, 0.02), (-0.1, 0.11))], {}),
+    "edge_crack_into_layer": ([((0.1, -0.8), (0.3, -0.2))], {"bottom": SS, "right": SS}),
+    "through_crack": ([((-0.9, -0.4), (0.9, 0.3))], {"left": SS, "right": SS}),
+    # the row j = 4 of points (y = 0.0625 - 0.0625 = 0) lies exactly on the crack line
+    "along_row": ([(plate_point(1, 4), plate_point(7, 4))], {}),
+    "along_row_off_points": ([((-0.33, plate_point(0, 4)[1]), (0.21, plate_point(0, 4)[1]))], {}),
+    "along_column": ([((plate_point(5, 0)[0], -0.9), (plate_point(5, 0)[0], 0.1))], {"bottom": SS}),
+    "end_on_point": ([((-0.41, -0.27), plate_point(5, 5))], {}),
+    "ends_on_points_diag": ([(plate_point(2, 1), plate_point(6, 5))], {}),
+    "end_on_bond_midpoint": ([((-0.37, 0.29), tuple(np.add(plate_point(4, 3), plate_point(5, 3)) / 2))], {}),
+    "end_on_diag_midpoint": ([((0.3, 0.4), tuple(np.add(plate_point(3, 3), plate_point(4, 4)) / 2))], {}),
+    "crossing_cracks": ([((-0.3, -0.3), (0.3, 0.3)), ((-0.3, 0.3), (0.3, -0.3))], {}),
+}
+
+
+@pytest.mark.parametrize("name", list(CRACK_SETS))
+def test_families_match_exact_brute_force(name):
+    cracks, supports = CRACK_SETS[name]
+    g = build_grid(make_scene(10, 9, cracks=cracks, supports=supports))
+    check_families(g)
+    if cracks:
+        assert g.n_broken.sum() > 0
+    else:
+        assert g.n_broken.sum() == 0
+
+
+def test_crack_along_row_semantics():
+    # conventions of bond_cut: points ON the crack line count as its left (positive) side.  The crack
+    # runs in +x along row j = 4 from i = 1 to i = 7, so the row sticks to the upper face:
+    g = build_grid(make_scene(10, 9, cracks=CRACK_SETS["along_row"][0]))
+    ij = {tuple(v): k for k, v in enumerate(g.ij.tolist())}
+    for i in range(1, 8):
+        p = ij[(i, 4)]
+        nbr = {tuple(g.ij[q]) for q in g.fam_j[g.fam_ptr[p]:g.fam_ptr[p + 1]]}
+        assert not any(jq < 4 for _, jq in nbr)                        # bonds downwards all cut
+        assert all(((i + di, 4 + dj) in nbr) for di, dj in [(1, 0), (-1, 0), (0, 1), (1, 1), (-1, 1)])
+    # bonds along the crack line stay; a bond from (4, 3) to (4, 5) crosses the crack: cut
+    p = ij[(4, 3)]
+    nbr = {tuple(g.ij[q]) for q in g.fam_j[g.fam_ptr[p]:g.fam_ptr[p + 1]]}
+    assert (4, 5) not in nbr and (4, 4) not in nbr and (3, 3) in nbr
+    # beyond the crack's end (i = 9 > 7) nothing is cut
+    p = ij[(9, 4)]
+    assert g.n_broken[p] == 0
+
+
+def test_crack_end_conventions():
+    # closed segment: the bond through the crack's end point is cut; beyond the end it is intact
+    cr = np.array([[0.0, 0.0, 1.0, 0.0]])
+    tol = 1e-12
+    assert bond_cut(1.0, -0.5, 1.0, 0.5, cr, tol)            # through the end (1, 0)
+    assert bond_cut(0.0, -0.5, 0.0, 0.5, cr, tol)            # through the start
+    assert not bond_cut(1.01, -0.5, 1.01, 0.5, cr, tol)
+    assert bond_cut(0.5, -0.5, 0.5, 0.5, cr, tol)
+    assert not bond_cut(0.2, 0.0, 0.8, 0.0, cr, tol)          # along the crack line
+    assert not bond_cut(0.5, 0.0, 0.5, 0.5, cr, tol)          # on-line point to the left side
+    assert bond_cut(0.5, 0.0, 0.5, -0.5, cr, tol)             # on-line point to the right side
+    assert not bond_cut(1.5, 0.0, 1.5, -0.5, cr, tol)         # on the line but beyond the end
+
+
+def test_bond_cut_exhaustive_integer_lattice():
+    # every bond between points of a 5x5 integer lattice against many integer-ended cracks: all
+    # degenerate configurations (collinear, ends on points, crossings at ends) occur; floats are
+    # exact here, so the numba test must agree with the exact one everywhere, in both bond directions
+    pts = [(i, j) for i in range(5) for j in range(5)]
+    bonds = list(itertools.combinations(pts, 2))
+    rng = np.random.default_rng(5)
+    ends = rng.integers(-1, 6, size=(120, 4))
+    ends = ends[(ends[:, 0] != ends[:, 2]) | (ends[:, 1] != ends[:, 3])]
+    n_cut = 0
+    for e in ends:
+        cr = e.astype(float)[None, :]
+        C = [((int(e[0]), int(e[1])), (int(e[2]), int(e[3])))]
+        for p, q in bonds:
+            exact = ref.exact_bond_cut(p, q, C)
+            assert bond_cut(p[0], p[1], q[0], q[1], cr, 1e-12) == exact, (e, p, q)
+            assert bond_cut(q[0], q[1], p[0], p[1], cr, 1e-12) == exact, (e, q, p)
+            n_cut += exact
+    assert 0 < n_cut < len(bonds) * len(ends)
+
+
+def test_exact_reference_is_exact():
+    # the exact reference distinguishes what a float test would blur: a point 1e-30 below the line
+    a, b = (Fraction(0), Fraction(0)), (Fraction(1), Fraction(0))
+    p = (Fraction(1, 2), Fraction(-1, 10**30))
+    assert ref.exact_bond_cut(p, (Fraction(1, 2), Fraction(1)), [(a, b)])
+    assert not ref.exact_bond_cut((Fraction(1, 2), Fraction(0)), (Fraction(1, 2), Fraction(1)), [(a, b)])
+
+
+def test_family_check_can_fail():
+    # a family with one bond removed by hand is caught by the brute-force comparison
+    g = build_grid(make_scene(10, 9))
+    g.fam_j = g.fam_j.copy()
+    p = 44
+    b0 = g.fam_ptr[p]
+    g.fam_j[b0] = g.fam_j[b0 + 1]    # duplicate a neighbour, lose another
+    with pytest.raises(AssertionError):
+        check_families(g)

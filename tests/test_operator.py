@@ -1,0 +1,238 @@
+"""The Numba Hessian assembly (pd_implicit.operator.assemble) against independent references.
+
+Reference = tests/reference.py: pure NumPy, written from model-notes sections 1-4 and the operator's
+docstring (dense linear maps theta = B u, s = S u, gamma = G u in the all-point space, the boundary map
+P from rep/sign, K_ref = P^T K_all P; and a direct, elementwise energy function Pi(u)).
+Grids are tiny (6x6 .. 8x10 points, nx != ny to catch x/y swaps).
+"""
+from __future__ import annotations
+
+import os
+import sys
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, os.path.dirname(__file__))
+import reference as ref  # noqa: E402
+
+from pd_implicit.correction import surface_factors  # noqa: E402
+from pd_implicit.discretization import build_grid  # noqa: E402
+from pd_implicit.material import PDConstants  # noqa: E402
+from pd_implicit.operator import assemble  # noqa: E402
+from pd_implicit.scene import Crack, Discretization, Load, Material, Plate, Scene, Support  # noqa: E402
+
+BLOCKS = ("in_plane", "out_of_plane")
+SS, CL = "simply_supported", "clamped"
+
+
+def make_scene(nx=8, ny=10, dx=0.125, h=0.2, nu=0.3, m=3.015, cracks=(), supports=None):
+    """Scene built directly (no load validation: free plates are allowed here)."""
+    sup = tuple(Support(edge=e, kind=k) for e, k in (supports or {}).items())
+    return Scene(plate=Plate(nx * dx, ny * dx, h), material=Material(E=1.0, nu=nu),
+                 discretization=Discretization(spacing=dx, horizon=m),
+                 cracks=tuple(Crack(tuple(a), tuple(b)) for a, b in cracks), supports=sup,
+                 loads=(Load("pressure", 1.0),))
+
+
+# plate [-0.5, 0.5] x [-0.625, 0.625] with dx = 0.125 (8 x 10 points)
+CASES = {
+    "free": dict(),
+    "free_interior_crack": dict(cracks=[((-0.2, 0.03), (0.2, 0.03))]),
+    "free_inclined_crack": dict(cracks=[((-0.27, -0.31), (0.22, 0.19))]),
+    "ss_all_edge_crack": dict(supports={"left": SS, "right": SS, "bottom": SS, "top": SS},
+                              cracks=[((-0.7, 0.05), (0.1, 0.05))]),
+    "mixed_inclined_crack": dict(supports={"left": SS, "right": CL, "top": SS},
+                                 cracks=[((-0.3, 0.2), (0.25, -0.1))]),
+    "clamped_edge_crack": dict(supports={"bottom": CL, "right": SS},
+                               cracks=[((0.06, 0.8), (-0.11, 0.2))]),
+}
+SCHEMES = ("point", "paper", "none")
+
+
+def factors(grid, scheme):
+    if scheme == "none":
+        return surface_factors(grid, enabled=False)[:2]
+    return surface_factors(grid, scheme=scheme)[:2]
+
+
+def rel_diff(K, Kr):
+    K = K.toarray() if hasattr(K, "toarray") else K
+    return np.abs(K - Kr).max() / np.abs(Kr).max()
+
+
+def setup(case, scheme, nu=0.3):
+    grid = build_grid(make_scene(nu=nu, **CASES[case]))
+    consts = PDConstants.of(1.0, nu, grid.h, grid.delta)
+    fac, mu = factors(grid, scheme)
+    return grid, consts, fac, mu
+
+
+# --------------------------------------------------------------- 1. reference assembly
+@pytest.mark.parametrize("scheme", SCHEMES)
+@pytest.mark.parametrize("case", list(CASES))
+def test_assembly_matches_dense_reference(case, scheme):
+    # expected: K_ref = P^T K_all P from the dense linear maps of tests/reference.py (independent code);
+    # the two differ only by round-off (summation order), ~1e-15 relative measured, 1e-12 asserted.
+    grid, consts, fac, mu = setup(case, scheme)
+    if CASES[case].get("cracks"):
+        assert grid.n_broken.sum() > 0
+    for block in BLOCKS:
+        K = assemble(grid, consts, fac, mu, block)
+        Kr = ref.reference_stiffness(grid, consts, fac, mu, block)
+        assert K.shape == Kr.shape == (grid.n_real * len(ref.BLOCKS[block]),) * 2
+        assert rel_diff(K, Kr) < 1e-12, (case, scheme, block)
+
+
+@pytest.mark.parametrize("case", ["free_inclined_crack", "ss_all_edge_crack", "mixed_inclined_crack"])
+def test_assembly_matches_reference_nu0(case):
+    # nu = 0: a_ip = -E h/4, a_b = -E h^3/48 (negative dilatation constants, model notes section 2)
+    grid, consts, fac, mu = setup(case, "point", nu=0.0)
+    assert consts.a_ip < 0 and consts.a_b < 0
+    for block in BLOCKS:
+        Kr = ref.reference_stiffness(grid, consts, fac, mu, block)
+        assert rel_diff(assemble(grid, consts, fac, mu, block), Kr) < 1e-12
+
+
+def test_assembly_independent_of_chunking():
+    # the parallel chunking is an implementation detail: one chunk and many chunks give the same K
+    grid, consts, fac, mu = setup("mixed_inclined_crack", "point")
+    for block in BLOCKS:
+        K1 = assemble(grid, consts, fac, mu, block, nchunks=1).toarray()
+        K7 = assemble(grid, consts, fac, mu, block, nchunks=7).toarray()
+        assert np.array_equal(K1, K7)
+
+
+def test_reference_comparison_can_fail():
+    # the comparison above is sensitive: (a) one entry perturbed by 1e-9 of max|K| is detected;
+    # (b) the same point factors averaged per bond (mu = 0.5 instead of 0) give a different K;
+    # (c) a flipped mirror sign of theta_x in the ghost layers gives a different K.
+    grid, consts, fac, mu = setup("mixed_inclined_crack", "point")
+    block = "out_of_plane"
+    K = assemble(grid, consts, fac, mu, block).toarray()
+    Kr = ref.reference_stiffness(grid, consts, fac, mu, block)
+    assert rel_diff(K, Kr) < 1e-12
+    Kp = K.copy()
+    i, j = 5, 17
+    Kp[i, j] += 1e-9 * np.abs(K).max()
+    Kp[j, i] = Kp[i, j]
+    assert rel_diff(Kp, Kr) > 1e-10
+    assert rel_diff(K, ref.reference_stiffness(grid, consts, fac, 0.5, block)) > 1e-6
+    ghosts = np.arange(grid.n_all) >= grid.n_real
+    assert (grid.rep[ghosts] >= 0).any()
+    sign_saved = grid.sign.copy()
+    try:
+        grid.sign[ghosts, 3] *= -1.0
+        Kbad = ref.reference_stiffness(grid, consts, fac, mu, block)
+    finally:
+        grid.sign[:] = sign_saved
+    assert rel_diff(K, Kbad) > 1e-6
+
+
+# --------------------------------------------------------------- 2. symmetry, rigid modes, definiteness
+def rigid_modes(grid, block):
+    """Rigid modes of an unsupported plate (model notes sections 1 and 6), point-major DOFs."""
+    x, y = grid.points[:, 0], grid.points[:, 1]
+    one, zero = np.ones_like(x), np.zeros_like(x)
+    if block == "in_plane":
+        modes = [(one, zero), (zero, one), (-y, x)]            # two translations, rotation
+    else:
+        modes = [(one, zero, zero), (y, one, zero), (x, zero, -one)]   # (w, theta_x, theta_y)
+    return np.column_stack([np.column_stack(m).ravel() for m in modes])
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+@pytest.mark.parametrize("case", ["free", "free_inclined_crack"])
+def test_free_plate_rigid_modes_and_no_spurious_zero_modes(case, scheme):
+    grid, consts, fac, mu = setup(case, scheme)
+    for block in BLOCKS:
+        K = assemble(grid, consts, fac, mu, block)
+        Kd = K.toarray()
+        # symmetric by construction (Hessian of a scalar energy): exact up to round-off
+        assert np.abs(Kd - Kd.T).max() <= 1e-13 * np.abs(Kd).max()
+        R = rigid_modes(grid, block)
+        # K r = 0 for rigid motions (stretches and shear strains vanish identically: model notes sec. 1)
+        res = np.abs(K @ R).max(axis=0) / (np.abs(Kd).max() * np.abs(R).max(axis=0))
+        assert res.max() < 1e-12, (block, res)
+        ev = np.linalg.eigvalsh(Kd)
+        lam = ev / ev[-1]
+        # exactly 3 zero eigenvalues: measured |lam_0..2| ~ 1e-16, lam_3 >= 4e-4 on these grids
+        assert np.all(np.abs(lam[:3]) < 1e-11), lam[:5]
+        assert lam[3] > 1e-5, lam[:5]
+        # positive semi-definite although a_ip, a_b < 0 (nu < 1/3)
+        assert lam[0] > -1e-11
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_positive_definite_with_supports(scheme):
+    # out of plane: two opposite simply supported edges hold every rigid mode (w = a + b x + c y with
+    # w = 0 on y = +-L/2 is zero); in plane: rollers on a y-edge and an x-edge (v = 0 and u = 0 there,
+    # one of the mirror maps' normal components is antisymmetric, so no rigid motion survives).
+    for supports, block in (({"bottom": SS, "top": SS}, "out_of_plane"),
+                            ({"left": SS, "bottom": SS}, "in_plane"),
+                            ({"left": SS, "bottom": SS}, "out_of_plane"),
+                            ({"top": CL}, "out_of_plane"), ({"top": CL}, "in_plane")):
+        grid = build_grid(make_scene(nx=6, ny=7, supports=supports))
+        consts = PDConstants.of(1.0, 0.3, grid.h, grid.delta)
+        fac, mu = factors(grid, scheme)
+        Kd = assemble(grid, consts, fac, mu, block).toarray()
+        assert np.abs(Kd - Kd.T).max() <= 1e-13 * np.abs(Kd).max()
+        ev = np.linalg.eigvalsh(Kd)
+        assert ev[0] > 1e-7 * ev[-1], (supports, block, ev[:3] / ev[-1])
+
+
+def test_two_opposite_rollers_leave_in_plane_translation():
+    # rollers on bottom and top only (v antisymmetric, u symmetric) do not hold u = const: exactly one
+    # zero eigenvalue, eigenvector u = 1 (a necessary consequence of the mirror map; cannot be PD)
+    grid = build_grid(make_scene(nx=6, ny=7, supports={"bottom": SS, "top": SS}))
+    consts = PDConstants.of(1.0, 0.3, grid.h, grid.delta)
+    fac, mu = factors(grid, "point")
+    Kd = assemble(grid, consts, fac, mu, "in_plane").toarray()
+    ev, vec = np.linalg.eigh(Kd)
+    assert abs(ev[0]) < 1e-11 * ev[-1] and ev[1] > 1e-5 * ev[-1]
+    t = np.zeros(Kd.shape[0])
+    t[0::2] = 1.0
+    assert abs(abs(vec[:, 0] @ t) / np.linalg.norm(t) - 1.0) < 1e-10
+
+
+# --------------------------------------------------------------- 3. finite-difference Hessian
+@pytest.mark.parametrize("case,scheme", [
+    (dict(), "point"),
+    (dict(supports={"left": SS, "top": CL, "bottom": SS}, cracks=[((-0.2, -0.04), (0.13, 0.17))]), "point"),
+    (dict(supports={"right": SS, "bottom": CL}, cracks=[((-0.4, 0.1), (0.05, -0.12))]), "paper"),
+])
+def test_fd_hessian_of_direct_energy(case, scheme):
+    # expected: the Hessian of the independently coded energy ref.energy (elementwise bond formulas,
+    # boundary map applied by gather u_all[p] = sign[p] u[rep[p]]), by 4-point central differences.
+    # Pi is quadratic, so the FD error is round-off only: ~1e-13 relative measured, 1e-9 asserted.
+    grid = build_grid(make_scene(nx=5, ny=6, dx=0.125, **case))
+    consts = PDConstants.of(1.0, 0.3, grid.h, grid.delta)
+    fac, mu = factors(grid, scheme)
+    rng = np.random.default_rng(7)
+    for block in BLOCKS:
+        K = assemble(grid, consts, fac, mu, block)
+        n = K.shape[0]
+        H = ref.fd_hessian(lambda U: ref.energy(grid, consts, fac, mu, block, U), n, h=1e-3, chunk=512)
+        assert np.abs(K.toarray() - H).max() < 1e-9 * np.abs(H).max(), block
+        # gradient at a random non-zero state: central difference of Pi along every DOF = K u0
+        u0 = rng.standard_normal(n)
+        hstep = 1e-4
+        E = np.eye(n) * hstep
+        grad = (ref.energy(grid, consts, fac, mu, block, u0[:, None] + E)
+                - ref.energy(grid, consts, fac, mu, block, u0[:, None] - E)) / (2 * hstep)
+        Ku = K @ u0
+        assert np.abs(grad - Ku).max() < 1e-8 * np.abs(Ku).max()
+        # Pi(u) = u^T K u / 2 exactly (no linear term, no missing factor 2)
+        assert abs(ref.energy(grid, consts, fac, mu, block, u0) - 0.5 * u0 @ Ku) < 1e-12 * abs(u0 @ Ku)
+
+
+def test_fd_check_can_fail():
+    # a K with the shear term left out (C_s = 0) is not the Hessian of the full energy
+    grid = build_grid(make_scene(nx=6, ny=6))
+    consts = PDConstants.of(1.0, 0.3, grid.h, grid.delta)
+    fac, mu = factors(grid, "point")
+    noshear = PDConstants(consts.a_ip, consts.b_ip, consts.a_b, consts.b_b, consts.d, 0.0)
+    K = assemble(grid, noshear, fac, mu, "out_of_plane")
+    u0 = np.random.default_rng(3).standard_normal(K.shape[0])
+    e_full = ref.energy(grid, consts, fac, mu, "out_of_plane", u0)
+    assert abs(e_full - 0.5 * u0 @ (K @ u0)) > 1e-3 * abs(e_full)
