@@ -1,0 +1,161 @@
+"""The command-line contract of shared/interface.md: files written, summary keys, overrides, exit codes."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import PRESSURE_SS, PRESSURE_SS_CRACK, TENSION_FREE, write_scene
+from pd_implicit.cli import main
+
+SUMMARY_KEYS = ("points", "dofs", "nnz", "blocks", "solver", "timings_s", "peak_memory_mb", "fracture")
+SOLVER_KEYS = ("method", "converged", "iterations", "relative_residual")
+TIMING_KEYS = ("discretize", "assemble", "solve", "fracture", "total")
+
+
+def _no_constant(name):
+    raise ValueError(f"non-finite constant {name} in the JSON")
+
+
+def read_json(path) -> dict:
+    """Load SUMMARY.json, refusing NaN / Infinity (JSON has no such values)."""
+    with open(path) as fh:
+        return json.load(fh, parse_constant=_no_constant)
+
+
+def solve(tmp_path, capsys, text, *extra):
+    out, js = tmp_path / "r.npz", tmp_path / "s.json"
+    code = main(["solve", write_scene(tmp_path, text), "--out", str(out), "--json", str(js), *extra])
+    cap = capsys.readouterr()
+    return code, cap, out, js
+
+
+def test_solve_writes_npz_and_summary(tmp_path, capsys):
+    code, cap, out, js = solve(tmp_path, capsys, PRESSURE_SS_CRACK)
+    assert code == 0, cap.err
+    assert "Traceback" not in cap.err
+    with np.load(out) as z:
+        pts, u = z["points"], z["u"]
+    n = 10 * 10  # 2.0 / 0.2 points per side, no fictitious layers
+    assert pts.shape == (n, 2) and u.shape == (n, 5)
+    assert np.all(np.isfinite(u)) and np.all(np.isfinite(pts))
+    # the plate's own points only: cell centres inside [-1, 1]^2
+    assert np.all(np.abs(pts) < 1.0)
+    s = read_json(js)
+    for k in SUMMARY_KEYS:
+        assert k in s, k
+    for k in SOLVER_KEYS:
+        assert k in s["solver"], k
+    for k in TIMING_KEYS:
+        assert k in s["timings_s"], k
+        assert s["timings_s"][k] >= 0.0
+    assert s["points"] == n
+    # out-of-plane loads only: one block of 3 DOFs per point (model-notes section 1)
+    assert s["blocks"] == ["out_of_plane"]
+    assert s["dofs"] == 3 * n
+    assert s["nnz"] > 0
+    assert s["solver"]["converged"] is True
+    assert s["solver"]["relative_residual"] <= 1e-10
+    assert isinstance(s["fracture"], list)
+    assert s["peak_memory_mb"] > 0
+    # the in-plane columns stay zero; the plate deflects along +z under +z pressure (loads.py)
+    assert np.all(u[:, :2] == 0.0) and u[:, 2].max() > 0.0
+    # the terminal summary is printed
+    assert "points" in cap.out and "solver" in cap.out
+
+
+def test_set_overrides_spacing(tmp_path, capsys):
+    code, cap, out, js = solve(tmp_path, capsys, PRESSURE_SS, "-q", "--set", "discretization.spacing=0.1")
+    assert code == 0, cap.err
+    s = read_json(js)
+    assert s["points"] == 20 * 20 and s["dofs"] == 3 * 400  # 2.0 / 0.1 per side
+    with np.load(out) as z:
+        assert z["points"].shape == (400, 2)
+    assert cap.out == ""  # -q prints nothing but errors
+
+
+def test_solver_option_overrides_scene(tmp_path, capsys):
+    # the scene asks for "direct"; --solver amg wins
+    code, cap, _out, js = solve(tmp_path, capsys, PRESSURE_SS, "-q", "--solver", "amg")
+    assert code == 0, cap.err
+    assert read_json(js)["solver"]["method"] == "amg"
+
+
+def test_not_converged_exits_3_and_still_writes(tmp_path, capsys):
+    # 40 x 40 points (4800 DOFs): AMG needs ~20 CG iterations for 1e-10 here; one iteration cannot reach 1e-12
+    text = PRESSURE_SS.replace("spacing = 0.2", "spacing = 0.05").replace(
+        "rtol = 1e-10", "rtol = 1e-12\nmax_iterations = 1")
+    code, cap, out, js = solve(tmp_path, capsys, text, "-q", "--solver", "amg")
+    assert code == 3
+    assert "Traceback" not in cap.err
+    s = read_json(js)
+    assert s["solver"]["converged"] is False
+    assert s["solver"]["relative_residual"] > 1e-12
+    with np.load(out) as z:
+        assert z["u"].shape == (1600, 5)
+        assert not bool(z["converged"])
+        assert np.all(np.isfinite(z["u"]))
+
+
+def test_unsupported_tension_removes_rigid_modes(tmp_path, capsys):
+    code, cap, out, js = solve(tmp_path, capsys, TENSION_FREE, "-q")
+    assert code == 0, cap.err
+    s = read_json(js)
+    n = 20 * 10
+    assert s["blocks"] == ["in_plane"] and s["dofs"] == 2 * n  # in-plane block: u, v per point
+    assert s["rigid_modes_removed"] is True
+    assert any("rigid" in note for note in s["notes"])
+    with np.load(out) as z:
+        u, pts = z["u"], z["points"]
+    assert np.all(u[:, 2:] == 0.0)
+    # L2-orthogonal to the rigid modes: zero mean u, v and zero mean rotation x v - y u
+    scale = np.abs(u[:, :2]).max()
+    assert abs(u[:, 0].mean()) < 1e-10 * scale
+    assert abs(u[:, 1].mean()) < 1e-10 * scale
+    assert abs(np.mean(pts[:, 0] * u[:, 1] - pts[:, 1] * u[:, 0])) < 1e-10 * scale
+    # pulled along x: the right half moves right (u = s x / E, positive traction pulls outward)
+    assert np.all(u[pts[:, 0] > 0.5, 0] > 0) and np.all(u[pts[:, 0] < -0.5, 0] < 0)
+
+
+def test_both_blocks(tmp_path, capsys):
+    text = PRESSURE_SS + '\n[[load]]\nkind = "edge_traction"\nedge = "top"\nvalue = 1.0\n' \
+        '[[support]]\nedge = "left"\nkind = "simply_supported"\n'
+    code, cap, out, js = solve(tmp_path, capsys, text, "-q")
+    assert code == 0, cap.err
+    s = read_json(js)
+    assert s["blocks"] == ["in_plane", "out_of_plane"] and s["dofs"] == 5 * 100
+    with np.load(out) as z:
+        u = z["u"]
+    assert np.abs(u[:, 1]).max() > 0 and np.abs(u[:, 2]).max() > 0
+
+
+def test_vtu_is_written(tmp_path, capsys):
+    vtu = tmp_path / "r.vtu"
+    code = main(["solve", write_scene(tmp_path, PRESSURE_SS), "-q", "--vtu", str(vtu)])
+    assert code == 0, capsys.readouterr().err
+    assert vtu.exists() and vtu.stat().st_size > 0
+
+
+def test_demo_runs_and_prints_summary(tmp_path, capsys):
+    js = tmp_path / "demo.json"
+    code = main(["demo", "--json", str(js)])
+    cap = capsys.readouterr()
+    assert code == 0, cap.err
+    assert "points" in cap.out and "solver" in cap.out
+    s = read_json(js)
+    assert s["blocks"] == ["out_of_plane"] and s["solver"]["converged"] is True
+    assert s["points"] == 80 * 80  # demo spacing 0.025 on the 2 x 2 plate
+
+
+def test_demo_print_scene(capsys):
+    assert main(["demo", "--print-scene"]) == 0
+    assert "[plate]" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv", [[], ["nosuchcommand"]])
+def test_bad_command_exits_2(argv, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    assert "Traceback" not in capsys.readouterr().err

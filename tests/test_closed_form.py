@@ -1,0 +1,294 @@
+"""Closed-form accuracy of uncracked plates, with the error falling under refinement.
+
+Every case solves at three spacings (span/20, span/40, span/80) and checks, at the finest, an error
+below 1 % and smaller than at the coarsest.  The measured errors and observed rates are printed
+(``pytest -s``) and tabulated in the README / docs.
+
+Geometry.  Cylindrical bending (cases a, b, d) has ``w = w(y)`` exactly when nu = 0 (the free edges
+x = +-W/2 then carry no M_xx, M_xy or Q_x), so the plate width does not enter the closed form; these
+cases use a strip W = L/4 (span L = 2 along y) to keep the finest solve (L/80) at 4,800 DOFs.
+The square plate (case c) is solved in full, 80 x 80 points at W/80.
+
+Where the model misses a closed form, the 1 % check is kept, unchanged, as a strict xfail with the
+reason; when the model is fixed those tests XPASS and fail the run, as a reminder to drop the marker.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pd_implicit.pipeline import run
+from pd_implicit.scene import load_scene_text
+
+E = 1.0e6
+KS = 5.0 / 6.0            # shear correction k_s, the interface's default
+P = 1.0                   # pressure p
+M = 1.0                   # edge moment per unit length
+S = 1.0                   # edge traction (normal stress)
+DIRECT_MAX_DOFS = 5000    # SciPy's SuperLU is slow above this (project brief); use AMG there
+
+
+def scene_text(*, width, length, thickness, nu, spacing, supports, loads, horizon=None) -> str:
+    disc = f"spacing = {spacing!r}" + (f"\nhorizon = {horizon!r}" if horizon else "")
+    text = f"""
+[plate]
+width = {width!r}
+length = {length!r}
+thickness = {thickness!r}
+[material]
+E = {E!r}
+nu = {nu!r}
+[discretization]
+{disc}
+[solver]
+method = "auto"
+rtol = 1e-10
+"""
+    for edge, kind in supports:
+        text += f'[[support]]\nedge = "{edge}"\nkind = "{kind}"\n'
+    for kind, edge, value in loads:
+        text += f'[[load]]\nkind = "{kind}"\nvalue = {value!r}\n' + (f'edge = "{edge}"\n' if edge else "")
+    return text
+
+
+def solve(**kw):
+    scene = load_scene_text(scene_text(**kw))
+    n = scene.nx * scene.ny * (3 if scene.blocks == ("out_of_plane",) else 2)
+    res = run(scene, method="direct" if n <= DIRECT_MAX_DOFS else "amg", fracture=False)
+    assert res.converged
+    return res
+
+
+def rates(errors):
+    """Observed orders log2(e_i / e_{i+1}) between successive halvings of the spacing."""
+    return [math.log2(a / b) if a > 0 and b > 0 else float("nan") for a, b in zip(errors, errors[1:])]
+
+
+def table(case, ns, vals, refs, errs):
+    print(f"\n{case}")
+    for n, v, r, e in zip(ns, vals, refs, errs):
+        print(f"  spacing = span/{n:<3d} value {v:.6e}  reference {r:.6e}  error {e:+.4%}")
+    print("  observed orders:", ", ".join(f"{p:.2f}" for p in rates([abs(e) for e in errs])))
+
+
+# --------------------------------------------------------------------------- references
+def beam_ss_pressure(y, L, h):
+    """Simply supported Timoshenko beam (plate strip, nu = 0, D = E h^3/12) under uniform p, s = y + L/2:
+    w = p s (L^3 - 2 L s^2 + s^3) / (24 D) + p s (L - s) / (2 k_s G h)   (Timoshenko & Woinowsky-Krieger,
+    Theory of Plates and Shells, sec. 1-2; the shear term is M(s)/(k_s G h), Wang, Reddy & Lee 2000,
+    "Shear Deformable Beams and Plates", ch. 4).  w_max = 5 p L^4/(384 D) + p L^2/(8 k_s G h)."""
+    D, G, s = E * h**3 / 12.0, E / 2.0, y + L / 2.0
+    return P * s * (L**3 - 2 * L * s**2 + s**3) / (24 * D) + P * s * (L - s) / (2 * KS * G * h)
+
+
+def beam_clamped_pressure(y, L, h):
+    """Clamped-clamped Timoshenko beam under uniform p (nu = 0):
+    w = p s^2 (L - s)^2 / (24 D) + p s (L - s) / (2 k_s G h), i.e. w_EB + (M(s) - M(0))/(k_s G h)
+    (Wang, Reddy & Lee 2000, ch. 4); w_max = p L^4/(384 D) + p L^2/(8 k_s G h)."""
+    D, G, s = E * h**3 / 12.0, E / 2.0, y + L / 2.0
+    return P * s**2 * (L - s) ** 2 / (24 * D) + P * s * (L - s) / (2 * KS * G * h)
+
+
+def beam_edge_moment(y, L, h):
+    """Uniform bending moment M (no shear force, so no shear deflection), simply supported at y = +-L/2:
+    w'' = -M/D, w = M (L^2/4 - y^2) / (2 D), w_max = M L^2 / (8 D)."""
+    D = E * h**3 / 12.0
+    return M * (L**2 / 4.0 - y**2) / (2 * D)
+
+
+def navier_mindlin(x, y, a, b, h, nu, terms=201):
+    """Simply supported rectangle a x b under uniform p.  Kirchhoff: Navier series
+    w_K = 16 p / (pi^6 D) sum_{m,n odd} sin(m pi X/a) sin(n pi Y/b) / (m n (m^2/a^2 + n^2/b^2)^2)
+    (Timoshenko & Woinowsky-Krieger, sec. 28, eq. 133), X = x + a/2, Y = y + b/2, D = E h^3/(12(1-nu^2)).
+    Mindlin: w_M = w_K + M_K / (k_s G h) with the Marcus moment M_K = (M_xx + M_yy)/(1+nu) = -D lap w_K
+    = 16 p / pi^4 sum sin sin / (m n (m^2/a^2 + n^2/b^2))  (Wang, Reddy & Lee 2000, ch. 6, exact for
+    simply supported polygonal plates).  Truncation at 201 terms: < 1e-5 relative at the centre."""
+    D, G = E * h**3 / (12 * (1 - nu**2)), E / (2 * (1 + nu))
+    k = np.arange(1, terms + 1, 2, dtype=float)
+    sx = np.sin(np.pi * np.outer(x + a / 2, k) / a) / k            # (N, K)
+    sy = np.sin(np.pi * np.outer(y + b / 2, k) / b) / k
+    q = (k[:, None] / a) ** 2 + (k[None, :] / b) ** 2              # (K, K)
+    wk = 16 * P / (np.pi**6 * D) * np.einsum("im,mn,in->i", sx, 1.0 / q**2, sy)
+    mk = 16 * P / np.pi**4 * np.einsum("im,mn,in->i", sx, 1.0 / q, sy)
+    return wk + mk / (KS * G * h)
+
+
+def centre_index(points):
+    return int(np.argmin(np.hypot(points[:, 0], points[:, 1])))
+
+
+# --------------------------------------------------------------------------- cylindrical bending
+SPANS = (20, 40, 80)
+L_SPAN, W_STRIP = 2.0, 0.5
+
+
+def cylindrical(kind, load, ref, h, ns=SPANS):
+    """Solve the strip at span/n, return (values, references, centre errors, field errors)."""
+    vals, refs, errs, field = [], [], [], []
+    for n in ns:
+        res = solve(width=W_STRIP, length=L_SPAN, thickness=h, nu=0.0, spacing=L_SPAN / n,
+                    supports=[("bottom", kind), ("top", kind)], loads=load)
+        pts, w = res.grid.points, res.u[:, 2]
+        wr = ref(pts[:, 1], L_SPAN, h)
+        k = centre_index(pts)
+        vals.append(w[k])
+        refs.append(wr[k])
+        errs.append(w[k] / wr[k] - 1.0)
+        field.append(np.abs(w - wr).max() / np.abs(wr).max())
+    return vals, refs, errs, field
+
+
+def check_converges(errs, field):
+    assert abs(errs[-1]) < 0.01 and field[-1] < 0.01
+    assert abs(errs[-1]) < abs(errs[0]) and field[-1] < field[0]
+
+
+@pytest.mark.parametrize("h", [0.1, 0.5], ids=["L/h=20", "L/h=4"])
+def test_a_cylindrical_bending_pressure_simply_supported(h):
+    vals, refs, errs, field = cylindrical("simply_supported", [("pressure", None, P)], beam_ss_pressure, h)
+    table(f"(a) nu=0 SS top/bottom, pressure, L/h={L_SPAN / h:.0f}: w at the centre", SPANS, vals, refs, errs)
+    print("  field max-norm errors:", ", ".join(f"{e:.4%}" for e in field))
+    check_converges(errs, field)
+
+
+def test_b_cylindrical_bending_edge_moment():
+    h = 0.1
+    load = [("edge_moment", "top", M), ("edge_moment", "bottom", M)]
+    vals, refs, errs, field = cylindrical("simply_supported", load, beam_edge_moment, h)
+    table("(b) nu=0 SS top/bottom, edge moments M on top and bottom, L/h=20", SPANS, vals, refs, errs)
+    print("  field max-norm errors:", ", ".join(f"{e:.4%}" for e in field))
+    # sign (loads.py, interface.md): a positive edge moment bends the plate like a positive pressure: w > 0
+    assert all(v > 0 for v in vals)
+    check_converges(errs, field)
+
+
+def test_d_clamped_error_falls():
+    # measured: +45.7 %, +38.5 %, +23.3 % at span/20, /40, /80 (too flexible), see the xfail below
+    vals, refs, errs, field = cylindrical("clamped", [("pressure", None, P)], beam_clamped_pressure, 0.1)
+    table("(d) nu=0 clamped top/bottom, pressure, L/h=20", SPANS, vals, refs, errs)
+    assert abs(errs[2]) < abs(errs[1]) < abs(errs[0])
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "clamped = zero-displacement fictitious layer; operator.py counts a plate-ghost bond only in the "
+    "plate end's energy (ghosts carry no energy), so bonds into the clamped layer have half weight and "
+    "the plate is too flexible: +23 % at span/80 (L/h=20), converging slowly"))
+def test_d_clamped_within_1_percent():
+    vals, refs, errs, field = cylindrical("clamped", [("pressure", None, P)], beam_clamped_pressure, 0.1,
+                                          ns=(20, 80))
+    check_converges(errs, field)
+
+
+# --------------------------------------------------------------------------- square, Navier + Mindlin
+def navier_case(horizon, ns):
+    a = b = 2.0
+    h, nu = 0.1, 0.3
+    vals, refs, errs = [], [], []
+    for n in ns:
+        res = solve(width=a, length=b, thickness=h, nu=nu, spacing=a / n, horizon=horizon,
+                    supports=[(e, "simply_supported") for e in ("left", "right", "bottom", "top")],
+                    loads=[("pressure", None, P)])
+        pts, w = res.grid.points, res.u[:, 2]
+        k = centre_index(pts)
+        wr = navier_mindlin(pts[k:k + 1, 0], pts[k:k + 1, 1], a, b, h, nu)[0]
+        vals.append(w[k])
+        refs.append(wr)
+        errs.append(w[k] / wr - 1.0)
+    table(f"(c) nu=0.3 square, SS all edges, pressure, L/h=20, horizon {horizon or 3.015}", ns, vals, refs, errs)
+    return errs
+
+
+def test_navier_reference_against_tabulated_coefficient():
+    # Timoshenko & Woinowsky-Krieger Table 8 (b/a = 1): w_max = 0.00406 p a^4 / D (Kirchhoff)
+    a, h, nu = 2.0, 1e-4, 0.3   # so thin that the Mindlin term is negligible (k_s G h term / w_K ~ 1e-8)
+    D = E * h**3 / (12 * (1 - nu**2))
+    w0 = navier_mindlin(np.zeros(1), np.zeros(1), a, a, h, nu)[0]
+    # the table gives 3 significant digits: the coefficient is known to +-0.000005
+    assert w0 * D / (P * a**4) == pytest.approx(0.00406, abs=0.000005)
+
+
+def test_c_navier_mindlin_square_isotropic_horizon():
+    # horizon 3.5 dx: a family whose discrete moments are isotropic (sum c^4 xi V / sum c^2 s^2 xi V = 2.998,
+    # continuum 3); measured: -3.30 %, -0.61 %, -0.17 % at W/20, /40, /80
+    errs = navier_case(3.5, SPANS)
+    assert abs(errs[-1]) < 0.01 and abs(errs[-1]) < abs(errs[0])
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "default horizon 3.015 dx: the 36-neighbour family is anisotropic (sum c^4 xi V / sum c^2 s^2 xi V = "
+    "3.16, continuum 3), which the uniform-field surface correction does not remove; the square plate "
+    "comes out +0.55 %, +2.33 %, +2.64 % at W/20, /40, /80: the error grows with refinement"))
+def test_c_navier_mindlin_square_default_horizon():
+    errs = navier_case(None, (20, 40))
+    assert abs(errs[-1]) < abs(errs[0]) and abs(errs[-1]) < 0.01
+
+
+@pytest.mark.xfail(strict=True, reason="the default 36-neighbour family is not isotropic (ratio 3.16)")
+def test_default_family_is_isotropic():
+    # continuum: int cos^4 / int cos^2 sin^2 over the circle = (3 pi/4) / (pi/4) = 3; the b-terms of the
+    # energy give C_1111 / C_1122 in this ratio, so any other value changes the effective Poisson ratio
+    from pd_implicit.discretization import horizon_offsets, volume_factor
+
+    di, dj, rho = horizon_offsets(3.015)
+    c, s, ups = di / rho, dj / rho, volume_factor(rho, 3.015, 1.0)
+    ratio = np.sum(c**4 * rho * ups) / np.sum(c**2 * s**2 * rho * ups)
+    assert ratio == pytest.approx(3.0, rel=0.01)
+
+
+# --------------------------------------------------------------------------- in-plane tension
+TENSION_NS = (20, 40, 80)   # spacing = W/n on a W x L = 2 x 1 plate
+
+
+def tension(n, horizon=None, nu=0.3):
+    W, L = 2.0, 1.0
+    res = solve(width=W, length=L, thickness=0.1, nu=nu, spacing=W / n, horizon=horizon, supports=[],
+                loads=[("edge_traction", "left", S), ("edge_traction", "right", S)])
+    pts, u = res.grid.points, res.u
+    # plane stress, uniaxial s along x; rigid modes removed (zero means, zero mean rotation), so
+    # u = s x / E, v = -nu s y / E on the centred plate
+    ur, vr = S * pts[:, 0] / E, -nu * S * pts[:, 1] / E
+    l2 = math.sqrt(np.sum((u[:, 0] - ur) ** 2 + (u[:, 1] - vr) ** 2) / np.sum(ur**2 + vr**2))
+    return res, l2
+
+
+def test_e_unsupported_tension_rigid_modes_removed_and_error_falls():
+    errs = []
+    for n in TENSION_NS:
+        res, l2 = tension(n)
+        assert res.blocks["in_plane"].rigid_modes_removed
+        u, pts = res.u, res.grid.points
+        scale = np.abs(u[:, :2]).max()
+        assert abs(u[:, 0].mean()) < 1e-10 * scale and abs(u[:, 1].mean()) < 1e-10 * scale
+        assert abs(np.mean(pts[:, 0] * u[:, 1] - pts[:, 1] * u[:, 0])) < 1e-10 * scale
+        errs.append(l2)
+    print("\n(e) unsupported 2 x 1 plate, tractions on left/right, nu=0.3: relative L2 error of (u, v)")
+    for n, e in zip(TENSION_NS, errs):
+        print(f"  spacing = W/{n:<3d} L2 error {e:.4%}")
+    print("  observed orders:", ", ".join(f"{p:.2f}" for p in rates(errs)))
+    assert errs[2] < errs[1] < errs[0]
+    # Regression bound, not an accuracy claim: measured 6.20 %, 3.19 %, 2.11 %.  The floor comes from the
+    # interior Poisson contraction of the default family (eps_yy = -0.2805 s/E instead of -0.3 s/E, see
+    # test_e_interior_poisson_ratio); the 1 % claim is test_e_unsupported_tension_within_1_percent.
+    assert errs[2] < 0.025
+
+
+@pytest.mark.xfail(strict=True, reason="default family anisotropic (test_default_family_is_isotropic): "
+                                       "L2 error 2.1 % at W/80")
+def test_e_unsupported_tension_within_1_percent():
+    _res, l2 = tension(80)
+    assert l2 < 0.01
+
+
+@pytest.mark.xfail(strict=True, reason="default family anisotropic: interior eps_yy = -0.2805 s/E (nu = 0.3) "
+                                       "and +0.025 s/E (nu = 0)")
+@pytest.mark.parametrize("nu", [0.0, 0.3])
+def test_e_interior_poisson_ratio(nu):
+    # uniaxial stress s along x: eps_yy = -nu s / E (plane stress); measured in the middle half of the plate,
+    # by a least-squares slope of v against y, at W/40
+    res, _ = tension(40, nu=nu)
+    pts, u = res.grid.points, res.u
+    mid = (np.abs(pts[:, 0]) < 0.5) & (np.abs(pts[:, 1]) < 0.25)
+    eyy = np.polyfit(pts[mid, 1], u[mid, 1], 1)[0]
+    assert eyy * E / S == pytest.approx(-nu, abs=0.01 * max(nu, 0.3))
