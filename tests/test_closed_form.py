@@ -172,9 +172,9 @@ def test_d_clamped_error_falls():
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "clamped = zero-displacement fictitious layer; operator.py counts a plate-ghost bond only in the "
-    "plate end's energy (ghosts carry no energy), so bonds into the clamped layer have half weight and "
-    "the plate is too flexible: +23 % at span/80 (L/h=20), converging slowly"))
+    "clamped = zero-displacement fictitious layer: the rotations there are zero instead of continuing the "
+    "plate's rotation field, so plate points within a horizon of the edge see a reduced edge curvature (a "
+    "partly hinged edge): +46 %, +38 %, +23 %, +13 % at span/20, /40, /80, /160 (L/h=20), order ~0.5-0.9"))
 def test_d_clamped_within_1_percent():
     vals, refs, errs, field = cylindrical("clamped", [("pressure", None, P)], beam_clamped_pressure, 0.1,
                                           ns=(20, 80))
