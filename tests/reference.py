@@ -7,9 +7,10 @@ shear strain and the boundary map ``u_all = P u_free`` are re-derived here.
 
 Two independent code paths are provided:
 
-* :func:`reference_stiffness` builds the energy as dense linear maps in the ALL-point space
-  (dilatations ``theta = B u_all``, bond stretches ``s = S u_all``, shear strains ``g = G u_all``),
-  forms ``K_all`` = Hessian of the quadratic form and returns ``P^T K_all P``;
+* :func:`reference_stiffness` builds the energy as linear maps in the ALL-point space
+  (dilatations ``theta = B u_all``, bond stretches ``s = S u_all``, shear strains ``g = G u_all``;
+  S and G stored sparse only for speed), forms the dense ``K_all`` = Hessian of the quadratic form
+  and returns the dense ``P^T K_all P``;
 * :func:`point_energy_density` / :func:`energy` evaluate the energy directly from displacements
   (elementwise formulas on bond arrays, batched over trailing axes), for finite differences and for
   the uniform-field (surface-correction) checks.
@@ -94,13 +95,17 @@ def expand(grid, u_free5):
 
 
 # ------------------------------------------------------------------ path 1: dense linear maps
-def reference_stiffness(grid, consts, fac, mu, block, *, return_all=False):
-    """K_ref = P^T K_all P (dense), K_all = Hessian of Pi in the all-point space of one block."""
+def reference_stiffness(grid, consts, fac, mu, block, *, return_all=False, dilatation=True):
+    """K_ref = P^T K_all P (dense), K_all = Hessian of Pi in the all-point space of one block.
+
+    ``dilatation=False`` drops the a theta^2 term (the bond-only operator)."""
     comps = BLOCKS[block]
     nc = len(comps)
     n_all = grid.x.shape[0]
     N = n_all * nc
     a, b, d, cs = block_constants(consts, block)
+    if not dilatation:
+        a = 0.0
     A = grid.dx * grid.dx
     k, j, o = plate_bonds(grid)
     xi, c, s, V = bond_geometry(grid, k, j)

@@ -122,10 +122,20 @@ SIGN_Y = (1, -1, -1, 1, -1)
 SIGN_X = (-1, 1, -1, -1, 1)
 
 
-@pytest.mark.parametrize("supports", SUPPORT_SETS[1:])
-def test_mirror_maps_and_signs(supports):
+# symmetry plane (solution even about the edge): w even, theta_x = w_,y even / odd, theta_y = -w_,x
+# odd / even, normal in-plane component odd, tangential even
+SYM_Y = (1, -1, 1, -1, 1)
+SYM_X = (-1, 1, 1, 1, -1)
+SYM = "symmetry"
+
+
+@pytest.mark.parametrize("supports,mirror", [(s, None) for s in SUPPORT_SETS[1:]]
+                         + [({"right": SS, "top": SS}, {"left": SYM, "bottom": SYM}),
+                            ({"right": CL}, {"bottom": SYM})])
+def test_mirror_maps_and_signs(supports, mirror):
     nx, ny = 10, 9
-    g = build_grid(make_scene(nx, ny, supports=supports))
+    g = build_grid(make_scene(nx, ny, supports=supports), mirror=mirror)
+    supports = dict(supports, **(mirror or {}))
     W, Ln = nx * DX, ny * DX
     assert np.array_equal(g.rep[: g.n_real], np.arange(g.n_real))
     assert np.all(g.sign[: g.n_real] == 1.0)
@@ -150,7 +160,10 @@ def test_mirror_maps_and_signs(supports):
                 my = -Ln - y
             else:
                 my = Ln - y
-            sign *= SIGN_X if axis == 0 else SIGN_Y
+            if kind == SYM:
+                sign *= SYM_X if axis == 0 else SYM_Y
+            else:
+                sign *= SIGN_X if axis == 0 else SIGN_Y
         if fixed:
             assert g.rep[p] == -1 and np.all(g.sign[p] == 0.0), p
             continue
@@ -306,6 +319,61 @@ def test_exact_reference_is_exact():
     p = (Fraction(1, 2), Fraction(-1, 10**30))
     assert ref.exact_bond_cut(p, (Fraction(1, 2), Fraction(1)), [(a, b)])
     assert not ref.exact_bond_cut((Fraction(1, 2), Fraction(0)), (Fraction(1, 2), Fraction(1)), [(a, b)])
+
+
+def test_edge_crack_at_mirrored_edge_independent_of_protrusion():
+    # A simply supported edge is modelled by mirroring the plate into the fictitious layer, so the
+    # cracked plate seen by a plate point is the plate plus its mirror image: an edge crack
+    # perpendicular to the edge continues into the layer as its own reflection.  The bonds of the
+    # plate points must therefore not depend on how far the user lets the crack stick out beyond the
+    # edge ("an end outside the plate makes an edge crack", shared/interface.md).
+    # Expected: identical families for a protrusion of 0.01 and of 0.6 (> delta + dx/2 = 0.44).
+    fams = []
+    for ext in (0.01, 0.6):
+        g = build_grid(make_scene(10, 8, cracks=[((-0.625 - ext, 0.0), (-0.2, 0.0))],
+                                  supports={"left": SS, "right": SS}))
+        fams.append([set(g.fam_j[g.fam_ptr[p]:g.fam_ptr[p + 1]].tolist()) for p in range(g.n_real)])
+    differ = [p for p in range(len(fams[0])) if fams[0][p] != fams[1][p]]
+    assert not differ, f"{len(differ)} plate points' families depend on the crack's protrusion"
+
+
+NARROW = """
+[plate]
+width = 0.25
+length = 1.0
+thickness = 0.1
+[material]
+E = 1.0
+nu = 0.3
+[discretization]
+spacing = 0.125
+[[support]]
+edge = "left"
+kind = "simply_supported"
+[[support]]
+edge = "right"
+kind = "simply_supported"
+[[load]]
+kind = "pressure"
+value = 1.0
+"""
+
+
+def test_plate_narrower_than_layer_is_rejected_or_mapped():
+    # a plate only 2 cells wide between two simply supported edges (layer width 3 at m = 3.015):
+    # the interface contract wants invalid input reported as a SceneError (exit 2, one line), or
+    # else a valid grid whose ghosts map to their mirror images (y unchanged, x mirrored, possibly
+    # after repeated reflection).  An IndexError from build_grid is neither.
+    from pd_implicit.scene import SceneError, load_scene_text
+    try:
+        scene = load_scene_text(NARROW)
+    except SceneError:
+        return
+    g = build_grid(scene)
+    ghosts = np.arange(g.n_real, g.n_all)
+    r = g.rep[ghosts]
+    assert np.all((r >= 0) & (r < g.n_real))
+    assert np.allclose(g.x[r, 1], g.x[ghosts, 1])
 
 
 def test_family_check_can_fail():

@@ -7,6 +7,7 @@ Grids are tiny (6x6 .. 8x10 points, nx != ny to catch x/y swaps).
 """
 from __future__ import annotations
 
+import inspect
 import os
 import sys
 
@@ -92,6 +93,45 @@ def test_assembly_matches_reference_nu0(case):
     for block in BLOCKS:
         Kr = ref.reference_stiffness(grid, consts, fac, mu, block)
         assert rel_diff(assemble(grid, consts, fac, mu, block), Kr) < 1e-12
+
+
+def test_assembly_matches_reference_with_symmetry_mirrors():
+    # symmetry planes (build_grid(mirror=...)) are just other rep/sign maps: same comparison
+    grid = build_grid(make_scene(supports={"right": SS, "top": CL}, cracks=[((-0.6, -0.2), (0.1, 0.12))]),
+                      mirror={"left": "symmetry", "bottom": "symmetry"})
+    consts = PDConstants.of(1.0, 0.3, grid.h, grid.delta)
+    for scheme in ("point", "paper"):
+        fac, mu = factors(grid, scheme)
+        for block in BLOCKS:
+            Kr = ref.reference_stiffness(grid, consts, fac, mu, block)
+            assert rel_diff(assemble(grid, consts, fac, mu, block), Kr) < 1e-12
+
+
+@pytest.mark.parametrize("m", [2.0, 4.2])
+def test_assembly_matches_reference_other_horizons(m):
+    # other horizons (different layer widths, stencil radius 2 delta, slot counts)
+    grid = build_grid(make_scene(nx=9, ny=10, m=m, supports={"left": SS, "bottom": SS, "top": CL},
+                                 cracks=[((-0.2, -0.3), (0.3, 0.1))]))
+    consts = PDConstants.of(1.0, 0.3, grid.h, grid.delta)
+    fac, mu = factors(grid, "point")
+    for block in BLOCKS:
+        Kr = ref.reference_stiffness(grid, consts, fac, mu, block)
+        assert rel_diff(assemble(grid, consts, fac, mu, block), Kr) < 1e-12
+
+
+@pytest.mark.skipif("dilatation" not in inspect.signature(assemble).parameters,
+                    reason="assemble(..., dilatation=False) not available in this version")
+@pytest.mark.parametrize("case", ["free_inclined_crack", "mixed_inclined_crack"])
+def test_bond_only_operator_matches_reference(case):
+    # dilatation=False: the energy without the a theta^2 terms (reference with a = 0)
+    grid, consts, fac, mu = setup(case, "point")
+    for block in BLOCKS:
+        Kr = ref.reference_stiffness(grid, consts, fac, mu, block, dilatation=False)
+        K = assemble(grid, consts, fac, mu, block, dilatation=False)
+        assert rel_diff(K, Kr) < 1e-12
+        # ... and differs from the full K (out of plane the shear entries dominate max|K|: the
+        # dilatation part is ~2e-4 of it here, measured)
+        assert rel_diff(K, ref.reference_stiffness(grid, consts, fac, mu, block)) > 1e-5
 
 
 def test_assembly_independent_of_chunking():
