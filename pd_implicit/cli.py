@@ -17,6 +17,7 @@ COMMANDS = [
     ("solve", "solve", "solve a scene file"),
     ("demo", "demo", "solve the embedded demo scene (central crack under pressure)"),
     ("bench", "bench", "benchmark assembly and solve of the out-of-plane block"),
+    ("crosscheck", "crosscheck", "solve a scene implicitly and by ADR and compare the two"),
 ]
 
 EXIT_OK, EXIT_INPUT, EXIT_NOT_CONVERGED = 0, 2, 3

@@ -18,7 +18,7 @@ from .loads import load_vector, rigid_modes
 from .material import PDConstants
 from .operator import assemble
 from .scene import EDGES, Scene, SceneError
-from .solvers import SolveResult, SolverError, solve
+from .solvers import AUTO_DIRECT_MAX_DOFS, SolveResult, SolverError, solve
 
 
 @dataclass
@@ -120,18 +120,43 @@ def _pin_dofs(grid: Grid, block: str) -> np.ndarray:
     return np.array([a * nc, b * nc, c * nc])
 
 
-def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: float) -> BlockSolution:
+def _matrix_free(scene: Scene, grid: Grid, block: str, consts=None, fac=None, mu=None):
+    """The matrix-free operator of a block for ADR (factors recomputed when not given)."""
+    from .forces import MatrixFreeOperator
+
+    if fac is None or mu is None:
+        fac, mu, _ = surface_factors(grid, enabled=scene.discretization.surface_correction)
+    if consts is None:
+        mat = scene.material
+        consts = PDConstants.of(mat.E, mat.nu, scene.plate.thickness, grid.delta, mat.shear_correction)
+    return MatrixFreeOperator(grid, consts, fac, mu, block)
+
+
+def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: float, *,
+                consts=None, fac=None, mu=None, precond_operator=None) -> BlockSolution:
+    """Solve one block.  ``method="adr"`` integrates with the matrix-free internal force
+    (:mod:`pd_implicit.forces`; K only supplies the Gerschgorin mass); ``consts``, ``fac``, ``mu``
+    are then reused when given, else recomputed from the scene."""
     nc = 3 if block == "out_of_plane" else 2
     R = rigid_modes(grid, block)
     unsupported = all(scene.support_kind(e) == "free" for e in EDGES)
-    kw = dict(B=R, maxiter=scene.solver.max_iterations, blocksize=nc)
+    kw = dict(B=R, maxiter=scene.solver.max_iterations, blocksize=nc, precond_operator=precond_operator)
+    mf = _matrix_free(scene, grid, block, consts, fac, mu) if method == "adr" else None
     if not unsupported:
+        if mf is not None:
+            kw["adr_options"] = {"operator": mf}
         return BlockSolution(block, K, f, solve(K, f, method, rtol, **kw))
     # self-equilibrated load on a free plate: pin 3 DOFs, solve, project the rigid modes out
     pins = _pin_dofs(grid, block)
     keep = np.setdiff1d(np.arange(K.shape[0]), pins)
     Kr = K[keep][:, keep].tocsr()
     kw["B"] = R[keep]
+    if precond_operator is not None:
+        kw["precond_operator"] = precond_operator[keep][:, keep].tocsr()
+    if mf is not None:
+        from .forces import ReducedOperator
+
+        kw["adr_options"] = {"operator": ReducedOperator(mf, keep)}
     res = solve(Kr, f[keep], method, rtol, **kw)
     u = np.zeros(K.shape[0])
     u[keep] = res.u
@@ -170,6 +195,10 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
         say(f"assembling the {block.replace('_', '-')} block")
         K = assemble(grid, consts, fac, mu, block)
         f = load_vector(scene, grid, block)
+        # AMG builds its hierarchy on the bond-only operator (one-horizon stencil, half the nonzeros)
+        Kp = None
+        if method == "amg" or (method == "auto" and K.shape[0] > AUTO_DIRECT_MAX_DOFS):
+            Kp = assemble(grid, consts, fac, mu, block, dilatation=False)
         timings["assemble"] += time.perf_counter() - t
         t = time.perf_counter()
         say(f"solving {K.shape[0]} DOFs ({method})")

@@ -1,0 +1,144 @@
+"""ADR (pd_implicit.adr) reaches the implicit solution of the same discrete system.
+
+Expected values: the direct (SuperLU) solution of the assembled K, and the a-priori bound that a
+residual-based stop implies, computed independently here from a dense eigen-decomposition:
+for K_r (the system actually solved: K, or K with the pinned DOFs removed on an unsupported plate)
+``||u_adr - u_direct|| <= (||r_adr|| + ||r_direct||) / lambda_min(K_r)``, r = f - K u (exact for SPD K_r).
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+from conftest import PRESSURE_SS_CRACK, TENSION_FREE, write_scene
+from pd_implicit.adr import default_maxiter, solve_adr
+from pd_implicit.cli import main
+from pd_implicit.pipeline import _pin_dofs, run
+from pd_implicit.scene import load_scene_text
+from pd_implicit.solvers import SolverError
+
+MOMENT_SS_CRACK = PRESSURE_SS_CRACK.replace('''[[load]]
+kind = "pressure"
+value = 1.0''', '''[[load]]
+kind = "edge_moment"
+edge = "top"
+value = 1.0
+[[load]]
+kind = "edge_moment"
+edge = "bottom"
+value = 1.0''')
+assert "edge_moment" in MOMENT_SS_CRACK
+
+# unsupported plate, self-equilibrated tractions, a crack that does not split it (pinned-DOF path)
+TRACTION_FREE_CRACK = TENSION_FREE + """
+[[crack]]
+start = [-0.3, 0.05]
+end = [0.3, 0.05]
+"""
+
+# supported in plane: rollers on left and bottom, traction on right and top, an inclined crack
+TRACTION_SS_CRACK = TENSION_FREE.replace('edge = "left"', 'edge = "top"') + """
+[[support]]
+edge = "left"
+kind = "simply_supported"
+[[support]]
+edge = "bottom"
+kind = "simply_supported"
+[[crack]]
+start = [-0.35, -0.2]
+end = [0.25, 0.15]
+"""
+
+
+@pytest.mark.parametrize("text", [PRESSURE_SS_CRACK, MOMENT_SS_CRACK, TRACTION_SS_CRACK, TRACTION_FREE_CRACK],
+                         ids=["pressure", "edge_moment", "edge_traction", "edge_traction_free"])
+def test_adr_matches_direct_within_rtol_bound(text):
+    scene = load_scene_text(text)
+    rtol = scene.solver.rtol
+    rd = run(scene, method="direct")
+    ra = run(scene, method="adr")
+    assert ra.converged and ra.blocks, [b.result.notes for b in ra.blocks.values()]
+    for name, bd in rd.blocks.items():
+        res = ra.blocks[name].result
+        assert res.method == "adr" and res.iterations > 10
+        K, f = bd.K, bd.f
+        ud, ua = bd.result.u, res.u
+        keep = np.arange(K.shape[0])
+        if bd.rigid_modes_removed:
+            keep = np.setdiff1d(keep, _pin_dofs(rd.grid, name))
+        # ADR stopped on the matrix-free residual of the system it solved (K_r); in the assembled K it
+        # is the same to rounding.  (On the pinned free plate the pipeline reports the residual of the
+        # full system, which includes the pin reactions, so it is only checked on the kept rows.)
+        nf = np.linalg.norm(f[keep])
+        assert np.linalg.norm((f - K @ ua)[keep]) <= rtol * nf * (1 + 1e-6)
+        if not bd.rigid_modes_removed:
+            assert res.relative_residual <= rtol
+        # the bound a residual stop implies (module docstring), with the exact lowest eigenvalue
+        Kr = K[keep][:, keep].toarray()
+        lam_min = sla.eigvalsh(Kr, subset_by_index=[0, 0])[0]
+        assert lam_min > 0
+        r_a = np.linalg.norm((f - K @ ua)[keep])
+        r_d = np.linalg.norm((f - K @ ud)[keep])
+        err = np.linalg.norm(ua - ud)
+        assert err <= (r_a + r_d) / lam_min
+        # ... and it is a real test: the error is of the size rtol implies, not zero
+        assert err > 1e-3 * rtol * np.linalg.norm(ud)
+        # the ADR error estimate (slowest-mode analysis, adr docstring) is within a factor 2
+        rel = err / np.linalg.norm(ud)
+        est = res.adr_info["error_estimate"]
+        assert 0.5 * rel <= est <= 2.0 * rel
+
+
+def test_capped_run_reports_not_converged_and_exits_3(tmp_path, capsys):
+    path = write_scene(tmp_path, PRESSURE_SS_CRACK)
+    out, js = tmp_path / "r.npz", tmp_path / "s.json"
+    code = main(["solve", path, "--solver", "adr", "--set", "solver.max_iterations=5",
+                 "--out", str(out), "--json", str(js)])
+    cap = capsys.readouterr()
+    assert code == 3
+    assert "Traceback" not in cap.err and "not converged" in cap.err
+    with open(js) as fh:
+        s = json.load(fh)
+    assert s["solver"]["converged"] is False and s["solver"]["method"] == "adr"
+    assert s["solver"]["iterations"] == 5
+    assert any("iteration cap of 5" in n and "max_iterations" in n for n in s["notes"])
+    with np.load(out) as z:
+        h = z["residual_history_out_of_plane"]
+        assert not z["converged"]
+        assert np.all(np.isfinite(z["u"]))
+    # residual at steps 0..5; step 0 is u = 0, so the relative residual is exactly 1
+    assert h.shape == (6,) and abs(h[0] - 1.0) < 1e-12 and h[-1] < 1.0
+
+
+def test_history_progress_and_cap_message(capsys):
+    scene = load_scene_text(PRESSURE_SS_CRACK)
+    rd = run(scene, method="direct")
+    b = rd.blocks["out_of_plane"]
+    res = solve_adr(b.K, b.f, 1e-6, progress=True, progress_every=1)
+    err = capsys.readouterr().err
+    assert "adr" in err  # the tqdm bar, forced on (it is off when stderr is not a terminal)
+    assert res.converged and len(res.residual_history) == res.iterations + 1
+    assert res.residual_history[-1] == res.relative_residual <= 1e-6
+    # no bar when not asked and stderr is not a terminal (as under pytest)
+    solve_adr(b.K, b.f, 1e-3)
+    assert capsys.readouterr().err == ""
+    capped = solve_adr(b.K, b.f, 1e-12, maxiter=3)
+    assert not capped.converged and capped.iterations == 3
+    assert "raise [solver] max_iterations" in capped.notes[0]
+    assert default_maxiter(10) == 200_000 and default_maxiter(10**6) == 4 * 10**6
+
+
+def test_zero_load_and_singular_mass():
+    scene = load_scene_text(PRESSURE_SS_CRACK)
+    b = run(scene, method="direct").blocks["out_of_plane"]
+    r = solve_adr(b.K, np.zeros_like(b.f), 1e-8)
+    assert r.converged and r.iterations == 0 and not np.any(r.u)
+    lam = np.ones_like(b.f)
+    lam[3] = 0.0
+    with pytest.raises(SolverError, match="singular"):
+        solve_adr(b.K, b.f, 1e-8, mass=lam)
+    with pytest.raises(ValueError, match="rtol"):
+        solve_adr(b.K, b.f, 0.0)

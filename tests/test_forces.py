@@ -1,0 +1,134 @@
+"""The matrix-free internal force equals the assembled Hessian times u (same energy, same P).
+
+Expected values: the assembled K of ``pd_implicit.operator`` (itself checked against an independent
+NumPy energy in test_operator.py).  Both are exact for this quadratic energy, so K u and the
+matrix-free gradient agree to rounding: the brief asks for 1e-12 relative on random u.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pd_implicit.correction import surface_factors
+from pd_implicit.discretization import build_grid
+from pd_implicit.forces import MatrixFreeOperator, ReducedOperator, abs_rowsum, internal_force
+from pd_implicit.material import PDConstants
+from pd_implicit.operator import assemble
+from pd_implicit.scene import load_scene_text
+
+# A 10 x 8 plate with every kind of edge (clamped left, simply supported bottom and top, free right),
+# an interior crack off the grid lines and an edge crack from the free edge: exercises mirrored and fixed
+# ghosts, corner ghosts, cut bonds and truncated families.
+MIXED = """
+[plate]
+width = 1.0
+length = 0.8
+thickness = 0.1
+[material]
+E = 1.0e6
+nu = 0.3
+[discretization]
+spacing = 0.1
+[[crack]]
+start = [-0.25, 0.03]
+end = [0.21, 0.03]
+[[crack]]
+start = [0.6, -0.17]
+end = [0.3, -0.17]
+[[support]]
+edge = "left"
+kind = "clamped"
+[[support]]
+edge = "bottom"
+kind = "simply_supported"
+[[support]]
+edge = "top"
+kind = "simply_supported"
+[[load]]
+kind = "pressure"
+value = 1.0
+"""
+
+FREE = """
+[plate]
+width = 0.6
+length = 0.5
+thickness = 0.2
+[material]
+E = 2.0e5
+nu = 0.25
+[discretization]
+spacing = 0.1
+[[load]]
+kind = "edge_moment"
+edge = "left"
+value = 1.0
+[[load]]
+kind = "edge_moment"
+edge = "right"
+value = 1.0
+"""
+
+
+def _setup(text, scheme="point", enabled=True):
+    scene = load_scene_text(text)
+    grid = build_grid(scene)
+    fac, mu, _ = surface_factors(grid, scheme=scheme, enabled=enabled)
+    consts = PDConstants.of(scene.material.E, scene.material.nu, scene.plate.thickness, grid.delta)
+    return grid, consts, fac, mu
+
+
+@pytest.mark.parametrize("text", [MIXED, FREE], ids=["mixed_edges_cracks", "free_plate"])
+@pytest.mark.parametrize("scheme", ["point", "paper", "none"])
+@pytest.mark.parametrize("block", ["in_plane", "out_of_plane"])
+def test_matrix_free_equals_K_times_u(text, scheme, block):
+    grid, consts, fac, mu = _setup(text, scheme if scheme != "none" else "point", enabled=scheme != "none")
+    K = assemble(grid, consts, fac, mu, block)
+    op = MatrixFreeOperator(grid, consts, fac, mu, block)
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        u = rng.standard_normal(K.shape[0])
+        ref = K @ u
+        got = op.matvec(u)
+        assert np.linalg.norm(got - ref) <= 1e-12 * np.linalg.norm(ref)
+    # 2-D input keeps its shape; the one-shot wrapper gives the same
+    u2 = u.reshape(grid.n_real, -1)
+    assert op.matvec(u2).shape == u2.shape
+    np.testing.assert_array_equal(internal_force(grid, consts, fac, mu, block, u), op.matvec(u))
+
+
+def test_mu_zero_asymmetry_matters():
+    # With point factors (mu = 0) the factor of bond k-j differs between k's and j's energy near edges.
+    # A kernel that used one end's factor for both would still be exact in the bulk; this checks the
+    # test scene really has such bonds (so the equality above is a real test of the per-end bookkeeping).
+    grid, consts, fac, mu = _setup(MIXED)
+    assert mu == 0.0
+    k = np.repeat(np.arange(grid.n_all), np.diff(grid.fam_ptr))[: grid.fam_ptr[grid.n_real]]
+    j = grid.fam_j[: grid.fam_ptr[grid.n_real]]
+    assert np.max(np.abs(fac[k, 2] - fac[j, 2])) > 1e-3
+
+
+def test_reduced_operator_and_rowsum():
+    grid, consts, fac, mu = _setup(FREE)
+    K = assemble(grid, consts, fac, mu, "out_of_plane")
+    op = MatrixFreeOperator(grid, consts, fac, mu, "out_of_plane")
+    keep = np.setdiff1d(np.arange(K.shape[0]), [0, 7, 20])
+    u = np.random.default_rng(1).standard_normal(keep.size)
+    ref = K[keep][:, keep] @ u
+    got = ReducedOperator(op, keep).matvec(u)
+    assert np.linalg.norm(got - ref) <= 1e-12 * np.linalg.norm(ref)
+    # Gerschgorin sums: matrix-free path assembles once; equals |K| row sums computed densely
+    dense = np.abs(K.toarray()).sum(axis=1)
+    np.testing.assert_allclose(op.diag_abs_rowsum(), dense, rtol=1e-14)
+    np.testing.assert_allclose(abs_rowsum(K), dense, rtol=1e-14)
+
+
+def test_validation_errors():
+    grid, consts, fac, mu = _setup(FREE)
+    with pytest.raises(ValueError, match="block"):
+        MatrixFreeOperator(grid, consts, fac, mu, "bending")
+    with pytest.raises(ValueError, match="fac"):
+        MatrixFreeOperator(grid, consts, fac[:-1], mu, "in_plane")
+    op = MatrixFreeOperator(grid, consts, fac, mu, "in_plane")
+    with pytest.raises(ValueError, match="entries"):
+        op.matvec(np.zeros(5))

@@ -1,0 +1,189 @@
+"""ADR against the implicit path on the seed's central-crack scene, at equal accuracy.
+
+Scene (seed section 4.1): W = L = 2, E = 1e6, nu = 0.3, p0 = 1, simply supported top and bottom, central
+crack 2a/W = 0.3, horizon 3.015 dx; thickness h = W / (2 ratio) for ratio = W/2h in --ratios; grids of
+n x n points (--grids).
+
+Per case:
+
+* implicit: ``pipeline.run(scene, method=--implicit)`` at rtol 1e-8 gives the reference K1 (mean over the
+  scene's default domains, left tip; the scene is symmetric) and max |w|;
+* ADR: :func:`pd_implicit.adr.solve_adr` on the same K (for the Gerschgorin mass) with the matrix-free
+  force, to rtol 1e-8, keeping snapshots of u at every half decade of residual; K1 is computed at each
+  snapshot.  "Equal accuracy" = the first snapshot whose K1 is within 0.1% of the implicit K1 (and whose
+  max |w| is within 0.1%): its step count and time are reported next to the implicit solve time.
+  The ADR run stops at --adr-seconds of wall time; a run that stops there reports the residual
+  reached and an extrapolated step count to rtol 1e-8 from the last decade's convergence rate,
+  labelled as extrapolated.
+
+Times are wall-clock seconds of the solve only (the assembly of K, needed by both for different
+reasons, is listed separately).  Usage::
+
+    python3 validation/adr_vs_implicit.py --grids 80 160 --ratios 2 6 10 50 [--threads 1]
+
+Results are printed as a table and appended to validation/results/adr_vs_implicit.jsonl.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import os
+import platform
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, ROOT)
+
+SCENE = """
+[plate]
+width = 2.0
+length = 2.0
+thickness = {h}
+[material]
+E = 1.0e6
+nu = 0.3
+[discretization]
+spacing = {dx}
+horizon = 3.015
+[[crack]]
+start = [-0.3, 0.0]
+end = [0.3, 0.0]
+[[support]]
+edge = "bottom"
+kind = "simply_supported"
+[[support]]
+edge = "top"
+kind = "simply_supported"
+[[load]]
+kind = "pressure"
+value = 1.0
+[solver]
+rtol = 1e-8
+"""
+
+SNAPSHOTS = [10.0 ** (-k / 2) for k in range(2, 17)]   # 1e-1 ... 1e-8
+
+
+def k1_of(result_like, u_block):
+    from pd_implicit.fracture import fracture_parameters
+
+    u = np.zeros_like(result_like.u)
+    u[:, 2:5] = u_block.reshape(-1, 3)
+    fr = fracture_parameters(dataclasses.replace(result_like, u=u))
+    return fr[0]["K1_mean"], float(np.max(np.abs(u[:, 2])))
+
+
+def one_case(n, ratio, implicit, adr_seconds, acc):
+    from pd_implicit.adr import solve_adr
+    from pd_implicit.forces import MatrixFreeOperator
+    from pd_implicit.material import PDConstants
+    from pd_implicit.pipeline import run
+    from pd_implicit.scene import load_scene_text
+
+    h = 2.0 / (2.0 * ratio)
+    scene = load_scene_text(SCENE.format(h=h, dx=2.0 / n))
+    r_i = run(scene, method=implicit)
+    blk = r_i.blocks["out_of_plane"]
+    K1_ref = r_i.fracture[0]["K1_mean"]
+    w_ref = float(np.max(np.abs(r_i.u[:, 2])))
+    rows = [{"grid": n, "ratio": ratio, "h": h, "dofs": blk.K.shape[0], "method": blk.result.method,
+             "converged": blk.result.converged, "iterations": blk.result.iterations,
+             "seconds": r_i.timings["solve"], "assemble_s": r_i.timings["assemble"],
+             "residual": blk.result.relative_residual, "K1": K1_ref, "w_max": w_ref, "dK1": 0.0, "dw": 0.0}]
+    mat = scene.material
+    consts = PDConstants.of(mat.E, mat.nu, h, r_i.grid.delta, mat.shear_correction)
+    t = time.perf_counter()
+    op = MatrixFreeOperator(r_i.grid, consts, r_i.factors, r_i.mu, "out_of_plane")
+    t_op = time.perf_counter() - t
+    res = solve_adr(blk.K, blk.f, 1e-8, operator=op, snapshots=SNAPSHOTS, time_limit=adr_seconds,
+                    progress=False)
+    steps_s = res.seconds / max(res.iterations, 1)
+    hit = None
+    for thr, it, sec, u in res.adr_info["snapshots"]:
+        K1, w = k1_of(r_i, u)
+        dK, dw = abs(K1 - K1_ref) / abs(K1_ref), abs(w - w_ref) / w_ref
+        if hit is None and dK <= acc and dw <= acc:
+            hit = {"threshold": thr, "iterations": it, "seconds": sec, "K1": K1, "w_max": w, "dK1": dK, "dw": dw}
+    K1, w = k1_of(r_i, res.u)
+    final = {"grid": n, "ratio": ratio, "h": h, "dofs": blk.K.shape[0], "method": "adr",
+             "converged": res.converged, "iterations": res.iterations, "seconds": res.seconds,
+             "setup_s": t_op, "ms_per_step": 1e3 * steps_s, "residual": res.relative_residual,
+             "K1": K1, "w_max": w, "dK1": abs(K1 - K1_ref) / abs(K1_ref), "dw": abs(w - w_ref) / w_ref,
+             "error_estimate": res.adr_info.get("error_estimate"), "omega_min2": res.adr_info.get("omega_min2"),
+             "notes": res.notes}
+    if not res.converged:
+        hist = np.asarray(res.residual_history)
+        m = len(hist)
+        k0 = max(0, m - max(m // 10, 50))
+        rate = (math.log(hist[-1]) - math.log(hist[k0])) / max(m - 1 - k0, 1)
+        if rate < 0:
+            final["extrapolated_steps_to_rtol"] = int(m + math.log(1e-8 / hist[-1]) / rate)
+            final["extrapolated_seconds_to_rtol"] = final["extrapolated_steps_to_rtol"] * steps_s
+    rows.append(dict(final, method="adr (rtol 1e-8)"))
+    if hit is not None:
+        rows.append(dict(final, method=f"adr (K1 to {acc:.1%})", converged=True, iterations=hit["iterations"],
+                         seconds=hit["seconds"], residual=hit["threshold"], K1=hit["K1"], w_max=hit["w_max"],
+                         dK1=hit["dK1"], dw=hit["dw"]))
+    else:
+        rows.append(dict(final, method=f"adr (K1 to {acc:.1%})", converged=False,
+                         note="not reached within the run"))
+    return rows
+
+
+def fmt(r):
+    conv = "" if r.get("converged", True) else " (stopped)"
+    return (f"{r['grid']:>5d}^2 {r['ratio']:>5g} {r['method']:>20s} {r['iterations']:>9,d} {r['seconds']:>9.2f} "
+            f"{r['residual']:>9.1e} {r['K1']:>11.5e} {r['dK1']:>9.1e} {r['w_max']:>11.5e} {r['dw']:>9.1e}{conv}")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--grids", type=int, nargs="+", default=[80, 160])
+    ap.add_argument("--ratios", type=float, nargs="+", default=[2, 6, 10, 50])
+    ap.add_argument("--implicit", default="auto", choices=["auto", "amg", "direct"])
+    ap.add_argument("--adr-seconds", type=float, default=900.0, help="wall-time cap of one ADR run")
+    ap.add_argument("--accuracy", type=float, default=1e-3, help="relative K1 agreement that counts as equal")
+    ap.add_argument("--threads", type=int, default=None, help="numba threads (default: numba's)")
+    ap.add_argument("--out", default=os.path.join(HERE, "results", "adr_vs_implicit.jsonl"))
+    args = ap.parse_args(argv)
+    import numba
+
+    if args.threads:
+        numba.set_num_threads(args.threads)
+    load = os.getloadavg()[0]
+    print(f"machine: {platform.machine()} {os.cpu_count()} cores, numba threads {numba.get_num_threads()}, "
+          f"load average at start {load:.1f} (other jobs running: timings are noisy, compare ratios)")
+    print(f"{'grid':>7} {'W/2h':>5} {'method':>20} {'iters':>9} {'time s':>9} {'resid':>9} {'K1':>11} "
+          f"{'dK1':>9} {'w_max':>11} {'dw':>9}", flush=True)
+    # warm-up: compile every kernel on a tiny grid so no timing includes JIT
+    one_case(20, 2, args.implicit, 30, args.accuracy)
+    os.makedirs(os.path.dirname(args.out), exist_ok=True)
+    for n in args.grids:
+        for ratio in args.ratios:
+            rows = one_case(n, ratio, args.implicit, args.adr_seconds, args.accuracy)
+            for r in rows:
+                print(fmt(r), flush=True)
+            a = rows[1]
+            extra = ""
+            if "extrapolated_steps_to_rtol" in a:
+                extra = (f"  [extrapolated, not measured: ~{a['extrapolated_steps_to_rtol']:,} steps, "
+                         f"~{a['extrapolated_seconds_to_rtol']:.0f} s to rtol 1e-8]")
+            eq = rows[2]
+            ratio_t = eq["seconds"] / rows[0]["seconds"] if eq.get("converged") and rows[0]["seconds"] > 0 else None
+            print(f"        ADR {a['ms_per_step']:.2f} ms/step; error estimate {a['error_estimate']:.1e}; "
+                  f"time ratio ADR/implicit at equal accuracy: "
+                  f"{'n/a' if ratio_t is None else f'{ratio_t:.1f}x'}{extra}", flush=True)
+            with open(args.out, "a") as fh:
+                for r in rows:
+                    fh.write(json.dumps(dict(r, load_average=os.getloadavg()[0],
+                                             threads=numba.get_num_threads()), default=str) + "\n")
+
+
+if __name__ == "__main__":
+    main()
