@@ -292,3 +292,34 @@ def test_e_interior_poisson_ratio(nu):
     mid = (np.abs(pts[:, 0]) < 0.5) & (np.abs(pts[:, 1]) < 0.25)
     eyy = np.polyfit(pts[mid, 1], u[mid, 1], 1)[0]
     assert eyy * E / S == pytest.approx(-nu, abs=0.01 * max(nu, 0.3))
+
+
+# --------------------------------------------------------------------------- unsupported plate, pure bending
+def test_f_unsupported_plate_under_edge_moments():
+    # free plate, equal moments M on left and right (self-equilibrated), nu = 0: pure bending, no shear force,
+    # M_xx = M, M_yy = 0, so w = -M x^2 / (2 E I) (+ rigid modes), theta_x = w_,y = 0, theta_y = -w_,x = M x / (E I),
+    # EI = E h^3 / 12 (beam theory; Timoshenko & Woinowsky-Krieger sec. 1-2).  The solver returns the solution
+    # L2-orthogonal (over the 3 DOFs per point) to the rigid modes; the closed form is projected the same way.
+    # measured on this 2 x 0.5 strip: L2 errors of w 2.10 %, 0.41 %, 0.22 % at W/20, /40, /80; on a 2 x 1 plate
+    # 2.51 %, 0.87 %, 0.70 % (nu = 0.3 there: 4.30 %, 2.06 %, 1.53 %), the spurious anticlastic curvature of the
+    # anisotropic default family (test_default_family_is_isotropic) grows with the plate's extent along y
+    from pd_implicit.loads import rigid_modes
+
+    W, L, h = 2.0, 0.5, 0.1   # a 2 x 0.5 strip: with nu = 0 the length along y does not enter the closed form
+    EI = E * h**3 / 12.0
+    errs = []
+    for n in (20, 40, 80):
+        res = solve(width=W, length=L, thickness=h, nu=0.0, spacing=W / n, supports=[],
+                    loads=[("edge_moment", "left", M), ("edge_moment", "right", M)])
+        assert res.blocks["out_of_plane"].rigid_modes_removed
+        x = res.grid.points[:, 0]
+        ref = np.column_stack([-M * x**2 / (2 * EI), np.zeros_like(x), M * x / EI]).ravel()
+        R = rigid_modes(res.grid, "out_of_plane")
+        ref = (ref - R @ np.linalg.lstsq(R, ref, rcond=None)[0]).reshape(-1, 3)
+        w = res.u[:, 2]
+        errs.append(math.sqrt(np.sum((w - ref[:, 0]) ** 2) / np.sum(ref[:, 0] ** 2)))
+    print("\n(f) unsupported 2 x 0.5 plate, edge moments on left/right, nu=0: relative L2 error of w")
+    for n, e in zip((20, 40, 80), errs):
+        print(f"  spacing = W/{n:<3d} L2 error {e:.4%}")
+    print("  observed orders:", ", ".join(f"{p:.2f}" for p in rates(errs)))
+    assert errs[-1] < 0.01 and errs[-1] < errs[0]
