@@ -185,19 +185,21 @@ def test_d_clamped_within_1_percent():
 def navier_case(horizon, ns):
     a = b = 2.0
     h, nu = 0.1, 0.3
-    vals, refs, errs = [], [], []
+    vals, refs, errs, field = [], [], [], []
     for n in ns:
         res = solve(width=a, length=b, thickness=h, nu=nu, spacing=a / n, horizon=horizon,
                     supports=[(e, "simply_supported") for e in ("left", "right", "bottom", "top")],
                     loads=[("pressure", None, P)])
         pts, w = res.grid.points, res.u[:, 2]
         k = centre_index(pts)
-        wr = navier_mindlin(pts[k:k + 1, 0], pts[k:k + 1, 1], a, b, h, nu)[0]
+        wr = navier_mindlin(pts[:, 0], pts[:, 1], a, b, h, nu)
         vals.append(w[k])
-        refs.append(wr)
-        errs.append(w[k] / wr - 1.0)
+        refs.append(wr[k])
+        errs.append(w[k] / wr[k] - 1.0)
+        field.append(np.abs(w - wr).max() / np.abs(wr).max())
     table(f"(c) nu=0.3 square, SS all edges, pressure, L/h=20, horizon {horizon or 3.015}", ns, vals, refs, errs)
-    return errs
+    print("  field max-norm errors:", ", ".join(f"{e:.4%}" for e in field))
+    return errs, field
 
 
 def test_navier_reference_against_tabulated_coefficient():
@@ -212,8 +214,9 @@ def test_navier_reference_against_tabulated_coefficient():
 def test_c_navier_mindlin_square_isotropic_horizon():
     # horizon 3.5 dx: a family whose discrete moments are isotropic (sum c^4 xi V / sum c^2 s^2 xi V = 2.998,
     # continuum 3); measured: -3.30 %, -0.61 %, -0.17 % at W/20, /40, /80
-    errs = navier_case(3.5, SPANS)
+    errs, field = navier_case(3.5, SPANS)
     assert abs(errs[-1]) < 0.01 and abs(errs[-1]) < abs(errs[0])
+    assert field[-1] < 0.01 and field[-1] < field[0]
 
 
 @pytest.mark.xfail(strict=True, reason=(
@@ -221,7 +224,7 @@ def test_c_navier_mindlin_square_isotropic_horizon():
     "3.16, continuum 3), which the uniform-field surface correction does not remove; the square plate "
     "comes out +0.55 %, +2.33 %, +2.64 % at W/20, /40, /80: the error grows with refinement"))
 def test_c_navier_mindlin_square_default_horizon():
-    errs = navier_case(None, (20, 40))
+    errs, _field = navier_case(None, (20, 40))
     assert abs(errs[-1]) < abs(errs[0]) and abs(errs[-1]) < 0.01
 
 
