@@ -76,7 +76,7 @@ def _add_slot(pt, lev, slot, pts, levs, ns):
 
 
 @nb.njit(cache=True)
-def _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs):
+def _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil):
     """Column points of block row r with level 1 (bond neighbour or self) or 2 (via a dilatation)."""
     ns = 0
     ns = _add_slot(r, 1, slot, pts, levs, ns)
@@ -89,6 +89,8 @@ def _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs):
             rq = rep[q]
             if rq >= 0:
                 ns = _add_slot(rq, 1, slot, pts, levs, ns)
+        if not with_dil:
+            continue
         # dilatations of plate points k2 whose family holds p (or k2 == p)
         for t in range(fam_ptr[p] - 1, fam_ptr[p + 1]):
             k2 = p if t < fam_ptr[p] else fam_j[t]
@@ -110,7 +112,7 @@ def _structural(op, lev, ci, cj):
 
 @nb.njit(cache=True, parallel=True)
 def _assemble_csr(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
-                  o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, nchunks, maxs):
+                  o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, nchunks, maxs, with_dil):
     nc = 3 if op else 2
     n_all = rep.shape[0]
     bself = _bself(op, nc, d, mu, n_all, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac)
@@ -122,7 +124,7 @@ def _assemble_csr(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fa
         pts = np.empty(maxs, dtype=np.int64)
         levs = np.empty(maxs, dtype=np.int64)
         for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
-            ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs)
+            ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
             n1 = 0
             for t in range(ns):
                 if levs[t] == 1:
@@ -151,7 +153,7 @@ def _assemble_csr(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fa
         gj = np.zeros(3)
         bkp = np.zeros(nc)
         for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
-            ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs)
+            ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
             for t in range(ns):
                 for ci in range(nc):
                     for cj in range(nc):
@@ -200,6 +202,8 @@ def _assemble_csr(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fa
                                 if rj >= 0:
                                     vals[slot[rj], ci, cj] += hv * gj[cj] * sgn[j, cj]
                 # -- dilatation terms of plate points k2 in {p} U fam(p)
+                if not with_dil:
+                    continue
                 for t in range(fam_ptr[p] - 1, fam_ptr[p + 1]):
                     if t < fam_ptr[p]:
                         k2 = p
@@ -268,11 +272,13 @@ def block_signs(grid: Grid, block: str) -> np.ndarray:
 
 
 def assemble(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *,
-             nchunks: int | None = None) -> sp.csr_matrix:
+             dilatation: bool = True, nchunks: int | None = None) -> sp.csr_matrix:
     """Stiffness of one DOF block (``"in_plane"`` or ``"out_of_plane"``) over the plate points.
 
     ``consts`` is a :class:`~pd_implicit.material.PDConstants`; ``fac``, ``mu`` the surface-correction
     factors and their bond-averaging weight (:func:`pd_implicit.correction.surface_factors`).
+    ``dilatation=False`` leaves out the dilatation (a theta^2) terms: a bond-only operator with the
+    one-horizon stencil (about half the nonzeros), spectrally close to K, used to build preconditioners.
     """
     a, b, d, cs = consts.block(block)
     op = block == "out_of_plane"
@@ -284,7 +290,7 @@ def assemble(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *,
     indptr, indices, data = _assemble_csr(
         op, a, b, d, cs, grid.area, grid.n_real, grid.rep, block_signs(grid, block), is_real,
         grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol,
-        np.ascontiguousarray(fac), float(mu), grid.img_ptr, grid.img, int(nchunks), _max_slots(grid))
+        np.ascontiguousarray(fac), float(mu), grid.img_ptr, grid.img, int(nchunks), _max_slots(grid), bool(dilatation))
     n = grid.n_real * nc
     if indptr[-1] < np.iinfo(np.int32).max:
         indptr = indptr.astype(np.int32)

@@ -2,8 +2,10 @@
 
 Backends
     ``direct``  SciPy SuperLU (COLAMD ordering; measured faster here than the symmetric orderings);
-    ``amg``     PyAMG smoothed aggregation as a preconditioner of CG, with the block's rigid modes
-                as near-nullspace;
+    ``amg``     CG on K, preconditioned by one V-cycle of PyAMG smoothed aggregation built on a
+                cheaper operator ``P`` (the bond-only operator without the dilatation terms: a one-horizon
+                stencil with half the nonzeros, spectrally close to K), with the block's rigid modes as
+                near-nullspace;
     ``adr``     adaptive dynamic relaxation (:mod:`pd_implicit.adr`);
     ``auto``    direct for small systems, AMG above (falling back to direct when AMG stalls).
 
@@ -63,27 +65,30 @@ def solve_direct(K, f, rtol: float) -> SolveResult:
                        relative_residual=rr, seconds=time.perf_counter() - t0)
 
 
-def amg_hierarchy(K, B, *, strength="symmetric"):
+def amg_hierarchy(A, B, *, blocksize: int = 1):
     import pyamg
 
+    if blocksize > 1 and A.shape[0] % blocksize == 0:
+        A = sp.bsr_matrix(A, blocksize=(blocksize, blocksize))
     return pyamg.smoothed_aggregation_solver(
-        K, B=B, symmetry="hermitian", strength=strength,
+        A, B=B, symmetry="hermitian", strength="symmetric",
         smooth=("energy", {"krylov": "cg", "maxiter": 2}),
         presmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
         postsmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
         max_coarse=500)
 
 
-def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: int = 1) -> SolveResult:
+def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: int = 1,
+              precond_operator=None) -> SolveResult:
+    """CG on K preconditioned by an SA V-cycle built on ``precond_operator`` (default K itself)."""
+    import pyamg
+
     t0 = time.perf_counter()
-    if blocksize > 1 and K.shape[0] % blocksize == 0:
-        Kb = sp.bsr_matrix(K, blocksize=(blocksize, blocksize))
-    else:
-        Kb = K
-    ml = amg_hierarchy(Kb, B)
+    ml = amg_hierarchy(K if precond_operator is None else precond_operator, B, blocksize=blocksize)
+    M = ml.aspreconditioner(cycle="V")
     res: list = []
-    maxiter = maxiter or 500
-    u = ml.solve(f, tol=rtol, accel="cg", maxiter=maxiter, residuals=res)
+    maxiter = maxiter or 1000
+    u, _info = pyamg.krylov.cg(K, f, M=M, tol=rtol, criteria="rr", maxiter=maxiter, residuals=res)
     rr = relative_residual(K, u, f)
     conv = bool(np.all(np.isfinite(u))) and rr <= rtol * 1.0001
     nf = np.linalg.norm(f) or 1.0
@@ -93,12 +98,13 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
 
 
 def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: int | None = None,
-          blocksize: int = 1, adr_options: dict | None = None) -> SolveResult:
+          blocksize: int = 1, precond_operator=None, adr_options: dict | None = None) -> SolveResult:
     """Solve ``K u = f`` with the named method (see module docstring)."""
     if method == "direct":
         return solve_direct(K, f, rtol)
     if method == "amg":
-        return solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize)
+        return solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize,
+                         precond_operator=precond_operator)
     if method == "adr":
         from .adr import solve_adr
 
@@ -108,7 +114,8 @@ def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: in
             r = solve_direct(K, f, rtol)
             r.method = "direct"
             return r
-        r = solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize)
+        r = solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize,
+                      precond_operator=precond_operator)
         if not r.converged:
             r2 = solve_direct(K, f, rtol)
             r2.notes.append(f"amg stalled at relative residual {r.relative_residual:.2e} after "
