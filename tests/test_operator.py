@@ -203,6 +203,22 @@ def test_free_plate_rigid_modes_and_no_spurious_zero_modes(case, scheme):
         assert lam[0] > -1e-11
 
 
+@pytest.mark.parametrize("nu", [-0.9, -0.6, 0.0, 0.49])
+def test_semi_definite_over_admissible_poisson_ratios(nu):
+    # the scene accepts nu in (-1, 0.5) (scene.py); the continuum energy is positive semi-definite on
+    # all of it, so K of a free plate must be PSD with exactly the 3 rigid modes in its kernel.
+    # Own measurement (8 x 9 free plate): fine down to nu = -0.75; with the point scheme the smallest
+    # eigenvalue is negative from nu ~ -0.8 (in plane: -5.6e-4 lambda_max at -0.8, -8.5e-3 at -0.9),
+    # the negative mode sits at the free-free corners, where the dilatation factors D are ~3.
+    grid = build_grid(make_scene(nx=8, ny=9, nu=nu))
+    consts = PDConstants.of(1.0, nu, grid.h, grid.delta)
+    fac, mu = factors(grid, "point")
+    for block in BLOCKS:
+        ev = np.linalg.eigvalsh(assemble(grid, consts, fac, mu, block).toarray())
+        lam = ev / ev[-1]
+        assert lam[0] > -1e-11 and lam[3] > 1e-6, (block, lam[:4])
+
+
 @pytest.mark.parametrize("scheme", SCHEMES)
 def test_positive_definite_with_supports(scheme):
     # out of plane: two opposite simply supported edges hold every rigid mode (w = a + b x + c y with
@@ -233,6 +249,42 @@ def test_two_opposite_rollers_leave_in_plane_translation():
     t = np.zeros(Kd.shape[0])
     t[0::2] = 1.0
     assert abs(abs(vec[:, 0] @ t) / np.linalg.norm(t) - 1.0) < 1e-10
+
+
+# --------------------------------------------------------------- mirror consistency
+# mirror signs (u, v, w, theta_x, theta_y) about an edge x = const (model notes section 4):
+MIRROR_X = {"symmetry": np.array([-1, 1, 1, 1, -1.0]),          # even solution: w, theta_x even
+            "simply_supported": np.array([-1, 1, -1, -1, 1.0])}  # w odd, theta_x odd, theta_y even
+
+
+@pytest.mark.parametrize("kind", ["symmetry", "simply_supported"])
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_half_plate_with_mirror_matches_full_plate(scheme, kind):
+    # Independent check of the mirror idea: a free 10 x 8 plate with a crack crossing x = 0, and the
+    # right half (5 x 8) with its left edge mirrored.  For a full field that is the mirror extension
+    # of a random half field, Pi_full = 2 Pi_half exactly (every plate point's family, factors and
+    # displacements coincide with those of its mirror image).  The half's crack is the full crack
+    # (shifted), so its part beyond the mirrored edge is the crack's own mirror image.
+    nxh, ny, dx = 5, 8, 0.125
+    W = 2 * nxh * dx
+    full = build_grid(make_scene(nx=2 * nxh, ny=ny, cracks=[((-0.3, 0.03), (0.3, 0.03))]))
+    half_scene = make_scene(nx=nxh, ny=ny, cracks=[((-0.3 - W / 4, 0.03), (0.3 - W / 4, 0.03))],
+                            supports={"left": SS} if kind == SS else None)
+    half = build_grid(half_scene, mirror={"left": "symmetry"} if kind == "symmetry" else None)
+    consts = PDConstants.of(1.0, 0.3, full.h, full.delta)
+    ff, fm = factors(full, scheme)
+    hf, hm = factors(half, scheme)
+    uh = np.random.default_rng(11).standard_normal((half.n_real, 5))
+    uf = np.zeros((full.n_real, 5))
+    i, j = half.ij[: half.n_real, 0], half.ij[: half.n_real, 1]
+    uf[j * 2 * nxh + nxh + i] = uh
+    uf[j * 2 * nxh + nxh - 1 - i] = uh * MIRROR_X[kind]
+    for block in BLOCKS:
+        cols = list(ref.BLOCKS[block])
+        a, b = uf[:, cols].ravel(), uh[:, cols].ravel()
+        e_full = 0.5 * a @ (assemble(full, consts, ff, fm, block) @ a)
+        e_half = 0.5 * b @ (assemble(half, consts, hf, hm, block) @ b)
+        assert abs(e_full / (2 * e_half) - 1) < 1e-12, (block, e_full / (2 * e_half) - 1)
 
 
 # --------------------------------------------------------------- 3. finite-difference Hessian
