@@ -202,7 +202,7 @@ def test_paper_scheme_exact_in_interior_not_at_edges():
     # seed scheme (one-shot factors, averaged per bond, mu = 0.5): a point whose own and whose
     # neighbours' horizons are complete gets bulk factors -> exact; near edges the averaging mixes
     # in the edge points' factors.  Own measurement (16 x 16 free plate, nu = 0.3): edge densities
-    # off by up to 23% (uniaxial strain / curvature) and 25% (transverse shear).
+    # 0.77 .. 1.25 of the continuum value (uniaxial strain / curvature), 0.75 .. 1.23 (transverse shear).
     nu = 0.3
     grid = build_grid(make_scene(16, 16, nu=nu))
     consts = PDConstants.of(E, nu, H, grid.delta)
