@@ -47,6 +47,9 @@ CASES = {
                                  cracks=[((-0.3, 0.2), (0.25, -0.1))]),
     "clamped_edge_crack": dict(supports={"bottom": CL, "right": SS},
                                cracks=[((0.06, 0.8), (-0.11, 0.2))]),
+    # 3 x 4 plate inside four mirrored layers of width 3: up to 9 images per plate point
+    "narrow_all_ss": dict(nx=3, ny=4, supports={"left": SS, "right": SS, "bottom": SS, "top": SS},
+                          cracks=[((-0.3, 0.01), (0.05, 0.02))]),
 }
 SCHEMES = ("point", "paper", "none")
 
