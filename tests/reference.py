@@ -54,10 +54,27 @@ def bond_geometry(grid, k, j):
 
 
 def ellipse_factor(fac, mu, k, j, col, c, s):
-    """Eq. 26 with the averaged principal values g = (1 - mu) g_k + mu g_j (mu = 0: point's own)."""
-    gx = (1.0 - mu) * fac[k, col] + mu * fac[j, col]
-    gy = (1.0 - mu) * fac[k, col + 1] + mu * fac[j, col + 1]
-    return (c * c / (gx * gx) + s * s / (gy * gy)) ** -0.5
+    """Bond factor of kind col (0 D, 2 S, 4 T) in the energy of point k on bond k->j.
+
+    Six columns (Dx, Dy, Sx, Sy, Tx, Ty): Eq. 26 with the averaged principal values
+    g = (1 - mu) g_k + mu g_j (mu = 0: the point's own).  Eleven columns (the "moments" scheme,
+    layout D_cc, D_cs, D_ss, S_c4, S_c3s, S_c2s2, S_cs3, S_s4, T_cc, T_cs, T_ss): the polynomial in
+    (c, s) of the point's coefficients, averaged the same way.
+    """
+    if fac.shape[1] == 6:
+        gx = (1.0 - mu) * fac[k, col] + mu * fac[j, col]
+        gy = (1.0 - mu) * fac[k, col + 1] + mu * fac[j, col + 1]
+        return (c * c / (gx * gx) + s * s / (gy * gy)) ** -0.5
+    assert fac.shape[1] == 11
+
+    def poly(p):
+        if col == 2:
+            mono = (c**4, c**3 * s, c**2 * s**2, c * s**3, s**4)
+            return sum(fac[p, 3 + i] * mono[i] for i in range(5))
+        o = 0 if col == 0 else 8
+        return fac[p, o] * c * c + fac[p, o + 1] * c * s + fac[p, o + 2] * s * s
+
+    return (1.0 - mu) * poly(k) + mu * poly(j) if mu else poly(k)
 
 
 def block_constants(consts, block):
@@ -285,3 +302,33 @@ def exact_families(grid, cracks_float):
         fam[p] = keep
         broken[p] = nbk
     return fam, broken, len(offs)
+
+
+# ------------------------------------------------------------------ symmetry-reduced grids
+def symmetric_grid(full_scene, axes):
+    """Grid of the part x > 0 (axis "x") and/or y > 0 (axis "y") of ``full_scene`` with symmetry planes
+    on the cut edges.  Supports both build_grid APIs: ``symmetry=axes`` (the grid keeps full-plate
+    coordinates and the scene's cracks) and the older ``mirror={"left"/"bottom": "symmetry"}`` on a
+    reduced scene (cracks shifted with the plate centre, so they still continue across the planes)."""
+    import dataclasses
+    import inspect
+
+    from pd_implicit.discretization import build_grid
+    from pd_implicit.scene import Crack
+
+    params = inspect.signature(build_grid).parameters
+    if "symmetry" in params:
+        return build_grid(full_scene, symmetry=tuple(axes))
+    W, L = full_scene.plate.width, full_scene.plate.length
+    sx = W / 4 if "x" in axes else 0.0
+    sy = L / 4 if "y" in axes else 0.0
+    plate = dataclasses.replace(full_scene.plate, width=W / 2 if "x" in axes else W,
+                                length=L / 2 if "y" in axes else L)
+    cracks = tuple(Crack((c.start[0] - sx, c.start[1] - sy), (c.end[0] - sx, c.end[1] - sy))
+                   for c in full_scene.cracks)
+    drop = {"left"} if "x" in axes else set()
+    drop |= {"bottom"} if "y" in axes else set()
+    supports = tuple(s for s in full_scene.supports if s.edge not in drop)
+    reduced = dataclasses.replace(full_scene, plate=plate, cracks=cracks, supports=supports)
+    mirror = {e: "symmetry" for e in drop}
+    return build_grid(reduced, mirror=mirror)

@@ -23,6 +23,7 @@ import pytest
 sys.path.insert(0, os.path.dirname(__file__))
 import reference as ref  # noqa: E402
 
+from pd_implicit import correction  # noqa: E402
 from pd_implicit.correction import surface_factors  # noqa: E402
 from pd_implicit.discretization import build_grid  # noqa: E402
 from pd_implicit.material import PDConstants  # noqa: E402
@@ -250,3 +251,64 @@ def test_point_scheme_general_fields_report():
         assert np.abs(r[full] / interior - 1).max() < 1e-12
         print(f"\n[point scheme] {name}: interior {interior:.4f}, all points {r.min():.4f} .. {r.max():.4f}")
         assert abs(interior - 1) > 0.01  # the interior is not exact for these fields (1.4%, 5.1%)
+
+
+def test_default_scheme_exact_for_axial_fields_everywhere():
+    # the project's requirement for the DEFAULT correction (issue 2): for the uniform test fields in
+    # x1 and x2 the corrected density equals the continuum value at EVERY plate point, edges, corners
+    # and crack faces included (the "point" scheme does this by construction)
+    grid = build_grid(make_scene(12, 10, cracks=CRACKS))
+    consts = PDConstants.of(E, 0.3, H, grid.delta)
+    fac, mu, rep = surface_factors(grid)
+    x, y = grid.x[:, 0], grid.x[:, 1]
+    for name, (fill, term, cont) in fields(x, y, 0.3).items():
+        r = densities(grid, consts, fac, mu, fill)[term] / cont
+        bad = np.flatnonzero(np.abs(r - 1) > 1e-10)
+        assert bad.size == 0, (rep.get("scheme"), name, [(tuple(grid.ij[b]), round(float(r[b]), 3)) for b in bad])
+
+
+def general_fields(x, y, nu):
+    """General uniform fields (u, v, w, theta_x, theta_y) -> (fill, term, continuum density)."""
+    D = E * H**3 / (12 * (1 - nu**2))
+    G = E / (2 * (1 + nu))
+    out = {}
+    for name, (exx, eyy, exy) in {"equibiaxial": (1, 1, 0), "shear45": (0, 0, 1),
+                                  "general": (1.0, -0.3, 0.4)}.items():
+        e = 1e-3
+        def fill(U, exx=exx, eyy=eyy, exy=exy, e=e):
+            U[:, 0] = e * (exx * x + exy * y)
+            U[:, 1] = e * (exy * x + eyy * y)
+        out["strain_" + name] = (fill, "ip", E * H * e**2 / (2 * (1 - nu**2))
+                                 * (exx**2 + eyy**2 + 2 * nu * exx * eyy + 2 * (1 - nu) * exy**2))
+        # curvature kappa_ab = (phi_a,b + phi_b,a)/2 with phi_x = theta_y, phi_y = -theta_x (notes 1),
+        # Kirchhoff w = -(kxx x^2/2 + kxy x y + kyy y^2/2) so that the shear strain vanishes
+        k = 0.7
+        def fill_b(U, kxx=exx, kyy=eyy, kxy=exy, k=k):
+            U[:, 4] = k * (kxx * x + kxy * y)
+            U[:, 3] = -k * (kxy * x + kyy * y)
+            U[:, 2] = -k * (kxx * x**2 / 2 + kxy * x * y + kyy * y**2 / 2)
+        out["curvature_" + name] = (fill_b, "b", D * k**2 / 2
+                                    * (exx**2 + eyy**2 + 2 * nu * exx * eyy + 2 * (1 - nu) * exy**2))
+    def fill_s(U):
+        U[:, 2] = 2e-3 * (0.6 * x - 0.8 * y)
+    out["shear_oblique"] = (fill_s, "s", KS * G * H * (2e-3) ** 2 / 2)
+    return out
+
+
+@pytest.mark.skipif("moments" not in getattr(correction, "SCHEMES", {}), reason="no moments scheme")
+def test_moments_scheme_general_uniform_fields():
+    # the "moments" scheme matches every quadratic / quartic moment of the horizon sums, so EVERY
+    # uniform field (not only the axial test fields) has the continuum density (general_fields),
+    # except at points where it falls back (measured: the 4 corners of a free plate, whose
+    # polynomial would turn negative); those are printed, not asserted
+    nu = 0.3
+    grid = build_grid(make_scene(12, 10, nu=nu))
+    consts = PDConstants.of(E, nu, H, grid.delta)
+    fac, mu, rep = surface_factors(grid, scheme="moments")
+    x, y = grid.x[:, 0], grid.x[:, 1]
+    ij = grid.ij[: grid.n_real]
+    corner = ((ij[:, 0] == 0) | (ij[:, 0] == grid.nx - 1)) & ((ij[:, 1] == 0) | (ij[:, 1] == grid.ny - 1))
+    for name, (fill, term, cont) in {**fields(x, y, nu), **general_fields(x, y, nu)}.items():
+        r = densities(grid, consts, fac, mu, fill)[term] / cont
+        assert np.abs(r[~corner] - 1).max() < 1e-10, name
+        print(f"\n[moments] {name}: corners {r[corner].min():.4f} .. {r[corner].max():.4f}  ({rep})")

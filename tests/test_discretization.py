@@ -129,39 +129,58 @@ SYM_X = (-1, 1, 1, 1, -1)
 SYM = "symmetry"
 
 
-@pytest.mark.parametrize("supports,mirror", [(s, None) for s in SUPPORT_SETS[1:]]
-                         + [({"right": SS, "top": SS}, {"left": SYM, "bottom": SYM}),
-                            ({"right": CL}, {"bottom": SYM})])
-def test_mirror_maps_and_signs(supports, mirror):
-    nx, ny = 10, 9
-    g = build_grid(make_scene(nx, ny, supports=supports), mirror=mirror)
-    supports = dict(supports, **(mirror or {}))
-    W, Ln = nx * DX, ny * DX
+@pytest.mark.parametrize("supports,axes", [(s, ()) for s in SUPPORT_SETS[1:]]
+                         + [({"right": SS, "top": SS}, ("x", "y")), ({"right": CL}, ("y",)),
+                            ({"left": CL, "top": SS}, ("x",))])
+def test_mirror_maps_and_signs(supports, axes):
+    nx, ny = 10, 8
+    if axes:
+        g = ref.symmetric_grid(make_scene(nx, ny, supports=supports), axes)
+        supports = dict(supports)
+        if "x" in axes:
+            supports["left"] = SYM
+            nx //= 2
+        if "y" in axes:
+            supports["bottom"] = SYM
+            ny //= 2
+    else:
+        g = build_grid(make_scene(nx, ny, supports=supports))
+    assert g.n_real == nx * ny
+    # edges of this grid (the whole plate, or the kept part), from its own cell-centred points
+    x0, y0 = g.x[: g.n_real].min(axis=0) - DX / 2
+    x1, y1 = g.x[: g.n_real].max(axis=0) + DX / 2
+    assert np.isclose(x1 - x0, nx * DX) and np.isclose(y1 - y0, ny * DX)
     assert np.array_equal(g.rep[: g.n_real], np.arange(g.n_real))
     assert np.all(g.sign[: g.n_real] == 1.0)
+    # a clamped edge is modelled either by a layer FIXED at zero (model notes section 4) or by an
+    # antisymmetric mirror of all five components (u = v = w = theta = 0 on the edge line, linear in
+    # the distance).  Which one is read off the grid; then every ghost must follow it consistently.
+    clamped_fixed = any(g.rep[p] == -1 for p in range(g.n_real, g.n_all))
     for p in range(g.n_real, g.n_all):
         x, y = g.x[p]
         mx, my = x, y
         sign = np.ones(5)
         fixed = False
-        for edge, out, axis in (("left", x < -W / 2, 0), ("right", x > W / 2, 0),
-                                ("bottom", y < -Ln / 2, 1), ("top", y > Ln / 2, 1)):
+        for edge, out, axis in (("left", x < x0, 0), ("right", x > x1, 0),
+                                ("bottom", y < y0, 1), ("top", y > y1, 1)):
             if not out:
                 continue
             kind = supports[edge]
-            if kind == CL:
+            if kind == CL and clamped_fixed:
                 fixed = True
-            # reflect about the edge line x = -+W/2 or y = -+L/2
+            # reflect about the edge line
             if edge == "left":
-                mx = -W - x
+                mx = 2 * x0 - x
             elif edge == "right":
-                mx = W - x
+                mx = 2 * x1 - x
             elif edge == "bottom":
-                my = -Ln - y
+                my = 2 * y0 - y
             else:
-                my = Ln - y
+                my = 2 * y1 - y
             if kind == SYM:
                 sign *= SYM_X if axis == 0 else SYM_Y
+            elif kind == CL:
+                sign *= -1.0
             else:
                 sign *= SIGN_X if axis == 0 else SIGN_Y
         if fixed:

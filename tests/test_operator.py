@@ -17,6 +17,7 @@ import pytest
 sys.path.insert(0, os.path.dirname(__file__))
 import reference as ref  # noqa: E402
 
+from pd_implicit import correction  # noqa: E402
 from pd_implicit.correction import surface_factors  # noqa: E402
 from pd_implicit.discretization import build_grid  # noqa: E402
 from pd_implicit.material import PDConstants  # noqa: E402
@@ -52,6 +53,8 @@ CASES = {
                           cracks=[((-0.3, 0.01), (0.05, 0.02))]),
 }
 SCHEMES = ("point", "paper", "none")
+if "moments" in getattr(correction, "SCHEMES", {}):   # the polynomial scheme, where available
+    SCHEMES += ("moments",)
 
 
 def factors(grid, scheme):
@@ -99,9 +102,10 @@ def test_assembly_matches_reference_nu0(case):
 
 
 def test_assembly_matches_reference_with_symmetry_mirrors():
-    # symmetry planes (build_grid(mirror=...)) are just other rep/sign maps: same comparison
-    grid = build_grid(make_scene(supports={"right": SS, "top": CL}, cracks=[((-0.6, -0.2), (0.1, 0.12))]),
-                      mirror={"left": "symmetry", "bottom": "symmetry"})
+    # symmetry planes (symmetry-reduced grids) are just other rep/sign maps: same comparison
+    grid = ref.symmetric_grid(make_scene(supports={"right": SS, "top": CL},
+                                         cracks=[((-0.2, -0.2), (0.35, 0.12))]), ("x", "y"))
+    assert grid.n_real == 4 * 5
     consts = PDConstants.of(1.0, 0.3, grid.h, grid.delta)
     for scheme in ("point", "paper"):
         fac, mu = factors(grid, scheme)
@@ -270,10 +274,16 @@ def test_half_plate_with_mirror_matches_full_plate(scheme, kind):
     # (shifted), so its part beyond the mirrored edge is the crack's own mirror image.
     nxh, ny, dx = 5, 8, 0.125
     W = 2 * nxh * dx
-    full = build_grid(make_scene(nx=2 * nxh, ny=ny, cracks=[((-0.3, 0.03), (0.3, 0.03))]))
-    half_scene = make_scene(nx=nxh, ny=ny, cracks=[((-0.3 - W / 4, 0.03), (0.3 - W / 4, 0.03))],
-                            supports={"left": SS} if kind == SS else None)
-    half = build_grid(half_scene, mirror={"left": "symmetry"} if kind == "symmetry" else None)
+    full_scene = make_scene(nx=2 * nxh, ny=ny, cracks=[((-0.3, 0.03), (0.3, 0.03))])
+    full = build_grid(full_scene)
+    if kind == "symmetry":
+        half = ref.symmetric_grid(full_scene, ("x",))
+    else:
+        half = build_grid(make_scene(nx=nxh, ny=ny, cracks=[((-0.3 - W / 4, 0.03), (0.3 - W / 4, 0.03))],
+                                     supports={"left": SS}))
+    assert half.n_real == nxh * ny
+    # the half's plate points are the full plate's right half (relative positions)
+    assert np.allclose(np.diff(half.x[: half.n_real], axis=0), np.diff(full.x[: full.n_real].reshape(ny, 2 * nxh, 2)[:, nxh:].reshape(-1, 2), axis=0))
     consts = PDConstants.of(1.0, 0.3, full.h, full.delta)
     ff, fm = factors(full, scheme)
     hf, hm = factors(half, scheme)
