@@ -18,6 +18,7 @@ COMMANDS = [
     ("demo", "demo", "solve the embedded demo scene (central crack under pressure)"),
     ("bench", "bench", "benchmark assembly and solve of the out-of-plane block"),
     ("crosscheck", "crosscheck", "solve a scene implicitly and by ADR and compare the two"),
+    ("plot", "plot", "plot a field of RESULT.npz (contours, cracks, colour bar) to a PNG"),
 ]
 
 EXIT_OK, EXIT_INPUT, EXIT_NOT_CONVERGED = 0, 2, 3
