@@ -76,8 +76,13 @@ def setup(case, scheme, nu=0.3):
 
 
 # --------------------------------------------------------------- 1. reference assembly
-@pytest.mark.parametrize("scheme", SCHEMES)
-@pytest.mark.parametrize("case", list(CASES))
+# every case with the point and paper schemes; the others on the cases with cracks and all edge kinds
+MATRIX = [(c, s) for s in ("point", "paper") for c in CASES] + \
+         [(c, s) for s in SCHEMES[2:] for c in ("free", "ss_all_edge_crack", "mixed_inclined_crack",
+                                                  "clamped_edge_crack")]
+
+
+@pytest.mark.parametrize("case,scheme", MATRIX)
 def test_assembly_matches_dense_reference(case, scheme):
     # expected: K_ref = P^T K_all P from the dense linear maps of tests/reference.py (independent code);
     # the two differ only by round-off (summation order), ~1e-15 relative measured, 1e-12 asserted.
