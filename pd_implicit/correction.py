@@ -71,12 +71,128 @@ def _weights(o_c, o_s, o_xi, o_vol):
     return w
 
 
+#: column layout of the factor array of the "moments" scheme: polynomial coefficients per kind
+MOMENT_COLUMNS = ("D_cc", "D_cs", "D_ss", "S_c4", "S_c3s", "S_c2s2", "S_cs3", "S_s4", "T_cc", "T_cs", "T_ss")
+
+
+@nb.njit(cache=True, inline="always")
+def _poly(fac, k, col, c, s):
+    if col == 2:  # bond energy: quartic form
+        c2 = c * c
+        s2 = s * s
+        return (fac[k, 3] * c2 * c2 + fac[k, 4] * c2 * c * s + fac[k, 5] * c2 * s2
+                + fac[k, 6] * c * s * s2 + fac[k, 7] * s2 * s2)
+    o = 0 if col == 0 else 8
+    return fac[k, o] * c * c + fac[k, o + 1] * c * s + fac[k, o + 2] * s * s
+
+
 @nb.njit(cache=True, inline="always")
 def bond_factor(fac, k, j, col, mu, c, s):
-    """Ellipse-rule factor of kind ``col`` (0 D, 2 S, 4 T) for the energy of point k on bond k-j."""
-    gx = (1.0 - mu) * fac[k, col] + mu * fac[j, col]
-    gy = (1.0 - mu) * fac[k, col + 1] + mu * fac[j, col + 1]
-    return ellipse(c, s, gx, gy)
+    """Factor of kind ``col`` (0 D, 2 S, 4 T) for the energy of point k on bond k-j (direction c, s).
+
+    Six columns: the ellipse rule (Eq. 26) of the mu-averaged point factors (schemes "point",
+    "paper").  Eleven columns: the polynomial of the "moments" scheme (:data:`MOMENT_COLUMNS`).
+    """
+    if fac.shape[1] == 6:
+        gx = (1.0 - mu) * fac[k, col] + mu * fac[j, col]
+        gy = (1.0 - mu) * fac[k, col + 1] + mu * fac[j, col + 1]
+        return ellipse(c, s, gx, gy)
+    g = _poly(fac, k, col, c, s)
+    if mu != 0.0:
+        g = (1.0 - mu) * g + mu * _poly(fac, j, col, c, s)
+    return g
+
+
+@nb.njit(cache=True, parallel=True)
+def _moment_factors(fac, n_real, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, tgt):
+    """Per point: coefficients of G(n) so that every moment of the corrected sums is the continuum one.
+
+    D: sum G m V = targets for m in (c^2, cs, s^2) -> (T_D, 0, T_D); T: same with xi V;
+    S: sum G m xi V for the quartic monomials (c^4, c^3 s, c^2 s^2, c s^3, s^4) ->
+    (T_S, 0, T_S/3, 0, T_S).  Falls back to a direction-independent factor where the system is
+    ill-conditioned or the polynomial would turn negative on one of the point's bonds.
+    Returns a flag per point and kind (1 = fallback used).
+    """
+    fallback = np.zeros((n_real, 3), dtype=np.int64)
+    for k in nb.prange(n_real):
+        for kind in range(3):
+            nb_ = 5 if kind == 1 else 3
+            A = np.zeros((nb_, nb_))
+            t = np.zeros(nb_)
+            m = np.zeros(nb_)
+            raw = 0.0
+            for b in range(fam_ptr[k], fam_ptr[k + 1]):
+                o = fam_off[b]
+                c, s = o_c[o], o_s[o]
+                w = o_vol[o] if kind == 0 else o_xi[o] * o_vol[o]
+                if kind == 1:
+                    m[0] = c ** 4
+                    m[1] = c ** 3 * s
+                    m[2] = c * c * s * s
+                    m[3] = c * s ** 3
+                    m[4] = s ** 4
+                    raw += w * (c * c * c * c + s * s * s * s)
+                else:
+                    m[0] = c * c
+                    m[1] = c * s
+                    m[2] = s * s
+                    raw += w
+                for i in range(nb_):
+                    for l in range(nb_):
+                        A[i, l] += w * m[i] * m[l]
+            T = tgt[kind]
+            if kind == 1:
+                t[0] = T
+                t[2] = T / 3.0
+                t[4] = T
+            else:
+                t[0] = T
+                t[2] = T
+            ok = raw > 0.0
+            coef = np.zeros(nb_)
+            if ok:
+                # scale-free conditioning check on the Gram matrix
+                dmax = 0.0
+                for i in range(nb_):
+                    dmax = max(dmax, A[i, i])
+                ev = np.linalg.eigvalsh(A)
+                if ev[0] <= 1e-10 * dmax:
+                    ok = False
+                else:
+                    coef = np.linalg.solve(A, t)
+            if ok:
+                for b in range(fam_ptr[k], fam_ptr[k + 1]):
+                    o = fam_off[b]
+                    c, s = o_c[o], o_s[o]
+                    if kind == 1:
+                        g = (coef[0] * c ** 4 + coef[1] * c ** 3 * s + coef[2] * c * c * s * s
+                             + coef[3] * c * s ** 3 + coef[4] * s ** 4)
+                    else:
+                        g = coef[0] * c * c + coef[1] * c * s + coef[2] * s * s
+                    if g <= 0.0:
+                        ok = False
+                        break
+            if not ok:
+                fallback[k, kind] = 1
+                if raw <= 0.0:
+                    continue  # no bond: keep the bulk coefficients
+                # isotropic factor matching the sum of the two axial moments
+                if kind == 1:
+                    g = 2.0 * T / raw
+                    coef[0] = g
+                    coef[1] = 0.0
+                    coef[2] = 2.0 * g
+                    coef[3] = 0.0
+                    coef[4] = g
+                else:
+                    g = 2.0 * T / raw
+                    coef[0] = g
+                    coef[1] = 0.0
+                    coef[2] = g
+            off = 0 if kind == 0 else (3 if kind == 1 else 8)
+            for i in range(nb_):
+                fac[k, off + i] = coef[i]
+    return fallback
 
 
 @nb.njit(cache=True, parallel=True)
@@ -151,18 +267,40 @@ def _solve_point_factors(fac, n_real, fam_ptr, fam_off, o_c, o_s, w, tgt, maxit,
     return worst
 
 
-SCHEMES = {"point": 0.0, "paper": 0.5}
+SCHEMES = {"moments": 0.0, "point": 0.0, "paper": 0.5}
 
 
-def surface_factors(grid: Grid, *, enabled: bool = True, scheme: str = "point"):
-    """Point factors (n_all, 6) in the order of :data:`FACTOR_COLUMNS`, the averaging weight mu,
-    and a small report dict.  ``enabled=False`` gives factors of one (no correction at all)."""
-    fac = np.ones((grid.n_all, 6))
+def bulk_moment_coefficients(grid: Grid) -> np.ndarray:
+    """Coefficients of the moments scheme for a complete horizon (used for ghost points)."""
+    n_off = grid.off_c.shape[0]
+    fac = np.zeros((1, 11))
+    _moment_factors(fac, 1, np.array([0, n_off], dtype=np.int64), np.arange(n_off, dtype=np.int16),
+                    grid.off_c, grid.off_s, grid.off_xi, grid.off_vol, targets(grid.h, grid.delta))
+    return fac[0]
+
+
+def surface_factors(grid: Grid, *, enabled: bool = True, scheme: str = "moments"):
+    """Point factors, their bond-averaging weight mu, and a small report dict.
+
+    ``scheme="moments"`` (default) returns (n_all, 11) polynomial coefficients, ``"point"`` and
+    ``"paper"`` (n_all, 6) ellipse factors in the order of :data:`FACTOR_COLUMNS`.
+    ``enabled=False`` gives factors of one (no correction at all).
+    """
+    if scheme not in SCHEMES:
+        raise ValueError(f"unknown surface-correction scheme {scheme!r}")
     if not enabled:
-        return fac, 0.0, {"enabled": False}
+        return np.ones((grid.n_all, 6)), 0.0, {"enabled": False}
     mu = SCHEMES[scheme]
-    w = _weights(grid.off_c, grid.off_s, grid.off_xi, grid.off_vol)
     tgt = targets(grid.h, grid.delta)
+    if scheme == "moments":
+        fac = np.empty((grid.n_all, 11))
+        fac[:] = bulk_moment_coefficients(grid)
+        fb = _moment_factors(fac, grid.n_real, grid.fam_ptr, grid.fam_off, grid.off_c, grid.off_s,
+                             grid.off_xi, grid.off_vol, tgt)
+        return fac, mu, {"enabled": True, "scheme": scheme,
+                         "fallback_points": {k: int(v) for k, v in zip("DST", fb.sum(axis=0))}}
+    fac = np.ones((grid.n_all, 6))
+    w = _weights(grid.off_c, grid.off_s, grid.off_xi, grid.off_vol)
     bulk = np.repeat(tgt, 2) / w.sum(axis=0)
     fac[:] = bulk
     if scheme == "point":
@@ -175,4 +313,8 @@ def surface_factors(grid: Grid, *, enabled: bool = True, scheme: str = "point"):
         ok = raw > 0
         fac[: grid.n_real][ok] = (np.repeat(tgt, 2)[None, :] * np.ones_like(raw))[ok] / raw[ok]
         mismatch = float("nan")
+        # mirrored ghosts carry their image's factors (so a symmetry reduction is the same problem)
+        g = np.arange(grid.n_real, grid.n_all)
+        g = g[grid.rep[g] >= 0]
+        fac[g] = fac[grid.rep[g]]
     return fac, mu, {"enabled": True, "scheme": scheme, "max_mismatch": mismatch}

@@ -37,6 +37,11 @@ BLOCK_COMPONENTS = {"in_plane": (0, 1), "out_of_plane": (2, 3, 4)}
 _SS_SIGNS_Y = np.array([+1.0, -1.0, -1.0, +1.0, -1.0])
 # Edge at x = const: the roles of the rotations (and of u, v) swap.
 _SS_SIGNS_X = np.array([-1.0, +1.0, -1.0, -1.0, +1.0])
+# Clamped edge (Mindlin): w, theta and (in plane) u, v vanish on the edge, and near it each varies
+# linearly with the distance (w ~ gamma_0 d, theta ~ theta' d): all five components antisymmetric.
+# (A layer fixed at zero cuts the rotation field off at the edge: measured 23% too flexible at span/80,
+# first order; the antisymmetric layer converges at second order.)
+_CLAMPED_SIGNS = np.array([-1.0, -1.0, -1.0, -1.0, -1.0])
 # Symmetry plane at x = const (solution even in x): w even, theta_x even, theta_y odd; u odd, v even.
 SYM_SIGNS_X = np.array([-1.0, +1.0, +1.0, +1.0, -1.0])
 SYM_SIGNS_Y = np.array([+1.0, -1.0, +1.0, -1.0, +1.0])
@@ -70,7 +75,7 @@ class Grid:
     dx: float
     h: float
     delta: float
-    nx: int
+    nx: int                # cells of this grid (the whole plate, or the kept half/quarter)
     ny: int
     n_real: int
     x: np.ndarray          # (n_all, 2)
@@ -88,6 +93,11 @@ class Grid:
     cracks: np.ndarray     # (n_cracks, 4)  x0, y0, x1, y1
     img_ptr: np.ndarray    # (n_real + 1,) images of each plate point (itself first)
     img: np.ndarray        # all points p with rep[p] == r
+    i0: int = 0            # offset of this grid's cells in the whole plate (symmetry reduction)
+    j0: int = 0
+    symmetry: tuple = ()   # mirror planes of a reduced grid ("x": x = 0, "y": y = 0)
+    edge_kinds: dict | None = None  # condition of each edge of this grid (incl. "symmetry")
+    mask_cracks: np.ndarray | None = None  # segments the bonds were tested against (clipped + mirrored)
 
     @property
     def n_all(self) -> int:
@@ -109,11 +119,13 @@ class Grid:
         return np.diff(self.fam_ptr)
 
 
-def build_grid(scene: Scene, *, mirror: dict[str, str] | None = None) -> Grid:
+def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
     """Discretize a scene.
 
-    ``mirror`` optionally overrides the condition of an edge with ``"symmetry"`` (used by the
-    symmetry reduction); by default the edge conditions come from the scene's supports.
+    ``symmetry`` may hold ``"x"`` (mirror plane x = 0) and/or ``"y"`` (plane y = 0): the grid then
+    covers only the half x > 0 (and/or y > 0) of the plate, and the plane is an edge of kind
+    ``"symmetry"`` whose fictitious layer mirrors the solution (:data:`SYM_SIGNS_X`, :data:`SYM_SIGNS_Y`).
+    The numbers of cells must then be even so that the plane lies between two columns (rows).
     """
     dx = scene.discretization.spacing
     m = scene.discretization.horizon
@@ -122,8 +134,19 @@ def build_grid(scene: Scene, *, mirror: dict[str, str] | None = None) -> Grid:
     nx, ny = scene.nx, scene.ny
     W, L = scene.plate.width, scene.plate.length
     kinds = {e: scene.support_kind(e) for e in ("left", "right", "bottom", "top")}
-    if mirror:
-        kinds.update(mirror)
+    i0 = j0 = 0
+    if "x" in symmetry:
+        if nx % 2:
+            raise ValueError("symmetry about x = 0 needs an even number of cells across the width")
+        i0 = nx // 2
+        nx -= i0
+        kinds["left"] = "symmetry"
+    if "y" in symmetry:
+        if ny % 2:
+            raise ValueError("symmetry about y = 0 needs an even number of cells along the length")
+        j0 = ny // 2
+        ny -= j0
+        kinds["bottom"] = "symmetry"
     nl_full = int(math.ceil(m + 0.5)) - 1
     layers = {e: (nl_full if kinds[e] in ("simply_supported", "clamped", "symmetry") else 0) for e in kinds}
 
@@ -143,7 +166,7 @@ def build_grid(scene: Scene, *, mirror: dict[str, str] | None = None) -> Grid:
     n_real = real_order.size
     assert n_real == nx * ny
     # real points sorted row-major (meshgrid 'xy' already gives j slow, i fast)
-    x = np.column_stack([-W / 2 + (ii + 0.5) * dx, -L / 2 + (jj + 0.5) * dx])
+    x = np.column_stack([-W / 2 + (i0 + ii + 0.5) * dx, -L / 2 + (j0 + jj + 0.5) * dx])
 
     # ---- boundary map: reflect ghosts into the plate
     sign = np.ones((ii.size, 5))
@@ -155,9 +178,8 @@ def build_grid(scene: Scene, *, mirror: dict[str, str] | None = None) -> Grid:
             continue
         kind = kinds[edge]
         if kind == "clamped":
-            fixed |= sel
-            continue
-        if kind == "simply_supported":
+            s = _CLAMPED_SIGNS
+        elif kind == "simply_supported":
             s = _SS_SIGNS_X if axis == "x" else _SS_SIGNS_Y
         elif kind == "symmetry":
             s = SYM_SIGNS_X if axis == "x" else SYM_SIGNS_Y
@@ -190,8 +212,10 @@ def build_grid(scene: Scene, *, mirror: dict[str, str] | None = None) -> Grid:
 
     cracks = np.array([[c.start[0], c.start[1], c.end[0], c.end[1]] for c in scene.cracks], dtype=float).reshape(-1, 4)
     scale = max(W, L)
+    box = (-W / 2 + i0 * dx, -W / 2 + (i0 + nx) * dx, -L / 2 + j0 * dx, -L / 2 + (j0 + ny) * dx)
+    masking = mirrored_cracks(cracks, box, {e: layers[e] > 0 for e in layers})
     fam_ptr, fam_j, fam_off, n_broken = _families(
-        ii.astype(np.int64), jj.astype(np.int64), x, lookup, i_lo, j_lo, odi, odj, cracks, 1e-12 * scale * scale)
+        ii.astype(np.int64), jj.astype(np.int64), x, lookup, i_lo, j_lo, odi, odj, masking, 1e-12 * scale * scale)
 
     # ---- images: all points mapping to each plate point, the point itself first
     mapped = np.flatnonzero(rep >= 0)
@@ -204,10 +228,58 @@ def build_grid(scene: Scene, *, mirror: dict[str, str] | None = None) -> Grid:
     np.add.at(img_ptr, keys + 1, 1)
     img_ptr = np.cumsum(img_ptr)
 
-    return Grid(dx=dx, h=h, delta=delta, nx=nx, ny=ny, n_real=n_real, x=x,
+    return Grid(dx=dx, h=h, delta=delta, nx=nx, ny=ny, n_real=n_real, x=x, i0=i0, j0=j0,
+                symmetry=tuple(a for a in ("x", "y") if a in symmetry), edge_kinds=kinds, mask_cracks=masking,
                 ij=np.column_stack([ii, jj]).astype(np.int64), rep=rep, sign=sign,
                 fam_ptr=fam_ptr, fam_j=fam_j, fam_off=fam_off, off_xi=off_xi, off_c=off_c, off_s=off_s,
                 off_vol=off_vol, n_broken=n_broken, cracks=cracks, img_ptr=img_ptr, img=img)
+
+
+def clip_segment(seg, box):
+    """The part of segment (x0, y0, x1, y1) inside the closed box (xmin, xmax, ymin, ymax), or None."""
+    x0, y0, x1, y1 = seg
+    xmin, xmax, ymin, ymax = box
+    t0, t1 = 0.0, 1.0
+    dx, dy = x1 - x0, y1 - y0
+    for pk, qk in ((-dx, x0 - xmin), (dx, xmax - x0), (-dy, y0 - ymin), (dy, ymax - y0)):
+        if pk == 0.0:
+            if qk < 0.0:
+                return None
+        else:
+            t = qk / pk
+            if pk < 0:
+                t0 = max(t0, t)
+            else:
+                t1 = min(t1, t)
+    if t0 > t1:
+        return None
+    return (x0 + t0 * dx, y0 + t0 * dy, x0 + t1 * dx, y0 + t1 * dy)
+
+
+def mirrored_cracks(cracks: np.ndarray, box, layered: dict) -> np.ndarray:
+    """Crack segments seen by the families: each crack clipped to the grid's box, plus its mirror
+    images in the fictitious layers (a mirrored layer holds the mirror image of the cracked plate, so
+    an edge crack continues into it as its own reflection, however far the user let it stick out)."""
+    xmin, xmax, ymin, ymax = box
+    out = []
+    for seg in cracks:
+        c = clip_segment(tuple(seg), box)
+        if c is None:
+            continue
+        xs = [(lambda x: x, 1)]
+        ys = [(lambda y: y, 1)]
+        if layered.get("left"):
+            xs.append((lambda x: 2 * xmin - x, -1))
+        if layered.get("right"):
+            xs.append((lambda x: 2 * xmax - x, -1))
+        if layered.get("bottom"):
+            ys.append((lambda y: 2 * ymin - y, -1))
+        if layered.get("top"):
+            ys.append((lambda y: 2 * ymax - y, -1))
+        for fx, _ in xs:
+            for fy, _ in ys:
+                out.append((fx(c[0]), fy(c[1]), fx(c[2]), fy(c[3])))
+    return np.array(out, dtype=float).reshape(-1, 4)
 
 
 # ------------------------------------------------------------------ kernels
@@ -227,9 +299,11 @@ def bond_cut(px, py, qx, qy, cracks, tol):
     """
     for k in range(cracks.shape[0]):
         ax, ay, bx, by = cracks[k, 0], cracks[k, 1], cracks[k, 2], cracks[k, 3]
-        # quick reject on bounding boxes
-        if max(px, qx) < min(ax, bx) or min(px, qx) > max(ax, bx) or \
-                max(py, qy) < min(ay, by) or min(py, qy) > max(ay, by):
+        # quick reject on bounding boxes, widened so that round-off cannot reject a bond that the
+        # orientation tests (with their tolerance) would cut: sqrt(tol) is a length
+        mg = math.sqrt(tol)
+        if max(px, qx) < min(ax, bx) - mg or min(px, qx) > max(ax, bx) + mg or \
+                max(py, qy) < min(ay, by) - mg or min(py, qy) > max(ay, by) + mg:
             continue
         o1 = _orient(ax, ay, bx, by, px, py)
         o2 = _orient(ax, ay, bx, by, qx, qy)

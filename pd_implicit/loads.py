@@ -40,7 +40,10 @@ def load_vector(scene: Scene, grid: Grid, block: str) -> np.ndarray:
     nc = 3 if block == "out_of_plane" else 2
     f = np.zeros((grid.n_real, nc))
     dx, h = grid.dx, grid.h
+    kinds = grid.edge_kinds or {}
     for ld in scene.loads:
+        if ld.edge is not None and kinds.get(ld.edge) == "symmetry":
+            continue  # a reduced grid: this edge is a mirror plane, its load acts on the mirrored edge
         if block == "out_of_plane" and ld.kind == "pressure":
             f[:, 0] += ld.value * dx * dx
         elif block == "out_of_plane" and ld.kind == "edge_moment":

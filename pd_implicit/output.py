@@ -41,6 +41,9 @@ def summary_dict(result: Result) -> dict:
         "peak_memory_mb": round(peak_memory_mb(), 1),
         "fracture": result.fracture,
         "rigid_modes_removed": any(b.rigid_modes_removed for b in sols.values()),
+        "symmetry": {"planes": [f"{a} = 0" for a in result.symmetry],
+                     "reduction": {0: "none", 1: "half", 2: "quarter"}[len(result.symmetry)],
+                     "points_solved": int((result.solve_grid or result.grid).n_real)},
         "surface_correction": result.correction_report,
         "notes": notes,
     }
@@ -66,9 +69,15 @@ def _ensure_dir(path) -> None:
 
 
 def write_npz(result: Result, path) -> None:
+    """RESULT.npz: ``points``, ``u`` (the interface), plus the resultant fields of :mod:`.export`
+    (M_xx ... N_xy, strain energy densities, broken_bond_fraction), each (N,) at the PD points."""
+    from .export import FIELDS, point_fields
+
     _ensure_dir(path)
     extra = {f"residual_history_{name}": np.asarray(b.result.residual_history, dtype=float)
              for name, b in result.blocks.items() if b.result.residual_history}
+    fields = point_fields(result)
+    extra.update({k: np.asarray(v, dtype=float) for k, v in fields.items() if k in FIELDS[5:]})
     np.savez_compressed(path, points=result.grid.points.copy(), u=result.u, converged=np.bool_(result.converged),
                         cracks=result.grid.cracks, spacing=result.grid.dx, thickness=result.grid.h, **extra)
 

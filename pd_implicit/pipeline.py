@@ -42,6 +42,8 @@ class Result:
     mu: float = 0.0
     correction_report: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
+    solve_grid: Grid | None = None    # the grid that was solved (a half/quarter under symmetry)
+    symmetry: tuple = ()              # mirror planes used ("x": x = 0, "y": y = 0)
 
     @property
     def converged(self) -> bool:
@@ -169,19 +171,30 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
     return BlockSolution(block, K, f, res, rigid_modes_removed=True)
 
 
-def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progress=None) -> Result:
-    """Solve a scene end to end. ``progress(msg)`` is called at each stage if given."""
+def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progress=None,
+        symmetry: bool | None = None) -> Result:
+    """Solve a scene end to end. ``progress(msg)`` is called at each stage if given.
+
+    ``symmetry`` (default: the scene's ``discretization.symmetry``) solves the half or quarter plate
+    when the scene is mirror-symmetric (:mod:`pd_implicit.symmetry`); everything returned is for
+    the whole plate.
+    """
+    from . import symmetry as sym
+
     say = progress or (lambda msg: None)
     method = method or scene.solver.method
+    use_sym = scene.discretization.symmetry if symmetry is None else symmetry
     t_all = time.perf_counter()
     timings = {}
 
     t = time.perf_counter()
     say("discretizing")
-    grid = build_grid(scene)
-    fac, mu, corr = surface_factors(grid, enabled=scene.discretization.surface_correction)
+    full = build_grid(scene)
     blocks = scene.blocks
-    check_held(scene, grid, blocks)
+    check_held(scene, full, blocks)
+    planes = sym.detect(scene) if use_sym else ()
+    grid = build_grid(scene, symmetry=planes) if planes else full
+    fac, mu, corr = surface_factors(grid, enabled=scene.discretization.surface_correction)
     timings["discretize"] = time.perf_counter() - t
 
     mat = scene.material
@@ -202,23 +215,26 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
         timings["assemble"] += time.perf_counter() - t
         t = time.perf_counter()
         say(f"solving {K.shape[0]} DOFs ({method})")
-        sol = solve_block(scene, grid, K, f, block, method, scene.solver.rtol)
+        sol = solve_block(scene, grid, K, f, block, method, scene.solver.rtol,
+                          consts=consts, fac=fac, mu=mu, precond_operator=Kp)
         timings["solve"] += time.perf_counter() - t
         nc = len(BLOCK_COMPONENTS[block])
         u[:, list(BLOCK_COMPONENTS[block])] = sol.result.u.reshape(-1, nc)
         sols[block] = sol
 
-    result = Result(scene=scene, grid=grid, u=u, blocks=sols, timings=timings, factors=fac, mu=mu,
-                    correction_report=corr)
+    notes = []
+    if planes:
+        u = sym.expand(full, grid, u)
+        notes.append(f"symmetry: solved the {sym.describe(planes)}, {grid.n_real} of {full.n_real} points; "
+                     "all results are for the whole plate")
+    result = Result(scene=scene, grid=full, u=u, blocks=sols, timings=timings, factors=fac, mu=mu,
+                    correction_report=corr, notes=notes, solve_grid=grid, symmetry=planes)
     t = time.perf_counter()
     if fracture and scene.cracks:
         say("computing fracture parameters")
-        try:
-            from .fracture import fracture_parameters
-        except ImportError:  # pragma: no cover - module added by the fracture issue
-            fracture_parameters = None
-        if fracture_parameters is not None:
-            result.fracture = fracture_parameters(result)
+        from .fracture import fracture_parameters
+
+        result.fracture = fracture_parameters(result)
     timings["fracture"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t_all
     return result

@@ -61,6 +61,7 @@ class Discretization:
     spacing: float
     horizon: float = 3.015
     surface_correction: bool = True
+    symmetry: bool = True          # solve a half/quarter plate where the scene is mirror-symmetric
 
 
 @dataclass(frozen=True)
@@ -136,7 +137,7 @@ class Scene:
 _SCHEMA: dict[str, tuple[str, ...]] = {
     "plate": ("width", "length", "thickness"),
     "material": ("E", "nu", "shear_correction"),
-    "discretization": ("spacing", "horizon", "surface_correction"),
+    "discretization": ("spacing", "horizon", "surface_correction", "symmetry"),
     "crack": ("start", "end"),
     "support": ("edge", "kind"),
     "load": ("kind", "value", "edge"),
@@ -269,7 +270,16 @@ def scene_from_dict(data: dict[str, Any]) -> Scene:
         if abs(n - round(n)) > 1e-9 * max(1.0, n) or round(n) < 1:
             raise SceneError("discretization.spacing",
                              f"plate.{name} = {extent!r} is not a whole multiple of spacing = {dx!r} ({n:.6g} cells)")
-    disc = Discretization(spacing=dx, horizon=horizon, surface_correction=sc)
+    sym = d.get("symmetry", True)
+    if not isinstance(sym, bool):
+        raise SceneError("discretization.symmetry", f"must be true or false, got {sym!r}")
+    disc = Discretization(spacing=dx, horizon=horizon, surface_correction=sc, symmetry=sym)
+    min_cells = int(math.ceil(horizon + 0.5)) - 1   # depth of a fictitious layer, in cells
+    for name, extent in (("width", plate.width), ("length", plate.length)):
+        if round(extent / dx) < max(min_cells, 1):
+            raise SceneError("discretization.spacing",
+                             f"plate.{name} spans {round(extent / dx)} spacings; at horizon {horizon:g} the plate "
+                             f"must span at least {min_cells} (one horizon) in each direction")
 
     hw, hl = plate.width / 2, plate.length / 2
     cracks = []

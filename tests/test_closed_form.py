@@ -165,16 +165,17 @@ def test_b_cylindrical_bending_edge_moment():
 
 
 def test_d_clamped_error_falls():
-    # measured: +45.7 %, +38.5 %, +23.3 % at span/20, /40, /80 (too flexible), see the xfail below
+    # measured with the antisymmetric clamped layer: -39.7 %, -11.8 %, -2.6 % at span/20, /40, /80
+    # (too stiff, order ~2); with the earlier zero layer it was +46 %, +38 %, +23 % (order < 1)
     vals, refs, errs, field = cylindrical("clamped", [("pressure", None, P)], beam_clamped_pressure, 0.1)
     table("(d) nu=0 clamped top/bottom, pressure, L/h=20", SPANS, vals, refs, errs)
     assert abs(errs[2]) < abs(errs[1]) < abs(errs[0])
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "clamped = zero-displacement fictitious layer: the rotations there are zero instead of continuing the "
-    "plate's rotation field, so plate points within a horizon of the edge see a reduced edge curvature (a "
-    "partly hinged edge): +46 %, +38 %, +23 %, +13 % at span/20, /40, /80, /160 (L/h=20), order ~0.5-0.9"))
+    "clamped = antisymmetric fictitious layer (w, theta odd about the edge): converges at order ~2 but the "
+    "odd continuation of w ~ A d^2 adds spurious shear strain in the layer, so a thin plate is too stiff: "
+    "-39.7 %, -11.8 %, -2.6 % at span/20, /40, /80 (L/h=20); 1 % needs about span/160"))
 def test_d_clamped_within_1_percent():
     vals, refs, errs, field = cylindrical("clamped", [("pressure", None, P)], beam_clamped_pressure, 0.1,
                                           ns=(20, 80))
@@ -212,32 +213,38 @@ def test_navier_reference_against_tabulated_coefficient():
 
 
 def test_c_navier_mindlin_square_isotropic_horizon():
-    # horizon 3.5 dx: a family whose discrete moments are isotropic (sum c^4 xi V / sum c^2 s^2 xi V = 2.998,
-    # continuum 3); measured: -3.30 %, -0.61 %, -0.17 % at W/20, /40, /80
+    # horizon 3.5 dx; measured with the moments correction: -3.26 %, -0.57 %, -0.13 % at W/20, /40, /80
     errs, field = navier_case(3.5, SPANS)
     assert abs(errs[-1]) < 0.01 and abs(errs[-1]) < abs(errs[0])
     assert field[-1] < 0.01 and field[-1] < field[0]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "default horizon 3.015 dx: the 36-neighbour family is anisotropic (sum c^4 xi V / sum c^2 s^2 xi V = "
-    "3.16, continuum 3), which the uniform-field surface correction does not remove; the square plate "
-    "comes out +0.55 %, +2.33 %, +2.64 % at W/20, /40, /80: the error grows with refinement"))
 def test_c_navier_mindlin_square_default_horizon():
+    # Before the moments correction the raw 36-neighbour family (sum c^4 xi V / sum c^2 s^2 xi V = 3.16,
+    # continuum 3) gave +0.55 %, +2.33 %, +2.64 % at W/20, /40, /80 (growing); now -2.08 %, -0.39 %.
     errs, _field = navier_case(None, (20, 40))
     assert abs(errs[-1]) < abs(errs[0]) and abs(errs[-1]) < 0.01
 
 
-@pytest.mark.xfail(strict=True, reason="the default 36-neighbour family is not isotropic (ratio 3.16)")
-def test_default_family_is_isotropic():
+def test_raw_family_is_anisotropic_and_corrected_family_is_not():
     # continuum: int cos^4 / int cos^2 sin^2 over the circle = (3 pi/4) / (pi/4) = 3; the b-terms of the
-    # energy give C_1111 / C_1122 in this ratio, so any other value changes the effective Poisson ratio
-    from pd_implicit.discretization import horizon_offsets, volume_factor
+    # energy give C_1111 / C_1122 in this ratio, so any other value changes the effective Poisson ratio.
+    # The raw 36-neighbour family has 3.16 (independent computation below); the moments correction
+    # (correction.py) weights each bond by G(n) so that the corrected ratio is 3 at every point.
+    from pd_implicit.correction import bulk_moment_coefficients
+    from pd_implicit.discretization import build_grid, horizon_offsets, volume_factor
 
     di, dj, rho = horizon_offsets(3.015)
     c, s, ups = di / rho, dj / rho, volume_factor(rho, 3.015, 1.0)
     ratio = np.sum(c**4 * rho * ups) / np.sum(c**2 * s**2 * rho * ups)
-    assert ratio == pytest.approx(3.0, rel=0.01)
+    assert ratio == pytest.approx(3.1599, abs=1e-4)
+    sc = load_scene_text(scene_text(width=1.0, length=1.0, thickness=0.1, nu=0.3, spacing=0.1,
+                                                horizon=None, supports=[("bottom", "simply_supported"),
+                                                                        ("top", "simply_supported")],
+                                                loads=[("pressure", None, P)]))
+    co = bulk_moment_coefficients(build_grid(sc))
+    G = co[3] * c**4 + co[4] * c**3 * s + co[5] * c**2 * s**2 + co[6] * c * s**3 + co[7] * s**4
+    assert np.sum(G * c**4 * rho * ups) / np.sum(G * c**2 * s**2 * rho * ups) == pytest.approx(3.0, rel=1e-12)
 
 
 # --------------------------------------------------------------------------- in-plane tension
@@ -271,23 +278,18 @@ def test_e_unsupported_tension_rigid_modes_removed_and_error_falls():
         print(f"  spacing = W/{n:<3d} L2 error {e:.4%}")
     print("  observed orders:", ", ".join(f"{p:.2f}" for p in rates(errs)))
     assert errs[2] < errs[1] < errs[0]
-    # Regression bound, not an accuracy claim: measured 6.20 %, 3.19 %, 2.11 %.  The floor comes from the
-    # interior Poisson contraction of the default family (eps_yy = -0.2805 s/E instead of -0.3 s/E, see
-    # test_e_interior_poisson_ratio); the 1 % claim is test_e_unsupported_tension_within_1_percent.
-    assert errs[2] < 0.025
+    # measured with the moments correction: 4.19 %, 1.50 %, 0.55 % (order ~1.5; the error sits at the
+    # loaded edges, where the edge-row force is a concentrated load); before it 6.20 %, 3.19 %, 2.11 %
 
 
-@pytest.mark.xfail(strict=True, reason="default family anisotropic (test_default_family_is_isotropic): "
-                                       "L2 error 2.1 % at W/80")
 def test_e_unsupported_tension_within_1_percent():
     _res, l2 = tension(80)
     assert l2 < 0.01
 
 
-@pytest.mark.xfail(strict=True, reason="default family anisotropic: interior eps_yy = -0.2805 s/E (nu = 0.3) "
-                                       "and +0.025 s/E (nu = 0)")
 @pytest.mark.parametrize("nu", [0.0, 0.3])
 def test_e_interior_poisson_ratio(nu):
+    # (with the raw family this was -0.2805 s/E at nu = 0.3 and +0.025 s/E at nu = 0)
     # uniaxial stress s along x: eps_yy = -nu s / E (plane stress); measured in the middle half of the plate,
     # by a least-squares slope of v against y, at W/40
     res, _ = tension(40, nu=nu)

@@ -219,7 +219,7 @@ def test_mirror_reproduces_boundary_conditions():
 # --------------------------------------------------------------- families and crack masking
 def check_families(g):
     """Grid families == brute-force exact families; symmetric; n_broken consistent."""
-    fam, broken, nofs = ref.exact_families(g, g.cracks)
+    fam, broken, nofs = ref.exact_families(g, g.mask_cracks)
     for p in range(g.n_all):
         got = g.fam_j[g.fam_ptr[p]:g.fam_ptr[p + 1]].tolist()
         assert len(got) == len(set(got))

@@ -51,6 +51,7 @@ def add_args(p):
     p.add_argument("--out", metavar="RESULT.npz")
     p.add_argument("--vtu", metavar="RESULT.vtu")
     p.add_argument("--json", metavar="SUMMARY.json")
+    p.add_argument("--no-symmetry", action="store_true", help="solve the whole plate (no quarter model)")
     p.add_argument("--print-scene", action="store_true", help="print the demo scene (TOML) and exit")
     p.add_argument("-q", "--quiet", action="store_true")
 

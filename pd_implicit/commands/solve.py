@@ -15,6 +15,8 @@ def add_args(p):
     p.add_argument("--vtu", metavar="RESULT.vtu", help="write a ParaView file (.vtu or .xdmf)")
     p.add_argument("--json", metavar="SUMMARY.json", help="write the summary")
     p.add_argument("--no-fracture", action="store_true", help="skip the fracture parameters")
+    p.add_argument("--no-symmetry", action="store_true",
+                   help="solve the whole plate even where the scene is mirror-symmetric")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
 
 
@@ -32,8 +34,13 @@ def solve_and_write(scene, args) -> int:
     from ..output import format_summary, summary_dict, write_json, write_npz
     from ..pipeline import run
 
+    if getattr(args, "vtu", None):  # reject a bad --vtu path before the solve, not after it
+        from ..export import check_mesh_path
+
+        check_mesh_path(args.vtu)
     result = run(scene, method=args.solver, fracture=not getattr(args, "no_fracture", False),
-                 progress=progress_printer(args.quiet))
+                 progress=progress_printer(args.quiet),
+                 symmetry=False if getattr(args, "no_symmetry", False) else None)
     summary = summary_dict(result)
     if getattr(args, "out", None):
         write_npz(result, args.out)

@@ -1,0 +1,85 @@
+"""Mirror symmetry: detect it, solve the half or quarter plate, expand the solution to the whole plate.
+
+A scene is symmetric about x = 0 when the supports of the left and right edges are the same, the
+loads on them are equal, the other loads map to themselves (pressure; loads on the top and bottom
+edges), and the set of crack segments maps onto itself.  Likewise about y = 0.  The reduced grid keeps
+the half x > 0 (and/or y > 0) and puts a fictitious layer beyond the plane that mirrors the solution
+(``discretization.SYM_SIGNS_X``/``_Y``) through the same boundary map ``u_all = P u_free`` as every
+support.  Because every plate point of the reduced grid sees exactly the family it has in the whole
+plate, and the whole plate's energy is twice the reduced one for a symmetric field, the reduced
+problem is the same discrete problem: the expanded solution equals the full solution to round-off.
+
+Not reduced: unsupported plates (the rigid-mode removal is done on the whole plate), odd numbers of
+cells across a plane (the plane would pass through a column of points).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .discretization import SYM_SIGNS_X, SYM_SIGNS_Y, Grid
+from .scene import EDGES, Scene
+
+_TOL = 1e-9
+
+
+def _same_segment(a, b, scale) -> bool:
+    (p0, p1), (q0, q1) = a, b
+    d1 = max(np.hypot(*np.subtract(p0, q0)), np.hypot(*np.subtract(p1, q1)))
+    d2 = max(np.hypot(*np.subtract(p0, q1)), np.hypot(*np.subtract(p1, q0)))
+    return min(d1, d2) <= _TOL * scale
+
+
+def _cracks_invariant(scene: Scene, axis: str) -> bool:
+    scale = max(scene.plate.width, scene.plate.length)
+    segs = [(tuple(c.start), tuple(c.end)) for c in scene.cracks]
+    fx, fy = (-1.0, 1.0) if axis == "x" else (1.0, -1.0)
+    for p0, p1 in segs:
+        m = ((fx * p0[0], fy * p0[1]), (fx * p1[0], fy * p1[1]))
+        if not any(_same_segment(m, q, scale) for q in segs):
+            return False
+    return True
+
+
+def _edge_loads(scene: Scene, edge: str) -> list:
+    return sorted((ld.kind, ld.value) for ld in scene.loads if ld.edge == edge)
+
+
+def detect(scene: Scene) -> tuple[str, ...]:
+    """Mirror planes of the scene usable for a reduction: a subset of ("x", "y")."""
+    if all(scene.support_kind(e) == "free" for e in EDGES):
+        return ()
+    planes = []
+    layer = int(np.ceil(scene.discretization.horizon + 0.5)) - 1
+    for axis, (e1, e2), n in (("x", ("left", "right"), scene.nx), ("y", ("bottom", "top"), scene.ny)):
+        if n % 2 or n // 2 < layer:
+            continue
+        if scene.support_kind(e1) != scene.support_kind(e2):
+            continue
+        if _edge_loads(scene, e1) != _edge_loads(scene, e2):
+            continue
+        if not _cracks_invariant(scene, axis):
+            continue
+        planes.append(axis)
+    return tuple(planes)
+
+
+def expand(full: Grid, reduced: Grid, u_reduced: np.ndarray) -> np.ndarray:
+    """Map the reduced solution (n_reduced, 5) onto every point of the whole plate (n_full, 5)."""
+    ij = full.ij[: full.n_real]
+    i, j = ij[:, 0].copy(), ij[:, 1].copy()
+    sign = np.ones((full.n_real, 5))
+    if "x" in reduced.symmetry:
+        left = i < reduced.i0
+        i[left] = 2 * reduced.i0 - 1 - i[left]
+        sign[left] *= SYM_SIGNS_X
+    if "y" in reduced.symmetry:
+        low = j < reduced.j0
+        j[low] = 2 * reduced.j0 - 1 - j[low]
+        sign[low] *= SYM_SIGNS_Y
+    k = (j - reduced.j0) * reduced.nx + (i - reduced.i0)
+    return u_reduced[k] * sign
+
+
+def describe(planes: tuple[str, ...]) -> str:
+    return {(): "none", ("x",): "half (mirror plane x = 0)", ("y",): "half (mirror plane y = 0)",
+            ("x", "y"): "quarter (mirror planes x = 0 and y = 0)"}[tuple(planes)]
