@@ -1,0 +1,147 @@
+"""Symmetry reduction (pd_implicit/symmetry.py): detection, and the half/quarter model is the same
+discrete problem as the whole plate.
+
+Expected values: the whole-plate solve of the same scene (an independent computation through the
+unreduced path), to 1e-6 relative as issue 8 asks; with the direct solver both are exact to
+round-off, so the observed agreement is ~1e-12.
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from pd_implicit.cli import main
+from pd_implicit.pipeline import run
+from pd_implicit.scene import load_scene_text
+from pd_implicit.symmetry import detect
+
+
+def scene(cracks=(), supports=(("bottom", "simply_supported"), ("top", "simply_supported")),
+          loads=(("pressure", None, 1.0),), width=2.0, length=2.0, spacing=0.1, nu=0.3, extra=""):
+    s = [f"[plate]\nwidth = {width}\nlength = {length}\nthickness = 0.2\n",
+         f"[material]\nE = 1000.0\nnu = {nu}\n", f"[discretization]\nspacing = {spacing}\n{extra}",
+         "[solver]\nmethod = \"direct\"\nrtol = 1e-10\n",
+         "[fracture]\ndomains = [[2, 4], [2, 5]]\n"]
+    for a, b in cracks:
+        s.append(f"[[crack]]\nstart = [{a[0]}, {a[1]}]\nend = [{b[0]}, {b[1]}]\n")
+    for e, k in supports:
+        s.append(f"[[support]]\nedge = \"{e}\"\nkind = \"{k}\"\n")
+    for kind, edge, val in loads:
+        s.append(f"[[load]]\nkind = \"{kind}\"\nvalue = {val}\n" + (f"edge = \"{edge}\"\n" if edge else ""))
+    return load_scene_text("\n".join(s))
+
+
+CENTRAL = [((-0.5, 0.0), (0.5, 0.0))]
+
+
+def test_detect():
+    assert detect(scene(CENTRAL)) == ("x", "y")
+    # an edge crack from the left edge: mirror about y = 0 only
+    assert detect(scene([((-1.5, 0.0), (-0.4, 0.0))])) == ("y",)
+    # a crack off the x axis: mirror about x = 0 only
+    assert detect(scene([((-0.5, 0.3), (0.5, 0.3))])) == ("x",)
+    # an inclined crack is point-symmetric, not mirror-symmetric
+    assert detect(scene([((-0.5, -0.2), (0.5, 0.2))])) == ()
+    # different supports left and right break the x mirror
+    sup = (("bottom", "simply_supported"), ("top", "simply_supported"), ("left", "clamped"))
+    assert detect(scene(CENTRAL, supports=sup)) == ("y",)
+    # unequal edge moments on top and bottom break the y mirror
+    loads = (("edge_moment", "top", 1.0), ("edge_moment", "bottom", 2.0))
+    assert detect(scene(CENTRAL, loads=loads)) == ("x",)
+    # an odd number of cells puts a column of points on the plane: not reduced
+    assert detect(scene(CENTRAL, width=2.1)) == ("y",)
+    # an unsupported plate is never reduced (its rigid modes are removed on the whole plate)
+    loads = (("edge_traction", "left", 1.0), ("edge_traction", "right", 1.0))
+    assert detect(scene(supports=(), loads=loads)) == ()
+
+
+def _compare(sc, expect_planes):
+    red = run(sc)
+    full = run(sc, symmetry=False)
+    assert red.symmetry == expect_planes and full.symmetry == ()
+    assert red.solve_grid.n_real * 2 ** len(expect_planes) == full.grid.n_real
+    np.testing.assert_array_equal(red.grid.points, full.grid.points)
+    scale = np.abs(full.u).max(axis=0)
+    scale[scale == 0] = 1.0
+    err = np.abs(red.u - full.u).max(axis=0) / scale
+    assert err.max() < 1e-6, err
+    assert len(red.fracture) == len(full.fracture)
+    for a, b in zip(red.fracture, full.fracture):
+        assert a["tip"] == b["tip"]
+        for key in ("J", "K1", "K_I"):
+            ref = max(np.abs(b[key]).max(), 1e-300)
+            assert np.abs(np.subtract(a[key], b[key])).max() <= 1e-6 * ref, (key, a[key], b[key])
+    return red, full
+
+
+def test_quarter_model_central_crack_pressure():
+    red, full = _compare(scene(CENTRAL), ("x", "y"))
+    assert red.fracture and red.fracture[0]["J"][0] > 0
+
+
+def test_half_model_edge_crack_edge_moment():
+    loads = (("edge_moment", "top", 1.0), ("edge_moment", "bottom", 1.0))
+    _compare(scene([((-1.5, 0.0), (-0.4, 0.0))], loads=loads), ("y",))
+
+
+def test_quarter_model_both_blocks_clamped_and_traction():
+    # clamped left/right, simply supported top/bottom, pressure and in-plane tension on top/bottom
+    sup = (("left", "clamped"), ("right", "clamped"), ("bottom", "simply_supported"), ("top", "simply_supported"))
+    loads = (("pressure", None, 1.0), ("edge_traction", "top", 5.0), ("edge_traction", "bottom", 5.0))
+    red, full = _compare(scene(CENTRAL, supports=sup, loads=loads), ("x", "y"))
+    assert np.abs(full.u[:, 1]).max() > 0 and np.abs(full.u[:, 2]).max() > 0   # both blocks excited
+
+
+def test_cli_no_symmetry_and_summary(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text("""
+[plate]
+width = 2.0
+length = 2.0
+thickness = 0.2
+[material]
+E = 1000.0
+nu = 0.3
+[discretization]
+spacing = 0.1
+[[crack]]
+start = [-0.5, 0.0]
+end = [0.5, 0.0]
+[[support]]
+edge = "bottom"
+kind = "simply_supported"
+[[support]]
+edge = "top"
+kind = "simply_supported"
+[[load]]
+kind = "pressure"
+value = 1.0
+[solver]
+method = "direct"
+""")
+    out = {}
+    for flag in ([], ["--no-symmetry"]):
+        js = tmp_path / f"s{len(flag)}.json"
+        assert main(["solve", str(path), "--json", str(js), "-q"] + flag) == 0
+        out[len(flag)] = json.loads(js.read_text())
+    assert out[0]["symmetry"]["reduction"] == "quarter" and out[0]["symmetry"]["points_solved"] == 100
+    assert out[1]["symmetry"]["reduction"] == "none" and out[1]["symmetry"]["points_solved"] == 400
+    assert out[0]["points"] == out[1]["points"] == 400
+    assert out[0]["dofs"] == 300 and out[1]["dofs"] == 1200
+    # the scene key switches it off too
+    path.write_text(path.read_text().replace("spacing = 0.1", "spacing = 0.1\nsymmetry = false"))
+    js = tmp_path / "s2.json"
+    assert main(["solve", str(path), "--json", str(js), "-q"]) == 0
+    assert json.loads(js.read_text())["symmetry"]["reduction"] == "none"
+
+
+def test_reduction_can_fail_when_mirror_signs_are_wrong(monkeypatch):
+    # the comparison above is a real test: with a wrong mirror sign on theta_y the quarter model
+    # solves a different problem and no longer matches the whole plate
+    import pd_implicit.discretization as d
+
+    monkeypatch.setattr(d, "SYM_SIGNS_X", d.SYM_SIGNS_X * np.array([1, 1, 1, 1, -1.0]))
+    with pytest.raises(AssertionError):
+        _compare(scene(CENTRAL), ("x", "y"))
