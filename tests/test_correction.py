@@ -312,3 +312,30 @@ def test_moments_scheme_general_uniform_fields():
         r = densities(grid, consts, fac, mu, fill)[term] / cont
         assert np.abs(r[~corner] - 1).max() < 1e-10, name
         print(f"\n[moments] {name}: corners {r[corner].min():.4f} .. {r[corner].max():.4f}  ({rep})")
+
+
+def test_point_scheme_factors_finite_when_axial_equations_have_no_solution():
+    # A crack cutting off a sliver at the left edge leaves point (i, j) = (0, 6) of this 8 x 9 plate
+    # with 9 bonds: 5 along y (c = 0) and 4 with |s| >= 0.707.  With positive principal values the
+    # ellipse factor is G <= g_y / |s|, so the x- to y-sum ratio of the D kind is at most
+    # sum c^2 V / |s|  /  sum |s| V  (limit g_x -> inf; computed below, ~0.21) while the targets need 1:
+    # the point scheme's two equations have no solution there.  Expected: finite factors and a finite
+    # K anyway (a fallback, reported), not NaN.  (Measured on the committed "point" scheme: NaN
+    # factors at this point, NaN entries in K, "stiffness matrix is singular" from the direct solve,
+    # while the report's max_mismatch says 7e-14.)
+    crack = [((0.038280448015756224, -0.10058166360959614), (-0.4220094716581566, 0.2862483337024076))]
+    grid = build_grid(make_scene(8, 9, nu=0.0, cracks=crack))
+    p = 6 * 8 + 0
+    fam = grid.fam_j[grid.fam_ptr[p]:grid.fam_ptr[p + 1]]
+    d = grid.x[fam] - grid.x[p]
+    xi = np.hypot(d[:, 0], d[:, 1])
+    c, s = d[:, 0] / xi, d[:, 1] / xi
+    V = ref.upsilon(xi, grid.delta, grid.dx)
+    assert fam.size == 9 and np.all(np.abs(s) > 0.7)
+    bound = np.sum(c * c * V / np.abs(s)) / np.sum(np.abs(s) * V)
+    assert bound < 0.5
+    fac, mu, rep = surface_factors(grid, scheme="point")
+    assert np.isfinite(fac).all(), (rep, fac[p])
+    consts = PDConstants.of(E, 0.0, H, grid.delta)
+    for block in ("in_plane", "out_of_plane"):
+        assert np.isfinite(assemble(grid, consts, fac, mu, block).data).all()
