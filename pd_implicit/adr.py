@@ -96,7 +96,7 @@ class _Progress:
             return
         self.total = max(math.log10(1.0 / rtol), 1e-3)
         self.bar = tqdm(total=round(self.total, 2), file=sys.stderr, desc="adr", unit="decade",
-                        bar_format="{desc}: {percentage:3.0f}%|{bar}| {postfix} [{elapsed}<{remaining}]",
+                        bar_format="{desc} |{bar}| {n:.1f}/{total:g} decades [{elapsed}<{remaining}]",
                         leave=False)
         self.maxiter = maxiter
 
@@ -104,7 +104,7 @@ class _Progress:
         if self.bar is None:
             return
         done = min(max(-math.log10(max(rr, 1e-300)), 0.0), self.total)
-        self.bar.set_postfix_str(f"step {it:,}/{self.maxiter:,} residual {rr:.2e}", refresh=False)
+        self.bar.set_description_str(f"adr step {it:,} (cap {self.maxiter:,}) residual {rr:.2e}", refresh=False)
         self.bar.n = round(done, 2)
         self.bar.refresh()
 

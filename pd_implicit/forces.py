@@ -153,8 +153,8 @@ class MatrixFreeOperator:
         if block not in ("in_plane", "out_of_plane"):
             raise ValueError(f"unknown block {block!r}")
         fac = np.ascontiguousarray(fac, dtype=np.float64)
-        if fac.shape != (grid.n_all, 6):
-            raise ValueError(f"fac must have shape ({grid.n_all}, 6), got {fac.shape}")
+        if fac.ndim != 2 or fac.shape[0] != grid.n_all or fac.shape[1] not in (6, 11):
+            raise ValueError(f"fac must have shape ({grid.n_all}, 6 or 11), got {fac.shape}")
         a, b, d, cs = consts.block(block)
         self.grid = grid
         self.block = block

@@ -86,10 +86,14 @@ def test_adr_matches_direct_within_rtol_bound(text):
         assert err <= (r_a + r_d) / lam_min
         # ... and it is a real test: the error is of the size rtol implies, not zero
         assert err > 1e-3 * rtol * np.linalg.norm(ud)
-        # the ADR error estimate (slowest-mode analysis, adr docstring) is within a factor 2
+        # the ADR error estimate (slowest-mode analysis, adr docstring) is within a factor 2; on the
+        # free plate it estimates the error of the pinned system, which the rigid-mode projection
+        # afterwards only reduces, so there it is only checked as an upper estimate
         rel = err / np.linalg.norm(ud)
         est = res.adr_info["error_estimate"]
-        assert 0.5 * rel <= est <= 2.0 * rel
+        assert 0.5 * rel <= est
+        if not bd.rigid_modes_removed:
+            assert est <= 2.0 * rel
 
 
 def test_capped_run_reports_not_converged_and_exits_3(tmp_path, capsys):

@@ -79,7 +79,7 @@ def _setup(text, scheme="point", enabled=True):
 
 
 @pytest.mark.parametrize("text", [MIXED, FREE], ids=["mixed_edges_cracks", "free_plate"])
-@pytest.mark.parametrize("scheme", ["point", "paper", "none"])
+@pytest.mark.parametrize("scheme", ["point", "paper", "moments", "none"])
 @pytest.mark.parametrize("block", ["in_plane", "out_of_plane"])
 def test_matrix_free_equals_K_times_u(text, scheme, block):
     grid, consts, fac, mu = _setup(text, scheme if scheme != "none" else "point", enabled=scheme != "none")

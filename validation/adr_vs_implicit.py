@@ -20,6 +20,7 @@ Times are wall-clock seconds of the solve only (the assembly of K, needed by bot
 reasons, is listed separately).  Usage::
 
     python3 validation/adr_vs_implicit.py --grids 80 160 --ratios 2 6 10 50 [--threads 1]
+    python3 validation/adr_vs_implicit.py --matvec --grids 80 160 320   # K u: matrix-free vs CSR product
 
 Results are printed as a table and appended to validation/results/adr_vs_implicit.jsonl.
 """
@@ -136,6 +137,51 @@ def one_case(n, ratio, implicit, adr_seconds, acc):
     return rows
 
 
+def matvec_bench(grids, repeats=20):
+    """Time one internal-force evaluation: CSR product K @ u against the matrix-free kernel, per thread
+    count (1 and numba's default), in the same run."""
+    import numba
+
+    from pd_implicit.correction import surface_factors
+    from pd_implicit.discretization import build_grid
+    from pd_implicit.forces import MatrixFreeOperator
+    from pd_implicit.material import PDConstants
+    from pd_implicit.operator import assemble
+    from pd_implicit.scene import load_scene_text
+
+    nthreads = numba.get_num_threads()
+    print(f"{'grid':>7} {'DOFs':>8} {'nnz(K)':>11} {'K MB':>7} {'K@u ms':>8} "
+          + " ".join(f"{'mf ms t=' + str(t):>10}" for t in sorted({1, nthreads})) + "  max rel diff")
+    for n in grids:
+        scene = load_scene_text(SCENE.format(h=0.5, dx=2.0 / n))
+        g = build_grid(scene)
+        fac, mu, _ = surface_factors(g)
+        c = PDConstants.of(1e6, 0.3, 0.5, g.delta)
+        K = assemble(g, c, fac, mu, "out_of_plane")
+        op = MatrixFreeOperator(g, c, fac, mu, "out_of_plane")
+        u = np.random.default_rng(0).standard_normal(K.shape[0])
+        ref = K @ u
+        t = time.perf_counter()
+        for _ in range(repeats):
+            K @ u
+        tk = (time.perf_counter() - t) / repeats
+        out = np.empty_like(u)
+        tm = []
+        for th in sorted({1, nthreads}):
+            numba.set_num_threads(th)
+            op.matvec(u, out=out)
+            t = time.perf_counter()
+            for _ in range(repeats):
+                op.matvec(u, out=out)
+            tm.append((time.perf_counter() - t) / repeats)
+        numba.set_num_threads(nthreads)
+        mb = (K.data.nbytes + K.indices.nbytes + K.indptr.nbytes) / 1e6
+        err = np.linalg.norm(out - ref) / np.linalg.norm(ref)
+        print(f"{n:>5d}^2 {K.shape[0]:>8,d} {K.nnz:>11,d} {mb:>7.0f} {1e3 * tk:>8.2f} "
+              + " ".join(f"{1e3 * x:>10.2f}" for x in tm) + f"  {err:.1e}", flush=True)
+        del K
+
+
 def fmt(r):
     conv = "" if r.get("converged", True) else " (stopped)"
     return (f"{r['grid']:>5d}^2 {r['ratio']:>5g} {r['method']:>20s} {r['iterations']:>9,d} {r['seconds']:>9.2f} "
@@ -150,6 +196,7 @@ def main(argv=None):
     ap.add_argument("--adr-seconds", type=float, default=900.0, help="wall-time cap of one ADR run")
     ap.add_argument("--accuracy", type=float, default=1e-3, help="relative K1 agreement that counts as equal")
     ap.add_argument("--threads", type=int, default=None, help="numba threads (default: numba's)")
+    ap.add_argument("--matvec", action="store_true", help="only time K u (matrix-free vs CSR)")
     ap.add_argument("--out", default=os.path.join(HERE, "results", "adr_vs_implicit.jsonl"))
     args = ap.parse_args(argv)
     import numba
@@ -161,6 +208,9 @@ def main(argv=None):
           f"load average at start {load:.1f} (other jobs running: timings are noisy, compare ratios)")
     print(f"{'grid':>7} {'W/2h':>5} {'method':>20} {'iters':>9} {'time s':>9} {'resid':>9} {'K1':>11} "
           f"{'dK1':>9} {'w_max':>11} {'dw':>9}", flush=True)
+    if args.matvec:
+        matvec_bench(args.grids)
+        return
     # warm-up: compile every kernel on a tiny grid so no timing includes JIT
     one_case(20, 2, args.implicit, 30, args.accuracy)
     os.makedirs(os.path.dirname(args.out), exist_ok=True)
