@@ -25,9 +25,8 @@ EXIT_OK, EXIT_INPUT, EXIT_NOT_CONVERGED = 0, 2, 3
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, status 2 (argparse's default is the same status, with usage)
-        self.print_usage(sys.stderr)
-        print(f"error: {message}", file=sys.stderr)
+    def error(self, message):  # one line, status 2 (argparse's default prints the usage too)
+        print(f"error: {self.prog}: {message} (see {self.prog} --help)", file=sys.stderr)
         raise SystemExit(EXIT_INPUT)
 
 

@@ -53,7 +53,10 @@ def test_solve_writes_npz_and_summary(tmp_path, capsys):
     assert s["points"] == n
     # out-of-plane loads only: one block of 3 DOFs per point (model-notes section 1)
     assert s["blocks"] == ["out_of_plane"]
-    assert s["dofs"] == 3 * n
+    # dofs/nnz describe the system that was solved: this scene is symmetric about both axes, so the
+    # quarter plate (n/4 points, 3 out-of-plane DOFs each) was solved; points are the whole plate's
+    assert s["symmetry"]["reduction"] == "quarter" and s["symmetry"]["points_solved"] == n // 4
+    assert s["dofs"] == 3 * n // 4
     assert s["nnz"] > 0
     assert s["solver"]["converged"] is True
     assert s["solver"]["relative_residual"] <= 1e-10
@@ -69,7 +72,8 @@ def test_set_overrides_spacing(tmp_path, capsys):
     code, cap, out, js = solve(tmp_path, capsys, PRESSURE_SS, "-q", "--set", "discretization.spacing=0.1")
     assert code == 0, cap.err
     s = read_json(js)
-    assert s["points"] == 20 * 20 and s["dofs"] == 3 * 400  # 2.0 / 0.1 per side
+    # 2.0 / 0.1 per side; the solved system is the quarter plate (symmetric scene)
+    assert s["points"] == 20 * 20 and s["dofs"] == 3 * 400 // 4
     with np.load(out) as z:
         assert z["points"].shape == (400, 2)
     assert cap.out == ""  # -q prints nothing but errors
