@@ -404,3 +404,51 @@ def test_family_check_can_fail():
     g.fam_j[b0] = g.fam_j[b0 + 1]    # duplicate a neighbour, lose another
     with pytest.raises(AssertionError):
         check_families(g)
+
+
+def _clip_exact(seg, box):
+    """Exact (Fraction) part of a segment inside a closed axis-aligned box: parameter interval of each
+    axis intersected; None when empty."""
+    x0, y0, x1, y1 = (Fraction(float(v)) for v in seg)
+    lo, hi = Fraction(0), Fraction(1)
+    for a0, a1, amin, amax in ((x0, x1, box[0], box[1]), (y0, y1, box[2], box[3])):
+        amin, amax = Fraction(float(amin)), Fraction(float(amax))
+        if a1 == a0:
+            if not amin <= a0 <= amax:
+                return None
+            continue
+        ta, tb = sorted(((amin - a0) / (a1 - a0), (amax - a0) / (a1 - a0)))
+        lo, hi = max(lo, ta), min(hi, tb)
+    if lo > hi:
+        return None
+    return tuple(float(v) for v in (x0 + lo * (x1 - x0), y0 + lo * (y1 - y0), x0 + hi * (x1 - x0), y0 + hi * (y1 - y0)))
+
+
+@pytest.mark.skipif(not hasattr(build_grid(make_scene()), "mask_cracks"), reason="no mask_cracks")
+@pytest.mark.parametrize("name", ["edge_crack_into_layer", "edge_crack_left", "through_crack", "random_2",
+                                  "along_column"])
+def test_mask_cracks_are_clipped_cracks_and_their_mirror_images(name):
+    # the segments the families are tested against (check_families uses them) must be: every crack
+    # clipped to the plate, plus its reflection about every edge that has a layer (a mirrored or
+    # clamped-antisymmetric layer holds the mirror image of the cracked plate), plus the double
+    # reflections into the corner blocks where two adjacent edges have layers
+    cracks, supports = CRACK_SETS[name]
+    g = build_grid(make_scene(10, 9, cracks=cracks, supports=supports))
+    W, L = 10 * DX, 9 * DX
+    box = (-W / 2, W / 2, -L / 2, L / 2)
+    lay = {e: supports.get(e, "free") in (SS, CL) for e in ("left", "right", "bottom", "top")}
+    fx = [lambda x: x] + ([lambda x: -W - x] if lay["left"] else []) + ([lambda x: W - x] if lay["right"] else [])
+    fy = [lambda y: y] + ([lambda y: -L - y] if lay["bottom"] else []) + ([lambda y: L - y] if lay["top"] else [])
+    expect = []
+    for a, b in cracks:
+        c = _clip_exact((a[0], a[1], b[0], b[1]), box)
+        if c is None:
+            continue
+        expect += [(X(c[0]), Y(c[1]), X(c[2]), Y(c[3])) for X in fx for Y in fy]
+
+    def key(s):  # unordered end points, rounded
+        p, q = (round(s[0], 12), round(s[1], 12)), (round(s[2], 12), round(s[3], 12))
+        return tuple(sorted((p, q)))
+
+    got = sorted(key(s) for s in g.mask_cracks.tolist())
+    assert got == sorted(key(s) for s in expect)

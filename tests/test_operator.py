@@ -269,9 +269,20 @@ MIRROR_X = {"symmetry": np.array([-1, 1, 1, 1, -1.0]),          # even solution:
             "simply_supported": np.array([-1, 1, -1, -1, 1.0])}  # w odd, theta_x odd, theta_y even
 
 
+# crack geometries of the full plate (symmetric about x = 0) and the crack given to the half plate
+# (full-plate coordinates; it may stick out beyond x = 0 along its own line)
+HALF_CRACKS = {
+    "straight": ([((-0.3, 0.03), (0.3, 0.03))], [((-0.3, 0.03), (0.3, 0.03))]),
+    # a V whose two legs are mirror images: the half plate sees one inclined leg that protrudes by
+    # 0.1 in x beyond the mirrored edge; its mirror image (not its straight continuation) must count
+    "inclined": ([((-0.3, -0.1), (0.0, 0.05)), ((0.0, 0.05), (0.3, -0.1))], [((-0.1, 0.1), (0.3, -0.1))]),
+}
+
+
+@pytest.mark.parametrize("geometry", list(HALF_CRACKS))
 @pytest.mark.parametrize("kind", ["symmetry", "simply_supported"])
 @pytest.mark.parametrize("scheme", SCHEMES)
-def test_half_plate_with_mirror_matches_full_plate(scheme, kind):
+def test_half_plate_with_mirror_matches_full_plate(scheme, kind, geometry):
     # Independent check of the mirror idea: a free 10 x 8 plate with a crack crossing x = 0, and the
     # right half (5 x 8) with its left edge mirrored.  For a full field that is the mirror extension
     # of a random half field, Pi_full = 2 Pi_half exactly (every plate point's family, factors and
@@ -279,13 +290,14 @@ def test_half_plate_with_mirror_matches_full_plate(scheme, kind):
     # (shifted), so its part beyond the mirrored edge is the crack's own mirror image.
     nxh, ny, dx = 5, 8, 0.125
     W = 2 * nxh * dx
-    full_scene = make_scene(nx=2 * nxh, ny=ny, cracks=[((-0.3, 0.03), (0.3, 0.03))])
+    full_cracks, half_cracks = HALF_CRACKS[geometry]
+    full_scene = make_scene(nx=2 * nxh, ny=ny, cracks=full_cracks)
     full = build_grid(full_scene)
     if kind == "symmetry":
-        half = ref.symmetric_grid(full_scene, ("x",))
+        half = ref.symmetric_grid(make_scene(nx=2 * nxh, ny=ny, cracks=half_cracks), ("x",))
     else:
-        half = build_grid(make_scene(nx=nxh, ny=ny, cracks=[((-0.3 - W / 4, 0.03), (0.3 - W / 4, 0.03))],
-                                     supports={"left": SS}))
+        shifted = [((a[0] - W / 4, a[1]), (b[0] - W / 4, b[1])) for a, b in half_cracks]
+        half = build_grid(make_scene(nx=nxh, ny=ny, cracks=shifted, supports={"left": SS}))
     assert half.n_real == nxh * ny
     # the half's plate points are the full plate's right half (relative positions)
     assert np.allclose(np.diff(half.x[: half.n_real], axis=0), np.diff(full.x[: full.n_real].reshape(ny, 2 * nxh, 2)[:, nxh:].reshape(-1, 2), axis=0))
