@@ -22,7 +22,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 #: above this many DOFs ``auto`` prefers AMG to SuperLU
-AUTO_DIRECT_MAX_DOFS = 8_000
+AUTO_DIRECT_MAX_DOFS = 3_000
 
 
 class SolverError(RuntimeError):
@@ -75,7 +75,7 @@ def amg_hierarchy(A, B, *, blocksize: int = 1):
         smooth=("energy", {"krylov": "cg", "maxiter": 2}),
         presmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
         postsmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
-        max_coarse=500)
+        max_coarse=500, coarse_solver="splu")
 
 
 def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: int = 1,
