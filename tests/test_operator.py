@@ -215,16 +215,18 @@ def test_free_plate_rigid_modes_and_no_spurious_zero_modes(case, scheme):
         assert lam[0] > -1e-11
 
 
+@pytest.mark.parametrize("scheme", [s for s in ("point", "moments") if s in SCHEMES])
 @pytest.mark.parametrize("nu", [-0.9, -0.6, 0.0, 0.49])
-def test_semi_definite_over_admissible_poisson_ratios(nu):
+def test_semi_definite_over_admissible_poisson_ratios(nu, scheme):
     # the scene accepts nu in (-1, 0.5) (scene.py); the continuum energy is positive semi-definite on
     # all of it, so K of a free plate must be PSD with exactly the 3 rigid modes in its kernel.
     # Own measurement (8 x 9 free plate): fine down to nu = -0.75; with the point scheme the smallest
     # eigenvalue is negative from nu ~ -0.8 (in plane: -5.6e-4 lambda_max at -0.8, -8.5e-3 at -0.9),
     # the negative mode sits at the free-free corners, where the dilatation factors D are ~3.
+    # The moments scheme: PSD down to nu = -0.85, negative at -0.9 (-5.9e-4 lambda_max in plane).
     grid = build_grid(make_scene(nx=8, ny=9, nu=nu))
     consts = PDConstants.of(1.0, nu, grid.h, grid.delta)
-    fac, mu = factors(grid, "point")
+    fac, mu = factors(grid, scheme)
     for block in BLOCKS:
         ev = np.linalg.eigvalsh(assemble(grid, consts, fac, mu, block).toarray())
         lam = ev / ev[-1]
