@@ -111,7 +111,8 @@ def _moment_factors(fac, n_real, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, tgt):
     S: sum G m xi V for the quartic monomials (c^4, c^3 s, c^2 s^2, c s^3, s^4) ->
     (T_S, 0, T_S/3, 0, T_S).  Falls back to a direction-independent factor where the system is
     ill-conditioned or the polynomial would turn negative on one of the point's bonds.
-    Returns a flag per point and kind (1 = fallback used).
+    Returns a flag per point and kind: 0 all moments exact, 1 axial fallback (the two axial test
+    fields exact), 2 isotropic fallback.
     """
     fallback = np.zeros((n_real, 3), dtype=np.int64)
     for k in nb.prange(n_real):
@@ -176,19 +177,52 @@ def _moment_factors(fac, n_real, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, tgt):
                 fallback[k, kind] = 1
                 if raw <= 0.0:
                     continue  # no bond: keep the bulk coefficients
-                # isotropic factor matching the sum of the two axial moments
-                if kind == 1:
-                    g = 2.0 * T / raw
-                    coef[0] = g
-                    coef[1] = 0.0
-                    coef[2] = 2.0 * g
-                    coef[3] = 0.0
-                    coef[4] = g
+                # first fallback: the axial form G = al c^2 + be s^2 (for S: al c^4 + (al+be) c^2 s^2
+                # + be s^4), two coefficients matching the two axial moments, so the x1 and x2 test
+                # fields stay exact; it is positive for every direction when al, be > 0
+                a11 = 0.0
+                a12 = 0.0
+                a21 = 0.0
+                a22 = 0.0
+                for b in range(fam_ptr[k], fam_ptr[k + 1]):
+                    o = fam_off[b]
+                    c, s = o_c[o], o_s[o]
+                    w = o_vol[o] if kind == 0 else o_xi[o] * o_vol[o]
+                    c2 = c * c
+                    s2 = s * s
+                    if kind == 1:
+                        a11 += w * c2 * c2 * c2
+                        a12 += w * c2 * c2 * s2
+                        a21 += w * c2 * s2 * s2
+                        a22 += w * s2 * s2 * s2
+                    else:
+                        a11 += w * c2 * c2
+                        a12 += w * c2 * s2
+                        a21 += w * c2 * s2
+                        a22 += w * s2 * s2
+                det = a11 * a22 - a12 * a21
+                al = -1.0
+                be = -1.0
+                if det > 1e-12 * max(a11 * a22, 1e-300):
+                    al = (a22 * T - a12 * T) / det
+                    be = (a11 * T - a21 * T) / det
+                if al > 0.0 and be > 0.0:
+                    fallback[k, kind] = 1
                 else:
-                    g = 2.0 * T / raw
-                    coef[0] = g
+                    # last resort: a direction-independent factor matching the sum of the two moments
+                    fallback[k, kind] = 2
+                    al = 2.0 * T / raw
+                    be = al
+                if kind == 1:
+                    coef[0] = al
                     coef[1] = 0.0
-                    coef[2] = g
+                    coef[2] = al + be
+                    coef[3] = 0.0
+                    coef[4] = be
+                else:
+                    coef[0] = al
+                    coef[1] = 0.0
+                    coef[2] = be
             off = 0 if kind == 0 else (3 if kind == 1 else 8)
             for i in range(nb_):
                 fac[k, off + i] = coef[i]
@@ -261,6 +295,12 @@ def _solve_point_factors(fac, n_real, fam_ptr, fam_off, o_c, o_s, w, tgt, maxit,
                     lam *= 0.5
                 gx -= lam * dx_
                 gy -= lam * dy_
+            if not (math.isfinite(gx) and math.isfinite(gy) and res < 1e3 * tol):
+                # the two axial equations have no positive solution here (the ellipse bounds every
+                # bond factor by g/|n_i|): fall back to the one-shot axial factors target / raw sum
+                gx = tgt[t] / raw_x
+                gy = tgt[t] / raw_y
+                res = math.inf
             fac[k, cx] = gx
             fac[k, cy] = gy
             worst[k] = max(worst[k], res)
@@ -298,7 +338,8 @@ def surface_factors(grid: Grid, *, enabled: bool = True, scheme: str = "moments"
         fb = _moment_factors(fac, grid.n_real, grid.fam_ptr, grid.fam_off, grid.off_c, grid.off_s,
                              grid.off_xi, grid.off_vol, tgt)
         return fac, mu, {"enabled": True, "scheme": scheme,
-                         "fallback_points": {k: int(v) for k, v in zip("DST", fb.sum(axis=0))}}
+                         "axial_fallback_points": {k: int(v) for k, v in zip("DST", (fb == 1).sum(axis=0))},
+                         "isotropic_fallback_points": {k: int(v) for k, v in zip("DST", (fb == 2).sum(axis=0))}}
     fac = np.ones((grid.n_all, 6))
     w = _weights(grid.off_c, grid.off_s, grid.off_xi, grid.off_vol)
     bulk = np.repeat(tgt, 2) / w.sum(axis=0)
@@ -306,7 +347,9 @@ def surface_factors(grid: Grid, *, enabled: bool = True, scheme: str = "moments"
     if scheme == "point":
         worst = _solve_point_factors(fac, grid.n_real, grid.fam_ptr, grid.fam_off, grid.off_c, grid.off_s,
                                      w, tgt, 50, 1e-13)
-        mismatch = float(worst.max()) if worst.size else 0.0
+        fallback = int(np.sum(~np.isfinite(worst)))
+        finite = worst[np.isfinite(worst)]
+        mismatch = float(finite.max()) if finite.size else 0.0
     else:
         raw = corrected_sums(np.ones_like(fac), 0.0, grid.n_real, grid.fam_ptr, grid.fam_j, grid.fam_off,
                              grid.off_c, grid.off_s, w)
@@ -317,4 +360,7 @@ def surface_factors(grid: Grid, *, enabled: bool = True, scheme: str = "moments"
         g = np.arange(grid.n_real, grid.n_all)
         g = g[grid.rep[g] >= 0]
         fac[g] = fac[grid.rep[g]]
-    return fac, mu, {"enabled": True, "scheme": scheme, "max_mismatch": mismatch}
+    report = {"enabled": True, "scheme": scheme, "max_mismatch": mismatch}
+    if scheme == "point":
+        report["fallback_points"] = fallback
+    return fac, mu, report

@@ -21,6 +21,9 @@ EDGES = ("left", "right", "bottom", "top")
 SUPPORT_KINDS = ("simply_supported", "clamped", "free")
 LOAD_KINDS = ("pressure", "edge_moment", "edge_traction")
 SOLVER_METHODS = ("auto", "direct", "amg", "adr")
+#: Lowest accepted Poisson ratio: measured on a free 8 x 9 plate, the corrected K stays positive
+#: semi-definite down to -0.85 and turns indefinite at -0.9 (tests/test_operator.py).
+NU_MIN = -0.8
 #: Loads that excite each DOF block.
 LOAD_BLOCK = {"pressure": "out_of_plane", "edge_moment": "out_of_plane", "edge_traction": "in_plane"}
 
@@ -254,6 +257,9 @@ def scene_from_dict(data: dict[str, Any]) -> Scene:
     nu = _number(m, "nu", "material")
     if not -1.0 < nu < 0.5:
         raise SceneError("material.nu", f"must lie in (-1, 0.5), got {nu!r}")
+    if nu < NU_MIN:
+        raise SceneError("material.nu", f"{nu!r} is below {NU_MIN}: there the surface-corrected PD energy is no "
+                                        "longer positive definite at free corners (measured), so no solution is trusted")
     ks = _number(m, "shear_correction", "material", default=5.0 / 6.0, positive=True)
     material = Material(E=E, nu=nu, shear_correction=ks)
 

@@ -44,6 +44,8 @@ BAD_SCENES = [
     ("nu-half", sub(PRESSURE_SS, "nu = 0.3", "nu = 0.5"), "material.nu"),
     ("nu-minus-one", sub(PRESSURE_SS, "nu = 0.3", "nu = -1.0"), "material.nu"),
     ("nu-large", sub(PRESSURE_SS, "nu = 0.3", "nu = 0.7"), "material.nu"),
+    # below scene.NU_MIN = -0.8 the corrected PD energy is indefinite at free corners (test_operator.py)
+    ("nu-below-stable-range", sub(PRESSURE_SS, "nu = 0.3", "nu = -0.9"), "material.nu"),
     # not a whole multiple of the spacing (2.0 / 0.3 = 6.67 cells)
     ("spacing-not-divisor", sub(PRESSURE_SS, "spacing = 0.2", "spacing = 0.3"), "discretization.spacing"),
     ("spacing-not-divisor-length",
