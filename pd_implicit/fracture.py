@@ -11,12 +11,18 @@ Domain integral, per tip and annular domain ``[r_in, r_out]`` (in spacings), ove
     J_membrane = sum_i { [N_ab u_a,1 - W_m delta_1b] q_,b }_i  A_i
 
 ``( ),1 = e1 . grad``, ``delta_1b`` -> ``e1_b``; the contraction is frame invariant, so it is evaluated in
-global components.  ``q = 1`` for ``r <= r_in``, ``0`` for ``r >= r_out``, linear between; ``q_,b`` is
-its exact gradient ``-(x - x_tip)_b / (r (r_out - r_in))`` in the annulus (and zero elsewhere), so only
-points strictly inside the annulus enter the first sum.  ``A_i = dx^2``.  The second term of J_plate is
+global components.  ``q = 1`` for ``r <= r_in``, ``0`` for ``r >= r_out``; between, by default the smooth
+``q = 1 - s^2 (3 - 2 s)``, ``s = (r - r_in)/(r_out - r_in)`` (``q_shape="linear"``: the seed's linear q).
+``q_,b`` is by default the nonlocal gradient (Eq. 33, intact bonds only) of the q field evaluated at
+every point's own position (``q_gradient="analytic"``: the exact gradient of q, zero outside the open
+annulus).  The nonlocal one makes the discrete sum of ``q_,b`` over the plate vanish for an interior
+domain (the bond terms cancel in pairs), which removes most of the domain dependence.  ``A_i = dx^2``.  The second term of J_plate is
 the domain term of a transverse pressure p (``d_b P_b = -p w_,1`` by equilibrium ``Q_b,b = -p``); the
 seed's Eq. 38 leaves it out (``pressure_term=False`` reproduces that).  Gradients and resultants come from
 :mod:`pd_implicit.resultants` (nonlocal gradient, intact bonds only).
+
+``domains_valid`` (an addition to the interface's keys) flags the domains whose disc of radius r_out stays
+inside the plate and holds no other crack end; the others are computed all the same but mean little.
 
 Intensity factors: ``K1 = sqrt(E h^3 J_plate / (12 pi))`` (moment intensity),
 ``K_I = sqrt(E J_membrane / h)`` (plane stress, J from force resultants).  A negative J (a closing
@@ -28,6 +34,7 @@ import math
 
 import numpy as np
 
+from .gradient import nonlocal_gradient_of_positions, shape_inverse
 from .resultants import Kinematics, result_kinematics
 
 __all__ = ["crack_tips", "domain_j", "fracture_parameters", "k_from_j"]
@@ -49,6 +56,8 @@ def crack_tips(cracks: np.ndarray, width: float, length: float) -> list[tuple[np
 Q_SHAPES = ("linear", "smooth")
 #: the q-function used unless told otherwise (docs/fracture.md)
 DEFAULT_Q = "smooth"
+#: how q_,b is computed unless told otherwise (docs/fracture.md)
+DEFAULT_Q_GRADIENT = "nonlocal"
 
 
 def q_weights(points: np.ndarray, tip, r_in: float, r_out: float, shape: str = "linear"):
@@ -79,14 +88,24 @@ def q_weights(points: np.ndarray, tip, r_in: float, r_out: float, shape: str = "
 def domain_j(kin: Kinematics, points: np.ndarray, area: float, tip, direction, r_in: float, r_out: float, *,
              pressure: float = 0.0, pressure_term: bool = True, q_grad: np.ndarray | None = None,
              q_val: np.ndarray | None = None, mask: np.ndarray | None = None,
-             q_shape: str = DEFAULT_Q) -> tuple[float, float]:
+             q_shape: str = DEFAULT_Q, q_gradient: str = "analytic", grid=None,
+             Kinv: np.ndarray | None = None) -> tuple[float, float]:
     """(J_plate, J_membrane) of one tip and one domain (radii in length units).
 
-    ``q_grad``/``q_val`` override the analytic weight (used to measure conventions); ``mask`` limits the
-    points that enter the sum.
+    ``q_gradient``: ``"analytic"`` (exact gradient of q) or ``"nonlocal"`` (the nonlocal gradient of the
+    q field, Eq. 33, over intact bonds, with q evaluated at every point's own position; needs ``grid``).
+    ``q_grad``/``q_val`` override both (used to measure conventions); ``mask`` limits the points that
+    enter the sum.
     """
     e1 = np.asarray(direction, dtype=float)
     q, dq = q_weights(points, tip, r_in, r_out, q_shape)
+    if q_gradient == "nonlocal" and q_grad is None:
+        if grid is None:
+            raise ValueError("q_gradient='nonlocal' needs the grid")
+        q_all, _ = q_weights(grid.x, tip, r_in, r_out, q_shape)
+        dq = np.nan_to_num(nonlocal_gradient_of_positions(grid, q_all, Kinv=Kinv))
+    elif q_gradient not in ("analytic", "nonlocal"):
+        raise ValueError(f"q_gradient must be 'analytic' or 'nonlocal', got {q_gradient!r}")
     if q_grad is not None:
         dq = q_grad
     if q_val is not None:
@@ -119,7 +138,8 @@ def _pressure(scene) -> float:
 
 
 def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressure_term: bool = True,
-                        q_shape: str = DEFAULT_Q, kin: Kinematics | None = None) -> list[dict]:
+                        q_shape: str = DEFAULT_Q, q_gradient: str = DEFAULT_Q_GRADIENT,
+                        kin: Kinematics | None = None) -> list[dict]:
     """The ``fracture`` block of SUMMARY.json: one dict per tip (plain floats, JSON-ready).
 
     ``domains``: [(r_in, r_out)] in spacings (default: the scene's ``[fracture].domains``);
@@ -141,13 +161,22 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
     pts = grid.points
     # points whose gradient is undefined (isolated by cracks) never enter a sum
     finite = np.all(np.isfinite(kin.grad.reshape(grid.n_real, -1)), axis=1)
+    Kinv = shape_inverse(grid)[0] if q_gradient == "nonlocal" else None
+    ends = np.asarray(grid.cracks, dtype=float).reshape(-1, 2)
     out = []
     for tip, e1 in tips:
         x_tip = tip + tip_offset * dx * e1
+        # a domain is trustworthy when its disc stays inside the plate and holds no other crack end
+        room = min(scene.plate.width / 2 - abs(x_tip[0]), scene.plate.length / 2 - abs(x_tip[1]))
+        dist = np.hypot(*(ends - x_tip).T)
+        other = dist[dist > 1e-9 * dx]
+        near = float(other.min()) if other.size else math.inf
+        valid = [bool(r_out * dx < min(room, near)) for _, r_out in doms]
         Jp, Jm = [], []
         for r_in, r_out in doms:
             jp, jm = domain_j(kin, pts, dx * dx, x_tip, e1, r_in * dx, r_out * dx, pressure=p,
-                              pressure_term=pressure_term, mask=finite, q_shape=q_shape)
+                              pressure_term=pressure_term, mask=finite, q_shape=q_shape,
+                              q_gradient=q_gradient, grid=grid, Kinv=Kinv)
             Jp.append(jp)
             Jm.append(jm)
         J = [a + b for a, b in zip(Jp, Jm)]
@@ -160,5 +189,6 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
             "J": [float(v) for v in J], "J_plate": [float(v) for v in Jp], "J_membrane": [float(v) for v in Jm],
             "K1": [float(v) for v in K1], "K_I": [float(v) for v in KI],
             "J_mean": float(np.mean(J)), "K1_mean": float(np.mean(K1)), "K_I_mean": float(np.mean(KI)),
+            "domains_valid": valid,
         })
     return out

@@ -120,3 +120,27 @@ def nonlocal_gradient(grid: Grid, fields: np.ndarray, signs: np.ndarray | None =
                     grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), Kinv)
     out[~ok] = np.nan
     return out[:, 0, :] if single else out
+
+
+def nonlocal_gradient_of_positions(grid: Grid, fields_all: np.ndarray, *, Kinv: np.ndarray | None = None) -> np.ndarray:
+    """Nonlocal gradient at the plate points of a field given at *every* point (``n_all``, ghosts included),
+    each point with its own value (no boundary map): for fields defined by position, such as the
+    weight q of the domain integral.  Returns (n_real, 2) or (n_real, nf, 2)."""
+    f = np.asarray(fields_all, dtype=float)
+    single = f.ndim == 1
+    if single:
+        f = f[:, None]
+    if f.ndim != 2 or f.shape[0] != grid.n_all:
+        raise ValueError(f"fields must have shape (n_all={grid.n_all}, nf), got {np.shape(fields_all)}")
+    if not np.all(np.isfinite(f)):
+        raise ValueError("fields must be finite")
+    if Kinv is None:
+        Kinv, ok = shape_inverse(grid)
+    else:
+        ok = np.ones(grid.n_real, dtype=bool)
+    ident = np.arange(grid.n_all, dtype=np.int64)
+    out = _gradient(np.ascontiguousarray(f), grid.n_real, np.ascontiguousarray(grid.x), ident,
+                    np.ones((grid.n_all, f.shape[1])), grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi,
+                    grid.off_vol, float(grid.delta), Kinv)
+    out[~ok] = np.nan
+    return out[:, 0, :] if single else out

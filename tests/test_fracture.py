@@ -46,20 +46,27 @@ method = "direct"
 """)
 
 
+# whole plates (no symmetry reduction), so that symmetric answers come from the solve, not from mirroring
 @pytest.fixture(scope="module")
 def cracked():
-    return run(plate(0.4))
+    return run(plate(0.4), symmetry=False)
 
 
 @pytest.fixture(scope="module")
 def uncracked():
-    return run(plate(None))
+    return run(plate(None), symmetry=False)
+
+
+def _potential(result):
+    """Pi = -f.u/2 of the whole plate (linear; the pressure load is p dx^2 on every w)."""
+    return -0.5 * DX * DX * 1.0 * float(result.u[:, 2].sum())
 
 
 def _j(result, tip, e1, r_in, r_out, **kw):
     kin = result_kinematics(result)
+    kw.setdefault("q_gradient", "nonlocal")
     return domain_j(kin, result.grid.points, DX * DX, np.asarray(tip, float), np.asarray(e1, float),
-                    r_in * DX, r_out * DX, pressure=1.0, **kw)[0]
+                    r_in * DX, r_out * DX, pressure=1.0, grid=result.grid, **kw)[0]
 
 
 def test_uncracked_plate_has_zero_J(cracked, uncracked):
@@ -70,8 +77,8 @@ def test_uncracked_plate_has_zero_J(cracked, uncracked):
     j0 = _j(uncracked, (0.0, 0.0), (1.0, 0.0), 4, 8)
     assert abs(j0) < 1e-9 * jc
     # Off the axis, where the cracked plate's tip is, the field is not symmetric: what is left is
-    # discretization error.  Measured 4e-4 of the cracked J; without the pressure domain term
-    # (-p w_,1 q) it is 2.6e-2, which is why that term is included (docs/fracture.md).
+    # discretization error.  Measured 5.2e-4 of the cracked J; without the pressure domain term
+    # (-p w_,1 q) it is 2.7e-2, which is why that term is included (docs/fracture.md).
     j1 = _j(uncracked, (0.4, 0.0), (1.0, 0.0), 4, 8)
     assert abs(j1) < 2e-3 * jc
     j1_seed = _j(uncracked, (0.4, 0.0), (1.0, 0.0), 4, 8, pressure_term=False)
@@ -91,8 +98,9 @@ def test_symmetric_tips_give_the_same_J(cracked):
 
 def test_domain_independence_small_case(cracked):
     # Band: 2% (max - min) / mean over seven annuli that fit between the tip and the other tip / the edges
-    # (r_out <= 10 dx = 0.5 < min(2a, 1 - a) = 0.6).  Measured with the smooth q: 1.3%; with the seed's
-    # linear q the same domains spread 5.6% (docs/fracture.md).
+    # (r_out <= 10 dx = 0.5 < min(2a, 1 - a) = 0.6).  Measured with the defaults (smooth q, nonlocal q
+    # gradient): 0.9%; with the seed's linear q and exact q gradient the same domains spread 5.6%
+    # (docs/fracture.md).
     doms = [(2, 6), (3, 7), (4, 7), (4, 8), (4, 9), (4, 10), (3, 9)]
     J = np.array(fracture_parameters(cracked, domains=doms)[1]["J_plate"])
     assert (J.max() - J.min()) / J.mean() < 0.02
@@ -101,9 +109,12 @@ def test_domain_independence_small_case(cracked):
 def test_J_equals_energy_release_rate(cracked):
     # Independent computation: G = -dPi/da from two solves, both tips advanced by one spacing,
     # Pi = -f.u/2 (linear), G = -(Pi(a + dx) - Pi(a)) / (2 dx), compared with (J(a) + J(a + dx))/2
-    # (midpoint rule).  Measured agreement 0.02%; the band 1% leaves room for the midpoint rule.
+    # (midpoint rule).  Measured agreement 0.23% (without the pressure domain term: -3.9%); the band 1%
+    # leaves room for the midpoint rule.
     longer = run(plate(0.4 + DX))
-    pi = [-0.5 * r.blocks["out_of_plane"].f @ r.blocks["out_of_plane"].result.u for r in (cracked, longer)]
+    pi = [_potential(r) for r in (cracked, longer)]
+    assert pi[0] == pytest.approx(-0.5 * cracked.blocks["out_of_plane"].f @ cracked.blocks["out_of_plane"].result.u,
+                                  rel=1e-10)
     G = -(pi[1] - pi[0]) / (2 * DX)
     J = [fracture_parameters(r, domains=[(4, 8)])[1]["J_plate"][0] for r in (cracked, longer)]
     assert G > 0
@@ -114,8 +125,9 @@ def test_mode_I_in_plane_crack_tada():
     # Central crack 2a in a strip of width 2b under remote tension s (plane stress).  Closed form:
     # Tada, Paris & Irwin, The Stress Analysis of Cracks Handbook (3rd ed., 2000), p. 5.2 (Feddersen/
     # Tada): K_I = s sqrt(pi a) (1 - 0.025 l^2 + 0.06 l^4) sqrt(sec(pi l / 2)), l = a/b (0.1% accurate).
-    # Strip height L = 2W here (finite-height effect on K measured < 0.2% between L = 4 and L = 6 at
-    # a/b = 0.25); a/b = 0.4, a = 10 dx.  Measured K_I / K_Tada = 1.021 on domain (4, 8).
+    # Strip height L = 2W here (finite-height effect on K measured 0.1% between L = 4 and L = 6 at
+    # a/b = 0.25, but 1.1% between L = 3 and L = 4 at a/b = 0.4); a/b = 0.4, a = 16 dx.  Measured
+    # K_I / K_Tada = 1.013 on domains (4, 8) and (4, 9) (1.022 at dx = 0.04: first-order convergence).
     s, a, b = 1.0, 0.4, 1.0
     scene = load_scene_text(f"""
 [plate]
@@ -126,7 +138,7 @@ thickness = 0.1
 E = 1.0e3
 nu = 0.3
 [discretization]
-spacing = 0.04
+spacing = 0.025
 [[crack]]
 start = [{-a}, 0.0]
 end = [{a}, 0.0]
@@ -162,6 +174,9 @@ def test_fracture_block_matches_interface(cracked):
     for j, k in zip(tip["J_plate"], tip["K1"]):
         assert k == pytest.approx(math.sqrt(E * H**3 * j / (12 * math.pi)), rel=1e-12)
     assert tip["J_mean"] == pytest.approx(np.mean(tip["J"]), rel=1e-12)
+    # r_out = 10 dx = 0.5 fits between the tip (0.4, 0) and the edge x = 1 (0.6); 14 dx = 0.7 does not
+    tip = fracture_parameters(cracked, domains=[(4, 10), (4, 14)])[1]
+    assert tip["domains_valid"] == [True, False]
 
 
 def test_tips_and_sign_convention():
@@ -191,3 +206,40 @@ def test_resultant_fields_uniform_curvature(uncracked):
     assert np.allclose(f["M_yy"][inner], NU * D * k, rtol=1e-9)
     assert np.abs(f["Q_x"][inner]).max() < 1e-6 * D * k
     assert np.allclose(f["W_plate"][inner], 0.5 * D * k * k, rtol=1e-9)
+
+
+def _tension(crack, edges):
+    loads = "".join(f'[[load]]\nkind = "edge_traction"\nedge = "{e}"\nvalue = 1.0\n' for e in edges)
+    return load_scene_text(f"""
+[plate]
+width = 2.0
+length = 2.0
+thickness = 0.1
+[material]
+E = 1.0e3
+nu = 0.3
+[discretization]
+spacing = 0.1
+[[crack]]
+start = {list(crack[0])}
+end = {list(crack[1])}
+{loads}
+[solver]
+method = "direct"
+[fracture]
+domains = [[2, 5], [3, 6]]
+""")
+
+
+def test_tip_frame_rotates_with_the_crack():
+    # Expected: the same problem turned by 90 degrees (the square grid maps onto itself) gives the same J
+    # at the corresponding tip; an inclined off-centre crack exercises directions other than +-x.
+    a = run(_tension(((-0.6, 0.1), (0.4, 0.1)), ("top", "bottom")))
+    b = run(_tension(((-0.1, -0.6), (-0.1, 0.4)), ("left", "right")))
+    for ta, tb in zip(a.fracture, b.fracture):
+        assert np.allclose(tb["tip"], [-ta["tip"][1], ta["tip"][0]])
+        assert np.allclose(tb["direction"], [-ta["direction"][1], ta["direction"][0]])
+        assert np.allclose(ta["J"], tb["J"], rtol=1e-7)
+        assert all(j > 0 for j in ta["J"])
+    # the two tips of the off-centre crack differ (J depends on the tip, not only on the crack)
+    assert abs(a.fracture[0]["J"][0] - a.fracture[1]["J"][0]) > 1e-3 * a.fracture[0]["J"][0]

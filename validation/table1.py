@@ -31,8 +31,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, ROOT)
 
-from pd_implicit.fracture import DEFAULT_Q, crack_tips, domain_j, q_weights  # noqa: E402
-from pd_implicit.gradient import nonlocal_gradient  # noqa: E402
+from pd_implicit.fracture import DEFAULT_Q, DEFAULT_Q_GRADIENT, crack_tips, domain_j  # noqa: E402
+from pd_implicit.gradient import shape_inverse  # noqa: E402
 from pd_implicit.pipeline import Result, run  # noqa: E402
 from pd_implicit.discretization import build_grid  # noqa: E402
 from pd_implicit.resultants import result_kinematics  # noqa: E402
@@ -46,7 +46,7 @@ PAPER_DOMAINS = ((4, 6), (4, 7), (4, 8), (4, 9), (4, 10))
 EXTRA_DOMAINS = ((4, 12), (4, 16), (6, 16), (8, 20), (4, 20), (2, 16))
 DOMAINS = PAPER_DOMAINS + EXTRA_DOMAINS
 #: the recommended domain (docs/fracture.md)
-RECOMMENDED = (4, 16)
+RECOMMENDED = (4, 10)
 W = L = 2.0
 H = 0.5
 E, NU, P0 = 1.0e6, 0.3, 1.0
@@ -76,15 +76,15 @@ kind = "pressure"
 value = {P0}
 [solver]
 method = "{method}"
-rtol = 1e-10
+rtol = {rtol}
 """
 
 FIELDS = ["spacing", "two_a_over_W", "a", "r_in", "r_out", "variant", "F1", "F1_other_tip", "J_plate",
-          "ref12", "rel_err", "clipped", "dofs", "iterations", "solve_s", "total_s"]
-#: post-processing variants (docs/fracture.md): default = smooth q, tip at the crack end, pressure term,
-#: analytic q gradient, every plate point in the annulus
-VARIANTS = ("default", "linear_q", "seed_eq38", "no_pressure_term", "tip_minus_half", "tip_plus_half",
-            "q_nonlocal", "skip_cut_points")
+          "ref12", "rel_err", "clipped", "dofs", "iterations", "converged", "assemble_s", "solve_s", "total_s"]
+#: post-processing variants (docs/fracture.md).  default = smooth q, nonlocal q gradient, tip at the crack
+#: end, pressure domain term, every plate point; each other variant changes one or more of these
+VARIANTS = ("default", "q_analytic", "linear_q", "seed_eq38", "no_pressure_term", "tip_minus_half",
+            "tip_plus_half", "skip_cut_points")
 
 
 def read_ref():
@@ -99,10 +99,10 @@ def read_ref():
     return ref, seed
 
 
-def scene_for(dx: float, c: float, method: str = "auto"):
+def scene_for(dx: float, c: float, method: str = "amg", rtol: float = 1e-8):
     a = c * W / 2
     return load_scene_text(SCENE.format(W=W, L=L, H=H, E=E, NU=NU, P0=P0, dx=repr(dx), a=repr(a), ma=repr(-a),
-                                        method=method))
+                                        method=method, rtol=repr(rtol)))
 
 
 def cache_path(dx: float, c: float) -> str:
@@ -117,6 +117,7 @@ def post(result, c: float, dx: float):
     tips = crack_tips(grid.cracks, W, L)
     finite = np.all(np.isfinite(kin.grad.reshape(grid.n_real, -1)), axis=1)
     cut = grid.n_broken[: grid.n_real] > 0
+    Kinv = shape_inverse(grid)[0]
     norm = P0 * (W / 2) ** 2 * math.sqrt(a)
     kfac = E * H**3 / (12 * math.pi)
     rows = []
@@ -128,18 +129,18 @@ def post(result, c: float, dx: float):
             Jp0 = None
             for tip, e1 in tips:
                 x_tip = tip.copy()
-                kw = dict(pressure=P0, mask=finite)
+                kw = dict(pressure=P0, mask=finite, q_shape=DEFAULT_Q, q_gradient=DEFAULT_Q_GRADIENT, grid=grid,
+                          Kinv=Kinv)
                 if var in ("linear_q", "seed_eq38"):
                     kw["q_shape"] = "linear"
+                if var in ("q_analytic", "seed_eq38"):
+                    kw["q_gradient"] = "analytic"
                 if var in ("no_pressure_term", "seed_eq38"):
                     kw["pressure_term"] = False
                 if var == "tip_minus_half":
                     x_tip = tip - 0.5 * dx * e1
                 if var == "tip_plus_half":
                     x_tip = tip + 0.5 * dx * e1
-                if var == "q_nonlocal":
-                    q, _ = q_weights(grid.x[: grid.n_real], x_tip, ri, ro, DEFAULT_Q)
-                    kw["q_grad"] = np.nan_to_num(nonlocal_gradient(grid, q))
                 if var == "skip_cut_points":
                     kw["mask"] = finite & ~cut
                 jp, _ = domain_j(kin, grid.points, dx * dx, x_tip, e1, ri, ro, **kw)
@@ -175,12 +176,13 @@ def cmd_solve(args, solve: bool):
         first = True
         for c in args.cases:
             t0 = time.perf_counter()
-            scene = scene_for(dx, c, args.solver)
+            scene = scene_for(dx, c, args.solver, args.rtol)
             cp = cache_path(dx, c)
             if solve or not os.path.exists(cp):
                 res = run(scene, fracture=False)
                 sol = res.blocks["out_of_plane"].result
-                extra = dict(dofs=res.dofs, iterations=sol.iterations, solve_s=f"{res.timings['solve']:.2f}")
+                extra = dict(dofs=res.dofs, iterations=sol.iterations, solve_s=f"{res.timings['solve']:.2f}",
+                             assemble_s=f"{res.timings['assemble']:.2f}", converged=int(res.converged))
                 if not res.converged:
                     print(f"  WARNING: dx={dx} 2a/W={c}: solver did not converge", flush=True)
                 np.savez_compressed(cp, u=res.u, **{k: v for k, v in extra.items()},
@@ -189,7 +191,9 @@ def cmd_solve(args, solve: bool):
                 d = np.load(cp)
                 grid = build_grid(scene)
                 res = Result(scene=scene, grid=grid, u=d["u"])
-                extra = dict(dofs=int(d["dofs"]), iterations=int(d["iterations"]), solve_s=str(d["solve_s"]))
+                extra = dict(dofs=int(d["dofs"]), iterations=int(d["iterations"]), solve_s=str(d["solve_s"]),
+                             assemble_s=str(d["assemble_s"]) if "assemble_s" in d else "",
+                             converged=int(d["converged"]) if "converged" in d else "")
             t1 = time.perf_counter()
             rows = post(res, c, dx)
             extra["total_s"] = f"{time.perf_counter() - t0:.2f}"
@@ -209,12 +213,22 @@ def load_csv(dx):
         return list(csv.DictReader(fh))
 
 
-def table(rows, variant="default"):
+def table(rows, variant="default", keep_clipped=False):
+    """{(2a/W, (r_in, r_out)): F1}; domains that cross an edge or reach the other tip are left out."""
     out = {}
     for r in rows:
-        if r["variant"] == variant:
+        if r["variant"] == variant and (keep_clipped or not int(r["clipped"])):
             out[(round(float(r["two_a_over_W"]), 3), (int(r["r_in"]), int(r["r_out"])))] = float(r["F1"])
     return out
+
+
+def _cell(v):
+    return f"{v:.4f}" if v == v else "-"
+
+
+def _maxerr(e):
+    e = [x for x in e if x == x]
+    return f"{100 * max(abs(x) for x in e):.2f}%" if e else "-"
 
 
 def cmd_report(args):
@@ -223,9 +237,11 @@ def cmd_report(args):
              "",
              "Generated by `validation/table1.py report` from `validation/results/table1_<spacing>.csv`.",
              "Ref. [12] = Sosa & Eischen 1986 and the seed's own PD values are copied from the seed's Table 1",
-             "(`validation/reference/`). Ours: tip at the crack end, linear q, analytic q gradient, pressure",
-             "domain term included (docs/fracture.md).", ""]
-    fine = min(args.spacing)
+             "(`validation/reference/`). Ours (variant `default`): tip at the crack end, smooth q",
+             "(q = 1 - s^2 (3 - 2 s)), q gradient by the nonlocal gradient, pressure domain term included, every",
+             "plate point (docs/fracture.md). `linear_q`: the seed's linear q; `q_analytic`: exact gradient of q;",
+             "`seed_eq38`: linear q, exact q gradient, no pressure term (the seed's Eq. 38 as printed).", ""]
+    fine = 0.00625 if 0.00625 in args.spacing else min(args.spacing)
     for dx in sorted(args.spacing):
         rows = load_csv(dx)
         if not rows:
@@ -239,25 +255,42 @@ def cmd_report(args):
         lines += [head, "|" + "---|" * (len(doms) + 4)]
         errs = {d: [] for d in doms}
         errs["mean"] = []
+        nan = float("nan")
         for c in cs:
             r12 = ref[c]
-            vals = [t.get((c, d), float("nan")) for d in doms]
-            m5 = float(np.mean([t[(c, d)] for d in PAPER_DOMAINS]))
+            vals = [t.get((c, d), nan) for d in doms]
+            p5 = [t.get((c, d), nan) for d in PAPER_DOMAINS]
+            m5 = float(np.mean(p5))
             for d, v in zip(doms, vals):
                 errs[d].append((v - r12) / r12)
             errs["mean"].append((m5 - r12) / r12)
             sd = "/".join(f"{seed[(c, i)]:.3f}" for i in range(1, 6)) if (c, 1) in seed else ""
-            lines.append(f"| {c:.1f} | {r12:.3f} | " + " | ".join(f"{v:.4f}" for v in vals) + f" | {m5:.4f} | {sd} |")
-        lines.append("| max abs err | | " + " | ".join(f"{100 * max(abs(e) for e in errs[d]):.2f}%" for d in doms)
-                     + f" | {100 * max(abs(e) for e in errs['mean']):.2f}% | |")
+            lines.append(f"| {c:.1f} | {r12:.3f} | " + " | ".join(_cell(v) for v in vals) + f" | {_cell(m5)} | {sd} |")
+        lines.append("| max abs err | | " + " | ".join(_maxerr(errs[d]) for d in doms)
+                     + f" | {_maxerr(errs['mean'])} | |")
+        lines.append("")
+        lines.append("'-': the domain crosses a plate edge or reaches the other tip at this spacing (left out).")
+        lines.append("")
+        per = {}
+        for r in rows:
+            per.setdefault(float(r["two_a_over_W"]), r)
+        tot = sum(float(r["total_s"]) for r in per.values())
+        lines.append(f"Solves: {next(iter(per.values()))['dofs']} DOFs each (symmetry-reduced when the pipeline "
+                     f"finds the mirror planes), CG iterations " + ", ".join(r["iterations"] for r in per.values())
+                     + "; solve " + ", ".join(f"{float(r['solve_s']):.1f}" for r in per.values())
+                     + f" s (machine under load); the last pass over the {len(per)} cases (solve or `post`, all "
+                     f"{len(VARIANTS)} variants x {len(DOMAINS)} domains x 2 tips) took {tot:.0f} s.")
         lines.append("")
         if dx == fine:
             spread = []
-            for c in cs:
-                v = [t[(c, d)] for d in PAPER_DOMAINS]
-                spread.append((max(v) - min(v)) / np.mean(v))
-            lines.append(f"Spread across the paper's five domains ((max - min) / mean): "
-                         + ", ".join(f"{100 * s:.2f}%" for s in spread) + ".")
+            for label, ds in (("the paper's five domains", PAPER_DOMAINS), ("domains 4-8, 4-9, 4-10, 4-12, 4-16, 6-16, 8-20, 4-20", DOMAINS[2:10])):
+                spread = []
+                for c in cs:
+                    v = [t[(c, d)] for d in ds if (c, d) in t]
+                    spread.append((max(v) - min(v)) / np.mean(v) if len(v) > 1 else float("nan"))
+                lines.append(f"Spread across {label} ((max - min) / mean), per crack length: "
+                             + ", ".join(f"{100 * x:.2f}%" if x == x else "-" for x in spread) + ".")
+                lines.append("")
             lines.append("")
             lines.append("Conventions (max |F1 - Ref[12]| / Ref[12] over the crack lengths, per domain):")
             lines.append("")
@@ -267,17 +300,49 @@ def cmd_report(args):
                 tv = table(rows, var)
                 if not tv:
                     continue
-                cells = []
-                for d in doms:
-                    e = [abs(tv[(c, d)] - ref[c]) / ref[c] for c in cs if (c, d) in tv]
-                    cells.append(f"{100 * max(e):.2f}%" if e else "")
+                cells = [_maxerr([(tv[(c, d)] - ref[c]) / ref[c] for c in cs if (c, d) in tv]) for d in doms]
                 lines.append(f"| {var} | " + " | ".join(cells) + " |")
             lines.append("")
+    # convergence over spacing, recommended domain
+    for dom in (RECOMMENDED, (4, 16)):
+        _convergence(args, ref, dom, lines)
     md = os.path.join(RESULTS, "table1.md")
     with open(md, "w") as fh:
         fh.write("\n".join(lines) + "\n")
     print("\n".join(lines))
     _plot(args, ref)
+
+
+def _convergence(args, ref, dom, lines):
+    series = {}
+    for dx in args.spacing:
+        t = table(load_csv(dx))
+        for c in CRACKS:
+            if (c, dom) in t:
+                series.setdefault(c, {})[dx] = t[(c, dom)]
+    RECOMMENDED_ = dom
+    if series:
+        sp_all = sorted({dx for v in series.values() for dx in v}, reverse=True)
+        lines.append(f"## Convergence over spacing, domain {RECOMMENDED_[0]}-{RECOMMENDED_[1]} (F1; error vs Ref[12])")
+        lines.append("")
+        lines.append("| 2a/W | Ref[12] | " + " | ".join(f"dx {d:g}" for d in sp_all)
+                     + " | observed order (last 3) | Richardson extrapolation |")
+        lines.append("|" + "---|" * (len(sp_all) + 4))
+        for c in CRACKS:
+            v = series.get(c, {})
+            cells = [f"{v[d]:.4f} ({100 * (v[d] - ref[c]) / ref[c]:+.2f}%)" if d in v else "-" for d in sp_all]
+            hs = [d for d in sp_all if d in v][-3:]
+            order = extra = "-"
+            if len(hs) == 3 and all(abs(hs[i] / hs[i + 1] - 2) < 1e-9 for i in range(2)):
+                d1, d2 = v[hs[0]] - v[hs[1]], v[hs[1]] - v[hs[2]]
+                if d1 * d2 > 0 and abs(d2) > 0:
+                    p_ = math.log(d1 / d2, 2)
+                    order = f"{p_:.2f}"
+                    ex = v[hs[2]] - d2 / (2**p_ - 1)
+                    extra = f"{ex:.4f} ({100 * (ex - ref[c]) / ref[c]:+.2f}%)"
+            lines.append(f"| {c:.1f} | {ref[c]:.3f} | " + " | ".join(cells) + f" | {order} | {extra} |")
+        lines.append("")
+
 
 
 def _plot(args, ref):
@@ -293,20 +358,23 @@ def _plot(args, ref):
         return
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     for c in CRACKS:
-        for ax, d in zip(axes, (RECOMMENDED, (4, 10))):
+        for ax, d in zip(axes, (RECOMMENDED, (4, 16))):
             pts = sorted(data.get((c, d), {}).items())
-            if len(pts) < 2:
+            if not pts:
                 continue
             h = [p[0] for p in pts]
-            e = [abs(p[1] - ref[c]) / ref[c] * 100 for p in pts]
-            ax.loglog(h, e, "o-", label=f"2a/W = {c:.1f}")
-    for ax, d in zip(axes, (RECOMMENDED, (4, 10))):
+            e = [(p[1] - ref[c]) / ref[c] * 100 for p in pts]
+            ax.semilogx(h, e, "o-", label=f"2a/W = {c:.1f}")
+    for ax, d in zip(axes, (RECOMMENDED, (4, 16))):
         ax.set_xlabel("particle spacing dx [mm]")
-        ax.set_ylabel("|F1 - Ref[12]| / Ref[12]  [%]")
-        ax.set_title(f"domain r_in = {d[0]} dx, r_out = {d[1]} dx")
-        ax.axhline(1.0, color="k", lw=0.5, ls="--")
+        ax.set_ylabel("(F1 - Ref[12]) / Ref[12]  [%]")
+        ax.set_title(f"default conventions, domain r_in = {d[0]} dx, r_out = {d[1]} dx")
+        for yv in (-1.0, 1.0):
+            ax.axhline(yv, color="k", lw=0.5, ls="--")
+        ax.axhline(0.0, color="k", lw=0.8)
         ax.grid(True, which="both", lw=0.3)
-        ax.legend(fontsize=7)
+        if ax.lines:
+            ax.legend(fontsize=7)
     fig.suptitle("K1 convergence (seed Fig. 7 study): central crack under pressure, W/2h = 2")
     fig.tight_layout()
     os.makedirs(os.path.dirname(FIG), exist_ok=True)
@@ -319,7 +387,9 @@ def main(argv=None):
     p.add_argument("command", choices=("solve", "post", "report"))
     p.add_argument("--spacing", type=float, nargs="+", default=[0.05, 0.025, 0.0125, 0.00625])
     p.add_argument("--cases", type=float, nargs="+", default=list(CRACKS))
-    p.add_argument("--solver", default="auto")
+    p.add_argument("--solver", default="amg",
+                   help="amg (default: the direct fallback of 'auto' is hopeless at 300k DOFs), auto, direct")
+    p.add_argument("--rtol", type=float, default=1e-8)
     args = p.parse_args(argv)
     if args.command == "report":
         cmd_report(args)
