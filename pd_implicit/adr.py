@@ -20,12 +20,15 @@ iteration cap only guards against runs that would not finish: reaching it return
 ``converged=False`` with a note that says how to raise it (``[solver] max_iterations``).
 
 Accuracy.  A residual-based stop bounds the error only through the conditioning,
-``||u - u*|| / ||u*|| <= cond(K) ||F|| / ||f||``; in practice ``e ~ Lam^-1 F / omega_min^2`` once the
-slowest mode dominates, where ``omega_min^2`` is the lowest eigenvalue of ``Lam^-1 K``.  The adaptive damping
-tracks exactly that mode (``c -> 2 omega_min``), so the result carries
-``result.adr_info["error_estimate"] = ||Lam^-1 F|| / (omega_min^2 ||u||)`` with ``omega_min = c/2``:
-an estimate of the relative error, not a bound.  The condition number of ``Lam^-1 K`` is about
-``4 / omega_min^2`` and grows like (L/dx)^4 (dx/h)^2 for thin plates, which is why ADR needs many more
+``||u - u*|| / ||u*|| <= cond(K) ||F|| / ||f||``.  In the mass-weighted norm the bound is exact and
+sharper: ``||u - u*||_Lam <= ||Lam^-1/2 F|| / omega_min^2`` with ``omega_min^2`` the lowest eigenvalue of
+``Lam^-1 K``, and it is attained when the slowest mode dominates the residual (late in an ADR run).  The
+adaptive damping tracks exactly that mode (``c -> 2 omega_min``), so the result carries
+``result.adr_info["error_estimate"] = ||Lam^-1/2 F|| / (omega_min^2 ||u||_Lam)`` with ``omega_min = c/2``
+(c: the median of the positive dampings of the last 64 steps): the bound with an estimated
+omega_min, so an estimate, not a guarantee; it is tight when the slowest mode dominates and
+pessimistic when the residual still holds faster modes.  The condition number of ``Lam^-1 K`` is
+about ``4 / omega_min^2`` and grows like (L/dx)^4 (dx/h)^2 for thin plates, which is why ADR needs many more
 steps on fine grids and thin plates (see docs/adr.md).
 """
 from __future__ import annotations
@@ -184,6 +187,7 @@ def solve_adr(K, f, rtol: float, maxiter: int | None = None, *, operator=None, m
     snaps = sorted((float(s) for s in snapshots), reverse=True)
     bar = _Progress(progress, rtol, cap)
     c = 0.0
+    c_last = np.zeros(64)  # damping of the last 64 steps (c alone is noisy from step to step)
     rr = 1.0
     it = 0
     converged = False
@@ -212,6 +216,7 @@ def solve_adr(K, f, rtol: float, maxiter: int | None = None, *, operator=None, m
                 break
             if it > 0:
                 c = 2.0 * math.sqrt(num / den) if (den > 0.0 and num > 0.0) else 0.0
+                c_last[it % c_last.shape[0]] = c
             _update(u, v, F, lam, c, it == 0)
             F, Fold = Fold, F
     finally:
@@ -228,13 +233,16 @@ def solve_adr(K, f, rtol: float, maxiter: int | None = None, *, operator=None, m
         src = "default cap max(200000, 4 x DOFs)" if maxiter is None else "[solver] max_iterations"
         notes.append(f"ADR stopped at the iteration cap of {cap:,} steps ({src}; raise [solver] "
                      f"max_iterations to allow more) with relative residual {rr:.3e} > rtol {rtol:.1e}")
-    if c > 0.0 and math.isfinite(rr):
-        om2 = 0.25 * c * c
-        nu_ = float(np.linalg.norm(u))
-        info["damping"] = c
+    pos = c_last[c_last > 0.0]
+    c_pos = float(np.median(pos)) if pos.size else 0.0
+    if c_pos > 0.0 and math.isfinite(rr):
+        om2 = 0.25 * c_pos * c_pos
+        sl = np.sqrt(lam)
+        nu_ = float(np.linalg.norm(sl * u))
+        info["damping"] = c_pos
         info["omega_min2"] = om2
         if nu_ > 0:
-            info["error_estimate"] = float(np.linalg.norm(F / lam) / (om2 * nu_))
+            info["error_estimate"] = float(np.linalg.norm(F / sl) / (om2 * nu_))
     res = SolveResult(u=u, method="adr", converged=converged, iterations=int(it),
                       relative_residual=float(rr), seconds=time.perf_counter() - t0,
                       residual_history=hist[: it + 1].tolist(), notes=notes)

@@ -53,14 +53,18 @@ end = [0.25, 0.15]
 """
 
 
-@pytest.mark.parametrize("text", [PRESSURE_SS_CRACK, MOMENT_SS_CRACK, TRACTION_SS_CRACK, TRACTION_FREE_CRACK],
-                         ids=["pressure", "edge_moment", "edge_traction", "edge_traction_free"])
-def test_adr_matches_direct_within_rtol_bound(text):
+@pytest.mark.parametrize("text,symmetry", [(PRESSURE_SS_CRACK, False), (PRESSURE_SS_CRACK, True),
+                                           (MOMENT_SS_CRACK, False), (TRACTION_SS_CRACK, False),
+                                           (TRACTION_FREE_CRACK, False)],
+                         ids=["pressure", "pressure_quarter", "edge_moment", "edge_traction", "edge_traction_free"])
+def test_adr_matches_direct_within_rtol_bound(text, symmetry):
     scene = load_scene_text(text)
     rtol = scene.solver.rtol
-    rd = run(scene, method="direct")
-    ra = run(scene, method="adr")
+    rd = run(scene, method="direct", symmetry=symmetry)
+    ra = run(scene, method="adr", symmetry=symmetry)
     assert ra.converged and ra.blocks, [b.result.notes for b in ra.blocks.values()]
+    assert bool(rd.symmetry) == symmetry   # the quarter plate (mirror ghosts on the symmetry planes)
+    assert np.linalg.norm(ra.u - rd.u) <= 1e-6 * np.linalg.norm(rd.u)
     for name, bd in rd.blocks.items():
         res = ra.blocks[name].result
         assert res.method == "adr" and res.iterations > 10
@@ -68,7 +72,7 @@ def test_adr_matches_direct_within_rtol_bound(text):
         ud, ua = bd.result.u, res.u
         keep = np.arange(K.shape[0])
         if bd.rigid_modes_removed:
-            keep = np.setdiff1d(keep, _pin_dofs(rd.grid, name))
+            keep = np.setdiff1d(keep, _pin_dofs(rd.solve_grid, name))
         # ADR stopped on the matrix-free residual of the system it solved (K_r); in the assembled K it
         # is the same to rounding.  (On the pinned free plate the pipeline reports the residual of the
         # full system, which includes the pin reactions, so it is only checked on the kept rows.)
@@ -86,14 +90,19 @@ def test_adr_matches_direct_within_rtol_bound(text):
         assert err <= (r_a + r_d) / lam_min
         # ... and it is a real test: the error is of the size rtol implies, not zero
         assert err > 1e-3 * rtol * np.linalg.norm(ud)
-        # the ADR error estimate (slowest-mode analysis, adr docstring) is within a factor 2; on the
-        # free plate it estimates the error of the pinned system, which the rigid-mode projection
-        # afterwards only reduces, so there it is only checked as an upper estimate
-        rel = err / np.linalg.norm(ud)
-        est = res.adr_info["error_estimate"]
-        assert 0.5 * rel <= est
-        if not bd.rigid_modes_removed:
-            assert est <= 2.0 * rel
+        # the ADR error estimate (adr docstring) is the exact Lam-norm bound ||Lam^-1/2 r|| / om2 with
+        # om2 estimated by the damping; check it against the exact om2 (generalized eigenproblem
+        # K x = om2 Lam x of the system solved) and against the true Lam-weighted error
+        lam = 0.25 * np.abs(Kr).sum(axis=1)
+        om2 = sla.eigh(Kr, np.diag(lam), eigvals_only=True, subset_by_index=[0, 0])[0]
+        assert abs(res.adr_info["omega_min2"] - om2) <= 0.25 * om2
+        sl = np.sqrt(lam)
+        nu_lam = np.linalg.norm(sl * ud[keep])
+        e_lam = np.linalg.norm(sl * (ua - ud)[keep]) / nu_lam
+        bound = (np.linalg.norm((f - K @ ua)[keep] / sl) + np.linalg.norm((f - K @ ud)[keep] / sl)) / (om2 * nu_lam)
+        if not bd.rigid_modes_removed:   # (the projection after a pinned solve mixes in other DOFs)
+            assert e_lam <= bound
+        assert res.adr_info["error_estimate"] >= 0.5 * e_lam
 
 
 def test_capped_run_reports_not_converged_and_exits_3(tmp_path, capsys):

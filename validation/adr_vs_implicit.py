@@ -89,7 +89,7 @@ def one_case(n, ratio, implicit, adr_seconds, acc):
 
     h = 2.0 / (2.0 * ratio)
     scene = load_scene_text(SCENE.format(h=h, dx=2.0 / n))
-    r_i = run(scene, method=implicit)
+    r_i = run(scene, method=implicit, symmetry=False)   # the whole plate, as in the seed
     blk = r_i.blocks["out_of_plane"]
     K1_ref = r_i.fracture[0]["K1_mean"]
     w_ref = float(np.max(np.abs(r_i.u[:, 2])))
@@ -100,7 +100,9 @@ def one_case(n, ratio, implicit, adr_seconds, acc):
     mat = scene.material
     consts = PDConstants.of(mat.E, mat.nu, h, r_i.grid.delta, mat.shear_correction)
     t = time.perf_counter()
-    op = MatrixFreeOperator(r_i.grid, consts, r_i.factors, r_i.mu, "out_of_plane")
+    grid = getattr(r_i, "solve_grid", None) or r_i.grid
+    assert grid.n_real == r_i.grid.n_real
+    op = MatrixFreeOperator(grid, consts, r_i.factors, r_i.mu, "out_of_plane")
     t_op = time.perf_counter() - t
     res = solve_adr(blk.K, blk.f, 1e-8, operator=op, snapshots=SNAPSHOTS, time_limit=adr_seconds,
                     progress=False)
