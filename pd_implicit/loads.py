@@ -69,3 +69,20 @@ def rigid_modes(grid: Grid, block: str) -> np.ndarray:
         modes = [np.column_stack([one, zero, zero]), np.column_stack([y, one, zero]),
                  np.column_stack([x, zero, -one])]
     return np.column_stack([m.ravel() for m in modes])
+
+
+def near_nullspace(grid: Grid, block: str) -> np.ndarray:
+    """Near-nullspace candidates for smoothed aggregation (columns).
+
+    In plane: the rigid modes.  Out of plane: the rigid modes plus the three quadratic Kirchhoff
+    modes (shear-free fields ``theta = (w_,y, -w_,x)`` with w = x^2/2, xy, y^2/2), which are the
+    low-energy modes of thin plates (measured: 12 instead of 21 CG iterations at h/dx = 2, 27-40
+    instead of 70-92 at h/dx = 0.4).
+    """
+    R = rigid_modes(grid, block)
+    if block != "out_of_plane":
+        return R
+    x, y = grid.points[:, 0], grid.points[:, 1]
+    z = np.zeros_like(x)
+    q = [np.column_stack([x * x / 2, z, -x]), np.column_stack([x * y, x, -y]), np.column_stack([y * y / 2, y, z])]
+    return np.column_stack([R] + [m.ravel() for m in q])

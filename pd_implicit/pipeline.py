@@ -14,7 +14,7 @@ from scipy.sparse.csgraph import connected_components
 
 from .correction import surface_factors
 from .discretization import BLOCK_COMPONENTS, Grid, build_grid
-from .loads import load_vector, rigid_modes
+from .loads import load_vector, near_nullspace, rigid_modes
 from .material import PDConstants
 from .operator import assemble
 from .scene import EDGES, Scene, SceneError
@@ -142,7 +142,8 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
     nc = 3 if block == "out_of_plane" else 2
     R = rigid_modes(grid, block)
     unsupported = all(scene.support_kind(e) == "free" for e in EDGES)
-    kw = dict(B=R, maxiter=scene.solver.max_iterations, blocksize=nc, precond_operator=precond_operator)
+    Bn = near_nullspace(grid, block)
+    kw = dict(B=Bn, maxiter=scene.solver.max_iterations, blocksize=nc, precond_operator=precond_operator)
     mf = _matrix_free(scene, grid, block, consts, fac, mu) if method == "adr" else None
     if not unsupported:
         if mf is not None:
@@ -152,7 +153,7 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
     pins = _pin_dofs(grid, block)
     keep = np.setdiff1d(np.arange(K.shape[0]), pins)
     Kr = K[keep][:, keep].tocsr()
-    kw["B"] = R[keep]
+    kw["B"] = Bn[keep]
     if precond_operator is not None:
         kw["precond_operator"] = precond_operator[keep][:, keep].tocsr()
     if mf is not None:

@@ -51,13 +51,42 @@ def relative_residual(K, u, f) -> float:
     return float(r / nf) if nf > 0 else float(r)
 
 
-def solve_direct(K, f, rtol: float) -> SolveResult:
+def available_memory_bytes() -> int:
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:  # pragma: no cover - not Linux
+        pass
+    return 1 << 62
+
+
+def estimate_direct_bytes(K) -> float:
+    """Rough memory of a SuperLU factorization of K (values and indices of L + U).
+
+    Empirical, from this package's out-of-plane operators with COLAMD ordering: nnz(L + U) ~ 1620 n
+    at n = 10,800 DOFs, growing like n^1.5 for these 2-D grids (a banded-like fill)."""
+    n = K.shape[0]
+    nnz_lu = 1620.0 * n * max(1.0, n / 10_800.0) ** 0.5
+    return 12.0 * nnz_lu + 16.0 * K.nnz
+
+
+def solve_direct(K, f, rtol: float, *, check_memory: bool = True) -> SolveResult:
     t0 = time.perf_counter()
+    if check_memory:
+        need, have = estimate_direct_bytes(K), available_memory_bytes()
+        if need > 0.7 * have:
+            raise SolverError(f"a direct factorization of {K.shape[0]:,} DOFs would need about {need / 2**30:.1f} GiB "
+                              f"(available {have / 2**30:.1f} GiB); use --solver amg or a coarser spacing")
     try:
         lu = spla.splu(sp.csc_matrix(K), permc_spec="COLAMD")
         u = lu.solve(f)
     except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
         raise SolverError(f"the stiffness matrix is singular ({exc})") from None
+    except MemoryError:
+        raise SolverError(f"out of memory in the direct factorization of {K.shape[0]:,} DOFs; "
+                          "use --solver amg or a coarser spacing") from None
     if not np.all(np.isfinite(u)):
         raise SolverError("the stiffness matrix is singular (the direct solve produced non-finite values)")
     rr = relative_residual(K, u, f)
@@ -90,6 +119,16 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
     maxiter = maxiter or 1000
     u, _info = pyamg.krylov.cg(K, f, M=M, tol=rtol, criteria="rr", maxiter=maxiter, residuals=res)
     rr = relative_residual(K, u, f)
+    # CG's recurrence residual can drift below rtol while the true one is still above it: restart
+    # from u (at most twice) rather than report a false non-convergence
+    for _ in range(2):
+        if rr <= rtol or len(res) - 1 >= maxiter or not np.all(np.isfinite(u)):
+            break
+        more: list = []
+        u, _info = pyamg.krylov.cg(K, f, x0=u, M=M, tol=0.5 * rtol, criteria="rr",
+                                   maxiter=maxiter - (len(res) - 1), residuals=more)
+        res.extend(more[1:])
+        rr = relative_residual(K, u, f)
     conv = bool(np.all(np.isfinite(u))) and rr <= rtol * 1.0001
     nf = np.linalg.norm(f) or 1.0
     return SolveResult(u=u, method="amg", converged=conv, iterations=max(len(res) - 1, 0),
@@ -117,9 +156,14 @@ def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: in
         r = solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize,
                       precond_operator=precond_operator)
         if not r.converged:
-            r2 = solve_direct(K, f, rtol)
-            r2.notes.append(f"amg stalled at relative residual {r.relative_residual:.2e} after "
-                            f"{r.iterations} iterations; fell back to direct")
+            stall = (f"amg stalled at relative residual {r.relative_residual:.2e} after "
+                     f"{r.iterations} iterations")
+            try:
+                r2 = solve_direct(K, f, rtol)
+            except SolverError as exc:
+                r.notes.append(f"{stall}; no direct fallback: {exc}")
+                return r
+            r2.notes.append(f"{stall}; fell back to direct")
             return r2
         return r
     raise ValueError(f"unknown solver method {method!r}")

@@ -1,0 +1,123 @@
+"""Solver layer: direct/AMG agreement, AMG convergence factor, auto fallback, memory refusal."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pd_implicit.solvers as solvers
+from pd_implicit.correction import surface_factors
+from pd_implicit.discretization import build_grid
+from pd_implicit.loads import load_vector, near_nullspace, rigid_modes
+from pd_implicit.material import PDConstants
+from pd_implicit.operator import assemble
+from pd_implicit.scene import load_scene_text
+
+SCENE = """
+[plate]
+width = 2.0
+length = 2.0
+thickness = {h}
+[material]
+E = 1.0e6
+nu = 0.3
+[discretization]
+spacing = {dx}
+[[crack]]
+start = [-0.3, 0.0]
+end = [0.3, 0.0]
+[[support]]
+edge = "bottom"
+kind = "simply_supported"
+[[support]]
+edge = "top"
+kind = "simply_supported"
+[[load]]
+kind = "pressure"
+value = 1.0
+"""
+
+
+def system(n=40, h=0.5):
+    sc = load_scene_text(SCENE.format(h=h, dx=2.0 / n))
+    g = build_grid(sc)
+    fac, mu, _ = surface_factors(g)
+    c = PDConstants.of(1e6, 0.3, h, g.delta)
+    K = assemble(g, c, fac, mu, "out_of_plane")
+    Kp = assemble(g, c, fac, mu, "out_of_plane", dilatation=False)
+    return g, K, Kp, load_vector(sc, g, "out_of_plane")
+
+
+@pytest.fixture(scope="module")
+def sys40():
+    return system()
+
+
+def test_amg_matches_direct_and_converges_fast(sys40):
+    g, K, Kp, f = sys40
+    rd = solvers.solve(K, f, "direct", 1e-10)
+    ra = solvers.solve(K, f, "amg", 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp)
+    assert rd.converged and ra.converged
+    assert ra.relative_residual <= 1e-10
+    # K is SPD with cond(K) << 1e4 here, so a 1e-10 residual bounds the relative error well below 1e-6
+    assert np.linalg.norm(ra.u - rd.u) / np.linalg.norm(rd.u) < 1e-6
+    # PyAMG-style check on the residual history: the mean convergence factor of CG + SA on this thick
+    # plate (h/dx = 10) is small (measured 0.075); unpreconditioned CG measures 0.92
+    hist = np.asarray(ra.residual_history)
+    factor = (hist[-1] / hist[0]) ** (1.0 / (len(hist) - 1))
+    assert factor < 0.3, factor
+
+
+def test_kirchhoff_modes_are_low_energy_and_rigid_modes_null():
+    # unsupported plate: K annihilates the rigid modes (model-notes section 6); the quadratic Kirchhoff
+    # modes carry no shear strain, only bending: their energy scales like h^3, not h
+    txt = SCENE.replace('[[support]]\nedge = "bottom"\nkind = "simply_supported"\n', "")
+    txt = txt.replace('[[support]]\nedge = "top"\nkind = "simply_supported"\n', "")
+    txt = txt.replace('kind = "pressure"\nvalue = 1.0', 'kind = "edge_moment"\nedge = "top"\nvalue = 1.0\n'
+                      '[[load]]\nkind = "edge_moment"\nedge = "bottom"\nvalue = 1.0')
+    energies = []
+    for h in (0.1, 0.01):
+        sc = load_scene_text(txt.format(h=h, dx=0.2))
+        g = build_grid(sc)
+        fac, mu, _ = surface_factors(g)
+        K = assemble(g, PDConstants.of(1e6, 0.3, h, g.delta), fac, mu, "out_of_plane")
+        R = rigid_modes(g, "out_of_plane")
+        assert np.abs(K @ R).max() < 1e-9 * abs(K).max()
+        N = near_nullspace(g, "out_of_plane")[:, 3:]
+        energies.append(np.einsum("ij,ij->j", N, K @ N))
+    ratio = np.asarray(energies[0]) / np.asarray(energies[1])
+    assert np.allclose(ratio, 1000.0, rtol=1e-6), ratio   # (0.1 / 0.01)^3: pure bending
+
+
+def test_auto_falls_back_to_direct_when_amg_stalls(sys40):
+    g, K, Kp, f = sys40
+    assert K.shape[0] > solvers.AUTO_DIRECT_MAX_DOFS
+    r = solvers.solve(K, f, "auto", 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
+                      maxiter=1)
+    assert r.method == "direct" and r.converged
+    assert any("fell back to direct" in n for n in r.notes)
+
+
+def test_amg_cap_reports_not_converged(sys40):
+    g, K, Kp, f = sys40
+    r = solvers.solve(K, f, "amg", 1e-12, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
+                      maxiter=2)
+    assert not r.converged and r.relative_residual > 1e-12
+
+
+def test_direct_refuses_when_memory_would_not_suffice(sys40, monkeypatch):
+    g, K, Kp, f = sys40
+    monkeypatch.setattr(solvers, "available_memory_bytes", lambda: 10 * 2**20)   # pretend 10 MiB
+    with pytest.raises(solvers.SolverError, match="would need about"):
+        solvers.solve(K, f, "direct", 1e-8)
+    # auto: AMG stalls (cap 1) and the refused fallback is reported, not attempted
+    r = solvers.solve(K, f, "auto", 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
+                      maxiter=1)
+    assert not r.converged and any("no direct fallback" in n for n in r.notes)
+
+
+def test_direct_singular_is_an_error():
+    import scipy.sparse as sp
+
+    K = sp.csr_matrix(np.array([[1.0, 1.0], [1.0, 1.0]]))
+    with pytest.raises(solvers.SolverError, match="singular"):
+        solvers.solve_direct(K, np.array([1.0, 0.0]), 1e-8, check_memory=False)
