@@ -12,29 +12,7 @@ from pd_implicit.material import PDConstants
 from pd_implicit.operator import assemble
 from pd_implicit.scene import load_scene_text
 
-SCENE = """
-[plate]
-width = 2.0
-length = 2.0
-thickness = {h}
-[material]
-E = 1.0e6
-nu = 0.3
-[discretization]
-spacing = {dx}
-[[crack]]
-start = [-0.3, 0.0]
-end = [0.3, 0.0]
-[[support]]
-edge = "bottom"
-kind = "simply_supported"
-[[support]]
-edge = "top"
-kind = "simply_supported"
-[[load]]
-kind = "pressure"
-value = 1.0
-"""
+from pd_implicit.commands.bench import SCENE  # the seed's central crack under pressure (2 x 2 mm)
 
 
 def system(n=40, h=0.5):

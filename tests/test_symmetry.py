@@ -18,8 +18,8 @@ from pd_implicit.scene import load_scene_text
 from pd_implicit.symmetry import detect
 
 
-def scene(cracks=(), supports=(("bottom", "simply_supported"), ("top", "simply_supported")),
-          loads=(("pressure", None, 1.0),), width=2.0, length=2.0, spacing=0.1, nu=0.3, extra=""):
+def scene_toml(cracks=(), supports=(("bottom", "simply_supported"), ("top", "simply_supported")),
+               loads=(("pressure", None, 1.0),), width=2.0, length=2.0, spacing=0.1, nu=0.3, extra=""):
     s = [f"[plate]\nwidth = {width}\nlength = {length}\nthickness = 0.2\n",
          f"[material]\nE = 1000.0\nnu = {nu}\n", f"[discretization]\nspacing = {spacing}\n{extra}",
          "[solver]\nmethod = \"direct\"\nrtol = 1e-10\n",
@@ -30,7 +30,11 @@ def scene(cracks=(), supports=(("bottom", "simply_supported"), ("top", "simply_s
         s.append(f"[[support]]\nedge = \"{e}\"\nkind = \"{k}\"\n")
     for kind, edge, val in loads:
         s.append(f"[[load]]\nkind = \"{kind}\"\nvalue = {val}\n" + (f"edge = \"{edge}\"\n" if edge else ""))
-    return load_scene_text("\n".join(s))
+    return "\n".join(s)
+
+
+def scene(*args, **kw):
+    return load_scene_text(scene_toml(*args, **kw))
 
 
 CENTRAL = [((-0.5, 0.0), (0.5, 0.0))]
@@ -96,31 +100,7 @@ def test_quarter_model_both_blocks_clamped_and_traction():
 
 def test_cli_no_symmetry_and_summary(tmp_path):
     path = tmp_path / "s.toml"
-    path.write_text("""
-[plate]
-width = 2.0
-length = 2.0
-thickness = 0.2
-[material]
-E = 1000.0
-nu = 0.3
-[discretization]
-spacing = 0.1
-[[crack]]
-start = [-0.5, 0.0]
-end = [0.5, 0.0]
-[[support]]
-edge = "bottom"
-kind = "simply_supported"
-[[support]]
-edge = "top"
-kind = "simply_supported"
-[[load]]
-kind = "pressure"
-value = 1.0
-[solver]
-method = "direct"
-""")
+    path.write_text(scene_toml(CENTRAL))
     out = {}
     for flag in ([], ["--no-symmetry"]):
         js = tmp_path / f"s{len(flag)}.json"
@@ -131,7 +111,7 @@ method = "direct"
     assert out[0]["points"] == out[1]["points"] == 400
     assert out[0]["dofs"] == 300 and out[1]["dofs"] == 1200
     # the scene key switches it off too
-    path.write_text(path.read_text().replace("spacing = 0.1", "spacing = 0.1\nsymmetry = false"))
+    path.write_text(scene_toml(CENTRAL, extra="symmetry = false\n"))
     js = tmp_path / "s2.json"
     assert main(["solve", str(path), "--json", str(js), "-q"]) == 0
     assert json.loads(js.read_text())["symmetry"]["reduction"] == "none"
