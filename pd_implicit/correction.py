@@ -19,7 +19,7 @@ energy factor of Eq. 24 reduces to matching the b-term alone.)
 Two schemes combine the point factors into a bond factor by the ellipse rule (Eq. 26),
 ``G = ((n1/g1)^2 + (n2/g2)^2)^(-1/2)``:
 
-``"point"`` (default)
+``"point"``
     the energy of point k uses k's own factors, ``g = g_k``.  For each point the pair (g1, g2) of each
     kind is solved (2x2 Newton) so that the corrected sums of *both* test fields equal the continuum
     values exactly, at every plate point, edges, corners and crack faces included.  In an energy
@@ -31,7 +31,9 @@ Two schemes combine the point factors into a bond factor by the ellipse rule (Eq
     values by up to ~20% because of the averaging.  (Iterating the averaged rule to a fixed point
     does not work: the averaged map has a near-kernel and the iteration drifts to oscillating factors.)
 
-Ghost points (fictitious layers) carry the factor of a complete horizon.
+The default is the ``"moments"`` scheme (polynomial bond factors, every moment exact; see
+:func:`_moment_factors` and docs/model.md).  Ghost points carry the factor of a complete horizon
+("paper": the factor of their mirror image, so that a symmetry reduction is the same problem).
 """
 from __future__ import annotations
 

@@ -8,8 +8,10 @@ Boundary map
     Every point ``p`` carries ``rep[p]`` (the plate point whose DOFs it copies, ``-1`` for a fixed
     point) and ``sign[p, c]`` for the five components ``u, v, w, theta_x, theta_y``.  This is the
     linear map ``u_all = P u_free`` of model-notes section 4, stored point by point: a plate point maps
-    to itself with sign +1, a mirrored ghost to its mirror image with the mirror's signs, a clamped
-    ghost to nothing.  The assembler applies ``P^T K P`` on the fly.
+    to itself with sign +1, a mirrored ghost to its mirror image with the mirror's signs (every support
+    kind is a mirror today: simply supported, clamped and symmetry planes); a fixed ghost (rep = -1,
+    supported by the kernels for future use) maps to nothing.  The assembler applies ``P^T K P`` on
+    the fly.
 
 Families
     Flat CSR arrays over *all* points: ``fam_ptr``, ``fam_j`` (neighbour), ``fam_off`` (index into the
@@ -292,13 +294,18 @@ def _orient(ax, ay, bx, by, px, py):
 def bond_cut(px, py, qx, qy, cracks, tol):
     """True when the bond p-q crosses any crack segment.
 
-    Conventions (symmetric in p and q, so masks are symmetric):
-    * a point lying on a crack's line (|orient| <= tol) counts as being on its left (positive) side,
-      so bonds along a crack line stay intact and a point on the crack keeps the bonds to one side;
+    Conventions (symmetric in p and q, so masks are symmetric; independent of the order in which
+    the crack's ends are given):
+    * a point lying on a crack's line (|orient| <= tol) counts as lying on the side to the left of the
+      crack oriented toward +x (toward +y for a crack parallel to the y axis): above a horizontal
+      crack, left of a vertical one.  Bonds along a crack line stay intact and a point on the crack
+      keeps the bonds to that side;
     * the crack segment is closed: a bond passing exactly through a crack end is cut.
     """
     for k in range(cracks.shape[0]):
         ax, ay, bx, by = cracks[k, 0], cracks[k, 1], cracks[k, 2], cracks[k, 3]
+        if bx < ax or (bx == ax and by < ay):  # canonical orientation: the side rule has no direction
+            ax, ay, bx, by = bx, by, ax, ay
         # quick reject on bounding boxes, widened so that round-off cannot reject a bond that the
         # orientation tests (with their tolerance) would cut: sqrt(tol) is a length
         mg = math.sqrt(tol)

@@ -12,7 +12,7 @@ any linear field exactly wherever K_k is invertible, whatever the family's shape
 edge points, points whose family a crack truncates).
 
 Neighbours in the fictitious layers lend the values the boundary map gives them
-(``f_ghost = sign * f[rep]``, zero for a clamped ghost), exactly as in the energy.
+(``f_ghost = sign * f[rep]``, zero for a fixed ghost), exactly as in the energy.
 
 Public functions validate their inputs and call private Numba kernels.
 """

@@ -22,7 +22,8 @@ def summary_dict(result: Result) -> dict:
     solver = {"method": None, "converged": True, "iterations": 0, "relative_residual": 0.0}
     if first is not None:
         solver = {
-            "method": "+".join(sorted({b.result.method for b in sols.values()})),
+            # the method of the largest block (per-block methods are in solver.blocks)
+            "method": max(sols.values(), key=lambda b: b.K.shape[0]).result.method,
             "converged": bool(result.converged),
             "iterations": int(max(b.result.iterations for b in sols.values())),
             "relative_residual": float(max(b.result.relative_residual for b in sols.values())),
@@ -78,8 +79,9 @@ def write_npz(result: Result, path) -> None:
              for name, b in result.blocks.items() if b.result.residual_history}
     fields = point_fields(result)
     extra.update({k: np.asarray(v, dtype=float) for k, v in fields.items() if k in FIELDS[5:]})
-    np.savez_compressed(path, points=result.grid.points.copy(), u=result.u, converged=np.bool_(result.converged),
-                        cracks=result.grid.cracks, spacing=result.grid.dx, thickness=result.grid.h, **extra)
+    with open(path, "wb") as fh:  # a file handle: numpy would append ".npz" to a bare path
+        np.savez_compressed(fh, points=result.grid.points.copy(), u=result.u, converged=np.bool_(result.converged),
+                            cracks=result.grid.cracks, spacing=result.grid.dx, thickness=result.grid.h, **extra)
 
 
 def write_json(summary: dict, path) -> None:
@@ -96,7 +98,8 @@ def format_summary(result: Result, summary: dict | None = None) -> str:
     lines = [
         f"points {s['points']:,}   DOFs {s['dofs']:,} ({', '.join(s['blocks'])})   nonzeros {s['nnz']:,}",
         f"solver {sv['method']}: {'converged' if sv['converged'] else 'NOT CONVERGED'}, "
-        f"{sv['iterations']} iterations, relative residual {sv['relative_residual']:.2e}",
+        f"{sv['iterations']} iterations, relative residual "
+        + (f"{sv['relative_residual']:.2e}" if sv['relative_residual'] is not None else "n/a"),
         "time  " + "  ".join(f"{k} {v:.2f} s" for k, v in t.items()) + f"   peak memory {s['peak_memory_mb']:.0f} MB",
     ]
     u = result.u

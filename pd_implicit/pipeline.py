@@ -18,7 +18,7 @@ from .loads import load_vector, near_nullspace, rigid_modes
 from .material import PDConstants
 from .operator import assemble
 from .scene import EDGES, Scene, SceneError
-from .solvers import AUTO_DIRECT_MAX_DOFS, SolveResult, SolverError, solve
+from .solvers import AUTO_DIRECT_MAX_DOFS, SolveResult, SolverError, relative_residual, solve
 
 
 @dataclass
@@ -144,6 +144,11 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
     unsupported = all(scene.support_kind(e) == "free" for e in EDGES)
     Bn = near_nullspace(grid, block)
     kw = dict(B=Bn, maxiter=scene.solver.max_iterations, blocksize=nc, precond_operator=precond_operator)
+    if not np.any(f):
+        # the loads of this block cancel point by point (e.g. +M and -M on one edge): u = 0 exactly
+        res = SolveResult(u=np.zeros(K.shape[0]), method=method, converged=True, iterations=0,
+                          relative_residual=0.0, notes=[f"the {block.replace('_', '-')} loads cancel: zero solution"])
+        return BlockSolution(block, K, f, res)
     mf = _matrix_free(scene, grid, block, consts, fac, mu) if method == "adr" else None
     if not unsupported:
         if mf is not None:
@@ -160,13 +165,17 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
         from .forces import ReducedOperator
 
         kw["adr_options"] = {"operator": ReducedOperator(mf, keep)}
-    res = solve(Kr, f[keep], method, rtol, **kw)
-    u = np.zeros(K.shape[0])
-    u[keep] = res.u
-    coef = np.linalg.lstsq(R, u, rcond=None)[0]
-    u -= R @ coef
+    # The pins carry a reaction of the order of the reduced system's residual in its softest
+    # (rigid-like) modes, exactly the ones an iterative method resolves last: measured 6.4x rtol for
+    # ADR on a free plate.  Iterative methods therefore solve the pinned system to rtol/20; the
+    # whole system's residual is then checked against rtol below (converged only if it meets it).
+    res = solve(Kr, f[keep], method, rtol if method == "direct" else rtol / 20.0, **kw)
+    v = np.zeros(K.shape[0])      # the pinned solution (zero at the pins)
+    v[keep] = res.u
+    u = v - R @ np.linalg.lstsq(R, v, rcond=None)[0]   # K R = 0: the residual does not change
+    res.relative_residual = relative_residual(K, u, f)
     res.u = u
-    res.relative_residual = float(np.linalg.norm(f - K @ u) / np.linalg.norm(f))
+    res.converged = bool(res.converged and res.relative_residual <= rtol)
     res.notes.append("unsupported plate under a self-equilibrated load: rigid-body modes removed "
                      "(the solution is L2-orthogonal to them)")
     return BlockSolution(block, K, f, res, rigid_modes_removed=True)
@@ -193,7 +202,7 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
     full = build_grid(scene)
     blocks = scene.blocks
     check_held(scene, full, blocks)
-    planes = sym.detect(scene) if use_sym else ()
+    planes = sym.detect(scene, full) if use_sym else ()
     grid = build_grid(scene, symmetry=planes) if planes else full
     fac, mu, corr = surface_factors(grid, enabled=scene.discretization.surface_correction)
     timings["discretize"] = time.perf_counter() - t

@@ -24,6 +24,8 @@ SOLVER_METHODS = ("auto", "direct", "amg", "adr")
 #: Lowest accepted Poisson ratio: measured on a free 8 x 9 plate, the corrected K stays positive
 #: semi-definite down to -0.85 and turns indefinite at -0.9 (tests/test_operator.py).
 NU_MIN = -0.8
+#: Smallest accepted relative residual tolerance.
+RTOL_MIN = 1e-13
 #: Loads that excite each DOF block.
 LOAD_BLOCK = {"pressure": "out_of_plane", "edge_moment": "out_of_plane", "edge_traction": "in_plane"}
 
@@ -329,6 +331,9 @@ def scene_from_dict(data: dict[str, Any]) -> Scene:
     rtol = _number(sv, "rtol", "solver", default=1e-8, positive=True)
     if rtol >= 1.0:
         raise SceneError("solver.rtol", f"must be below 1, got {rtol!r}")
+    if rtol < RTOL_MIN:
+        raise SceneError("solver.rtol", f"{rtol!r} is below {RTOL_MIN:g}, which double precision cannot reach "
+                                        "for these systems (the direct solve ends near 1e-14)")
     maxit = sv.get("max_iterations")
     if maxit is not None:
         maxit = int(_number(sv, "max_iterations", "solver", positive=True, integer=True))
@@ -432,6 +437,8 @@ def parse_override(text: str) -> tuple[list[str | int], Any]:
         if part == "":
             continue
         path.append(int(part) if part.isdigit() else part)
+    if not path:
+        raise SceneError("--set", f"no field name in {text!r}")
     return path, value
 
 

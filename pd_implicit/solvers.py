@@ -90,7 +90,12 @@ def solve_direct(K, f, rtol: float, *, check_memory: bool = True) -> SolveResult
     if not np.all(np.isfinite(u)):
         raise SolverError("the stiffness matrix is singular (the direct solve produced non-finite values)")
     rr = relative_residual(K, u, f)
-    return SolveResult(u=u, method="direct", converged=rr <= max(rtol, 1e-10), iterations=1,
+    its = 1
+    if rr > rtol:  # one step of iterative refinement with the same factors
+        u = u + lu.solve(f - K @ u)
+        rr = relative_residual(K, u, f)
+        its = 2
+    return SolveResult(u=u, method="direct", converged=rr <= rtol, iterations=its,
                        relative_residual=rr, seconds=time.perf_counter() - t0)
 
 
@@ -150,9 +155,7 @@ def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: in
         return solve_adr(K, f, rtol, maxiter=maxiter, **(adr_options or {}))
     if method == "auto":
         if K.shape[0] <= AUTO_DIRECT_MAX_DOFS:
-            r = solve_direct(K, f, rtol)
-            r.method = "direct"
-            return r
+            return solve_direct(K, f, rtol)
         r = solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize,
                       precond_operator=precond_operator)
         if not r.converged:

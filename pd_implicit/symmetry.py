@@ -44,8 +44,31 @@ def _edge_loads(scene: Scene, edge: str) -> list:
     return sorted((ld.kind, ld.value) for ld in scene.loads if ld.edge == edge)
 
 
-def detect(scene: Scene) -> tuple[str, ...]:
-    """Mirror planes of the scene usable for a reduction: a subset of ("x", "y")."""
+def mask_symmetric(grid: Grid, axis: str) -> bool:
+    """Is the whole plate's bond mask its own mirror image about x = 0 (``axis="x"``) or y = 0?
+
+    Needed on top of the geometric test: a crack through a line of points cuts bonds by a side
+    rule (discretization.bond_cut) that a mirror does not preserve."""
+    n = grid.n_real
+    di = np.rint(grid.off_c * grid.off_xi / grid.dx).astype(np.int64)
+    dj = np.rint(grid.off_s * grid.off_xi / grid.dx).astype(np.int64)
+    index = {(a, b): k for k, (a, b) in enumerate(zip(di, dj))}
+    mirror_off = np.array([index[(-a, b) if axis == "x" else (a, -b)] for a, b in zip(di, dj)])
+    ij = grid.ij[:n]
+    i, j = ij[:, 0], ij[:, 1]
+    mi, mj = (grid.nx - 1 - i, j) if axis == "x" else (i, grid.ny - 1 - j)
+    mirror_pt = mj * grid.nx + mi
+    present = np.zeros((n, len(di)), dtype=bool)
+    p = np.repeat(np.arange(n), np.diff(grid.fam_ptr[: n + 1]))
+    present[p, grid.fam_off[: grid.fam_ptr[n]]] = True
+    return bool(np.array_equal(present[mirror_pt][:, mirror_off], present))
+
+
+def detect(scene: Scene, grid: Grid | None = None) -> tuple[str, ...]:
+    """Mirror planes of the scene usable for a reduction: a subset of ("x", "y").
+
+    ``grid`` (the whole plate's, optional) lets the bond masks be checked as well; without it only
+    the geometry, supports and loads are compared."""
     if all(scene.support_kind(e) == "free" for e in EDGES):
         return ()
     planes = []
@@ -58,6 +81,8 @@ def detect(scene: Scene) -> tuple[str, ...]:
         if _edge_loads(scene, e1) != _edge_loads(scene, e2):
             continue
         if not _cracks_invariant(scene, axis):
+            continue
+        if grid is not None and scene.cracks and not mask_symmetric(grid, axis):
             continue
         planes.append(axis)
     return tuple(planes)

@@ -247,6 +247,8 @@ def _orient(a, b, p):
 def exact_bond_cut(p, q, cracks):
     """Exact (Fraction) bond test with the conventions of ``discretization.bond_cut``:
 
+    * the crack is first oriented toward +x (toward +y when parallel to the y axis), so the result does
+      not depend on the order of its ends;
     * side of a point = sign of its orientation w.r.t. the crack line, a point ON the line counting as
       the positive (left) side;  a bond whose ends have the same side is intact;
     * otherwise the bond's closed segment meets the crack's line in exactly one point X; the bond is
@@ -255,6 +257,8 @@ def exact_bond_cut(p, q, cracks):
     No division: every comparison is exact.
     """
     for a, b in cracks:
+        if b[0] < a[0] or (b[0] == a[0] and b[1] < a[1]):
+            a, b = b, a
         o1, o2 = _orient(a, b, p), _orient(a, b, q)
         if (o1 >= 0) == (o2 >= 0):
             continue

@@ -163,3 +163,73 @@ def test_bad_command_exits_2(argv, capsys):
         main(argv)
     assert exc.value.code == 2
     assert "Traceback" not in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------- found in review (one line, exit 2 or 0)
+def _one_line_error(cap, field):
+    lines = cap.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {field}") and "Traceback" not in cap.err, cap.err
+
+
+def test_cancelling_loads_give_zero_solution_not_nan(tmp_path, capsys):
+    # +M and -M on one edge of a free plate: the load vector is zero, so u = 0 exactly (no NaN)
+    text = PRESSURE_SS.split("[[support]]")[0] + """
+[[load]]
+kind = "edge_moment"
+edge = "left"
+value = 1.0
+[[load]]
+kind = "edge_moment"
+edge = "left"
+value = -1.0
+"""
+    code, cap, out, js = solve(tmp_path, capsys, text)
+    assert code == 0, cap.err
+    s = read_json(js)
+    assert s["solver"]["converged"] and s["solver"]["relative_residual"] == 0.0
+    with np.load(out) as z:
+        assert np.all(z["u"] == 0.0)
+
+
+def test_unreachable_rtol_is_an_input_error(tmp_path, capsys):
+    code, cap, _, js = solve(tmp_path, capsys, PRESSURE_SS, "--set", "solver.rtol=1e-15")
+    assert code == 2 and not js.exists()
+    _one_line_error(cap, "solver.rtol")
+
+
+def test_direct_solver_honours_rtol(tmp_path, capsys):
+    # at the floor rtol = 1e-13 the direct solve (with one refinement step) must actually reach it,
+    # or report not converged: never "converged" with a residual above rtol
+    code, cap, _, js = solve(tmp_path, capsys, PRESSURE_SS, "--set", "solver.rtol=1e-13")
+    s = read_json(js)["solver"]
+    assert s["converged"] == (s["relative_residual"] <= 1e-13)
+    assert code == (0 if s["converged"] else 3)
+
+
+def test_empty_set_key(tmp_path, capsys):
+    code = main(["solve", write_scene(tmp_path, PRESSURE_SS), "--set", ".=1", "-q"])
+    assert code == 2
+    _one_line_error(capsys.readouterr(), "--set")
+
+
+@pytest.mark.parametrize("field", ["--out", "--json"])
+def test_unwritable_output_is_refused_before_the_solve(tmp_path, capsys, field):
+    code = main(["solve", write_scene(tmp_path, PRESSURE_SS), field, str(tmp_path), "-q"])  # a directory
+    cap = capsys.readouterr()
+    assert code == 2
+    _one_line_error(cap, field)
+
+
+def test_out_path_is_honoured_exactly(tmp_path, capsys):
+    out = tmp_path / "result.dat"
+    assert main(["solve", write_scene(tmp_path, PRESSURE_SS), "--out", str(out), "-q"]) == 0
+    assert out.exists() and not (tmp_path / "result.dat.npz").exists()
+    with np.load(out) as z:
+        assert z["u"].shape[1] == 5
+
+
+def test_bench_rejects_bad_grid(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["bench", "--grids", "0"])
+    assert e.value.code == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1

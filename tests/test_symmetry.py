@@ -125,3 +125,25 @@ def test_reduction_can_fail_when_mirror_signs_are_wrong(monkeypatch):
     monkeypatch.setattr(d, "SYM_SIGNS_X", d.SYM_SIGNS_X * np.array([1, 1, 1, 1, -1.0]))
     with pytest.raises(AssertionError):
         _compare(scene(CENTRAL), ("x", "y"))
+
+
+def test_cracks_through_lines_of_points_are_not_reduced_wrongly():
+    # two vertical cracks through the point columns x = +-0.05 (points at (i + 1/2) 0.1 - 1): the side
+    # rule for points on a crack line (bond_cut) is not mirror-invariant, so the bond mask is not
+    # symmetric about x = 0 and the x-reduction must be refused (found in review: the reduced solve
+    # differed from the whole plate by 4-90 %); the y mirror still holds
+    cr = [((0.05, -0.3), (0.05, 0.3)), ((-0.05, -0.3), (-0.05, 0.3))]
+    sc = scene(cr)
+    assert detect(sc) == ("x", "y")                  # geometry alone looks symmetric
+    from pd_implicit.discretization import build_grid
+
+    assert detect(sc, build_grid(sc)) == ("y",)      # the masks say otherwise
+    _compare(sc, ("y",))
+
+
+def test_crack_direction_does_not_matter():
+    # the same segment given end-to-start cuts the same bonds (bond_cut orients cracks canonically)
+    a = run(scene([((0.05, -0.3), (0.05, 0.3))]), symmetry=False)
+    b = run(scene([((0.05, 0.3), (0.05, -0.3))]), symmetry=False)
+    np.testing.assert_array_equal(a.grid.fam_j, b.grid.fam_j)
+    np.testing.assert_array_equal(a.u, b.u)

@@ -35,8 +35,17 @@ value = 1.0
 """
 
 
+def _side(text: str) -> int:
+    import argparse
+
+    n = int(text) if text.isdigit() else 0
+    if n < 8 or n % 2:
+        raise argparse.ArgumentTypeError(f"points per side must be an even whole number >= 8, got {text!r}")
+    return n
+
+
 def add_args(p):
-    p.add_argument("--grids", type=int, nargs="+", default=[80, 160, 320], help="points per side")
+    p.add_argument("--grids", type=_side, nargs="+", default=[80, 160, 320], help="points per side")
     p.add_argument("--thickness", type=float, default=0.5)
     p.add_argument("--solver", default="amg", choices=["none", "direct", "amg", "auto"],
                    help="solve after assembling ('none' to time assembly only)")
@@ -54,7 +63,7 @@ def _rss_mb() -> float:
 def run(args) -> int:
     from ..correction import surface_factors
     from ..discretization import build_grid
-    from ..loads import load_vector, rigid_modes
+    from ..loads import load_vector, near_nullspace
     from ..material import PDConstants
     from ..operator import assemble
     from ..solvers import solve
@@ -67,7 +76,7 @@ def run(args) -> int:
     fac, mu, _ = surface_factors(g)
     assemble(g, PDConstants.of(1e6, 0.3, args.thickness, g.delta), fac, mu, "out_of_plane")
     print(f"{'grid':>8} {'points':>9} {'DOFs':>9} {'nnz':>11} {'discretize s':>13} {'assemble s':>11} "
-          f"{'solve s':>8} {'iters':>6} {'rel.res':>9} {'peak MB':>8}")
+          f"{'solve s':>8} {'iters':>6} {'rel.res':>9} {'peak MB':>8}  (peak: process high-water mark so far)")
     for n in args.grids:
         gc.collect()
         scene = load_scene_text(SCENE.format(h=args.thickness, dx=2.0 / n))
@@ -76,13 +85,17 @@ def run(args) -> int:
         fac, mu, _ = surface_factors(g)
         t_disc = time.perf_counter() - t
         t = time.perf_counter()
-        K = assemble(g, PDConstants.of(1e6, 0.3, args.thickness, g.delta), fac, mu, "out_of_plane")
+        consts = PDConstants.of(1e6, 0.3, args.thickness, g.delta)
+        K = assemble(g, consts, fac, mu, "out_of_plane")
         t_asm = time.perf_counter() - t
         t_sol, its, rr = float("nan"), 0, float("nan")
         if args.solver != "none":
             f = load_vector(scene, g, "out_of_plane")
             t = time.perf_counter()
-            r = solve(K, f, args.solver, args.rtol, B=rigid_modes(g, "out_of_plane"), blocksize=3)
+            # the same setup as the pipeline: SA on the bond-only operator, rigid + Kirchhoff modes
+            Kp = assemble(g, consts, fac, mu, "out_of_plane", dilatation=False) if args.solver != "direct" else None
+            r = solve(K, f, args.solver, args.rtol, B=near_nullspace(g, "out_of_plane"), blocksize=3,
+                      precond_operator=Kp)
             t_sol, its, rr = time.perf_counter() - t, r.iterations, r.relative_residual
         print(f"{n:>4}x{n:<3} {g.n_real:>9,} {K.shape[0]:>9,} {K.nnz:>11,} {t_disc:>13.2f} {t_asm:>11.2f} "
               f"{t_sol:>8.2f} {its:>6} {rr:>9.1e} {_rss_mb():>8.0f}", flush=True)

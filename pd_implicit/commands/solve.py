@@ -30,10 +30,31 @@ def progress_printer(quiet: bool):
     return say
 
 
+def check_output_path(path, field: str) -> None:
+    """Refuse an unwritable output path before the solve, as ``--field: problem``."""
+    import os
+
+    from ..scene import SceneError
+
+    if os.path.isdir(path):
+        raise SceneError(field, f"{path} is a directory")
+    parent = os.path.dirname(os.path.abspath(path))
+    try:
+        os.makedirs(parent, exist_ok=True)
+    except OSError as exc:
+        raise SceneError(field, f"cannot create the folder {parent}: {exc.strerror}") from None
+    if not os.access(parent, os.W_OK):
+        raise SceneError(field, f"cannot write in {parent}")
+
+
 def solve_and_write(scene, args) -> int:
     from ..output import format_summary, summary_dict, write_json, write_npz
     from ..pipeline import run
+    from ..scene import SceneError
 
+    for field in ("out", "json"):
+        if getattr(args, field, None):
+            check_output_path(getattr(args, field), f"--{field}")
     if getattr(args, "vtu", None):  # reject a bad --vtu path before the solve, not after it
         from ..export import check_mesh_path
 
@@ -42,10 +63,12 @@ def solve_and_write(scene, args) -> int:
                  progress=progress_printer(args.quiet),
                  symmetry=False if getattr(args, "no_symmetry", False) else None)
     summary = summary_dict(result)
-    if getattr(args, "out", None):
-        write_npz(result, args.out)
-    if getattr(args, "json", None):
-        write_json(summary, args.json)
+    for field, write in (("out", lambda p: write_npz(result, p)), ("json", lambda p: write_json(summary, p))):
+        if getattr(args, field, None):
+            try:
+                write(getattr(args, field))
+            except OSError as exc:
+                raise SceneError(f"--{field}", f"cannot write {getattr(args, field)}: {exc.strerror}") from None
     if getattr(args, "vtu", None):
         from ..export import write_mesh
 
