@@ -229,7 +229,8 @@ def adr_frames(result) -> list:
         return []
     common = sorted(set.intersection(*(set(d) for d in per_block.values())), reverse=True)
     frames = []
-    n = result.grid.n_real
+    solved = getattr(result, "solve_grid", None) or result.grid
+    n = solved.n_real
     for thr in common:
         u = np.zeros((n, 5))
         for name, d in per_block.items():
@@ -238,6 +239,10 @@ def adr_frames(result) -> list:
             if vec.size != n * len(comps):
                 return []  # snapshots of a reduced system (pinned DOFs): not mappable point by point
             u[:, comps] = vec.reshape(n, len(comps))
+        if solved is not result.grid:   # a half/quarter model: mirror onto the whole plate
+            from .symmetry import expand
+
+            u = expand(result.grid, solved, u)
         frames.append((-math.log10(thr) if thr > 0 else 0.0, u))
     return frames
 

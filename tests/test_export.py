@@ -196,7 +196,7 @@ def test_xdmf_without_h5py_is_an_input_error(monkeypatch):
 def test_adr_history_time_series(tmp_path):
     from pd_implicit.adr import solve_adr
 
-    res = run(load_scene_text(PRESSURE_SS), fracture=False)
+    res = run(load_scene_text(PRESSURE_SS), fracture=False, symmetry=False)
     b = res.blocks["out_of_plane"]
     adr = solve_adr(b.K, b.f, 1e-6, snapshots=[1e-1, 1e-3], progress=False)
     b.result.adr_info = adr.adr_info
@@ -214,3 +214,21 @@ def test_adr_history_time_series(tmp_path):
     assert [f[0] for f in frames] == pytest.approx([1.0, 3.0])
     # the frames differ (the state relaxes towards the solution)
     assert np.abs(frames[1][1]["w"] - frames[0][1]["w"]).max() > 0
+
+
+def test_adr_history_of_a_symmetry_reduced_solve_is_for_the_whole_plate(tmp_path):
+    # PRESSURE_SS is symmetric about both axes: the quarter plate is solved; the history frames are
+    # mirrored onto every point of the whole plate, like the final solution (symmetry.expand)
+    from pd_implicit.adr import solve_adr
+    from pd_implicit.symmetry import expand
+
+    res = run(load_scene_text(PRESSURE_SS), fracture=False)
+    assert res.symmetry == ("x", "y")
+    b = res.blocks["out_of_plane"]
+    adr = solve_adr(b.K, b.f, 1e-6, snapshots=[1e-2], progress=False)
+    b.result.adr_info = adr.adr_info
+    frames = export.adr_frames(res)
+    assert len(frames) == 1 and frames[0][1].shape == (res.grid.n_real, 5)
+    ured = np.zeros((res.solve_grid.n_real, 5))
+    ured[:, 2:] = adr.adr_info["snapshots"][0][3].reshape(-1, 3)
+    np.testing.assert_array_equal(frames[0][1], expand(res.grid, res.solve_grid, ured))
