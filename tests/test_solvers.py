@@ -12,11 +12,11 @@ from pd_implicit.material import PDConstants
 from pd_implicit.operator import assemble
 from pd_implicit.scene import load_scene_text
 
-from pd_implicit.commands.bench import SCENE  # the seed's central crack under pressure (2 x 2 mm)
+from pd_implicit.scenes import central_crack  # the seed's central crack under pressure (2 x 2 mm)
 
 
 def system(n=40, h=0.5):
-    sc = load_scene_text(SCENE.format(h=h, dx=2.0 / n))
+    sc = load_scene_text(central_crack(spacing=2.0 / n, thickness=h))
     g = build_grid(sc)
     fac, mu, _ = surface_factors(g)
     c = PDConstants.of(1e6, 0.3, h, g.delta)
@@ -48,13 +48,13 @@ def test_amg_matches_direct_and_converges_fast(sys40):
 def test_kirchhoff_modes_are_low_energy_and_rigid_modes_null():
     # unsupported plate: K annihilates the rigid modes (model-notes section 6); the quadratic Kirchhoff
     # modes carry no shear strain, only bending: their energy scales like h^3, not h
-    txt = SCENE.replace('[[support]]\nedge = "bottom"\nkind = "simply_supported"\n', "")
+    txt = central_crack(spacing=0.2, thickness=0.1).replace('[[support]]\nedge = "bottom"\nkind = "simply_supported"\n', "")
     txt = txt.replace('[[support]]\nedge = "top"\nkind = "simply_supported"\n', "")
     txt = txt.replace('kind = "pressure"\nvalue = 1.0', 'kind = "edge_moment"\nedge = "top"\nvalue = 1.0\n'
                       '[[load]]\nkind = "edge_moment"\nedge = "bottom"\nvalue = 1.0')
     energies = []
     for h in (0.1, 0.01):
-        sc = load_scene_text(txt.format(h=h, dx=0.2))
+        sc = load_scene_text(txt.replace("thickness = 0.1", f"thickness = {h!r}"))
         g = build_grid(sc)
         fac, mu, _ = surface_factors(g)
         K = assemble(g, PDConstants.of(1e6, 0.3, h, g.delta), fac, mu, "out_of_plane")

@@ -41,32 +41,11 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, ROOT)
 
-SCENE = """
-[plate]
-width = 2.0
-length = 2.0
-thickness = {h}
-[material]
-E = 1.0e6
-nu = 0.3
-[discretization]
-spacing = {dx}
-horizon = 3.015
-[[crack]]
-start = [-0.3, 0.0]
-end = [0.3, 0.0]
-[[support]]
-edge = "bottom"
-kind = "simply_supported"
-[[support]]
-edge = "top"
-kind = "simply_supported"
-[[load]]
-kind = "pressure"
-value = 1.0
-[solver]
-rtol = 1e-8
-"""
+def SCENE_TEXT(h: float, dx: float) -> str:
+    """The seed's central crack (2a/W = 0.3) under pressure, rtol 1e-8 (pd_implicit.scenes)."""
+    from pd_implicit.scenes import central_crack
+
+    return central_crack(spacing=dx, thickness=h, rtol=1e-8)
 
 SNAPSHOTS = [10.0 ** (-k / 2) for k in range(2, 17)]   # 1e-1 ... 1e-8
 
@@ -88,7 +67,7 @@ def one_case(n, ratio, implicit, adr_seconds, acc):
     from pd_implicit.scene import load_scene_text
 
     h = 2.0 / (2.0 * ratio)
-    scene = load_scene_text(SCENE.format(h=h, dx=2.0 / n))
+    scene = load_scene_text(SCENE_TEXT(h, 2.0 / n))
     r_i = run(scene, method=implicit, symmetry=False)   # the whole plate, as in the seed
     blk = r_i.blocks["out_of_plane"]
     K1_ref = r_i.fracture[0]["K1_mean"]
@@ -155,7 +134,7 @@ def matvec_bench(grids, repeats=20):
     print(f"{'grid':>7} {'DOFs':>8} {'nnz(K)':>11} {'K MB':>7} {'K@u ms':>8} "
           + " ".join(f"{'mf ms t=' + str(t):>10}" for t in sorted({1, nthreads})) + "  max rel diff")
     for n in grids:
-        scene = load_scene_text(SCENE.format(h=0.5, dx=2.0 / n))
+        scene = load_scene_text(SCENE_TEXT(0.5, 2.0 / n))
         g = build_grid(scene)
         fac, mu, _ = surface_factors(g)
         c = PDConstants.of(1e6, 0.3, 0.5, g.delta)

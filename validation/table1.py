@@ -33,6 +33,7 @@ sys.path.insert(0, ROOT)
 
 from pd_implicit.fracture import DEFAULT_Q, DEFAULT_Q_GRADIENT, crack_tips, domain_j  # noqa: E402
 from pd_implicit.gradient import shape_inverse  # noqa: E402
+from pd_implicit.scenes import central_crack  # noqa: E402
 from pd_implicit.pipeline import Result, run  # noqa: E402
 from pd_implicit.discretization import build_grid  # noqa: E402
 from pd_implicit.resultants import result_kinematics  # noqa: E402
@@ -51,33 +52,6 @@ W = L = 2.0
 H = 0.5
 E, NU, P0 = 1.0e6, 0.3, 1.0
 
-SCENE = """
-[plate]
-width = {W}
-length = {L}
-thickness = {H}
-[material]
-E = {E}
-nu = {NU}
-[discretization]
-spacing = {dx}
-horizon = 3.015
-[[crack]]
-start = [{ma}, 0.0]
-end = [{a}, 0.0]
-[[support]]
-edge = "bottom"
-kind = "simply_supported"
-[[support]]
-edge = "top"
-kind = "simply_supported"
-[[load]]
-kind = "pressure"
-value = {P0}
-[solver]
-method = "{method}"
-rtol = {rtol}
-"""
 
 FIELDS = ["spacing", "two_a_over_W", "a", "r_in", "r_out", "variant", "F1", "F1_other_tip", "J_plate",
           "ref12", "rel_err", "clipped", "dofs", "iterations", "converged", "assemble_s", "solve_s", "total_s"]
@@ -100,9 +74,8 @@ def read_ref():
 
 
 def scene_for(dx: float, c: float, method: str = "amg", rtol: float = 1e-8):
-    a = c * W / 2
-    return load_scene_text(SCENE.format(W=W, L=L, H=H, E=E, NU=NU, P0=P0, dx=repr(dx), a=repr(a), ma=repr(-a),
-                                        method=method, rtol=repr(rtol)))
+    return load_scene_text(central_crack(spacing=dx, thickness=H, crack_ratio=c, width=W, E=E, nu=NU,
+                                         pressure=P0, method=method, rtol=rtol))
 
 
 def cache_path(dx: float, c: float) -> str:

@@ -9,30 +9,11 @@ import time
 import numpy as np
 
 from ..scene import load_scene_text
+from ..scenes import central_crack
 
-SCENE = """
-[plate]
-width = 2.0
-length = 2.0
-thickness = {h}
-[material]
-E = 1.0e6
-nu = 0.3
-[discretization]
-spacing = {dx}
-[[crack]]
-start = [-0.3, 0.0]
-end = [0.3, 0.0]
-[[support]]
-edge = "bottom"
-kind = "simply_supported"
-[[support]]
-edge = "top"
-kind = "simply_supported"
-[[load]]
-kind = "pressure"
-value = 1.0
-"""
+def SCENE_TEXT(h: float, dx: float) -> str:
+    """The benchmark scene: the seed's central crack (2a/W = 0.3) under pressure, whole plate."""
+    return central_crack(spacing=dx, thickness=h)
 
 
 def _side(text: str) -> int:
@@ -71,7 +52,7 @@ def run(args) -> int:
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"python {platform.python_version()}, numpy {np.__version__}")
     # warm up the kernels (compile / load cache) on a tiny grid so timings exclude JIT
-    tiny = load_scene_text(SCENE.format(h=args.thickness, dx=0.25))
+    tiny = load_scene_text(SCENE_TEXT(args.thickness, 0.25))
     g = build_grid(tiny)
     fac, mu, _ = surface_factors(g)
     assemble(g, PDConstants.of(1e6, 0.3, args.thickness, g.delta), fac, mu, "out_of_plane")
@@ -79,7 +60,7 @@ def run(args) -> int:
           f"{'solve s':>8} {'iters':>6} {'rel.res':>9} {'peak MB':>8}  (peak: process high-water mark so far)")
     for n in args.grids:
         gc.collect()
-        scene = load_scene_text(SCENE.format(h=args.thickness, dx=2.0 / n))
+        scene = load_scene_text(SCENE_TEXT(args.thickness, 2.0 / n))
         t = time.perf_counter()
         g = build_grid(scene)
         fac, mu, _ = surface_factors(g)

@@ -2,46 +2,12 @@
 from __future__ import annotations
 
 from ..scene import SOLVER_METHODS, load_scene_text
+from ..scenes import central_crack
 from .solve import solve_and_write
 
 #: Seed section 4.1 (W = L = 2 mm, W/2h = 2, E = 1000 GPa, nu = 0.3, p0 = 1 MPa, simply supported
 #: top and bottom), at a spacing that solves in seconds.
-DEMO_SCENE = """
-[plate]
-width = 2.0
-length = 2.0
-thickness = 0.5
-
-[material]
-E = 1.0e6
-nu = 0.3
-
-[discretization]
-spacing = 0.025
-horizon = 3.015
-
-[[crack]]
-start = [-0.3, 0.0]
-end = [0.3, 0.0]
-
-[[support]]
-edge = "bottom"
-kind = "simply_supported"
-[[support]]
-edge = "top"
-kind = "simply_supported"
-
-[[load]]
-kind = "pressure"
-value = 1.0
-
-[solver]
-method = "auto"
-rtol = 1e-8
-
-[fracture]
-domains = [[4, 6], [4, 8], [4, 10]]
-"""
+DEMO_SCENE = central_crack(spacing=0.025, domains=[(4, 6), (4, 8), (4, 10)])
 
 
 def add_args(p):
