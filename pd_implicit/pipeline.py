@@ -135,7 +135,7 @@ def _matrix_free(scene: Scene, grid: Grid, block: str, consts=None, fac=None, mu
 
 
 def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: float, *,
-                consts=None, fac=None, mu=None, precond_operator=None) -> BlockSolution:
+                consts=None, fac=None, mu=None, precond_operator=None, adr_snapshots=()) -> BlockSolution:
     """Solve one block.  ``method="adr"`` integrates with the matrix-free internal force
     (:mod:`pd_implicit.forces`; K only supplies the Gerschgorin mass); ``consts``, ``fac``, ``mu``
     are then reused when given, else recomputed from the scene."""
@@ -152,7 +152,7 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
     mf = _matrix_free(scene, grid, block, consts, fac, mu) if method == "adr" else None
     if not unsupported:
         if mf is not None:
-            kw["adr_options"] = {"operator": mf}
+            kw["adr_options"] = {"operator": mf, "snapshots": tuple(adr_snapshots)}
         return BlockSolution(block, K, f, solve(K, f, method, rtol, **kw))
     # self-equilibrated load on a free plate: pin 3 DOFs, solve, project the rigid modes out
     pins = _pin_dofs(grid, block)
@@ -182,12 +182,13 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
 
 
 def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progress=None,
-        symmetry: bool | None = None) -> Result:
+        symmetry: bool | None = None, adr_snapshots=()) -> Result:
     """Solve a scene end to end. ``progress(msg)`` is called at each stage if given.
 
     ``symmetry`` (default: the scene's ``discretization.symmetry``) solves the half or quarter plate
     when the scene is mirror-symmetric (:mod:`pd_implicit.symmetry`); everything returned is for
-    the whole plate.
+    the whole plate.  ``adr_snapshots`` (relative residuals) keeps copies of an ADR run's state for
+    the ParaView time series (:func:`pd_implicit.export.write_mesh`).
     """
     from . import symmetry as sym
 
@@ -226,7 +227,7 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
         t = time.perf_counter()
         say(f"solving {K.shape[0]} DOFs ({method})")
         sol = solve_block(scene, grid, K, f, block, method, scene.solver.rtol,
-                          consts=consts, fac=fac, mu=mu, precond_operator=Kp)
+                          consts=consts, fac=fac, mu=mu, precond_operator=Kp, adr_snapshots=adr_snapshots)
         timings["solve"] += time.perf_counter() - t
         nc = len(BLOCK_COMPONENTS[block])
         u[:, list(BLOCK_COMPONENTS[block])] = sol.result.u.reshape(-1, nc)

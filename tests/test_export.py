@@ -232,3 +232,16 @@ def test_adr_history_of_a_symmetry_reduced_solve_is_for_the_whole_plate(tmp_path
     ured = np.zeros((res.solve_grid.n_real, 5))
     ured[:, 2:] = adr.adr_info["snapshots"][0][3].reshape(-1, 3)
     np.testing.assert_array_equal(frames[0][1], expand(res.grid, res.solve_grid, ured))
+
+
+def test_cli_adr_history_flag_writes_time_series(tmp_path):
+    # solve --solver adr --vtu X --adr-history: one frame per decade of residual reached (1e-1 .. rtol)
+    scene = tmp_path / "s.toml"
+    scene.write_text(PRESSURE_SS.replace('method = "direct"', 'method = "adr"').replace("rtol = 1e-10", "rtol = 1e-4"))
+    vtu = tmp_path / "r.vtu"
+    assert main(["solve", str(scene), "--vtu", str(vtu), "--adr-history", "-q"]) == 0
+    with meshio.xdmf.TimeSeriesReader(str(tmp_path / "r_history.xdmf")) as r:
+        r.read_points_cells()
+        assert r.num_steps == 4          # thresholds 1e-1, 1e-2, 1e-3, 1e-4
+        t = [r.read_data(k)[0] for k in range(r.num_steps)]
+    assert t == pytest.approx([1.0, 2.0, 3.0, 4.0])

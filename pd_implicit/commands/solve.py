@@ -15,6 +15,9 @@ def add_args(p):
     p.add_argument("--vtu", metavar="RESULT.vtu", help="write a ParaView file (.vtu or .xdmf)")
     p.add_argument("--json", metavar="SUMMARY.json", help="write the summary")
     p.add_argument("--no-fracture", action="store_true", help="skip the fracture parameters")
+    p.add_argument("--adr-history", action="store_true",
+                   help="with --solver adr and --vtu: also write the relaxation as a time series "
+                        "(<stem>_history.xdmf, one frame per decade of residual)")
     p.add_argument("--no-symmetry", action="store_true",
                    help="solve the whole plate even where the scene is mirror-symmetric")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
@@ -61,7 +64,8 @@ def solve_and_write(scene, args) -> int:
         check_mesh_path(args.vtu)
     result = run(scene, method=args.solver, fracture=not getattr(args, "no_fracture", False),
                  progress=progress_printer(args.quiet),
-                 symmetry=False if getattr(args, "no_symmetry", False) else None)
+                 symmetry=False if getattr(args, "no_symmetry", False) else None,
+                 adr_snapshots=[10.0 ** -k for k in range(1, 17)] if getattr(args, "adr_history", False) else ())
     summary = summary_dict(result)
     for field, write in (("out", lambda p: write_npz(result, p)), ("json", lambda p: write_json(summary, p))):
         if getattr(args, field, None):
