@@ -19,6 +19,7 @@ COMMANDS = [
     ("bench", "bench", "benchmark assembly and solve of the out-of-plane block"),
     ("crosscheck", "crosscheck", "solve a scene implicitly and by ADR and compare the two"),
     ("plot", "plot", "plot a field of RESULT.npz (contours, cracks, colour bar) to a PNG"),
+    ("validate", "validate", "run the validation suite (seed section 4, in-plane cracks) against references"),
 ]
 
 EXIT_OK, EXIT_INPUT, EXIT_NOT_CONVERGED = 0, 2, 3

@@ -49,3 +49,103 @@ rtol = {rtol!r}
     if domains is not None:
         text += "\n[fracture]\ndomains = [" + ", ".join(f"[{i:g}, {o:g}]" for i, o in domains) + "]\n"
     return text
+
+
+# ---------------------------------------------------------------- further scenes of the seed (validation)
+def _scene_text(*, width, length, thickness, E, nu, spacing, horizon, cracks, supports, loads, method, rtol,
+                domains) -> str:
+    """TOML text of a plate with straight cracks ``[((x0, y0), (x1, y1)), ...]``, supports
+    ``[(edge, kind)]`` and loads ``[(kind, edge or None, value)]``."""
+    text = f"""
+[plate]
+width = {float(width)!r}
+length = {float(length)!r}
+thickness = {float(thickness)!r}
+
+[material]
+E = {float(E)!r}
+nu = {float(nu)!r}
+
+[discretization]
+spacing = {float(spacing)!r}
+horizon = {float(horizon)!r}
+"""
+    for (x0, y0), (x1, y1) in cracks:
+        text += f"\n[[crack]]\nstart = [{float(x0)!r}, {float(y0)!r}]\nend = [{float(x1)!r}, {float(y1)!r}]\n"
+    for edge, kind in supports:
+        text += f'\n[[support]]\nedge = "{edge}"\nkind = "{kind}"\n'
+    for kind, edge, value in loads:
+        text += f'\n[[load]]\nkind = "{kind}"\n' + (f'edge = "{edge}"\n' if edge else "") + f"value = {float(value)!r}\n"
+    text += f'\n[solver]\nmethod = "{method}"\nrtol = {float(rtol)!r}\n'
+    if domains is not None:
+        text += "\n[fracture]\ndomains = [" + ", ".join(f"[{i:g}, {o:g}]" for i, o in domains) + "]\n"
+    return text
+
+
+_SS_TOP_BOTTOM = [("bottom", "simply_supported"), ("top", "simply_supported")]
+
+
+def edge_crack_bending(*, spacing: float, thickness: float = 0.5, crack_ratio: float = 0.5, width: float = 1.0,
+                       length: float = 2.0, E: float = 210.0e3, nu: float = 0.3, moment: float = 1.0,
+                       horizon: float = 3.015, method: str = "auto", rtol: float = 1e-8, domains=None) -> str:
+    """Seed section 4.2: a W x L = 1 x 2 mm plate with an edge crack of length a = ``crack_ratio`` W from
+    the left edge along y = 0, bending moment M per unit length on the top and bottom edges, simply
+    supported top and bottom (E = 210 GPa, nu = 0.3, M = 1 N mm/mm)."""
+    a = crack_ratio * width
+    x0 = -width / 2 - 2 * spacing  # the crack starts outside the plate: an edge crack
+    return _scene_text(width=width, length=length, thickness=thickness, E=E, nu=nu, spacing=spacing,
+                       horizon=horizon, cracks=[((x0, 0.0), (-width / 2 + a, 0.0))], supports=_SS_TOP_BOTTOM,
+                       loads=[("edge_moment", "top", moment), ("edge_moment", "bottom", moment)],
+                       method=method, rtol=rtol, domains=domains)
+
+
+def double_edge_crack_bending(*, spacing: float, thickness: float = 0.5, ligament_ratio: float = 0.5,
+                              width: float = 2.0, length: float = 2.0, E: float = 1.0e6, nu: float = 0.3,
+                              moment: float = 1.0, horizon: float = 3.015, method: str = "auto",
+                              rtol: float = 1e-8, domains=None) -> str:
+    """Seed section 4.3: the 4.1 plate (W = L = 2 mm, E = 1000 GPa, nu = 0.3) with two symmetric edge
+    cracks along y = 0, the tips 2c = ``ligament_ratio`` W apart (crack length a = W/2 - c each), bending
+    moment M on the top and bottom edges, simply supported top and bottom."""
+    c = ligament_ratio * width / 2
+    out = width / 2 + 2 * spacing
+    return _scene_text(width=width, length=length, thickness=thickness, E=E, nu=nu, spacing=spacing,
+                       horizon=horizon, cracks=[((-out, 0.0), (-c, 0.0)), ((out, 0.0), (c, 0.0))],
+                       supports=_SS_TOP_BOTTOM,
+                       loads=[("edge_moment", "top", moment), ("edge_moment", "bottom", moment)],
+                       method=method, rtol=rtol, domains=domains)
+
+
+def inclined_crack_bending(*, spacing: float, thickness: float = 1.0, angle_deg: float = 0.0, half_crack: float = 0.5,
+                           width: float = 10.0, E: float = 200.0e3, nu: float = 0.3, moment: float = 1.0,
+                           horizon: float = 3.015, method: str = "auto", rtol: float = 1e-8, domains=None) -> str:
+    """Seed section 4.4: a square plate W = L = 10 mm with a centre crack 2a = 1 mm at ``angle_deg`` to the
+    x axis (0: perpendicular to the bending stress), bending moment M on the top and bottom edges, simply
+    supported top and bottom (E = 200 GPa)."""
+    import math
+
+    ca, sa = math.cos(math.radians(angle_deg)), math.sin(math.radians(angle_deg))
+    a = half_crack
+    return _scene_text(width=width, length=width, thickness=thickness, E=E, nu=nu, spacing=spacing,
+                       horizon=horizon, cracks=[((-a * ca, -a * sa), (a * ca, a * sa))], supports=_SS_TOP_BOTTOM,
+                       loads=[("edge_moment", "top", moment), ("edge_moment", "bottom", moment)],
+                       method=method, rtol=rtol, domains=domains)
+
+
+def tension_crack(*, spacing: float, kind: str = "centre", crack_ratio: float = 0.3, width: float = 2.0,
+                  length: float = 4.0, thickness: float = 0.1, E: float = 1.0e6, nu: float = 0.3,
+                  stress: float = 1.0, horizon: float = 3.015, method: str = "auto", rtol: float = 1e-8,
+                  domains=None) -> str:
+    """In-plane mode I: a free plate pulled by a uniform normal stress on its top and bottom edges
+    (self-equilibrated, no supports), with a centre crack 2a = ``crack_ratio`` W (``kind = "centre"``) or an
+    edge crack a = ``crack_ratio`` W from the left edge (``kind = "edge"``) along y = 0."""
+    if kind == "centre":
+        a = crack_ratio * width / 2
+        cracks = [((-a, 0.0), (a, 0.0))]
+    elif kind == "edge":
+        cracks = [((-width / 2 - 2 * spacing, 0.0), (-width / 2 + crack_ratio * width, 0.0))]
+    else:
+        raise ValueError(f"kind must be 'centre' or 'edge', got {kind!r}")
+    return _scene_text(width=width, length=length, thickness=thickness, E=E, nu=nu, spacing=spacing,
+                       horizon=horizon, cracks=cracks, supports=[],
+                       loads=[("edge_traction", "top", stress), ("edge_traction", "bottom", stress)],
+                       method=method, rtol=rtol, domains=domains)

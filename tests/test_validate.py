@@ -1,0 +1,69 @@
+"""``pd-implicit validate``: the quick suite runs, writes its outputs where told, checks real bands, and
+rejects unknown cases with one line and exit 2."""
+from __future__ import annotations
+
+import csv
+import math
+
+import pytest
+
+from pd_implicit.cli import main
+
+
+def _rows(path):
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_quick_centre_crack_against_table1(tmp_path, capsys):
+    rc = main(["validate", "--quick", "--out", str(tmp_path), "4.1"])
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    rows = _rows(tmp_path / "4.1_quick.csv")
+    assert len(rows) == 2
+    assert "[4.1 1/2]" in out and "[4.1 2/2]" in out          # one progress line per solve
+    assert (tmp_path / "validate_4.1_quick.png").stat().st_size > 1000
+    for r in rows:
+        assert "Sosa & Eischen" in r["source"]
+        # Table 1 (Ref. [12]) values, re-derived independently of the suite's reader
+        ref = {0.3: 0.426, 0.5: 0.452}[round(float(r["x"]), 3)]
+        assert float(r["reference"]) == ref
+        # the quick band (5%) is the suite's; at dx = 0.025 the measured error is 1-2%
+        assert abs(float(r["value"]) / ref - 1) < 0.05
+
+
+def test_quick_in_plane_edge_crack_against_tada(tmp_path, capsys):
+    rc = main(["validate", "--quick", "--out", str(tmp_path), "tension-edge"])
+    assert rc == 0, capsys.readouterr().out
+    rows = _rows(tmp_path / "tension-edge_quick.csv")
+    for r in rows:
+        x = float(r["x"])
+        tada = 1.12 - 0.231 * x + 10.55 * x**2 - 21.72 * x**3 + 30.39 * x**4
+        assert math.isclose(float(r["reference"]), tada, rel_tol=1e-5)
+        assert "Tada" in r["source"]
+        assert abs(float(r["value"]) / tada - 1) < 0.06
+
+
+def test_band_failure_gives_exit_1(tmp_path, capsys, monkeypatch):
+    """A check that fails must make the command fail (the bands are not decoration)."""
+    from validation import suite
+
+    monkeypatch.setattr(suite.CASES["tension-centre"], "band", 1e-6)
+    rc = main(["validate", "--quick", "--out", str(tmp_path), "tension-centre"])
+    out = capsys.readouterr().out
+    assert rc == 1
+    assert "FAIL tension-centre: max |rel err|" in out
+
+
+def test_unknown_case_is_one_line_exit_2(tmp_path, capsys):
+    rc = main(["validate", "--quick", "--out", str(tmp_path), "4.9"])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert err.startswith("error: case: unknown case '4.9'") and err.count("\n") == 1
+    assert not list(tmp_path.iterdir())
+
+
+def test_bad_spacing_is_exit_2(tmp_path, capsys):
+    rc = main(["validate", "--quick", "--out", str(tmp_path), "--spacing", "-1", "4.1"])
+    assert rc == 2
+    assert capsys.readouterr().err.startswith("error: --spacing:")

@@ -1,0 +1,363 @@
+"""Validation suite behind ``pd-implicit validate``: the seed's section-4 examples and in-plane mode-I
+cracks, each a :class:`Case` that builds scenes (``pd_implicit.scenes``), solves them one at a time
+(one progress line per solve), writes ``<out>/<case>.csv`` and a figure, and checks stated bands.
+
+Reference numbers come only from ``validation/reference/*.csv`` (each row names its source) or from a
+closed-form handbook formula named in the case; where no published number is at hand the case says
+so and checks the trend the paper describes instead.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from pd_implicit import scenes
+from pd_implicit.pipeline import run
+from pd_implicit.scene import load_scene_text
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+REFERENCE = os.path.join(HERE, "reference")
+#: the seed's domains (r_in = 4 dx, r_out = 6 ... 10 dx); F1 is their mean over the valid ones
+PAPER_DOMAINS = ((4, 6), (4, 7), (4, 8), (4, 9), (4, 10))
+NO_REFERENCE = "no published numbers at hand: trend only"
+
+
+@dataclass
+class Point:
+    series: str          # e.g. "W/2h=2"
+    x: float             # abscissa of the figure (2a/W, a/W, 2c/W, h/a, angle)
+    params: dict         # keyword arguments of the scene builder (besides spacing, domains)
+
+
+@dataclass
+class Case:
+    name: str
+    section: str
+    title: str
+    builder: Callable[..., str]
+    points: Callable[[bool], list]           # quick -> [Point]
+    spacing: Callable[[bool, Point], float]  # quick, point -> spacing
+    quantity: str                            # column name: F1, F_I, J
+    value: Callable[[Point, list, object], float]   # point, tips, scene -> value
+    xlabel: str
+    reference: Callable[[Point], tuple] | None = None  # point -> (value, source) or None
+    checks: Callable[[list, bool], list] | None = None  # rows, quick -> [(text, passed)]
+    band: float | None = None                # |rel err| allowed vs the reference, per mode
+    band_reason: str = ""
+    figure_style: str = ""
+    notes: str = ""
+    domains: tuple = PAPER_DOMAINS
+
+
+# ------------------------------------------------------------------ helpers
+def _valid_mean(tip: dict, key: str) -> float:
+    vals = [v for v, ok in zip(tip[key], tip.get("domains_valid", [True] * len(tip[key]))) if ok]
+    return float(np.mean(vals if vals else tip[key]))
+
+
+def _tips_mean(tips, key):
+    return float(np.mean([_valid_mean(t, key) for t in tips]))
+
+
+def _read_ref(name: str, key_col: str, val_col: str = "F1", filt=None) -> dict:
+    out = {}
+    with open(os.path.join(REFERENCE, name)) as fh:
+        for row in csv.DictReader(fh):
+            if filt and not filt(row):
+                continue
+            out[round(float(row[key_col]), 3)] = (float(row[val_col]), row["source"])
+    return out
+
+
+def _by_series(rows):
+    out = {}
+    for r in rows:
+        out.setdefault(r["series"], []).append(r)
+    for v in out.values():
+        v.sort(key=lambda r: r["x"])
+    return out
+
+
+# ------------------------------------------------------------------ 4.1 central crack, pressure
+def _pts_41(quick):
+    if quick:
+        return [Point("W/2h=2", c, dict(crack_ratio=c, thickness=0.5)) for c in (0.3, 0.5)]
+    return [Point(f"W/2h={r}", c, dict(crack_ratio=c, thickness=2.0 / (2 * r)))
+            for r in (2, 6, 10) for c in (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)]
+
+
+def _ref_41(p):
+    if p.series != "W/2h=2":
+        return None
+    return _read_ref("table1_sosa_eischen.csv", "two_a_over_W").get(round(p.x, 3))
+
+
+def _f1_pressure(p, tips, scene):
+    a = p.x * scene.plate.width / 2
+    return _tips_mean(tips, "K1") / (1.0 * (scene.plate.width / 2) ** 2 * math.sqrt(a))
+
+
+def _checks_rising(label, x_lo, x_hi):
+    def chk(rows, quick):
+        out = []
+        for s, rs in _by_series(rows).items():
+            xs = {round(r["x"], 3): r["value"] for r in rs}
+            if x_lo in xs and x_hi in xs:
+                out.append((f"{label} {s}: F1({x_hi}) > F1({x_lo}) (paper: F1 rises for long cracks)",
+                            xs[x_hi] > xs[x_lo]))
+        return out
+    return chk
+
+
+# ------------------------------------------------------------------ 4.2 edge crack, bending
+def _pts_42(quick):
+    if quick:
+        return [Point("W/h=2", c, dict(crack_ratio=c, thickness=0.5)) for c in (0.3, 0.5, 0.8)]
+    return [Point(f"W/h={r}", c, dict(crack_ratio=c, thickness=1.0 / r))
+            for r in (2, 10) for c in (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)]
+
+
+def _f1_edge(p, tips, scene):
+    return _tips_mean(tips, "K1") / (1.0 * math.sqrt(p.x * scene.plate.width))
+
+
+def _checks_42(rows, quick):
+    out = []
+    for s, rs in _by_series(rows).items():
+        xs = {round(r["x"], 3): r["value"] for r in rs}
+        lo = [v for x, v in xs.items() if x <= 0.5]
+        hi = [v for x, v in xs.items() if x >= 0.8]
+        if len(lo) >= 2:
+            spread = (max(lo) - min(lo)) / np.mean(lo)
+            out.append((f"4.2 {s}: F1 roughly constant for a/W <= 0.5 (spread {spread:.1%} <= 15%)", spread <= 0.15))
+        if lo and hi:
+            out.append((f"4.2 {s}: F1 at a/W >= 0.8 above every F1 at a/W <= 0.5 (paper: rises beyond 0.6)",
+                        min(hi) > max(lo)))
+    return out
+
+
+# ------------------------------------------------------------------ 4.3 double edge cracks, bending
+def _pts_43(quick):
+    if quick:
+        return [Point("W/2h=2", c, dict(ligament_ratio=c, thickness=0.5)) for c in (0.3, 0.7)]
+    return [Point(f"W/2h={r}", c, dict(ligament_ratio=c, thickness=2.0 / (2 * r)))
+            for r in (2, 10) for c in (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)]
+
+
+def _f1_dedge(p, tips, scene):
+    a = scene.plate.width / 2 * (1 - p.x)  # edge-crack length a = W/2 - c
+    return _tips_mean(tips, "K1") / (1.0 * math.sqrt(a))
+
+
+def _checks_43(rows, quick):
+    out = []
+    for s, rs in _by_series(rows).items():
+        v = [r["value"] for r in rs]
+        out.append((f"4.3 {s}: F1 falls as 2c/W grows (paper: F1 greatly increases with smaller c)",
+                    all(b < a for a, b in zip(v, v[1:]))))
+    return out
+
+
+# ------------------------------------------------------------------ 4.4 inclined centre crack, bending
+_HA = (0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 9.0)
+
+
+def _pts_44f(quick):
+    has = (0.5, 2.0) if quick else _HA
+    return [Point("nu=0.3", ha, dict(thickness=ha * 0.5, angle_deg=0.0, nu=0.3)) for ha in has]
+
+
+def _f1_moment_halfcrack(p, tips, scene):
+    return _tips_mean(tips, "K1") / (1.0 * math.sqrt(0.5))
+
+
+def _checks_44f(rows, quick):
+    v = [r["value"] for r in sorted(rows, key=lambda r: r["x"])]
+    return [("4.4 F1 grows with h/a at phi = 0 (Fig. 14: thick-plate values above thin-plate ones)",
+             all(b > a for a, b in zip(v, v[1:])))]
+
+
+def _pts_44j(quick):
+    angles = (0.0, 45.0) if quick else (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
+    return [Point(f"nu={nu:g}", ang, dict(thickness=1.0, angle_deg=ang, nu=nu))
+            for nu in ((0.3,) if quick else (0.0, 0.3)) for ang in angles]
+
+
+def _j_total(p, tips, scene):
+    return _tips_mean(tips, "J")
+
+
+def _checks_44j(rows, quick):
+    out = []
+    for s, rs in _by_series(rows).items():
+        v = [r["value"] for r in rs]
+        out.append((f"4.4 {s}: J falls from phi = 0 to the largest angle run (Fig. 15 trend)",
+                    v[-1] < v[0]))
+        out.append((f"4.4 {s}: J non-increasing with the angle (5% slack for domain noise)",
+                    all(b <= a * 1.05 for a, b in zip(v, v[1:]))))
+    return out
+
+
+# ------------------------------------------------------------------ in-plane mode I (handbook)
+TADA = "Tada, Paris & Irwin, The Stress Analysis of Cracks Handbook"
+
+
+def _pts_tc(quick):
+    cs = (0.3, 0.5) if quick else (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7)
+    return [Point("L/W=2", c, dict(kind="centre", crack_ratio=c)) for c in cs]
+
+
+def _ref_tc(p):
+    return (1.0 / math.sqrt(math.cos(math.pi * p.x / 2)),
+            f"{TADA}: Feddersen's secant correction K_I = s sqrt(pi a) sqrt(sec(pi a / W)) (infinitely long strip)")
+
+
+def _fi_centre(p, tips, scene):
+    a = p.x * scene.plate.width / 2
+    return _tips_mean(tips, "K_I") / (1.0 * math.sqrt(math.pi * a))
+
+
+def _pts_te(quick):
+    cs = (0.2, 0.4) if quick else (0.1, 0.2, 0.3, 0.4, 0.5, 0.6)
+    return [Point("L/W=2", c, dict(kind="edge", crack_ratio=c)) for c in cs]
+
+
+def _ref_te(p):
+    r = p.x
+    return (1.12 - 0.231 * r + 10.55 * r**2 - 21.72 * r**3 + 30.39 * r**4,
+            f"{TADA}: single edge crack in tension, F = 1.12 - 0.231 r + 10.55 r^2 - 21.72 r^3 + 30.39 r^4, "
+            "r = a/W <= 0.6, ends free to rotate")
+
+
+def _fi_edge(p, tips, scene):
+    return _tips_mean(tips, "K_I") / (1.0 * math.sqrt(math.pi * p.x * scene.plate.width))
+
+
+# ------------------------------------------------------------------ registry
+def _sp(quick_dx, full_dx):
+    return lambda quick, p: quick_dx if quick else full_dx
+
+
+CASES = {c.name: c for c in [
+    Case("4.1", "4.1", "Central crack under uniform pressure (Table 1, Figs. 7-8)", scenes.central_crack, _pts_41,
+         _sp(0.025, 0.00625), "F1", _f1_pressure, "2a/W", reference=_ref_41,
+         checks=_checks_rising("4.1", 0.5, 0.9), band=0.05,
+         band_reason="measured 1-3% off Sosa & Eischen at dx = 0.025 (validation/results/table1_0.025.csv), "
+                     "falling below 1% at dx = 0.00625; 5% leaves room for the coarse spacing only",
+         figure_style="Fig. 8", notes="Reference: Sosa & Eischen 1986 via the seed's Table 1, W/2h = 2 only, "
+                                      "2a/W <= 0.7. W/2h = 6, 10 and 2a/W = 0.8, 0.9: " + NO_REFERENCE + "."),
+    Case("4.2", "4.2", "Edge crack under bending (Fig. 10)", scenes.edge_crack_bending, _pts_42,
+         _sp(0.04, 0.008), "F1", _f1_edge, "a/W", checks=_checks_42, figure_style="Fig. 10",
+         notes="DBEM [15] and RKPM [21] curves of Fig. 10: " + NO_REFERENCE +
+               " (the paper: F1 about constant for a/W < 0.6, rising sharply beyond)."),
+    Case("4.3", "4.3", "Symmetric double edge cracks under bending (Fig. 12)", scenes.double_edge_crack_bending,
+         _pts_43, _sp(0.05, 0.008), "F1", _f1_dedge, "2c/W", checks=_checks_43, figure_style="Fig. 12",
+         notes="Sosa & Eischen [12] and DBEM [15] curves of Fig. 12: " + NO_REFERENCE +
+               " (the paper: F1 greatly increases with smaller c). 2c = distance between the tips, "
+               "a = W/2 - c the edge-crack length in F1 = K1 / (M sqrt(a))."),
+    Case("4.4-F1", "4.4", "Inclined centre crack under bending, F1 against h/a at phi = 0 (Fig. 14)",
+         scenes.inclined_crack_bending, _pts_44f, _sp(0.1, 0.04), "F1", _f1_moment_halfcrack, "h/a",
+         checks=_checks_44f, figure_style="Fig. 14", domains=((2, 4), (3, 5), (4, 6), (4, 8), (4, 10)),
+         notes="Sih [35] and Joseph & Erdogan [36] curves of Fig. 14: " + NO_REFERENCE + "."),
+    Case("4.4-J", "4.4", "Inclined centre crack under bending, J against the crack angle at h/a = 2 (Fig. 15)",
+         scenes.inclined_crack_bending, _pts_44j, _sp(0.1, 0.04), "J", _j_total, "crack angle phi (deg)",
+         checks=_checks_44j, figure_style="Fig. 15", domains=((2, 4), (3, 5), (4, 6), (4, 8), (4, 10)),
+         notes="Reference J from K1, K2, K3 of Refs. [17], [35] (Fig. 15): " + NO_REFERENCE + "."),
+    Case("tension-centre", "in-plane", "Centre crack in tension, K_I / (s sqrt(pi a))", scenes.tension_crack,
+         _pts_tc, _sp(0.05, 0.0125), "F_I", _fi_centre, "2a/W", reference=_ref_tc, band=0.06,
+         band_reason="measured 2-3% above the formula at dx = 0.05; the plate is L/W = 2, not an infinitely "
+                     "long strip, which raises K_I slightly for long cracks",
+         figure_style="in-plane", notes="Free plate, uniform stress s on top and bottom (self-equilibrated)."),
+    Case("tension-edge", "in-plane", "Edge crack in tension, K_I / (s sqrt(pi a))", scenes.tension_crack, _pts_te,
+         _sp(0.05, 0.0125), "F_I", _fi_edge, "a/W", reference=_ref_te, band=0.06,
+         band_reason="measured about 3% above the formula at dx = 0.05; the formula is for a plate long enough "
+                     "(half-length >= W) with uniform end stress and ends free to rotate, which this "
+                     "free L/W = 2 plate matches",
+         figure_style="in-plane", notes="Free plate, uniform stress s on top and bottom (self-equilibrated)."),
+]}
+
+FIELDS = ["case", "series", "x", "quantity", "value", "reference", "rel_err", "source", "spacing", "dofs",
+          "symmetry", "solve_s", "total_s", "converged"]
+
+
+def run_case(case: Case, *, quick: bool, out_dir: str, say=print, spacing: float | None = None) -> dict:
+    """Solve every point of ``case``, writing ``out_dir/<case>.csv`` row by row; return the summary."""
+    os.makedirs(out_dir, exist_ok=True)
+    path = os.path.join(out_dir, f"{case.name}{'_quick' if quick else ''}.csv")
+    rows = []
+    t_case = time.perf_counter()
+    pts = case.points(quick)
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=FIELDS)
+        w.writeheader()
+        for i, p in enumerate(pts, 1):
+            dx = spacing or case.spacing(quick, p)
+            t0 = time.perf_counter()
+            scene = load_scene_text(case.builder(spacing=dx, domains=case.domains, **p.params))
+            res = run(scene)
+            val = case.value(p, res.fracture, scene)
+            ref = case.reference(p) if case.reference else None
+            row = dict(case=case.name, series=p.series, x=p.x, quantity=case.quantity, value=val,
+                       reference=ref[0] if ref else float("nan"),
+                       rel_err=(val - ref[0]) / ref[0] if ref else float("nan"),
+                       source=ref[1] if ref else NO_REFERENCE, spacing=dx, dofs=res.dofs,
+                       symmetry="".join(res.symmetry), solve_s=res.timings["solve"],
+                       total_s=time.perf_counter() - t0, converged=int(res.converged))
+            rows.append(row)
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+            fh.flush()
+            msg = (f"[{case.name} {i}/{len(pts)}] {p.series} {case.xlabel.split(' ')[0]}={p.x:g} dx={dx:g}: "
+                   f"{case.quantity} = {val:.4g}")
+            if ref:
+                msg += f" (ref {ref[0]:.4g}, {row['rel_err']:+.2%})"
+            say(msg + f", {res.dofs} DOFs, {row['total_s']:.1f} s")
+    checks = []
+    errs = [abs(r["rel_err"]) for r in rows if r["rel_err"] == r["rel_err"]]
+    if case.band is not None and errs:
+        checks.append((f"{case.name}: max |rel err| {max(errs):.2%} <= {case.band:.0%} ({case.band_reason})",
+                       max(errs) <= case.band))
+    if case.checks:
+        checks += case.checks(rows, quick)
+    checks.append((f"{case.name}: every solve converged", all(r["converged"] for r in rows)))
+    return dict(case=case, rows=rows, checks=checks, csv=path, runtime_s=time.perf_counter() - t_case,
+                max_err=max(errs) if errs else None)
+
+
+def figure(summary: dict, path: str) -> str:
+    """Paper-style plot: value against the abscissa, one line per series, references as open markers."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    case, rows = summary["case"], summary["rows"]
+    fig, ax = plt.subplots(figsize=(5.0, 3.8))
+    markers = "os^dv<>"
+    for k, (s, rs) in enumerate(_by_series(rows).items()):
+        xs = [r["x"] for r in rs]
+        line, = ax.plot(xs, [r["value"] for r in rs], "-" + markers[k % 7], label=f"PD (this code), {s}")
+        rr = [(r["x"], r["reference"]) for r in rs if r["reference"] == r["reference"]]
+        if rr:
+            ax.plot(*zip(*rr), markers[k % 7], mfc="none", color="k", ms=8,
+                    label=f"reference, {s}" if case.section != "in-plane" else "handbook formula")
+    ax.set_xlabel(case.xlabel)
+    ax.set_ylabel({"F1": "$F_1$", "F_I": "$K_I / (s\\sqrt{\\pi a})$", "J": "J (N/mm)"}[case.quantity])
+    if case.name == "4.4-F1":
+        ax.set_xscale("log")
+    dxs = sorted({r["spacing"] for r in rows})
+    ax.set_title(f"{case.section}: {case.title.split(' (')[0]}\n(dx = {', '.join(f'{d:g}' for d in dxs)})",
+                 fontsize=8)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
