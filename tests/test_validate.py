@@ -67,3 +67,17 @@ def test_bad_spacing_is_exit_2(tmp_path, capsys):
     rc = main(["validate", "--quick", "--out", str(tmp_path), "--spacing", "-1", "4.1"])
     assert rc == 2
     assert capsys.readouterr().err.startswith("error: --spacing:")
+
+
+def test_reference_csv_matches_the_formulas_the_suite_uses():
+    from validation import suite
+
+    with open(suite.os.path.join(suite.REFERENCE, "inplane_tada.csv")) as fh:
+        rows = list(csv.DictReader(fh))
+    assert {r["case"] for r in rows} == {"tension-centre", "tension-edge"}
+    for r in rows:
+        ref = {"tension-centre": suite._ref_tc, "tension-edge": suite._ref_te}[r["case"]]
+        v, src = ref(suite.Point("", float(r["x"]), {}))
+        assert math.isclose(float(r["F_I"]), v, rel_tol=1e-4) and "Tada" in r["source"]
+    # the secant formula at 2a/W = 0.5: sqrt(sec(pi/4)) = 2**0.25
+    assert math.isclose(suite._ref_tc(suite.Point("", 0.5, {}))[0], 2**0.25, rel_tol=1e-12)

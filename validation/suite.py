@@ -361,3 +361,33 @@ def figure(summary: dict, path: str) -> str:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def md_table(csv_path: str) -> str:
+    """Markdown table of one case's CSV (used to write docs/validation.md)."""
+    with open(csv_path) as fh:
+        rows = list(csv.DictReader(fh))
+    if not rows:
+        return "(no rows)\n"
+    q = rows[0]["quantity"]
+    has_ref = any(r["reference"] not in ("nan", "") for r in rows)
+    head = f"| series | x | {q} (PD) |" + (" reference | rel. err |" if has_ref else "") + " dx | DOFs | s |\n"
+    head += "|---" * (head.count("|") - 1) + "|\n"
+    body = ""
+    for r in rows:
+        ref = r["reference"] not in ("nan", "")
+        body += (f"| {r['series']} | {float(r['x']):g} | {float(r['value']):.4g} |" +
+                 ((f" {float(r['reference']):.4g} | {float(r['rel_err']):+.2%} |" if ref else " - | - |")
+                  if has_ref else "") + f" {r['spacing']} | {r['dofs']} | {float(r['total_s']):.1f} |\n")
+    errs = [abs(float(r["rel_err"])) for r in rows if r["rel_err"] not in ("nan", "")]
+    total = sum(float(r["total_s"]) for r in rows)
+    tail = (f"\nMax |rel. err|: {max(errs):.2%} over {len(errs)} referenced points. " if errs else "\n") + \
+        f"Sum of solve-and-post times: {total:.0f} s.\n"
+    return head + body + tail
+
+
+if __name__ == "__main__":  # python3 -m validation.suite table CSV...
+    import sys
+
+    for p in sys.argv[2:] if sys.argv[1:2] == ["table"] else []:
+        print(f"### {os.path.basename(p)}\n\n{md_table(p)}")
