@@ -58,6 +58,10 @@ class Result:
         return int(sum(b.K.nnz for b in self.blocks.values()))
 
 
+#: below this h/dx an out-of-plane result carries a warning note (docs/stability.md)
+THIN_WARNING = 0.5
+
+
 def peak_memory_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
@@ -234,6 +238,10 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
         sols[block] = sol
 
     notes = []
+    if "out_of_plane" in blocks and scene.plate.thickness < THIN_WARNING * scene.discretization.spacing:
+        notes.append(f"thin plate: h/dx = {scene.plate.thickness / scene.discretization.spacing:.3g} < "
+                     f"{THIN_WARNING:g}; below h/dx ~ 1 the PD Mindlin discretization is not reliable (measured: "
+                     "K1 of the wrong sign at h/dx <= 0.2, docs/stability.md): use a spacing <= h")
     if planes:
         u = sym.expand(full, grid, u)
         notes.append(f"symmetry: solved the {sym.describe(planes)}, {grid.n_real} of {full.n_real} points; "

@@ -233,3 +233,15 @@ def test_bench_rejects_bad_grid(capsys):
         main(["bench", "--grids", "0"])
     assert e.value.code == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_thin_plate_warning(tmp_path, capsys):
+    # h/dx = 0.05 / 0.2 = 0.25 < pipeline.THIN_WARNING = 0.5: the summary and stderr say the PD Mindlin
+    # discretization is not reliable there (docs/stability.md: K1 of the wrong sign at h/dx <= 0.2)
+    code, cap, _, js = solve(tmp_path, capsys, PRESSURE_SS.replace("thickness = 0.5", "thickness = 0.05"))
+    assert code in (0, 3)
+    assert any(n.startswith("thin plate") for n in read_json(js)["notes"])
+    assert "warning: thin plate" in cap.err
+    # and a thick one carries no such note
+    code, cap, _, js = solve(tmp_path, capsys, PRESSURE_SS)
+    assert not any(n.startswith("thin plate") for n in read_json(js)["notes"])

@@ -67,6 +67,9 @@ def solve_and_write(scene, args) -> int:
                  symmetry=False if getattr(args, "no_symmetry", False) else None,
                  adr_snapshots=[10.0 ** -k for k in range(1, 17)] if getattr(args, "adr_history", False) else ())
     summary = summary_dict(result)
+    for note in result.notes:
+        if note.startswith("thin plate") and not args.quiet:
+            print(f"warning: {note}", file=sys.stderr)
     for field, write in (("out", lambda p: write_npz(result, p)), ("json", lambda p: write_json(summary, p))):
         if getattr(args, field, None):
             try:

@@ -1,0 +1,98 @@
+"""Stability study: method x thickness-to-spacing ratio -> converged?, iterations, time, K1 error.
+
+The seed's central crack (2a/W = 0.3, 2 x 2 mm, pressure, simply supported top and bottom) on one
+grid, for h/dx from 20 down to 0.05, solved on the quarter plate (the symmetry reduction) by every
+method on the same assembled system:
+
+* ``direct``  SciPy SuperLU;
+* ``amg``     CG + smoothed aggregation on the bond-only operator, rigid + Kirchhoff near-nullspace;
+* ``adr``     adaptive dynamic relaxation with the matrix-free force, capped by wall time.
+
+K1 (domain 4-10, tip (0.3, 0)) is compared with the direct solve's.  Also one near-cut ligament case
+(2a/W = 0.95) with each method.  Prints a Markdown table (one row per run, flushed as it comes).
+
+    python -m validation.stability [--n 80] [--adr-seconds 60] [--rtol 1e-8]
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from pd_implicit.correction import surface_factors
+from pd_implicit.discretization import build_grid
+from pd_implicit.fracture import fracture_parameters
+from pd_implicit.loads import load_vector, near_nullspace
+from pd_implicit.material import PDConstants
+from pd_implicit.operator import assemble
+from pd_implicit.pipeline import Result, check_held
+from pd_implicit.scene import load_scene_text
+from pd_implicit.scenes import central_crack
+from pd_implicit.solvers import SolverError, solve
+from pd_implicit.symmetry import detect, expand
+
+
+def one_case(n: int, h: float, ratio: float, methods, rtol: float, adr_seconds: float):
+    dx = 2.0 / n
+    scene = load_scene_text(central_crack(spacing=dx, thickness=h, crack_ratio=ratio, domains=[(4, 10)]))
+    full = build_grid(scene)
+    check_held(scene, full, scene.blocks)
+    planes = detect(scene, full)
+    grid = build_grid(scene, symmetry=planes)
+    fac, mu, _ = surface_factors(grid)
+    consts = PDConstants.of(1e6, 0.3, h, grid.delta)
+    K = assemble(grid, consts, fac, mu, "out_of_plane")
+    Kp = assemble(grid, consts, fac, mu, "out_of_plane", dilatation=False)
+    f = load_vector(scene, grid, "out_of_plane")
+    B = near_nullspace(grid, "out_of_plane")
+    rows = []
+    for method in methods:
+        t = time.perf_counter()
+        try:
+            if method == "adr":
+                from pd_implicit.adr import solve_adr
+                from pd_implicit.forces import MatrixFreeOperator
+
+                r = solve_adr(K, f, rtol, operator=MatrixFreeOperator(grid, consts, fac, mu, "out_of_plane"),
+                              progress=False, time_limit=adr_seconds)
+            else:
+                r = solve(K, f, method, rtol, B=B, blocksize=3, precond_operator=Kp, maxiter=1000)
+        except SolverError as exc:
+            rows.append((method, False, 0, time.perf_counter() - t, float("nan"), None, str(exc)))
+            continue
+        wall = time.perf_counter() - t
+        u = np.zeros((grid.n_real, 5))
+        u[:, 2:] = r.u.reshape(-1, 3)
+        res = Result(scene=scene, grid=full, u=expand(full, grid, u) if planes else u)
+        tips = fracture_parameters(res)
+        k1 = max(tips, key=lambda tp: tp["tip"][0])["K1"][0] if tips else float("nan")
+        rows.append((method, r.converged, r.iterations, wall, r.relative_residual, k1, "; ".join(r.notes)))
+    return grid.n_real * 3, rows
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=80, help="points per side of the whole plate")
+    ap.add_argument("--adr-seconds", type=float, default=60.0)
+    ap.add_argument("--rtol", type=float, default=1e-8)
+    ap.add_argument("--ratios", type=float, nargs="+", default=[20, 5, 1, 0.2, 0.05], help="h/dx values")
+    args = ap.parse_args(argv)
+    dx = 2.0 / args.n
+    print(f"grid {args.n} x {args.n} (dx = {dx:g} mm), quarter plate, rtol {args.rtol:g}, ADR capped at "
+          f"{args.adr_seconds:g} s\n")
+    print("| case | h/dx | DOFs | method | converged | iterations | time s | rel. residual | K1 | K1 vs direct |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    cases = [(f"2a/W = 0.3", r * dx, 0.3) for r in args.ratios] + [("2a/W = 0.95 (near-cut ligament)", 20 * dx, 0.95)]
+    for label, h, ratio in cases:
+        dofs, rows = one_case(args.n, h, ratio, ("direct", "amg", "adr"), args.rtol, args.adr_seconds)
+        ref = next((r[5] for r in rows if r[0] == "direct"), None)
+        for method, ok, its, wall, rr, k1, notes in rows:
+            err = abs(k1 / ref - 1) if (k1 is not None and ref not in (None, 0) and np.isfinite(k1)) else float("nan")
+            k1s = f"{k1:.6g}" if k1 is not None and np.isfinite(k1) else "-"
+            print(f"| {label} | {h / dx:g} | {dofs:,} | {method} | {'yes' if ok else 'NO'} | {its:,} | {wall:.2f} | "
+                  f"{rr:.1e} | {k1s} | {err:.1e} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
