@@ -147,7 +147,8 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
     R = rigid_modes(grid, block)
     unsupported = all(scene.support_kind(e) == "free" for e in EDGES)
     Bn = near_nullspace(grid, block)
-    kw = dict(B=Bn, maxiter=scene.solver.max_iterations, blocksize=nc, precond_operator=precond_operator)
+    kw = dict(B=Bn, maxiter=scene.solver.max_iterations, blocksize=nc, precond_operator=precond_operator,
+              thin=block == "out_of_plane" and scene.plate.thickness < scene.discretization.spacing)
     if not np.any(f):
         # the loads of this block cancel point by point (e.g. +M and -M on one edge): u = 0 exactly
         res = SolveResult(u=np.zeros(K.shape[0]), method=method, converged=True, iterations=0,

@@ -142,8 +142,14 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
 
 
 def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: int | None = None,
-          blocksize: int = 1, precond_operator=None, adr_options: dict | None = None) -> SolveResult:
-    """Solve ``K u = f`` with the named method (see module docstring)."""
+          blocksize: int = 1, precond_operator=None, adr_options: dict | None = None,
+          thin: bool = False) -> SolveResult:
+    """Solve ``K u = f`` with the named method (see module docstring).
+
+    ``auto``: direct up to :data:`AUTO_DIRECT_MAX_DOFS`; direct also for a ``thin`` block (h/dx < 1,
+    where AMG needs many more iterations and diverges below h/dx ~ 0.2, docs/stability.md) when the
+    factorization fits in memory; otherwise AMG, falling back to direct when AMG misses rtol and the
+    factorization fits."""
     if method == "direct":
         return solve_direct(K, f, rtol)
     if method == "amg":
@@ -156,6 +162,10 @@ def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: in
     if method == "auto":
         if K.shape[0] <= AUTO_DIRECT_MAX_DOFS:
             return solve_direct(K, f, rtol)
+        if thin and estimate_direct_bytes(K) <= 0.7 * available_memory_bytes():
+            r = solve_direct(K, f, rtol)
+            r.notes.append("auto: thin plate (h/dx < 1): direct solver chosen")
+            return r
         r = solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize,
                       precond_operator=precond_operator)
         if not r.converged:

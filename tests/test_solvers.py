@@ -99,3 +99,25 @@ def test_direct_singular_is_an_error():
     K = sp.csr_matrix(np.array([[1.0, 1.0], [1.0, 1.0]]))
     with pytest.raises(solvers.SolverError, match="singular"):
         solvers.solve_direct(K, np.array([1.0, 0.0]), 1e-8, check_memory=False)
+
+
+def test_auto_prefers_direct_for_thin_plates():
+    # thin = h < dx: AMG degrades there (docs/stability.md), so auto factorizes when it fits in memory
+    g, K, Kp, f = system(n=40, h=0.01)    # dx = 0.05, h/dx = 0.2
+    assert K.shape[0] > solvers.AUTO_DIRECT_MAX_DOFS
+    r = solvers.solve(K, f, "auto", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
+                      thin=True)
+    assert r.method == "direct" and any("thin plate" in n for n in r.notes)
+    r = solvers.solve(K, f, "auto", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
+                      thin=False, maxiter=5)
+    assert r.method in ("amg", "direct") and not any("thin plate" in n for n in r.notes)
+
+
+def test_amg_divergence_on_a_very_thin_plate_is_never_reported_as_converged():
+    # h/dx = 0.05 (docs/stability.md: CG + SA does not converge there): whatever AMG returns, the true
+    # residual decides, so the result is marked not converged rather than handed back as fine
+    g, K, Kp, f = system(n=40, h=0.0025)
+    r = solvers.solve(K, f, "amg", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
+                      maxiter=200)
+    assert r.converged == (r.relative_residual <= 1e-8)
+    assert not r.converged
