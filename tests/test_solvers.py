@@ -121,3 +121,22 @@ def test_amg_divergence_on_a_very_thin_plate_is_never_reported_as_converged():
                       maxiter=200)
     assert r.converged == (r.relative_residual <= 1e-8)
     assert not r.converged
+
+
+def test_near_cut_ligament_solves_with_every_method():
+    # 2a/W = 0.95 leaves a ligament of 0.05 mm = 1 spacing on each side: still one piece, held by the
+    # simply supported edges; AMG must agree with the direct solve (as rtol implies, cond(K) < 1e4 here)
+    sc = load_scene_text(central_crack(spacing=0.05, crack_ratio=0.95))
+    g = build_grid(sc)
+    from pd_implicit.pipeline import check_held
+
+    check_held(sc, g, sc.blocks)          # not cut loose
+    fac, mu, _ = surface_factors(g)
+    c = PDConstants.of(1e6, 0.3, 0.5, g.delta)
+    K = assemble(g, c, fac, mu, "out_of_plane")
+    Kp = assemble(g, c, fac, mu, "out_of_plane", dilatation=False)
+    f = load_vector(sc, g, "out_of_plane")
+    rd = solvers.solve(K, f, "direct", 1e-10)
+    ra = solvers.solve(K, f, "amg", 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp)
+    assert rd.converged and ra.converged
+    assert np.linalg.norm(ra.u - rd.u) / np.linalg.norm(rd.u) < 1e-6

@@ -1,0 +1,142 @@
+"""Speed against accuracy: F1 error against solve time for direct, AMG and ADR (issue 5).
+
+The seed's central crack, 2a/W = 0.3, W/2h = 2 and 10, quarter plate (the symmetry reduction, the
+same for every method), spacings 0.05 ... 0.0125 mm and several tolerances. F1 = K1 / (p0 (W/2)^2
+sqrt(a)), domain 4-10. Errors against (a) Ref. [12] (Sosa & Eischen 1986 via the seed's Table 1:
+0.426 at W/2h = 2; the W/2h = 10 value of the seed's Fig. 8 is not at hand, so none there) and
+(b) the finest implicit result (spacing 0.00625, AMG, rtol 1e-10): the discretization error alone.
+
+Writes ``docs/figures/speed_accuracy.png`` and ``validation/results/speed_accuracy.md``.
+
+    python -m validation.speed_accuracy [--adr-seconds 60]
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import time
+
+import numpy as np
+
+from pd_implicit.adr import solve_adr
+from pd_implicit.correction import surface_factors
+from pd_implicit.discretization import build_grid
+from pd_implicit.forces import MatrixFreeOperator
+from pd_implicit.fracture import fracture_parameters
+from pd_implicit.loads import load_vector, near_nullspace
+from pd_implicit.material import PDConstants
+from pd_implicit.operator import assemble
+from pd_implicit.pipeline import Result
+from pd_implicit.scene import load_scene_text
+from pd_implicit.scenes import central_crack
+from pd_implicit.solvers import solve
+from pd_implicit.symmetry import detect, expand
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+REF12 = {2: 0.426}   # seed Table 1, 2a/W = 0.3 (Ref. [12], Sosa & Eischen 1986)
+A = 0.3              # half crack length (2a/W = 0.3, W = 2)
+
+
+def system(dx, h):
+    scene = load_scene_text(central_crack(spacing=dx, thickness=h, domains=[(4, 10)]))
+    full = build_grid(scene)
+    planes = detect(scene, full)
+    grid = build_grid(scene, symmetry=planes)
+    fac, mu, _ = surface_factors(grid)
+    consts = PDConstants.of(1e6, 0.3, h, grid.delta)
+    K = assemble(grid, consts, fac, mu, "out_of_plane")
+    return dict(scene=scene, full=full, grid=grid, planes=planes, fac=fac, mu=mu, consts=consts, K=K,
+                Kp=assemble(grid, consts, fac, mu, "out_of_plane", dilatation=False),
+                f=load_vector(scene, grid, "out_of_plane"), B=near_nullspace(grid, "out_of_plane"))
+
+
+def f1_of(s, ublock):
+    u = np.zeros((s["grid"].n_real, 5))
+    u[:, 2:] = ublock.reshape(-1, 3)
+    if s["planes"]:
+        u = expand(s["full"], s["grid"], u)
+    tips = fracture_parameters(Result(scene=s["scene"], grid=s["full"], u=u))
+    k1 = max(tips, key=lambda tp: tp["tip"][0])["K1"][0]
+    return k1 / (1.0 * 1.0 * math.sqrt(A))
+
+
+def run_method(s, method, rtol, adr_seconds):
+    t = time.perf_counter()
+    if method == "adr":
+        r = solve_adr(s["K"], s["f"], rtol, progress=False, time_limit=adr_seconds,
+                      operator=MatrixFreeOperator(s["grid"], s["consts"], s["fac"], s["mu"], "out_of_plane"))
+    else:
+        r = solve(s["K"], s["f"], method, rtol, B=s["B"], blocksize=3, precond_operator=s["Kp"])
+    return r, time.perf_counter() - t
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--adr-seconds", type=float, default=60.0)
+    ap.add_argument("--spacings", type=float, nargs="+", default=[0.05, 0.025, 0.0125])
+    ap.add_argument("--ratios", type=float, nargs="+", default=[2, 10], help="W/2h values")
+    args = ap.parse_args(argv)
+    rows = []
+    lines = ["| W/2h | spacing | method | rtol | converged | iterations | solve s | F1 | err vs Ref[12] | "
+             "err vs finest |", "|---|---|---|---|---|---|---|---|---|---|"]
+    print("\n".join(lines), flush=True)
+    for ratio in args.ratios:
+        h = 2.0 / (2 * ratio)
+        sf = system(0.00625, h)
+        rf, _ = run_method(sf, "amg", 1e-10, 0)
+        f1_finest = f1_of(sf, rf.u)
+        del sf
+        print(f"(W/2h = {ratio:g}: finest implicit F1 = {f1_finest:.5f} at spacing 0.00625)", flush=True)
+        for dx in args.spacings:
+            s = system(dx, h)
+            plan = [("amg", r) for r in (1e-4, 1e-6, 1e-8)] + [("adr", r) for r in (1e-3, 1e-4, 1e-6)]
+            if s["K"].shape[0] <= 20_000:
+                plan.insert(0, ("direct", 1e-8))
+            for method, rtol in plan:
+                r, wall = run_method(s, method, rtol, args.adr_seconds)
+                f1 = f1_of(s, r.u)
+                e12 = abs(f1 / REF12[ratio] - 1) if ratio in REF12 else float("nan")
+                efin = abs(f1 / f1_finest - 1)
+                rows.append((ratio, dx, method, rtol, r.converged, r.iterations, wall, f1, e12, efin))
+                line = (f"| {ratio:g} | {dx:g} | {method} | {rtol:g} | {'yes' if r.converged else 'no'} | "
+                        f"{r.iterations:,} | {wall:.3f} | {f1:.5f} | "
+                        f"{'-' if math.isnan(e12) else f'{e12:.2%}'} | {efin:.2%} |")
+                lines.append(line)
+                print(line, flush=True)
+    os.makedirs(os.path.join(HERE, "results"), exist_ok=True)
+    with open(os.path.join(HERE, "results", "speed_accuracy.md"), "w") as fh:
+        fh.write("# Speed against accuracy (validation/speed_accuracy.py)\n\n" + "\n".join(lines) + "\n")
+    plot(rows, os.path.join(ROOT, "docs", "figures", "speed_accuracy.png"))
+
+
+def plot(rows, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
+    marker = {"direct": "s", "amg": "o", "adr": "^"}
+    colors = {0.05: "tab:blue", 0.025: "tab:orange", 0.0125: "tab:green", 0.00625: "tab:red"}
+    for ax, ratio in zip(axes, sorted({r[0] for r in rows})):
+        for method in ("direct", "amg", "adr"):
+            for dx in sorted({r[1] for r in rows}, reverse=True):
+                sel = [r for r in rows if r[0] == ratio and r[1] == dx and r[2] == method]
+                if not sel:
+                    continue
+                ax.loglog([r[6] for r in sel], [max(r[9], 1e-7) for r in sel], marker[method] + "-",
+                          color=colors.get(dx, "k"), mfc="none" if method == "adr" else None,
+                          label=f"{method}, dx = {dx:g}")
+        ax.set_title(f"W/2h = {ratio:g}: F1 error vs the finest implicit result")
+        ax.set_xlabel("solve time [s] (2-core machine, quarter plate)")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("|F1 / F1(dx = 0.00625) - 1|")
+    axes[-1].legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+if __name__ == "__main__":
+    main()
