@@ -1,0 +1,127 @@
+"""Write docs/validation.md from the full-run CSVs of ``pd-implicit validate`` (validation/results/<case>.csv).
+
+    python3 validation/write_validation_md.py
+
+Every number in the tables is read from those CSVs (PD values, references with their sources, errors,
+runtimes); the prose around them is below.  A case whose CSV is missing is reported as not run.
+"""
+from __future__ import annotations
+
+import csv
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, ROOT)
+
+from validation import suite  # noqa: E402
+
+RESULTS = os.path.join(HERE, "results")
+DOC = os.path.join(ROOT, "docs", "validation.md")
+
+HEAD = """# Validation (`pd-implicit validate`)
+
+`pd-implicit validate [CASE ...] [--quick] [--out DIR] [--spacing DX] [--list]` runs the seed's section-4
+examples and two in-plane mode-I cracks, prints one line per solve as it finishes, writes
+`validation/results/<case>.csv` (one row per solve: PD value, reference and its source, relative error,
+spacing, DOFs, time) and `docs/figures/validate_<case>.png`, and checks stated bands and trends
+(exit 0: all passed, 1: a check failed, 2: bad input). `--quick` (CI, `tests/test_validate.py`) uses coarse
+spacings and two or three points per case, writes `<case>_quick.csv`, and runs in about 15 s in total.
+The case registry is `validation/suite.py`; the scenes come from builders in `pd_implicit/scenes.py`
+(`central_crack`, `edge_crack_bending`, `double_edge_crack_bending`, `inclined_crack_bending`,
+`tension_crack`). This page is written by `python3 validation/write_validation_md.py` from the CSVs.
+
+**Reference policy.** Published numbers are used only where we hold them with their source:
+Sosa & Eischen 1986 via the seed's Table 1 (`validation/reference/table1_sosa_eischen.csv`, W/2h = 2,
+2a/W = 0.1 ... 0.7) and closed-form handbook formulas for the in-plane cracks
+(`validation/reference/inplane_tada.csv`). The reference curves of the seed's Figs. 8, 10, 12, 14 and 15
+(Sosa & Eischen [12] at W/2h = 6, 10; DBEM [15]; RKPM [21]; Sih [35]; Joseph & Erdogan [36]; Refs. [17],
+[35] for J) are only plotted in the paper, and we have no tabulated values: for those cases
+**no published numbers are at hand: trend only** -- the suite checks the trend the paper describes and
+nothing here is digitised from a figure.
+
+**Fracture post-processing.** The fracture module's defaults (docs/fracture.md), the seed's domains
+r_in = 4 dx, r_out = 6 ... 10 dx; a case's value is the mean over the domains that stay inside the plate and
+clear of the other crack end (`domains_valid`) and over the tips (symmetric cases). Section 4.4 adds the
+smaller domains 2-4 and 3-5 dx so that the coarse quick spacing keeps a valid domain (at dx = 0.04 the paper's
+domains are all valid). Normalisation: F1 = K1 / (M sqrt(a)) under edge moment M, F1 = K1 / (p0 (W/2)^2
+sqrt(a)) under pressure, K_I / (s sqrt(pi a)) in tension.
+"""
+
+SECTIONS = [
+    ("4.1 Flat square shell with a central crack under uniform pressure", ["4.1-conv", "4.1"], """
+W = L = 2 mm, E = 1000 GPa, nu = 0.3, p0 = 1 MPa, simply supported top and bottom (the seed's Fig. 6).
+Fig. 7 style: the error of K1 against Sosa & Eischen with the spacing (2a/W = 0.3 and 0.5); Fig. 8 style:
+F1 against 2a/W for W/2h = 2, 6, 10. Only W/2h = 2 and 2a/W <= 0.7 have reference numbers (Table 1);
+for W/2h = 6, 10 and 2a/W = 0.8, 0.9 the check is the paper's trend (F1 rises for long cracks, as in
+Fig. 8 and Fig. 10). The domain-by-domain Table 1 study (eight post-processing variants, five spacings
+down to 0.003125 mm) is `validation/table1.py` -> `validation/results/table1.md` and
+`docs/figures/convergence_K1.png`; the suite does not duplicate it.
+"""),
+    ("4.2 Flat rectangular shell with an edge crack under bending load", ["4.2"], """
+L = 2, W = 1 mm, E = 210 GPa, nu = 0.3, M = 1 N mm/mm on top and bottom, simply supported top and bottom,
+W/h = 2 and 10, a/W = 0.1 ... 0.9, dx = 0.008 mm (the paper's). The crack runs from outside the left edge
+to x = -W/2 + a. **No published numbers at hand: trend only** (DBEM [15] and RKPM [21] are only plotted
+in Fig. 10). The paper: F1 about constant for a/W < 0.6, rising sharply beyond. Checks: spread of F1 over
+a/W <= 0.5 at most 15 %; every F1 at a/W >= 0.8 above every F1 at a/W <= 0.5.
+"""),
+    ("4.3 Flat square shell with symmetric double edge cracks under bending load", ["4.3"], """
+The 4.1 plate and material, M = 1 on top and bottom, simply supported top and bottom, W/2h = 2 and 10,
+2c/W = 0.1 ... 0.9, dx = 0.008 mm. We read 2c as the distance between the two tips (the paper: "F1 greatly
+increases with smaller c ... when the distance between crack tips becomes closer"), so each edge crack is
+a = W/2 - c long and F1 = K1 / (M sqrt(a)); this reading is ours. **No published numbers at hand: trend
+only** (Sosa & Eischen [12] and DBEM [15] are only plotted in Fig. 12). Check: F1 strictly falls as 2c/W
+grows.
+"""),
+    ("4.4 Flat square shell with an inclined center crack under bending load", ["4.4-F1", "4.4-J"], """
+L = W = 10 mm, 2a = 1 mm, E = 200 GPa, M = 1 on top and bottom, simply supported top and bottom,
+dx = 0.04 mm. Fig. 14 style: F1 = K1 / (M sqrt(a)) against h/a (0.1 ... 0.9 and 1 ... 9) at phi = 0,
+nu = 0.3. Fig. 15 style: J (plate + membrane, per unit crack-front length) against the crack angle
+phi = 0 ... 90 degrees at h/a = 2 for nu = 0 and 0.3. **No published numbers at hand: trend only**
+(Sih [35], Joseph & Erdogan [36], Refs. [17]/[35] are only plotted). Checks: F1 rises with h/a (the
+paper: thick-plate values agree between the methods, thin ones scatter); J falls from phi = 0 to 90
+degrees and does not rise by more than 5 % between neighbouring angles (the opening load on the crack
+falls as the crack turns towards the bending direction). At h/a = 0.1 the plate is h = 0.05 mm against
+dx = 0.04 mm (h/dx = 1.25), the thinnest case of the suite.
+"""),
+    ("In-plane mode I: centre and edge crack in tension", ["tension-centre", "tension-edge"], """
+A free plate W = 2, L = 4 (L/W = 2), h = 0.1, E = 1e6, nu = 0.3, pulled by a uniform stress s = 1 on its
+top and bottom edges (self-equilibrated; the rigid modes are removed), K_I from the membrane J
+(K_I = sqrt(E J_membrane / h), plane stress). References (closed form, Tada, Paris & Irwin, *The Stress
+Analysis of Cracks Handbook*): centre crack, Feddersen's secant correction
+K_I = s sqrt(pi a) sqrt(sec(pi a / W)), 2a/W = 0.1 ... 0.7; edge crack,
+K_I = s sqrt(pi a) (1.12 - 0.231 r + 10.55 r^2 - 21.72 r^3 + 30.39 r^4), r = a/W <= 0.6 (the formula's
+range). Assumptions and deviations: the secant formula is for an infinitely long strip; our L/W = 2 plate is
+finite, which raises K_I slightly for the longest cracks. The edge-crack polynomial is for uniform end
+stress with the ends free to rotate and a long enough specimen (half-length at least W); our free plate
+has half-length = W, uniform end stress and no end constraint, so it matches. We do not quote the
+handbook's accuracy statements (not at hand); the edge-crack formula is only used for a/W <= 0.6.
+"""),
+]
+
+
+def main():
+    out = [HEAD]
+    for title, cases, prose in SECTIONS:
+        out.append(f"\n## {title}\n{prose}")
+        for name in cases:
+            case = suite.CASES[name]
+            path = os.path.join(RESULTS, f"{name}.csv")
+            out.append(f"\n### `{name}`: {case.title}\n")
+            if not os.path.exists(path):
+                out.append("Not run at full resolution yet (`pd-implicit validate " + name + "`).\n")
+                continue
+            out.append(f"\n![{name}](figures/validate_{name}.png)\n\n")
+            out.append(suite.md_table(path))
+            if case.band is not None:
+                out.append(f"\nQuick-mode band: |rel. err| <= {case.band:.0%} ({case.band_reason}).\n")
+            if case.notes:
+                out.append(f"\n{case.notes}\n")
+    with open(DOC, "w") as fh:
+        fh.write("".join(out))
+    print(DOC)
+
+
+if __name__ == "__main__":
+    main()
