@@ -233,6 +233,13 @@ def _checks_44j(rows, quick):
                     v[-1] < v[0]))
         out.append((f"4.4 {s}: J non-increasing with the angle (5% slack for domain noise)",
                     all(b <= a * 1.05 for a, b in zip(v, v[1:]))))
+        xs = {round(r["x"], 3): r["value"] for r in rs}
+        if s == "nu=0" and 90.0 in xs and 0.0 in xs:
+            # closed form: with nu = 0 the uncracked field of a moment on the top/bottom edges (M_yy only)
+            # already leaves a crack along y traction-free, so J(90) = 0; band 1% of J(0) for the
+            # discretisation/domain error (measured 0.3% at dx = 0.04)
+            out.append((f"4.4 nu=0: J(90 deg) / J(0) = {xs[90.0] / xs[0.0]:.2%} <= 1% (exact value 0)",
+                        abs(xs[90.0]) <= 0.01 * xs[0.0]))
     return out
 
 
@@ -353,6 +360,14 @@ def run_case(case: Case, *, quick: bool, out_dir: str, say=print, spacing: float
             if ref:
                 msg += f" (ref {ref[0]:.4g}, {row['rel_err']:+.2%})"
             say(msg + f", {res.dofs} DOFs, {row['total_s']:.1f} s")
+    checks = evaluate(case, rows, quick)
+    errs = [abs(r["rel_err"]) for r in rows if r["rel_err"] == r["rel_err"]]
+    return dict(case=case, rows=rows, checks=checks, csv=path, runtime_s=time.perf_counter() - t_case,
+                max_err=max(errs) if errs else None)
+
+
+def evaluate(case: Case, rows: list, quick: bool) -> list:
+    """The checks of ``case`` on its rows: the reference band (if any), the case's trend checks, convergence."""
     checks = []
     errs = [abs(r["rel_err"]) for r in rows if r["rel_err"] == r["rel_err"]]
     if case.band is not None and errs:
@@ -361,8 +376,18 @@ def run_case(case: Case, *, quick: bool, out_dir: str, say=print, spacing: float
     if case.checks:
         checks += case.checks(rows, quick)
     checks.append((f"{case.name}: every solve converged", all(r["converged"] for r in rows)))
-    return dict(case=case, rows=rows, checks=checks, csv=path, runtime_s=time.perf_counter() - t_case,
-                max_err=max(errs) if errs else None)
+    return checks
+
+
+def read_rows(path: str) -> list:
+    """Rows of a suite CSV with the numbers as floats (what :func:`run_case` builds)."""
+    with open(path) as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        for k in ("x", "value", "reference", "rel_err", "spacing", "solve_s", "total_s"):
+            r[k] = float(r[k])
+        r["dofs"], r["converged"] = int(r["dofs"]), int(r["converged"])
+    return rows
 
 
 def figure(summary: dict, path: str) -> str:
@@ -401,7 +426,9 @@ def figure(summary: dict, path: str) -> str:
     if case.name in ("4.4-F1", "4.1-conv"):
         ax.set_xscale("log")
     dxs = sorted({r["spacing"] for r in rows})
-    ax.set_title(f"{case.section}: {case.title.split(' (')[0]}\n(dx = {', '.join(f'{d:g}' for d in dxs)})",
+    import re
+
+    ax.set_title(f"{case.section}: {re.sub(r' [(](Fig|Table)[^)]*[)]$', '', case.title)}\n(dx = {', '.join(f'{d:g}' for d in dxs)})",
                  fontsize=8)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)

@@ -2,7 +2,8 @@
 
     python3 validation/write_validation_md.py
 
-Every number in the tables is read from those CSVs (PD values, references with their sources, errors,
+The figures docs/figures/validate_<case>.png are redrawn from the same CSVs.  Every number in the tables
+is read from those CSVs (PD values, references with their sources, errors,
 runtimes); the prose around them is below.  A case whose CSV is missing is reported as not run.
 """
 from __future__ import annotations
@@ -71,8 +72,13 @@ The 4.1 plate and material, M = 1 on top and bottom, simply supported top and bo
 2c/W = 0.1 ... 0.9, dx = 0.008 mm. We read 2c as the distance between the two tips (the paper: "F1 greatly
 increases with smaller c ... when the distance between crack tips becomes closer"), so each edge crack is
 a = W/2 - c long and F1 = K1 / (M sqrt(a)); this reading is ours. **No published numbers at hand: trend
-only** (Sosa & Eischen [12] and DBEM [15] are only plotted in Fig. 12). Check: F1 strictly falls as 2c/W
-grows.
+only** (Sosa & Eischen [12] and DBEM [15] are only plotted in Fig. 12). Checks: F1 strictly falls as
+2c/W grows over 2c/W <= 0.5, and F1 at the smallest c is at least 1.3 times the series minimum
+("greatly"). A first version of the check demanded the fall over the whole range 2c/W = 0.1 ... 0.9 and
+**failed** on the full run: F1 has a minimum near 2c/W = 0.7 and rises again at 0.8 and 0.9, where each
+edge crack is short (a = 0.2, 0.1 mm) and F1 = K1 / (M sqrt(a)) tends to its short-edge-crack value, the
+same rise seen in 4.2 at a/W = 0.1. Whether the paper's Fig. 12 shows this minimum we cannot say without
+its numbers; the paper's sentence is about small c, so the check was narrowed to 2c/W <= 0.5.
 """),
     ("4.4 Flat square shell with an inclined center crack under bending load", ["4.4-F1", "4.4-J"], """
 L = W = 10 mm, 2a = 1 mm, E = 200 GPa, M = 1 on top and bottom, simply supported top and bottom,
@@ -82,7 +88,9 @@ phi = 0 ... 90 degrees at h/a = 2 for nu = 0 and 0.3. **No published numbers at 
 (Sih [35], Joseph & Erdogan [36], Refs. [17]/[35] are only plotted). Checks: F1 rises with h/a (the
 paper: thick-plate values agree between the methods, thin ones scatter); J falls from phi = 0 to 90
 degrees and does not rise by more than 5 % between neighbouring angles (the opening load on the crack
-falls as the crack turns towards the bending direction). At h/a = 0.1 the plate is h = 0.05 mm against
+falls as the crack turns towards the bending direction). One exact value: with nu = 0 the uncracked field
+(M_yy only) already leaves a crack along y (phi = 90 degrees) traction-free, so J(90) = 0; the check allows
+1 % of J(0) for discretisation and domain error. At h/a = 0.1 the plate is h = 0.05 mm against
 dx = 0.04 mm (h/dx = 1.25), the thinnest case of the suite.
 """),
     ("In-plane mode I: centre and edge crack in tension", ["tension-centre", "tension-edge"], """
@@ -114,6 +122,10 @@ def main():
                 continue
             out.append(f"\n![{name}](figures/validate_{name}.png)\n\n")
             out.append(suite.md_table(path))
+            rows = suite.read_rows(path)
+            suite.figure(dict(case=case, rows=rows), os.path.join(ROOT, "docs", "figures", f"validate_{name}.png"))
+            out.append("\nChecks (re-evaluated from the CSV):\n\n" + "".join(
+                f"- {'PASS' if ok else '**FAIL**'} {text}\n" for text, ok in suite.evaluate(case, rows, False)))
             if case.band is not None:
                 out.append(f"\nQuick-mode band: |rel. err| <= {case.band:.0%} ({case.band_reason}).\n")
             if case.notes:
