@@ -122,7 +122,7 @@ def _checks_41c(rows, quick):
                     e[min(e)] < e[max(e)]))
         if not quick:
             out.append((f"4.1 convergence {s}: error at dx = {min(e):g} is {e[min(e)]:.2%} <= 1.5% (the paper: "
-                        "< 1% at 0.00625; table1.md measured 0.3-1.1% over 2a/W = 0.1 ... 0.7)", e[min(e)] <= 0.015))
+                        "< 1% at 0.00625; validation 4.1 measured 0.2-1.2% over 2a/W = 0.1 ... 0.7)", e[min(e)] <= 0.015))
     return out
 
 
@@ -316,13 +316,13 @@ CASES = {c.name: c for c in [
          _pts_tc, _sp(0.05, 0.0125), "F_I", _fi_centre, "2a/W", reference=_ref_tc, band=0.06,
          band_reason="measured 2-3% above the formula at dx = 0.05; the plate is L/W = 2, not an infinitely "
                      "long strip, which raises K_I slightly for long cracks",
-         figure_style="in-plane", notes="Free plate, uniform stress s on top and bottom (self-equilibrated)."),
+         figure_style="(handbook)", notes="Free plate, uniform stress s on top and bottom (self-equilibrated)."),
     Case("tension-edge", "in-plane", "Edge crack in tension, K_I / (s sqrt(pi a))", scenes.tension_crack, _pts_te,
          _sp(0.05, 0.0125), "F_I", _fi_edge, "a/W", reference=_ref_te, band=0.06,
          band_reason="measured about 3% above the formula at dx = 0.05; the formula is for a plate long enough "
                      "(half-length >= W) with uniform end stress and ends free to rotate, which this "
                      "free L/W = 2 plate matches",
-         figure_style="in-plane", notes="Free plate, uniform stress s on top and bottom (self-equilibrated)."),
+         figure_style="(handbook)", notes="Free plate, uniform stress s on top and bottom (self-equilibrated)."),
 ]}
 
 FIELDS = ["case", "series", "x", "quantity", "value", "reference", "rel_err", "source", "spacing", "dofs",

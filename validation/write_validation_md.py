@@ -109,8 +109,53 @@ handbook's accuracy statements (not at hand); the edge-crack formula is only use
 ]
 
 
+RUNS = """
+## What was run (full resolution), and how long it took
+
+On this 2-core machine, with two suite processes sharing it part of the time (so the times are upper
+bounds), 2026-12-13:
+
+| case | spacing (mm) | solves | wall time of the case |
+|---|---|---|---|
+| 4.1-conv | 0.05 ... 0.00625 | 8 | 31 s |
+| 4.1 | 0.00625 (the paper's) | 27 | 362 s (76,800 DOFs each, quarter plate) |
+| 4.2 | 0.008 (the paper's) | 18 | 204 s |
+| 4.3 | 0.008 (the paper's) | 18 | 202 s |
+| 4.4-F1 | 0.04 (the paper's) | 18 | 96 s |
+| 4.4-J | 0.04 (the paper's) | 14 | 438 s (the inclined cracks have no mirror symmetry: 187,500 DOFs each) |
+| tension-centre, tension-edge | 0.0125 | 7 + 6 | 112 s + 77 s (102,400 DOFs each: free plates are not symmetry-reduced) |
+
+The whole full suite (`pd-implicit validate`) is therefore about 25 min here; `pd-implicit validate --quick`
+about 15 s. The per-solve times are in each table (column s: solve plus fracture post-processing).
+"""
+
+
+def summary() -> str:
+    lines = ["\n## Summary\n\n| case | section / figure | reference | max abs. rel. error | checks passed |\n"
+             "|---|---|---|---|---|\n"]
+    for name, case in suite.CASES.items():
+        path = os.path.join(RESULTS, f"{name}.csv")
+        if not os.path.exists(path):
+            lines.append(f"| {name} | {case.section} {case.figure_style} | - | not run | - |\n")
+            continue
+        rows = suite.read_rows(path)
+        errs = [abs(r["rel_err"]) for r in rows if r["rel_err"] == r["rel_err"]]
+        chk = suite.evaluate(case, rows, False)
+        ref = ("Sosa & Eischen via seed Table 1" if name.startswith("4.1") else
+               "Tada, Paris & Irwin (closed form)" if name.startswith("tension") else suite.NO_REFERENCE)
+        dx = ", ".join(sorted({f"{r['spacing']:g}" for r in rows}, key=float))
+        lines.append(f"| {name} (dx = {dx}) | {case.section} {case.figure_style} | {ref} | "
+                     f"{f'{max(errs):.2%} ({len(errs)} points)' if errs else '-'} | "
+                     f"{sum(ok for _, ok in chk)} / {len(chk)} |\n")
+    lines.append("\nFor comparison, the seed's own PD values in Table 1 are up to 2.2 % off Sosa & Eischen "
+                 "(0.467 ... 0.570 against 0.457 ... 0.566, their Table 1); the 4.1-conv maximum is at the coarsest "
+                 "spacing (0.05 mm). At the paper's dx = 0.00625 our 4.1 errors are 0.2-1.2 %: the paper "
+                 "reports below 1 % there; 2a/W = 0.2 (1.16 %) is just above it.\n")
+    return "".join(lines)
+
+
 def main():
-    out = [HEAD]
+    out = [HEAD, summary(), RUNS]
     for title, cases, prose in SECTIONS:
         out.append(f"\n## {title}\n{prose}")
         for name in cases:
