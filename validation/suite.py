@@ -420,7 +420,9 @@ def figure(summary: dict, path: str) -> str:
         rr = [(r["x"], r["reference"]) for r in rs if r["reference"] == r["reference"]]
         if rr:
             ax.plot(*zip(*rr), markers[k % 7], mfc="none", color="k", ms=8,
-                    label=f"reference, {s}" if case.section != "in-plane" else "handbook formula")
+                    label=(f"Sosa & Eischen [12] via seed Table 1, {s}" if case.name.startswith("4.1")
+                           else "handbook formula (Tada, Paris & Irwin)" if case.section == "in-plane"
+                           else f"reference, {s}"))
     ax.set_xlabel(case.xlabel)
     ax.set_ylabel({"F1": "$F_1$", "F_I": "$K_I / (s\\sqrt{\\pi a})$", "J": "J (N/mm)"}[case.quantity])
     if case.name in ("4.4-F1", "4.1-conv"):
