@@ -81,3 +81,24 @@ def test_reference_csv_matches_the_formulas_the_suite_uses():
         assert math.isclose(float(r["F_I"]), v, rel_tol=1e-4) and "Tada" in r["source"]
     # the secant formula at 2a/W = 0.5: sqrt(sec(pi/4)) = 2**0.25
     assert math.isclose(suite._ref_tc(suite.Point("", 0.5, {}))[0], 2**0.25, rel_tol=1e-12)
+
+
+def test_trend_checks_reject_the_wrong_trend():
+    """The trend-only cases' checks fail on data that contradict the paper's statements."""
+    from validation import suite
+
+    def rows(series, xs, vs):
+        return [dict(series=series, x=x, value=v) for x, v in zip(xs, vs)]
+
+    ok = lambda checks: [passed for _, passed in checks]  # noqa: E731
+    # 4.3: F1 must fall as 2c/W grows (for 2c/W <= 0.5) and be much larger at the smallest c
+    assert all(ok(suite._checks_43(rows("W/2h=2", [0.1, 0.3, 0.5, 0.9], [2.0, 1.1, 0.9, 1.0]), False)))
+    assert not all(ok(suite._checks_43(rows("W/2h=2", [0.1, 0.3, 0.5], [0.9, 1.0, 1.1]), False)))
+    # 4.2: flat then rising
+    assert all(ok(suite._checks_42(rows("W/h=2", [0.2, 0.4, 0.8], [0.9, 0.92, 1.4]), False)))
+    assert not all(ok(suite._checks_42(rows("W/h=2", [0.2, 0.4, 0.8], [0.9, 0.92, 0.91]), False)))
+    # 4.4: J(90) must vanish for nu = 0
+    j = rows("nu=0", [0.0, 45.0, 90.0], [1.0, 0.5, 0.1])
+    assert not all(ok(suite._checks_44j(j, False)))
+    j[-1]["value"] = 0.003
+    assert all(ok(suite._checks_44j(j, False)))
