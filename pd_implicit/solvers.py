@@ -124,18 +124,24 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
     maxiter = maxiter or 1000
     u, _info = pyamg.krylov.cg(K, f, M=M, tol=rtol, criteria="rr", maxiter=maxiter, residuals=res)
     rr = relative_residual(K, u, f)
-    # CG's recurrence residual can drift below rtol while the true one is still above it: restart
-    # from u (at most twice) rather than report a false non-convergence
+    # CG's recurrence residual can drift below rtol while the true one is still above it: solve for a
+    # correction (K du = f - K u), at most twice.  (Restarting pyamg's cg with x0 = u was measured to
+    # diverge here, to 1e62.)  The best iterate by true residual is kept.
+    nf = np.linalg.norm(f) or 1.0
     for _ in range(2):
         if rr <= rtol or len(res) - 1 >= maxiter or not np.all(np.isfinite(u)):
             break
+        r = f - K @ u
         more: list = []
-        u, _info = pyamg.krylov.cg(K, f, x0=u, M=M, tol=0.5 * rtol, criteria="rr",
-                                   maxiter=maxiter - (len(res) - 1), residuals=more)
-        res.extend(more[1:])
-        rr = relative_residual(K, u, f)
+        du, _info = pyamg.krylov.cg(K, r, M=M, tol=min(0.5, 0.5 * rtol * nf / np.linalg.norm(r)), criteria="rr",
+                                    maxiter=maxiter - (len(res) - 1), residuals=more)
+        cand = u + du
+        rc = relative_residual(K, cand, f)
+        res.extend(more[1:])   # the correction's residual r - K du is the whole system's residual
+        if not (np.all(np.isfinite(cand)) and rc < rr):
+            break
+        u, rr = cand, rc
     conv = bool(np.all(np.isfinite(u))) and rr <= rtol * 1.0001
-    nf = np.linalg.norm(f) or 1.0
     return SolveResult(u=u, method="amg", converged=conv, iterations=max(len(res) - 1, 0),
                        relative_residual=rr, seconds=time.perf_counter() - t0,
                        residual_history=[float(r / nf) for r in res])

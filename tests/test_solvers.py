@@ -140,3 +140,22 @@ def test_near_cut_ligament_solves_with_every_method():
     ra = solvers.solve(K, f, "amg", 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp)
     assert rd.converged and ra.converged
     assert np.linalg.norm(ra.u - rd.u) / np.linalg.norm(rd.u) < 1e-6
+
+
+def test_cg_drift_is_corrected_not_restarted():
+    # Measured (validation/speed_accuracy.py, quarter plate of the seed's scene at dx = 0.00625, W/2h = 10):
+    # CG's recurrence residual reaches 5.8e-11 < rtol = 1e-10 while the true one is 3.3e-10; restarting
+    # pyamg's cg from that iterate diverged to 1e62.  The correction solve must meet rtol instead.
+    from pd_implicit.symmetry import detect
+
+    sc = load_scene_text(central_crack(spacing=0.00625, thickness=0.1))
+    full = build_grid(sc)
+    g = build_grid(sc, symmetry=detect(sc, full))
+    fac, mu, _ = surface_factors(g)
+    c = PDConstants.of(1e6, 0.3, 0.1, g.delta)
+    K = assemble(g, c, fac, mu, "out_of_plane")
+    Kp = assemble(g, c, fac, mu, "out_of_plane", dilatation=False)
+    f = load_vector(sc, g, "out_of_plane")
+    r = solvers.solve(K, f, "amg", 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp)
+    assert r.converged and r.relative_residual <= 1e-10
+    assert np.all(np.isfinite(r.u))
