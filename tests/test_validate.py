@@ -102,3 +102,11 @@ def test_trend_checks_reject_the_wrong_trend():
     assert not all(ok(suite._checks_44j(j, False)))
     j[-1]["value"] = 0.003
     assert all(ok(suite._checks_44j(j, False)))
+
+
+def test_whole_quick_suite_passes(tmp_path, capsys):
+    # issue 6: the coarse version of every case runs in CI (about 15 s here) and its stated bands hold
+    rc = main(["validate", "--quick", "--out", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    assert "all checks passed" in out
