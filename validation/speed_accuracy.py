@@ -4,7 +4,7 @@ The seed's central crack, 2a/W = 0.3, W/2h = 2 and 10, quarter plate (the symmet
 same for every method), spacings 0.05 ... 0.0125 mm and several tolerances. F1 = K1 / (p0 (W/2)^2
 sqrt(a)), domain 4-10. Errors against (a) Ref. [12] (Sosa & Eischen 1986 via the seed's Table 1:
 0.426 at W/2h = 2; the W/2h = 10 value of the seed's Fig. 8 is not at hand, so none there) and
-(b) the finest implicit result (spacing 0.00625, AMG, rtol 1e-10): the discretization error alone.
+(b) the finest implicit result (spacing 0.00625, AMG, rtol 1e-9): the discretization error alone.
 
 Writes ``docs/figures/speed_accuracy.png`` and ``validation/results/speed_accuracy.md``.
 
@@ -85,7 +85,8 @@ def main(argv=None):
     for ratio in args.ratios:
         h = 2.0 / (2 * ratio)
         sf = system(0.00625, h)
-        rf, _ = run_method(sf, "amg", 1e-10, 0)
+        rf, _ = run_method(sf, "amg", 1e-9, 0)
+        assert rf.converged, "the reference solve must converge"
         f1_finest = f1_of(sf, rf.u)
         del sf
         print(f"(W/2h = {ratio:g}: finest implicit F1 = {f1_finest:.5f} at spacing 0.00625)", flush=True)
