@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from .scene import Scene
+from .scene import Scene, layer_depth
 
 #: component order of the 5 DOFs at a point
 COMPONENTS = ("u", "v", "w", "theta_x", "theta_y")
@@ -149,7 +149,7 @@ def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
         j0 = ny // 2
         ny -= j0
         kinds["bottom"] = "symmetry"
-    nl_full = int(math.ceil(m + 0.5)) - 1
+    nl_full = layer_depth(m)
     layers = {e: (nl_full if kinds[e] in ("simply_supported", "clamped", "symmetry") else 0) for e in kinds}
 
     # ---- points on the extended index grid
@@ -173,7 +173,6 @@ def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
     # ---- boundary map: reflect ghosts into the plate
     sign = np.ones((ii.size, 5))
     ri, rj = ii.copy(), jj.copy()
-    fixed = np.zeros(ii.size, dtype=bool)
     for edge, sel, axis in (("left", ii < 0, "x"), ("right", ii >= nx, "x"),
                             ("bottom", jj < 0, "y"), ("top", jj >= ny, "y")):
         if not sel.any():
@@ -196,8 +195,7 @@ def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
             rj[sel] = -1 - jj[sel]
         else:
             rj[sel] = 2 * ny - 1 - jj[sel]
-    rep = np.where(fixed, -1, rj * nx + ri).astype(np.int64)
-    sign[fixed] = 0.0
+    rep = (rj * nx + ri).astype(np.int64)
     rep[:n_real] = np.arange(n_real)
     sign[:n_real] = 1.0
 

@@ -82,6 +82,19 @@ def _gradient(f, n_real, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, delt
     return out
 
 
+def _as_fields(fields, n: int, name: str):
+    """Validated (n, nf) float array and whether a single (n,) field was given."""
+    f = np.asarray(fields, dtype=float)
+    single = f.ndim == 1
+    if single:
+        f = f[:, None]
+    if f.ndim != 2 or f.shape[0] != n:
+        raise ValueError(f"fields must have shape ({name}={n}, nf), got {np.shape(fields)}")
+    if not np.all(np.isfinite(f)):
+        raise ValueError("fields must be finite")
+    return f, single
+
+
 def shape_inverse(grid: Grid):
     """Inverse shape tensors (n_real, 2, 2) and a boolean mask of the points where it exists."""
     return _shape_inverse(grid.n_real, np.ascontiguousarray(grid.x), grid.fam_ptr, grid.fam_j, grid.fam_off,
@@ -98,14 +111,7 @@ def nonlocal_gradient(grid: Grid, fields: np.ndarray, signs: np.ndarray | None =
     Returns (n_real, 2) or (n_real, nf, 2): ``out[k, i, b] = d f_i / d x_b`` at point k.
     Points whose shape tensor is singular (fewer than two independent bond directions) get NaN.
     """
-    f = np.asarray(fields, dtype=float)
-    single = f.ndim == 1
-    if single:
-        f = f[:, None]
-    if f.ndim != 2 or f.shape[0] != grid.n_real:
-        raise ValueError(f"fields must have shape (n_real={grid.n_real}, nf), got {np.shape(fields)}")
-    if not np.all(np.isfinite(f)):
-        raise ValueError("fields must be finite")
+    f, single = _as_fields(fields, grid.n_real, "n_real")
     nf = f.shape[1]
     if signs is None:
         signs = grid.sign if nf == 5 else np.ones((grid.n_all, nf))
@@ -126,14 +132,7 @@ def nonlocal_gradient_of_positions(grid: Grid, fields_all: np.ndarray, *, Kinv: 
     """Nonlocal gradient at the plate points of a field given at *every* point (``n_all``, ghosts included),
     each point with its own value (no boundary map): for fields defined by position, such as the
     weight q of the domain integral.  Returns (n_real, 2) or (n_real, nf, 2)."""
-    f = np.asarray(fields_all, dtype=float)
-    single = f.ndim == 1
-    if single:
-        f = f[:, None]
-    if f.ndim != 2 or f.shape[0] != grid.n_all:
-        raise ValueError(f"fields must have shape (n_all={grid.n_all}, nf), got {np.shape(fields_all)}")
-    if not np.all(np.isfinite(f)):
-        raise ValueError("fields must be finite")
+    f, single = _as_fields(fields_all, grid.n_all, "n_all")
     if Kinv is None:
         Kinv, ok = shape_inverse(grid)
     else:

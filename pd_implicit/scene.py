@@ -30,6 +30,11 @@ RTOL_MIN = 1e-13
 LOAD_BLOCK = {"pressure": "out_of_plane", "edge_moment": "out_of_plane", "edge_traction": "in_plane"}
 
 
+def layer_depth(horizon: float) -> int:
+    """Cells in a fictitious layer: every l >= 1 with l dx < delta + dx/2 (the family's reach)."""
+    return int(math.ceil(horizon + 0.5)) - 1
+
+
 class SceneError(ValueError):
     """Invalid input. ``str(err)`` is one line: ``field: what is wrong``."""
 
@@ -282,7 +287,7 @@ def scene_from_dict(data: dict[str, Any]) -> Scene:
     if not isinstance(sym, bool):
         raise SceneError("discretization.symmetry", f"must be true or false, got {sym!r}")
     disc = Discretization(spacing=dx, horizon=horizon, surface_correction=sc, symmetry=sym)
-    min_cells = int(math.ceil(horizon + 0.5)) - 1   # depth of a fictitious layer, in cells
+    min_cells = layer_depth(horizon)
     for name, extent in (("width", plate.width), ("length", plate.length)):
         if round(extent / dx) < max(min_cells, 1):
             raise SceneError("discretization.spacing",

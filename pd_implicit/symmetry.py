@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from .discretization import SYM_SIGNS_X, SYM_SIGNS_Y, Grid
-from .scene import EDGES, Scene
+from .scene import EDGES, Scene, layer_depth
 
 _TOL = 1e-9
 
@@ -72,7 +72,7 @@ def detect(scene: Scene, grid: Grid | None = None) -> tuple[str, ...]:
     if all(scene.support_kind(e) == "free" for e in EDGES):
         return ()
     planes = []
-    layer = int(np.ceil(scene.discretization.horizon + 0.5)) - 1
+    layer = layer_depth(scene.discretization.horizon)
     for axis, (e1, e2), n in (("x", ("left", "right"), scene.nx), ("y", ("bottom", "top"), scene.ny)):
         if n % 2 or n // 2 < layer:
             continue

@@ -229,7 +229,9 @@ def test_c_navier_mindlin_square_default_horizon():
 def test_raw_family_is_anisotropic_and_corrected_family_is_not():
     # continuum: int cos^4 / int cos^2 sin^2 over the circle = (3 pi/4) / (pi/4) = 3; the b-terms of the
     # energy give C_1111 / C_1122 in this ratio, so any other value changes the effective Poisson ratio.
-    # The raw 36-neighbour family has 3.16 (independent computation below); the moments correction
+    # The raw 36-neighbour family has 3.16 (a direct lattice sum over the 36 offsets with Eq. 27's
+    # upsilon, here through horizon_offsets/volume_factor, themselves checked against a hand count in
+    # test_discretization.py); the moments correction
     # (correction.py) weights each bond by G(n) so that the corrected ratio is 3 at every point.
     from pd_implicit.correction import bulk_moment_coefficients
     from pd_implicit.discretization import build_grid, horizon_offsets, volume_factor
@@ -307,7 +309,7 @@ def test_f_unsupported_plate_under_edge_moments():
     # L2-orthogonal (over the 3 DOFs per point) to the rigid modes; the closed form is projected the same way.
     # measured on this 2 x 0.5 strip: L2 errors of w 2.10 %, 0.41 %, 0.22 % at W/20, /40, /80; on a 2 x 1 plate
     # 2.51 %, 0.87 %, 0.70 % (nu = 0.3 there: 4.30 %, 2.06 %, 1.53 %), the spurious anticlastic curvature of the
-    # anisotropic default family (test_default_family_is_isotropic) grows with the plate's extent along y
+    # anisotropic default family (test_raw_family_is_anisotropic_and_corrected_family_is_not) grows with the plate's extent along y
     from pd_implicit.loads import rigid_modes
 
     W, L, h = 2.0, 0.5, 0.1   # a 2 x 0.5 strip: with nu = 0 the length along y does not enter the closed form
