@@ -143,3 +143,61 @@ def nonlocal_gradient_of_positions(grid: Grid, fields_all: np.ndarray, *, Kinv: 
                     grid.off_vol, float(grid.delta), Kinv)
     out[~ok] = np.nan
     return out[:, 0, :] if single else out
+
+
+@nb.njit(cache=True)
+def _bond_shear(u, n_real, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, Kinv):
+    """(n_real, 2) nonlocal reconstruction of the bonds' own shear strains (see :func:`bond_shear_strain`)."""
+    out = np.zeros((n_real, 2))
+    for k in range(n_real):
+        ax = 0.0
+        ay = 0.0
+        wk = u[k, 2]
+        pxk = u[k, 4]        # phi_x = theta_y
+        pyk = -u[k, 3]       # phi_y = -theta_x
+        for t in range(fam_ptr[k], fam_ptr[k + 1]):
+            j = fam_j[t]
+            o = fam_off[t]
+            wgt = (delta / o_xi[o]) ** 2 * o_vol[o]
+            ex = x[j, 0] - x[k, 0]
+            ey = x[j, 1] - x[k, 1]
+            r = rep[j]
+            if r >= 0:
+                wj = sgn[j, 2] * u[r, 2]
+                pxj = sgn[j, 4] * u[r, 4]
+                pyj = -sgn[j, 3] * u[r, 3]
+            else:
+                wj = 0.0
+                pxj = 0.0
+                pyj = 0.0
+            # xi * gamma_kj = (w_j - w_k) + xi . (phi_k + phi_j) / 2
+            g = wgt * ((wj - wk) + 0.5 * (ex * (pxk + pxj) + ey * (pyk + pyj)))
+            ax += g * ex
+            ay += g * ey
+        out[k, 0] = ax * Kinv[k, 0, 0] + ay * Kinv[k, 1, 0]
+        out[k, 1] = ax * Kinv[k, 0, 1] + ay * Kinv[k, 1, 1]
+    return out
+
+
+def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = None) -> np.ndarray:
+    """Transverse shear strain ``gamma_b`` (n_real, 2) reconstructed from the bonds' own shear strains.
+
+    The model's shear energy sees, per intact bond, ``gamma_kj = (w_j - w_k)/xi + (phi_k + phi_j) . e / 2``
+    (model-notes section 1 with ``phi = (theta_y, -theta_x)``); this returns
+    ``gamma_k = K_k sum_j w_kj xi_kj (xi gamma_kj) V_j``, the nonlocal-gradient formula applied to the bond
+    quantity ``xi gamma_kj`` (exact for any uniform shear).  It differs from ``grad w + phi_k`` by the
+    neighbour average of phi, a term of order ``delta^2 lap(phi)`` that the shear stiffness magnifies by
+    ``(delta/h)^2`` in thin plates; the shear force built from it is the one the discrete model carries.
+    ``u``: (n_real, 5) point solution.  Points with a singular shape tensor get NaN."""
+    u = np.asarray(u, dtype=float)
+    if u.shape != (grid.n_real, 5):
+        raise ValueError(f"u must have shape ({grid.n_real}, 5), got {u.shape}")
+    if Kinv is None:
+        Kinv, ok = shape_inverse(grid)
+    else:
+        ok = np.ones(grid.n_real, dtype=bool)
+    out = _bond_shear(np.ascontiguousarray(u), grid.n_real, np.ascontiguousarray(grid.x), grid.rep,
+                      np.ascontiguousarray(grid.sign, dtype=float), grid.fam_ptr, grid.fam_j, grid.fam_off,
+                      grid.off_xi, grid.off_vol, float(grid.delta), Kinv)
+    out[~ok] = np.nan
+    return out

@@ -3,10 +3,19 @@
 Rotations for post-processing: ``phi_x = theta_y``, ``phi_y = -theta_x`` (then the thin limit gives
 ``gamma = 0``).  With ``D = E h^3 / (12 (1 - nu^2))``, ``G = E / (2 (1 + nu))``::
 
-    kappa_ab = (phi_a,b + phi_b,a) / 2              gamma_b = w_,b + phi_b
+    kappa_ab = (phi_a,b + phi_b,a) / 2              gamma_b = reconstructed from the bonds' shear strains
     M_ab = D [(1 - nu) kappa_ab + nu kappa_gg delta_ab]
     Q_b  = k_s G h gamma_b
     eps_ab = (u_a,b + u_b,a) / 2                    N_ab = E h / (1 - nu^2) [(1 - nu) eps_ab + nu eps_gg delta_ab]
+
+The transverse shear strain is not ``grad w + phi`` at the point but the nonlocal reconstruction of the
+bonds' own shear strains ``gamma_kj = (w_j - w_k)/xi + (phi_k + phi_j) . e / 2``
+(:func:`pd_implicit.gradient.bond_shear_strain`): the two differ by ``(phibar - phi_k)/2``, a neighbour
+average of order ``delta^2 lap(phi)``, which the shear stiffness ``k_s G h`` magnifies against the bending
+stiffness by ``(delta/h)^2``.  Measured on the seed's central crack, 80 x 80, against the energy release
+rate of two solves (``validation/thin_plates.py``): with ``grad w + phi`` the EDI K1 was 17 % low at
+h/dx = 1 and negative at h/dx = 0.5; with the bond strains it is within 0.2 % at h/dx >= 1 and 2.7 % at
+h/dx = 0.2.
 
 Strain energy densities per unit area (seed Eq. 36 and its membrane counterpart)::
 
@@ -22,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .gradient import nonlocal_gradient
+from .gradient import bond_shear_strain, nonlocal_gradient, shape_inverse
 
 #: names of the fields :func:`resultant_fields` returns
 FIELD_NAMES = ("M_xx", "M_yy", "M_xy", "Q_x", "Q_y", "N_xx", "N_yy", "N_xy",
@@ -45,13 +54,23 @@ class Kinematics:
     W_membrane: np.ndarray
 
 
-def kinematics(grid, u: np.ndarray, E: float, nu: float, k_s: float) -> Kinematics:
-    """Nonlocal gradients of the solution ``u`` (n_real, 5) and the resultants built from them."""
+SHEAR_MEASURES = ("bond", "pointwise")
+
+
+def kinematics(grid, u: np.ndarray, E: float, nu: float, k_s: float, *, shear: str = "bond") -> Kinematics:
+    """Nonlocal gradients of the solution ``u`` (n_real, 5) and the resultants built from them.
+
+    ``shear``: ``"bond"`` (default, the bonds' own shear strains, see the module docstring) or
+    ``"pointwise"`` (``grad w + phi``, kept to measure the difference)."""
+    if shear not in SHEAR_MEASURES:
+        raise ValueError(f"shear must be one of {SHEAR_MEASURES}, got {shear!r}")
     u = np.asarray(u, dtype=float)
     if u.shape != (grid.n_real, 5):
         raise ValueError(f"u must have shape ({grid.n_real}, 5), got {u.shape}")
     h = grid.h
-    g = nonlocal_gradient(grid, u)                        # (n, 5, 2)
+    Kinv, ok = shape_inverse(grid)
+    g = nonlocal_gradient(grid, u, Kinv=Kinv)             # (n, 5, 2)
+    g[~ok] = np.nan
     phi = np.column_stack([u[:, 4], -u[:, 3]])
     dphi = np.stack([g[:, 4, :], -g[:, 3, :]], axis=1)    # phi_a,b
     dw = g[:, 2, :]
@@ -62,7 +81,8 @@ def kinematics(grid, u: np.ndarray, E: float, nu: float, k_s: float) -> Kinemati
     trk = kap[:, 0, 0] + kap[:, 1, 1]
     M = D * ((1.0 - nu) * kap + nu * trk[:, None, None] * eye)
     G = E / (2.0 * (1.0 + nu))
-    gam = dw + phi
+    gam = bond_shear_strain(grid, u, Kinv=Kinv) if shear == "bond" else dw + phi
+    gam[~ok] = np.nan
     Q = k_s * G * h * gam
     eps = 0.5 * (du + np.swapaxes(du, 1, 2))
     tre = eps[:, 0, 0] + eps[:, 1, 1]
@@ -72,9 +92,9 @@ def kinematics(grid, u: np.ndarray, E: float, nu: float, k_s: float) -> Kinemati
     return Kinematics(grad=g, phi=phi, dphi=dphi, dw=dw, du=du, M=M, Q=Q, N=N, W_plate=W_p, W_membrane=W_m)
 
 
-def result_kinematics(result) -> Kinematics:
+def result_kinematics(result, *, shear: str = "bond") -> Kinematics:
     mat = result.scene.material
-    return kinematics(result.grid, result.u, mat.E, mat.nu, mat.shear_correction)
+    return kinematics(result.grid, result.u, mat.E, mat.nu, mat.shear_correction, shear=shear)
 
 
 def resultant_fields(result) -> dict[str, np.ndarray]:

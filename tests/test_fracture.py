@@ -17,14 +17,14 @@ DX = 0.05
 E, NU, H = 1.0e6, 0.3, 0.5
 
 
-def plate(a=None, dx=DX, extra=""):
+def plate(a=None, dx=DX, extra="", h=H):
     """Seed section 4.1 plate (W = L = 2, W/2h = 2, SS top/bottom, p0 = 1), crack from -a to a."""
     crack = f"[[crack]]\nstart = [{-a!r}, 0.0]\nend = [{a!r}, 0.0]\n" if a else ""
     return load_scene_text(f"""
 [plate]
 width = 2.0
 length = 2.0
-thickness = {H}
+thickness = {h!r}
 [material]
 E = {E}
 nu = {NU}
@@ -243,3 +243,19 @@ def test_tip_frame_rotates_with_the_crack():
         assert all(j > 0 for j in ta["J"])
     # the two tips of the off-centre crack differ (J depends on the tip, not only on the crack)
     assert abs(a.fracture[0]["J"][0] - a.fracture[1]["J"][0]) > 1e-3 * a.fracture[0]["J"][0]
+
+
+@pytest.mark.parametrize("h_over_dx, band", [(1.0, 0.01), (0.5, 0.03)])
+def test_thin_plate_J_equals_energy_release_rate(h_over_dx, band):
+    # Independent computation as above (G = -dPi/da from two solves, midpoint rule), for plates as thin
+    # as the spacing and half of it (W/2h = 40 and 80), 2a/W = 0.4, domain 4-8.  Measured with the bond shear
+    # strains (pd_implicit.resultants): J/G - 1 = +0.17 % (h/dx = 1) and -0.65 % (h/dx = 0.5).  With the
+    # point-wise grad w + phi the shear force carries an O(delta^2 lap phi) error magnified by (delta/h)^2:
+    # the same check gave -24 % and -134 % (a negative J), so this test fails on that measure.
+    h = h_over_dx * DX
+    rs = [run(plate(a, h=h), symmetry=False) for a in (0.4, 0.4 + DX)]
+    pi = [_potential(r) for r in rs]
+    G = -(pi[1] - pi[0]) / (2 * DX)
+    J = [fracture_parameters(r, domains=[(4, 8)])[1]["J_plate"][0] for r in rs]
+    assert G > 0
+    assert abs(0.5 * (J[0] + J[1]) / G - 1) < band

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from pd_implicit.discretization import build_grid
-from pd_implicit.gradient import nonlocal_gradient, shape_inverse
+from pd_implicit.gradient import bond_shear_strain, nonlocal_gradient, shape_inverse
 from pd_implicit.scene import load_scene_text
 
 # a free plate (no fictitious layers) with a straight and an inclined crack; tiny so Numba compile dominates
@@ -84,3 +84,62 @@ def test_shape_tensor_and_validation(grid):
         nonlocal_gradient(grid, np.zeros(grid.n_real + 1))
     with pytest.raises(ValueError):
         nonlocal_gradient(grid, np.full(grid.n_real, np.nan))
+
+
+# ------------------------------------------------------------------ shear strain from the bonds' own strains
+def _naive_bond_shear(grid, u):
+    """Loop-by-loop reference of bond_shear_strain: gamma_k = Kinv_k sum_j w_kj xi_kj (xi gamma_kj) V_j with
+    gamma_kj = (w_j - w_k)/xi + (phi_k + phi_j) . e/2, phi = (theta_y, -theta_x), ghosts by the boundary map."""
+    Kinv, _ = shape_inverse(grid)
+    out = np.zeros((grid.n_real, 2))
+
+    def val(j, c):
+        r = grid.rep[j]
+        return grid.sign[j, c] * u[r, c] if r >= 0 else 0.0
+
+    for k in range(grid.n_real):
+        acc = np.zeros(2)
+        for t in range(grid.fam_ptr[k], grid.fam_ptr[k + 1]):
+            j, o = grid.fam_j[t], grid.fam_off[t]
+            xi = grid.x[j] - grid.x[k]
+            L = np.hypot(*xi)
+            e = xi / L
+            phik = np.array([u[k, 4], -u[k, 3]])
+            phij = np.array([val(j, 4), -val(j, 3)])
+            gkj = (val(j, 2) - u[k, 2]) / L + 0.5 * (phik + phij) @ e
+            acc += (grid.delta / L) ** 2 * grid.off_vol[o] * xi * (L * gkj)
+        out[k] = acc @ Kinv[k]
+    return out
+
+
+def test_bond_shear_strain_matches_naive_reference_with_supports_and_cracks():
+    # Independent computation: the loop above, on a plate with a simply supported, a clamped and a free
+    # edge (ghost layers with mirror signs) and a crack, for a random field; agreement to round-off.
+    text = SCENE.replace('[[load]]', '[[support]]\nedge = "left"\nkind = "simply_supported"\n'
+                         '[[support]]\nedge = "bottom"\nkind = "clamped"\n[[load]]', 1)
+    g = build_grid(load_scene_text(text))
+    assert g.n_all > g.n_real                   # the test really covers ghost neighbours
+    u = np.random.default_rng(3).normal(size=(g.n_real, 5))
+    ref = _naive_bond_shear(g, u)
+    assert np.abs(bond_shear_strain(g, u) - ref).max() < 1e-12 * np.abs(ref).max()
+
+
+def test_bond_shear_strain_exact_for_uniform_shear_and_zero_for_kirchhoff_modes(grid):
+    # Closed forms.  (1) w = a x + b y with constant phi: every bond strain is (grad w + phi) . e, so the
+    # reconstruction returns grad w + phi exactly (it is exact for any uniform shear).  (2) the shear-free
+    # quadratic modes w = x^2/2, xy, y^2/2 with phi = -grad w: the chord slope of a quadratic equals the
+    # mean of its end slopes, so every bond strain vanishes and so does gamma, at every point, crack faces
+    # included -- whereas grad w + phi misses zero wherever a family is truncated.
+    x, y = grid.points[:, 0], grid.points[:, 1]
+    u = np.zeros((grid.n_real, 5))
+    u[:, 2] = 0.3 * x - 0.7 * y
+    u[:, 3], u[:, 4] = 0.2, -0.1                      # phi = (theta_y, -theta_x) = (-0.1, -0.2)
+    assert np.abs(bond_shear_strain(grid, u) - [0.3 - 0.1, -0.7 - 0.2]).max() < 1e-12
+    cut = grid.n_broken[: grid.n_real] > 0
+    for w, wx, wy in ((x * x / 2, x, 0 * x), (x * y, y, x), (y * y / 2, 0 * y, y)):
+        u = np.zeros((grid.n_real, 5))
+        u[:, 2], u[:, 3], u[:, 4] = w, wy, -wx         # theta_x = w_,y, theta_y = -w_,x  (phi = -grad w)
+        gam = bond_shear_strain(grid, u)
+        assert np.abs(gam).max() < 1e-12
+        pointwise = nonlocal_gradient(grid, w) + np.column_stack([u[:, 4], -u[:, 3]])
+        assert np.abs(pointwise[cut]).max() > 1e-3    # the pointwise measure is not exact there
