@@ -21,13 +21,16 @@ def summary_dict(result: Result) -> dict:
     first = next(iter(sols.values())) if sols else None
     solver = {"method": None, "converged": True, "iterations": 0, "relative_residual": 0.0}
     if first is not None:
+        big = max(sols.values(), key=lambda b: b.K.shape[0]).result
         solver = {
             # the method of the largest block (per-block methods are in solver.blocks)
-            "method": max(sols.values(), key=lambda b: b.K.shape[0]).result.method,
+            "method": big.method,
             "converged": bool(result.converged),
             "iterations": int(max(b.result.iterations for b in sols.values())),
             "relative_residual": float(max(b.result.relative_residual for b in sols.values())),
         }
+        if big.backend:
+            solver["backend"] = big.backend
         solver["blocks"] = {name: b.result.summary() for name, b in sols.items()}
     notes = list(result.notes)
     for b in sols.values():
@@ -97,7 +100,8 @@ def format_summary(result: Result, summary: dict | None = None) -> str:
     t = s["timings_s"]
     lines = [
         f"points {s['points']:,}   DOFs {s['dofs']:,} ({', '.join(s['blocks'])})   nonzeros {s['nnz']:,}",
-        f"solver {sv['method']}: {'converged' if sv['converged'] else 'NOT CONVERGED'}, "
+        f"solver {sv['method']}" + (f" ({sv['backend']})" if sv.get("backend") else "")
+        + f": {'converged' if sv['converged'] else 'NOT CONVERGED'}, "
         f"{sv['iterations']} iterations, relative residual "
         + (f"{sv['relative_residual']:.2e}" if sv['relative_residual'] is not None else "n/a"),
         "time  " + "  ".join(f"{k} {v:.2f} s" for k, v in t.items()) + f"   peak memory {s['peak_memory_mb']:.0f} MB",

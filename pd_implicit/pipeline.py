@@ -18,7 +18,7 @@ from .loads import load_vector, near_nullspace, rigid_modes
 from .material import PDConstants
 from .operator import assemble
 from .scene import EDGES, Scene, SceneError
-from .solvers import AUTO_DIRECT_MAX_DOFS, SolveResult, SolverError, relative_residual, solve
+from .solvers import SolveResult, SolverError, relative_residual, solve
 
 
 @dataclass
@@ -148,6 +148,7 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
     unsupported = all(scene.support_kind(e) == "free" for e in EDGES)
     Bn = near_nullspace(grid, block)
     kw = dict(B=Bn, maxiter=scene.solver.max_iterations, blocksize=nc, precond_operator=precond_operator,
+              direct_backend=scene.solver.direct_backend,
               thin=block == "out_of_plane" and scene.plate.thickness < scene.discretization.spacing)
     if not np.any(f):
         # the loads of this block cancel point by point (e.g. +M and -M on one edge): u = 0 exactly
@@ -165,7 +166,8 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
     Kr = K[keep][:, keep].tocsr()
     kw["B"] = Bn[keep]
     if precond_operator is not None:
-        kw["precond_operator"] = precond_operator[keep][:, keep].tocsr()
+        full_op = precond_operator
+        kw["precond_operator"] = lambda: (full_op() if callable(full_op) else full_op)[keep][:, keep].tocsr()
     if mf is not None:
         from .forces import ReducedOperator
 
@@ -224,10 +226,9 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
         say(f"assembling the {block.replace('_', '-')} block")
         K = assemble(grid, consts, fac, mu, block)
         f = load_vector(scene, grid, block)
-        # AMG builds its hierarchy on the bond-only operator (one-horizon stencil, half the nonzeros)
-        Kp = None
-        if method == "amg" or (method == "auto" and K.shape[0] > AUTO_DIRECT_MAX_DOFS):
-            Kp = assemble(grid, consts, fac, mu, block, dilatation=False)
+        # AMG builds its hierarchy on the bond-only operator (one-horizon stencil, half the nonzeros),
+        # assembled only if AMG runs (its time is then part of the solve)
+        Kp = (lambda block=block: assemble(grid, consts, fac, mu, block, dilatation=False))
         timings["assemble"] += time.perf_counter() - t
         t = time.perf_counter()
         say(f"solving {K.shape[0]} DOFs ({method})")

@@ -17,6 +17,8 @@ try:  # Python >= 3.11
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
+from .solvers import DIRECT_BACKENDS, pardiso_available
+
 EDGES = ("left", "right", "bottom", "top")
 SUPPORT_KINDS = ("simply_supported", "clamped", "free")
 LOAD_KINDS = ("pressure", "edge_moment", "edge_traction")
@@ -98,6 +100,7 @@ class Solver:
     method: str = "auto"
     rtol: float = 1e-8
     max_iterations: int | None = None
+    direct_backend: str = "auto"      # auto (PARDISO when installed, else SuperLU) | pardiso | superlu
 
 
 @dataclass(frozen=True)
@@ -151,7 +154,7 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
     "crack": ("start", "end"),
     "support": ("edge", "kind"),
     "load": ("kind", "value", "edge"),
-    "solver": ("method", "rtol", "max_iterations"),
+    "solver": ("method", "rtol", "max_iterations", "direct_backend"),
     "fracture": ("domains",),
 }
 _ARRAY_TABLES = ("crack", "support", "load")
@@ -342,7 +345,11 @@ def scene_from_dict(data: dict[str, Any]) -> Scene:
     maxit = sv.get("max_iterations")
     if maxit is not None:
         maxit = int(_number(sv, "max_iterations", "solver", positive=True, integer=True))
-    solver = Solver(method=method, rtol=rtol, max_iterations=maxit)
+    backend = _choice(sv, "direct_backend", "solver", DIRECT_BACKENDS, default="auto")
+    if backend == "pardiso" and not pardiso_available():
+        raise SceneError("solver.direct_backend", 'pardiso is not installed (pip install "pd-implicit[fast]"), '
+                                                  'use "auto" or "superlu"')
+    solver = Solver(method=method, rtol=rtol, max_iterations=maxit, direct_backend=backend)
 
     fr = data.get("fracture", {})
     if "domains" in fr:

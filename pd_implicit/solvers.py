@@ -1,7 +1,10 @@
 """Linear solvers behind one small interface: ``solve(K, f, method, rtol, ...) -> SolveResult``.
 
 Backends
-    ``direct``  SciPy SuperLU (COLAMD ordering; measured faster here than the symmetric orderings);
+    ``direct``  MKL PARDISO's Cholesky through PyPardiso when it is installed (the optional extra
+                ``pd-implicit[fast]``), else SciPy's SuperLU (COLAMD ordering; measured faster here than its
+                symmetric orderings).  Measured on the seed's plate (160 x 160, 76,800 DOFs): PARDISO 5.9 s,
+                SuperLU 152 s (docs/performance.md);
     ``amg``     CG on K, preconditioned by one V-cycle of PyAMG smoothed aggregation built on a
                 cheaper operator ``P`` (the bond-only operator without the dilatation terms: a one-horizon
                 stencil with half the nonzeros, spectrally close to K), with the block's rigid modes as
@@ -21,8 +24,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-#: above this many DOFs ``auto`` prefers AMG to SuperLU
-AUTO_DIRECT_MAX_DOFS = 3_000
+#: above this many DOFs ``auto`` prefers AMG to the direct backend (measured crossovers, docs/performance.md)
+AUTO_DIRECT_MAX_DOFS = {"superlu": 3_000, "pardiso": 60_000}
 
 
 class SolverError(RuntimeError):
@@ -39,10 +42,14 @@ class SolveResult:
     seconds: float = 0.0
     residual_history: list = field(default_factory=list)
     notes: list = field(default_factory=list)
+    backend: str | None = None      # the direct backend (pardiso, superlu) when method == "direct"
 
     def summary(self) -> dict:
-        return {"method": self.method, "converged": bool(self.converged), "iterations": int(self.iterations),
-                "relative_residual": float(self.relative_residual)}
+        out = {"method": self.method, "converged": bool(self.converged), "iterations": int(self.iterations),
+               "relative_residual": float(self.relative_residual)}
+        if self.backend:
+            out["backend"] = self.backend
+        return out
 
 
 def relative_residual(K, u, f) -> float:
@@ -62,41 +69,144 @@ def available_memory_bytes() -> int:
     return 1 << 62
 
 
-def estimate_direct_bytes(K) -> float:
-    """Rough memory of a SuperLU factorization of K (values and indices of L + U).
+DIRECT_BACKENDS = ("auto", "pardiso", "superlu")
 
-    Empirical, from this package's out-of-plane operators with COLAMD ordering: nnz(L + U) ~ 1620 n
-    at n = 10,800 DOFs, growing like n^1.5 for these 2-D grids (a banded-like fill)."""
+
+def pardiso_available() -> bool:
+    """Whether the optional PARDISO backend (PyPardiso + MKL, ``pip install "pd-implicit[fast]"``) loads."""
+    try:
+        import pypardiso  # noqa: F401
+    except Exception:   # ImportError, or MKL's shared library failing to load (OSError)
+        return False
+    return True
+
+
+def resolve_direct_backend(backend: str = "auto") -> str:
+    """``auto`` -> ``pardiso`` when it is installed, else ``superlu``; an explicit name is checked."""
+    if backend not in DIRECT_BACKENDS:
+        raise ValueError(f"direct backend must be one of {DIRECT_BACKENDS}, got {backend!r}")
+    if backend == "auto":
+        return "pardiso" if pardiso_available() else "superlu"
+    if backend == "pardiso" and not pardiso_available():
+        raise SolverError('the PARDISO backend is not installed (pip install "pd-implicit[fast]")')
+    return backend
+
+
+def estimate_direct_bytes(K, backend: str = "superlu") -> float:
+    """Rough memory of a direct factorization of K, before any analysis.
+
+    Empirical, from this package's out-of-plane operators (2-D grids, 2-delta stencil):
+    SuperLU with COLAMD keeps nnz(L + U) ~ 1620 n at n = 10,800 DOFs, growing like n^1.5 (a banded-like
+    fill); PARDISO's Cholesky (nested dissection) took 217 MB / 1.06 GB / 5.31 GB at n = 19,200 / 76,800 /
+    307,200 (its own report after the analysis phase), i.e. ~ 217 MB (n / 19,200)^1.15.  PARDISO's exact
+    figure from the analysis is checked again before it factorizes."""
     n = K.shape[0]
+    if backend == "pardiso":
+        return 217e6 * (n / 19_200.0) ** 1.15 + 16.0 * K.nnz
     nnz_lu = 1620.0 * n * max(1.0, n / 10_800.0) ** 0.5
     return 12.0 * nnz_lu + 16.0 * K.nnz
 
 
-def solve_direct(K, f, rtol: float, *, check_memory: bool = True) -> SolveResult:
+def _refuse(n: int, need: float, have: float, backend: str):
+    raise SolverError(f"a direct ({backend}) factorization of {n:,} DOFs would need about {need / 2**30:.1f} GiB "
+                      f"(available {have / 2**30:.1f} GiB); use --solver amg or a coarser spacing")
+
+
+class _SuperLU:
+    name = "superlu"
+
+    def __init__(self, K):
+        try:
+            self._lu = spla.splu(sp.csc_matrix(K), permc_spec="COLAMD")
+        except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
+            raise SolverError(f"the stiffness matrix is singular ({exc})") from None
+
+    def solve(self, b):
+        return self._lu.solve(b)
+
+    def free(self):
+        self._lu = None
+
+
+class _Pardiso:
+    """MKL PARDISO through PyPardiso, as a symmetric positive definite Cholesky (mtype 2, upper triangle):
+    measured 2x faster and half the memory of its unsymmetric LU (mtype 11) on these operators.
+    Phases: analysis (11), the memory check on PARDISO's own report, factorization (22), solves (33)."""
+    name = "pardiso"
+
+    def __init__(self, K, max_bytes: float | None):
+        import pypardiso
+
+        self._s = s = pypardiso.PyPardisoSolver(mtype=2)
+        A = sp.triu(K, format="csr")
+        A.sort_indices()
+        if A.indptr.size and not np.all(np.diff(A.indptr)):
+            raise SolverError("the stiffness matrix is singular (a DOF has no stiffness at all)")
+        self._A = A
+        s._check_A(A)
+        zero = np.zeros((A.shape[0], 1), order="F")
+        try:
+            s.set_phase(11)
+            s._call_pardiso(A, zero)
+            kb = max(s.get_iparm(15), s.get_iparm(16) + s.get_iparm(17))
+            self.bytes = 1024.0 * kb
+            if max_bytes is not None and self.bytes > max_bytes:
+                self.free()
+                _refuse(A.shape[0], self.bytes, max_bytes / 0.7, "pardiso")
+            s.set_phase(22)
+            s._call_pardiso(A, zero)
+        except pypardiso.pardiso_wrapper.PyPardisoError as exc:
+            self.free()
+            code = getattr(exc, "value", None)
+            if code == -4:   # zero pivot
+                raise SolverError(f"the stiffness matrix is singular (PARDISO: {exc})") from None
+            if code == -2:   # not enough memory
+                raise SolverError(f"out of memory in the PARDISO factorization of {A.shape[0]:,} DOFs; "
+                                  "use --solver amg or a coarser spacing") from None
+            raise SolverError(f"PARDISO failed: {exc}") from None
+
+    def solve(self, b):
+        self._s.set_phase(33)
+        return self._s._call_pardiso(self._A, np.asfortranarray(np.asarray(b, dtype=float)[:, None])).ravel()
+
+    def free(self):
+        try:
+            self._s.free_memory(everything=True)
+        except Exception:  # pragma: no cover - MKL already gone at interpreter exit
+            pass
+
+
+def solve_direct(K, f, rtol: float, *, check_memory: bool = True, backend: str = "auto") -> SolveResult:
+    """Factorize K (``backend``: ``pardiso`` when installed, else SciPy's ``superlu``) and solve, with one
+    step of iterative refinement when the first solve misses rtol.  Refuses (SolverError) before it starts
+    when the factorization would not fit in 70 % of the available memory."""
     t0 = time.perf_counter()
+    name = resolve_direct_backend(backend)
+    n = K.shape[0]
+    have = available_memory_bytes()
     if check_memory:
-        need, have = estimate_direct_bytes(K), available_memory_bytes()
+        need = estimate_direct_bytes(K, name)
         if need > 0.7 * have:
-            raise SolverError(f"a direct factorization of {K.shape[0]:,} DOFs would need about {need / 2**30:.1f} GiB "
-                              f"(available {have / 2**30:.1f} GiB); use --solver amg or a coarser spacing")
+            _refuse(n, need, have, name)
     try:
-        lu = spla.splu(sp.csc_matrix(K), permc_spec="COLAMD")
-        u = lu.solve(f)
-    except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
-        raise SolverError(f"the stiffness matrix is singular ({exc})") from None
+        fac = _Pardiso(K, 0.7 * have if check_memory else None) if name == "pardiso" else _SuperLU(K)
+        u = fac.solve(f)
+        if not np.all(np.isfinite(u)):
+            raise SolverError("the stiffness matrix is singular (the direct solve produced non-finite values)")
+        rr = relative_residual(K, u, f)
+        its = 1
+        if rr > rtol:  # one step of iterative refinement with the same factors
+            u = u + fac.solve(f - K @ u)
+            rr = relative_residual(K, u, f)
+            its = 2
+        fac.free()
     except MemoryError:
-        raise SolverError(f"out of memory in the direct factorization of {K.shape[0]:,} DOFs; "
+        raise SolverError(f"out of memory in the direct factorization of {n:,} DOFs; "
                           "use --solver amg or a coarser spacing") from None
     if not np.all(np.isfinite(u)):
         raise SolverError("the stiffness matrix is singular (the direct solve produced non-finite values)")
-    rr = relative_residual(K, u, f)
-    its = 1
-    if rr > rtol:  # one step of iterative refinement with the same factors
-        u = u + lu.solve(f - K @ u)
-        rr = relative_residual(K, u, f)
-        its = 2
     return SolveResult(u=u, method="direct", converged=rr <= rtol, iterations=its,
-                       relative_residual=rr, seconds=time.perf_counter() - t0)
+                       relative_residual=rr, seconds=time.perf_counter() - t0, backend=name)
 
 
 def amg_hierarchy(A, B, *, blocksize: int = 1):
@@ -118,6 +228,8 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
     import pyamg
 
     t0 = time.perf_counter()
+    if callable(precond_operator):
+        precond_operator = precond_operator()
     ml = amg_hierarchy(K if precond_operator is None else precond_operator, B, blocksize=blocksize)
     M = ml.aspreconditioner(cycle="V")
     res: list = []
@@ -149,15 +261,19 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
 
 def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: int | None = None,
           blocksize: int = 1, precond_operator=None, adr_options: dict | None = None,
-          thin: bool = False) -> SolveResult:
+          thin: bool = False, direct_backend: str = "auto") -> SolveResult:
     """Solve ``K u = f`` with the named method (see module docstring).
 
-    ``auto``: direct up to :data:`AUTO_DIRECT_MAX_DOFS`; direct also for a ``thin`` block (h/dx < 1,
-    where AMG needs many more iterations and diverges below h/dx ~ 0.2, docs/stability.md) when the
-    factorization fits in memory; otherwise AMG, falling back to direct when AMG misses rtol and the
-    factorization fits."""
+    ``precond_operator``: the matrix AMG builds its hierarchy on, or a callable returning it (so that it
+    is only assembled when AMG runs).  ``direct_backend``: ``auto`` (PARDISO when installed, else SuperLU),
+    ``pardiso`` or ``superlu``.
+
+    ``auto``: direct up to :data:`AUTO_DIRECT_MAX_DOFS` of the backend; direct also for a ``thin`` block
+    (h/dx < 1, where AMG needs many more iterations and diverges below h/dx ~ 0.2, docs/stability.md); both
+    only when the factorization fits in memory; otherwise AMG, falling back to direct when AMG misses rtol
+    and the factorization fits."""
     if method == "direct":
-        return solve_direct(K, f, rtol)
+        return solve_direct(K, f, rtol, backend=direct_backend)
     if method == "amg":
         return solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize,
                          precond_operator=precond_operator)
@@ -166,10 +282,12 @@ def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: in
 
         return solve_adr(K, f, rtol, maxiter=maxiter, **(adr_options or {}))
     if method == "auto":
-        if K.shape[0] <= AUTO_DIRECT_MAX_DOFS:
-            return solve_direct(K, f, rtol)
-        if thin and estimate_direct_bytes(K) <= 0.7 * available_memory_bytes():
-            r = solve_direct(K, f, rtol)
+        backend = resolve_direct_backend(direct_backend)
+        fits = estimate_direct_bytes(K, backend) <= 0.7 * available_memory_bytes()
+        if fits and K.shape[0] <= AUTO_DIRECT_MAX_DOFS[backend]:
+            return solve_direct(K, f, rtol, backend=backend)
+        if fits and thin:
+            r = solve_direct(K, f, rtol, backend=backend)
             r.notes.append("auto: thin plate (h/dx < 1): direct solver chosen")
             return r
         r = solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize,
@@ -178,7 +296,7 @@ def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: in
             stall = (f"amg stalled at relative residual {r.relative_residual:.2e} after "
                      f"{r.iterations} iterations")
             try:
-                r2 = solve_direct(K, f, rtol)
+                r2 = solve_direct(K, f, rtol, backend=backend)
             except SolverError as exc:
                 r.notes.append(f"{stall}; no direct fallback: {exc}")
                 return r

@@ -127,6 +127,8 @@ BAD_SCENES = [
     ("spacing-array", sub(PRESSURE_SS, "spacing = 0.2", "spacing = [0.2]"), "discretization.spacing"),
     ("edge-not-string", sub(PRESSURE_SS, 'edge = "top"', "edge = 3"), "support[1].edge"),
     ("domain-bool", PRESSURE_SS + "\n[fracture]\ndomains = [[true, 6]]\n", "fracture.domains[0]"),
+    ("backend-unknown", sub(PRESSURE_SS, 'method = "direct"', 'method = "direct"\ndirect_backend = "mumps"'),
+     "solver.direct_backend"),
 ]
 
 
@@ -277,3 +279,21 @@ def test_in_plane_load_with_rollers_in_both_directions_is_valid():
     s = load_scene_text(text + SUPPORT.format(edge="left", kind="simply_supported")
                         + SUPPORT.format(edge="bottom", kind="simply_supported"))
     assert s.blocks == ("in_plane",)
+
+
+def test_pardiso_requested_but_not_installed_exits_2(tmp_path, capsys, monkeypatch):
+    import pd_implicit.scene as scene_mod
+
+    monkeypatch.setattr(scene_mod, "pardiso_available", lambda: False)
+    text = sub(PRESSURE_SS, 'method = "direct"', 'method = "direct"\ndirect_backend = "pardiso"')
+    code, _out, err = run_cli(["solve", write_scene(tmp_path, text), "-q"], capsys)
+    assert_input_error(code, err, "solver.direct_backend")
+    assert "not installed" in err
+    # "superlu" is always there, and is what the summary then reports
+    text = sub(PRESSURE_SS, 'method = "direct"', 'method = "direct"\ndirect_backend = "superlu"')
+    code, _out, err = run_cli(["solve", write_scene(tmp_path, text), "-q", "--json", str(tmp_path / "s.json")],
+                              capsys)
+    import json
+
+    assert code == 0, err
+    assert json.loads((tmp_path / "s.json").read_text())["solver"]["backend"] == "superlu"

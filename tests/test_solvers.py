@@ -30,6 +30,17 @@ def sys40():
     return system()
 
 
+BACKENDS = [pytest.param("superlu"),
+            pytest.param("pardiso", marks=pytest.mark.skipif(not solvers.pardiso_available(),
+                                                             reason="PyPardiso not installed"))]
+
+
+@pytest.fixture
+def small_direct_limit(monkeypatch):
+    """auto's size threshold below the 4,800-DOF test systems, so that they exercise the AMG branch."""
+    monkeypatch.setattr(solvers, "AUTO_DIRECT_MAX_DOFS", {"superlu": 1000, "pardiso": 1000})
+
+
 def test_amg_matches_direct_and_converges_fast(sys40):
     g, K, Kp, f = sys40
     rd = solvers.solve(K, f, "direct", 1e-10)
@@ -66,12 +77,12 @@ def test_kirchhoff_modes_are_low_energy_and_rigid_modes_null():
     assert np.allclose(ratio, 1000.0, rtol=1e-6), ratio   # (0.1 / 0.01)^3: pure bending
 
 
-def test_auto_falls_back_to_direct_when_amg_stalls(sys40):
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_auto_falls_back_to_direct_when_amg_stalls(sys40, small_direct_limit, backend):
     g, K, Kp, f = sys40
-    assert K.shape[0] > solvers.AUTO_DIRECT_MAX_DOFS
     r = solvers.solve(K, f, "auto", 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
-                      maxiter=1)
-    assert r.method == "direct" and r.converged
+                      maxiter=1, direct_backend=backend)
+    assert r.method == "direct" and r.converged and r.backend == backend
     assert any("fell back to direct" in n for n in r.notes)
 
 
@@ -82,34 +93,68 @@ def test_amg_cap_reports_not_converged(sys40):
     assert not r.converged and r.relative_residual > 1e-12
 
 
-def test_direct_refuses_when_memory_would_not_suffice(sys40, monkeypatch):
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_direct_refuses_when_memory_would_not_suffice(sys40, monkeypatch, backend):
     g, K, Kp, f = sys40
     monkeypatch.setattr(solvers, "available_memory_bytes", lambda: 10 * 2**20)   # pretend 10 MiB
-    with pytest.raises(solvers.SolverError, match="would need about"):
-        solvers.solve(K, f, "direct", 1e-8)
-    # auto: AMG stalls (cap 1) and the refused fallback is reported, not attempted
+    with pytest.raises(solvers.SolverError, match=f"direct \\({backend}\\) factorization .* would need about"):
+        solvers.solve(K, f, "direct", 1e-8, direct_backend=backend)
+    # auto: the factorization does not fit, so AMG runs; it stalls (cap 1) and the refused fallback is
+    # reported, not attempted
     r = solvers.solve(K, f, "auto", 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
-                      maxiter=1)
-    assert not r.converged and any("no direct fallback" in n for n in r.notes)
+                      maxiter=1, direct_backend=backend)
+    assert r.method == "amg" and not r.converged and any("no direct fallback" in n for n in r.notes)
 
 
-def test_direct_singular_is_an_error():
+@pytest.mark.skipif(not solvers.pardiso_available(), reason="PyPardiso not installed")
+def test_pardiso_checks_its_own_memory_report_after_the_analysis(sys40, monkeypatch):
+    # The rough estimate passes, then PARDISO's analysis reports the real need: a budget just below it
+    # must refuse before the numerical factorization.
+    g, K, Kp, f = sys40
+    fac = solvers._Pardiso(K, None)
+    need = fac.bytes
+    fac.free()
+    assert 0.2 * solvers.estimate_direct_bytes(K, "pardiso") < need < 5 * solvers.estimate_direct_bytes(K, "pardiso")
+    with pytest.raises(solvers.SolverError, match="would need about"):
+        solvers._Pardiso(K, 0.9 * need)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_direct_backends_agree_and_report_themselves(sys40, backend):
+    # Independent computation: SuperLU and PARDISO factorize the same K; each solution's true residual
+    # is below rtol, and the two agree to what that residual implies (condition number ~ 1e4 here).
+    g, K, Kp, f = sys40
+    r = solvers.solve(K, f, "direct", 1e-10, direct_backend=backend)
+    ref = solvers.solve(K, f, "direct", 1e-10, direct_backend="superlu")
+    assert r.converged and r.backend == backend and r.summary()["backend"] == backend
+    assert np.abs(r.u - ref.u).max() < 1e-8 * np.abs(ref.u).max()
+
+
+def test_auto_backend_falls_back_to_superlu_without_pardiso(monkeypatch):
+    monkeypatch.setattr(solvers, "pardiso_available", lambda: False)
+    assert solvers.resolve_direct_backend("auto") == "superlu"
+    with pytest.raises(solvers.SolverError, match="not installed"):
+        solvers.resolve_direct_backend("pardiso")
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_direct_singular_is_an_error(backend):
     import scipy.sparse as sp
 
     K = sp.csr_matrix(np.array([[1.0, 1.0], [1.0, 1.0]]))
     with pytest.raises(solvers.SolverError, match="singular"):
-        solvers.solve_direct(K, np.array([1.0, 0.0]), 1e-8, check_memory=False)
+        solvers.solve_direct(K, np.array([1.0, 0.0]), 1e-8, check_memory=False, backend=backend)
 
 
-def test_auto_prefers_direct_for_thin_plates():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_auto_prefers_direct_for_thin_plates(small_direct_limit, backend):
     # thin = h < dx: AMG degrades there (docs/stability.md), so auto factorizes when it fits in memory
     g, K, Kp, f = system(n=40, h=0.01)    # dx = 0.05, h/dx = 0.2
-    assert K.shape[0] > solvers.AUTO_DIRECT_MAX_DOFS
     r = solvers.solve(K, f, "auto", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
-                      thin=True)
+                      thin=True, direct_backend=backend)
     assert r.method == "direct" and any("thin plate" in n for n in r.notes)
     r = solvers.solve(K, f, "auto", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
-                      thin=False, maxiter=5)
+                      thin=False, maxiter=5, direct_backend=backend)
     assert r.method in ("amg", "direct") and not any("thin plate" in n for n in r.notes)
 
 

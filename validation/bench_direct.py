@@ -1,0 +1,103 @@
+"""Direct backends against AMG on the same assembled out-of-plane systems, in one run.
+
+The seed's central crack (2a/W = 0.3, 2 x 2 mm, pressure, simply supported top and bottom), the whole
+plate (no symmetry reduction), for a thick plate (h = 0.5 mm, W/2h = 2) and a thin one (h = dx/2).
+Per grid and thickness, each method solves the same K u = f to rtol:
+
+* ``superlu``   SciPy SuperLU, COLAMD (skipped above ``--superlu-max`` DOFs: 152 s at 76,800 DOFs);
+* ``pardiso``   MKL PARDISO's Cholesky (PyPardiso, the optional extra ``pd-implicit[fast]``);
+* ``amg``       CG + smoothed aggregation built on the bond-only operator (its assembly included).
+
+Memory: PARDISO's own report after its analysis, SuperLU's nnz(L + U) x 12 bytes; AMG's is the
+hierarchy's matrices (bytes of data + indices).  Prints a Markdown table, a row per solve, as it goes.
+
+    python -m validation.bench_direct [--grids 80 160 320] [--superlu-max 20000] [--rtol 1e-8]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+
+import numpy as np
+
+from pd_implicit import solvers
+from pd_implicit.correction import surface_factors
+from pd_implicit.discretization import build_grid
+from pd_implicit.loads import load_vector, near_nullspace
+from pd_implicit.material import PDConstants
+from pd_implicit.operator import assemble
+from pd_implicit.scene import load_scene_text
+from pd_implicit.scenes import central_crack
+
+
+def _hierarchy_bytes(ml) -> float:
+    tot = 0.0
+    for lev in ml.levels:
+        for name in ("A", "P", "R"):
+            M = getattr(lev, name, None)
+            if M is not None and hasattr(M, "data"):
+                tot += M.data.nbytes + M.indices.nbytes + M.indptr.nbytes
+    return tot
+
+
+def one(n: int, h: float, rtol: float, superlu_max: int):
+    dx = 2.0 / n
+    scene = load_scene_text(central_crack(spacing=dx, thickness=h))
+    g = build_grid(scene)
+    fac, mu, _ = surface_factors(g)
+    consts = PDConstants.of(1e6, 0.3, h, g.delta)
+    K = assemble(g, consts, fac, mu, "out_of_plane")
+    f = load_vector(scene, g, "out_of_plane")
+    B = near_nullspace(g, "out_of_plane")
+    rows = []
+    methods = ["pardiso", "amg"] if solvers.pardiso_available() else ["amg"]
+    if K.shape[0] <= superlu_max:
+        methods.insert(0, "superlu")
+    for m in methods:
+        t = time.perf_counter()
+        mem = float("nan")
+        if m == "amg":
+            Kp = assemble(g, consts, fac, mu, "out_of_plane", dilatation=False)
+            r = solvers.solve_amg(K, f, rtol, B=B, blocksize=3, precond_operator=Kp, maxiter=1000)
+            mem = _hierarchy_bytes(solvers.amg_hierarchy(Kp, B, blocksize=3))
+        else:
+            r = solvers.solve_direct(K, f, rtol, backend=m)
+            if m == "pardiso":
+                p = solvers._Pardiso(K, None)
+                mem = p.bytes
+                p.free()
+            else:
+                import scipy.sparse as sp
+                import scipy.sparse.linalg as spla
+
+                lu = spla.splu(sp.csc_matrix(K), permc_spec="COLAMD")
+                mem = 12.0 * (lu.L.nnz + lu.U.nnz)
+        dt = time.perf_counter() - t if m != "pardiso" and m != "superlu" else r.seconds
+        rows.append((m, dt, r.iterations, r.relative_residual, r.converged, mem))
+    return K.shape[0], rows
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--grids", type=int, nargs="+", default=[80, 160, 320])
+    ap.add_argument("--superlu-max", type=int, default=20_000)
+    ap.add_argument("--rtol", type=float, default=1e-8)
+    args = ap.parse_args(argv)
+    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
+          f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; load average {os.getloadavg()[0]:.1f}")
+    print("| grid | h/dx | DOFs | method | time s | iterations | rel. residual | converged | memory MB | vs fastest |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for n in args.grids:
+        for h in (0.5, 0.5 * 2.0 / n):
+            dofs, rows = one(n, h, args.rtol, args.superlu_max)
+            best = min(r[1] for r in rows if r[4]) if any(r[4] for r in rows) else float("nan")
+            for m, dt, its, rr, conv, mem in rows:
+                print(f"| {n} x {n} | {h * n / 2.0:g} | {dofs:,} | {m} | {dt:.2f} | {its} | {rr:.1e} | "
+                      f"{'yes' if conv else '**no**'} | {mem / 2**20:,.0f} | {dt / best:.2f} |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
