@@ -182,7 +182,7 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
     u = v - R @ np.linalg.lstsq(R, v, rcond=None)[0]   # K R = 0: the residual does not change
     res.relative_residual = relative_residual(K, u, f)
     res.u = u
-    res.converged = bool(res.converged and res.relative_residual <= rtol)
+    res.converged = bool(res.converged and res.relative_residual <= max(rtol, res.tolerance or rtol))
     res.notes.append("unsupported plate under a self-equilibrated load: rigid-body modes removed "
                      "(the solution is L2-orthogonal to them)")
     return BlockSolution(block, K, f, res, rigid_modes_removed=True)

@@ -25,7 +25,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 #: above this many DOFs ``auto`` prefers AMG to the direct backend (measured crossovers, docs/performance.md)
-AUTO_DIRECT_MAX_DOFS = {"superlu": 3_000, "pardiso": 60_000}
+AUTO_DIRECT_MAX_DOFS = {"superlu": 3_000, "pardiso": 80_000}
 
 
 class SolverError(RuntimeError):
@@ -43,6 +43,7 @@ class SolveResult:
     residual_history: list = field(default_factory=list)
     notes: list = field(default_factory=list)
     backend: str | None = None      # the direct backend (pardiso, superlu) when method == "direct"
+    tolerance: float | None = None  # the tolerance applied: rtol, or the rounding floor when that is higher
 
     def summary(self) -> dict:
         out = {"method": self.method, "converged": bool(self.converged), "iterations": int(self.iterations),
@@ -58,6 +59,15 @@ def relative_residual(K, u, f) -> float:
     return float(r / nf) if nf > 0 else float(r)
 
 
+def rounding_floor(K, u, f) -> float:
+    """The smallest relative residual that double precision can certify for ``u``:
+    ``4 eps || |K| |u| || / ||f||`` (the rounding error of evaluating ``f - K u`` itself).  Thin plates
+    (h/dx < 1) reach 1e-8 here: measured 2.9e-9 / 4.5e-8 / 2.3e-7 for 80 x 80 at h/dx = 0.5, 160 x 160 at
+    0.5 and 80 x 80 at 0.05 (the direct residuals ended at 1.2e-9, 1.9e-8, 9.2e-8)."""
+    nf = np.linalg.norm(f) or 1.0
+    return float(4.0 * np.finfo(float).eps * np.linalg.norm(abs(K) @ np.abs(u)) / nf)
+
+
 def available_memory_bytes() -> int:
     try:
         with open("/proc/meminfo") as fh:
@@ -70,6 +80,8 @@ def available_memory_bytes() -> int:
 
 
 DIRECT_BACKENDS = ("auto", "pardiso", "superlu")
+#: most steps of iterative refinement after a direct solve
+MAX_REFINEMENT_STEPS = 4
 
 
 def pardiso_available() -> bool:
@@ -177,8 +189,8 @@ class _Pardiso:
 
 
 def solve_direct(K, f, rtol: float, *, check_memory: bool = True, backend: str = "auto") -> SolveResult:
-    """Factorize K (``backend``: ``pardiso`` when installed, else SciPy's ``superlu``) and solve, with one
-    step of iterative refinement when the first solve misses rtol.  Refuses (SolverError) before it starts
+    """Factorize K (``backend``: ``pardiso`` when installed, else SciPy's ``superlu``) and solve, with up to
+    :data:`MAX_REFINEMENT_STEPS` steps of iterative refinement while the solve misses rtol.  Refuses (SolverError) before it starts
     when the factorization would not fit in 70 % of the available memory."""
     t0 = time.perf_counter()
     name = resolve_direct_backend(backend)
@@ -195,18 +207,35 @@ def solve_direct(K, f, rtol: float, *, check_memory: bool = True, backend: str =
             raise SolverError("the stiffness matrix is singular (the direct solve produced non-finite values)")
         rr = relative_residual(K, u, f)
         its = 1
-        if rr > rtol:  # one step of iterative refinement with the same factors
-            u = u + fac.solve(f - K @ u)
-            rr = relative_residual(K, u, f)
-            its = 2
+        # iterative refinement with the same factors while it helps: thin plates (h/dx < 1) have condition
+        # numbers ~ (delta/h)^2 times a thick plate's, and one step was measured to miss 1e-8 by 2x at
+        # 160 x 160, h/dx = 0.5 (validation/bench_direct.py)
+        while rr > rtol and its <= MAX_REFINEMENT_STEPS:
+            cand = u + fac.solve(f - K @ u)
+            rc = relative_residual(K, cand, f)
+            its += 1
+            if not rc < rr:
+                break
+            progress = rc / rr
+            u, rr = cand, rc
+            if progress > 0.5:   # stagnating: more steps would not reach rtol
+                break
         fac.free()
     except MemoryError:
         raise SolverError(f"out of memory in the direct factorization of {n:,} DOFs; "
                           "use --solver amg or a coarser spacing") from None
     if not np.all(np.isfinite(u)):
         raise SolverError("the stiffness matrix is singular (the direct solve produced non-finite values)")
-    return SolveResult(u=u, method="direct", converged=rr <= rtol, iterations=its,
-                       relative_residual=rr, seconds=time.perf_counter() - t0, backend=name)
+    res = SolveResult(u=u, method="direct", converged=rr <= rtol, iterations=its,
+                      relative_residual=rr, seconds=time.perf_counter() - t0, backend=name, tolerance=rtol)
+    if rr > rtol:
+        floor = rounding_floor(K, u, f)
+        if rr <= floor:
+            # the residual cannot be certified below its own rounding error: accept at the floor, say so
+            res.converged, res.tolerance = True, floor
+            res.notes.append(f"rtol {rtol:.1e} is below this system's rounding floor {floor:.1e} "
+                             "(4 eps |K||u| / |f|, thin plates are ill-conditioned): accepted at the floor")
+    return res
 
 
 def amg_hierarchy(A, B, *, blocksize: int = 1):

@@ -208,3 +208,28 @@ def test_cg_drift_is_corrected_not_restarted():
     assert r.relative_residual == pytest.approx(solvers.relative_residual(K, r.u, f), rel=1e-12)
     assert r.relative_residual < 3.4e-10                  # no worse than the first CG (3.3e-10)
     assert r.converged == (r.relative_residual <= 1e-10)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_direct_accepts_a_thin_plate_at_its_rounding_floor_and_says_so(backend):
+    # h/dx = 0.05: the relative residual cannot be certified below 4 eps || |K||u| || / ||f|| (measured
+    # 2.3e-7 at 80 x 80); asking for 1e-12 ends at the floor, accepted with a note, never silently.
+    g, K, Kp, f = system(n=40, h=0.0025)
+    r = solvers.solve(K, f, "direct", 1e-12, direct_backend=backend)
+    floor = 4 * np.finfo(float).eps * np.linalg.norm(abs(K) @ np.abs(r.u)) / np.linalg.norm(f)
+    assert r.relative_residual > 1e-12                       # rtol itself is out of reach
+    assert r.converged and r.tolerance == pytest.approx(floor, rel=1e-12)
+    assert r.relative_residual <= floor
+    assert any("rounding floor" in n for n in r.notes)
+    # a thick plate reaches the rtol asked for, and no floor is invoked
+    g, K, Kp, f = system(n=16)
+    r = solvers.solve(K, f, "direct", 1e-12, direct_backend=backend)
+    assert r.converged and r.relative_residual <= 1e-12 and r.tolerance == 1e-12 and not r.notes
+
+
+def test_amg_accepts_a_lazily_built_preconditioner_operator(sys40):
+    g, K, Kp, f = sys40
+    B = near_nullspace(g, "out_of_plane")
+    a = solvers.solve(K, f, "amg", 1e-10, B=B, blocksize=3, precond_operator=Kp)
+    b = solvers.solve(K, f, "amg", 1e-10, B=B, blocksize=3, precond_operator=lambda: Kp)
+    assert a.iterations == b.iterations and np.array_equal(a.u, b.u)

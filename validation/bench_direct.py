@@ -42,7 +42,10 @@ def _hierarchy_bytes(ml) -> float:
     return tot
 
 
-def one(n: int, h: float, rtol: float, superlu_max: int):
+METHODS = ["superlu", "pardiso", "amg"]
+
+
+def one(n: int, h: float, rtol: float, superlu_max: int, maxiter: int):
     dx = 2.0 / n
     scene = load_scene_text(central_crack(spacing=dx, thickness=h))
     g = build_grid(scene)
@@ -52,18 +55,19 @@ def one(n: int, h: float, rtol: float, superlu_max: int):
     f = load_vector(scene, g, "out_of_plane")
     B = near_nullspace(g, "out_of_plane")
     rows = []
-    methods = ["pardiso", "amg"] if solvers.pardiso_available() else ["amg"]
-    if K.shape[0] <= superlu_max:
-        methods.insert(0, "superlu")
+    methods = [m for m in METHODS if (m != "pardiso" or solvers.pardiso_available())
+               and (m != "superlu" or K.shape[0] <= superlu_max)]
     for m in methods:
         t = time.perf_counter()
         mem = float("nan")
         if m == "amg":
             Kp = assemble(g, consts, fac, mu, "out_of_plane", dilatation=False)
-            r = solvers.solve_amg(K, f, rtol, B=B, blocksize=3, precond_operator=Kp, maxiter=1000)
+            r = solvers.solve_amg(K, f, rtol, B=B, blocksize=3, precond_operator=Kp, maxiter=maxiter)
+            dt = time.perf_counter() - t          # the bond-only assembly + AMG setup + CG
             mem = _hierarchy_bytes(solvers.amg_hierarchy(Kp, B, blocksize=3))
         else:
             r = solvers.solve_direct(K, f, rtol, backend=m)
+            dt = r.seconds                        # analysis + factorization + solve (+ refinement)
             if m == "pardiso":
                 p = solvers._Pardiso(K, None)
                 mem = p.bytes
@@ -74,7 +78,6 @@ def one(n: int, h: float, rtol: float, superlu_max: int):
 
                 lu = spla.splu(sp.csc_matrix(K), permc_spec="COLAMD")
                 mem = 12.0 * (lu.L.nnz + lu.U.nnz)
-        dt = time.perf_counter() - t if m != "pardiso" and m != "superlu" else r.seconds
         rows.append((m, dt, r.iterations, r.relative_residual, r.converged, mem))
     return K.shape[0], rows
 
@@ -84,14 +87,20 @@ def main(argv=None) -> int:
     ap.add_argument("--grids", type=int, nargs="+", default=[80, 160, 320])
     ap.add_argument("--superlu-max", type=int, default=20_000)
     ap.add_argument("--rtol", type=float, default=1e-8)
+    ap.add_argument("--maxiter", type=int, default=300, help="CG iteration cap")
+    ap.add_argument("--thick-only", action="store_true", help="skip the thin plate (h = dx/2)")
+    ap.add_argument("--thin-only", action="store_true", help="skip the thick plate (h = 0.5)")
+    ap.add_argument("--methods", nargs="+", choices=METHODS, default=METHODS)
     args = ap.parse_args(argv)
+    METHODS[:] = args.methods
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
           f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; load average {os.getloadavg()[0]:.1f}")
     print("| grid | h/dx | DOFs | method | time s | iterations | rel. residual | converged | memory MB | vs fastest |")
     print("|---|---|---|---|---|---|---|---|---|---|")
+    one(16, 0.5, args.rtol, args.superlu_max, args.maxiter)   # warm-up: Numba kernels, MKL loaded, PyAMG imported
     for n in args.grids:
-        for h in (0.5, 0.5 * 2.0 / n):
-            dofs, rows = one(n, h, args.rtol, args.superlu_max)
+        for h in (0.5,) if args.thick_only else (0.5 * 2.0 / n,) if args.thin_only else (0.5, 0.5 * 2.0 / n):
+            dofs, rows = one(n, h, args.rtol, args.superlu_max, args.maxiter)
             best = min(r[1] for r in rows if r[4]) if any(r[4] for r in rows) else float("nan")
             for m, dt, its, rr, conv, mem in rows:
                 print(f"| {n} x {n} | {h * n / 2.0:g} | {dofs:,} | {m} | {dt:.2f} | {its} | {rr:.1e} | "
