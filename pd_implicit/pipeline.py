@@ -242,8 +242,9 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
     notes = []
     if "out_of_plane" in blocks and scene.plate.thickness < THIN_WARNING * scene.discretization.spacing:
         notes.append(f"thin plate: h/dx = {scene.plate.thickness / scene.discretization.spacing:.3g} < "
-                     f"{THIN_WARNING:g}; below h/dx ~ 1 the PD Mindlin discretization is not reliable (measured: "
-                     "K1 of the wrong sign at h/dx <= 0.2, docs/stability.md): use a spacing <= h")
+                     f"{THIN_WARNING:g}; below h/dx ~ 0.5 the PD Mindlin discretization is not reliable (measured "
+                     "against the model's own energy release rate: EDI K1 within 0.5 % for h/dx >= 1, 1-2 % at "
+                     "0.5, 30 % to a wrong sign at 0.2-0.05; docs/stability.md): use a spacing <= h")
     if planes:
         u = sym.expand(full, grid, u)
         notes.append(f"symmetry: solved the {sym.describe(planes)}, {grid.n_real} of {full.n_real} points; "

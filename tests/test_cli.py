@@ -237,7 +237,8 @@ def test_bench_rejects_bad_grid(capsys):
 
 def test_thin_plate_warning(tmp_path, capsys):
     # h/dx = 0.05 / 0.2 = 0.25 < pipeline.THIN_WARNING = 0.5: the summary and stderr say the PD Mindlin
-    # discretization is not reliable there (docs/stability.md: K1 of the wrong sign at h/dx <= 0.2)
+    # discretization is not reliable there (validation/thin_plates.py: the EDI K1 misses the model's own
+    # energy release rate by 30 % at h/dx = 0.2 on 40 x 40, and has the wrong sign at 0.1)
     code, cap, _, js = solve(tmp_path, capsys, PRESSURE_SS.replace("thickness = 0.5", "thickness = 0.05"))
     assert code in (0, 3)
     assert any(n.startswith("thin plate") for n in read_json(js)["notes"])

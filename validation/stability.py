@@ -4,11 +4,14 @@ The seed's central crack (2a/W = 0.3, 2 x 2 mm, pressure, simply supported top a
 grid, for h/dx from 20 down to 0.05, solved on the quarter plate (the symmetry reduction) by every
 method on the same assembled system:
 
-* ``direct``  SciPy SuperLU;
+* ``pardiso`` MKL PARDISO's Cholesky (when installed; the K1 reference then);
+* ``superlu`` SciPy SuperLU;
 * ``amg``     CG + smoothed aggregation on the bond-only operator, rigid + Kirchhoff near-nullspace;
 * ``adr``     adaptive dynamic relaxation with the matrix-free force, capped by wall time.
 
-K1 (domain 4-10, tip (0.3, 0)) is compared with the direct solve's.  Also one near-cut ligament case
+K1 (domain 4-10, tip (0.3, 0)) is compared with the first direct solve's.  Whether that K1 is right is a
+question of the model, not of the solver: ``validation/thin_plates.py`` checks it against the discrete
+model's energy release rate.  Also one near-cut ligament case
 (2a/W = 0.95) with each method.  Prints a Markdown table (one row per run, flushed as it comes).
 
     python -m validation.stability [--n 80] [--adr-seconds 60] [--rtol 1e-8]
@@ -29,8 +32,11 @@ from pd_implicit.operator import assemble
 from pd_implicit.pipeline import Result, check_held
 from pd_implicit.scene import load_scene_text
 from pd_implicit.scenes import central_crack
-from pd_implicit.solvers import SolverError, solve
+from pd_implicit.solvers import SolverError, pardiso_available, solve
 from pd_implicit.symmetry import detect, expand
+
+
+METHODS = ["superlu", "amg", "adr"]   # the first is the K1 reference
 
 
 def one_case(n: int, h: float, ratio: float, methods, rtol: float, adr_seconds: float):
@@ -57,7 +63,9 @@ def one_case(n: int, h: float, ratio: float, methods, rtol: float, adr_seconds: 
                 r = solve_adr(K, f, rtol, operator=MatrixFreeOperator(grid, consts, fac, mu, "out_of_plane"),
                               progress=False, time_limit=adr_seconds)
             else:
-                r = solve(K, f, method, rtol, B=B, blocksize=3, precond_operator=Kp, maxiter=1000)
+                direct = method in ("pardiso", "superlu")
+                r = solve(K, f, "direct" if direct else method, rtol, B=B, blocksize=3, precond_operator=Kp,
+                          maxiter=1000, direct_backend=method if direct else "auto")
         except SolverError as exc:
             rows.append((method, False, 0, time.perf_counter() - t, float("nan"), None, str(exc)))
             continue
@@ -76,17 +84,18 @@ def main(argv=None):
     ap.add_argument("--n", type=int, default=80, help="points per side of the whole plate")
     ap.add_argument("--adr-seconds", type=float, default=60.0)
     ap.add_argument("--rtol", type=float, default=1e-8)
-    ap.add_argument("--ratios", type=float, nargs="+", default=[20, 5, 1, 0.2, 0.05], help="h/dx values")
+    ap.add_argument("--ratios", type=float, nargs="+", default=[20, 5, 1, 0.5, 0.2, 0.1, 0.05], help="h/dx values")
     args = ap.parse_args(argv)
+    METHODS[:] = (["pardiso"] if pardiso_available() else []) + ["superlu", "amg", "adr"]
     dx = 2.0 / args.n
     print(f"grid {args.n} x {args.n} (dx = {dx:g} mm), quarter plate, rtol {args.rtol:g}, ADR capped at "
           f"{args.adr_seconds:g} s\n")
-    print("| case | h/dx | DOFs | method | converged | iterations | time s | rel. residual | K1 | K1 vs direct |")
+    print(f"| case | h/dx | DOFs | method | converged | iterations | time s | rel. residual | K1 | K1 vs {METHODS[0]} |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     cases = [(f"2a/W = 0.3", r * dx, 0.3) for r in args.ratios] + [("2a/W = 0.95 (near-cut ligament)", 20 * dx, 0.95)]
     for label, h, ratio in cases:
-        dofs, rows = one_case(args.n, h, ratio, ("direct", "amg", "adr"), args.rtol, args.adr_seconds)
-        ref = next((r[5] for r in rows if r[0] == "direct"), None)
+        dofs, rows = one_case(args.n, h, ratio, METHODS, args.rtol, args.adr_seconds)
+        ref = rows[0][5]
         for method, ok, its, wall, rr, k1, notes in rows:
             err = abs(k1 / ref - 1) if (k1 is not None and ref not in (None, 0) and np.isfinite(k1)) else float("nan")
             k1s = f"{k1:.6g}" if k1 is not None and np.isfinite(k1) else "-"
