@@ -91,7 +91,11 @@ degrees and does not rise by more than 5 % between neighbouring angles (the open
 falls as the crack turns towards the bending direction). One exact value: with nu = 0 the uncracked field
 (M_yy only) already leaves a crack along y (phi = 90 degrees) traction-free, so J(90) = 0; the check allows
 1 % of J(0) for discretisation and domain error. At h/a = 0.1 the plate is h = 0.05 mm against
-dx = 0.04 mm (h/dx = 1.25), the thinnest case of the suite.
+dx = 0.04 mm (h/dx = 1.25), the thinnest case of the suite. Rerun on 2026-12-14 after the shear force of
+the EDI was changed to the bonds' own shear strains (docs/fracture.md, step 2): F1 at h/a = 0.1 / 0.2 / 0.3
+went from 0.568 / 0.658 / 0.678 (point-wise grad w + phi) to 0.660 / 0.672 / 0.683; from h/a = 1 up the
+values agree to 0.02 %. The other cases have h/dx >= 12 and were not rerun (there the two measures
+differ by under 0.3 %, docs/stability.md).
 """),
     ("In-plane mode I: centre and edge crack in tension", ["tension-centre", "tension-edge"], """
 A free plate W = 2, L = 4 (L/W = 2), h = 0.1, E = 1e6, nu = 0.3, pulled by a uniform stress s = 1 on its
