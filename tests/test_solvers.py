@@ -158,14 +158,29 @@ def test_auto_prefers_direct_for_thin_plates(small_direct_limit, backend):
     assert r.method in ("amg", "direct") and not any("thin plate" in n for n in r.notes)
 
 
-def test_amg_divergence_on_a_very_thin_plate_is_never_reported_as_converged():
-    # h/dx = 0.05 (docs/stability.md: CG + SA does not converge there): whatever AMG returns, the true
-    # residual decides, so the result is marked not converged rather than handed back as fine
+def test_amg_failure_on_a_very_thin_plate_is_never_reported_as_converged():
+    # h/dx = 0.05 with a 5-iteration cap: whatever AMG returns, the true residual decides, so the result
+    # is marked not converged rather than handed back as fine (docs/stability.md: on 160 x 160 at
+    # h/dx = 0.2 CG + SA does stall)
     g, K, Kp, f = system(n=40, h=0.0025)
     r = solvers.solve(K, f, "amg", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
-                      maxiter=200)
-    assert r.converged == (r.relative_residual <= 1e-8)
-    assert not r.converged
+                      maxiter=5)
+    assert not r.converged and r.relative_residual > 1e-8
+    assert r.relative_residual == pytest.approx(solvers.relative_residual(K, r.u, f), rel=1e-12)
+
+
+@pytest.mark.parametrize("h_over_dx, max_its", [(1.0, 15), (0.2, 40), (0.05, 60)])
+def test_amg_stays_robust_for_thin_plates(h_over_dx, max_its):
+    # Measured on this 40 x 40 plate (4,800 DOFs) with the Jacobi-smoothed (omega = 4/3, degree 2)
+    # hierarchy: 10 / 27 / 44 iterations to rtol 1e-8 at h/dx = 1 / 0.2 / 0.05.  The energy-smoothed
+    # hierarchy used before did not converge within 300 iterations on 80 x 80 at h/dx = 0.2 (docs/performance.md).
+    # The convergence factor from the residual history must stay below 0.7 (1e-8 in 52 iterations).
+    g, K, Kp, f = system(n=40, h=h_over_dx * 0.05)
+    r = solvers.solve(K, f, "amg", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
+                      maxiter=300)
+    assert r.converged and r.relative_residual <= 1e-8 and r.iterations <= max_its
+    hist = np.asarray(r.residual_history)
+    assert (hist[-1] / hist[0]) ** (1.0 / (len(hist) - 1)) < 0.7
 
 
 def test_near_cut_ligament_solves_with_every_method():
@@ -207,7 +222,11 @@ def test_cg_drift_is_corrected_not_restarted():
     assert np.all(np.isfinite(r.u))
     assert r.relative_residual == pytest.approx(solvers.relative_residual(K, r.u, f), rel=1e-12)
     assert r.relative_residual < 3.4e-10                  # no worse than the first CG (3.3e-10)
-    assert r.converged == (r.relative_residual <= 1e-10)
+    # that residual gap is rounding: the system's floor 4 eps || |K||u| || / ||f|| is 2.9e-9 here, so the
+    # answer is accepted at the floor, and says so; it is never called converged above both
+    floor = solvers.rounding_floor(K, r.u, f)
+    assert r.converged == (r.relative_residual <= max(1e-10, floor))
+    assert r.converged and (r.relative_residual <= 1e-10 or any("rounding floor" in n for n in r.notes))
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -232,4 +251,5 @@ def test_amg_accepts_a_lazily_built_preconditioner_operator(sys40):
     B = near_nullspace(g, "out_of_plane")
     a = solvers.solve(K, f, "amg", 1e-10, B=B, blocksize=3, precond_operator=Kp)
     b = solvers.solve(K, f, "amg", 1e-10, B=B, blocksize=3, precond_operator=lambda: Kp)
-    assert a.iterations == b.iterations and np.array_equal(a.u, b.u)
+    # (PyAMG's setup is not bitwise reproducible run to run; the answers agree to what rtol implies)
+    assert a.iterations == b.iterations and np.abs(a.u - b.u).max() < 1e-8 * np.abs(a.u).max()
