@@ -149,6 +149,7 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
     Bn = near_nullspace(grid, block)
     kw = dict(B=Bn, maxiter=scene.solver.max_iterations, blocksize=nc, precond_operator=precond_operator,
               direct_backend=scene.solver.direct_backend,
+              h_over_dx=scene.plate.thickness / scene.discretization.spacing,
               thin=block == "out_of_plane" and scene.plate.thickness < scene.discretization.spacing)
     if not np.any(f):
         # the loads of this block cancel point by point (e.g. +M and -M on one edge): u = 0 exactly

@@ -238,32 +238,46 @@ def solve_direct(K, f, rtol: float, *, check_memory: bool = True, backend: str =
     return res
 
 
-def amg_hierarchy(A, B, *, blocksize: int = 1):
+#: prolongation smoothing of the SA hierarchy below this h/dx: Jacobi (robust for thin plates), else energy
+#: minimization (faster for thick ones).  Measured (docs/performance.md): on thin plates Jacobi (omega 4/3,
+#: two sweeps) converges where energy smoothing stalls (80 x 80 quarter, h/dx = 0.2: 25 iterations against
+#: > 300; 160 x 160, h/dx = 0.5: 16 against > 300) and halves the iterations at h/dx = 1 (9 against 17); on
+#: thick plates it is slower (320 x 320, h/dx = 80: 16 iterations, 31.5 s against 12, 22.2 s).
+JACOBI_SMOOTHING_BELOW = 2.0
+PROLONGATION_SMOOTHING = {
+    "energy": ("energy", {"krylov": "cg", "maxiter": 2}),
+    "jacobi": ("jacobi", {"omega": 4.0 / 3.0, "degree": 2}),
+}
+
+
+def amg_smoothing_for(h_over_dx: float | None) -> str:
+    """``jacobi`` for thin plates (h/dx < :data:`JACOBI_SMOOTHING_BELOW`) and when h/dx is unknown, else ``energy``."""
+    return "energy" if h_over_dx is not None and h_over_dx >= JACOBI_SMOOTHING_BELOW else "jacobi"
+
+
+def amg_hierarchy(A, B, *, blocksize: int = 1, smoothing: str = "jacobi"):
     import pyamg
 
     if blocksize > 1 and A.shape[0] % blocksize == 0:
         A = sp.bsr_matrix(A, blocksize=(blocksize, blocksize))
     return pyamg.smoothed_aggregation_solver(
         A, B=B, symmetry="hermitian", strength="symmetric",
-        # Jacobi prolongation smoothing, omega = 4/3, two sweeps: measured on the thin seed plates (quarter,
-        # rtol 1e-8, 300-iteration cap) it converges where energy minimization (cg, 2 its) stalls:
-        # 80 x 80 at h/dx = 0.2 / 0.1: 25 / 32 iterations against > 300 / > 300; 160 x 160 at h/dx = 0.5:
-        # 16 against > 300; thick plates unchanged (8-9 iterations at h/dx = 20-40).
-        smooth=("jacobi", {"omega": 4.0 / 3.0, "degree": 2}),
+        smooth=PROLONGATION_SMOOTHING[smoothing],
         presmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
         postsmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
         max_coarse=500, coarse_solver="splu")
 
 
 def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: int = 1,
-              precond_operator=None) -> SolveResult:
+              precond_operator=None, h_over_dx: float | None = None) -> SolveResult:
     """CG on K preconditioned by an SA V-cycle built on ``precond_operator`` (default K itself)."""
     import pyamg
 
     t0 = time.perf_counter()
     if callable(precond_operator):
         precond_operator = precond_operator()
-    ml = amg_hierarchy(K if precond_operator is None else precond_operator, B, blocksize=blocksize)
+    ml = amg_hierarchy(K if precond_operator is None else precond_operator, B, blocksize=blocksize,
+                       smoothing=amg_smoothing_for(h_over_dx))
     M = ml.aspreconditioner(cycle="V")
     res: list = []
     maxiter = maxiter or 1000
@@ -302,11 +316,12 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
 
 def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: int | None = None,
           blocksize: int = 1, precond_operator=None, adr_options: dict | None = None,
-          thin: bool = False, direct_backend: str = "auto") -> SolveResult:
+          thin: bool = False, direct_backend: str = "auto", h_over_dx: float | None = None) -> SolveResult:
     """Solve ``K u = f`` with the named method (see module docstring).
 
     ``precond_operator``: the matrix AMG builds its hierarchy on, or a callable returning it (so that it
-    is only assembled when AMG runs).  ``direct_backend``: ``auto`` (PARDISO when installed, else SuperLU),
+    is only assembled when AMG runs).  ``h_over_dx`` picks AMG's prolongation smoothing
+    (:func:`amg_smoothing_for`).  ``direct_backend``: ``auto`` (PARDISO when installed, else SuperLU),
     ``pardiso`` or ``superlu``.
 
     ``auto``: direct up to :data:`AUTO_DIRECT_MAX_DOFS` of the backend; direct also for a ``thin`` block
@@ -317,7 +332,7 @@ def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: in
         return solve_direct(K, f, rtol, backend=direct_backend)
     if method == "amg":
         return solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize,
-                         precond_operator=precond_operator)
+                         precond_operator=precond_operator, h_over_dx=h_over_dx)
     if method == "adr":
         from .adr import solve_adr
 
@@ -332,7 +347,7 @@ def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: in
             r.notes.append("auto: thin plate (h/dx < 1): direct solver chosen")
             return r
         r = solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize,
-                      precond_operator=precond_operator)
+                      precond_operator=precond_operator, h_over_dx=h_over_dx)
         if not r.converged:
             stall = (f"amg stalled at relative residual {r.relative_residual:.2e} after "
                      f"{r.iterations} iterations")

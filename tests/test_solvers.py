@@ -253,3 +253,15 @@ def test_amg_accepts_a_lazily_built_preconditioner_operator(sys40):
     b = solvers.solve(K, f, "amg", 1e-10, B=B, blocksize=3, precond_operator=lambda: Kp)
     # (PyAMG's setup is not bitwise reproducible run to run; the answers agree to what rtol implies)
     assert a.iterations == b.iterations and np.abs(a.u - b.u).max() < 1e-8 * np.abs(a.u).max()
+
+
+def test_prolongation_smoothing_follows_thickness(sys40):
+    # energy smoothing for h/dx >= 2 (faster on thick plates), Jacobi below and when h/dx is unknown
+    assert solvers.amg_smoothing_for(10.0) == "energy" and solvers.amg_smoothing_for(2.0) == "energy"
+    assert solvers.amg_smoothing_for(1.0) == "jacobi" and solvers.amg_smoothing_for(None) == "jacobi"
+    # both hierarchies converge fast on the thick 40 x 40 plate (h/dx = 10; measured 7 iterations with Jacobi)
+    g, K, Kp, f = sys40
+    for hd in (10.0, None):
+        r = solvers.solve(K, f, "amg", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3,
+                          precond_operator=Kp, h_over_dx=hd)
+        assert r.converged and r.iterations <= 12

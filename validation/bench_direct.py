@@ -62,9 +62,10 @@ def one(n: int, h: float, rtol: float, superlu_max: int, maxiter: int):
         mem = float("nan")
         if m == "amg":
             Kp = assemble(g, consts, fac, mu, "out_of_plane", dilatation=False)
-            r = solvers.solve_amg(K, f, rtol, B=B, blocksize=3, precond_operator=Kp, maxiter=maxiter)
+            r = solvers.solve_amg(K, f, rtol, B=B, blocksize=3, precond_operator=Kp, maxiter=maxiter, h_over_dx=h / dx)
             dt = time.perf_counter() - t          # the bond-only assembly + AMG setup + CG
-            mem = _hierarchy_bytes(solvers.amg_hierarchy(Kp, B, blocksize=3))
+            mem = _hierarchy_bytes(solvers.amg_hierarchy(Kp, B, blocksize=3,
+                                                         smoothing=solvers.amg_smoothing_for(h / dx)))
         else:
             r = solvers.solve_direct(K, f, rtol, backend=m)
             dt = r.seconds                        # analysis + factorization + solve (+ refinement)

@@ -68,7 +68,9 @@ def run_method(s, method, rtol, adr_seconds):
         r = solve_adr(s["K"], s["f"], rtol, progress=False, time_limit=adr_seconds,
                       operator=MatrixFreeOperator(s["grid"], s["consts"], s["fac"], s["mu"], "out_of_plane"))
     else:
-        r = solve(s["K"], s["f"], method, rtol, B=s["B"], blocksize=3, precond_operator=s["Kp"])
+        sc = s["scene"]
+        r = solve(s["K"], s["f"], method, rtol, B=s["B"], blocksize=3, precond_operator=s["Kp"],
+                  h_over_dx=sc.plate.thickness / sc.discretization.spacing)
     return r, time.perf_counter() - t
 
 

@@ -65,7 +65,7 @@ def one_case(n: int, h: float, ratio: float, methods, rtol: float, adr_seconds: 
             else:
                 direct = method in ("pardiso", "superlu")
                 r = solve(K, f, "direct" if direct else method, rtol, B=B, blocksize=3, precond_operator=Kp,
-                          maxiter=1000, direct_backend=method if direct else "auto")
+                          maxiter=1000, direct_backend=method if direct else "auto", h_over_dx=h / dx)
         except SolverError as exc:
             rows.append((method, False, 0, time.perf_counter() - t, float("nan"), None, str(exc)))
             continue

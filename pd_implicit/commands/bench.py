@@ -76,7 +76,7 @@ def run(args) -> int:
             # the same setup as the pipeline: SA on the bond-only operator, rigid + Kirchhoff modes
             Kp = assemble(g, consts, fac, mu, "out_of_plane", dilatation=False) if args.solver != "direct" else None
             r = solve(K, f, args.solver, args.rtol, B=near_nullspace(g, "out_of_plane"), blocksize=3,
-                      precond_operator=Kp)
+                      precond_operator=Kp, h_over_dx=args.thickness / g.dx, thin=args.thickness < g.dx)
             t_sol, its, rr = time.perf_counter() - t, r.iterations, r.relative_residual
         print(f"{n:>4}x{n:<3} {g.n_real:>9,} {K.shape[0]:>9,} {K.nnz:>11,} {t_disc:>13.2f} {t_asm:>11.2f} "
               f"{t_sol:>8.2f} {its:>6} {rr:>9.1e} {_rss_mb():>8.0f}", flush=True)
