@@ -127,7 +127,7 @@ def _refuse(n: int, need: float, have: float, backend: str):
 class _SuperLU:
     name = "superlu"
 
-    def __init__(self, K):
+    def __init__(self, K, max_bytes: float | None = None):   # the estimate was checked before
         try:
             self._lu = spla.splu(sp.csc_matrix(K), permc_spec="COLAMD")
         except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
@@ -188,6 +188,13 @@ class _Pardiso:
             pass
 
 
+#: The direct backends: a class per name with ``__init__(K, max_bytes)`` (factorize, or raise SolverError
+#: when the factorization would exceed ``max_bytes``), ``solve(b)`` and ``free()``; a new backend (a
+#: distributed one, say) is one more class here, a name in DIRECT_BACKENDS and a branch in
+#: :func:`estimate_direct_bytes` and :func:`resolve_direct_backend`.
+DIRECT_FACTORIZATIONS = {"superlu": _SuperLU, "pardiso": _Pardiso}
+
+
 def solve_direct(K, f, rtol: float, *, check_memory: bool = True, backend: str = "auto") -> SolveResult:
     """Factorize K (``backend``: ``pardiso`` when installed, else SciPy's ``superlu``) and solve, with up to
     :data:`MAX_REFINEMENT_STEPS` steps of iterative refinement while the solve misses rtol.  Refuses (SolverError) before it starts
@@ -201,7 +208,7 @@ def solve_direct(K, f, rtol: float, *, check_memory: bool = True, backend: str =
         if need > 0.7 * have:
             _refuse(n, need, have, name)
     try:
-        fac = _Pardiso(K, 0.7 * have if check_memory else None) if name == "pardiso" else _SuperLU(K)
+        fac = DIRECT_FACTORIZATIONS[name](K, 0.7 * have if check_memory else None)
         u = fac.solve(f)
         if not np.all(np.isfinite(u)):
             raise SolverError("the stiffness matrix is singular (the direct solve produced non-finite values)")

@@ -1,4 +1,4 @@
-"""Speed against accuracy: F1 error against solve time for direct, AMG and ADR (issue 5).
+"""Speed against accuracy: F1 error against solve time for direct (PARDISO, SuperLU), AMG and ADR (issue 5).
 
 The seed's central crack, 2a/W = 0.3, W/2h = 2 and 10, quarter plate (the symmetry reduction, the
 same for every method), spacings 0.05 ... 0.0125 mm and several tolerances. F1 = K1 / (p0 (W/2)^2
@@ -30,7 +30,7 @@ from pd_implicit.operator import assemble
 from pd_implicit.pipeline import Result
 from pd_implicit.scene import load_scene_text
 from pd_implicit.scenes import central_crack
-from pd_implicit.solvers import solve
+from pd_implicit.solvers import pardiso_available, solve
 from pd_implicit.symmetry import detect, expand
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -69,8 +69,10 @@ def run_method(s, method, rtol, adr_seconds):
                       operator=MatrixFreeOperator(s["grid"], s["consts"], s["fac"], s["mu"], "out_of_plane"))
     else:
         sc = s["scene"]
-        r = solve(s["K"], s["f"], method, rtol, B=s["B"], blocksize=3, precond_operator=s["Kp"],
-                  h_over_dx=sc.plate.thickness / sc.discretization.spacing)
+        direct = method in ("pardiso", "superlu")
+        r = solve(s["K"], s["f"], "direct" if direct else method, rtol, B=s["B"], blocksize=3,
+                  precond_operator=s["Kp"], h_over_dx=sc.plate.thickness / sc.discretization.spacing,
+                  direct_backend=method if direct else "auto")
     return r, time.perf_counter() - t
 
 
@@ -96,7 +98,9 @@ def main(argv=None):
             s = system(dx, h)
             plan = [("amg", r) for r in (1e-4, 1e-6, 1e-8)] + [("adr", r) for r in (1e-3, 1e-4, 1e-6)]
             if s["K"].shape[0] <= 20_000:
-                plan.insert(0, ("direct", 1e-8))
+                plan.insert(0, ("superlu", 1e-8))
+            if pardiso_available():
+                plan.insert(0, ("pardiso", 1e-8))
             for method, rtol in plan:
                 r, wall = run_method(s, method, rtol, args.adr_seconds)
                 f1 = f1_of(s, r.u)
@@ -121,10 +125,10 @@ def plot(rows, path):
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
-    marker = {"direct": "s", "amg": "o", "adr": "^"}
+    marker = {"pardiso": "D", "superlu": "s", "amg": "o", "adr": "^"}
     colors = {0.05: "tab:blue", 0.025: "tab:orange", 0.0125: "tab:green", 0.00625: "tab:red"}
     for ax, ratio in zip(axes, sorted({r[0] for r in rows})):
-        for method in ("direct", "amg", "adr"):
+        for method in ("pardiso", "superlu", "amg", "adr"):
             for dx in sorted({r[1] for r in rows}, reverse=True):
                 sel = [r for r in rows if r[0] == ratio and r[1] == dx and r[2] == method]
                 if not sel:
