@@ -25,7 +25,11 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 #: above this many DOFs ``auto`` prefers AMG to the direct backend (measured crossovers, docs/performance.md)
-AUTO_DIRECT_MAX_DOFS = {"superlu": 3_000, "pardiso": 80_000}
+#: PARDISO ties with AMG on thick plates up to 76,800 DOFs in bench_direct (1.03-1.12x) but loses on the
+#: symmetry-reduced plates the pipeline solves (4,800-19,200 DOFs: 1.4-2.7x, docs/stability.md and the
+#: speed-accuracy study; 76,800: 7.1 s against 4.3 s end to end), so thick plates go to AMG above 3,000
+#: DOFs with either backend; thin ones (h/dx < 1) to the direct solver whenever it fits.
+AUTO_DIRECT_MAX_DOFS = {"superlu": 3_000, "pardiso": 3_000}
 
 
 class SolverError(RuntimeError):
