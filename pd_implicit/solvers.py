@@ -72,6 +72,18 @@ def rounding_floor(K, u, f) -> float:
     return float(4.0 * np.finfo(float).eps * np.linalg.norm(abs(K) @ np.abs(u)) / nf)
 
 
+def _accept_at_floor(res: SolveResult, K, f, rtol: float) -> SolveResult:
+    """A residual cannot be certified below its own rounding error: a result that misses rtol but lies
+    under :func:`rounding_floor` is accepted there, with a note naming both."""
+    if res.relative_residual > rtol:
+        floor = rounding_floor(K, res.u, f)
+        if res.relative_residual <= floor:
+            res.converged, res.tolerance = True, floor
+            res.notes.append(f"rtol {rtol:.1e} is below this system's rounding floor {floor:.1e} "
+                             "(4 eps |K||u| / |f|, thin plates are ill-conditioned): accepted at the floor")
+    return res
+
+
 def available_memory_bytes() -> int:
     try:
         with open("/proc/meminfo") as fh:
@@ -239,14 +251,7 @@ def solve_direct(K, f, rtol: float, *, check_memory: bool = True, backend: str =
         raise SolverError("the stiffness matrix is singular (the direct solve produced non-finite values)")
     res = SolveResult(u=u, method="direct", converged=rr <= rtol, iterations=its,
                       relative_residual=rr, seconds=time.perf_counter() - t0, backend=name, tolerance=rtol)
-    if rr > rtol:
-        floor = rounding_floor(K, u, f)
-        if rr <= floor:
-            # the residual cannot be certified below its own rounding error: accept at the floor, say so
-            res.converged, res.tolerance = True, floor
-            res.notes.append(f"rtol {rtol:.1e} is below this system's rounding floor {floor:.1e} "
-                             "(4 eps |K||u| / |f|, thin plates are ill-conditioned): accepted at the floor")
-    return res
+    return _accept_at_floor(res, K, f, rtol)
 
 
 #: prolongation smoothing of the SA hierarchy below this h/dx: Jacobi (robust for thin plates), else energy
@@ -316,13 +321,7 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
     out = SolveResult(u=u, method="amg", converged=conv, iterations=max(len(res) - 1, 0),
                       relative_residual=rr, seconds=time.perf_counter() - t0,
                       residual_history=[float(r / nf) for r in res], tolerance=rtol)
-    if finite and not conv:
-        floor = rounding_floor(K, u, f)
-        if rr <= floor:
-            out.converged, out.tolerance = True, floor
-            out.notes.append(f"rtol {rtol:.1e} is below this system's rounding floor {floor:.1e} "
-                             "(4 eps |K||u| / |f|, thin plates are ill-conditioned): accepted at the floor")
-    return out
+    return _accept_at_floor(out, K, f, rtol) if finite else out
 
 
 def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: int | None = None,
