@@ -276,8 +276,14 @@ def amg_hierarchy(A, B, *, blocksize: int = 1, smoothing: str = "jacobi"):
 
     if blocksize > 1 and A.shape[0] % blocksize == 0:
         A = sp.bsr_matrix(A, blocksize=(blocksize, blocksize))
+    # PyAMG by default first "improves" every near-nullspace vector by 4 symmetric block Gauss-Seidel
+    # sweeps.  Ours are exact (rigid modes) or already low-energy (Kirchhoff modes): on thick plates that
+    # step was 1.2-2.5 s of a 2.8-3.5 s setup at 76,800 DOFs and bought 13 instead of 16 iterations, so it is
+    # skipped there; on thin plates it is what makes the hierarchy converge (80 x 80 quarter, h/dx = 0.2:
+    # 25 iterations with it, a stall without), so it stays (docs/performance.md).
+    extra = {"improve_candidates": None} if smoothing == "energy" else {}
     return pyamg.smoothed_aggregation_solver(
-        A, B=B, symmetry="hermitian", strength="symmetric",
+        A, B=B, symmetry="hermitian", strength="symmetric", **extra,
         smooth=PROLONGATION_SMOOTHING[smoothing],
         presmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
         postsmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
