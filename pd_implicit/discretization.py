@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from .geometry import clip_params
 from .scene import Scene, layer_depth
 
 #: component order of the 5 DOFs at a point
@@ -238,22 +239,11 @@ def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
 def clip_segment(seg, box):
     """The part of segment (x0, y0, x1, y1) inside the closed box (xmin, xmax, ymin, ymax), or None."""
     x0, y0, x1, y1 = seg
-    xmin, xmax, ymin, ymax = box
-    t0, t1 = 0.0, 1.0
-    dx, dy = x1 - x0, y1 - y0
-    for pk, qk in ((-dx, x0 - xmin), (dx, xmax - x0), (-dy, y0 - ymin), (dy, ymax - y0)):
-        if pk == 0.0:
-            if qk < 0.0:
-                return None
-        else:
-            t = qk / pk
-            if pk < 0:
-                t0 = max(t0, t)
-            else:
-                t1 = min(t1, t)
-    if t0 > t1:
+    t = clip_params(x0, y0, x1, y1, *box)
+    if t is None:
         return None
-    return (x0 + t0 * dx, y0 + t0 * dy, x0 + t1 * dx, y0 + t1 * dy)
+    dx, dy = x1 - x0, y1 - y0
+    return (x0 + t[0] * dx, y0 + t[0] * dy, x0 + t[1] * dx, y0 + t[1] * dy)
 
 
 def mirrored_cracks(cracks: np.ndarray, box, layered: dict) -> np.ndarray:

@@ -40,6 +40,7 @@ import os
 import numpy as np
 
 from .discretization import COMPONENTS
+from .geometry import clip_params
 from .scene import SceneError
 
 #: file suffix -> meshio format name
@@ -87,25 +88,14 @@ def cut_mask(p: np.ndarray, q: np.ndarray, cracks: np.ndarray, tol: float) -> np
 
 
 def clip_segments(cracks: np.ndarray, xmin: float, xmax: float, ymin: float, ymax: float):
-    """Clip segments (n, 4) to a rectangle (Liang-Barsky).  Returns (segments (m, 4), index (m,))."""
+    """Clip segments (n, 4) to a rectangle (Liang-Barsky), dropping those that only touch it.
+    Returns (segments (m, 4), index (m,))."""
     out, idx = [], []
     for k, (x0, y0, x1, y1) in enumerate(np.asarray(cracks, dtype=float).reshape(-1, 4)):
-        dx, dy = x1 - x0, y1 - y0
-        t0, t1 = 0.0, 1.0
-        ok = True
-        for pk, qk in ((-dx, x0 - xmin), (dx, xmax - x0), (-dy, y0 - ymin), (dy, ymax - y0)):
-            if pk == 0.0:
-                if qk < 0.0:
-                    ok = False
-                    break
-                continue
-            r = qk / pk
-            if pk < 0.0:
-                t0 = max(t0, r)
-            else:
-                t1 = min(t1, r)
-        if ok and t0 < t1:
-            out.append([x0 + t0 * dx, y0 + t0 * dy, x0 + t1 * dx, y0 + t1 * dy])
+        t = clip_params(x0, y0, x1, y1, xmin, xmax, ymin, ymax)
+        if t is not None and t[0] < t[1]:
+            dx, dy = x1 - x0, y1 - y0
+            out.append([x0 + t[0] * dx, y0 + t[0] * dy, x0 + t[1] * dx, y0 + t[1] * dy])
             idx.append(k)
     return np.array(out, dtype=float).reshape(-1, 4), np.array(idx, dtype=np.int64)
 

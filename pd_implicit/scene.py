@@ -17,6 +17,7 @@ try:  # Python >= 3.11
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
+from .geometry import clip_params
 from .solvers import DIRECT_BACKENDS, pardiso_available
 
 EDGES = ("left", "right", "bottom", "top")
@@ -213,20 +214,8 @@ def _choice(tbl: dict, key: str, where: str, choices, default=None) -> str:
 
 def _segment_hits_box(p, q, hw, hl) -> bool:
     """Does the closed segment p-q meet the open rectangle (-hw, hw) x (-hl, hl)?"""
-    # Liang-Barsky clipping against the open box.
-    t0, t1 = 0.0, 1.0
-    dx, dy = q[0] - p[0], q[1] - p[1]
-    for pk, qk in ((-dx, p[0] + hw), (dx, hw - p[0]), (-dy, p[1] + hl), (dy, hl - p[1])):
-        if pk == 0.0:
-            if qk <= 0.0:
-                return False
-        else:
-            t = qk / pk
-            if pk < 0:
-                t0 = max(t0, t)
-            else:
-                t1 = min(t1, t)
-    return t0 < t1
+    t = clip_params(p[0], p[1], q[0], q[1], -hw, hw, -hl, hl, open_box=True)
+    return t is not None and t[0] < t[1]
 
 
 def scene_from_dict(data: dict[str, Any]) -> Scene:

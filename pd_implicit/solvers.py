@@ -48,6 +48,7 @@ class SolveResult:
     notes: list = field(default_factory=list)
     backend: str | None = None      # the direct backend (pardiso, superlu) when method == "direct"
     tolerance: float | None = None  # the tolerance applied: rtol, or the rounding floor when that is higher
+    factor_bytes: float | None = None  # a direct solve's factor memory (PARDISO's report; SuperLU's L + U)
 
     def summary(self) -> dict:
         out = {"method": self.method, "converged": bool(self.converged), "iterations": int(self.iterations),
@@ -148,6 +149,7 @@ class _SuperLU:
             self._lu = spla.splu(sp.csc_matrix(K), permc_spec="COLAMD")
         except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
             raise SolverError(f"the stiffness matrix is singular ({exc})") from None
+        self.bytes = 12.0 * (self._lu.L.nnz + self._lu.U.nnz)   # values (8 B) + row indices (4 B)
 
     def solve(self, b):
         return self._lu.solve(b)
@@ -205,7 +207,8 @@ class _Pardiso:
 
 
 #: The direct backends: a class per name with ``__init__(K, max_bytes)`` (factorize, or raise SolverError
-#: when the factorization would exceed ``max_bytes``), ``solve(b)`` and ``free()``; a new backend (a
+#: when the factorization would exceed ``max_bytes``), a ``bytes`` attribute (the factors' memory),
+#: ``solve(b)`` and ``free()``; a new backend (a
 #: distributed one, say) is one more class here, a name in DIRECT_BACKENDS and a branch in
 #: :func:`estimate_direct_bytes` and :func:`resolve_direct_backend`.
 DIRECT_FACTORIZATIONS = {"superlu": _SuperLU, "pardiso": _Pardiso}
@@ -247,10 +250,11 @@ def solve_direct(K, f, rtol: float, *, check_memory: bool = True, backend: str =
     except MemoryError:
         raise SolverError(f"out of memory in the direct factorization of {n:,} DOFs; "
                           "use --solver amg or a coarser spacing") from None
-    if not np.all(np.isfinite(u)):
-        raise SolverError("the stiffness matrix is singular (the direct solve produced non-finite values)")
+    # (u is finite here: the first solve was checked, and a refinement step is only kept when its
+    # residual is smaller, which a non-finite one never is)
     res = SolveResult(u=u, method="direct", converged=rr <= rtol, iterations=its,
-                      relative_residual=rr, seconds=time.perf_counter() - t0, backend=name, tolerance=rtol)
+                      relative_residual=rr, seconds=time.perf_counter() - t0, backend=name, tolerance=rtol,
+                      factor_bytes=fac.bytes)
     return _accept_at_floor(res, K, f, rtol)
 
 

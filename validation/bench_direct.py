@@ -42,10 +42,10 @@ def _hierarchy_bytes(ml) -> float:
     return tot
 
 
-METHODS = ["superlu", "pardiso", "amg"]
+METHODS = ("superlu", "pardiso", "amg")
 
 
-def one(n: int, h: float, rtol: float, superlu_max: int, maxiter: int):
+def one(n: int, h: float, rtol: float, superlu_max: int, maxiter: int, methods=METHODS):
     dx = 2.0 / n
     scene = load_scene_text(central_crack(spacing=dx, thickness=h))
     g = build_grid(scene)
@@ -55,7 +55,7 @@ def one(n: int, h: float, rtol: float, superlu_max: int, maxiter: int):
     f = load_vector(scene, g, "out_of_plane")
     B = near_nullspace(g, "out_of_plane")
     rows = []
-    methods = [m for m in METHODS if (m != "pardiso" or solvers.pardiso_available())
+    methods = [m for m in methods if (m != "pardiso" or solvers.pardiso_available())
                and (m != "superlu" or K.shape[0] <= superlu_max)]
     for m in methods:
         t = time.perf_counter()
@@ -69,16 +69,7 @@ def one(n: int, h: float, rtol: float, superlu_max: int, maxiter: int):
         else:
             r = solvers.solve_direct(K, f, rtol, backend=m)
             dt = r.seconds                        # analysis + factorization + solve (+ refinement)
-            if m == "pardiso":
-                p = solvers._Pardiso(K, None)
-                mem = p.bytes
-                p.free()
-            else:
-                import scipy.sparse as sp
-                import scipy.sparse.linalg as spla
-
-                lu = spla.splu(sp.csc_matrix(K), permc_spec="COLAMD")
-                mem = 12.0 * (lu.L.nnz + lu.U.nnz)
+            mem = r.factor_bytes
         rows.append((m, dt, r.iterations, r.relative_residual, r.converged, mem))
     return K.shape[0], rows
 
@@ -91,9 +82,8 @@ def main(argv=None) -> int:
     ap.add_argument("--maxiter", type=int, default=300, help="CG iteration cap")
     ap.add_argument("--thick-only", action="store_true", help="skip the thin plate (h = dx/2)")
     ap.add_argument("--thin-only", action="store_true", help="skip the thick plate (h = 0.5)")
-    ap.add_argument("--methods", nargs="+", choices=METHODS, default=METHODS)
+    ap.add_argument("--methods", nargs="+", choices=METHODS, default=list(METHODS))
     args = ap.parse_args(argv)
-    METHODS[:] = args.methods
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
           f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; load average {os.getloadavg()[0]:.1f}")
     print("| grid | h/dx | DOFs | method | time s | iterations | rel. residual | converged | memory MB | vs fastest |")
@@ -101,7 +91,7 @@ def main(argv=None) -> int:
     one(16, 0.5, args.rtol, args.superlu_max, args.maxiter)   # warm-up: Numba kernels, MKL loaded, PyAMG imported
     for n in args.grids:
         for h in (0.5,) if args.thick_only else (0.5 * 2.0 / n,) if args.thin_only else (0.5, 0.5 * 2.0 / n):
-            dofs, rows = one(n, h, args.rtol, args.superlu_max, args.maxiter)
+            dofs, rows = one(n, h, args.rtol, args.superlu_max, args.maxiter, args.methods)
             best = min(r[1] for r in rows if r[4]) if any(r[4] for r in rows) else float("nan")
             for m, dt, its, rr, conv, mem in rows:
                 print(f"| {n} x {n} | {h * n / 2.0:g} | {dofs:,} | {m} | {dt:.2f} | {its} | {rr:.1e} | "

@@ -36,9 +36,6 @@ from pd_implicit.solvers import SolverError, pardiso_available, solve
 from pd_implicit.symmetry import detect, expand
 
 
-METHODS = ["superlu", "amg", "adr"]   # the first is the K1 reference
-
-
 def one_case(n: int, h: float, ratio: float, methods, rtol: float, adr_seconds: float):
     dx = 2.0 / n
     scene = load_scene_text(central_crack(spacing=dx, thickness=h, crack_ratio=ratio, domains=[(4, 10)]))
@@ -86,15 +83,15 @@ def main(argv=None):
     ap.add_argument("--rtol", type=float, default=1e-8)
     ap.add_argument("--ratios", type=float, nargs="+", default=[20, 5, 1, 0.5, 0.2, 0.1, 0.05], help="h/dx values")
     args = ap.parse_args(argv)
-    METHODS[:] = (["pardiso"] if pardiso_available() else []) + ["superlu", "amg", "adr"]
+    methods = (["pardiso"] if pardiso_available() else []) + ["superlu", "amg", "adr"]   # the first: K1 reference
     dx = 2.0 / args.n
     print(f"grid {args.n} x {args.n} (dx = {dx:g} mm), quarter plate, rtol {args.rtol:g}, ADR capped at "
           f"{args.adr_seconds:g} s\n")
-    print(f"| case | h/dx | DOFs | method | converged | iterations | time s | rel. residual | K1 | K1 vs {METHODS[0]} |")
+    print(f"| case | h/dx | DOFs | method | converged | iterations | time s | rel. residual | K1 | K1 vs {methods[0]} |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     cases = [(f"2a/W = 0.3", r * dx, 0.3) for r in args.ratios] + [("2a/W = 0.95 (near-cut ligament)", 20 * dx, 0.95)]
     for label, h, ratio in cases:
-        dofs, rows = one_case(args.n, h, ratio, METHODS, args.rtol, args.adr_seconds)
+        dofs, rows = one_case(args.n, h, ratio, methods, args.rtol, args.adr_seconds)
         ref = rows[0][5]
         for method, ok, its, wall, rr, k1, notes in rows:
             err = abs(k1 / ref - 1) if (k1 is not None and ref not in (None, 0) and np.isfinite(k1)) else float("nan")
