@@ -127,7 +127,7 @@ def _pin_dofs(grid: Grid, block: str) -> np.ndarray:
 
 
 def _matrix_free(scene: Scene, grid: Grid, block: str, consts=None, fac=None, mu=None):
-    """The matrix-free operator of a block for ADR (factors recomputed when not given)."""
+    """The matrix-free operator of a block for ADR and AMG (factors recomputed when not given)."""
     from .forces import MatrixFreeOperator
 
     if fac is None or mu is None:
@@ -157,6 +157,9 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
                           relative_residual=0.0, notes=[f"the {block.replace('_', '-')} loads cancel: zero solution"])
         return BlockSolution(block, K, f, res)
     mf = _matrix_free(scene, grid, block, consts, fac, mu) if method == "adr" else None
+    if method != "adr":
+        # AMG's CG and finest-level smoothing use the matrix-free K u (built only if AMG runs)
+        kw["operator"] = lambda: _matrix_free(scene, grid, block, consts, fac, mu)
     if not unsupported:
         if mf is not None:
             kw["adr_options"] = {"operator": mf, "snapshots": tuple(adr_snapshots)}
@@ -169,10 +172,12 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
     if precond_operator is not None:
         full_op = precond_operator
         kw["precond_operator"] = lambda: (full_op() if callable(full_op) else full_op)[keep][:, keep].tocsr()
-    if mf is not None:
-        from .forces import ReducedOperator
+    from .forces import ReducedOperator
 
+    if mf is not None:
         kw["adr_options"] = {"operator": ReducedOperator(mf, keep)}
+    else:
+        kw["operator"] = lambda: ReducedOperator(_matrix_free(scene, grid, block, consts, fac, mu), keep)
     # The pins carry a reaction of the order of the reduced system's residual in its softest
     # (rigid-like) modes, exactly the ones an iterative method resolves last: measured 6.4x rtol for
     # ADR on a free plate.  Iterative methods therefore solve the pinned system to rtol/20; the

@@ -5,10 +5,12 @@ Backends
                 ``pd-implicit[fast]``), else SciPy's SuperLU (COLAMD ordering; measured faster here than its
                 symmetric orderings).  Measured on the seed's plate (160 x 160, 76,800 DOFs): PARDISO 5.9 s,
                 SuperLU 152 s (docs/performance.md);
-    ``amg``     CG on K, preconditioned by one V-cycle of PyAMG smoothed aggregation built on a
-                cheaper operator ``P`` (the bond-only operator without the dilatation terms: a one-horizon
-                stencil with half the nonzeros, spectrally close to K), with the block's rigid modes as
-                near-nullspace;
+    ``amg``     CG on K, preconditioned by one smoothed-aggregation V-cycle whose hierarchy is built on
+                a cheaper operator (the bond-only operator without the dilatation terms: a one-horizon
+                stencil with half the nonzeros, spectrally close to K), with the block's rigid and
+                Kirchhoff modes as near-nullspace.  Engine ``pd-sa`` (default, :mod:`pd_implicit.multigrid`):
+                K u matrix-free for CG and the finest level's Chebyshev smoothing, PyAMG below;
+                ``pyamg-sa``: PyAMG's own V-cycle (block Gauss-Seidel on the bond-only operator);
     ``adr``     adaptive dynamic relaxation (:mod:`pd_implicit.adr`);
     ``auto``    direct for small systems, AMG above (falling back to direct when AMG stalls).
 
@@ -294,20 +296,71 @@ def amg_hierarchy(A, B, *, blocksize: int = 1, smoothing: str = "jacobi"):
         max_coarse=500, coarse_solver="splu")
 
 
-def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: int = 1,
-              precond_operator=None, h_over_dx: float | None = None) -> SolveResult:
-    """CG on K preconditioned by an SA V-cycle built on ``precond_operator`` (default K itself)."""
+#: AMG engines: ``pd-sa`` (:mod:`pd_implicit.multigrid`, matrix-free finest level) and ``pyamg-sa``
+#: (PyAMG's V-cycle, :func:`amg_hierarchy`)
+AMG_ENGINES = ("auto", "pd-sa", "pyamg-sa")
+
+
+def _amg_engine(K, Ap, B, blocksize: int, h_over_dx, operator, engine: str = "auto"):
+    """The preconditioner and the CG that uses it: ``(name, cg)`` with ``cg(rhs, tol, maxiter) ->
+    (x, absolute residual norms)``.
+
+    ``pd-sa`` (:mod:`pd_implicit.multigrid`, needs whole nodal blocks and B): Chebyshev smoothing with
+    K itself (matrix-free when ``operator`` is given), a Jacobi-smoothed prolongator built on ``Ap``.
+    ``pyamg-sa``: PyAMG's hierarchy and V-cycle on ``Ap`` (:func:`amg_hierarchy`; thin plates: Jacobi
+    degree 2 with candidate improvement, which they need, docs/stability.md)."""
     import pyamg
 
+    from . import multigrid
+
+    if engine not in AMG_ENGINES:
+        raise ValueError(f"unknown AMG engine {engine!r} (one of {', '.join(AMG_ENGINES)})")
+    whole_blocks = blocksize > 1 and K.shape[0] % blocksize == 0 and Ap.shape == K.shape
+    if engine == "auto":
+        # pd-sa at every thickness: faster than pyamg-sa from h/dx = 20 down to 0.05 on the seed's plate
+        # (160 x 160), and convergent where PyAMG's V-cycle stalls there (h/dx <= 0.5; docs/stability.md)
+        engine = "pd-sa"
+    if engine == "pd-sa" and B is not None and whole_blocks:
+        Kc = multigrid._csr(K)
+        Dinv = multigrid._block_diag_inv(Kc.indptr, Kc.indices, Kc.data, blocksize)
+        fine = operator if operator is not None else Kc
+        M = multigrid.build(fine, Ap, B, blocksize, Dinv=Dinv)
+        apply_K = multigrid.as_apply(fine)
+
+        def cg(rhs, tol, maxiter):
+            x, hist = multigrid.pcg(apply_K, rhs, M, tol, maxiter)
+            nr = float(np.linalg.norm(rhs))
+            return x, [h * nr for h in hist]
+
+        return "pd-sa" + (" (matrix-free)" if operator is not None else ""), cg
+    ml = amg_hierarchy(Ap, B, blocksize=blocksize, smoothing=amg_smoothing_for(h_over_dx))
+    M = ml.aspreconditioner(cycle="V")
+
+    def cg(rhs, tol, maxiter):
+        res: list = []
+        x, _info = pyamg.krylov.cg(K, rhs, M=M, tol=tol, criteria="rr", maxiter=maxiter, residuals=res)
+        return x, res
+
+    return "pyamg-sa", cg
+
+
+def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: int = 1,
+              precond_operator=None, h_over_dx: float | None = None, operator=None,
+              engine: str = "auto") -> SolveResult:
+    """CG on K preconditioned by an SA V-cycle whose hierarchy is built on ``precond_operator`` (default
+    K itself).  ``operator``: a matrix-free ``K u`` (or a callable returning one) used for CG's products
+    and the finest level's smoothing instead of the CSR product (3-4x faster on the seed's plate).
+    ``engine``: ``auto`` (= ``pd-sa``), ``pd-sa`` or ``pyamg-sa`` (see :func:`_amg_engine`);
+    ``pd-sa`` falls back to ``pyamg-sa`` when the blocks are not whole (pinned DOFs) or B is missing."""
     t0 = time.perf_counter()
     if callable(precond_operator):
         precond_operator = precond_operator()
-    ml = amg_hierarchy(K if precond_operator is None else precond_operator, B, blocksize=blocksize,
-                       smoothing=amg_smoothing_for(h_over_dx))
-    M = ml.aspreconditioner(cycle="V")
-    res: list = []
+    if callable(operator) and not hasattr(operator, "matvec"):
+        operator = operator()
+    Ap = K if precond_operator is None else precond_operator
+    engine, cg = _amg_engine(K, Ap, B, blocksize, h_over_dx, operator, engine)
     maxiter = maxiter or 1000
-    u, _info = pyamg.krylov.cg(K, f, M=M, tol=rtol, criteria="rr", maxiter=maxiter, residuals=res)
+    u, res = cg(f, rtol, maxiter)
     rr = relative_residual(K, u, f)
     # CG's recurrence residual can drift below rtol while the true one is still above it: solve for a
     # correction (K du = f - K u), at most twice.  (Restarting pyamg's cg with x0 = u was measured to
@@ -317,12 +370,10 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
         if rr <= rtol or len(res) - 1 >= maxiter or not np.all(np.isfinite(u)):
             break
         r = f - K @ u
-        more: list = []
-        du, _info = pyamg.krylov.cg(K, r, M=M, tol=min(0.5, 0.5 * rtol * nf / np.linalg.norm(r)), criteria="rr",
-                                    maxiter=maxiter - (len(res) - 1), residuals=more)
+        du, more = cg(r, min(0.5, 0.5 * rtol * nf / np.linalg.norm(r)), maxiter - (len(res) - 1))
         cand = u + du
         rc = relative_residual(K, cand, f)
-        res.extend(more[1:])   # the correction's residual r - K du is the whole system's residual
+        res = list(res) + list(more[1:])   # the correction's residual r - K du is the whole system's residual
         if not (np.all(np.isfinite(cand)) and rc < rr):
             break
         u, rr = cand, rc
@@ -330,29 +381,32 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
     conv = finite and rr <= rtol * 1.0001
     out = SolveResult(u=u, method="amg", converged=conv, iterations=max(len(res) - 1, 0),
                       relative_residual=rr, seconds=time.perf_counter() - t0,
-                      residual_history=[float(r / nf) for r in res], tolerance=rtol)
+                      residual_history=[float(r / nf) for r in res], tolerance=rtol, backend=engine)
     return _accept_at_floor(out, K, f, rtol) if finite else out
 
 
 def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: int | None = None,
           blocksize: int = 1, precond_operator=None, adr_options: dict | None = None,
-          thin: bool = False, direct_backend: str = "auto", h_over_dx: float | None = None) -> SolveResult:
+          thin: bool = False, direct_backend: str = "auto", h_over_dx: float | None = None,
+          operator=None, engine: str = "auto") -> SolveResult:
     """Solve ``K u = f`` with the named method (see module docstring).
 
     ``precond_operator``: the matrix AMG builds its hierarchy on, or a callable returning it (so that it
-    is only assembled when AMG runs).  ``h_over_dx`` picks AMG's prolongation smoothing
-    (:func:`amg_smoothing_for`).  ``direct_backend``: ``auto`` (PARDISO when installed, else SuperLU),
+    is only assembled when AMG runs); ``operator``: matrix-free ``K u`` for AMG's CG and finest level
+    (or a callable returning it); ``engine``: ``auto``, ``pd-sa`` or ``pyamg-sa`` (:func:`solve_amg`).
+    ``h_over_dx`` picks pyamg-sa's prolongation smoothing (:func:`amg_smoothing_for`).  ``direct_backend``: ``auto`` (PARDISO when installed, else SuperLU),
     ``pardiso`` or ``superlu``.
 
     ``auto``: direct up to :data:`AUTO_DIRECT_MAX_DOFS` of the backend; direct also for a ``thin`` block
-    (h/dx < 1, where AMG needs many more iterations and diverges below h/dx ~ 0.2, docs/stability.md); both
+    (h/dx < 1, where AMG needs 3-20x more iterations than at h/dx = 8 and PARDISO is faster, docs/stability.md); both
     only when the factorization fits in memory; otherwise AMG, falling back to direct when AMG misses rtol
     and the factorization fits."""
     if method == "direct":
         return solve_direct(K, f, rtol, backend=direct_backend)
     if method == "amg":
         return solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize,
-                         precond_operator=precond_operator, h_over_dx=h_over_dx)
+                         precond_operator=precond_operator, h_over_dx=h_over_dx, operator=operator,
+                         engine=engine)
     if method == "adr":
         from .adr import solve_adr
 
@@ -367,7 +421,8 @@ def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: in
             r.notes.append("auto: thin plate (h/dx < 1): direct solver chosen")
             return r
         r = solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize,
-                      precond_operator=precond_operator, h_over_dx=h_over_dx)
+                      precond_operator=precond_operator, h_over_dx=h_over_dx, operator=operator,
+                      engine=engine)
         if not r.converged:
             stall = (f"amg stalled at relative residual {r.relative_residual:.2e} after "
                      f"{r.iterations} iterations")

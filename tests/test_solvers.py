@@ -169,18 +169,22 @@ def test_amg_failure_on_a_very_thin_plate_is_never_reported_as_converged():
     assert r.relative_residual == pytest.approx(solvers.relative_residual(K, r.u, f), rel=1e-12)
 
 
-@pytest.mark.parametrize("h_over_dx, max_its", [(1.0, 15), (0.2, 40), (0.05, 60)])
-def test_amg_stays_robust_for_thin_plates(h_over_dx, max_its):
-    # Measured on this 40 x 40 plate (4,800 DOFs) with the Jacobi-smoothed (omega = 4/3, degree 2)
-    # hierarchy: 10 / 27 / 44 iterations to rtol 1e-8 at h/dx = 1 / 0.2 / 0.05.  The energy-smoothed
-    # hierarchy used before did not converge within 300 iterations on 80 x 80 at h/dx = 0.2 (docs/performance.md).
-    # The convergence factor from the residual history must stay below 0.7 (1e-8 in 52 iterations).
+@pytest.mark.parametrize("engine, h_over_dx, max_its, max_factor", [
+    # measured on this 40 x 40 plate (4,800 DOFs), rtol 1e-8: pd-sa 16 / 49 / 83 iterations (convergence
+    # factors 0.30 / 0.68 / 0.79) at h/dx = 1 / 0.2 / 0.05; pyamg-sa (Jacobi degree 2 with candidate
+    # improvement) 10 / 27 / 41 (0.13 / 0.50 / 0.63).  The bounds leave ~20 % for PyAMG's run-to-run
+    # variation; the energy-smoothed PyAMG hierarchy used before did not converge within 300 iterations on
+    # 80 x 80 at h/dx = 0.2, and on 160 x 160 at h/dx <= 0.5 only pd-sa converges (docs/stability.md).
+    ("pd-sa", 1.0, 20, 0.4), ("pd-sa", 0.2, 60, 0.75), ("pd-sa", 0.05, 100, 0.85),
+    ("pyamg-sa", 1.0, 15, 0.3), ("pyamg-sa", 0.2, 40, 0.6), ("pyamg-sa", 0.05, 60, 0.7)])
+def test_amg_stays_robust_for_thin_plates(engine, h_over_dx, max_its, max_factor):
     g, K, Kp, f = system(n=40, h=h_over_dx * 0.05)
-    r = solvers.solve(K, f, "amg", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
-                      maxiter=300)
+    r = solvers.solve_amg(K, f, 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
+                          maxiter=300, engine=engine, h_over_dx=h_over_dx)
+    assert r.backend == engine
     assert r.converged and r.relative_residual <= 1e-8 and r.iterations <= max_its
     hist = np.asarray(r.residual_history)
-    assert (hist[-1] / hist[0]) ** (1.0 / (len(hist) - 1)) < 0.7
+    assert (hist[-1] / hist[0]) ** (1.0 / (len(hist) - 1)) < max_factor
 
 
 def test_near_cut_ligament_solves_with_every_method():
@@ -256,12 +260,13 @@ def test_amg_accepts_a_lazily_built_preconditioner_operator(sys40):
 
 
 def test_prolongation_smoothing_follows_thickness(sys40):
-    # energy smoothing for h/dx >= 2 (faster on thick plates), Jacobi below and when h/dx is unknown
+    # pyamg-sa: energy smoothing for h/dx >= 2 (faster on thick plates), Jacobi below and when h/dx is unknown
     assert solvers.amg_smoothing_for(10.0) == "energy" and solvers.amg_smoothing_for(2.0) == "energy"
     assert solvers.amg_smoothing_for(1.0) == "jacobi" and solvers.amg_smoothing_for(None) == "jacobi"
-    # both hierarchies converge fast on the thick 40 x 40 plate (h/dx = 10; measured 7 iterations with Jacobi)
+    # both pyamg-sa hierarchies converge fast on the thick 40 x 40 plate (h/dx = 10; measured 7 iterations
+    # with Jacobi, 10 with energy smoothing)
     g, K, Kp, f = sys40
     for hd in (10.0, None):
         r = solvers.solve(K, f, "amg", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3,
-                          precond_operator=Kp, h_over_dx=hd)
-        assert r.converged and r.iterations <= 12
+                          precond_operator=Kp, h_over_dx=hd, engine="pyamg-sa")
+        assert r.converged and r.iterations <= 12 and r.backend == "pyamg-sa"

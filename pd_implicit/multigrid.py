@@ -1,0 +1,471 @@
+"""Smoothed-aggregation multigrid whose finest level is applied matrix-free, and the CG that uses it.
+
+Why not PyAMG alone: on the seed's plate (160 x 160, 76,800 out-of-plane DOFs) one ``K u`` streams 200 MB
+of CSR matrix (25 ms, memory bound on either thread count), while the matrix-free internal force
+(:mod:`pd_implicit.forces`, two Numba threads) takes 7-10 ms; PyAMG's V-cycle (symmetric block
+Gauss-Seidel on the finest level, single-threaded) took 156 ms.  Here the finest level is smoothed with
+a Chebyshev polynomial in ``D^-1 K`` (``D``: K's nodal ``nc x nc`` diagonal blocks), which needs only
+products with K, so the finest level of one V-cycle costs ``2 * degree`` matrix-free products.
+The coarse levels are PyAMG's (they are 5 % of the work).
+
+Setup (:func:`build`), on the bond-only operator ``Kp`` (spectrally close to K, half its nonzeros):
+
+1. aggregation: PyAMG's standard aggregation of the point graph of ``Kp`` (strength threshold 0: in a
+   PD family every bond is strong);
+2. tentative prolongator ``T`` from the near-nullspace ``B`` (PyAMG ``fit_candidates``);
+3. prolongator ``P = T - (omega / rho) D_p^-1 Kp T`` (one Jacobi step, ``omega = 4/3``,
+   ``rho ~ lambda_max(D_p^-1 Kp)`` from a few Lanczos steps) by a Numba kernel that exploits that ``T``
+   has one block per point row;
+4. Galerkin coarse operator ``P^T Kp P`` and PyAMG smoothed aggregation below it.
+
+PyAMG's own Jacobi-smoothed setup spent 0.66 s of its 0.8-1.6 s in an Arnoldi estimate of ``rho``
+(60 products) and converted Kp to BSR (0.15-0.3 s); both are avoided here.
+
+Everything is symmetric positive definite by construction (Chebyshev pre- and post-smoothing with the
+same polynomial, Galerkin coarse operators, symmetric Gauss-Seidel below), so the V-cycle is a valid CG
+preconditioner.  Kernels take arrays and fill arrays; :class:`VCycle` and :func:`pcg` orchestrate.
+"""
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+import scipy.sparse as sp
+
+#: Jacobi weight of the prolongation smoothing (``omega / rho(D^-1 A)``, PyAMG's default 4/3)
+PROLONGATION_OMEGA = 4.0 / 3.0
+#: Chebyshev smoothing interval ``[lambda_max / RATIO, SAFETY * lambda_max]`` of ``D^-1 K``
+CHEBYSHEV_RATIO = 10.0
+CHEBYSHEV_SAFETY = 1.1
+#: Lanczos steps of the ``lambda_max`` estimates (10 steps: within 2 % of a 30-step estimate on the
+#: seed's plate, which the safety factor covers)
+LANCZOS_STEPS = 10
+
+
+# ---------------------------------------------------------------------------------------------- kernels
+@nb.njit(cache=True, parallel=True)
+def _block_diag_inv(indptr, indices, data, bs):
+    """Inverses of the ``bs x bs`` diagonal blocks of a CSR matrix with sorted column indices
+    (point-major DOFs)."""
+    npt = (indptr.shape[0] - 1) // bs
+    out = np.zeros((npt, bs, bs))
+    for i in nb.prange(npt):
+        blk = np.zeros((bs, bs))
+        for a in range(bs):
+            r = i * bs + a
+            lo = indptr[r]
+            k = lo + np.searchsorted(indices[lo:indptr[r + 1]], i * bs)
+            while k < indptr[r + 1] and indices[k] < (i + 1) * bs:
+                blk[a, indices[k] - i * bs] = data[k]
+                k += 1
+        out[i] = np.linalg.inv(blk)
+    return out
+
+
+@nb.njit(cache=True, parallel=True)
+def _block_apply(Dinv, x, out):
+    """``out = blockdiag(Dinv) x``."""
+    npt, bs, _ = Dinv.shape
+    for i in nb.prange(npt):
+        for a in range(bs):
+            s = 0.0
+            for c in range(bs):
+                s += Dinv[i, a, c] * x[i * bs + c]
+            out[i * bs + a] = s
+
+
+@nb.njit(cache=True, parallel=True)
+def _csr_has_dense_blocks(indptr, indices, bs):
+    """True if every point's ``bs`` rows store the same columns, in whole sorted ``bs``-blocks (the
+    assembler's layout), so that :func:`_csr_to_bsr` applies."""
+    npt = (indptr.shape[0] - 1) // bs
+    bad = np.zeros(npt, dtype=np.bool_)
+    for i in nb.prange(npt):
+        r0 = i * bs
+        s0 = indptr[r0]
+        n0 = indptr[r0 + 1] - s0
+        if n0 % bs:
+            bad[i] = True
+            continue
+        for a in range(1, bs):
+            if indptr[r0 + a + 1] - indptr[r0 + a] != n0:
+                bad[i] = True
+        if bad[i]:
+            continue
+        for q in range(n0):
+            c0 = indices[s0 + (q // bs) * bs]
+            if c0 % bs or indices[s0 + q] != c0 + q % bs or (q >= bs and c0 <= indices[s0 + q - bs]):
+                bad[i] = True
+                break
+            for a in range(1, bs):
+                if indices[indptr[r0 + a] + q] != indices[s0 + q]:
+                    bad[i] = True
+    return not np.any(bad)
+
+
+@nb.njit(cache=True, parallel=True)
+def _csr_to_bsr(indptr, indices, data, bs):
+    """BSR arrays (bptr, bind, bdata) of a CSR matrix with dense sorted blocks (checked by
+    :func:`_csr_has_dense_blocks`)."""
+    npt = (indptr.shape[0] - 1) // bs
+    bptr = np.zeros(npt + 1, dtype=np.int64)
+    for i in range(npt):
+        bptr[i + 1] = bptr[i] + (indptr[i * bs + 1] - indptr[i * bs]) // bs
+    bind = np.empty(bptr[-1], dtype=np.int64)
+    bdata = np.empty((bptr[-1], bs, bs))
+    for i in nb.prange(npt):
+        for q in range(bptr[i + 1] - bptr[i]):
+            k = bptr[i] + q
+            bind[k] = indices[indptr[i * bs] + q * bs] // bs
+            for a in range(bs):
+                s = indptr[i * bs + a] + q * bs
+                for c in range(bs):
+                    bdata[k, a, c] = data[s + c]
+    return bptr, bind, bdata
+
+
+@nb.njit(cache=True, parallel=True)
+def _bsr_matvec(bptr, bind, bdata, x, out):
+    """``out = A x``, A in BSR arrays."""
+    npt = bptr.shape[0] - 1
+    bs = bdata.shape[1]
+    for i in nb.prange(npt):
+        for a in range(bs):
+            s = 0.0
+            for k in range(bptr[i], bptr[i + 1]):
+                j = bind[k] * bs
+                for c in range(bs):
+                    s += bdata[k, a, c] * x[j + c]
+            out[i * bs + a] = s
+
+
+@nb.njit(cache=True, parallel=True)
+def _bsr_diag_inv(bptr, bind, bdata):
+    npt = bptr.shape[0] - 1
+    bs = bdata.shape[1]
+    out = np.zeros((npt, bs, bs))
+    for i in nb.prange(npt):
+        for k in range(bptr[i], bptr[i + 1]):
+            if bind[k] == i:
+                out[i] = np.linalg.inv(bdata[k])
+    return out
+
+
+@nb.njit(cache=True, parallel=True)
+def _prolongator_count(bptr, bind, agg):
+    """Number of distinct aggregates among each point's neighbours and itself (blocks of P's row)."""
+    npt = bptr.shape[0] - 1
+    cnt = np.zeros(npt, dtype=np.int64)
+    for i in nb.prange(npt):
+        seen = np.empty(bptr[i + 1] - bptr[i] + 1, dtype=np.int64)
+        m = 0
+        for k in range(bptr[i], bptr[i + 1] + 1):
+            a = agg[bind[k]] if k < bptr[i + 1] else agg[i]
+            if a < 0:
+                continue
+            new = True
+            for q in range(m):
+                if seen[q] == a:
+                    new = False
+                    break
+            if new:
+                seen[m] = a
+                m += 1
+        cnt[i] = m
+    return cnt
+
+
+@nb.njit(cache=True, parallel=True)
+def _prolongator_fill(bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat):
+    """``P = T - scale * D^-1 A T`` in BSR (bs x ncand), A in BSR; ``T`` has one block ``Tblk[i]`` per
+    point row, in column block ``agg[i]`` (``agg < 0``: a zero row).  ``pptr`` from
+    :func:`_prolongator_count`; fills ``pcol`` (sorted per row) and ``pdat``."""
+    npt = bptr.shape[0] - 1
+    bs = bdata.shape[1]
+    ncand = Tblk.shape[2]
+    for i in nb.prange(npt):
+        s0 = pptr[i]
+        nslot = pptr[i + 1] - s0
+        acc = np.zeros((nslot, bs, ncand))
+        cols = np.empty(nslot, dtype=np.int64)
+        m = 0
+        for k in range(bptr[i], bptr[i + 1]):
+            j = bind[k]
+            a = agg[j]
+            if a < 0:
+                continue
+            slot = -1
+            for q in range(m):
+                if cols[q] == a:
+                    slot = q
+                    break
+            if slot < 0:
+                slot = m
+                cols[m] = a
+                m += 1
+            for r in range(bs):
+                for t in range(ncand):
+                    s = 0.0
+                    for c in range(bs):
+                        s += bdata[k, r, c] * Tblk[j, c, t]
+                    acc[slot, r, t] += s
+        tmp = np.empty((bs, ncand))
+        for q in range(m):
+            for r in range(bs):
+                for t in range(ncand):
+                    s = 0.0
+                    for c in range(bs):
+                        s += Dinv[i, r, c] * acc[q, c, t]
+                    tmp[r, t] = -scale * s
+            acc[q] = tmp
+        ai = agg[i]
+        if ai >= 0:
+            slot = -1
+            for q in range(m):
+                if cols[q] == ai:
+                    slot = q
+            if slot < 0:
+                slot = m
+                cols[m] = ai
+                m += 1
+            acc[slot] += Tblk[i]
+        order = np.argsort(cols[:m])
+        for q in range(m):
+            pcol[s0 + q] = cols[order[q]]
+            pdat[s0 + q] = acc[order[q]]
+
+
+# ---------------------------------------------------------------------------------------------- helpers
+def as_apply(op):
+    """``apply(x, out)`` for a matrix, a :class:`pd_implicit.forces.MatrixFreeOperator`-like object with
+    ``matvec(x, out=...)``, or anything with ``@``."""
+    if sp.issparse(op):
+        return lambda x, out: np.copyto(out, op @ x)
+    mv = getattr(op, "matvec", None)
+    if mv is not None:
+        try:
+            import inspect
+
+            if "out" in inspect.signature(mv).parameters:
+                return lambda x, out: mv(x, out=out)
+        except (TypeError, ValueError):
+            pass
+        return lambda x, out: np.copyto(out, mv(x))
+    return lambda x, out: np.copyto(out, op @ x)
+
+
+def lanczos_max_eig(apply_A, Dinv, n: int, steps: int = LANCZOS_STEPS, seed: int = 0) -> float:
+    """Largest eigenvalue of ``D^-1 A`` (A SPD) from ``steps`` steps of block-Jacobi-preconditioned CG
+    (its Lanczos tridiagonal matrix); a lower bound that converges from below."""
+    rng = np.random.default_rng(seed)
+    r = rng.standard_normal(n)
+    z = np.empty(n)
+    q = np.empty(n)
+    _block_apply(Dinv, r, z)
+    p = z.copy()
+    rz = float(r @ z)
+    alphas, betas = [], []
+    for _ in range(steps):
+        apply_A(p, q)
+        pq = float(p @ q)
+        if not (pq > 0.0):
+            break
+        a = rz / pq
+        alphas.append(a)
+        r -= a * q
+        _block_apply(Dinv, r, z)
+        rz2 = float(r @ z)
+        if not (rz2 > 0.0):
+            break
+        betas.append(rz2 / rz)
+        rz = rz2
+        p *= betas[-1]
+        p += z
+    m = len(alphas)
+    if m == 0:
+        raise ValueError("the operator is not positive definite (p.Ap <= 0 in the eigenvalue estimate)")
+    T = np.zeros((m, m))
+    for i in range(m):
+        T[i, i] = 1.0 / alphas[i] + (betas[i - 1] / alphas[i - 1] if i else 0.0)
+        if i + 1 < m:
+            T[i, i + 1] = T[i + 1, i] = np.sqrt(betas[i]) / alphas[i]
+    return float(np.linalg.eigvalsh(T)[-1])
+
+
+def _csr(A):
+    A = A.tocsr()
+    if not A.has_sorted_indices:
+        A = A.sorted_indices()
+    return A
+
+
+def to_bsr(A, bs: int):
+    """``A`` as a BSR matrix with ``bs x bs`` blocks; a parallel reshuffle when A has the assembler's
+    dense-block CSR layout (SciPy's ``tobsr`` took 0.15-0.3 s on the seed's plate), else SciPy's."""
+    if sp.issparse(A) and A.format == "bsr" and A.blocksize == (bs, bs):
+        return A
+    A = _csr(A)
+    if _csr_has_dense_blocks(A.indptr, A.indices, bs):
+        bptr, bind, bdata = _csr_to_bsr(A.indptr, A.indices, A.data, bs)
+        return sp.bsr_matrix((bdata, bind, bptr), shape=A.shape)
+    return A.tobsr(blocksize=(bs, bs))
+
+
+def prolongator(Ap, B, bs: int):
+    """Aggregates, tentative and smoothed prolongators of the finest level (steps 1-3 of the module
+    docstring).  ``Ap`` in BSR (bs x bs).  Returns ``(P, Bc, agg)``: P in BSR (bs x ncand) and the
+    coarse near-nullspace ``Bc``."""
+    from pyamg.aggregation.aggregate import standard_aggregation
+    from pyamg.aggregation.tentative import fit_candidates
+
+    npt = Ap.shape[0] // bs
+    bptr, bind, bdata = Ap.indptr, Ap.indices, Ap.data
+    C = sp.csr_matrix((np.ones(bind.shape[0]), bind, bptr), shape=(npt, npt))
+    AggOp, _roots = standard_aggregation(C)
+    AggOp = AggOp.tocsr()
+    agg = np.full(npt, -1, dtype=np.int64)
+    agg[np.repeat(np.arange(npt), np.diff(AggOp.indptr))] = AggOp.indices
+    ncand = B.shape[1]
+    T, Bc = fit_candidates(AggOp, B)          # BSR (bs x ncand), one block per aggregated point row
+    T = T.tobsr(blocksize=(bs, ncand))
+    Tblk = np.zeros((npt, bs, ncand))
+    Tblk[np.repeat(np.arange(npt), np.diff(T.indptr))] = T.data
+    Dpinv = _bsr_diag_inv(bptr, bind, bdata)
+    rho = lanczos_max_eig(lambda x, out: _bsr_matvec(bptr, bind, bdata, x, out), Dpinv, Ap.shape[0])
+    cnt = _prolongator_count(bptr, bind, agg)
+    pptr = np.zeros(npt + 1, dtype=np.int64)
+    np.cumsum(cnt, out=pptr[1:])
+    pcol = np.empty(pptr[-1], dtype=np.int64)
+    pdat = np.empty((pptr[-1], bs, ncand))
+    _prolongator_fill(bptr, bind, bdata, agg, Tblk, Dpinv, PROLONGATION_OMEGA / rho, pptr, pcol, pdat)
+    P = sp.bsr_matrix((pdat, pcol, pptr), shape=(Ap.shape[0], AggOp.shape[1] * ncand))
+    return P, Bc, agg
+
+
+class VCycle:
+    """One V-cycle: Chebyshev smoothing with the finest operator ``apply_A`` (degree ``degree`` before and
+    after the coarse correction), Galerkin coarse correction through ``P``, PyAMG below.
+
+    ``matvec(b)`` returns ``M^-1 b``; it is linear and symmetric positive definite.
+    """
+
+    def __init__(self, apply_A, Dinv, lam_max: float, P, coarse, degree: int = 1, R=None):
+        self.apply_A = apply_A
+        self.Dinv = Dinv
+        self.P = P
+        self.R = P.T.tobsr() if R is None else R
+        self.coarse = coarse              # callable: coarse residual -> coarse correction (SPD)
+        self.degree = int(degree)
+        self.hi = CHEBYSHEV_SAFETY * lam_max
+        self.lo = self.hi / CHEBYSHEV_RATIO
+        n = P.shape[0]
+        self.shape = (n, n)
+        self._z = np.empty(n)
+        self._t = np.empty(n)
+
+    def _chebyshev(self, x, r, update_last: bool):
+        """Chebyshev iteration on ``D^-1 A`` over [lo, hi] (Saad, Iterative Methods, Alg. 12.1):
+        ``x += p(D^-1 A) D^-1 r``; keeps ``r = b - A x`` current (the last update only if asked)."""
+        theta = 0.5 * (self.hi + self.lo)
+        delta = 0.5 * (self.hi - self.lo)
+        sigma = theta / delta
+        rho = 1.0 / sigma
+        _block_apply(self.Dinv, r, self._z)
+        d = self._z / theta
+        for k in range(self.degree):
+            x += d
+            last = k + 1 == self.degree
+            if last and not update_last:
+                break
+            self.apply_A(d, self._t)
+            r -= self._t
+            if last:
+                break
+            rho_new = 1.0 / (2.0 * sigma - rho)
+            _block_apply(self.Dinv, r, self._z)
+            d *= rho_new * rho
+            d += (2.0 * rho_new / delta) * self._z
+            rho = rho_new
+
+    def matvec(self, b):
+        x = np.zeros_like(b)
+        r = np.array(b, dtype=np.float64, copy=True)
+        self._chebyshev(x, r, update_last=True)
+        e = self.P @ self.coarse(self.R @ r)
+        x += e
+        self.apply_A(e, self._t)
+        r -= self._t
+        self._chebyshev(x, r, update_last=False)
+        return x
+
+    __matmul__ = matvec
+
+
+def build(A_fine, Ap, B, bs: int, *, Dinv=None, degree: int = 1, lam_max: float | None = None,
+          coarse_kwargs: dict | None = None) -> VCycle:
+    """The V-cycle for ``A_fine`` (matrix or matrix-free operator) with the hierarchy built on ``Ap``.
+
+    ``Dinv``: inverses of K's diagonal blocks (required when ``A_fine`` is matrix-free; from ``A_fine``
+    when it is a matrix)."""
+    import pyamg
+
+    apply_A = as_apply(A_fine)
+    if Dinv is None:
+        if not sp.issparse(A_fine):
+            raise ValueError("Dinv (K's diagonal blocks) is needed with a matrix-free operator")
+        K = _csr(A_fine)
+        Dinv = _block_diag_inv(K.indptr, K.indices, K.data, bs)
+    Ab = to_bsr(Ap, bs)
+    P, Bc, _agg = prolongator(Ab, B, bs)
+    R = P.T.tobsr()
+    Ac = (R @ (Ab @ P)).tobsr(blocksize=(B.shape[1], B.shape[1]))
+    if Ac.shape[0] <= 500:
+        lu = sp.linalg.splu(Ac.tocsc())
+        coarse = lu.solve
+    else:
+        kw = dict(symmetry="hermitian", strength="symmetric", max_coarse=500, coarse_solver="splu",
+                  improve_candidates=None, smooth=("jacobi", {"omega": PROLONGATION_OMEGA, "degree": 1}),
+                  presmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
+                  postsmoother=("block_gauss_seidel", {"sweep": "symmetric"}))
+        kw.update(coarse_kwargs or {})
+        ml = pyamg.smoothed_aggregation_solver(Ac, B=Bc, **kw)
+        Mc = ml.aspreconditioner(cycle="V")
+        coarse = Mc.matvec
+    if lam_max is None:
+        lam_max = lanczos_max_eig(apply_A, Dinv, P.shape[0])
+    return VCycle(apply_A, Dinv, lam_max, P, coarse, degree=degree, R=R)
+
+
+def pcg(apply_A, b, M, rtol: float, maxiter: int, x0=None):
+    """Preconditioned CG on the recurrence residual; returns ``(x, history)`` with the relative
+    recurrence residuals ``||r_k|| / ||b||`` (history[0] for x0)."""
+    nb_ = float(np.linalg.norm(b)) or 1.0
+    x = np.zeros_like(b) if x0 is None else np.array(x0, dtype=np.float64, copy=True)
+    q = np.empty_like(b)
+    if x0 is None:
+        r = np.array(b, dtype=np.float64, copy=True)
+    else:
+        apply_A(x, q)
+        r = b - q
+    hist = [float(np.linalg.norm(r)) / nb_]
+    if hist[-1] <= rtol:
+        return x, hist
+    z = M.matvec(r)
+    p = z.copy()
+    rz = float(r @ z)
+    for _ in range(maxiter):
+        apply_A(p, q)
+        pq = float(p @ q)
+        if not (pq > 0.0 and np.isfinite(pq)):
+            break
+        a = rz / pq
+        x += a * p
+        r -= a * q
+        hist.append(float(np.linalg.norm(r)) / nb_)
+        if hist[-1] <= rtol or not np.isfinite(hist[-1]):
+            break
+        z = M.matvec(r)
+        rz2 = float(r @ z)
+        p *= rz2 / rz
+        p += z
+        rz = rz2
+    return x, hist
