@@ -41,19 +41,22 @@ def small_direct_limit(monkeypatch):
     monkeypatch.setattr(solvers, "AUTO_DIRECT_MAX_DOFS", {"superlu": 1000, "pardiso": 1000})
 
 
-def test_amg_matches_direct_and_converges_fast(sys40):
+@pytest.mark.parametrize("engine, max_factor", [("pd-sa", 0.35), ("pyamg-sa", 0.15)])
+def test_amg_matches_direct_and_converges_fast(sys40, engine, max_factor):
     g, K, Kp, f = sys40
     rd = solvers.solve(K, f, "direct", 1e-10)
-    ra = solvers.solve(K, f, "amg", 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp)
-    assert rd.converged and ra.converged
+    ra = solvers.solve(K, f, "amg", 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
+                       engine=engine)
+    assert rd.converged and ra.converged and ra.backend == engine
     assert ra.relative_residual <= 1e-10
     # K is SPD with cond(K) << 1e4 here, so a 1e-10 residual bounds the relative error well below 1e-6
     assert np.linalg.norm(ra.u - rd.u) / np.linalg.norm(rd.u) < 1e-6
     # PyAMG-style check on the residual history: the mean convergence factor of CG + SA on this thick
-    # plate (h/dx = 10) is small (measured 0.075); unpreconditioned CG measures 0.92
+    # plate (h/dx = 10) is small (measured: pd-sa 0.26, 18 iterations, whose cycle costs two K products;
+    # pyamg-sa 0.070, 9 iterations, with four Gauss-Seidel sweeps); unpreconditioned CG measures 0.92
     hist = np.asarray(ra.residual_history)
     factor = (hist[-1] / hist[0]) ** (1.0 / (len(hist) - 1))
-    assert factor < 0.3, factor
+    assert factor < max_factor, factor
 
 
 def test_kirchhoff_modes_are_low_energy_and_rigid_modes_null():
@@ -270,3 +273,15 @@ def test_prolongation_smoothing_follows_thickness(sys40):
         r = solvers.solve(K, f, "amg", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3,
                           precond_operator=Kp, h_over_dx=hd, engine="pyamg-sa")
         assert r.converged and r.iterations <= 12 and r.backend == "pyamg-sa"
+
+def test_pipeline_amg_runs_matrix_free_and_matches_direct():
+    # the pipeline hands AMG the matrix-free K u (pd_implicit.forces); its answer must be the direct one
+    # to what rtol implies (SPD, cond(K) << 1e4 on this 20 x 20 plate)
+    from pd_implicit.pipeline import run
+
+    sc = load_scene_text(central_crack(spacing=0.1, thickness=0.5, rtol=1e-10))
+    ra = run(sc, method="amg", symmetry=False, fracture=False)
+    rd = run(sc, method="direct", symmetry=False, fracture=False)
+    res = ra.blocks["out_of_plane"].result
+    assert res.converged and res.backend == "pd-sa (matrix-free)" and res.summary()["backend"] == res.backend
+    assert np.linalg.norm(ra.u - rd.u) / np.linalg.norm(rd.u) < 1e-6

@@ -1,0 +1,158 @@
+"""pd_implicit.multigrid: each kernel against a naive reference, the V-cycle's symmetry and positivity,
+and the convergence factor over refinements."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+import scipy.sparse as sp
+
+import pd_implicit.multigrid as mg
+from pd_implicit.correction import surface_factors
+from pd_implicit.discretization import build_grid
+from pd_implicit.forces import MatrixFreeOperator
+from pd_implicit.loads import load_vector, near_nullspace
+from pd_implicit.material import PDConstants
+from pd_implicit.operator import assemble
+from pd_implicit.scene import load_scene_text
+from pd_implicit.scenes import central_crack  # the seed's central crack under pressure (2 x 2 mm)
+
+
+def plate(n=16, h_over_dx=8.0):
+    dx = 2.0 / n
+    sc = load_scene_text(central_crack(spacing=dx, thickness=h_over_dx * dx))
+    g = build_grid(sc)
+    fac, mu, _ = surface_factors(g)
+    c = PDConstants.of(1e6, 0.3, h_over_dx * dx, g.delta)
+    K = assemble(g, c, fac, mu, "out_of_plane").tocsr()
+    Kp = assemble(g, c, fac, mu, "out_of_plane", dilatation=False).tocsr()
+    op = MatrixFreeOperator(g, c, fac, mu, "out_of_plane")
+    return g, K, Kp, op, load_vector(sc, g, "out_of_plane"), near_nullspace(g, "out_of_plane")
+
+
+@pytest.fixture(scope="module")
+def p16():
+    return plate()
+
+
+def naive_block_diag_inv(A, bs):
+    A = A.toarray()
+    return np.array([np.linalg.inv(A[i:i + bs, i:i + bs]) for i in range(0, A.shape[0], bs)])
+
+
+def test_block_diagonal_inverse_matches_dense(p16):
+    g, K, Kp, op, f, B = p16
+    ref = naive_block_diag_inv(K, 3)
+    got = mg._block_diag_inv(K.indptr, K.indices, K.data, 3)
+    assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()
+    Kb = mg.to_bsr(Kp, 3)
+    got = mg._bsr_diag_inv(Kb.indptr, Kb.indices, Kb.data)
+    assert np.abs(got - naive_block_diag_inv(Kp, 3)).max() <= 1e-12 * np.abs(got).max()
+    x = np.random.default_rng(0).standard_normal(K.shape[0])
+    out = np.empty_like(x)
+    mg._block_apply(ref, x, out)
+    assert np.allclose(out, sla.block_diag(*ref) @ x, rtol=1e-13, atol=0)
+
+
+def test_bsr_conversion_and_product(p16):
+    g, K, Kp, op, f, B = p16
+    # the bond-only operator has the assembler's dense 3 x 3 block layout (the fast path); K does not
+    # (its w rows carry no dilatation coupling), so it takes SciPy's tobsr
+    assert mg._csr_has_dense_blocks(Kp.indptr, Kp.indices, 3)
+    assert not mg._csr_has_dense_blocks(K.indptr, K.indices, 3)
+    for A in (Kp, K):
+        Ab = mg.to_bsr(A, 3)
+        assert Ab.format == "bsr" and Ab.blocksize == (3, 3) and abs(Ab - A).max() == 0.0
+    Kb = mg.to_bsr(Kp, 3)
+    x = np.random.default_rng(1).standard_normal(Kp.shape[0])
+    out = np.empty_like(x)
+    mg._bsr_matvec(Kb.indptr, Kb.indices, Kb.data, x, out)
+    assert np.allclose(out, Kp @ x, rtol=1e-13, atol=1e-13 * np.abs(Kp @ x).max())
+
+
+def test_smoothed_prolongator_matches_the_sparse_formula(p16):
+    # reference: P = T - (omega / rho) D^-1 A T with SciPy products on the same aggregates, T from PyAMG
+    from pyamg.aggregation.tentative import fit_candidates
+
+    g, K, Kp, op, f, B = p16
+    Ab = mg.to_bsr(Kp, 3)
+    P, Bc, agg = mg.prolongator(Ab, B, 3)
+    npt = agg.shape[0]
+    assert np.all(agg >= 0)                   # a connected PD plate: every point aggregated
+    AggOp = sp.csr_matrix((np.ones(npt), agg, np.arange(npt + 1)), shape=(npt, agg.max() + 1))
+    T, Bc_ref = fit_candidates(AggOp, B)
+    assert np.allclose(Bc, Bc_ref)
+    Dinv = sla.block_diag(*naive_block_diag_inv(Kp, 3))
+    rho = mg.lanczos_max_eig(lambda x, out: np.copyto(out, Kp @ x), naive_block_diag_inv(Kp, 3), Kp.shape[0])
+    ref = (T - (mg.PROLONGATION_OMEGA / rho) * sp.csr_matrix(Dinv) @ Kp @ T).toarray()
+    assert P.blocksize == (3, B.shape[1])
+    assert np.abs(P.toarray() - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+def test_lanczos_estimate_is_a_close_lower_bound(p16):
+    # the exact largest eigenvalue of D^-1 K from the dense generalized problem K x = lambda D x
+    g, K, Kp, op, f, B = p16
+    Dinv = naive_block_diag_inv(K, 3)
+    D = sla.block_diag(*[np.linalg.inv(b) for b in Dinv])
+    exact = sla.eigh(K.toarray(), D, eigvals_only=True)[-1]
+    est = mg.lanczos_max_eig(mg.as_apply(K), Dinv, K.shape[0])
+    # Lanczos converges to the extreme eigenvalue from below; with 10 steps it is within the
+    # Chebyshev safety factor (1.1) of it (measured 1.4625 against 1.4828, 1.4 % low)
+    assert est <= exact * (1 + 1e-10) and est >= exact / mg.CHEBYSHEV_SAFETY
+
+
+@pytest.mark.parametrize("degree", [1, 2])
+def test_vcycle_is_symmetric_positive_definite(p16, degree):
+    g, K, Kp, op, f, B = p16
+    M = mg.build(K, Kp, B, 3, degree=degree)
+    rng = np.random.default_rng(2)
+    x, y = rng.standard_normal((2, K.shape[0]))
+    Mx, My = M.matvec(x), M.matvec(y)
+    # y.M x = x.M y to rounding (a nonsymmetric cycle would differ at O(1)), and x.M x > 0
+    assert abs(y @ Mx - x @ My) <= 1e-10 * np.sqrt((x @ Mx) * (y @ My))
+    assert x @ Mx > 0 and y @ My > 0
+    # linear: M(2x + y) = 2Mx + My
+    assert np.allclose(M.matvec(2 * x + y), 2 * Mx + My, rtol=1e-10, atol=1e-10 * np.abs(Mx).max())
+
+
+def test_matrix_free_and_assembled_fine_levels_agree(p16):
+    g, K, Kp, op, f, B = p16
+    Dinv = mg._block_diag_inv(K.indptr, K.indices, K.data, 3)
+    Ma = mg.build(K, Kp, B, 3)
+    Mm = mg.build(op, Kp, B, 3, Dinv=Dinv)
+    r = np.random.default_rng(3).standard_normal(K.shape[0])
+    # same operator, same Lanczos start vector: the cycles agree to rounding
+    assert np.allclose(Mm.matvec(r), Ma.matvec(r), rtol=1e-9, atol=1e-9 * np.abs(Ma.matvec(r)).max())
+    with pytest.raises(ValueError, match="Dinv"):
+        mg.build(op, Kp, B, 3)
+
+
+def test_pcg_solves_and_reports_the_recurrence_residual(p16):
+    g, K, Kp, op, f, B = p16
+    M = mg.build(K, Kp, B, 3)
+    x, hist = mg.pcg(mg.as_apply(K), f, M, 1e-10, 200)
+    ref = sp.linalg.spsolve(K.tocsc(), f)
+    assert hist[0] == 1.0 and hist[-1] <= 1e-10
+    # K SPD with cond(K) = 253 here (numpy.linalg.cond): a 1e-10 residual bounds the relative error by 2.5e-8
+    assert np.linalg.norm(x - ref) / np.linalg.norm(ref) < 1e-5
+    assert np.linalg.norm(f - K @ x) / np.linalg.norm(f) < 1e-9
+    # a warm start at the answer stops at once
+    x2, hist2 = mg.pcg(mg.as_apply(K), f, M, 1e-8, 200, x0=ref)
+    assert len(hist2) == 1 and np.array_equal(x2, ref)
+
+
+def test_convergence_factor_does_not_grow_with_refinement():
+    # multigrid's defining property, asserted PyAMG-style from the residual histories: the mean
+    # convergence factor of CG + pd-sa on the thick plate (h/dx = 8) over three refinements.
+    # Measured: 0.242 / 0.249 / 0.279 at 20^2 / 40^2 / 80^2 (14 / 14 / 15 iterations); unpreconditioned CG
+    # on the same systems: 0.78 / 0.93 / 0.98 (73 / 240 / 800 iterations), the growth multigrid removes.
+    factors = []
+    for n in (20, 40, 80):
+        g, K, Kp, op, f, B = plate(n)
+        Dinv = mg._block_diag_inv(K.indptr, K.indices, K.data, 3)
+        M = mg.build(op, Kp, B, 3, Dinv=Dinv)
+        x, hist = mg.pcg(mg.as_apply(op), f, M, 1e-8, 200)
+        assert hist[-1] <= 1e-8
+        factors.append((hist[-1] / hist[0]) ** (1.0 / (len(hist) - 1)))
+    assert max(factors) < 0.4, factors
+    assert factors[-1] <= factors[0] + 0.05, factors
