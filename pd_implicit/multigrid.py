@@ -39,6 +39,11 @@ CHEBYSHEV_SAFETY = 1.1
 #: Lanczos steps of the ``lambda_max`` estimates (10 steps: within 2 % of a 30-step estimate on the
 #: seed's plate, which the safety factor covers)
 LANCZOS_STEPS = 10
+#: Lanczos steps of ``rho(D_p^-1 Kp)``, used for the prolongation weight only: 6 steps were 7.6 % low for
+#: ``D^-1 K`` on the seed's plate (1.369 against 1.481), i.e. an effective omega of 1.44 instead of 4/3,
+#: which converges the same (15 iterations for omega 4/3 ... 1.6 at 160 x 160, h/dx = 8; 15 / 26 / 94
+#: iterations at h/dx = 8 / 2 / 0.5 with 6 steps against 15 / 26 / 91 with 10)
+RHO_STEPS = 6
 
 
 # ---------------------------------------------------------------------------------------------- kernels
@@ -330,7 +335,8 @@ def prolongator(Ap, B, bs: int):
     Tblk = np.zeros((npt, bs, ncand))
     Tblk[np.repeat(np.arange(npt), np.diff(T.indptr))] = T.data
     Dpinv = _bsr_diag_inv(bptr, bind, bdata)
-    rho = lanczos_max_eig(lambda x, out: _bsr_matvec(bptr, bind, bdata, x, out), Dpinv, Ap.shape[0])
+    rho = lanczos_max_eig(lambda x, out: _bsr_matvec(bptr, bind, bdata, x, out), Dpinv, Ap.shape[0],
+                          steps=RHO_STEPS)
     cnt = _prolongator_count(bptr, bind, agg)
     pptr = np.zeros(npt + 1, dtype=np.int64)
     np.cumsum(cnt, out=pptr[1:])

@@ -139,7 +139,8 @@ def _matrix_free(scene: Scene, grid: Grid, block: str, consts=None, fac=None, mu
 
 
 def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: float, *,
-                consts=None, fac=None, mu=None, precond_operator=None, adr_snapshots=()) -> BlockSolution:
+                consts=None, fac=None, mu=None, precond_operator=None, adr_snapshots=(),
+                amg_engine: str = "auto") -> BlockSolution:
     """Solve one block.  ``method="adr"`` integrates with the matrix-free internal force
     (:mod:`pd_implicit.forces`; K only supplies the Gerschgorin mass); ``consts``, ``fac``, ``mu``
     are then reused when given, else recomputed from the scene."""
@@ -148,7 +149,7 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
     unsupported = all(scene.support_kind(e) == "free" for e in EDGES)
     Bn = near_nullspace(grid, block)
     kw = dict(B=Bn, maxiter=scene.solver.max_iterations, blocksize=nc, precond_operator=precond_operator,
-              direct_backend=scene.solver.direct_backend,
+              direct_backend=scene.solver.direct_backend, engine=amg_engine,
               h_over_dx=scene.plate.thickness / scene.discretization.spacing,
               thin=block == "out_of_plane" and scene.plate.thickness < scene.discretization.spacing)
     if not np.any(f):
@@ -195,13 +196,14 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
 
 
 def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progress=None,
-        symmetry: bool | None = None, adr_snapshots=()) -> Result:
+        symmetry: bool | None = None, adr_snapshots=(), amg_engine: str = "auto") -> Result:
     """Solve a scene end to end. ``progress(msg)`` is called at each stage if given.
 
     ``symmetry`` (default: the scene's ``discretization.symmetry``) solves the half or quarter plate
     when the scene is mirror-symmetric (:mod:`pd_implicit.symmetry`); everything returned is for
     the whole plate.  ``adr_snapshots`` (relative residuals) keeps copies of an ADR run's state for
-    the ParaView time series (:func:`pd_implicit.export.write_mesh`).
+    the ParaView time series (:func:`pd_implicit.export.write_mesh`).  ``amg_engine`` (``auto``,
+    ``pd-sa``, ``pyamg-sa``) is passed to :func:`pd_implicit.solvers.solve_amg` (for studies).
     """
     from . import symmetry as sym
 
@@ -239,7 +241,8 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
         t = time.perf_counter()
         say(f"solving {K.shape[0]} DOFs ({method})")
         sol = solve_block(scene, grid, K, f, block, method, scene.solver.rtol,
-                          consts=consts, fac=fac, mu=mu, precond_operator=Kp, adr_snapshots=adr_snapshots)
+                          consts=consts, fac=fac, mu=mu, precond_operator=Kp, adr_snapshots=adr_snapshots,
+                          amg_engine=amg_engine)
         timings["solve"] += time.perf_counter() - t
         nc = len(BLOCK_COMPONENTS[block])
         u[:, list(BLOCK_COMPONENTS[block])] = sol.result.u.reshape(-1, nc)

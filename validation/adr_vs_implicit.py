@@ -59,7 +59,7 @@ def k1_of(result_like, u_block):
     return fr[0]["K1_mean"], float(np.max(np.abs(u[:, 2])))
 
 
-def one_case(n, ratio, implicit, adr_seconds, acc):
+def one_case(n, ratio, implicit, adr_seconds, acc, engines=("auto",)):
     from pd_implicit.adr import solve_adr
     from pd_implicit.forces import MatrixFreeOperator
     from pd_implicit.material import PDConstants
@@ -68,14 +68,21 @@ def one_case(n, ratio, implicit, adr_seconds, acc):
 
     h = 2.0 / (2.0 * ratio)
     scene = load_scene_text(SCENE_TEXT(h, 2.0 / n))
-    r_i = run(scene, method=implicit, symmetry=False)   # the whole plate, as in the seed
-    blk = r_i.blocks["out_of_plane"]
-    K1_ref = r_i.fracture[0]["K1_mean"]
-    w_ref = float(np.max(np.abs(r_i.u[:, 2])))
-    rows = [{"grid": n, "ratio": ratio, "h": h, "dofs": blk.K.shape[0], "method": blk.result.method,
-             "converged": blk.result.converged, "iterations": blk.result.iterations,
-             "seconds": r_i.timings["solve"], "assemble_s": r_i.timings["assemble"],
-             "residual": blk.result.relative_residual, "K1": K1_ref, "w_max": w_ref, "dK1": 0.0, "dw": 0.0}]
+    rows = []
+    for engine in engines:          # the first run is the reference
+        r_e = run(scene, method=implicit, symmetry=False, amg_engine=engine)   # the whole plate, as in the seed
+        b_e = r_e.blocks["out_of_plane"]
+        if not rows:
+            r_i, blk = r_e, b_e
+            K1_ref = r_i.fracture[0]["K1_mean"]
+            w_ref = float(np.max(np.abs(r_i.u[:, 2])))
+        K1_e, w_e = r_e.fracture[0]["K1_mean"], float(np.max(np.abs(r_e.u[:, 2])))
+        label = b_e.result.method + (f" {b_e.result.backend}" if b_e.result.backend else "")
+        rows.append({"grid": n, "ratio": ratio, "h": h, "dofs": b_e.K.shape[0], "method": label,
+                     "converged": b_e.result.converged, "iterations": b_e.result.iterations,
+                     "seconds": r_e.timings["solve"], "assemble_s": r_e.timings["assemble"],
+                     "residual": b_e.result.relative_residual, "K1": K1_e, "w_max": w_e,
+                     "dK1": abs(K1_e - K1_ref) / abs(K1_ref), "dw": abs(w_e - w_ref) / w_ref})
     mat = scene.material
     consts = PDConstants.of(mat.E, mat.nu, h, r_i.grid.delta, mat.shear_correction)
     t = time.perf_counter()
@@ -165,7 +172,7 @@ def matvec_bench(grids, repeats=20):
 
 def fmt(r):
     conv = "" if r.get("converged", True) else " (stopped)"
-    return (f"{r['grid']:>5d}^2 {r['ratio']:>5g} {r['method']:>20s} {r['iterations']:>9,d} {r['seconds']:>9.2f} "
+    return (f"{r['grid']:>5d}^2 {r['ratio']:>5g} {r['method']:>28s} {r['iterations']:>9,d} {r['seconds']:>9.2f} "
             f"{r['residual']:>9.1e} {r['K1']:>11.5e} {r['dK1']:>9.1e} {r['w_max']:>11.5e} {r['dw']:>9.1e}{conv}")
 
 
@@ -174,6 +181,8 @@ def main(argv=None):
     ap.add_argument("--grids", type=int, nargs="+", default=[80, 160])
     ap.add_argument("--ratios", type=float, nargs="+", default=[2, 6, 10, 50])
     ap.add_argument("--implicit", default="auto", choices=["auto", "amg", "direct"])
+    ap.add_argument("--engines", nargs="+", default=["auto"], choices=["auto", "pd-sa", "pyamg-sa"],
+                    help="AMG engines to time (the first one's K1 is the reference)")
     ap.add_argument("--adr-seconds", type=float, default=900.0, help="wall-time cap of one ADR run")
     ap.add_argument("--accuracy", type=float, default=1e-3, help="relative K1 agreement that counts as equal")
     ap.add_argument("--threads", type=int, default=None, help="numba threads (default: numba's)")
@@ -187,29 +196,31 @@ def main(argv=None):
     load = os.getloadavg()[0]
     print(f"machine: {platform.machine()} {os.cpu_count()} cores, numba threads {numba.get_num_threads()}, "
           f"load average at start {load:.1f} (other jobs running: timings are noisy, compare ratios)")
-    print(f"{'grid':>7} {'W/2h':>5} {'method':>20} {'iters':>9} {'time s':>9} {'resid':>9} {'K1':>11} "
+    print(f"{'grid':>7} {'W/2h':>5} {'method':>28} {'iters':>9} {'time s':>9} {'resid':>9} {'K1':>11} "
           f"{'dK1':>9} {'w_max':>11} {'dw':>9}", flush=True)
     if args.matvec:
         matvec_bench(args.grids)
         return
     # warm-up: compile every kernel on a tiny grid so no timing includes JIT
-    one_case(20, 2, args.implicit, 30, args.accuracy)
+    one_case(20, 2, args.implicit, 30, args.accuracy, args.engines)
     os.makedirs(os.path.dirname(args.out), exist_ok=True)
     for n in args.grids:
         for ratio in args.ratios:
-            rows = one_case(n, ratio, args.implicit, args.adr_seconds, args.accuracy)
+            rows = one_case(n, ratio, args.implicit, args.adr_seconds, args.accuracy, args.engines)
             for r in rows:
                 print(fmt(r), flush=True)
-            a = rows[1]
+            imp = [r for r in rows if not r["method"].startswith("adr")]
+            a = rows[len(imp)]
             extra = ""
             if "extrapolated_steps_to_rtol" in a:
                 extra = (f"  [extrapolated, not measured: ~{a['extrapolated_steps_to_rtol']:,} steps, "
                          f"~{a['extrapolated_seconds_to_rtol']:.0f} s to rtol 1e-8]")
-            eq = rows[2]
-            ratio_t = eq["seconds"] / rows[0]["seconds"] if eq.get("converged") and rows[0]["seconds"] > 0 else None
-            print(f"        ADR {a['ms_per_step']:.2f} ms/step; error estimate {a['error_estimate']:.1e}; "
-                  f"time ratio ADR/implicit at equal accuracy: "
-                  f"{'n/a' if ratio_t is None else f'{ratio_t:.1f}x'}{extra}", flush=True)
+            eq = rows[len(imp) + 1]
+            print(f"        ADR {a['ms_per_step']:.2f} ms/step; error estimate {a['error_estimate']:.1e}{extra}")
+            for r in imp:
+                ratio_t = eq["seconds"] / r["seconds"] if eq.get("converged") and r["seconds"] > 0 else None
+                print(f"        time ratio ADR/implicit at equal accuracy, {r['method']}: "
+                      f"{'n/a' if ratio_t is None else f'{ratio_t:.1f}x'}", flush=True)
             with open(args.out, "a") as fh:
                 for r in rows:
                     fh.write(json.dumps(dict(r, load_average=os.getloadavg()[0],

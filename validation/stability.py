@@ -6,7 +6,9 @@ method on the same assembled system:
 
 * ``pardiso`` MKL PARDISO's Cholesky (when installed; the K1 reference then);
 * ``superlu`` SciPy SuperLU;
-* ``amg``     CG + smoothed aggregation on the bond-only operator, rigid + Kirchhoff near-nullspace;
+* ``amg:pd-sa``    CG + smoothed aggregation (hierarchy on the bond-only operator, rigid + Kirchhoff
+  near-nullspace), finest level matrix-free (:mod:`pd_implicit.multigrid`; the default engine);
+* ``amg:pyamg-sa`` the same CG with PyAMG's own V-cycle;
 * ``adr``     adaptive dynamic relaxation with the matrix-free force, capped by wall time.
 
 K1 (domain 4-10, tip (0.3, 0)) is compared with the first direct solve's.  Whether that K1 is right is a
@@ -59,10 +61,14 @@ def one_case(n: int, h: float, ratio: float, methods, rtol: float, adr_seconds: 
 
                 r = solve_adr(K, f, rtol, operator=MatrixFreeOperator(grid, consts, fac, mu, "out_of_plane"),
                               progress=False, time_limit=adr_seconds)
+            elif method.startswith("amg"):
+                from pd_implicit.forces import MatrixFreeOperator
+
+                op = MatrixFreeOperator(grid, consts, fac, mu, "out_of_plane")   # timed: part of the solve
+                r = solve(K, f, "amg", rtol, B=B, blocksize=3, precond_operator=Kp, maxiter=1000,
+                          h_over_dx=h / dx, operator=op, engine=method.split(":")[1])
             else:
-                direct = method in ("pardiso", "superlu")
-                r = solve(K, f, "direct" if direct else method, rtol, B=B, blocksize=3, precond_operator=Kp,
-                          maxiter=1000, direct_backend=method if direct else "auto", h_over_dx=h / dx)
+                r = solve(K, f, "direct", rtol, direct_backend=method)
         except SolverError as exc:
             rows.append((method, False, 0, time.perf_counter() - t, float("nan"), None, str(exc)))
             continue
@@ -81,9 +87,12 @@ def main(argv=None):
     ap.add_argument("--n", type=int, default=80, help="points per side of the whole plate")
     ap.add_argument("--adr-seconds", type=float, default=60.0)
     ap.add_argument("--rtol", type=float, default=1e-8)
+    ap.add_argument("--methods", nargs="+", default=None,
+                    help="subset of pardiso superlu amg:pd-sa amg:pyamg-sa adr (default: all available)")
     ap.add_argument("--ratios", type=float, nargs="+", default=[20, 5, 1, 0.5, 0.2, 0.1, 0.05], help="h/dx values")
     args = ap.parse_args(argv)
-    methods = (["pardiso"] if pardiso_available() else []) + ["superlu", "amg", "adr"]   # the first: K1 reference
+    methods = (["pardiso"] if pardiso_available() else []) + ["superlu", "amg:pd-sa", "amg:pyamg-sa", "adr"]
+    methods = [m for m in methods if args.methods is None or m in args.methods]   # the first: K1 reference
     dx = 2.0 / args.n
     print(f"grid {args.n} x {args.n} (dx = {dx:g} mm), quarter plate, rtol {args.rtol:g}, ADR capped at "
           f"{args.adr_seconds:g} s\n")
