@@ -368,6 +368,19 @@ class VCycle:
         self._z = np.empty(n)
         self._t = np.empty(n)
 
+    coarse_levels: list = []
+
+    def memory_bytes(self) -> int:
+        """Bytes held by the hierarchy: P, R, the block-diagonal inverses and every coarse level's
+        operators (not the finest operator, which is matrix-free or the caller's)."""
+        tot = self.Dinv.nbytes
+        mats = [self.P, self.R] + [getattr(lv, name, None) for lv in self.coarse_levels
+                                   for name in ("A", "P", "R")]
+        for M in mats:
+            if M is not None and hasattr(M, "data"):
+                tot += M.data.nbytes + M.indices.nbytes + M.indptr.nbytes
+        return int(tot)
+
     def _chebyshev(self, x, r, update_last: bool):
         """Chebyshev iteration on ``D^-1 A`` over [lo, hi] (Saad, Iterative Methods, Alg. 12.1):
         ``x += p(D^-1 A) D^-1 r``; keeps ``r = b - A x`` current (the last update only if asked)."""
@@ -424,6 +437,7 @@ def build(A_fine, Ap, B, bs: int, *, Dinv=None, degree: int = 1, lam_max: float 
     P, Bc, _agg = prolongator(Ab, B, bs)
     R = P.T.tobsr()
     Ac = (R @ (Ab @ P)).tobsr(blocksize=(B.shape[1], B.shape[1]))
+    ml = None
     if Ac.shape[0] <= 500:
         lu = sp.linalg.splu(Ac.tocsc())
         coarse = lu.solve
@@ -438,7 +452,9 @@ def build(A_fine, Ap, B, bs: int, *, Dinv=None, degree: int = 1, lam_max: float 
         coarse = Mc.matvec
     if lam_max is None:
         lam_max = lanczos_max_eig(apply_A, Dinv, P.shape[0])
-    return VCycle(apply_A, Dinv, lam_max, P, coarse, degree=degree, R=R)
+    M = VCycle(apply_A, Dinv, lam_max, P, coarse, degree=degree, R=R)
+    M.coarse_levels = ml.levels if ml is not None else [type("Level", (), {"A": Ac})()]
+    return M
 
 
 def pcg(apply_A, b, M, rtol: float, maxiter: int, x0=None):

@@ -83,7 +83,8 @@ def test_smoothed_prolongator_matches_the_sparse_formula(p16):
     T, Bc_ref = fit_candidates(AggOp, B)
     assert np.allclose(Bc, Bc_ref)
     Dinv = sla.block_diag(*naive_block_diag_inv(Kp, 3))
-    rho = mg.lanczos_max_eig(lambda x, out: np.copyto(out, Kp @ x), naive_block_diag_inv(Kp, 3), Kp.shape[0])
+    rho = mg.lanczos_max_eig(lambda x, out: np.copyto(out, Kp @ x), naive_block_diag_inv(Kp, 3), Kp.shape[0],
+                             steps=mg.RHO_STEPS)
     ref = (T - (mg.PROLONGATION_OMEGA / rho) * sp.csr_matrix(Dinv) @ Kp @ T).toarray()
     assert P.blocksize == (3, B.shape[1])
     assert np.abs(P.toarray() - ref).max() <= 1e-12 * np.abs(ref).max()

@@ -32,16 +32,6 @@ from pd_implicit.scene import load_scene_text
 from pd_implicit.scenes import central_crack
 
 
-def _hierarchy_bytes(ml) -> float:
-    tot = 0.0
-    for lev in ml.levels:
-        for name in ("A", "P", "R"):
-            M = getattr(lev, name, None)
-            if M is not None and hasattr(M, "data"):
-                tot += M.data.nbytes + M.indices.nbytes + M.indptr.nbytes
-    return tot
-
-
 METHODS = ("superlu", "pardiso", "amg")
 
 
@@ -61,11 +51,18 @@ def one(n: int, h: float, rtol: float, superlu_max: int, maxiter: int, methods=M
         t = time.perf_counter()
         mem = float("nan")
         if m == "amg":
+            from pd_implicit import multigrid
+            from pd_implicit.forces import MatrixFreeOperator
+
+            # as in the pipeline: the bond-only assembly, the matrix-free operator, AMG setup + CG
             Kp = assemble(g, consts, fac, mu, "out_of_plane", dilatation=False)
-            r = solvers.solve_amg(K, f, rtol, B=B, blocksize=3, precond_operator=Kp, maxiter=maxiter, h_over_dx=h / dx)
-            dt = time.perf_counter() - t          # the bond-only assembly + AMG setup + CG
-            mem = _hierarchy_bytes(solvers.amg_hierarchy(Kp, B, blocksize=3,
-                                                         smoothing=solvers.amg_smoothing_for(h / dx)))
+            op = MatrixFreeOperator(g, consts, fac, mu, "out_of_plane")
+            r = solvers.solve_amg(K, f, rtol, B=B, blocksize=3, precond_operator=Kp, maxiter=maxiter,
+                                  h_over_dx=h / dx, operator=op)
+            dt = time.perf_counter() - t
+            Kc = K.tocsr()
+            mem = multigrid.build(op, Kp, B, 3, Dinv=multigrid._block_diag_inv(
+                Kc.indptr, Kc.indices, Kc.data, 3)).memory_bytes() + op._coef.nbytes
         else:
             r = solvers.solve_direct(K, f, rtol, backend=m)
             dt = r.seconds                        # analysis + factorization + solve (+ refinement)

@@ -70,9 +70,11 @@ def run_method(s, method, rtol, adr_seconds):
     else:
         sc = s["scene"]
         direct = method in ("pardiso", "superlu")
+        # AMG as in the pipeline: the matrix-free operator (built inside the timing) for CG and the finest level
+        op = None if direct else MatrixFreeOperator(s["grid"], s["consts"], s["fac"], s["mu"], "out_of_plane")
         r = solve(s["K"], s["f"], "direct" if direct else method, rtol, B=s["B"], blocksize=3,
                   precond_operator=s["Kp"], h_over_dx=sc.plate.thickness / sc.discretization.spacing,
-                  direct_backend=method if direct else "auto")
+                  direct_backend=method if direct else "auto", operator=op)
     return r, time.perf_counter() - t
 
 

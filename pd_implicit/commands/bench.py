@@ -31,6 +31,7 @@ def add_args(p):
     p.add_argument("--solver", default="amg", choices=["none", "direct", "amg", "auto"],
                    help="solve after assembling ('none' to time assembly only)")
     p.add_argument("--rtol", type=float, default=1e-8)
+    p.add_argument("--engine", default="auto", choices=["auto", "pd-sa", "pyamg-sa"], help="AMG engine")
 
 
 def _rss_mb() -> float:
@@ -73,10 +74,14 @@ def run(args) -> int:
         if args.solver != "none":
             f = load_vector(scene, g, "out_of_plane")
             t = time.perf_counter()
-            # the same setup as the pipeline: SA on the bond-only operator, rigid + Kirchhoff modes
-            Kp = assemble(g, consts, fac, mu, "out_of_plane", dilatation=False) if args.solver != "direct" else None
+            # the same setup as the pipeline: SA on the bond-only operator, rigid + Kirchhoff modes, K u
+            # matrix-free for CG and the finest level (both built lazily, inside the timing)
+            from ..forces import MatrixFreeOperator
+
             r = solve(K, f, args.solver, args.rtol, B=near_nullspace(g, "out_of_plane"), blocksize=3,
-                      precond_operator=Kp, h_over_dx=args.thickness / g.dx, thin=args.thickness < g.dx)
+                      precond_operator=lambda: assemble(g, consts, fac, mu, "out_of_plane", dilatation=False),
+                      operator=lambda: MatrixFreeOperator(g, consts, fac, mu, "out_of_plane"),
+                      h_over_dx=args.thickness / g.dx, thin=args.thickness < g.dx, engine=args.engine)
             t_sol, its, rr = time.perf_counter() - t, r.iterations, r.relative_residual
         print(f"{n:>4}x{n:<3} {g.n_real:>9,} {K.shape[0]:>9,} {K.nnz:>11,} {t_disc:>13.2f} {t_asm:>11.2f} "
               f"{t_sol:>8.2f} {its:>6} {rr:>9.1e} {_rss_mb():>8.0f}", flush=True)
