@@ -14,7 +14,10 @@ Per case:
   max |w| is within 0.1%): its step count and time are reported next to the implicit solve time.
   The ADR run stops at --adr-seconds of wall time; a run that stops there reports the residual
   reached and an extrapolated step count to rtol 1e-8 from the last decade's convergence rate,
-  labelled as extrapolated.
+  labelled as extrapolated;
+* the implicit path at equal accuracy, by the same rule: solved (setup and all) at each tolerance of the
+  same half-decade ladder, loosest first; the first whose K1 and max |w| are within 0.1% is reported.
+  The ratio is printed against both implicit rows (equal accuracy, and rtol 1e-8).
 
 Times are wall-clock seconds of the solve only (the assembly of K, needed by both for different
 reasons, is listed separately).  Usage::
@@ -50,6 +53,11 @@ def SCENE_TEXT(h: float, dx: float) -> str:
 SNAPSHOTS = [10.0 ** (-k / 2) for k in range(2, 17)]   # 1e-1 ... 1e-8
 
 
+def as_written(x: float) -> float:
+    """``x`` as the scene file spells it (6 significant digits)."""
+    return float(f"{x:.6g}")
+
+
 def k1_of(result_like, u_block):
     from pd_implicit.fracture import fracture_parameters
 
@@ -78,11 +86,29 @@ def one_case(n, ratio, implicit, adr_seconds, acc, engines=("auto",)):
             w_ref = float(np.max(np.abs(r_i.u[:, 2])))
         K1_e, w_e = r_e.fracture[0]["K1_mean"], float(np.max(np.abs(r_e.u[:, 2])))
         label = b_e.result.method + (f" {b_e.result.backend}" if b_e.result.backend else "")
-        rows.append({"grid": n, "ratio": ratio, "h": h, "dofs": b_e.K.shape[0], "method": label,
+        rows.append({"grid": n, "ratio": ratio, "h": h, "dofs": b_e.K.shape[0], "method": label + " (rtol 1e-8)",
                      "converged": b_e.result.converged, "iterations": b_e.result.iterations,
                      "seconds": r_e.timings["solve"], "assemble_s": r_e.timings["assemble"],
                      "residual": b_e.result.relative_residual, "K1": K1_e, "w_max": w_e,
                      "dK1": abs(K1_e - K1_ref) / abs(K1_ref), "dw": abs(w_e - w_ref) / w_ref})
+    if implicit != "direct":
+        # the implicit path at equal accuracy, by the same rule as ADR: the loosest tolerance of the same
+        # half-decade ladder (each a separate solve, setup included) whose K1 and max |w| are within acc
+        for engine in engines:
+            for thr in SNAPSHOTS:
+                sc = load_scene_text(SCENE_TEXT(h, 2.0 / n).replace("rtol = 1e-08", f"rtol = {thr:.6g}"))
+                assert sc.solver.rtol == as_written(thr)
+                r_e = run(sc, method=implicit, symmetry=False, amg_engine=engine)
+                b_e = r_e.blocks["out_of_plane"]
+                K1_e, w_e = r_e.fracture[0]["K1_mean"], float(np.max(np.abs(r_e.u[:, 2])))
+                dK, dw = abs(K1_e - K1_ref) / abs(K1_ref), abs(w_e - w_ref) / w_ref
+                if dK <= acc and dw <= acc:
+                    label = b_e.result.method + (f" {b_e.result.backend}" if b_e.result.backend else "")
+                    rows.append({"grid": n, "ratio": ratio, "h": h, "dofs": b_e.K.shape[0],
+                                 "method": f"{label} (K1 to {acc:.1%})", "converged": True,
+                                 "iterations": b_e.result.iterations, "seconds": r_e.timings["solve"],
+                                 "residual": thr, "K1": K1_e, "w_max": w_e, "dK1": dK, "dw": dw})
+                    break
     mat = scene.material
     consts = PDConstants.of(mat.E, mat.nu, h, r_i.grid.delta, mat.shear_correction)
     t = time.perf_counter()
