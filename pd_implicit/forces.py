@@ -224,6 +224,58 @@ class ReducedOperator:
     __matmul__ = matvec
 
 
+class PinnedOperator:
+    """``op`` with the DOFs ``pins`` held at zero, keeping the system's size: ``x -> m * op(m * x) + (1 - m) * x``
+    with ``m`` the 0/1 mask of the free DOFs (the pinned rows and columns replaced by the identity, as
+    :func:`pinned_matrix` does to a matrix), so that nodal blocks stay whole for the multigrid."""
+
+    def __init__(self, op, pins: np.ndarray):
+        self.op = op
+        self.shape = op.shape
+        self.dtype = np.dtype(np.float64)
+        self.mask = np.ones(op.shape[0])
+        self.mask[np.asarray(pins)] = 0.0
+        self._x = np.empty(op.shape[0])
+
+    def matvec(self, x, out=None):
+        np.multiply(x, self.mask, out=self._x)
+        y = self.op.matvec(self._x, out=out) if out is not None else self.op.matvec(self._x)
+        y *= self.mask
+        y += (1.0 - self.mask) * x
+        return y
+
+    __matmul__ = matvec
+
+
+@nb.njit(cache=True, parallel=True)
+def _pin_in_place(indptr, indices, data, free):
+    """Zero the entries in pinned rows and columns, put 1 on a pinned diagonal; returns the number of
+    pinned diagonal entries found."""
+    n = indptr.shape[0] - 1
+    found = np.zeros(n, dtype=np.int64)
+    for i in nb.prange(n):
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if not (free[i] and free[j]):
+                if i == j:
+                    data[k] = 1.0
+                    found[i] = 1
+                else:
+                    data[k] = 0.0
+    return found.sum()
+
+
+def pinned_matrix(K, pins: np.ndarray) -> sp.csr_matrix:
+    """A copy of ``K`` with the rows and columns of ``pins`` replaced by those of the identity (same
+    sparsity pattern: the entries are zeroed, not removed, so the assembler's block layout is kept)."""
+    K = sp.csr_matrix(K, copy=True)
+    free = np.ones(K.shape[0], dtype=np.bool_)
+    free[np.asarray(pins)] = False
+    if _pin_in_place(K.indptr, K.indices, K.data, free) != np.count_nonzero(~free):
+        raise ValueError("pinned_matrix: a pinned DOF has no stored diagonal entry")
+    return K
+
+
 def internal_force(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, u: np.ndarray) -> np.ndarray:
     """One-shot ``K u`` (builds a :class:`MatrixFreeOperator`; reuse one for repeated products)."""
     return MatrixFreeOperator(grid, consts, fac, mu, block).matvec(u)

@@ -165,27 +165,35 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
         if mf is not None:
             kw["adr_options"] = {"operator": mf, "snapshots": tuple(adr_snapshots)}
         return BlockSolution(block, K, f, solve(K, f, method, rtol, **kw))
-    # self-equilibrated load on a free plate: pin 3 DOFs, solve, project the rigid modes out
+    # self-equilibrated load on a free plate: pin 3 DOFs, solve, project the rigid modes out.
+    # ADR integrates the reduced system (the pinned DOFs removed); the other methods solve the same
+    # system at full size with the pinned rows and columns set to the identity (and a zero load there),
+    # which keeps the nodal blocks whole for the multigrid (pd-sa) and changes nothing for direct solves.
+    from .forces import PinnedOperator, ReducedOperator, pinned_matrix
+
     pins = _pin_dofs(grid, block)
     keep = np.setdiff1d(np.arange(K.shape[0]), pins)
-    Kr = K[keep][:, keep].tocsr()
-    kw["B"] = Bn[keep]
-    if precond_operator is not None:
-        full_op = precond_operator
-        kw["precond_operator"] = lambda: (full_op() if callable(full_op) else full_op)[keep][:, keep].tocsr()
-    from .forces import ReducedOperator
-
-    if mf is not None:
-        kw["adr_options"] = {"operator": ReducedOperator(mf, keep)}
-    else:
-        kw["operator"] = lambda: ReducedOperator(_matrix_free(scene, grid, block, consts, fac, mu), keep)
     # The pins carry a reaction of the order of the reduced system's residual in its softest
     # (rigid-like) modes, exactly the ones an iterative method resolves last: measured 6.4x rtol for
     # ADR on a free plate.  Iterative methods therefore solve the pinned system to rtol/20; the
     # whole system's residual is then checked against rtol below (converged only if it meets it).
-    res = solve(Kr, f[keep], method, rtol if method == "direct" else rtol / 20.0, **kw)
+    rtol_pin = rtol if method == "direct" else rtol / 20.0
+    if mf is not None:
+        kw["B"] = Bn[keep]
+        kw["adr_options"] = {"operator": ReducedOperator(mf, keep)}
+        res = solve(K[keep][:, keep].tocsr(), f[keep], method, rtol_pin, **kw)
+        sol = res.u
+    else:
+        if precond_operator is not None:
+            full_op = precond_operator
+            kw["precond_operator"] = lambda: pinned_matrix(full_op() if callable(full_op) else full_op, pins)
+        kw["operator"] = lambda: PinnedOperator(_matrix_free(scene, grid, block, consts, fac, mu), pins)
+        fp = f.copy()
+        fp[pins] = 0.0
+        res = solve(pinned_matrix(K, pins), fp, method, rtol_pin, **kw)
+        sol = res.u[keep]
     v = np.zeros(K.shape[0])      # the pinned solution (zero at the pins)
-    v[keep] = res.u
+    v[keep] = sol
     u = v - R @ np.linalg.lstsq(R, v, rcond=None)[0]   # K R = 0: the residual does not change
     res.relative_residual = relative_residual(K, u, f)
     res.u = u

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 from pd_implicit.correction import surface_factors
 from pd_implicit.discretization import build_grid
@@ -15,6 +16,7 @@ from pd_implicit.forces import MatrixFreeOperator, ReducedOperator, abs_rowsum, 
 from pd_implicit.material import PDConstants
 from pd_implicit.operator import assemble
 from pd_implicit.scene import load_scene_text
+from pd_implicit.scenes import central_crack
 
 # A 10 x 8 plate with every kind of edge (clamped left, simply supported bottom and top, free right),
 # an interior crack off the grid lines and an edge crack from the free edge: exercises mirrored and fixed
@@ -132,3 +134,37 @@ def test_validation_errors():
     op = MatrixFreeOperator(grid, consts, fac, mu, "in_plane")
     with pytest.raises(ValueError, match="entries"):
         op.matvec(np.zeros(5))
+
+
+def test_pinned_matrix_and_operator_match_the_reduced_system():
+    # pinning = deleting the DOFs (the reduced system K[keep][:, keep]) with the identity in their place:
+    # the pinned system's solution restricted to keep is the reduced one's, and the pinned operator
+    # equals the pinned matrix (independent computation: SciPy slicing and spsolve)
+    import scipy.sparse.linalg as spla
+
+    from pd_implicit.forces import PinnedOperator, pinned_matrix
+
+    sc = load_scene_text(central_crack(spacing=0.2, thickness=0.5))
+    g = build_grid(sc)
+    fac, mu, _ = surface_factors(g)
+    c = PDConstants.of(1e6, 0.3, 0.5, g.delta)
+    K = assemble(g, c, fac, mu, "out_of_plane").tocsr()
+    pins = np.array([0, 5, 31])
+    keep = np.setdiff1d(np.arange(K.shape[0]), pins)
+    Kpin = pinned_matrix(K, pins)
+    assert Kpin.nnz == K.nnz and abs(K - assemble(g, c, fac, mu, "out_of_plane")).max() == 0  # K untouched
+    dense = Kpin.toarray()
+    assert np.array_equal(dense[np.ix_(keep, keep)], K.toarray()[np.ix_(keep, keep)])
+    assert np.array_equal(dense[pins], np.eye(K.shape[0])[pins]) and np.array_equal(dense[:, pins], np.eye(K.shape[0])[:, pins])
+    f = np.random.default_rng(0).standard_normal(K.shape[0])
+    f[pins] = 0.0
+    u = spla.spsolve(Kpin.tocsc(), f)
+    ur = spla.spsolve(K[keep][:, keep].tocsc(), f[keep])
+    assert np.allclose(u[keep], ur, rtol=1e-10, atol=1e-12 * np.abs(ur).max()) and np.all(u[pins] == 0)
+    op = PinnedOperator(MatrixFreeOperator(g, c, fac, mu, "out_of_plane"), pins)
+    x = np.random.default_rng(1).standard_normal(K.shape[0])
+    out = np.empty_like(x)
+    assert np.allclose(op.matvec(x), Kpin @ x, rtol=1e-12, atol=1e-12 * np.abs(Kpin @ x).max())
+    assert np.allclose(op.matvec(x, out=out), Kpin @ x, rtol=1e-12, atol=1e-12 * np.abs(Kpin @ x).max())
+    with pytest.raises(ValueError, match="diagonal"):
+        pinned_matrix(sp.csr_matrix((K.shape[0], K.shape[0])), pins)

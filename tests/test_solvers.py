@@ -285,3 +285,19 @@ def test_pipeline_amg_runs_matrix_free_and_matches_direct():
     res = ra.blocks["out_of_plane"].result
     assert res.converged and res.backend == "pd-sa (matrix-free)" and res.summary()["backend"] == res.backend
     assert np.linalg.norm(ra.u - rd.u) / np.linalg.norm(rd.u) < 1e-6
+
+
+def test_free_plate_pins_keep_whole_blocks_for_pd_sa():
+    # an unsupported plate under self-equilibrated tractions is pinned at 3 DOFs; AMG solves the pinned
+    # system at full size (identity rows), so the multigrid keeps its nodal blocks and runs matrix-free,
+    # and the answer (rigid modes projected out) is the direct solve's
+    from pd_implicit.pipeline import run
+    from pd_implicit.scenes import tension_crack
+
+    sc = load_scene_text(tension_crack(spacing=0.1))
+    ra = run(sc, method="amg", symmetry=False, fracture=False)
+    rd = run(sc, method="direct", symmetry=False, fracture=False)
+    res = ra.blocks["in_plane"].result
+    assert ra.blocks["in_plane"].rigid_modes_removed and res.converged
+    assert res.backend == "pd-sa (matrix-free)"
+    assert np.linalg.norm(ra.u - rd.u) / np.linalg.norm(rd.u) < 1e-6
