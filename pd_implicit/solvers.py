@@ -30,8 +30,14 @@ import scipy.sparse.linalg as spla
 #: PARDISO ties with AMG on thick plates up to 76,800 DOFs in bench_direct (1.03-1.12x) but loses on the
 #: symmetry-reduced plates the pipeline solves (4,800-19,200 DOFs: 1.4-2.7x, docs/stability.md and the
 #: speed-accuracy study; 76,800: 7.1 s against 4.3 s end to end), so thick plates go to AMG above 3,000
-#: DOFs with either backend; thin ones (h/dx < 1) to the direct solver whenever it fits.
+#: DOFs with either backend (with pd-sa AMG is faster still: 2.2-2.5x against PARDISO at 19,200-76,800).
 AUTO_DIRECT_MAX_DOFS = {"superlu": 3_000, "pardiso": 3_000}
+#: a thin block (h/dx < 1) goes to the direct solver above this many DOFs (when it fits in memory).  With
+#: the pd-sa engine AMG was faster than PARDISO on every thin system measured up to 19,200 DOFs (4,800 DOFs,
+#: h/dx = 0.5 ... 0.05: 1.7-5.3x; 19,200: h/dx = 0.5 whole plate 2.0x, quarter plates at 0.5 / 0.2 2.4x /
+#: 1.3x) except the quarter plates at h/dx 0.1 and 0.05 (1.2x / 1.4x slower), and slower at 76,800 DOFs,
+#: h/dx = 0.5 (8.2 s against 6.3 s; docs/stability.md, docs/performance.md); 40,000 lies between.
+AUTO_THIN_DIRECT_MIN_DOFS = 40_000
 
 
 class SolverError(RuntimeError):
@@ -394,13 +400,13 @@ def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: in
     ``precond_operator``: the matrix AMG builds its hierarchy on, or a callable returning it (so that it
     is only assembled when AMG runs); ``operator``: matrix-free ``K u`` for AMG's CG and finest level
     (or a callable returning it); ``engine``: ``auto``, ``pd-sa`` or ``pyamg-sa`` (:func:`solve_amg`).
-    ``h_over_dx`` picks pyamg-sa's prolongation smoothing (:func:`amg_smoothing_for`).  ``direct_backend``: ``auto`` (PARDISO when installed, else SuperLU),
-    ``pardiso`` or ``superlu``.
+    ``h_over_dx`` picks pyamg-sa's prolongation smoothing (:func:`amg_smoothing_for`).
+    ``direct_backend``: ``auto`` (PARDISO when installed, else SuperLU), ``pardiso`` or ``superlu``.
 
     ``auto``: direct up to :data:`AUTO_DIRECT_MAX_DOFS` of the backend; direct also for a ``thin`` block
-    (h/dx < 1, where AMG needs 3-20x more iterations than at h/dx = 8 and PARDISO is faster, docs/stability.md); both
-    only when the factorization fits in memory; otherwise AMG, falling back to direct when AMG misses rtol
-    and the factorization fits."""
+    (h/dx < 1, where AMG needs 3-20x more iterations than at h/dx = 8) above
+    :data:`AUTO_THIN_DIRECT_MIN_DOFS`; both only when the factorization fits in memory; otherwise AMG,
+    falling back to direct when AMG misses rtol and the factorization fits."""
     if method == "direct":
         return solve_direct(K, f, rtol, backend=direct_backend)
     if method == "amg":
@@ -416,9 +422,10 @@ def solve(K, f, method: str = "auto", rtol: float = 1e-8, *, B=None, maxiter: in
         fits = estimate_direct_bytes(K, backend) <= 0.7 * available_memory_bytes()
         if fits and K.shape[0] <= AUTO_DIRECT_MAX_DOFS[backend]:
             return solve_direct(K, f, rtol, backend=backend)
-        if fits and thin:
+        if fits and thin and K.shape[0] > AUTO_THIN_DIRECT_MIN_DOFS:
             r = solve_direct(K, f, rtol, backend=backend)
-            r.notes.append("auto: thin plate (h/dx < 1): direct solver chosen")
+            r.notes.append(f"auto: thin plate (h/dx < 1) with more than {AUTO_THIN_DIRECT_MIN_DOFS:,} DOFs: "
+                           "direct solver chosen")
             return r
         r = solve_amg(K, f, rtol, B=B, maxiter=maxiter, blocksize=blocksize,
                       precond_operator=precond_operator, h_over_dx=h_over_dx, operator=operator,

@@ -150,11 +150,15 @@ def test_direct_singular_is_an_error(backend):
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-def test_auto_prefers_direct_for_thin_plates(small_direct_limit, backend):
-    # thin = h < dx: AMG degrades there (docs/stability.md), so auto factorizes when it fits in memory
+def test_auto_prefers_direct_for_large_thin_plates(small_direct_limit, backend, monkeypatch):
+    # thin = h < dx: above AUTO_THIN_DIRECT_MIN_DOFS auto factorizes when it fits in memory (measured
+    # crossover, docs/performance.md); the limit is lowered here so that the 4,800-DOF system is "large"
     g, K, Kp, f = system(n=40, h=0.01)    # dx = 0.05, h/dx = 0.2
-    r = solvers.solve(K, f, "auto", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
-                      thin=True, direct_backend=backend)
+    kw = dict(B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp, direct_backend=backend)
+    r = solvers.solve(K, f, "auto", 1e-8, thin=True, **kw)
+    assert r.method == "amg" and r.converged          # below the limit: AMG (faster there)
+    monkeypatch.setattr(solvers, "AUTO_THIN_DIRECT_MIN_DOFS", 4_000)
+    r = solvers.solve(K, f, "auto", 1e-8, thin=True, **kw)
     assert r.method == "direct" and any("thin plate" in n for n in r.notes)
     r = solvers.solve(K, f, "auto", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
                       thin=False, maxiter=5, direct_backend=backend)
