@@ -233,15 +233,16 @@ class PinnedOperator:
         self.op = op
         self.shape = op.shape
         self.dtype = np.dtype(np.float64)
+        self.pins = np.asarray(pins)
         self.mask = np.ones(op.shape[0])
-        self.mask[np.asarray(pins)] = 0.0
+        self.mask[self.pins] = 0.0
         self._x = np.empty(op.shape[0])
 
     def matvec(self, x, out=None):
+        xp = np.asarray(x)[self.pins]                # copies (fancy indexing): out may alias x
         np.multiply(x, self.mask, out=self._x)
         y = self.op.matvec(self._x, out=out) if out is not None else self.op.matvec(self._x)
-        y *= self.mask
-        y += (1.0 - self.mask) * x
+        y[self.pins] = xp
         return y
 
     __matmul__ = matvec
@@ -269,6 +270,7 @@ def pinned_matrix(K, pins: np.ndarray) -> sp.csr_matrix:
     """A copy of ``K`` with the rows and columns of ``pins`` replaced by those of the identity (same
     sparsity pattern: the entries are zeroed, not removed, so the assembler's block layout is kept)."""
     K = sp.csr_matrix(K, copy=True)
+    K.sum_duplicates()
     free = np.ones(K.shape[0], dtype=np.bool_)
     free[np.asarray(pins)] = False
     if _pin_in_place(K.indptr, K.indices, K.data, free) != np.count_nonzero(~free):

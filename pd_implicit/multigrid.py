@@ -21,9 +21,11 @@ Setup (:func:`build`), on the bond-only operator ``Kp`` (spectrally close to K, 
 PyAMG's own Jacobi-smoothed setup spent 0.66 s of its 0.8-1.6 s in an Arnoldi estimate of ``rho``
 (60 products) and converted Kp to BSR (0.15-0.3 s); both are avoided here.
 
-Everything is symmetric positive definite by construction (Chebyshev pre- and post-smoothing with the
-same polynomial, Galerkin coarse operators, symmetric Gauss-Seidel below), so the V-cycle is a valid CG
-preconditioner.  Kernels take arrays and fill arrays; :class:`VCycle` and :func:`pcg` orchestrate.
+The V-cycle is symmetric by construction (the same Chebyshev polynomial before and after, Galerkin coarse
+operators, symmetric Gauss-Seidel below) and positive definite as long as the smoother contracts, i.e.
+``lambda_max(D^-1 K) < hi + lo``: with degree 1 that holds if the Lanczos estimate is less than 21 % low
+(10 steps were 1.4-1.7 % low, tests/test_multigrid.py); :func:`pcg` stops if ``r . M r <= 0`` all the same,
+and the caller checks the true residual.  Kernels take arrays and fill arrays; :class:`VCycle` and :func:`pcg` orchestrate.
 """
 from __future__ import annotations
 
@@ -33,14 +35,18 @@ import scipy.sparse as sp
 
 #: Jacobi weight of the prolongation smoothing (``omega / rho(D^-1 A)``, PyAMG's default 4/3)
 PROLONGATION_OMEGA = 4.0 / 3.0
-#: Chebyshev smoothing interval ``[lambda_max / RATIO, SAFETY * lambda_max]`` of ``D^-1 K``
+#: Chebyshev smoothing interval ``[hi / RATIO, hi]`` of ``D^-1 K``, ``hi = SAFETY * lambda_max`` (estimated);
+#: degree 1 is damped block Jacobi with weight ``2 / (hi + lo) = 1.65 / lambda_max``
 CHEBYSHEV_RATIO = 10.0
 CHEBYSHEV_SAFETY = 1.1
 #: Lanczos steps of the ``lambda_max`` estimates (10 steps: within 2 % of a 30-step estimate on the
 #: seed's plate, which the safety factor covers)
 LANCZOS_STEPS = 10
-#: Lanczos steps of ``rho(D_p^-1 Kp)``, used for the prolongation weight only: 6 steps were 7.6 % low for
-#: ``D^-1 K`` on the seed's plate (1.369 against 1.481), i.e. an effective omega of 1.44 instead of 4/3,
+#: a coarse operator up to this many DOFs is factorized (SuperLU); above, PyAMG builds the levels below it
+COARSE_DIRECT_MAX_DOFS = 500
+#: Lanczos steps of ``rho(D_p^-1 Kp)``, used for the prolongation weight only.  Measured on ``D^-1 K`` (whose
+#: spectrum is close: 10 steps gave 1.455 for it and 1.463 for ``D_p^-1 Kp``): 6 steps were 7.6 % low on the
+#: seed's plate (1.369 against 1.481), i.e. an effective omega of 1.44 instead of 4/3,
 #: which converges the same (15 iterations for omega 4/3 ... 1.6 at 160 x 160, h/dx = 8; 15 / 26 / 94
 #: iterations at h/dx = 8 / 2 / 0.5 with 6 steps against 15 / 26 / 91 with 10)
 RHO_STEPS = 6
@@ -145,14 +151,17 @@ def _bsr_matvec(bptr, bind, bdata, x, out):
 
 @nb.njit(cache=True, parallel=True)
 def _bsr_diag_inv(bptr, bind, bdata):
+    """Inverses of the diagonal blocks of a BSR matrix, and a flag per block row: 1 if it was stored."""
     npt = bptr.shape[0] - 1
     bs = bdata.shape[1]
     out = np.zeros((npt, bs, bs))
+    found = np.zeros(npt, dtype=np.int64)
     for i in nb.prange(npt):
         for k in range(bptr[i], bptr[i + 1]):
             if bind[k] == i:
                 out[i] = np.linalg.inv(bdata[k])
-    return out
+                found[i] = 1
+    return out, found
 
 
 @nb.njit(cache=True, parallel=True)
@@ -297,10 +306,20 @@ def lanczos_max_eig(apply_A, Dinv, n: int, steps: int = LANCZOS_STEPS, seed: int
 
 
 def _csr(A):
-    A = A.tocsr()
-    if not A.has_sorted_indices:
-        A = A.sorted_indices()
+    """CSR with sorted, summed (canonical) indices, as the kernels assume."""
+    A = sp.csr_matrix(A)
+    if not A.has_canonical_format:
+        A = A.copy()
+        A.sum_duplicates()
     return A
+
+
+def block_diag_inv(K, bs: int) -> np.ndarray:
+    """Inverses of the ``bs x bs`` nodal diagonal blocks of ``K`` (point-major DOFs), shape (n / bs, bs, bs)."""
+    K = _csr(K)
+    if K.shape[0] % bs:
+        raise ValueError(f"{K.shape[0]} DOFs are not whole blocks of {bs}")
+    return _block_diag_inv(K.indptr, K.indices, K.data, bs)
 
 
 def to_bsr(A, bs: int):
@@ -309,6 +328,8 @@ def to_bsr(A, bs: int):
     if sp.issparse(A) and A.format == "bsr" and A.blocksize == (bs, bs):
         return A
     A = _csr(A)
+    if A.shape[0] % bs:
+        raise ValueError(f"{A.shape[0]} DOFs are not whole blocks of {bs}")
     if _csr_has_dense_blocks(A.indptr, A.indices, bs):
         bptr, bind, bdata = _csr_to_bsr(A.indptr, A.indices, A.data, bs)
         return sp.bsr_matrix((bdata, bind, bptr), shape=A.shape)
@@ -334,7 +355,9 @@ def prolongator(Ap, B, bs: int):
     T = T.tobsr(blocksize=(bs, ncand))
     Tblk = np.zeros((npt, bs, ncand))
     Tblk[np.repeat(np.arange(npt), np.diff(T.indptr))] = T.data
-    Dpinv = _bsr_diag_inv(bptr, bind, bdata)
+    Dpinv, found = _bsr_diag_inv(bptr, bind, bdata)
+    if not found.all():
+        raise ValueError(f"the preconditioner operator has no diagonal block at {npt - int(found.sum())} points")
     rho = lanczos_max_eig(lambda x, out: _bsr_matvec(bptr, bind, bdata, x, out), Dpinv, Ap.shape[0],
                           steps=RHO_STEPS)
     cnt = _prolongator_count(bptr, bind, agg)
@@ -367,12 +390,12 @@ class VCycle:
         self.shape = (n, n)
         self._z = np.empty(n)
         self._t = np.empty(n)
-
-    coarse_levels: list = []
+        self.coarse_levels: list = []     # set by build(): the coarse operators, for memory_bytes()
 
     def memory_bytes(self) -> int:
-        """Bytes held by the hierarchy: P, R, the block-diagonal inverses and every coarse level's
-        operators (not the finest operator, which is matrix-free or the caller's)."""
+        """Bytes held by the hierarchy's matrices: P, R, the block-diagonal inverses and every coarse
+        level's A, P, R (not the finest operator, which is matrix-free or the caller's, nor the coarsest
+        LU factors and PyAMG's smoother work arrays)."""
         tot = self.Dinv.nbytes
         mats = [self.P, self.R] + [getattr(lv, name, None) for lv in self.coarse_levels
                                    for name in ("A", "P", "R")]
@@ -406,7 +429,7 @@ class VCycle:
             rho = rho_new
 
     def matvec(self, b):
-        x = np.zeros_like(b)
+        x = np.zeros(b.shape)
         r = np.array(b, dtype=np.float64, copy=True)
         self._chebyshev(x, r, update_last=True)
         e = self.P @ self.coarse(self.R @ r)
@@ -431,14 +454,13 @@ def build(A_fine, Ap, B, bs: int, *, Dinv=None, degree: int = 1, lam_max: float 
     if Dinv is None:
         if not sp.issparse(A_fine):
             raise ValueError("Dinv (K's diagonal blocks) is needed with a matrix-free operator")
-        K = _csr(A_fine)
-        Dinv = _block_diag_inv(K.indptr, K.indices, K.data, bs)
+        Dinv = block_diag_inv(A_fine, bs)
     Ab = to_bsr(Ap, bs)
     P, Bc, _agg = prolongator(Ab, B, bs)
     R = P.T.tobsr()
     Ac = (R @ (Ab @ P)).tobsr(blocksize=(B.shape[1], B.shape[1]))
     ml = None
-    if Ac.shape[0] <= 500:
+    if Ac.shape[0] <= COARSE_DIRECT_MAX_DOFS:
         lu = sp.linalg.splu(Ac.tocsc())
         coarse = lu.solve
     else:
@@ -461,8 +483,8 @@ def pcg(apply_A, b, M, rtol: float, maxiter: int, x0=None):
     """Preconditioned CG on the recurrence residual; returns ``(x, history)`` with the relative
     recurrence residuals ``||r_k|| / ||b||`` (history[0] for x0)."""
     nb_ = float(np.linalg.norm(b)) or 1.0
-    x = np.zeros_like(b) if x0 is None else np.array(x0, dtype=np.float64, copy=True)
-    q = np.empty_like(b)
+    x = np.zeros(b.shape) if x0 is None else np.array(x0, dtype=np.float64, copy=True)
+    q = np.empty(b.shape)
     if x0 is None:
         r = np.array(b, dtype=np.float64, copy=True)
     else:
@@ -487,6 +509,8 @@ def pcg(apply_A, b, M, rtol: float, maxiter: int, x0=None):
             break
         z = M.matvec(r)
         rz2 = float(r @ z)
+        if not (rz2 > 0.0 and np.isfinite(rz2)):
+            break                          # an indefinite or broken preconditioner: stop, the caller checks
         p *= rz2 / rz
         p += z
         rz = rz2

@@ -142,8 +142,9 @@ def solve_block(scene: Scene, grid: Grid, K, f, block: str, method: str, rtol: f
                 consts=None, fac=None, mu=None, precond_operator=None, adr_snapshots=(),
                 amg_engine: str = "auto") -> BlockSolution:
     """Solve one block.  ``method="adr"`` integrates with the matrix-free internal force
-    (:mod:`pd_implicit.forces`; K only supplies the Gerschgorin mass); ``consts``, ``fac``, ``mu``
-    are then reused when given, else recomputed from the scene."""
+    (:mod:`pd_implicit.forces`; K only supplies the Gerschgorin mass), and AMG uses the same operator for
+    its CG and finest level; ``consts``, ``fac``, ``mu`` are reused for it when given, else recomputed
+    from the scene."""
     nc = 3 if block == "out_of_plane" else 2
     R = rigid_modes(grid, block)
     unsupported = all(scene.support_kind(e) == "free" for e in EDGES)

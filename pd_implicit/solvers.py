@@ -54,7 +54,7 @@ class SolveResult:
     seconds: float = 0.0
     residual_history: list = field(default_factory=list)
     notes: list = field(default_factory=list)
-    backend: str | None = None      # the direct backend (pardiso, superlu) when method == "direct"
+    backend: str | None = None      # the direct backend (pardiso, superlu) or the AMG engine (pd-sa, pyamg-sa)
     tolerance: float | None = None  # the tolerance applied: rtol, or the rounding floor when that is higher
     factor_bytes: float | None = None  # a direct solve's factor memory (PARDISO's report; SuperLU's L + U)
 
@@ -327,9 +327,8 @@ def _amg_engine(K, Ap, B, blocksize: int, h_over_dx, operator, engine: str = "au
         # (160 x 160), and convergent where PyAMG's V-cycle stalls there (h/dx <= 0.5; docs/stability.md)
         engine = "pd-sa"
     if engine == "pd-sa" and B is not None and whole_blocks:
-        Kc = multigrid._csr(K)
-        Dinv = multigrid._block_diag_inv(Kc.indptr, Kc.indices, Kc.data, blocksize)
-        fine = operator if operator is not None else Kc
+        Dinv = multigrid.block_diag_inv(K, blocksize)
+        fine = operator if operator is not None else multigrid._csr(K)
         M = multigrid.build(fine, Ap, B, blocksize, Dinv=Dinv)
         apply_K = multigrid.as_apply(fine)
 
@@ -357,7 +356,9 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
     K itself).  ``operator``: a matrix-free ``K u`` (or a callable returning one) used for CG's products
     and the finest level's smoothing instead of the CSR product (3-4x faster on the seed's plate).
     ``engine``: ``auto`` (= ``pd-sa``), ``pd-sa`` or ``pyamg-sa`` (see :func:`_amg_engine`);
-    ``pd-sa`` falls back to ``pyamg-sa`` when the blocks are not whole (pinned DOFs) or B is missing."""
+    ``pd-sa`` falls back to ``pyamg-sa`` when B is missing or the DOFs are not whole nodal blocks of
+    ``blocksize > 1`` (the pipeline's pinned free plates keep whole blocks, see
+    :func:`pd_implicit.forces.pinned_matrix`)."""
     t0 = time.perf_counter()
     if callable(precond_operator):
         precond_operator = precond_operator()

@@ -166,5 +166,14 @@ def test_pinned_matrix_and_operator_match_the_reduced_system():
     out = np.empty_like(x)
     assert np.allclose(op.matvec(x), Kpin @ x, rtol=1e-12, atol=1e-12 * np.abs(Kpin @ x).max())
     assert np.allclose(op.matvec(x, out=out), Kpin @ x, rtol=1e-12, atol=1e-12 * np.abs(Kpin @ x).max())
+    y = x.copy()
+    op.matvec(y, out=y)                      # in place (out aliases x): the same answer
+    assert np.allclose(y, Kpin @ x, rtol=1e-12, atol=1e-12 * np.abs(Kpin @ x).max())
+    # a pinned DOF without a stored diagonal entry is refused, not silently left singular
+    Kbad = K.tolil()
+    Kbad[5, 5] = 0.0
+    Kbad = Kbad.tocsr()
+    Kbad.eliminate_zeros()
     with pytest.raises(ValueError, match="diagonal"):
-        pinned_matrix(sp.csr_matrix((K.shape[0], K.shape[0])), pins)
+        pinned_matrix(Kbad, pins)
+    pinned_matrix(Kbad, np.array([0, 31]))    # the other pins still have theirs

@@ -46,8 +46,11 @@ def test_block_diagonal_inverse_matches_dense(p16):
     got = mg._block_diag_inv(K.indptr, K.indices, K.data, 3)
     assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()
     Kb = mg.to_bsr(Kp, 3)
-    got = mg._bsr_diag_inv(Kb.indptr, Kb.indices, Kb.data)
-    assert np.abs(got - naive_block_diag_inv(Kp, 3)).max() <= 1e-12 * np.abs(got).max()
+    got, found = mg._bsr_diag_inv(Kb.indptr, Kb.indices, Kb.data)
+    assert found.all() and np.abs(got - naive_block_diag_inv(Kp, 3)).max() <= 1e-12 * np.abs(got).max()
+    assert np.array_equal(mg.block_diag_inv(K, 3), mg._block_diag_inv(K.indptr, K.indices, K.data, 3))
+    with pytest.raises(ValueError, match="whole blocks"):
+        mg.block_diag_inv(K[:-1, :-1], 3)
     x = np.random.default_rng(0).standard_normal(K.shape[0])
     out = np.empty_like(x)
     mg._block_apply(ref, x, out)
@@ -90,6 +93,32 @@ def test_smoothed_prolongator_matches_the_sparse_formula(p16):
     assert np.abs(P.toarray() - ref).max() <= 1e-12 * np.abs(ref).max()
 
 
+def test_prolongator_kernels_skip_unaggregated_points(p16):
+    # points with agg < 0 contribute no column and get a zero tentative row; reference: the same
+    # formula with SciPy products (T's rows of those points zero)
+    g, K, Kp, op, f, B = p16
+    Ab = mg.to_bsr(Kp, 3)
+    npt = Ab.shape[0] // 3
+    agg = (np.arange(npt) // 7).astype(np.int64)
+    agg[::5] = -1
+    nagg = agg.max() + 1
+    rng = np.random.default_rng(4)
+    Tblk = rng.standard_normal((npt, 3, 2))
+    Tblk[agg < 0] = 0.0
+    Dinv = naive_block_diag_inv(Kp, 3)
+    cnt = mg._prolongator_count(Ab.indptr, Ab.indices, agg)
+    pptr = np.concatenate(([0], np.cumsum(cnt)))
+    pcol = np.empty(pptr[-1], dtype=np.int64)
+    pdat = np.empty((pptr[-1], 3, 2))
+    mg._prolongator_fill(Ab.indptr, Ab.indices, Ab.data, agg, Tblk, Dinv, 0.7, pptr, pcol, pdat)
+    P = sp.bsr_matrix((pdat, pcol, pptr), shape=(3 * npt, 2 * nagg)).toarray()
+    T = np.zeros((3 * npt, 2 * nagg))
+    for i in np.flatnonzero(agg >= 0):
+        T[3 * i:3 * i + 3, 2 * agg[i]:2 * agg[i] + 2] = Tblk[i]
+    ref = T - 0.7 * sla.block_diag(*Dinv) @ (Kp.toarray() @ T)
+    assert np.abs(P - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
 def test_lanczos_estimate_is_a_close_lower_bound(p16):
     # the exact largest eigenvalue of D^-1 K from the dense generalized problem K x = lambda D x
     g, K, Kp, op, f, B = p16
@@ -102,10 +131,25 @@ def test_lanczos_estimate_is_a_close_lower_bound(p16):
     assert est <= exact * (1 + 1e-10) and est >= exact / mg.CHEBYSHEV_SAFETY
 
 
-@pytest.mark.parametrize("degree", [1, 2])
-def test_vcycle_is_symmetric_positive_definite(p16, degree):
+def test_vcycle_matrix_is_symmetric_positive_definite(p16):
+    # the whole preconditioner as a dense matrix (768 DOFs): symmetric to rounding, all eigenvalues > 0
     g, K, Kp, op, f, B = p16
-    M = mg.build(K, Kp, B, 3, degree=degree)
+    M = mg.build(K, Kp, B, 3)
+    Md = np.column_stack([M.matvec(e) for e in np.eye(K.shape[0])])
+    assert np.abs(Md - Md.T).max() <= 1e-12 * np.abs(Md).max()
+    assert np.linalg.eigvalsh(0.5 * (Md + Md.T)).min() > 0
+
+
+@pytest.mark.parametrize("degree, pyamg_levels", [(1, False), (2, False), (1, True), (2, True)])
+def test_vcycle_is_symmetric_positive_definite(p16, degree, pyamg_levels, monkeypatch):
+    # pyamg_levels: the coarse operator goes to PyAMG's hierarchy (Gauss-Seidel levels, as on the
+    # production grids) instead of being factorized
+    g, K, Kp, op, f, B = p16 if not pyamg_levels else plate(40)
+    if pyamg_levels:
+        monkeypatch.setattr(mg, "COARSE_DIRECT_MAX_DOFS", 50)
+    M = mg.build(K, Kp, B, 3, degree=degree, coarse_kwargs={"max_coarse": 10} if pyamg_levels else None)
+    if pyamg_levels:
+        assert len(M.coarse_levels) >= 2      # PyAMG built at least one level below the coarse operator
     rng = np.random.default_rng(2)
     x, y = rng.standard_normal((2, K.shape[0]))
     Mx, My = M.matvec(x), M.matvec(y)
@@ -135,7 +179,7 @@ def test_pcg_solves_and_reports_the_recurrence_residual(p16):
     ref = sp.linalg.spsolve(K.tocsc(), f)
     assert hist[0] == 1.0 and hist[-1] <= 1e-10
     # K SPD with cond(K) = 253 here (numpy.linalg.cond): a 1e-10 residual bounds the relative error by 2.5e-8
-    assert np.linalg.norm(x - ref) / np.linalg.norm(ref) < 1e-5
+    assert np.linalg.norm(x - ref) / np.linalg.norm(ref) < 5e-8
     assert np.linalg.norm(f - K @ x) / np.linalg.norm(f) < 1e-9
     # a warm start at the answer stops at once
     x2, hist2 = mg.pcg(mg.as_apply(K), f, M, 1e-8, 200, x0=ref)

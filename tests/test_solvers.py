@@ -179,8 +179,8 @@ def test_amg_failure_on_a_very_thin_plate_is_never_reported_as_converged():
 @pytest.mark.parametrize("engine, h_over_dx, max_its, max_factor", [
     # measured on this 40 x 40 plate (4,800 DOFs), rtol 1e-8: pd-sa 16 / 49 / 83 iterations (convergence
     # factors 0.30 / 0.68 / 0.79) at h/dx = 1 / 0.2 / 0.05; pyamg-sa (Jacobi degree 2 with candidate
-    # improvement) 10 / 27 / 41 (0.13 / 0.50 / 0.63).  The bounds leave ~20 % for PyAMG's run-to-run
-    # variation; the energy-smoothed PyAMG hierarchy used before did not converge within 300 iterations on
+    # improvement) 10 / 27 / 41 (0.13 / 0.50 / 0.63).  The bounds leave ~20 % for platform and
+    # thread-count differences in rounding; the energy-smoothed PyAMG hierarchy used before did not converge within 300 iterations on
     # 80 x 80 at h/dx = 0.2, and on 160 x 160 at h/dx <= 0.5 only pd-sa converges (docs/stability.md).
     ("pd-sa", 1.0, 20, 0.4), ("pd-sa", 0.2, 60, 0.75), ("pd-sa", 0.05, 100, 0.85),
     ("pyamg-sa", 1.0, 15, 0.3), ("pyamg-sa", 0.2, 40, 0.6), ("pyamg-sa", 0.05, 60, 0.7)])

@@ -100,14 +100,19 @@ def one_case(n, ratio, implicit, adr_seconds, acc, engines=("auto",)):
                 assert sc.solver.rtol == as_written(thr)
                 r_e = run(sc, method=implicit, symmetry=False, amg_engine=engine)
                 b_e = r_e.blocks["out_of_plane"]
+                if b_e.result.method == "direct":
+                    break                  # auto chose a direct solve: a tolerance ladder means nothing
                 K1_e, w_e = r_e.fracture[0]["K1_mean"], float(np.max(np.abs(r_e.u[:, 2])))
                 dK, dw = abs(K1_e - K1_ref) / abs(K1_ref), abs(w_e - w_ref) / w_ref
                 if dK <= acc and dw <= acc:
                     label = b_e.result.method + (f" {b_e.result.backend}" if b_e.result.backend else "")
                     rows.append({"grid": n, "ratio": ratio, "h": h, "dofs": b_e.K.shape[0],
-                                 "method": f"{label} (K1 to {acc:.1%})", "converged": True,
+                                 "method": f"{label} (K1 to {acc:.1%})", "converged": b_e.result.converged,
                                  "iterations": b_e.result.iterations, "seconds": r_e.timings["solve"],
-                                 "residual": thr, "K1": K1_e, "w_max": w_e, "dK1": dK, "dw": dw})
+                                 "rtol": thr, "residual": b_e.result.relative_residual, "K1": K1_e,
+                                 "w_max": w_e, "dK1": dK, "dw": dw,
+                                 # the loosest rung already meeting the rule: the time is an upper bound
+                                 "upper_bound": thr == SNAPSHOTS[0]})
                     break
     mat = scene.material
     consts = PDConstants.of(mat.E, mat.nu, h, r_i.grid.delta, mat.shear_correction)
@@ -245,8 +250,10 @@ def main(argv=None):
             print(f"        ADR {a['ms_per_step']:.2f} ms/step; error estimate {a['error_estimate']:.1e}{extra}")
             for r in imp:
                 ratio_t = eq["seconds"] / r["seconds"] if eq.get("converged") and r["seconds"] > 0 else None
+                bound = (f" (met at the loosest tolerance tried, rtol {r['rtol']:g}: the implicit time is an upper "
+                         "bound, the ratio a lower one)") if r.get("upper_bound") else ""
                 print(f"        time ratio ADR/implicit at equal accuracy, {r['method']}: "
-                      f"{'n/a' if ratio_t is None else f'{ratio_t:.1f}x'}", flush=True)
+                      f"{'n/a' if ratio_t is None else f'{ratio_t:.1f}x'}{bound}", flush=True)
             with open(args.out, "a") as fh:
                 for r in rows:
                     fh.write(json.dumps(dict(r, load_average=os.getloadavg()[0],

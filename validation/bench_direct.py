@@ -60,9 +60,8 @@ def one(n: int, h: float, rtol: float, superlu_max: int, maxiter: int, methods=M
             r = solvers.solve_amg(K, f, rtol, B=B, blocksize=3, precond_operator=Kp, maxiter=maxiter,
                                   h_over_dx=h / dx, operator=op)
             dt = time.perf_counter() - t
-            Kc = K.tocsr()
-            mem = multigrid.build(op, Kp, B, 3, Dinv=multigrid._block_diag_inv(
-                Kc.indptr, Kc.indices, Kc.data, 3)).memory_bytes() + op._coef.nbytes
+            # (a second build, outside the timing, only to count the hierarchy's bytes)
+            mem = multigrid.build(op, Kp, B, 3, Dinv=multigrid.block_diag_inv(K, 3)).memory_bytes() + op._coef.nbytes
         else:
             r = solvers.solve_direct(K, f, rtol, backend=m)
             dt = r.seconds                        # analysis + factorization + solve (+ refinement)
