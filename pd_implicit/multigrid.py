@@ -1,8 +1,8 @@
 """Smoothed-aggregation multigrid whose finest level is applied matrix-free, and the CG that uses it.
 
 Why not PyAMG alone: on the seed's plate (160 x 160, 76,800 out-of-plane DOFs) one ``K u`` streams 200 MB
-of CSR matrix (25 ms, memory bound on either thread count), while the matrix-free internal force
-(:mod:`pd_implicit.forces`, two Numba threads) takes 7-10 ms; PyAMG's V-cycle (symmetric block
+of CSR matrix (25 ms, and no faster with a two-thread Numba product), while the matrix-free internal force
+(:mod:`pd_implicit.forces`, two Numba threads) takes 7-13 ms; PyAMG's V-cycle (symmetric block
 Gauss-Seidel on the finest level, single-threaded) took 156 ms.  Here the finest level is smoothed with
 a Chebyshev polynomial in ``D^-1 K`` (``D``: K's nodal ``nc x nc`` diagonal blocks), which needs only
 products with K, so the finest level of one V-cycle costs ``2 * degree`` matrix-free products.
@@ -24,8 +24,10 @@ PyAMG's own Jacobi-smoothed setup spent 0.66 s of its 0.8-1.6 s in an Arnoldi es
 The V-cycle is symmetric by construction (the same Chebyshev polynomial before and after, Galerkin coarse
 operators, symmetric Gauss-Seidel below) and positive definite as long as the smoother contracts, i.e.
 ``lambda_max(D^-1 K) < hi + lo``: with degree 1 that holds if the Lanczos estimate is less than 21 % low
-(10 steps were 1.4-1.7 % low, tests/test_multigrid.py); :func:`pcg` stops if ``r . M r <= 0`` all the same,
-and the caller checks the true residual.  Kernels take arrays and fill arrays; :class:`VCycle` and :func:`pcg` orchestrate.
+(10 steps were 1.4-1.7 % low, tests/test_multigrid.py); :func:`pcg` stops if ``r . M r <= 0`` all the
+same, and the caller checks the true residual.
+
+Kernels take arrays and fill arrays; :class:`VCycle` and :func:`pcg` orchestrate.
 """
 from __future__ import annotations
 
