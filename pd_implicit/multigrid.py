@@ -307,6 +307,11 @@ def lanczos_max_eig(apply_A, Dinv, n: int, steps: int = LANCZOS_STEPS, seed: int
     return float(np.linalg.eigvalsh(T)[-1])
 
 
+def matrix_bytes(mats) -> int:
+    """Bytes of the data and index arrays of sparse matrices (``None`` and non-sparse entries skipped)."""
+    return int(sum(M.data.nbytes + M.indices.nbytes + M.indptr.nbytes for M in mats if hasattr(M, "data")))
+
+
 def _csr(A):
     """CSR with sorted, summed (canonical) indices, as the kernels assume."""
     A = sp.csr_matrix(A)
@@ -398,13 +403,9 @@ class VCycle:
         """Bytes held by the hierarchy's matrices: P, R, the block-diagonal inverses and every coarse
         level's A, P, R (not the finest operator, which is matrix-free or the caller's, nor the coarsest
         LU factors and PyAMG's smoother work arrays)."""
-        tot = self.Dinv.nbytes
         mats = [self.P, self.R] + [getattr(lv, name, None) for lv in self.coarse_levels
                                    for name in ("A", "P", "R")]
-        for M in mats:
-            if M is not None and hasattr(M, "data"):
-                tot += M.data.nbytes + M.indices.nbytes + M.indptr.nbytes
-        return int(tot)
+        return int(self.Dinv.nbytes) + matrix_bytes(mats)
 
     def _chebyshev(self, x, r, update_last: bool):
         """Chebyshev iteration on ``D^-1 A`` over [lo, hi] (Saad, Iterative Methods, Alg. 12.1):

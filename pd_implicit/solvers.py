@@ -57,6 +57,7 @@ class SolveResult:
     backend: str | None = None      # the direct backend (pardiso, superlu) or the AMG engine (pd-sa, pyamg-sa)
     tolerance: float | None = None  # the tolerance applied: rtol, or the rounding floor when that is higher
     factor_bytes: float | None = None  # a direct solve's factor memory (PARDISO's report; SuperLU's L + U)
+    precond_bytes: float | None = None  # an AMG solve's hierarchy memory (its matrices, not the finest operator)
 
     def summary(self) -> dict:
         out = {"method": self.method, "converged": bool(self.converged), "iterations": int(self.iterations),
@@ -308,13 +309,14 @@ AMG_ENGINES = ("auto", "pd-sa", "pyamg-sa")
 
 
 def _amg_engine(K, Ap, B, blocksize: int, h_over_dx, operator, engine: str = "auto"):
-    """The preconditioner and the CG that uses it: ``(name, cg)`` with ``cg(rhs, tol, maxiter) ->
-    (x, absolute residual norms)``.
+    """The preconditioner and the CG that uses it: ``(name, cg, hierarchy bytes)`` with
+    ``cg(rhs, tol, maxiter) -> (x, absolute residual norms)``.
 
     ``pd-sa`` (:mod:`pd_implicit.multigrid`, needs whole nodal blocks and B): Chebyshev smoothing with
-    K itself (matrix-free when ``operator`` is given), a Jacobi-smoothed prolongator built on ``Ap``.
-    ``pyamg-sa``: PyAMG's hierarchy and V-cycle on ``Ap`` (:func:`amg_hierarchy`; thin plates: Jacobi
-    degree 2 with candidate improvement, which they need, docs/stability.md)."""
+    K itself (matrix-free when ``operator`` is given; a callable is only called here), a Jacobi-smoothed
+    prolongator built on ``Ap``.  ``pyamg-sa``: PyAMG's hierarchy and V-cycle on ``Ap``
+    (:func:`amg_hierarchy`; thin plates: Jacobi degree 2 with candidate improvement, which they need,
+    docs/stability.md)."""
     import pyamg
 
     from . import multigrid
@@ -327,9 +329,10 @@ def _amg_engine(K, Ap, B, blocksize: int, h_over_dx, operator, engine: str = "au
         # (160 x 160), and convergent where PyAMG's V-cycle stalls there (h/dx <= 0.5; docs/stability.md)
         engine = "pd-sa"
     if engine == "pd-sa" and B is not None and whole_blocks:
-        Dinv = multigrid.block_diag_inv(K, blocksize)
-        fine = operator if operator is not None else multigrid._csr(K)
-        M = multigrid.build(fine, Ap, B, blocksize, Dinv=Dinv)
+        if callable(operator) and not hasattr(operator, "matvec"):
+            operator = operator()
+        fine = operator if operator is not None else K
+        M = multigrid.build(fine, Ap, B, blocksize, Dinv=multigrid.block_diag_inv(K, blocksize))
         apply_K = multigrid.as_apply(fine)
 
         def cg(rhs, tol, maxiter):
@@ -337,7 +340,7 @@ def _amg_engine(K, Ap, B, blocksize: int, h_over_dx, operator, engine: str = "au
             nr = float(np.linalg.norm(rhs))
             return x, [h * nr for h in hist]
 
-        return "pd-sa" + (" (matrix-free)" if operator is not None else ""), cg
+        return "pd-sa" + (" (matrix-free)" if operator is not None else ""), cg, M.memory_bytes()
     ml = amg_hierarchy(Ap, B, blocksize=blocksize, smoothing=amg_smoothing_for(h_over_dx))
     M = ml.aspreconditioner(cycle="V")
 
@@ -346,7 +349,7 @@ def _amg_engine(K, Ap, B, blocksize: int, h_over_dx, operator, engine: str = "au
         x, _info = pyamg.krylov.cg(K, rhs, M=M, tol=tol, criteria="rr", maxiter=maxiter, residuals=res)
         return x, res
 
-    return "pyamg-sa", cg
+    return "pyamg-sa", cg, multigrid.matrix_bytes(getattr(lv, n, None) for lv in ml.levels for n in ("A", "P", "R"))
 
 
 def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: int = 1,
@@ -362,10 +365,8 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
     t0 = time.perf_counter()
     if callable(precond_operator):
         precond_operator = precond_operator()
-    if callable(operator) and not hasattr(operator, "matvec"):
-        operator = operator()
     Ap = K if precond_operator is None else precond_operator
-    engine, cg = _amg_engine(K, Ap, B, blocksize, h_over_dx, operator, engine)
+    engine, cg, nbytes = _amg_engine(K, Ap, B, blocksize, h_over_dx, operator, engine)
     maxiter = maxiter or 1000
     u, res = cg(f, rtol, maxiter)
     rr = relative_residual(K, u, f)
@@ -388,7 +389,8 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
     conv = finite and rr <= rtol * 1.0001
     out = SolveResult(u=u, method="amg", converged=conv, iterations=max(len(res) - 1, 0),
                       relative_residual=rr, seconds=time.perf_counter() - t0,
-                      residual_history=[float(r / nf) for r in res], tolerance=rtol, backend=engine)
+                      residual_history=[float(r / nf) for r in res], tolerance=rtol, backend=engine,
+                      precond_bytes=nbytes)
     return _accept_at_floor(out, K, f, rtol) if finite else out
 
 

@@ -76,21 +76,24 @@ def one_case(n, ratio, implicit, adr_seconds, acc, engines=("auto",)):
 
     h = 2.0 / (2.0 * ratio)
     scene = load_scene_text(SCENE_TEXT(h, 2.0 / n))
+    def implicit_row(r_e, label_suffix, **extra):
+        b_e = r_e.blocks["out_of_plane"]
+        K1_e, w_e = r_e.fracture[0]["K1_mean"], float(np.max(np.abs(r_e.u[:, 2])))
+        label = b_e.result.method + (f" {b_e.result.backend}" if b_e.result.backend else "")
+        return {"grid": n, "ratio": ratio, "h": h, "dofs": b_e.K.shape[0], "method": f"{label} ({label_suffix})",
+                "converged": b_e.result.converged, "iterations": b_e.result.iterations,
+                "seconds": r_e.timings["solve"], "assemble_s": r_e.timings["assemble"],
+                "residual": b_e.result.relative_residual, "K1": K1_e, "w_max": w_e,
+                "dK1": abs(K1_e - K1_ref) / abs(K1_ref), "dw": abs(w_e - w_ref) / w_ref, **extra}
+
     rows = []
     for engine in engines:          # the first run is the reference
         r_e = run(scene, method=implicit, symmetry=False, amg_engine=engine)   # the whole plate, as in the seed
-        b_e = r_e.blocks["out_of_plane"]
         if not rows:
-            r_i, blk = r_e, b_e
+            r_i, blk = r_e, r_e.blocks["out_of_plane"]
             K1_ref = r_i.fracture[0]["K1_mean"]
             w_ref = float(np.max(np.abs(r_i.u[:, 2])))
-        K1_e, w_e = r_e.fracture[0]["K1_mean"], float(np.max(np.abs(r_e.u[:, 2])))
-        label = b_e.result.method + (f" {b_e.result.backend}" if b_e.result.backend else "")
-        rows.append({"grid": n, "ratio": ratio, "h": h, "dofs": b_e.K.shape[0], "method": label + " (rtol 1e-8)",
-                     "converged": b_e.result.converged, "iterations": b_e.result.iterations,
-                     "seconds": r_e.timings["solve"], "assemble_s": r_e.timings["assemble"],
-                     "residual": b_e.result.relative_residual, "K1": K1_e, "w_max": w_e,
-                     "dK1": abs(K1_e - K1_ref) / abs(K1_ref), "dw": abs(w_e - w_ref) / w_ref})
+        rows.append(implicit_row(r_e, "rtol 1e-8"))
     if implicit != "direct":
         # the implicit path at equal accuracy, by the same rule as ADR: the loosest tolerance of the same
         # half-decade ladder (each a separate solve, setup included) whose K1 and max |w| are within acc
@@ -99,20 +102,13 @@ def one_case(n, ratio, implicit, adr_seconds, acc, engines=("auto",)):
                 sc = load_scene_text(SCENE_TEXT(h, 2.0 / n).replace("rtol = 1e-08", f"rtol = {thr:.6g}"))
                 assert sc.solver.rtol == as_written(thr)
                 r_e = run(sc, method=implicit, symmetry=False, amg_engine=engine)
-                b_e = r_e.blocks["out_of_plane"]
-                if b_e.result.method == "direct":
+                if r_e.blocks["out_of_plane"].result.method == "direct":
                     break                  # auto chose a direct solve: a tolerance ladder means nothing
-                K1_e, w_e = r_e.fracture[0]["K1_mean"], float(np.max(np.abs(r_e.u[:, 2])))
-                dK, dw = abs(K1_e - K1_ref) / abs(K1_ref), abs(w_e - w_ref) / w_ref
-                if dK <= acc and dw <= acc:
-                    label = b_e.result.method + (f" {b_e.result.backend}" if b_e.result.backend else "")
-                    rows.append({"grid": n, "ratio": ratio, "h": h, "dofs": b_e.K.shape[0],
-                                 "method": f"{label} (K1 to {acc:.1%})", "converged": b_e.result.converged,
-                                 "iterations": b_e.result.iterations, "seconds": r_e.timings["solve"],
-                                 "rtol": thr, "residual": b_e.result.relative_residual, "K1": K1_e,
-                                 "w_max": w_e, "dK1": dK, "dw": dw,
-                                 # the loosest rung already meeting the rule: the time is an upper bound
-                                 "upper_bound": thr == SNAPSHOTS[0]})
+                row = implicit_row(r_e, f"K1 to {acc:.1%}", rtol=thr,
+                                   # the loosest rung already meeting the rule: the time is an upper bound
+                                   upper_bound=thr == SNAPSHOTS[0])
+                if row["dK1"] <= acc and row["dw"] <= acc:
+                    rows.append(row)
                     break
     mat = scene.material
     consts = PDConstants.of(mat.E, mat.nu, h, r_i.grid.delta, mat.shear_correction)

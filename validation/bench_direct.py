@@ -51,7 +51,6 @@ def one(n: int, h: float, rtol: float, superlu_max: int, maxiter: int, methods=M
         t = time.perf_counter()
         mem = float("nan")
         if m == "amg":
-            from pd_implicit import multigrid
             from pd_implicit.forces import MatrixFreeOperator
 
             # as in the pipeline: the bond-only assembly, the matrix-free operator, AMG setup + CG
@@ -60,8 +59,7 @@ def one(n: int, h: float, rtol: float, superlu_max: int, maxiter: int, methods=M
             r = solvers.solve_amg(K, f, rtol, B=B, blocksize=3, precond_operator=Kp, maxiter=maxiter,
                                   h_over_dx=h / dx, operator=op)
             dt = time.perf_counter() - t
-            # (a second build, outside the timing, only to count the hierarchy's bytes)
-            mem = multigrid.build(op, Kp, B, 3, Dinv=multigrid.block_diag_inv(K, 3)).memory_bytes() + op._coef.nbytes
+            mem = r.precond_bytes + op._coef.nbytes    # the hierarchy and the per-bond coefficients
         else:
             r = solvers.solve_direct(K, f, rtol, backend=m)
             dt = r.seconds                        # analysis + factorization + solve (+ refinement)
