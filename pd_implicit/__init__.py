@@ -1,25 +1,35 @@
 """pd_implicit: linear ordinary state-based peridynamic flat shells in one sparse static solve.
 
-Modules, in the order data flows through them:
+Rooms, in the order data flows through them (imports run one way, down this list's dependencies):
 
-``scene``           TOML scene -> validated :class:`~pd_implicit.scene.Scene`
-``discretization``  points, fictitious layers, boundary map, families, crack masking
-``correction``      energy-method surface-correction factors
-``material``        PD constants
-``operator``        Numba assembly of the exact Hessian (global stiffness) per DOF block
-``loads``           load vectors and rigid modes
-``solvers``         direct / AMG / ADR behind ``solve``
-``pipeline``        orchestration: :func:`~pd_implicit.pipeline.run`
-``output``          RESULT.npz, SUMMARY.json, terminal summary
-``cli``             the ``pd-implicit`` command
+``errors``        InputError, SceneError, SolverError (a leaf)
+``geometry``      plane geometry (a leaf)
+``scene``         TOML scene -> validated :class:`Scene`
+``gallery``       the seed's example scenes and the demo, as TOML text
+``linalg``        solvers of K u = f that know nothing of plates: direct, AMG, ADR, ``auto``
+``core``          the discrete model: grid, symmetry, surface correction, constants, energy kernels,
+                  stiffness, matrix-free force, loads, rigid modes, and the block-system builder
+``post``          nonlocal gradients, stress resultants, fracture parameters (EDI)
+``pipeline``      orchestration: :func:`~pd_implicit.pipeline.run` -> :class:`Result`
+``io``            RESULT.npz / SUMMARY.json, ParaView export, pictures
+``verification``  the implicit-vs-ADR cross-check and the validation suite
+``cli`` + ``commands``  the ``pd-implicit`` command (parsing, printing, exit codes)
+
+See docs/architecture.md.
 """
 __version__ = "0.1.0"
 
-from .scene import Scene, SceneError, load_scene, load_scene_text  # noqa: E402,F401
+from .errors import InputError, SceneError, SolverError  # noqa: E402
+from .pipeline import Result  # noqa: E402
+from .scene import Scene, load_scene, load_scene_text  # noqa: E402
+
+__all__ = ["load_scene", "load_scene_text", "solve_scene", "Scene", "Result", "InputError", "SceneError",
+           "SolverError", "__version__"]
 
 
-def solve_scene(scene, **kw):
-    """Solve a :class:`Scene` (or a path to a TOML file); returns a :class:`~pd_implicit.pipeline.Result`."""
+def solve_scene(scene, **kw) -> Result:
+    """Solve a :class:`Scene` (or a path to a TOML file); returns a :class:`~pd_implicit.pipeline.Result`.
+    Keywords are those of :func:`pd_implicit.pipeline.run`."""
     from .pipeline import run
 
     if not isinstance(scene, Scene):

@@ -8,8 +8,9 @@ import time
 
 import numpy as np
 
+from ..gallery import central_crack
 from ..scene import load_scene_text
-from ..scenes import central_crack
+
 
 def SCENE_TEXT(h: float, dx: float) -> str:
     """The benchmark scene: the seed's central crack (2a/W = 0.3) under pressure, whole plate."""
@@ -43,47 +44,35 @@ def _rss_mb() -> float:
 
 
 def run(args) -> int:
-    from ..correction import surface_factors
-    from ..discretization import build_grid
-    from ..loads import load_vector, near_nullspace
-    from ..material import PDConstants
-    from ..operator import assemble
-    from ..solvers import solve
+    from ..core.system import block_system, discretize
+    from ..linalg.options import SolveOptions
+    from ..linalg.solve import solve
 
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"python {platform.python_version()}, numpy {np.__version__}")
     # warm up the kernels (compile / load cache) on a tiny grid so timings exclude JIT
-    tiny = load_scene_text(SCENE_TEXT(args.thickness, 0.25))
-    g = build_grid(tiny)
-    fac, mu, _ = surface_factors(g)
-    assemble(g, PDConstants.of(1e6, 0.3, args.thickness, g.delta), fac, mu, "out_of_plane")
+    block_system(discretize(load_scene_text(SCENE_TEXT(args.thickness, 0.25)), symmetry=False), "out_of_plane")
+    options = SolveOptions(rtol=args.rtol, amg_engine=args.engine)
     print(f"{'grid':>8} {'points':>9} {'DOFs':>9} {'nnz':>11} {'discretize s':>13} {'assemble s':>11} "
           f"{'solve s':>8} {'iters':>6} {'rel.res':>9} {'peak MB':>8}  (peak: process high-water mark so far)")
     for n in args.grids:
         gc.collect()
         scene = load_scene_text(SCENE_TEXT(args.thickness, 2.0 / n))
         t = time.perf_counter()
-        g = build_grid(scene)
-        fac, mu, _ = surface_factors(g)
+        model = discretize(scene, symmetry=False)     # the whole plate
         t_disc = time.perf_counter() - t
         t = time.perf_counter()
-        consts = PDConstants.of(1e6, 0.3, args.thickness, g.delta)
-        K = assemble(g, consts, fac, mu, "out_of_plane")
+        system = block_system(model, "out_of_plane")
         t_asm = time.perf_counter() - t
         t_sol, its, rr = float("nan"), 0, float("nan")
         if args.solver != "none":
-            f = load_vector(scene, g, "out_of_plane")
+            # the pipeline's solve: SA on the bond-only operator, rigid + Kirchhoff modes, K u matrix-free for
+            # CG and the finest level (both built lazily, inside the timing)
             t = time.perf_counter()
-            # the same setup as the pipeline: SA on the bond-only operator, rigid + Kirchhoff modes, K u
-            # matrix-free for CG and the finest level (both built lazily, inside the timing)
-            from ..forces import MatrixFreeOperator
-
-            r = solve(K, f, args.solver, args.rtol, B=near_nullspace(g, "out_of_plane"), blocksize=3,
-                      precond_operator=lambda: assemble(g, consts, fac, mu, "out_of_plane", dilatation=False),
-                      operator=lambda: MatrixFreeOperator(g, consts, fac, mu, "out_of_plane"),
-                      h_over_dx=args.thickness / g.dx, thin=args.thickness < g.dx, engine=args.engine)
+            r = solve(system, args.solver, options)
             t_sol, its, rr = time.perf_counter() - t, r.iterations, r.relative_residual
-        print(f"{n:>4}x{n:<3} {g.n_real:>9,} {K.shape[0]:>9,} {K.nnz:>11,} {t_disc:>13.2f} {t_asm:>11.2f} "
+        K = system.K
+        print(f"{n:>4}x{n:<3} {model.grid.n_real:>9,} {K.shape[0]:>9,} {K.nnz:>11,} {t_disc:>13.2f} {t_asm:>11.2f} "
               f"{t_sol:>8.2f} {its:>6} {rr:>9.1e} {_rss_mb():>8.0f}", flush=True)
-        del K
+        del K, system
     return 0

@@ -1,13 +1,9 @@
 """Solve the embedded demo: the seed's central crack (2a/W = 0.3) in a square plate under pressure."""
 from __future__ import annotations
 
+from ..gallery import DEMO_SCENE
 from ..scene import SOLVER_METHODS, load_scene_text
-from ..scenes import central_crack
 from .solve import solve_and_write
-
-#: Seed section 4.1 (W = L = 2 mm, W/2h = 2, E = 1000 GPa, nu = 0.3, p0 = 1 MPa, simply supported
-#: top and bottom), at a spacing that solves in seconds.
-DEMO_SCENE = central_crack(spacing=0.025, domains=[(4, 6), (4, 8), (4, 10)])
 
 
 def add_args(p):

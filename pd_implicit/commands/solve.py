@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import sys
 
+from ..errors import InputError
 from ..scene import SOLVER_METHODS, load_scene
 
 
@@ -37,29 +38,26 @@ def check_output_path(path, field: str) -> None:
     """Refuse an unwritable output path before the solve, as ``--field: problem``."""
     import os
 
-    from ..scene import SceneError
-
     if os.path.isdir(path):
-        raise SceneError(field, f"{path} is a directory")
+        raise InputError(field, f"{path} is a directory")
     parent = os.path.dirname(os.path.abspath(path))
     try:
         os.makedirs(parent, exist_ok=True)
     except OSError as exc:
-        raise SceneError(field, f"cannot create the folder {parent}: {exc.strerror}") from None
+        raise InputError(field, f"cannot create the folder {parent}: {exc.strerror}") from None
     if not os.access(parent, os.W_OK):
-        raise SceneError(field, f"cannot write in {parent}")
+        raise InputError(field, f"cannot write in {parent}")
 
 
 def solve_and_write(scene, args) -> int:
-    from ..output import format_summary, summary_dict, write_json, write_npz
+    from ..io.results import format_summary, summary_dict, write_json, write_npz
     from ..pipeline import run
-    from ..scene import SceneError
 
     for field in ("out", "json"):
         if getattr(args, field, None):
             check_output_path(getattr(args, field), f"--{field}")
     if getattr(args, "vtu", None):  # reject a bad --vtu path before the solve, not after it
-        from ..export import check_mesh_path
+        from ..io.mesh import check_mesh_path
 
         check_mesh_path(args.vtu)
     result = run(scene, method=args.solver, fracture=not getattr(args, "no_fracture", False),
@@ -75,9 +73,9 @@ def solve_and_write(scene, args) -> int:
             try:
                 write(getattr(args, field))
             except OSError as exc:
-                raise SceneError(f"--{field}", f"cannot write {getattr(args, field)}: {exc.strerror}") from None
+                raise InputError(f"--{field}", f"cannot write {getattr(args, field)}: {exc.strerror}") from None
     if getattr(args, "vtu", None):
-        from ..export import write_mesh
+        from ..io.mesh import write_mesh
 
         write_mesh(result, args.vtu)
     if not args.quiet:

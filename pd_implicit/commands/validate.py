@@ -2,42 +2,34 @@
 
 ``pd-implicit validate [CASE ...] [--quick] [--out DIR] [--spacing DX] [--list]``.  Each case writes
 ``DIR/<case>[_quick].csv`` (one row per solve, each reference number with its source) and a figure
-``<case>[_quick].png`` (in ``docs/figures/`` unless ``--out`` is given, then in DIR), and prints one line
-per solve as it finishes.  Exit status: 0 every check passed, 1 a check failed, 2 bad input.
-The suite itself lives in ``validation/suite.py`` (a source checkout is needed).
+``DIR/validate_<case>[_quick].png``, and prints one line per solve as it finishes.  ``DIR`` defaults to
+``./pd-implicit-validate`` in the current folder (only ``validation/write_validation_md.py`` of a source
+checkout writes into ``docs/``).  Exit status: 0 every check passed, 1 a check failed, 2 bad input.
+The suite is :mod:`pd_implicit.verification.suite` (installed with the package).
 """
 from __future__ import annotations
 
 import os
-import sys
 import time
 
-from ..scene import SceneError
+from ..errors import InputError
 
-
-def _suite():
-    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    if root not in sys.path:
-        sys.path.insert(0, root)
-    try:
-        from validation import suite
-    except ImportError as exc:  # pragma: no cover - installed without the source tree
-        raise SceneError("validate", f"the validation suite (validation/suite.py) is not available: {exc}")
-    return suite, root
+DEFAULT_OUT = "pd-implicit-validate"
 
 
 def add_args(p):
     p.add_argument("cases", nargs="*", metavar="CASE",
-                   help="cases to run (default: all): 4.1 4.2 4.3 4.4-F1 4.4-J tension-centre tension-edge")
+                   help="cases to run (default: all): 4.1 4.1-conv 4.2 4.3 4.4-F1 4.4-J tension-centre tension-edge")
     p.add_argument("--quick", action="store_true", help="coarse spacings and few points (CI), loose stated bands")
-    p.add_argument("--out", metavar="DIR", help="write CSVs and figures here (default: validation/results "
-                                                "and docs/figures)")
+    p.add_argument("--out", metavar="DIR", default=DEFAULT_OUT,
+                   help=f"write CSVs and figures here (default: ./{DEFAULT_OUT})")
     p.add_argument("--spacing", type=float, help="override every case's spacing")
     p.add_argument("--list", action="store_true", help="list the cases and exit")
 
 
 def run(args) -> int:
-    suite, root = _suite()
+    from ..verification import suite
+
     if args.list:
         for c in suite.CASES.values():
             print(f"{c.name:15s} {c.title}")
@@ -45,17 +37,18 @@ def run(args) -> int:
     names = args.cases or list(suite.CASES)
     for n in names:
         if n not in suite.CASES:
-            raise SceneError("case", f"unknown case {n!r}; choose from {', '.join(suite.CASES)}")
+            raise InputError("case", f"unknown case {n!r}; choose from {', '.join(suite.CASES)}")
     if args.spacing is not None and not args.spacing > 0:
-        raise SceneError("--spacing", f"must be positive, got {args.spacing!r}")
-    out = args.out or os.path.join(root, "validation", "results")
-    figdir = args.out or os.path.join(root, "docs", "figures")
+        raise InputError("--spacing", f"must be positive, got {args.spacing!r}")
+    out = args.out
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise InputError("--out", f"{out} exists and is not a folder")
     t0 = time.perf_counter()
     failed = 0
     for n in names:
         s = suite.run_case(suite.CASES[n], quick=args.quick, out_dir=out, spacing=args.spacing,
                            say=lambda m: print(m, flush=True))
-        fig = suite.figure(s, os.path.join(figdir, f"validate_{n}{'_quick' if args.quick else ''}.png"))
+        fig = suite.figure(s, os.path.join(out, f"validate_{n}{'_quick' if args.quick else ''}.png"))
         print(f"{n}: {s['runtime_s']:.1f} s, {s['csv']}, {fig}", flush=True)
         if s["case"].notes:
             print(f"  note: {s['case'].notes}", flush=True)

@@ -1,29 +1,30 @@
 """Validation suite behind ``pd-implicit validate``: the seed's section-4 examples and in-plane mode-I
-cracks, each a :class:`Case` that builds scenes (``pd_implicit.scenes``), solves them one at a time
+cracks, each a :class:`Case` that builds scenes (:mod:`pd_implicit.gallery`), solves them one at a time
 (one progress line per solve), writes ``<out>/<case>.csv`` and a figure, and checks stated bands.
 
-Reference numbers come only from ``validation/reference/*.csv`` (each row names its source) or from a
-closed-form handbook formula named in the case; where no published number is at hand the case says
-so and checks the trend the paper describes instead.
+Reference numbers come only from the package's ``verification/references/*.csv`` (each row names its
+source; read through :mod:`importlib.resources`, so an installed package has them; their provenance is in
+``validation/reference/README.md`` of the source tree) or from a closed-form handbook formula named in the
+case; where no published number is at hand the case says so and checks the trend the paper describes
+instead.
 """
 from __future__ import annotations
 
 import csv
+import io
 import math
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from importlib import resources
 from typing import Callable
 
 import numpy as np
 
-from pd_implicit import scenes
-from pd_implicit.pipeline import run
-from pd_implicit.scene import load_scene_text
+from .. import gallery as scenes
+from ..pipeline import run
+from ..scene import load_scene_text
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
-REFERENCE = os.path.join(HERE, "reference")
 #: the seed's domains (r_in = 4 dx, r_out = 6 ... 10 dx); F1 is their mean over the valid ones
 PAPER_DOMAINS = ((4, 6), (4, 7), (4, 8), (4, 9), (4, 10))
 NO_REFERENCE = "no published numbers at hand: trend only"
@@ -66,13 +67,18 @@ def _tips_mean(tips, key):
     return float(np.mean([_valid_mean(t, key) for t in tips]))
 
 
+def reference_rows(name: str) -> list[dict]:
+    """Rows of a reference CSV shipped with the package (``verification/references/<name>``)."""
+    text = resources.files(__package__).joinpath("references", name).read_text(encoding="utf-8")
+    return list(csv.DictReader(io.StringIO(text)))
+
+
 def _read_ref(name: str, key_col: str, val_col: str = "F1", filt=None) -> dict:
     out = {}
-    with open(os.path.join(REFERENCE, name)) as fh:
-        for row in csv.DictReader(fh):
-            if filt and not filt(row):
-                continue
-            out[round(float(row[key_col]), 3)] = (float(row[val_col]), row["source"])
+    for row in reference_rows(name):
+        if filt and not filt(row):
+            continue
+        out[round(float(row[key_col]), 3)] = (float(row[val_col]), row["source"])
     return out
 
 

@@ -42,7 +42,8 @@ import math
 import numba as nb
 import numpy as np
 
-from .discretization import Grid
+from .energy import _solve_point_factors, corrected_sums
+from .grid import Grid
 
 #: column layout of the factor array
 FACTOR_COLUMNS = ("Dx", "Dy", "Sx", "Sy", "Tx", "Ty")
@@ -50,11 +51,6 @@ FACTOR_COLUMNS = ("Dx", "Dy", "Sx", "Sy", "Tx", "Ty")
 
 def targets(h: float, delta: float) -> np.ndarray:
     return np.array([h * math.pi * delta**2 / 2, h * math.pi * delta**3 / 4, h * math.pi * delta**3 / 3])
-
-
-@nb.njit(cache=True, inline="always")
-def ellipse(c, s, gx, gy):
-    return 1.0 / math.sqrt((c / gx) ** 2 + (s / gy) ** 2)
 
 
 @nb.njit(cache=True)
@@ -75,34 +71,6 @@ def _weights(o_c, o_s, o_xi, o_vol):
 
 #: column layout of the factor array of the "moments" scheme: polynomial coefficients per kind
 MOMENT_COLUMNS = ("D_cc", "D_cs", "D_ss", "S_c4", "S_c3s", "S_c2s2", "S_cs3", "S_s4", "T_cc", "T_cs", "T_ss")
-
-
-@nb.njit(cache=True, inline="always")
-def _poly(fac, k, col, c, s):
-    if col == 2:  # bond energy: quartic form
-        c2 = c * c
-        s2 = s * s
-        return (fac[k, 3] * c2 * c2 + fac[k, 4] * c2 * c * s + fac[k, 5] * c2 * s2
-                + fac[k, 6] * c * s * s2 + fac[k, 7] * s2 * s2)
-    o = 0 if col == 0 else 8
-    return fac[k, o] * c * c + fac[k, o + 1] * c * s + fac[k, o + 2] * s * s
-
-
-@nb.njit(cache=True, inline="always")
-def bond_factor(fac, k, j, col, mu, c, s):
-    """Factor of kind ``col`` (0 D, 2 S, 4 T) for the energy of point k on bond k-j (direction c, s).
-
-    Six columns: the ellipse rule (Eq. 26) of the mu-averaged point factors (schemes "point",
-    "paper").  Eleven columns: the polynomial of the "moments" scheme (:data:`MOMENT_COLUMNS`).
-    """
-    if fac.shape[1] == 6:
-        gx = (1.0 - mu) * fac[k, col] + mu * fac[j, col]
-        gy = (1.0 - mu) * fac[k, col + 1] + mu * fac[j, col + 1]
-        return ellipse(c, s, gx, gy)
-    g = _poly(fac, k, col, c, s)
-    if mu != 0.0:
-        g = (1.0 - mu) * g + mu * _poly(fac, j, col, c, s)
-    return g
 
 
 @nb.njit(cache=True, parallel=True)
@@ -231,84 +199,7 @@ def _moment_factors(fac, n_real, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, tgt):
     return fallback
 
 
-@nb.njit(cache=True, parallel=True)
-def corrected_sums(fac, mu, n_real, fam_ptr, fam_j, fam_off, o_c, o_s, w):
-    """Corrected test-field sums (n_real, 6) for factors ``fac`` (n_all, 6) and averaging weight mu."""
-    out = np.zeros((n_real, 6))
-    for k in nb.prange(n_real):
-        for b in range(fam_ptr[k], fam_ptr[k + 1]):
-            j = fam_j[b]
-            o = fam_off[b]
-            c, s = o_c[o], o_s[o]
-            for t in range(3):
-                g = bond_factor(fac, k, j, 2 * t, mu, c, s)
-                out[k, 2 * t] += g * w[o, 2 * t]
-                out[k, 2 * t + 1] += g * w[o, 2 * t + 1]
-    return out
-
-
-@nb.njit(cache=True, parallel=True)
-def _solve_point_factors(fac, n_real, fam_ptr, fam_off, o_c, o_s, w, tgt, maxit, tol):
-    """Per point and kind: Newton on (g1, g2) so that both corrected sums hit the target."""
-    worst = np.zeros(n_real)
-    for k in nb.prange(n_real):
-        for t in range(3):
-            cx, cy = 2 * t, 2 * t + 1
-            raw_x = 0.0
-            raw_y = 0.0
-            for b in range(fam_ptr[k], fam_ptr[k + 1]):
-                o = fam_off[b]
-                raw_x += w[o, cx]
-                raw_y += w[o, cy]
-            if raw_x <= 0.0 or raw_y <= 0.0:
-                continue  # no bond with a component in x1 (or x2): keep the bulk factor
-            gx = tgt[t] / raw_x
-            gy = tgt[t] / raw_y
-            res = 1.0
-            for it in range(maxit):
-                fx = -tgt[t]
-                fy = -tgt[t]
-                jxx = 0.0
-                jxy = 0.0
-                jyx = 0.0
-                jyy = 0.0
-                for b in range(fam_ptr[k], fam_ptr[k + 1]):
-                    o = fam_off[b]
-                    c, s = o_c[o], o_s[o]
-                    g = ellipse(c, s, gx, gy)
-                    g3 = g * g * g
-                    dgx = g3 * c * c / (gx * gx * gx)
-                    dgy = g3 * s * s / (gy * gy * gy)
-                    fx += g * w[o, cx]
-                    fy += g * w[o, cy]
-                    jxx += dgx * w[o, cx]
-                    jxy += dgy * w[o, cx]
-                    jyx += dgx * w[o, cy]
-                    jyy += dgy * w[o, cy]
-                res = max(abs(fx), abs(fy)) / tgt[t]
-                if res < tol:
-                    break
-                det = jxx * jyy - jxy * jyx
-                dx_ = (jyy * fx - jxy * fy) / det
-                dy_ = (-jyx * fx + jxx * fy) / det
-                # damped: keep the factors positive
-                lam = 1.0
-                while gx - lam * dx_ <= 0.0 or gy - lam * dy_ <= 0.0:
-                    lam *= 0.5
-                gx -= lam * dx_
-                gy -= lam * dy_
-            if not (math.isfinite(gx) and math.isfinite(gy) and res < 1e3 * tol):
-                # the two axial equations have no positive solution here (the ellipse bounds every
-                # bond factor by g/|n_i|): fall back to the one-shot axial factors target / raw sum
-                gx = tgt[t] / raw_x
-                gy = tgt[t] / raw_y
-                res = math.inf
-            fac[k, cx] = gx
-            fac[k, cy] = gy
-            worst[k] = max(worst[k], res)
-    return worst
-
-
+#: bond-averaging weight mu of each scheme
 SCHEMES = {"moments": 0.0, "point": 0.0, "paper": 0.5}
 
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from .discretization import Grid
+from ..core.grid import Grid
 
 
 @nb.njit(cache=True)

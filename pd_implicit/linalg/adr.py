@@ -6,7 +6,7 @@ The static problem ``K u = f`` is reached as the steady state of the damped fict
 * fictitious mass, diagonal, from Gerschgorin's bound: ``lam_ii = (1/4) dt^2 sum_j |K_ij|``, which
   keeps every eigenvalue of ``Lam^-1 K`` at or below 4 = (2/dt)^2, i.e. the scheme stable;
 * residual force ``F^n = f - K u^n``, with ``K u`` from the matrix-free kernel
-  (:class:`pd_implicit.forces.MatrixFreeOperator`) when the pipeline gives one, or a matrix product;
+  (:class:`pd_implicit.core.force.MatrixFreeOperator`) when the pipeline gives one, or a matrix product;
 * ``v^(1/2) = F^0 / (2 Lam)``, then ``v^(n+1/2) = ((2 - c^n) v^(n-1/2) + 2 F^n / Lam) / (2 + c^n)``,
   ``u^(n+1) = u^n + v^(n+1/2)``;
 * adaptive damping ``c^n = 2 sqrt(u^T K_loc u / u^T u)`` with the diagonal "local stiffness"
@@ -15,7 +15,10 @@ The static problem ``K u = f`` is reached as the steady state of the damped fict
   parallel reduction per step.
 
 It stops when the relative residual ``||f - K u|| / ||f||`` reaches ``rtol`` (checked every step:
-the residual is the force the step needs anyway), never after a fixed number of steps.  The
+the residual is the force the step needs anyway), never after a fixed number of steps.  When the system
+is a reduced one (pinned DOFs removed, :mod:`pd_implicit.linalg.constraints`), ``constraint_rows = (Kc,
+fc)`` are the removed rows: their residual ``fc - Kc u`` counts in the stop test and in the reported
+residual, so that what ADR stops on is the whole system's residual.  The
 iteration cap only guards against runs that would not finish: reaching it returns
 ``converged=False`` with a note that says how to raise it (``[solver] max_iterations``).
 
@@ -40,7 +43,9 @@ import time
 import numba as nb
 import numpy as np
 
-from .solvers import SolveResult, SolverError
+from ..errors import SolverError
+from .operators import abs_rowsum, as_apply
+from .result import SolveResult
 
 #: default iteration cap: generous but finite; ``[solver] max_iterations`` overrides it
 DEFAULT_MAXITER = 200_000
@@ -118,7 +123,7 @@ class _Progress:
 
 def solve_adr(K, f, rtol: float, maxiter: int | None = None, *, operator=None, mass=None,
               progress=None, snapshots=(), progress_every: int = 200,
-              time_limit: float | None = None) -> SolveResult:
+              time_limit: float | None = None, constraint_rows=None) -> SolveResult:
     """Solve ``K u = f`` by ADR (module docstring).
 
     ``K``: the assembled matrix (used for the Gerschgorin mass, and for the products when no
@@ -128,75 +133,96 @@ def solve_adr(K, f, rtol: float, maxiter: int | None = None, *, operator=None, m
     ``snapshots``: relative residuals at which to keep a copy of u; they are returned in
     ``result.adr_info["snapshots"]`` as (threshold, iteration, seconds, u) tuples.
     ``time_limit``: wall-clock seconds after which to stop (benchmarks only; returns not converged).
+    ``constraint_rows``: ``(Kc, fc)``, rows removed from the system whose residual still counts (module
+    docstring).
     """
     t0 = time.perf_counter()
     f = np.ascontiguousarray(f, dtype=np.float64).ravel()
     n = f.shape[0]
     if not (isinstance(rtol, (int, float)) and 0.0 < rtol < 1.0):
         raise ValueError(f"rtol must be in (0, 1), got {rtol!r}")
+    matvec = _product(K, operator, n)
+    lam = _mass(K, operator, mass, n)
+    cap = default_maxiter(n) if maxiter is None else int(maxiter)
+    if cap < 1:
+        raise ValueError(f"maxiter must be at least 1, got {maxiter!r}")
+    stop = _StopTest(f, constraint_rows)
+    u = np.zeros(n)
+    info = {"mass": "Gerschgorin, (1/4) sum_j |K_ij|", "cap": cap, "damping": 0.0,
+            "omega_min2": float("nan"), "error_estimate": float("nan"), "snapshots": []}
+    if stop.nf == 0.0:
+        return SolveResult(u=u, method="adr", converged=True, iterations=0, relative_residual=0.0,
+                           seconds=time.perf_counter() - t0, residual_history=[0.0], adr_info=info)
+    run = _relax(matvec, f, lam, u, stop, rtol, cap, sorted((float(s) for s in snapshots), reverse=True),
+                 _Progress(progress, rtol, cap), progress_every, time_limit, t0, info)
+    notes = _stop_notes(run, rtol, cap, maxiter, time_limit)
+    _error_estimate(run, lam, u, info)
+    return SolveResult(u=u, method="adr", converged=run["converged"], iterations=int(run["it"]),
+                       relative_residual=float(run["rr"]), seconds=time.perf_counter() - t0,
+                       residual_history=run["hist"], notes=notes, adr_info=info)
+
+
+def _product(K, operator, n: int):
+    """``matvec(x, out) -> K x`` from the operator when given, else from K."""
     if operator is None and K is None:
         raise ValueError("solve_adr needs K or an operator")
-    if operator is not None:
-        if operator.shape[0] != n:
-            raise ValueError(f"operator has {operator.shape[0]} rows, f has {n}")
-        if _accepts_out(operator):
-            def matvec(x, out):
-                return operator.matvec(x, out=out)
-        else:
-            def matvec(x, out):
-                return operator.matvec(x)
-    else:
-        if K.shape[0] != n:
-            raise ValueError(f"K has {K.shape[0]} rows, f has {n}")
+    src = operator if operator is not None else K
+    if src.shape[0] != n:
+        raise ValueError(f"{'operator' if operator is not None else 'K'} has {src.shape[0]} rows, f has {n}")
+    return as_apply(src)
 
-        def matvec(x, out):
-            return K @ x
+
+def _mass(K, operator, mass, n: int) -> np.ndarray:
+    """The diagonal fictitious mass: given, or Gerschgorin's ``(1/4) sum_j |K_ij|`` (dt = 1)."""
     if mass is None:
-        if K is not None:
-            from .forces import abs_rowsum
-
-            rowsum = abs_rowsum(K)
-        else:
-            rowsum = operator.diag_abs_rowsum()
-        lam = 0.25 * rowsum                      # dt = 1
+        lam = 0.25 * (abs_rowsum(K) if K is not None else operator.diag_abs_rowsum())
     else:
         lam = np.ascontiguousarray(mass, dtype=np.float64).ravel()
     if lam.shape[0] != n:
         raise ValueError(f"mass has {lam.shape[0]} entries, f has {n}")
     if not np.all(np.isfinite(lam)) or np.any(lam <= 0.0):
         raise SolverError("ADR: some DOFs have no stiffness (zero Gerschgorin mass): the system is singular")
-    cap = default_maxiter(n) if maxiter is None else int(maxiter)
-    if cap < 1:
-        raise ValueError(f"maxiter must be at least 1, got {maxiter!r}")
+    return lam
 
-    nf = float(np.linalg.norm(f))
-    u = np.zeros(n)
-    info = {"mass": "Gerschgorin, (1/4) sum_j |K_ij|", "cap": cap, "damping": 0.0,
-            "omega_min2": float("nan"), "error_estimate": float("nan"), "snapshots": []}
-    if nf == 0.0:
-        res = SolveResult(u=u, method="adr", converged=True, iterations=0, relative_residual=0.0,
-                          seconds=time.perf_counter() - t0, residual_history=[0.0])
-        res.adr_info = info
-        return res
 
+class _StopTest:
+    """The relative residual ADR stops on: ``||F|| / ||f||``, or with removed rows ``(Kc, fc)``
+    ``sqrt(||F||^2 + ||fc - Kc u||^2) / sqrt(||f||^2 + ||fc||^2)`` (the whole system's)."""
+
+    def __init__(self, f, constraint_rows):
+        self.rows = None
+        nf2 = float(f @ f)
+        if constraint_rows is not None:
+            Kc, fc = constraint_rows
+            self.rows = (Kc, np.asarray(fc, dtype=np.float64))
+            nf2 += float(self.rows[1] @ self.rows[1])
+        self.nf = math.sqrt(nf2)
+
+    def __call__(self, ff: float, u) -> float:
+        if self.rows is not None:
+            rc = self.rows[1] - self.rows[0] @ u
+            ff += float(rc @ rc)
+        return math.sqrt(ff) / self.nf
+
+
+def _relax(matvec, f, lam, u, stop, rtol, cap, snaps, bar, progress_every, time_limit, t0, info) -> dict:
+    """The velocity-Verlet loop with adaptive damping (module docstring); ``u`` is updated in place."""
+    n = f.shape[0]
     v = np.zeros(n)
     F = np.zeros(n)
     Fold = np.zeros(n)
     Ku = np.zeros(n)
     hist = np.empty(min(cap + 1, 1 << 16))
-    snaps = sorted((float(s) for s in snapshots), reverse=True)
-    bar = _Progress(progress, rtol, cap)
     c = 0.0
     c_last = np.zeros(64)  # damping of the last 64 steps (c alone is noisy from step to step)
     rr = 1.0
     it = 0
-    converged = False
-    timed_out = False
+    converged = timed_out = False
     try:
         for it in range(cap + 1):
             Ku = matvec(u, Ku)
             ff, num, den = _residual_and_reductions(f, Ku, F, Fold, u, v, lam)
-            rr = math.sqrt(ff) / nf
+            rr = stop(ff, u)
             if it >= hist.shape[0]:
                 hist = np.concatenate([hist, np.empty(min(hist.shape[0], cap + 1 - hist.shape[0]))])
             hist[it] = rr
@@ -222,38 +248,35 @@ def solve_adr(K, f, rtol: float, maxiter: int | None = None, *, operator=None, m
     finally:
         bar.close()
     # F holds the residual of the returned u (the loop leaves before swapping when it stops)
-    notes = []
+    return {"it": it, "rr": rr, "converged": converged, "timed_out": timed_out, "F": F, "c_last": c_last,
+            "hist": hist[: it + 1].tolist()}
+
+
+def _stop_notes(run: dict, rtol, cap, maxiter, time_limit) -> list:
+    it, rr = run["it"], run["rr"]
     if not math.isfinite(rr):
-        notes.append(f"ADR diverged at step {it} (non-finite residual)")
-        converged = False
-    elif timed_out:
-        notes.append(f"ADR stopped by the time limit of {time_limit:g} s after {it:,} steps with relative "
-                     f"residual {rr:.3e} > rtol {rtol:.1e}")
-    elif not converged:
+        run["converged"] = False
+        return [f"ADR diverged at step {it} (non-finite residual)"]
+    if run["timed_out"]:
+        return [f"ADR stopped by the time limit of {time_limit:g} s after {it:,} steps with relative "
+                f"residual {rr:.3e} > rtol {rtol:.1e}"]
+    if not run["converged"]:
         src = "default cap max(200000, 4 x DOFs)" if maxiter is None else "[solver] max_iterations"
-        notes.append(f"ADR stopped at the iteration cap of {cap:,} steps ({src}; raise [solver] "
-                     f"max_iterations to allow more) with relative residual {rr:.3e} > rtol {rtol:.1e}")
+        return [f"ADR stopped at the iteration cap of {cap:,} steps ({src}; raise [solver] "
+                f"max_iterations to allow more) with relative residual {rr:.3e} > rtol {rtol:.1e}"]
+    return []
+
+
+def _error_estimate(run: dict, lam, u, info: dict) -> None:
+    """``info["error_estimate"]`` from the damping of the last steps (module docstring, "Accuracy")."""
+    c_last = run["c_last"]
     pos = c_last[c_last > 0.0]
     c_pos = float(np.median(pos)) if pos.size else 0.0
-    if c_pos > 0.0 and math.isfinite(rr):
+    if c_pos > 0.0 and math.isfinite(run["rr"]):
         om2 = 0.25 * c_pos * c_pos
         sl = np.sqrt(lam)
         nu_ = float(np.linalg.norm(sl * u))
         info["damping"] = c_pos
         info["omega_min2"] = om2
         if nu_ > 0:
-            info["error_estimate"] = float(np.linalg.norm(F / sl) / (om2 * nu_))
-    res = SolveResult(u=u, method="adr", converged=converged, iterations=int(it),
-                      relative_residual=float(rr), seconds=time.perf_counter() - t0,
-                      residual_history=hist[: it + 1].tolist(), notes=notes)
-    res.adr_info = info
-    return res
-
-
-def _accepts_out(op) -> bool:
-    import inspect
-
-    try:
-        return "out" in inspect.signature(op.matvec).parameters
-    except (TypeError, ValueError):  # pragma: no cover
-        return False
+            info["error_estimate"] = float(np.linalg.norm(run["F"] / sl) / (om2 * nu_))

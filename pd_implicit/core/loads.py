@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .discretization import Grid
-from .scene import Scene
+from ..scene import Scene
+from .grid import Grid, block_size
 
 
 def edge_points(grid: Grid, edge: str) -> np.ndarray:
@@ -37,7 +37,7 @@ _TRACTION = {"top": (1, +1.0), "bottom": (1, -1.0), "right": (0, +1.0), "left": 
 
 def load_vector(scene: Scene, grid: Grid, block: str) -> np.ndarray:
     """Right-hand side of one block, point-major (``point * nc + component``)."""
-    nc = 3 if block == "out_of_plane" else 2
+    nc = block_size(block)
     f = np.zeros((grid.n_real, nc))
     dx, h = grid.dx, grid.h
     kinds = grid.edge_kinds or {}
@@ -53,36 +53,3 @@ def load_vector(scene: Scene, grid: Grid, block: str) -> np.ndarray:
             comp, sgn = _TRACTION[ld.edge]
             f[edge_points(grid, ld.edge), comp] += sgn * ld.value * h * dx
     return f.ravel()
-
-
-def rigid_modes(grid: Grid, block: str) -> np.ndarray:
-    """Zero-energy modes of an unsupported block, as columns (n_dofs, 3).
-
-    In plane: two translations and the rotation.  Out of plane: ``w = 1``;
-    ``w = y, theta_x = 1``; ``w = x, theta_y = -1`` (model-notes section 6).
-    """
-    x, y = grid.points[:, 0], grid.points[:, 1]
-    one, zero = np.ones_like(x), np.zeros_like(x)
-    if block == "in_plane":
-        modes = [np.column_stack([one, zero]), np.column_stack([zero, one]), np.column_stack([-y, x])]
-    else:
-        modes = [np.column_stack([one, zero, zero]), np.column_stack([y, one, zero]),
-                 np.column_stack([x, zero, -one])]
-    return np.column_stack([m.ravel() for m in modes])
-
-
-def near_nullspace(grid: Grid, block: str) -> np.ndarray:
-    """Near-nullspace candidates for smoothed aggregation (columns).
-
-    In plane: the rigid modes.  Out of plane: the rigid modes plus the three quadratic Kirchhoff
-    modes (shear-free fields ``theta = (w_,y, -w_,x)`` with w = x^2/2, xy, y^2/2), which are the
-    low-energy modes of thin plates (measured: 12 instead of 21 CG iterations at h/dx = 2, 27-40
-    instead of 70-92 at h/dx = 0.4).
-    """
-    R = rigid_modes(grid, block)
-    if block != "out_of_plane":
-        return R
-    x, y = grid.points[:, 0], grid.points[:, 1]
-    z = np.zeros_like(x)
-    q = [np.column_stack([x * x / 2, z, -x]), np.column_stack([x * y, x, -y]), np.column_stack([y * y / 2, y, z])]
-    return np.column_stack([R] + [m.ravel() for m in q])

@@ -1,59 +1,17 @@
-"""Scene texts of the seed's examples, written once (used by the demo, the benchmarks and validation).
+"""The seed's example scenes and the demo, as TOML text (one emitter, :func:`scene_text`).
 
-Each function returns TOML text in the format of ``shared/interface.md``; ``load_scene_text`` turns it
-into a :class:`~pd_implicit.scene.Scene`.
+Each builder returns TOML text in the format of ``shared/interface.md``; :func:`pd_implicit.load_scene_text`
+turns it into a :class:`~pd_implicit.scene.Scene`.  Used by the demo, the benchmarks, the validation
+suite and the studies.
 """
 from __future__ import annotations
 
-
-def central_crack(*, spacing: float, thickness: float = 0.5, crack_ratio: float = 0.3, width: float = 2.0,
-                  E: float = 1.0e6, nu: float = 0.3, pressure: float = 1.0, horizon: float = 3.015,
-                  method: str = "auto", rtol: float = 1e-8, domains=None) -> str:
-    """Seed section 4.1: a square plate (W = L = 2 mm) with a central crack 2a/W = ``crack_ratio`` along
-    y = 0 under uniform pressure, simply supported top and bottom (E = 1000 GPa, nu = 0.3, p0 = 1 MPa;
-    W/2h = 2 at the default h = 0.5 mm)."""
-    a = crack_ratio * width / 2
-    text = f"""
-[plate]
-width = {width!r}
-length = {width!r}
-thickness = {thickness!r}
-
-[material]
-E = {E!r}
-nu = {nu!r}
-
-[discretization]
-spacing = {spacing!r}
-horizon = {horizon!r}
-
-[[crack]]
-start = [{-a!r}, 0.0]
-end = [{a!r}, 0.0]
-
-[[support]]
-edge = "bottom"
-kind = "simply_supported"
-[[support]]
-edge = "top"
-kind = "simply_supported"
-
-[[load]]
-kind = "pressure"
-value = {pressure!r}
-
-[solver]
-method = "{method}"
-rtol = {rtol!r}
-"""
-    if domains is not None:
-        text += "\n[fracture]\ndomains = [" + ", ".join(f"[{i:g}, {o:g}]" for i, o in domains) + "]\n"
-    return text
+import math
 
 
-# ---------------------------------------------------------------- further scenes of the seed (validation)
-def _scene_text(*, width, length, thickness, E, nu, spacing, horizon, cracks, supports, loads, method, rtol,
-                domains) -> str:
+# ---------------------------------------------------------------- the one emitter
+def scene_text(*, width, length, thickness, E, nu, spacing, horizon, cracks, supports, loads, method, rtol,
+               domains) -> str:
     """TOML text of a plate with straight cracks ``[((x0, y0), (x1, y1)), ...]``, supports
     ``[(edge, kind)]`` and loads ``[(kind, edge or None, value)]``."""
     text = f"""
@@ -85,6 +43,18 @@ horizon = {float(horizon)!r}
 _SS_TOP_BOTTOM = [("bottom", "simply_supported"), ("top", "simply_supported")]
 
 
+def central_crack(*, spacing: float, thickness: float = 0.5, crack_ratio: float = 0.3, width: float = 2.0,
+                  E: float = 1.0e6, nu: float = 0.3, pressure: float = 1.0, horizon: float = 3.015,
+                  method: str = "auto", rtol: float = 1e-8, domains=None) -> str:
+    """Seed section 4.1: a square plate (W = L = 2 mm) with a central crack 2a/W = ``crack_ratio`` along
+    y = 0 under uniform pressure, simply supported top and bottom (E = 1000 GPa, nu = 0.3, p0 = 1 MPa;
+    W/2h = 2 at the default h = 0.5 mm)."""
+    a = crack_ratio * width / 2
+    return scene_text(width=width, length=width, thickness=thickness, E=E, nu=nu, spacing=spacing,
+                      horizon=horizon, cracks=[((-a, 0.0), (a, 0.0))], supports=_SS_TOP_BOTTOM,
+                      loads=[("pressure", None, pressure)], method=method, rtol=rtol, domains=domains)
+
+
 def edge_crack_bending(*, spacing: float, thickness: float = 0.5, crack_ratio: float = 0.5, width: float = 1.0,
                        length: float = 2.0, E: float = 210.0e3, nu: float = 0.3, moment: float = 1.0,
                        horizon: float = 3.015, method: str = "auto", rtol: float = 1e-8, domains=None) -> str:
@@ -93,7 +63,7 @@ def edge_crack_bending(*, spacing: float, thickness: float = 0.5, crack_ratio: f
     supported top and bottom (E = 210 GPa, nu = 0.3, M = 1 N mm/mm)."""
     a = crack_ratio * width
     x0 = -width / 2 - 2 * spacing  # the crack starts outside the plate: an edge crack
-    return _scene_text(width=width, length=length, thickness=thickness, E=E, nu=nu, spacing=spacing,
+    return scene_text(width=width, length=length, thickness=thickness, E=E, nu=nu, spacing=spacing,
                        horizon=horizon, cracks=[((x0, 0.0), (-width / 2 + a, 0.0))], supports=_SS_TOP_BOTTOM,
                        loads=[("edge_moment", "top", moment), ("edge_moment", "bottom", moment)],
                        method=method, rtol=rtol, domains=domains)
@@ -108,7 +78,7 @@ def double_edge_crack_bending(*, spacing: float, thickness: float = 0.5, ligamen
     moment M on the top and bottom edges, simply supported top and bottom."""
     c = ligament_ratio * width / 2
     out = width / 2 + 2 * spacing
-    return _scene_text(width=width, length=length, thickness=thickness, E=E, nu=nu, spacing=spacing,
+    return scene_text(width=width, length=length, thickness=thickness, E=E, nu=nu, spacing=spacing,
                        horizon=horizon, cracks=[((-out, 0.0), (-c, 0.0)), ((out, 0.0), (c, 0.0))],
                        supports=_SS_TOP_BOTTOM,
                        loads=[("edge_moment", "top", moment), ("edge_moment", "bottom", moment)],
@@ -121,11 +91,9 @@ def inclined_crack_bending(*, spacing: float, thickness: float = 1.0, angle_deg:
     """Seed section 4.4: a square plate W = L = 10 mm with a centre crack 2a = 1 mm at ``angle_deg`` to the
     x axis (0: perpendicular to the bending stress), bending moment M on the top and bottom edges, simply
     supported top and bottom (E = 200 GPa)."""
-    import math
-
     ca, sa = math.cos(math.radians(angle_deg)), math.sin(math.radians(angle_deg))
     a = half_crack
-    return _scene_text(width=width, length=width, thickness=thickness, E=E, nu=nu, spacing=spacing,
+    return scene_text(width=width, length=width, thickness=thickness, E=E, nu=nu, spacing=spacing,
                        horizon=horizon, cracks=[((-a * ca, -a * sa), (a * ca, a * sa))], supports=_SS_TOP_BOTTOM,
                        loads=[("edge_moment", "top", moment), ("edge_moment", "bottom", moment)],
                        method=method, rtol=rtol, domains=domains)
@@ -145,7 +113,12 @@ def tension_crack(*, spacing: float, kind: str = "centre", crack_ratio: float = 
         cracks = [((-width / 2 - 2 * spacing, 0.0), (-width / 2 + crack_ratio * width, 0.0))]
     else:
         raise ValueError(f"kind must be 'centre' or 'edge', got {kind!r}")
-    return _scene_text(width=width, length=length, thickness=thickness, E=E, nu=nu, spacing=spacing,
+    return scene_text(width=width, length=length, thickness=thickness, E=E, nu=nu, spacing=spacing,
                        horizon=horizon, cracks=cracks, supports=[],
                        loads=[("edge_traction", "top", stress), ("edge_traction", "bottom", stress)],
                        method=method, rtol=rtol, domains=domains)
+
+
+#: The demo: seed section 4.1 (W = L = 2 mm, W/2h = 2, E = 1000 GPa, nu = 0.3, p0 = 1 MPa, simply supported
+#: top and bottom), at a spacing that solves in seconds.
+DEMO_SCENE = central_crack(spacing=0.025, domains=[(4, 6), (4, 8), (4, 10)])

@@ -19,7 +19,7 @@ annulus).  The nonlocal one makes the discrete sum of ``q_,b`` over the plate va
 domain (the bond terms cancel in pairs), which removes most of the domain dependence.  ``A_i = dx^2``.  The second term of J_plate is
 the domain term of a transverse pressure p (``d_b P_b = -p w_,1`` by equilibrium ``Q_b,b = -p``); the
 seed's Eq. 38 leaves it out (``pressure_term=False`` reproduces that).  Gradients and resultants come from
-:mod:`pd_implicit.resultants` (nonlocal gradient, intact bonds only).
+:mod:`pd_implicit.post.resultants` (nonlocal gradient, intact bonds only).
 
 ``domains_valid`` (an addition to the interface's keys) flags the domains whose disc of radius r_out stays
 inside the plate and holds no other crack end; the others are computed all the same but mean little.
@@ -34,10 +34,13 @@ import math
 
 import numpy as np
 
-from .gradient import nonlocal_gradient_of_positions, shape_inverse
-from .resultants import Kinematics, result_kinematics
+from collections.abc import Mapping
+from dataclasses import dataclass
 
-__all__ = ["crack_tips", "domain_j", "fracture_parameters", "k_from_j"]
+from .gradient import nonlocal_gradient_of_positions, shape_inverse
+from .resultants import Kinematics
+
+__all__ = ["TipResult", "crack_tips", "domain_j", "fracture_parameters", "k_from_j"]
 
 
 def crack_tips(cracks: np.ndarray, width: float, length: float) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -133,17 +136,54 @@ def k_from_j(J: float, factor: float) -> float:
     return math.copysign(math.sqrt(factor * abs(J)), J) if J != 0.0 else 0.0
 
 
-def _pressure(scene) -> float:
-    return float(sum(ld.value for ld in scene.loads if ld.kind == "pressure"))
+@dataclass(frozen=True)
+class TipResult(Mapping):
+    """The fracture parameters of one crack tip, per domain; read as a mapping of its SUMMARY.json keys
+    (``tip["K1_mean"]``), written by :meth:`to_json`."""
+
+    tip: tuple[float, float]
+    direction: tuple[float, float]
+    domains: tuple[tuple[float, float], ...]
+    J_plate: tuple[float, ...]
+    J_membrane: tuple[float, ...]
+    K1: tuple[float, ...]
+    K_I: tuple[float, ...]
+    domains_valid: tuple[bool, ...]
+
+    @property
+    def J(self) -> tuple[float, ...]:
+        return tuple(a + b for a, b in zip(self.J_plate, self.J_membrane))
+
+    def to_json(self) -> dict:
+        """The tip's entry of SUMMARY.json's ``fracture`` list (plain floats and lists)."""
+        J = self.J
+        return {
+            "tip": list(self.tip), "direction": list(self.direction),
+            "domains": [list(d) for d in self.domains],
+            "J": list(J), "J_plate": list(self.J_plate), "J_membrane": list(self.J_membrane),
+            "K1": list(self.K1), "K_I": list(self.K_I),
+            "J_mean": float(np.mean(J)), "K1_mean": float(np.mean(self.K1)), "K_I_mean": float(np.mean(self.K_I)),
+            "domains_valid": list(self.domains_valid),
+        }
+
+    def __getitem__(self, key):
+        return self.to_json()[key]
+
+    def __iter__(self):
+        return iter(self.to_json())
+
+    def __len__(self) -> int:
+        return len(self.to_json())
 
 
 def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressure_term: bool = True,
                         q_shape: str = DEFAULT_Q, q_gradient: str = DEFAULT_Q_GRADIENT,
-                        kin: Kinematics | None = None) -> list[dict]:
-    """The ``fracture`` block of SUMMARY.json: one dict per tip (plain floats, JSON-ready).
+                        kin: Kinematics | None = None) -> list[TipResult]:
+    """The fracture parameters of every tip (the ``fracture`` block of SUMMARY.json is their ``to_json()``).
 
     ``domains``: [(r_in, r_out)] in spacings (default: the scene's ``[fracture].domains``);
-    ``tip_offset``: shift of every tip along its growth direction, in spacings.
+    ``tip_offset``: shift of every tip along its growth direction, in spacings; ``kin``: the kinematics
+    to use (default: the result's own, ``result.kinematics``).
     """
     scene, grid = result.scene, result.grid
     doms = [tuple(map(float, d)) for d in (domains if domains is not None else scene.fracture.domains)]
@@ -154,10 +194,10 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
     if not tips:
         return []
     if kin is None:
-        kin = result_kinematics(result)
+        kin = result.kinematics
     mat = scene.material
     h, dx = grid.h, grid.dx
-    p = _pressure(scene)
+    p = scene.pressure
     pts = grid.points
     # points whose gradient is undefined (isolated by cracks) never enter a sum
     finite = np.all(np.isfinite(kin.grad.reshape(grid.n_real, -1)), axis=1)
@@ -179,16 +219,10 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
                               q_gradient=q_gradient, grid=grid, Kinv=Kinv)
             Jp.append(jp)
             Jm.append(jm)
-        J = [a + b for a, b in zip(Jp, Jm)]
-        K1 = [k_from_j(v, mat.E * h**3 / (12.0 * math.pi)) for v in Jp]
-        KI = [k_from_j(v, mat.E / h) for v in Jm]
-        out.append({
-            "tip": [float(tip[0]), float(tip[1])],
-            "direction": [float(e1[0]), float(e1[1])],
-            "domains": [[float(a), float(b)] for a, b in doms],
-            "J": [float(v) for v in J], "J_plate": [float(v) for v in Jp], "J_membrane": [float(v) for v in Jm],
-            "K1": [float(v) for v in K1], "K_I": [float(v) for v in KI],
-            "J_mean": float(np.mean(J)), "K1_mean": float(np.mean(K1)), "K_I_mean": float(np.mean(KI)),
-            "domains_valid": valid,
-        })
+        out.append(TipResult(
+            tip=(float(tip[0]), float(tip[1])), direction=(float(e1[0]), float(e1[1])),
+            domains=tuple((float(a), float(b)) for a, b in doms),
+            J_plate=tuple(float(v) for v in Jp), J_membrane=tuple(float(v) for v in Jm),
+            K1=tuple(k_from_j(v, mat.E * h**3 / (12.0 * math.pi)) for v in Jp),
+            K_I=tuple(k_from_j(v, mat.E / h) for v in Jm), domains_valid=tuple(valid)))
     return out

@@ -2,7 +2,7 @@
 
 Why not PyAMG alone: on the seed's plate (160 x 160, 76,800 out-of-plane DOFs) one ``K u`` streams 200 MB
 of CSR matrix (25 ms, and no faster with a two-thread Numba product), while the matrix-free internal force
-(:mod:`pd_implicit.forces`, two Numba threads) takes 7-13 ms; PyAMG's V-cycle (symmetric block
+(:mod:`pd_implicit.core.force`, two Numba threads) takes 7-13 ms; PyAMG's V-cycle (symmetric block
 Gauss-Seidel on the finest level, single-threaded) took 156 ms.  Here the finest level is smoothed with
 a Chebyshev polynomial in ``D^-1 K`` (``D``: K's nodal ``nc x nc`` diagonal blocks), which needs only
 products with K, so the finest level of one V-cycle costs ``2 * degree`` matrix-free products.
@@ -34,6 +34,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 import scipy.sparse as sp
+
+from .operators import as_apply
 
 #: Jacobi weight of the prolongation smoothing (``omega / rho(D^-1 A)``, PyAMG's default 4/3)
 PROLONGATION_OMEGA = 4.0 / 3.0
@@ -251,24 +253,6 @@ def _prolongator_fill(bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pda
 
 
 # ---------------------------------------------------------------------------------------------- helpers
-def as_apply(op):
-    """``apply(x, out)`` for a matrix, a :class:`pd_implicit.forces.MatrixFreeOperator`-like object with
-    ``matvec(x, out=...)``, or anything with ``@``."""
-    if sp.issparse(op):
-        return lambda x, out: np.copyto(out, op @ x)
-    mv = getattr(op, "matvec", None)
-    if mv is not None:
-        try:
-            import inspect
-
-            if "out" in inspect.signature(mv).parameters:
-                return lambda x, out: mv(x, out=out)
-        except (TypeError, ValueError):
-            pass
-        return lambda x, out: np.copyto(out, mv(x))
-    return lambda x, out: np.copyto(out, op @ x)
-
-
 def lanczos_max_eig(apply_A, Dinv, n: int, steps: int = LANCZOS_STEPS, seed: int = 0) -> float:
     """Largest eigenvalue of ``D^-1 A`` (A SPD) from ``steps`` steps of block-Jacobi-preconditioned CG
     (its Lanczos tridiagonal matrix); a lower bound that converges from below."""

@@ -4,7 +4,7 @@ A scene is symmetric about x = 0 when the supports of the left and right edges a
 loads on them are equal, the other loads map to themselves (pressure; loads on the top and bottom
 edges), and the set of crack segments maps onto itself.  Likewise about y = 0.  The reduced grid keeps
 the half x > 0 (and/or y > 0) and puts a fictitious layer beyond the plane that mirrors the solution
-(``discretization.SYM_SIGNS_X``/``_Y``) through the same boundary map ``u_all = P u_free`` as every
+(``grid.SYM_SIGNS_X``/``_Y``) through the same boundary map ``u_all = P u_free`` as every
 support.  Because every plate point of the reduced grid sees exactly the family it has in the whole
 plate, and the whole plate's energy is twice the reduced one for a symmetric field, the reduced
 problem is the same discrete problem: the expanded solution equals the full solution to round-off.
@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .discretization import SYM_SIGNS_X, SYM_SIGNS_Y, Grid
-from .scene import EDGES, Scene, layer_depth
+from ..scene import Scene
+from .grid import SYM_SIGNS_X, SYM_SIGNS_Y, Grid
 
 _TOL = 1e-9
 
@@ -48,7 +48,7 @@ def mask_symmetric(grid: Grid, axis: str) -> bool:
     """Is the whole plate's bond mask its own mirror image about x = 0 (``axis="x"``) or y = 0?
 
     Needed on top of the geometric test: a crack through a line of points cuts bonds by a side
-    rule (discretization.bond_cut) that a mirror does not preserve."""
+    rule (grid.bond_cut) that a mirror does not preserve."""
     n = grid.n_real
     di = np.rint(grid.off_c * grid.off_xi / grid.dx).astype(np.int64)
     dj = np.rint(grid.off_s * grid.off_xi / grid.dx).astype(np.int64)
@@ -69,10 +69,10 @@ def detect(scene: Scene, grid: Grid | None = None) -> tuple[str, ...]:
 
     ``grid`` (the whole plate's, optional) lets the bond masks be checked as well; without it only
     the geometry, supports and loads are compared."""
-    if all(scene.support_kind(e) == "free" for e in EDGES):
+    if scene.unsupported:
         return ()
     planes = []
-    layer = layer_depth(scene.discretization.horizon)
+    layer = scene.discretization.layer_depth
     for axis, (e1, e2), n in (("x", ("left", "right"), scene.nx), ("y", ("bottom", "top"), scene.ny)):
         if n % 2 or n // 2 < layer:
             continue

@@ -1,4 +1,4 @@
-"""Discretization: cell-centred points, fictitious layers, families, volume correction, crack masking.
+"""The grid (discretization): cell-centred points, fictitious layers, families, volume correction, crack masking.
 
 Points
     The plate's own points come first (``0 .. n_real-1``, row-major: ``index = j * nx + i``), then the
@@ -26,13 +26,18 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from .geometry import clip_params
-from .scene import Scene, layer_depth
+from ..geometry import clip_params
+from ..scene import EDGES, Scene
 
 #: component order of the 5 DOFs at a point
 COMPONENTS = ("u", "v", "w", "theta_x", "theta_y")
 #: components of each DOF block
 BLOCK_COMPONENTS = {"in_plane": (0, 1), "out_of_plane": (2, 3, 4)}
+
+
+def block_size(block: str) -> int:
+    """DOFs per point of a block: 2 in plane (u, v), 3 out of plane (w, theta_x, theta_y)."""
+    return len(BLOCK_COMPONENTS[block])
 
 # Mirror signs (u, v, w, theta_x, theta_y) for a simply supported edge.
 # Edge at y = const: w antisymmetric, theta_x = w_,y symmetric, theta_y = -w_,x antisymmetric;
@@ -134,9 +139,47 @@ def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
     m = scene.discretization.horizon
     delta = m * dx
     h = scene.plate.thickness
-    nx, ny = scene.nx, scene.ny
     W, L = scene.plate.width, scene.plate.length
-    kinds = {e: scene.support_kind(e) for e in ("left", "right", "bottom", "top")}
+    nx, ny, i0, j0, kinds = _extent(scene, symmetry)
+    depth = scene.discretization.layer_depth
+    layers = {e: (depth if kinds[e] in ("simply_supported", "clamped", "symmetry") else 0) for e in kinds}
+
+    ii, jj, n_real, lookup, lo = _points(nx, ny, layers)
+    x = np.column_stack([-W / 2 + (i0 + ii + 0.5) * dx, -L / 2 + (j0 + jj + 0.5) * dx])
+    rep, sign = _boundary_map(ii, jj, nx, ny, n_real, kinds)
+
+    # ---- offsets and bond geometry
+    odi, odj, orho = horizon_offsets(m)
+    off_xi = orho * dx
+    off_c = odi / orho
+    off_s = odj / orho
+    off_vol = h * dx * dx * volume_factor(off_xi, delta, dx)
+
+    cracks = np.array([[c.start[0], c.start[1], c.end[0], c.end[1]] for c in scene.cracks], dtype=float).reshape(-1, 4)
+    box = (-W / 2 + i0 * dx, -W / 2 + (i0 + nx) * dx, -L / 2 + j0 * dx, -L / 2 + (j0 + ny) * dx)
+    masking = mirrored_cracks(cracks, box, {e: layers[e] > 0 for e in layers})
+    fam_ptr, fam_j, fam_off, n_broken = _families(
+        ii, jj, x, lookup, lo[0], lo[1], odi, odj, masking, crack_tolerance(W, L))
+    img_ptr, img = _images(rep, n_real)
+
+    return Grid(dx=dx, h=h, delta=delta, nx=nx, ny=ny, n_real=n_real, x=x, i0=i0, j0=j0,
+                symmetry=tuple(a for a in ("x", "y") if a in symmetry), edge_kinds=kinds, mask_cracks=masking,
+                ij=np.column_stack([ii, jj]).astype(np.int64), rep=rep, sign=sign,
+                fam_ptr=fam_ptr, fam_j=fam_j, fam_off=fam_off, off_xi=off_xi, off_c=off_c, off_s=off_s,
+                off_vol=off_vol, n_broken=n_broken, cracks=cracks, img_ptr=img_ptr, img=img)
+
+
+def crack_tolerance(width: float, length: float) -> float:
+    """The orientation tolerance of :func:`bond_cut` for a plate of this size (an area: 1e-12 scale^2)."""
+    scale = max(width, length)
+    return 1e-12 * scale * scale
+
+
+def _extent(scene: Scene, symmetry):
+    """Cells of the grid, the offset of its first cell in the whole plate, and each edge's condition
+    (a mirror plane of a symmetry reduction is an edge of kind ``"symmetry"``)."""
+    nx, ny = scene.nx, scene.ny
+    kinds = {e: scene.support_kind(e) for e in EDGES}
     i0 = j0 = 0
     if "x" in symmetry:
         if nx % 2:
@@ -150,44 +193,37 @@ def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
         j0 = ny // 2
         ny -= j0
         kinds["bottom"] = "symmetry"
-    nl_full = layer_depth(m)
-    layers = {e: (nl_full if kinds[e] in ("simply_supported", "clamped", "symmetry") else 0) for e in kinds}
+    return nx, ny, i0, j0, kinds
 
-    # ---- points on the extended index grid
+
+def _points(nx: int, ny: int, layers: dict):
+    """Cell indices of all points, the plate's own first (row-major), then the ghosts; the number of
+    plate points; the index lookup on the extended grid and its lower corner."""
     i_lo, i_hi = -layers["left"], nx + layers["right"]
     j_lo, j_hi = -layers["bottom"], ny + layers["top"]
     ii, jj = np.meshgrid(np.arange(i_lo, i_hi), np.arange(j_lo, j_hi), indexing="xy")
     ii, jj = ii.ravel(), jj.ravel()
-    out_x = (ii < 0) | (ii >= nx)
-    out_y = (jj < 0) | (jj >= ny)
-    inside = ~out_x & ~out_y
-    # corner ghosts only where both adjacent edges have layers (they do by construction of the range)
-    real_order = np.flatnonzero(inside)
-    ghost_order = np.flatnonzero(~inside)
-    order = np.concatenate([real_order, ghost_order])
-    ii, jj = ii[order], jj[order]
-    n_real = real_order.size
+    inside = (ii >= 0) & (ii < nx) & (jj >= 0) & (jj < ny)
+    # corner ghosts only where both adjacent edges have layers (they do by construction of the range);
+    # meshgrid 'xy' gives j slow, i fast: the plate points come out row-major
+    order = np.concatenate([np.flatnonzero(inside), np.flatnonzero(~inside)])
+    ii, jj = ii[order].astype(np.int64), jj[order].astype(np.int64)
+    n_real = int(inside.sum())
     assert n_real == nx * ny
-    # real points sorted row-major (meshgrid 'xy' already gives j slow, i fast)
-    x = np.column_stack([-W / 2 + (i0 + ii + 0.5) * dx, -L / 2 + (j0 + jj + 0.5) * dx])
+    lookup = -np.ones((j_hi - j_lo, i_hi - i_lo), dtype=np.int64)
+    lookup[jj - j_lo, ii - i_lo] = np.arange(ii.size)
+    return ii, jj, n_real, lookup, (i_lo, j_lo)
 
-    # ---- boundary map: reflect ghosts into the plate
+
+def _boundary_map(ii, jj, nx: int, ny: int, n_real: int, kinds: dict):
+    """``rep`` and ``sign`` (module docstring): every ghost reflected into the plate about its edge."""
     sign = np.ones((ii.size, 5))
     ri, rj = ii.copy(), jj.copy()
     for edge, sel, axis in (("left", ii < 0, "x"), ("right", ii >= nx, "x"),
                             ("bottom", jj < 0, "y"), ("top", jj >= ny, "y")):
         if not sel.any():
             continue
-        kind = kinds[edge]
-        if kind == "clamped":
-            s = _CLAMPED_SIGNS
-        elif kind == "simply_supported":
-            s = _SS_SIGNS_X if axis == "x" else _SS_SIGNS_Y
-        elif kind == "symmetry":
-            s = SYM_SIGNS_X if axis == "x" else SYM_SIGNS_Y
-        else:  # pragma: no cover - free edges have no layer
-            raise AssertionError(edge)
-        sign[sel] *= s
+        sign[sel] *= mirror_signs(kinds[edge], axis)
         if edge == "left":
             ri[sel] = -1 - ii[sel]
         elif edge == "right":
@@ -199,26 +235,23 @@ def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
     rep = (rj * nx + ri).astype(np.int64)
     rep[:n_real] = np.arange(n_real)
     sign[:n_real] = 1.0
+    return rep, sign
 
-    # ---- index lookup on the extended grid
-    lookup = -np.ones((j_hi - j_lo, i_hi - i_lo), dtype=np.int64)
-    lookup[jj - j_lo, ii - i_lo] = np.arange(ii.size)
 
-    # ---- offsets and bond geometry
-    odi, odj, orho = horizon_offsets(m)
-    off_xi = orho * dx
-    off_c = odi / orho
-    off_s = odj / orho
-    off_vol = h * dx * dx * volume_factor(off_xi, delta, dx)
+def mirror_signs(kind: str, axis: str) -> np.ndarray:
+    """Signs (u, v, w, theta_x, theta_y) of the mirror image across an edge of this kind at x = const
+    (``axis="x"``) or y = const."""
+    if kind == "clamped":
+        return _CLAMPED_SIGNS
+    if kind == "simply_supported":
+        return _SS_SIGNS_X if axis == "x" else _SS_SIGNS_Y
+    if kind == "symmetry":
+        return SYM_SIGNS_X if axis == "x" else SYM_SIGNS_Y
+    raise AssertionError(f"an edge of kind {kind!r} has no fictitious layer")  # pragma: no cover
 
-    cracks = np.array([[c.start[0], c.start[1], c.end[0], c.end[1]] for c in scene.cracks], dtype=float).reshape(-1, 4)
-    scale = max(W, L)
-    box = (-W / 2 + i0 * dx, -W / 2 + (i0 + nx) * dx, -L / 2 + j0 * dx, -L / 2 + (j0 + ny) * dx)
-    masking = mirrored_cracks(cracks, box, {e: layers[e] > 0 for e in layers})
-    fam_ptr, fam_j, fam_off, n_broken = _families(
-        ii.astype(np.int64), jj.astype(np.int64), x, lookup, i_lo, j_lo, odi, odj, masking, 1e-12 * scale * scale)
 
-    # ---- images: all points mapping to each plate point, the point itself first
+def _images(rep: np.ndarray, n_real: int):
+    """All points mapping to each plate point, the point itself first (CSR: ``img_ptr``, ``img``)."""
     mapped = np.flatnonzero(rep >= 0)
     ghosts = mapped[mapped >= n_real]
     keys = np.concatenate([np.arange(n_real), rep[ghosts]])
@@ -227,13 +260,7 @@ def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
     img = vals[srt].astype(np.int64)
     img_ptr = np.zeros(n_real + 1, dtype=np.int64)
     np.add.at(img_ptr, keys + 1, 1)
-    img_ptr = np.cumsum(img_ptr)
-
-    return Grid(dx=dx, h=h, delta=delta, nx=nx, ny=ny, n_real=n_real, x=x, i0=i0, j0=j0,
-                symmetry=tuple(a for a in ("x", "y") if a in symmetry), edge_kinds=kinds, mask_cracks=masking,
-                ij=np.column_stack([ii, jj]).astype(np.int64), rep=rep, sign=sign,
-                fam_ptr=fam_ptr, fam_j=fam_j, fam_off=fam_off, off_xi=off_xi, off_c=off_c, off_s=off_s,
-                off_vol=off_vol, n_broken=n_broken, cracks=cracks, img_ptr=img_ptr, img=img)
+    return np.cumsum(img_ptr), img
 
 
 def clip_segment(seg, box):

@@ -5,7 +5,7 @@ What is written
     ``RESULT.npz["points"]`` (``z = 0``), so every point-data value is the value *at that PD point*
     (nothing is interpolated).  Cells: a point-centred quad grid connecting neighbouring points
     ``(i, j), (i+1, j), (i+1, j+1), (i, j+1)``; quads with an edge or a diagonal that a crack cuts
-    (:func:`pd_implicit.discretization.bond_cut`, the test that masks the PD bonds) are left out, so a
+    (:func:`pd_implicit.core.grid.bond_cut`, the test that masks the PD bonds) are left out, so a
     crack opens as a gap one spacing wide.  A point left in no quad (cut off on every side) gets a
     ``vertex`` cell so it stays visible: then the file holds mixed cells (``quad`` + ``vertex``).
     The surface spans the point centres, i.e. the plate minus half a spacing at each edge.
@@ -28,7 +28,7 @@ Point data of the plate (:data:`FIELDS`, plain names)
     ``u, v, w, theta_x, theta_y`` (the solution), ``displacement`` = (u, v, w) for Warp By Vector,
     ``M_xx, M_yy, M_xy, Q_x, Q_y, N_xx, N_yy, N_xy`` and ``strain_energy_density`` (= W_plate +
     W_membrane), ``strain_energy_density_plate``, ``strain_energy_density_membrane`` from
-    :func:`pd_implicit.resultants.resultant_fields` (NaN at a point whose shape tensor is singular),
+    :func:`pd_implicit.post.resultants.resultant_fields` (NaN at a point whose shape tensor is singular),
     and ``broken_bond_fraction`` = broken / (intact + broken) bonds of the point's family (the family
     includes fictitious-layer neighbours; a family truncated by a free edge counts only what exists).
 """
@@ -39,9 +39,11 @@ import os
 
 import numpy as np
 
-from .discretization import COMPONENTS
-from .geometry import clip_params
-from .scene import SceneError
+from ..core.grid import BLOCK_COMPONENTS, COMPONENTS, bond_cut, crack_tolerance
+from ..core.symmetry import expand
+from ..errors import InputError
+from ..geometry import clip_params
+from ..post.resultants import resultant_fields
 
 #: file suffix -> meshio format name
 MESH_FORMATS = {".vtu": "vtu", ".xdmf": "xdmf", ".xmf": "xdmf"}
@@ -56,10 +58,8 @@ FIELDS = COMPONENTS + tuple(RESULTANT_NAMES.values()) + ("broken_bond_fraction",
 
 
 # ------------------------------------------------------------------ geometry helpers
-def crack_tol(width: float, length: float) -> float:
-    """The orientation tolerance :func:`build_grid` uses for crack masking."""
-    scale = max(width, length)
-    return 1e-12 * scale * scale
+#: the orientation tolerance the crack masking of the grid uses (one home: :mod:`pd_implicit.core.grid`)
+crack_tol = crack_tolerance
 
 
 def cut_mask(p: np.ndarray, q: np.ndarray, cracks: np.ndarray, tol: float) -> np.ndarray:
@@ -74,8 +74,6 @@ def cut_mask(p: np.ndarray, q: np.ndarray, cracks: np.ndarray, tol: float) -> np
     cut = np.zeros(len(p), dtype=bool)
     if len(cracks) == 0 or len(p) == 0:
         return cut
-    from .discretization import bond_cut
-
     lo = np.minimum(p, q)
     hi = np.maximum(p, q)
     near = np.zeros(len(p), dtype=bool)
@@ -136,8 +134,6 @@ def broken_bond_fraction(grid) -> np.ndarray:
 
 def point_fields(result) -> dict:
     """All point-data arrays of the plate file, (n_real,) each (``displacement`` (n_real, 3))."""
-    from .resultants import resultant_fields
-
     u = np.asarray(result.u, dtype=float)
     fields = {name: np.ascontiguousarray(u[:, i]) for i, name in enumerate(COMPONENTS)}
     fields["displacement"] = np.ascontiguousarray(u[:, :3])
@@ -150,10 +146,10 @@ def point_fields(result) -> dict:
 
 # ------------------------------------------------------------------ paths
 def mesh_format(path) -> str:
-    """meshio format of ``path`` from its suffix; SceneError (``--vtu``) when unsupported."""
+    """meshio format of ``path`` from its suffix; InputError (``--vtu``) when unsupported."""
     ext = os.path.splitext(str(path))[1].lower()
     if ext not in MESH_FORMATS:
-        raise SceneError("--vtu", f"unsupported file type {ext or '(none)'!r} in {path}: use .vtu or .xdmf")
+        raise InputError("--vtu", f"unsupported file type {ext or '(none)'!r} in {path}: use .vtu or .xdmf")
     return MESH_FORMATS[ext]
 
 
@@ -164,7 +160,7 @@ def check_mesh_path(path) -> str:
         try:
             import h5py  # noqa: F401
         except ImportError:
-            raise SceneError("--vtu", "writing .xdmf needs h5py (pip install h5py); or write .vtu") from None
+            raise InputError("--vtu", "writing .xdmf needs h5py (pip install h5py); or write .vtu") from None
     return fmt
 
 
@@ -207,8 +203,6 @@ def crack_mesh(result):
 
 def adr_frames(result) -> list:
     """[(t, u (n_real, 5))] from ADR snapshots kept in every solved block, t = -log10(threshold)."""
-    from .discretization import BLOCK_COMPONENTS
-
     per_block = {}
     for name, b in result.blocks.items():
         snaps = (getattr(b.result, "adr_info", None) or {}).get("snapshots") or []
@@ -230,8 +224,6 @@ def adr_frames(result) -> list:
                 return []  # snapshots of a reduced system (pinned DOFs): not mappable point by point
             u[:, comps] = vec.reshape(n, len(comps))
         if solved is not result.grid:   # a half/quarter model: mirror onto the whole plate
-            from .symmetry import expand
-
             u = expand(result.grid, solved, u)
         frames.append((-math.log10(thr) if thr > 0 else 0.0, u))
     return frames
@@ -254,7 +246,7 @@ def write_history(result, path, frames) -> str:
 def write_mesh(result, path, *, history: bool = True) -> list[str]:
     """Write the plate (and the cracks, and the ADR history when there is one) for ParaView.
 
-    Returns the paths written.  Invalid paths raise :class:`SceneError` naming ``--vtu``.
+    Returns the paths written.  Invalid paths raise :class:`InputError` naming ``--vtu``.
     """
     import meshio
 
@@ -274,5 +266,5 @@ def write_mesh(result, path, *, history: bool = True) -> list[str]:
         if frames:
             written.append(write_history(result, sibling(path, "history", ".xdmf"), frames))
     except OSError as exc:
-        raise SceneError("--vtu", f"cannot write {path}: {exc.strerror or exc}") from None
+        raise InputError("--vtu", f"cannot write {path}: {exc.strerror or exc}") from None
     return written

@@ -1,4 +1,4 @@
-"""Result files: RESULT.npz, SUMMARY.json, and the readable terminal summary.
+"""Result files: RESULT.npz (writer and reader), SUMMARY.json, and the readable terminal summary.
 
 RESULT.npz (``shared/interface.md``)
     ``points`` (N, 2), ``u`` (N, 5) with columns ``u, v, w, theta_x, theta_y``; also
@@ -10,10 +10,12 @@ from __future__ import annotations
 import json
 import math
 import os
+import zipfile
 
 import numpy as np
 
-from .pipeline import Result, peak_memory_mb
+from ..errors import InputError
+from ..pipeline import Result, peak_memory_mb
 
 
 def summary_dict(result: Result) -> dict:
@@ -43,7 +45,7 @@ def summary_dict(result: Result) -> dict:
         "solver": solver,
         "timings_s": {k: round(float(v), 6) for k, v in result.timings.items()},
         "peak_memory_mb": round(peak_memory_mb(), 1),
-        "fracture": result.fracture,
+        "fracture": [t.to_json() for t in result.fracture],
         "rigid_modes_removed": any(b.rigid_modes_removed for b in sols.values()),
         "symmetry": {"planes": [f"{a} = 0" for a in result.symmetry],
                      "reduction": {0: "none", 1: "half", 2: "quarter"}[len(result.symmetry)],
@@ -51,19 +53,19 @@ def summary_dict(result: Result) -> dict:
         "surface_correction": result.correction_report,
         "notes": notes,
     }
-    return _finite(out)
+    return json_safe(out)
 
 
-def _finite(obj):
+def json_safe(obj):
     """JSON has no NaN: non-finite numbers become null (and are never produced for results)."""
     if isinstance(obj, float):
         return obj if math.isfinite(obj) else None
     if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
+        return {k: json_safe(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_finite(v) for v in obj]
+        return [json_safe(v) for v in obj]
     if isinstance(obj, np.generic):
-        return _finite(obj.item())
+        return json_safe(obj.item())
     return obj
 
 
@@ -73,9 +75,9 @@ def _ensure_dir(path) -> None:
 
 
 def write_npz(result: Result, path) -> None:
-    """RESULT.npz: ``points``, ``u`` (the interface), plus the resultant fields of :mod:`.export`
+    """RESULT.npz: ``points``, ``u`` (the interface), plus the resultant fields of :mod:`.mesh`
     (M_xx ... N_xy, strain energy densities, broken_bond_fraction), each (N,) at the PD points."""
-    from .export import FIELDS, point_fields
+    from .mesh import FIELDS, point_fields
 
     _ensure_dir(path)
     extra = {f"residual_history_{name}": np.asarray(b.result.residual_history, dtype=float)
@@ -139,3 +141,43 @@ def format_fracture(tips: list) -> str:
         rows.append(f"{pos:>18} {dirn:>13} {'mean':>7} {tip['J_mean']:12.5e} {'':>12} {'':>12} "
                     f"{tip['K1_mean']:12.5e} {tip['K_I_mean']:12.5e}   spread {', '.join(spread)}")
     return "\n".join(rows)
+
+
+_ARG = "RESULT.npz"
+
+
+def read_npz(path) -> dict:
+    """Arrays of a RESULT.npz, checked: ``points`` (N, 2), ``u`` (N, 5), optional ``cracks`` (n, 4),
+    ``spacing``.  InputError naming RESULT.npz when the file is missing or not such a file."""
+    try:
+        with open(path, "rb") as fh:
+            magic = fh.read(4)
+    except OSError as exc:
+        raise InputError(_ARG, f"cannot read {path}: {exc.strerror}") from None
+    if magic != b"PK\x03\x04":
+        raise InputError(_ARG, f"{path} is not an .npz archive (written by solve/demo --out)")
+    try:
+        z = np.load(path, allow_pickle=False)
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        raise InputError(_ARG, f"{path} is not a readable .npz archive ({exc})") from None
+    try:
+        data = {k: z[k] for k in z.files}
+    except (ValueError, zipfile.BadZipFile, OSError, EOFError) as exc:
+        raise InputError(_ARG, f"{path} is damaged or holds object arrays ({exc})") from None
+    finally:
+        z.close()
+    for key in ("points", "u"):
+        if key not in data:
+            raise InputError(_ARG, f"{path} has no '{key}' array (not written by pd-implicit --out?)")
+    pts, u = data["points"], data["u"]
+    if pts.ndim != 2 or pts.shape[1] != 2 or pts.shape[0] == 0 or not np.issubdtype(pts.dtype, np.number):
+        raise InputError(_ARG, f"'points' must be an (N, 2) numeric array, got shape {pts.shape}")
+    if u.shape != (pts.shape[0], 5) or not np.issubdtype(u.dtype, np.number):
+        raise InputError(_ARG, f"'u' must be an ({pts.shape[0]}, 5) numeric array, got shape {u.shape}")
+    if not np.all(np.isfinite(pts)):
+        raise InputError(_ARG, "'points' holds non-finite coordinates")
+    cr = data.get("cracks", np.zeros((0, 4)))
+    if cr.size and (cr.ndim != 2 or cr.shape[1] != 4):
+        raise InputError(_ARG, f"'cracks' must be an (n, 4) array, got shape {cr.shape}")
+    data["cracks"] = np.asarray(cr, dtype=float).reshape(-1, 4)
+    return data

@@ -1,4 +1,4 @@
-"""The discrete energy of the OSPD flat shell and its exact Hessian, assembled directly in CSR.
+"""The discrete energy of the OSPD flat shell, bond by bond, and its derivatives: the Numba kernels.
 
 Energy (model-notes section 2), summed over the plate's own points k (ghosts carry no energy,
 they only lend their displacements ``u_all = P u_free`` to the families of plate points)::
@@ -13,11 +13,19 @@ with ``A = dx^2`` and, per block,
   ``e' = (0, s, -c)`` acting on ``(w, theta_x, theta_y)``, and the shear strain
   ``gamma = (w_j - w_k)/xi - (thbar_k + thbar_j)/2``, ``thbar = theta_x s - theta_y c``.
 
-The DOFs of the assembled matrix are the plate points' components, point-major
-(``dof = point * nc + component``).  Ghost contributions are folded in as ``P^T K P`` while
-assembling, so the matrix returned is already the reduced one.
+``G_D``, ``G_S``, ``G_T`` are the surface-correction factors of the bond, :func:`bond_factor` of the point
+factors (:mod:`pd_implicit.core.correction` computes those).  This file holds every kernel that evaluates
+the bond factor, because Numba compiles an inlined helper into its caller and caches the caller keyed on
+the caller's own source file: with the helper and its callers in one file, editing the helper invalidates
+every cache that holds it.
 
-Kernels take arrays and fill arrays; :func:`assemble` is the public wrapper.
+* :func:`bond_factor` (and the ellipse rule, the moments polynomial), :func:`corrected_sums` and the
+  Newton solve of the ``point`` scheme's factors;
+* the Hessian (global stiffness) in CSR, ``_assemble_csr`` (wrapper: :func:`pd_implicit.core.stiffness.assemble`);
+* the gradient (internal force ``K u`` without K), ``_bond_coefficients`` and ``_internal_force``
+  (wrapper: :class:`pd_implicit.core.force.MatrixFreeOperator`).
+
+Kernels take arrays and fill arrays.
 """
 from __future__ import annotations
 
@@ -25,12 +33,120 @@ import math
 
 import numba as nb
 import numpy as np
-import scipy.sparse as sp
 
-from .correction import bond_factor
-from .discretization import BLOCK_COMPONENTS, Grid
+# ------------------------------------------------------------------ bond factors
+@nb.njit(cache=True, inline="always")
+def ellipse(c, s, gx, gy):
+    return 1.0 / math.sqrt((c / gx) ** 2 + (s / gy) ** 2)
 
 
+@nb.njit(cache=True, inline="always")
+def _poly(fac, k, col, c, s):
+    if col == 2:  # bond energy: quartic form
+        c2 = c * c
+        s2 = s * s
+        return (fac[k, 3] * c2 * c2 + fac[k, 4] * c2 * c * s + fac[k, 5] * c2 * s2
+                + fac[k, 6] * c * s * s2 + fac[k, 7] * s2 * s2)
+    o = 0 if col == 0 else 8
+    return fac[k, o] * c * c + fac[k, o + 1] * c * s + fac[k, o + 2] * s * s
+
+
+@nb.njit(cache=True, inline="always")
+def bond_factor(fac, k, j, col, mu, c, s):
+    """Factor of kind ``col`` (0 D, 2 S, 4 T) for the energy of point k on bond k-j (direction c, s).
+
+    Six columns: the ellipse rule (Eq. 26) of the mu-averaged point factors (schemes "point",
+    "paper").  Eleven columns: the polynomial of the "moments" scheme (:data:`MOMENT_COLUMNS`).
+    """
+    if fac.shape[1] == 6:
+        gx = (1.0 - mu) * fac[k, col] + mu * fac[j, col]
+        gy = (1.0 - mu) * fac[k, col + 1] + mu * fac[j, col + 1]
+        return ellipse(c, s, gx, gy)
+    g = _poly(fac, k, col, c, s)
+    if mu != 0.0:
+        g = (1.0 - mu) * g + mu * _poly(fac, j, col, c, s)
+    return g
+
+
+@nb.njit(cache=True, parallel=True)
+def corrected_sums(fac, mu, n_real, fam_ptr, fam_j, fam_off, o_c, o_s, w):
+    """Corrected test-field sums (n_real, 6) for factors ``fac`` (n_all, 6) and averaging weight mu."""
+    out = np.zeros((n_real, 6))
+    for k in nb.prange(n_real):
+        for b in range(fam_ptr[k], fam_ptr[k + 1]):
+            j = fam_j[b]
+            o = fam_off[b]
+            c, s = o_c[o], o_s[o]
+            for t in range(3):
+                g = bond_factor(fac, k, j, 2 * t, mu, c, s)
+                out[k, 2 * t] += g * w[o, 2 * t]
+                out[k, 2 * t + 1] += g * w[o, 2 * t + 1]
+    return out
+
+
+@nb.njit(cache=True, parallel=True)
+def _solve_point_factors(fac, n_real, fam_ptr, fam_off, o_c, o_s, w, tgt, maxit, tol):
+    """Per point and kind: Newton on (g1, g2) so that both corrected sums hit the target."""
+    worst = np.zeros(n_real)
+    for k in nb.prange(n_real):
+        for t in range(3):
+            cx, cy = 2 * t, 2 * t + 1
+            raw_x = 0.0
+            raw_y = 0.0
+            for b in range(fam_ptr[k], fam_ptr[k + 1]):
+                o = fam_off[b]
+                raw_x += w[o, cx]
+                raw_y += w[o, cy]
+            if raw_x <= 0.0 or raw_y <= 0.0:
+                continue  # no bond with a component in x1 (or x2): keep the bulk factor
+            gx = tgt[t] / raw_x
+            gy = tgt[t] / raw_y
+            res = 1.0
+            for it in range(maxit):
+                fx = -tgt[t]
+                fy = -tgt[t]
+                jxx = 0.0
+                jxy = 0.0
+                jyx = 0.0
+                jyy = 0.0
+                for b in range(fam_ptr[k], fam_ptr[k + 1]):
+                    o = fam_off[b]
+                    c, s = o_c[o], o_s[o]
+                    g = ellipse(c, s, gx, gy)
+                    g3 = g * g * g
+                    dgx = g3 * c * c / (gx * gx * gx)
+                    dgy = g3 * s * s / (gy * gy * gy)
+                    fx += g * w[o, cx]
+                    fy += g * w[o, cy]
+                    jxx += dgx * w[o, cx]
+                    jxy += dgy * w[o, cx]
+                    jyx += dgx * w[o, cy]
+                    jyy += dgy * w[o, cy]
+                res = max(abs(fx), abs(fy)) / tgt[t]
+                if res < tol:
+                    break
+                det = jxx * jyy - jxy * jyx
+                dx_ = (jyy * fx - jxy * fy) / det
+                dy_ = (-jyx * fx + jxx * fy) / det
+                # damped: keep the factors positive
+                lam = 1.0
+                while gx - lam * dx_ <= 0.0 or gy - lam * dy_ <= 0.0:
+                    lam *= 0.5
+                gx -= lam * dx_
+                gy -= lam * dy_
+            if not (math.isfinite(gx) and math.isfinite(gy) and res < 1e3 * tol):
+                # the two axial equations have no positive solution here (the ellipse bounds every
+                # bond factor by g/|n_i|): fall back to the one-shot axial factors target / raw sum
+                gx = tgt[t] / raw_x
+                gy = tgt[t] / raw_y
+                res = math.inf
+            fac[k, cx] = gx
+            fac[k, cy] = gy
+            worst[k] = max(worst[k], res)
+    return worst
+
+
+# ------------------------------------------------------------------ Hessian (stiffness, CSR)
 @nb.njit(cache=True, inline="always")
 def _stretch_vec(op, c, s, out):
     if op:
@@ -261,39 +377,108 @@ def _assemble_csr(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fa
     return indptr, indices, data
 
 
-def _max_slots(grid: Grid) -> int:
-    # column points of a row lie within two horizons (plus one cell of the ghost images)
-    R = int(math.ceil(grid.delta / grid.dx + 0.5))
-    return (4 * R + 3) ** 2
+# ------------------------------------------------------------------ gradient (internal force)
+@nb.njit(cache=True, parallel=True)
+def _bond_coefficients(op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area):
+    """Per bond p->j: (d G_D(p,j) V/xi [p real], d G_D(j,p) V/xi [j real], 2 A b (G_S sum) V,
+    (A C_s/2) (G_T sum) xi V)."""
+    nb_ = fam_j.shape[0]
+    n_all = fam_ptr.shape[0] - 1
+    coef = np.zeros((nb_, 4))
+    for p in nb.prange(n_all):
+        rp = p < n_real
+        for b in range(fam_ptr[p], fam_ptr[p + 1]):
+            j = fam_j[b]
+            rj = j < n_real
+            if not (rp or rj):
+                continue
+            o = fam_off[b]
+            xi, c, s, V = o_xi[o], o_c[o], o_s[o], o_vol[o]
+            gs = 0.0
+            gt = 0.0
+            if rp:
+                coef[b, 0] = d * bond_factor(fac, p, j, 0, mu, c, s) * V / xi
+                gs += bond_factor(fac, p, j, 2, mu, c, s)
+                gt += bond_factor(fac, p, j, 4, mu, c, s)
+            if rj:
+                coef[b, 1] = d * bond_factor(fac, j, p, 0, mu, c, s) * V / xi
+                gs += bond_factor(fac, j, p, 2, mu, c, s)
+                gt += bond_factor(fac, j, p, 4, mu, c, s)
+            coef[b, 2] = 2.0 * area * b_ * gs * V
+            if op:
+                coef[b, 3] = 0.5 * area * cs * gt * xi * V
+    return coef
 
 
-def block_signs(grid: Grid, block: str) -> np.ndarray:
-    return np.ascontiguousarray(grid.sign[:, list(BLOCK_COMPONENTS[block])])
+@nb.njit(cache=True, parallel=True)
+def _internal_force(op, u, alpha, n_real, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
+                    coef, img_ptr, img, ua, th, out):
+    """out = K u for the block (op: out of plane, 3 components; else in plane, 2).
 
-
-def assemble(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *,
-             dilatation: bool = True, nchunks: int | None = None) -> sp.csr_matrix:
-    """Stiffness of one DOF block (``"in_plane"`` or ``"out_of_plane"``) over the plate points.
-
-    ``consts`` is a :class:`~pd_implicit.material.PDConstants`; ``fac``, ``mu`` the surface-correction
-    factors and their bond-averaging weight (:func:`pd_implicit.correction.surface_factors`).
-    ``dilatation=False`` leaves out the dilatation (a theta^2) terms: a bond-only operator with the
-    one-horizon stencil (about half the nonzeros), spectrally close to K, used to build preconditioners.
+    ``u`` is (n_real, nc); ``ua`` (n_all, nc) and ``th`` (n_all,) are work arrays; ``alpha = 2 A a``.
     """
-    a, b, d, cs = consts.block(block)
-    op = block == "out_of_plane"
-    nc = 3 if op else 2
-    is_real = np.zeros(grid.n_all, dtype=np.bool_)
-    is_real[: grid.n_real] = True
-    if nchunks is None:
-        nchunks = max(1, min(grid.n_real, 8 * nb.get_num_threads()))
-    indptr, indices, data = _assemble_csr(
-        op, a, b, d, cs, grid.area, grid.n_real, grid.rep, block_signs(grid, block), is_real,
-        grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol,
-        np.ascontiguousarray(fac), float(mu), grid.img_ptr, grid.img, int(nchunks), _max_slots(grid), bool(dilatation))
-    n = grid.n_real * nc
-    if indptr[-1] < np.iinfo(np.int32).max:
-        indptr = indptr.astype(np.int32)
-    K = sp.csr_matrix((data, indices, indptr), shape=(n, n))
-    K.has_sorted_indices = True
-    return K
+    nc = u.shape[1]
+    n_all = rep.shape[0]
+    # ---- pass 1: displacements of all points through the boundary map
+    for p in nb.prange(n_all):
+        r = rep[p]
+        if r < 0:
+            for ci in range(nc):
+                ua[p, ci] = 0.0
+        else:
+            for ci in range(nc):
+                ua[p, ci] = sgn[p, ci] * u[r, ci]
+    # ---- pass 2: dilatation of every plate point (ghosts: 0)
+    for k in nb.prange(n_all):
+        t = 0.0
+        if k < n_real:
+            for b in range(fam_ptr[k], fam_ptr[k + 1]):
+                j = fam_j[b]
+                o = fam_off[b]
+                c, s = o_c[o], o_s[o]
+                if op:
+                    ds = s * (ua[j, 1] - ua[k, 1]) - c * (ua[j, 2] - ua[k, 2])
+                else:
+                    ds = c * (ua[j, 0] - ua[k, 0]) + s * (ua[j, 1] - ua[k, 1])
+                t += coef[b, 0] * ds
+        th[k] = t
+    # ---- pass 3: gradient at every image of each plate point, folded back with P^T
+    for r in nb.prange(n_real):
+        f0 = 0.0
+        f1 = 0.0
+        f2 = 0.0
+        for ii in range(img_ptr[r], img_ptr[r + 1]):
+            p = img[ii]
+            g0 = 0.0
+            g1 = 0.0
+            g2 = 0.0
+            thp = th[p]
+            for b in range(fam_ptr[p], fam_ptr[p + 1]):
+                j = fam_j[b]
+                o = fam_off[b]
+                xi, c, s = o_xi[o], o_c[o], o_s[o]
+                # force density along the stretch direction e: bond term + both dilatations
+                if op:
+                    ds = s * (ua[j, 1] - ua[p, 1]) - c * (ua[j, 2] - ua[p, 2])
+                else:
+                    ds = c * (ua[j, 0] - ua[p, 0]) + s * (ua[j, 1] - ua[p, 1])
+                q = -coef[b, 2] * ds / xi - alpha * (thp * coef[b, 0] + th[j] * coef[b, 1])
+                if op:
+                    # e = (0, s, -c); shear gamma = (w_j - w_p)/xi - (thbar_p + thbar_j)/2
+                    gam = (ua[j, 0] - ua[p, 0]) / xi - 0.5 * (
+                        s * (ua[p, 1] + ua[j, 1]) - c * (ua[p, 2] + ua[j, 2]))
+                    sg = coef[b, 3] * gam
+                    g0 += -sg / xi
+                    g1 += q * s - 0.5 * s * sg
+                    g2 += -q * c + 0.5 * c * sg
+                else:
+                    g0 += q * c
+                    g1 += q * s
+            f0 += sgn[p, 0] * g0
+            f1 += sgn[p, 1] * g1
+            if op:
+                f2 += sgn[p, 2] * g2
+        out[r, 0] = f0
+        out[r, 1] = f1
+        if op:
+            out[r, 2] = f2

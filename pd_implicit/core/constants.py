@@ -1,4 +1,4 @@
-"""PD constants of the linear OSPD flat shell (model-notes section 2, with the seed's b/d erratum fixed).
+"""PD constants (material constants of the energy) of the linear OSPD flat shell (model-notes section 2, with the seed's b/d erratum fixed).
 
 Every energy density W is per unit area at a point; volumes carry the thickness (V = h dx^2 upsilon).
 
@@ -36,6 +36,12 @@ class PDConstants:
             d=2.0 / (math.pi * h * delta**2),
             C_s=3 * k_s * E / (math.pi * delta**3 * (1 + nu)),
         )
+
+    @classmethod
+    def of_scene(cls, scene) -> "PDConstants":
+        """The constants of a scene's material, thickness and horizon (delta = horizon x spacing)."""
+        mat, disc = scene.material, scene.discretization
+        return cls.of(mat.E, mat.nu, scene.plate.thickness, disc.horizon * disc.spacing, mat.shear_correction)
 
     def block(self, name: str) -> tuple[float, float, float, float]:
         """(a, b, d, C_s) of a DOF block; C_s = 0 in plane."""

@@ -10,7 +10,7 @@ Rotations for post-processing: ``phi_x = theta_y``, ``phi_y = -theta_x`` (then t
 
 The transverse shear strain is not ``grad w + phi`` at the point but the nonlocal reconstruction of the
 bonds' own shear strains ``gamma_kj = (w_j - w_k)/xi + (phi_k + phi_j) . e / 2``
-(:func:`pd_implicit.gradient.bond_shear_strain`): the two differ by ``(phibar - phi_k)/2``, a neighbour
+(:func:`pd_implicit.post.gradient.bond_shear_strain`): the two differ by ``(phibar - phi_k)/2``, a neighbour
 average of order ``delta^2 lap(phi)``, which the shear stiffness ``k_s G h`` magnifies against the bending
 stiffness by ``(delta/h)^2``.  Measured on the seed's central crack, 80 x 80, against the energy release
 rate of two solves (``validation/thin_plates.py``): with ``grad w + phi`` the EDI K1 was 17 % low at
@@ -93,6 +93,8 @@ def kinematics(grid, u: np.ndarray, E: float, nu: float, k_s: float, *, shear: s
 
 
 def result_kinematics(result, *, shear: str = "bond") -> Kinematics:
+    """:func:`kinematics` of a result (its grid, solution and material), computed afresh; a
+    :class:`pd_implicit.pipeline.Result` keeps the default one as ``result.kinematics``."""
     mat = result.scene.material
     return kinematics(result.grid, result.u, mat.E, mat.nu, mat.shear_correction, shear=shear)
 
@@ -101,9 +103,10 @@ def resultant_fields(result) -> dict[str, np.ndarray]:
     """Per plate point: M_xx, M_yy, M_xy, Q_x, Q_y, N_xx, N_yy, N_xy and the strain energy densities
     W_plate, W_membrane, W (per unit area), each an (n_real,) array; see the module docstring.
 
-    Points whose shape tensor is singular (a point isolated by cracks) get NaN.
+    Points whose shape tensor is singular (a point isolated by cracks) get NaN.  Uses the result's own
+    kinematics (computed once per result).
     """
-    k = result_kinematics(result)
+    k = result.kinematics
     return {
         "M_xx": k.M[:, 0, 0].copy(), "M_yy": k.M[:, 1, 1].copy(), "M_xy": k.M[:, 0, 1].copy(),
         "Q_x": k.Q[:, 0].copy(), "Q_y": k.Q[:, 1].copy(),

@@ -1,0 +1,100 @@
+"""Matrix-free internal force of the OSPD flat shell: ``F(u) = dPi_int/du_free = K u``, without K.
+
+It is the gradient of the same discrete energy that :mod:`pd_implicit.core.stiffness` differentiates twice
+(read the docstring of :mod:`pd_implicit.core.energy`, which holds the kernels), with the same surface-correction factors, the same bond masking (cut
+bonds are absent from the families) and the same boundary map ``u_all = P u_free``::
+
+    Pi_int = sum_{k plate} A [ a th_k^2 + sum_j b G_S(k,j) s_kj^2 xi V + (C_s/4) sum_j G_T(k,j) gamma_kj^2 xi V ]
+    th_k   = d sum_j G_D(k,j) s_kj V
+
+Three passes, each a ``prange`` loop that writes only its own rows (no write races):
+
+1. ``u_all[p] = sign[p] * u[rep[p]]`` (zero for a fixed ghost, ``rep = -1``), all points;
+2. the dilatation ``th_k`` of every plate point (ghosts carry no energy, their ``th`` is 0);
+3. per plate point r, the gradient with respect to ``u_all[p]`` of every image p of r (r itself and
+   the ghosts that copy it), gathered over p's bonds, folded back with ``P^T``:
+   ``F[r] = sum_{p in img(r)} sign[p] * g_p``.
+
+The gradient at a point p gathers, for each bond p-j, the terms of p's own energy (if p is a plate
+point, with p's factors G(p, j)) and of j's energy (if j is a plate point, with j's factors G(j, p)):
+with ``mu = 0`` the two differ, which is why the per-bond coefficients are kept per end.  Families
+are symmetric (p in fam(j) iff j in fam(p)), and the ellipse rule is even in the bond direction, so
+j's factor on the bond is ``bond_factor(fac, j, p, ...)`` evaluated with p's (c, s).
+
+Per-bond coefficients are precomputed once (4 floats per bond) so that the per-step kernel does no
+square roots; the per-step cost is about 3 passes over the bond list.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..linalg.operators import abs_rowsum
+from .energy import _bond_coefficients, _internal_force
+from .grid import Grid, block_size
+from .stiffness import block_signs
+
+
+class MatrixFreeOperator:
+    """``K u`` of one DOF block without assembling K (see the module docstring).
+
+    ``MatrixFreeOperator(grid, consts, fac, mu, block)`` takes the same arguments as
+    :func:`pd_implicit.core.stiffness.assemble`; ``op @ u`` / ``op.matvec(u)`` work on point-major vectors
+    of length ``n_real * nc`` (``nc`` = 2 in plane, 3 out of plane), like the assembled matrix.
+    """
+
+    def __init__(self, grid: Grid, consts, fac: np.ndarray, mu: float, block: str):
+        if block not in ("in_plane", "out_of_plane"):
+            raise ValueError(f"unknown block {block!r}")
+        fac = np.ascontiguousarray(fac, dtype=np.float64)
+        if fac.ndim != 2 or fac.shape[0] != grid.n_all or fac.shape[1] not in (6, 11):
+            raise ValueError(f"fac must have shape ({grid.n_all}, 6 or 11), got {fac.shape}")
+        a, b, d, cs = consts.block(block)
+        self.grid = grid
+        self.block = block
+        self.op = block == "out_of_plane"
+        self.nc = block_size(block)
+        self.n_real = grid.n_real
+        self.shape = (grid.n_real * self.nc, grid.n_real * self.nc)
+        self.dtype = np.dtype(np.float64)
+        self._alpha = 2.0 * grid.area * a
+        self._sgn = block_signs(grid, block)
+        self._args = (grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s)
+        self._coef = _bond_coefficients(self.op, grid.n_real, grid.fam_ptr, grid.fam_j, grid.fam_off,
+                                        grid.off_xi, grid.off_c, grid.off_s, grid.off_vol, fac, float(mu),
+                                        d, b, cs, grid.area)
+        self._ua = np.zeros((grid.n_all, self.nc))
+        self._th = np.zeros(grid.n_all)
+        self._consts, self._fac, self._mu = consts, fac, float(mu)
+
+    def matvec(self, u: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Internal force ``K u`` (same shape as ``u``: flat point-major, or (n_real, nc))."""
+        u = np.asarray(u, dtype=np.float64)
+        if u.size != self.shape[0]:
+            raise ValueError(f"u must have {self.shape[0]} entries, got {u.size}")
+        u2 = np.ascontiguousarray(u.reshape(self.n_real, self.nc))
+        if out is None:
+            res = np.empty((self.n_real, self.nc))
+        else:
+            res = out.reshape(self.n_real, self.nc)
+        fam_ptr, fam_j, fam_off, o_xi, o_c, o_s = self._args
+        g = self.grid
+        _internal_force(self.op, u2, self._alpha, g.n_real, g.rep, self._sgn, fam_ptr, fam_j, fam_off,
+                        o_xi, o_c, o_s, self._coef, g.img_ptr, g.img, self._ua, self._th, res)
+        return res.reshape(u.shape)
+
+    __matmul__ = matvec
+
+    def diag_abs_rowsum(self, K: sp.spmatrix | None = None) -> np.ndarray:
+        """Gerschgorin row sums ``sum_j |K_ij|``.  From ``K`` when given (the pipeline already has it);
+        otherwise K is assembled once for this (a one-off setup cost, never per step)."""
+        if K is None:
+            from .stiffness import assemble
+
+            K = assemble(self.grid, self._consts, self._fac, self._mu, self.block)
+        return abs_rowsum(K)
+
+
+def internal_force(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, u: np.ndarray) -> np.ndarray:
+    """One-shot ``K u`` (builds a :class:`MatrixFreeOperator`; reuse one for repeated products)."""
+    return MatrixFreeOperator(grid, consts, fac, mu, block).matvec(u)

@@ -1,0 +1,127 @@
+"""The block-system builder: scene -> discrete model -> one linear system per DOF block.
+
+Every caller that solves (the pipeline, ``pd-implicit bench``, the studies in ``validation/``) goes
+through here, so the chain scene -> grid -> surface factors -> constants -> K, f, near-nullspace, bond-only
+operator, matrix-free operator is written once and reads the material from the scene.
+
+:func:`discretize`
+    the whole plate's grid, the check that every piece is held, the mirror planes the scene allows
+    (:mod:`pd_implicit.core.symmetry`), the grid that is solved (half or quarter under symmetry), its
+    surface-correction factors and the PD constants: a :class:`DiscreteModel`.
+:func:`block_system`
+    K (assembled) and f of one block, with what the solvers may need beside them: a
+    :class:`BlockSystem`, which is a :class:`pd_implicit.linalg.options.LinearSystem`.  The bond-only
+    operator (AMG's hierarchy) and the matrix-free operator (AMG's CG and smoothing, ADR) are built on
+    first use and kept.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..scene import Scene
+from . import symmetry as sym
+from .constants import PDConstants
+from .correction import surface_factors
+from .force import MatrixFreeOperator
+from .grid import Grid, block_size, build_grid
+from .loads import load_vector
+from .modes import check_held, near_nullspace, pin_dofs, rigid_modes
+from .stiffness import assemble
+
+__all__ = ["DiscreteModel", "BlockSystem", "discretize", "block_system"]
+
+
+@dataclass
+class DiscreteModel:
+    """The discrete model of a scene: grids, surface-correction factors, PD constants."""
+
+    scene: Scene
+    full: Grid                 # the whole plate
+    grid: Grid                 # the grid that is solved (``full``, or a half/quarter under symmetry)
+    symmetry: tuple            # mirror planes used ("x": x = 0, "y": y = 0)
+    factors: np.ndarray        # surface-correction factors of ``grid`` (n_all, 6 or 11)
+    mu: float                  # their bond-averaging weight
+    correction_report: dict
+    consts: PDConstants
+
+    @property
+    def h_over_dx(self) -> float:
+        return self.scene.plate.thickness / self.scene.discretization.spacing
+
+
+def discretize(scene: Scene, *, symmetry: bool | None = None, grid: Grid | None = None) -> DiscreteModel:
+    """The discrete model of ``scene`` (module docstring).  ``symmetry``: reduce by mirror planes where the
+    scene allows it (default: the scene's ``discretization.symmetry``).  ``grid``: solve on this grid
+    instead (no check, no reduction; for studies that build their own)."""
+    if grid is not None:
+        full, planes = grid, tuple(grid.symmetry)
+    else:
+        use = scene.discretization.symmetry if symmetry is None else symmetry
+        full = build_grid(scene)
+        check_held(scene, full, scene.blocks)
+        planes = sym.detect(scene, full) if use else ()
+        grid = build_grid(scene, symmetry=planes) if planes else full
+    fac, mu, report = surface_factors(grid, enabled=scene.discretization.surface_correction)
+    return DiscreteModel(scene=scene, full=full, grid=grid, symmetry=planes, factors=fac, mu=mu,
+                         correction_report=report, consts=PDConstants.of_scene(scene))
+
+
+@dataclass
+class BlockSystem:
+    """One DOF block of a discrete model as a linear system (``pd_implicit.linalg.options.LinearSystem``)."""
+
+    block: str
+    model: DiscreteModel
+    K: sp.csr_matrix
+    f: np.ndarray
+    near_nullspace: np.ndarray
+    nullspace: np.ndarray | None = None   # the rigid modes, for an unsupported plate
+    pins: np.ndarray | None = None        # the DOFs pinned to remove them
+    _bond_only: sp.csr_matrix | None = field(default=None, repr=False)
+    _operator: MatrixFreeOperator | None = field(default=None, repr=False)
+
+    @property
+    def grid(self) -> Grid:
+        return self.model.grid
+
+    @property
+    def blocksize(self) -> int:
+        return block_size(self.block)
+
+    @property
+    def h_over_dx(self) -> float:
+        return self.model.h_over_dx
+
+    @property
+    def thin(self) -> bool:
+        """Out of plane and thinner than the spacing (h/dx < 1): ill-conditioned for AMG."""
+        return self.block == "out_of_plane" and self.h_over_dx < 1.0
+
+    def bond_only(self) -> sp.csr_matrix:
+        """The bond-only operator (no dilatation terms: a one-horizon stencil, half the nonzeros,
+        spectrally close to K) that AMG builds its hierarchy on; assembled on first use."""
+        if self._bond_only is None:
+            m = self.model
+            self._bond_only = assemble(m.grid, m.consts, m.factors, m.mu, self.block, dilatation=False)
+        return self._bond_only
+
+    def operator(self) -> MatrixFreeOperator:
+        """``K u`` without K (:mod:`pd_implicit.core.force`); built on first use."""
+        if self._operator is None:
+            m = self.model
+            self._operator = MatrixFreeOperator(m.grid, m.consts, m.factors, m.mu, self.block)
+        return self._operator
+
+
+def block_system(model: DiscreteModel, block: str) -> BlockSystem:
+    """Assemble K and f of ``block`` on the model's grid (module docstring)."""
+    g = model.grid
+    K = assemble(g, model.consts, model.factors, model.mu, block)
+    f = load_vector(model.scene, g, block)
+    unsupported = model.scene.unsupported
+    return BlockSystem(block=block, model=model, K=K, f=f, near_nullspace=near_nullspace(g, block),
+                       nullspace=rigid_modes(g, block) if unsupported else None,
+                       pins=pin_dofs(g, block) if unsupported else None)

@@ -1,0 +1,140 @@
+"""Algebraic multigrid: CG on K preconditioned by one smoothed-aggregation V-cycle whose hierarchy is built
+on a cheaper operator (the bond-only operator without the dilatation terms: a one-horizon stencil with half
+the nonzeros, spectrally close to K), with the near-nullspace of the system as candidates.
+
+Engines: ``pd-sa`` (default, :mod:`pd_implicit.linalg.multigrid`): K u matrix-free for CG and the finest
+level's Chebyshev smoothing, PyAMG below; ``pyamg-sa``: PyAMG's own V-cycle (block Gauss-Seidel on the
+bond-only operator).
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.sparse as sp
+
+from . import multigrid
+from .operators import as_apply
+from .options import AMG_ENGINES
+from .result import SolveResult, accept_at_floor, relative_residual
+
+#: prolongation smoothing of the SA hierarchy below this h/dx: Jacobi (robust for thin plates), else energy
+#: minimization (faster for thick ones).  Measured (docs/performance.md): on thin plates Jacobi (omega 4/3,
+#: two sweeps) converges where energy smoothing stalls (80 x 80 quarter, h/dx = 0.2: 25 iterations against
+#: > 300; 160 x 160, h/dx = 0.5: 16 against > 300) and halves the iterations at h/dx = 1 (9 against 17); on
+#: thick plates it is slower (320 x 320, h/dx = 80: 16 iterations, 31.5 s against 12, 22.2 s).
+JACOBI_SMOOTHING_BELOW = 2.0
+PROLONGATION_SMOOTHING = {
+    "energy": ("energy", {"krylov": "cg", "maxiter": 2}),
+    "jacobi": ("jacobi", {"omega": 4.0 / 3.0, "degree": 2}),
+}
+
+
+def amg_smoothing_for(h_over_dx: float | None) -> str:
+    """``jacobi`` for thin plates (h/dx < :data:`JACOBI_SMOOTHING_BELOW`) and when h/dx is unknown, else ``energy``."""
+    return "energy" if h_over_dx is not None and h_over_dx >= JACOBI_SMOOTHING_BELOW else "jacobi"
+
+
+def amg_hierarchy(A, B, *, blocksize: int = 1, smoothing: str = "jacobi"):
+    import pyamg
+
+    if blocksize > 1 and A.shape[0] % blocksize == 0:
+        A = sp.bsr_matrix(A, blocksize=(blocksize, blocksize))
+    # PyAMG by default first "improves" every near-nullspace vector by 4 symmetric block Gauss-Seidel
+    # sweeps.  Ours are exact (rigid modes) or already low-energy (Kirchhoff modes): on thick plates that
+    # step was 1.2-2.5 s of a 2.8-3.5 s setup at 76,800 DOFs and bought 13 instead of 16 iterations, so it is
+    # skipped there; on thin plates it is what makes the hierarchy converge (80 x 80 quarter, h/dx = 0.2:
+    # 25 iterations with it, a stall without), so it stays (docs/performance.md).
+    extra = {"improve_candidates": None} if smoothing == "energy" else {}
+    return pyamg.smoothed_aggregation_solver(
+        A, B=B, symmetry="hermitian", strength="symmetric", **extra,
+        smooth=PROLONGATION_SMOOTHING[smoothing],
+        presmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
+        postsmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
+        max_coarse=500, coarse_solver="splu")
+
+
+def _amg_engine(K, Ap, B, blocksize: int, h_over_dx, operator, engine: str = "auto"):
+    """The preconditioner and the CG that uses it: ``(name, cg, hierarchy bytes)`` with
+    ``cg(rhs, tol, maxiter) -> (x, absolute residual norms)``.
+
+    ``pd-sa`` (:mod:`pd_implicit.linalg.multigrid`, needs whole nodal blocks and B): Chebyshev smoothing with
+    K itself (matrix-free when ``operator`` is given; a callable is only called here), a Jacobi-smoothed
+    prolongator built on ``Ap``.  ``pyamg-sa``: PyAMG's hierarchy and V-cycle on ``Ap``
+    (:func:`amg_hierarchy`; thin plates: Jacobi degree 2 with candidate improvement, which they need,
+    docs/stability.md)."""
+    import pyamg
+
+    if engine not in AMG_ENGINES:
+        raise ValueError(f"unknown AMG engine {engine!r} (one of {', '.join(AMG_ENGINES)})")
+    whole_blocks = blocksize > 1 and K.shape[0] % blocksize == 0 and Ap.shape == K.shape
+    if engine == "auto":
+        # pd-sa at every thickness: faster than pyamg-sa from h/dx = 20 down to 0.05 on the seed's plate
+        # (160 x 160), and convergent where PyAMG's V-cycle stalls there (h/dx <= 0.5; docs/stability.md)
+        engine = "pd-sa"
+    if engine == "pd-sa" and B is not None and whole_blocks:
+        if callable(operator) and not hasattr(operator, "matvec"):
+            operator = operator()
+        fine = operator if operator is not None else K
+        M = multigrid.build(fine, Ap, B, blocksize, Dinv=multigrid.block_diag_inv(K, blocksize))
+        apply_K = as_apply(fine)
+
+        def cg(rhs, tol, maxiter):
+            x, hist = multigrid.pcg(apply_K, rhs, M, tol, maxiter)
+            nr = float(np.linalg.norm(rhs))
+            return x, [h * nr for h in hist]
+
+        return "pd-sa" + (" (matrix-free)" if operator is not None else ""), cg, M.memory_bytes()
+    ml = amg_hierarchy(Ap, B, blocksize=blocksize, smoothing=amg_smoothing_for(h_over_dx))
+    M = ml.aspreconditioner(cycle="V")
+
+    def cg(rhs, tol, maxiter):
+        res: list = []
+        x, _info = pyamg.krylov.cg(K, rhs, M=M, tol=tol, criteria="rr", maxiter=maxiter, residuals=res)
+        return x, res
+
+    return "pyamg-sa", cg, multigrid.matrix_bytes(getattr(lv, n, None) for lv in ml.levels for n in ("A", "P", "R"))
+
+
+def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: int = 1,
+              precond_operator=None, h_over_dx: float | None = None, operator=None,
+              engine: str = "auto") -> SolveResult:
+    """CG on K preconditioned by an SA V-cycle whose hierarchy is built on ``precond_operator`` (default
+    K itself).  ``operator``: a matrix-free ``K u`` (or a callable returning one) used for CG's products
+    and the finest level's smoothing instead of the CSR product (3-4x faster on the seed's plate).
+    ``engine``: ``auto`` (= ``pd-sa``), ``pd-sa`` or ``pyamg-sa`` (see :func:`_amg_engine`);
+    ``pd-sa`` falls back to ``pyamg-sa`` when B is missing or the DOFs are not whole nodal blocks of
+    ``blocksize > 1`` (the pipeline's pinned free plates keep whole blocks, see
+    :func:`pd_implicit.linalg.constraints.pinned_matrix`)."""
+    t0 = time.perf_counter()
+    if callable(precond_operator):
+        precond_operator = precond_operator()
+    Ap = K if precond_operator is None else precond_operator
+    engine, cg, nbytes = _amg_engine(K, Ap, B, blocksize, h_over_dx, operator, engine)
+    maxiter = maxiter or 1000
+    u, res = cg(f, rtol, maxiter)
+    rr = relative_residual(K, u, f)
+    # CG's recurrence residual can drift below rtol while the true one is still above it: solve for a
+    # correction (K du = f - K u), at most twice.  (Restarting pyamg's cg with x0 = u was measured to
+    # diverge here, to 1e62.)  The best iterate by true residual is kept.
+    nf = np.linalg.norm(f) or 1.0
+    for _ in range(2):
+        if rr <= rtol or len(res) - 1 >= maxiter or not np.all(np.isfinite(u)):
+            break
+        r = f - K @ u
+        du, more = cg(r, min(0.5, 0.5 * rtol * nf / np.linalg.norm(r)), maxiter - (len(res) - 1))
+        cand = u + du
+        rc = relative_residual(K, cand, f)
+        res = list(res) + list(more[1:])   # the correction's residual r - K du is the whole system's residual
+        if not (np.all(np.isfinite(cand)) and rc < rr):
+            break
+        u, rr = cand, rc
+    finite = bool(np.all(np.isfinite(u)))
+    conv = finite and rr <= rtol * 1.0001
+    out = SolveResult(u=u, method="amg", converged=conv, iterations=max(len(res) - 1, 0),
+                      relative_residual=rr, seconds=time.perf_counter() - t0,
+                      residual_history=[float(r / nf) for r in res], tolerance=rtol, backend=engine,
+                      precond_bytes=nbytes)
+    return accept_at_floor(out, K, f, rtol) if finite else out
+
+

@@ -1,0 +1,97 @@
+"""Constraints of a semi-definite system: DOFs pinned to zero, and the projection that removes the
+zero-energy modes afterwards.
+
+An unsupported body under a self-equilibrated load has ``K R = 0`` for its rigid modes R (columns):
+``K u = f`` is solvable (``R^T f = 0``) but not uniquely.  Pinning as many DOFs as R has columns (chosen
+so that ``R[pins]`` is invertible) gives a definite system; its solution ``v`` (zero at the pins) differs
+from the minimum-norm one by a rigid mode, which :func:`remove_modes` projects out (``K R = 0``: the
+residual does not change).  Two forms of the pinned system:
+
+* full size, pinned rows and columns replaced by the identity (:func:`pinned_matrix`,
+  :class:`PinnedOperator`): nodal blocks stay whole (the pd-sa multigrid needs them), a direct solve is
+  unchanged;
+* reduced, the pinned DOFs removed (:class:`ReducedOperator`): ADR integrates it; the residual of the
+  removed rows is kept track of (``solve_adr(..., constraint_rows=...)``), so the residual ADR stops on is
+  the whole system's.
+"""
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+import scipy.sparse as sp
+
+
+class ReducedOperator:
+    """``op`` restricted to the DOFs ``keep`` (the others held at zero): for pinned DOFs."""
+
+    def __init__(self, op, keep: np.ndarray):
+        self.op = op
+        self.keep = np.asarray(keep)
+        self.shape = (self.keep.size, self.keep.size)
+        self.dtype = np.dtype(np.float64)
+        self._full = np.zeros(op.shape[0])
+
+    def matvec(self, u):
+        self._full[self.keep] = u
+        return self.op.matvec(self._full)[self.keep]
+
+    __matmul__ = matvec
+
+
+class PinnedOperator:
+    """``op`` with the DOFs ``pins`` held at zero, keeping the system's size: ``x -> m * op(m * x) + (1 - m) * x``
+    with ``m`` the 0/1 mask of the free DOFs (the pinned rows and columns replaced by the identity, as
+    :func:`pinned_matrix` does to a matrix), so that nodal blocks stay whole for the multigrid."""
+
+    def __init__(self, op, pins: np.ndarray):
+        self.op = op
+        self.shape = op.shape
+        self.dtype = np.dtype(np.float64)
+        self.pins = np.asarray(pins)
+        self.mask = np.ones(op.shape[0])
+        self.mask[self.pins] = 0.0
+        self._x = np.empty(op.shape[0])
+
+    def matvec(self, x, out=None):
+        xp = np.asarray(x)[self.pins]                # copies (fancy indexing): out may alias x
+        np.multiply(x, self.mask, out=self._x)
+        y = self.op.matvec(self._x, out=out) if out is not None else self.op.matvec(self._x)
+        y[self.pins] = xp
+        return y
+
+    __matmul__ = matvec
+
+
+@nb.njit(cache=True, parallel=True)
+def _pin_in_place(indptr, indices, data, free):
+    """Zero the entries in pinned rows and columns, put 1 on a pinned diagonal; returns the number of
+    pinned diagonal entries found."""
+    n = indptr.shape[0] - 1
+    found = np.zeros(n, dtype=np.int64)
+    for i in nb.prange(n):
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if not (free[i] and free[j]):
+                if i == j:
+                    data[k] = 1.0
+                    found[i] = 1
+                else:
+                    data[k] = 0.0
+    return found.sum()
+
+
+def pinned_matrix(K, pins: np.ndarray) -> sp.csr_matrix:
+    """A copy of ``K`` with the rows and columns of ``pins`` replaced by those of the identity (same
+    sparsity pattern: the entries are zeroed, not removed, so the assembler's block layout is kept)."""
+    K = sp.csr_matrix(K, copy=True)
+    K.sum_duplicates()
+    free = np.ones(K.shape[0], dtype=np.bool_)
+    free[np.asarray(pins)] = False
+    if _pin_in_place(K.indptr, K.indices, K.data, free) != np.count_nonzero(~free):
+        raise ValueError("pinned_matrix: a pinned DOF has no stored diagonal entry")
+    return K
+
+
+def remove_modes(v: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """``v`` minus its L2 projection on the columns of ``R`` (the result is L2-orthogonal to them)."""
+    return v - R @ np.linalg.lstsq(R, v, rcond=None)[0]

@@ -1,0 +1,156 @@
+"""One entry point, :func:`solve`, over the methods, and the ``auto`` policy :func:`choose_method`.
+
+Methods
+    ``direct``  :mod:`pd_implicit.linalg.direct` (PARDISO when installed, else SuperLU);
+    ``amg``     CG preconditioned by smoothed aggregation, :mod:`pd_implicit.linalg.amg`;
+    ``adr``     adaptive dynamic relaxation, :mod:`pd_implicit.linalg.adr`;
+    ``auto``    :func:`choose_method`: direct for small systems, AMG above (falling back to direct when
+                AMG stalls).
+
+A system with a ``nullspace`` (an unsupported body under a self-equilibrated load) is solved with its
+``pins`` held at zero, then the zero-energy modes are projected out (:mod:`pd_implicit.linalg.constraints`).
+
+Every result carries the *true* relative residual ``||f - K u|| / ||f||`` of the whole system; a solve that
+misses ``rtol`` is returned with ``converged=False`` (the CLI exits with status 3), never as if it were fine.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import SolverError
+from .adr import solve_adr
+from .amg import solve_amg
+from .constraints import PinnedOperator, ReducedOperator, pinned_matrix, remove_modes
+from .direct import fits, resolve_direct_backend, solve_direct
+from .options import METHODS, LinearSystem, MatrixSystem, SolveOptions  # noqa: F401  (re-exported)
+from .result import SolveResult, relative_residual
+
+__all__ = ["choose_method", "solve", "SolveOptions", "MatrixSystem", "SolveResult"]
+
+#: above this many DOFs ``auto`` prefers AMG to the direct backend (measured crossovers, docs/performance.md)
+#: PARDISO ties with AMG on thick plates up to 76,800 DOFs in bench_direct (1.03-1.12x) but loses on the
+#: symmetry-reduced plates the pipeline solves (4,800-19,200 DOFs: 1.4-2.7x, docs/stability.md and the
+#: speed-accuracy study; 76,800: 7.1 s against 4.3 s end to end), so thick plates go to AMG above 3,000
+#: DOFs with either backend (with pd-sa AMG is faster still: 2.2-2.5x against PARDISO at 19,200-76,800).
+AUTO_DIRECT_MAX_DOFS = {"superlu": 3_000, "pardiso": 3_000}
+#: a thin block (h/dx < 1) goes to the direct solver above this many DOFs (when it fits in memory).  With
+#: the pd-sa engine AMG was faster than PARDISO on every thin system measured up to 19,200 DOFs (4,800 DOFs,
+#: h/dx = 0.5 ... 0.05: 1.7-5.3x; 19,200: h/dx = 0.5 whole plate 2.0x, quarter plates at 0.5 / 0.2 2.4x /
+#: 1.3x) except the quarter plates at h/dx 0.1 and 0.05 (1.2x / 1.4x slower), and slower at 76,800 DOFs,
+#: h/dx = 0.5 (8.2 s against 6.3 s; docs/stability.md, docs/performance.md); 40,000 lies between.
+AUTO_THIN_DIRECT_MIN_DOFS = 40_000
+#: iterative methods solve a pinned system to rtol / PIN_RTOL_FACTOR: the pins carry a reaction of the
+#: order of the pinned system's residual in its softest (rigid-like) modes, the ones an iterative method
+#: resolves last (measured 6.4x rtol for ADR on a free plate); the whole system's residual is checked after.
+PIN_RTOL_FACTOR = 20.0
+
+
+def choose_method(system: LinearSystem, options: SolveOptions = SolveOptions()) -> tuple[str, str | None]:
+    """The ``auto`` policy: ``("direct" | "amg", note or None)``, from the size of the system, whether it is
+    ``thin``, the direct backend that is installed and whether its factorization fits in memory.
+
+    Direct up to :data:`AUTO_DIRECT_MAX_DOFS` of the backend; direct also for a thin system (h/dx < 1, where
+    AMG needs 3-20x more iterations than at h/dx = 8) above :data:`AUTO_THIN_DIRECT_MIN_DOFS`; otherwise AMG."""
+    backend = resolve_direct_backend(options.direct_backend)
+    n = system.K.shape[0]
+    ok = fits(system.K, backend)
+    if ok and n <= AUTO_DIRECT_MAX_DOFS[backend]:
+        return "direct", None
+    if ok and system.thin and n > AUTO_THIN_DIRECT_MIN_DOFS:
+        return "direct", (f"auto: thin plate (h/dx < 1) with more than {AUTO_THIN_DIRECT_MIN_DOFS:,} DOFs: "
+                          "direct solver chosen")
+    return "amg", None
+
+
+def solve(system: LinearSystem, method: str = "auto", options: SolveOptions | None = None) -> SolveResult:
+    """Solve ``system.K u = system.f`` by ``method`` (module docstring) with ``options``."""
+    options = options or SolveOptions()
+    if method not in METHODS:
+        raise ValueError(f"unknown solver method {method!r}")
+    if not np.any(system.f):
+        return SolveResult(u=np.zeros(system.K.shape[0]), method=method, converged=True, iterations=0,
+                           relative_residual=0.0, notes=["the loads cancel: zero solution"])
+    if system.nullspace is not None:
+        return _solve_constrained(system, method, options)
+    return _run(system, method, options)
+
+
+def _run(system: LinearSystem, method: str, options: SolveOptions, *, rtol: float | None = None,
+         adr_rows=None) -> SolveResult:
+    """One method on one (definite) system."""
+    rtol = options.rtol if rtol is None else rtol
+    if method == "auto":
+        method, note = choose_method(system, options)
+        res = _run(system, method, options, rtol=rtol)
+        if note:
+            res.notes.append(note)
+        if method == "amg" and not res.converged:
+            res = _fall_back_to_direct(system, options, rtol, res)
+        return res
+    if method == "direct":
+        return solve_direct(system.K, system.f, rtol, backend=options.direct_backend)
+    if method == "amg":
+        return solve_amg(system.K, system.f, rtol, B=system.near_nullspace, maxiter=options.max_iterations,
+                         blocksize=system.blocksize, precond_operator=system.bond_only,
+                         h_over_dx=system.h_over_dx, operator=system.operator, engine=options.amg_engine)
+    return solve_adr(system.K, system.f, rtol, maxiter=options.max_iterations, operator=system.operator(),
+                     snapshots=tuple(options.adr_snapshots), progress=options.adr_progress,
+                     time_limit=options.adr_time_limit, constraint_rows=adr_rows)
+
+
+def _fall_back_to_direct(system, options, rtol, res: SolveResult) -> SolveResult:
+    stall = f"amg stalled at relative residual {res.relative_residual:.2e} after {res.iterations} iterations"
+    try:
+        r2 = solve_direct(system.K, system.f, rtol, backend=options.direct_backend)
+    except SolverError as exc:
+        res.notes.append(f"{stall}; no direct fallback: {exc}")
+        return res
+    r2.notes.append(f"{stall}; fell back to direct")
+    return r2
+
+
+def _solve_constrained(system: LinearSystem, method: str, options: SolveOptions) -> SolveResult:
+    """Pin ``system.pins``, solve, project ``system.nullspace`` out (module docstring).
+
+    ADR integrates the reduced system (the pinned DOFs removed) and stops on the whole system's residual
+    (the removed rows' residual included); the other methods solve the same system at full size with the
+    pinned rows and columns set to the identity and a zero load there, which keeps the nodal blocks whole
+    for the multigrid (pd-sa) and changes nothing for direct solves."""
+    K, f, pins = system.K, system.f, np.asarray(system.pins)
+    if pins.size != system.nullspace.shape[1]:
+        raise ValueError(f"{pins.size} pins for {system.nullspace.shape[1]} zero-energy modes")
+    n = K.shape[0]
+    keep = np.setdiff1d(np.arange(n), pins)
+    B = system.near_nullspace
+    if method == "adr":
+        op = system.operator()
+        Kk = K[keep][:, keep].tocsr()
+        reduced = MatrixSystem(Kk, f[keep], blocksize=1, near_nullspace=None if B is None else B[keep],
+                               matrix_free=None if op is None else ReducedOperator(op, keep))
+        res = _run(reduced, "adr", options, adr_rows=(K[pins][:, keep].tocsr(), f[pins]))
+        sol = res.u
+    else:
+        fp = f.copy()
+        fp[pins] = 0.0
+        pinned = MatrixSystem(pinned_matrix(K, pins), fp, blocksize=system.blocksize, near_nullspace=B,
+                              thin=system.thin, h_over_dx=system.h_over_dx,
+                              bond_only_matrix=lambda: pinned_matrix(system.bond_only(), pins),
+                              matrix_free=lambda: _pinned_operator(system, pins))
+        rtol_pin = options.rtol if method == "direct" else options.rtol / PIN_RTOL_FACTOR
+        res = _run(pinned, method, options, rtol=rtol_pin)
+        sol = res.u[keep]
+    v = np.zeros(n)      # the pinned solution (zero at the pins)
+    v[keep] = sol
+    u = remove_modes(v, system.nullspace)   # K R = 0: the residual does not change
+    res.relative_residual = relative_residual(K, u, f)
+    res.u = u
+    # (1 + 1e-6): the ADR stop test and this check evaluate K u by different products (matrix-free, CSR)
+    res.converged = bool(res.converged and res.relative_residual <= max(options.rtol, res.tolerance or 0.0) * (1 + 1e-6))
+    res.notes.append("unsupported plate under a self-equilibrated load: rigid-body modes removed "
+                     "(the solution is L2-orthogonal to them)")
+    return res
+
+
+def _pinned_operator(system, pins):
+    op = system.operator()
+    return None if op is None else PinnedOperator(op, pins)
