@@ -13,7 +13,7 @@ import numpy as np
 
 from .core import symmetry as sym
 from .core.grid import BLOCK_COMPONENTS, Grid, block_size
-from .core.system import BlockSystem, block_system, discretize
+from .core.system import BlockSystem, DiscreteModel, block_system, discretize
 from .linalg.options import SolveOptions
 from .linalg.result import SolveResult
 from .linalg.solve import solve
@@ -115,10 +115,8 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
     t = time.perf_counter()
     say("discretizing")
     model = discretize(scene, symmetry=symmetry)
-    grid = model.grid
     timings["discretize"] = time.perf_counter() - t
 
-    u = np.zeros((grid.n_real, 5))
     sols = {}
     timings["assemble"] = 0.0
     timings["solve"] = 0.0
@@ -129,17 +127,10 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
         timings["assemble"] += time.perf_counter() - t
         t = time.perf_counter()
         say(f"solving {system.K.shape[0]} DOFs ({method})")
-        res = solve(system, method, options)
+        sols[block] = BlockSolution(system, solve(system, method, options))
         timings["solve"] += time.perf_counter() - t
-        u[:, list(BLOCK_COMPONENTS[block])] = res.u.reshape(-1, block_size(block))
-        sols[block] = BlockSolution(system, res)
 
-    notes = _notes(scene, model)
-    if model.symmetry:
-        u = sym.expand(model.full, grid, u)
-    result = Result(scene=scene, grid=model.full, u=u, blocks=sols, timings=timings, factors=model.factors,
-                    mu=model.mu, correction_report=model.correction_report, notes=notes, solve_grid=grid,
-                    symmetry=model.symmetry)
+    result = make_result(model, sols, timings=timings)
     t = time.perf_counter()
     if fracture and scene.cracks:
         say("computing fracture parameters")
@@ -149,6 +140,20 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
     timings["fracture"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t_all
     return result
+
+
+def make_result(model: DiscreteModel, sols: dict, *, timings: dict | None = None) -> Result:
+    """The :class:`Result` of solved blocks (``{block: BlockSolution}``): the blocks' solutions put
+    together point by point and, under symmetry, mirrored onto the whole plate."""
+    grid = model.grid
+    u = np.zeros((grid.n_real, 5))
+    for block, sol in sols.items():
+        u[:, list(BLOCK_COMPONENTS[block])] = sol.result.u.reshape(-1, block_size(block))
+    if model.symmetry:
+        u = sym.expand(model.full, grid, u)
+    return Result(scene=model.scene, grid=model.full, u=u, blocks=dict(sols), timings=timings if timings is not None else {},
+                  factors=model.factors, mu=model.mu, correction_report=model.correction_report,
+                  notes=_notes(model.scene, model), solve_grid=grid, symmetry=model.symmetry)
 
 
 def _notes(scene: Scene, model) -> list:

@@ -1,6 +1,6 @@
 """Independent pure-NumPy reference of the OSPD flat-shell energy (no numba, no package kernels).
 
-Written from shared/model-notes.md (sections 1-4) and the docstring of ``pd_implicit.operator``, using
+Written from shared/model-notes.md (sections 1-4) and the docstring of ``pd_implicit.core.stiffness``, using
 only the grid's plain arrays (positions, families, offset tables, rep/sign) and the correction factors
 ``fac`` / ``mu``.  Nothing here calls the package's numba kernels: the ellipse rule, the stretches, the
 shear strain and the boundary map ``u_all = P u_free`` are re-derived here.
@@ -16,7 +16,7 @@ Two independent code paths are provided:
   the uniform-field (surface-correction) checks.
 
 :func:`exact_bond_cut` is an exact-arithmetic (``fractions.Fraction``) crack test with the
-conventions documented in ``pd_implicit.discretization.bond_cut``.
+conventions documented in ``pd_implicit.core.grid.bond_cut``.
 """
 from __future__ import annotations
 
@@ -317,7 +317,7 @@ def symmetric_grid(full_scene, axes):
     import dataclasses
     import inspect
 
-    from pd_implicit.discretization import build_grid
+    from pd_implicit.core.grid import build_grid
     from pd_implicit.scene import Crack
 
     params = inspect.signature(build_grid).parameters

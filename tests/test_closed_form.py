@@ -233,8 +233,8 @@ def test_raw_family_is_anisotropic_and_corrected_family_is_not():
     # upsilon, here through horizon_offsets/volume_factor, themselves checked against a hand count in
     # test_discretization.py); the moments correction
     # (correction.py) weights each bond by G(n) so that the corrected ratio is 3 at every point.
-    from pd_implicit.correction import bulk_moment_coefficients
-    from pd_implicit.discretization import build_grid, horizon_offsets, volume_factor
+    from pd_implicit.core.correction import bulk_moment_coefficients
+    from pd_implicit.core.grid import build_grid, horizon_offsets, volume_factor
 
     di, dj, rho = horizon_offsets(3.015)
     c, s, ups = di / rho, dj / rho, volume_factor(rho, 3.015, 1.0)
@@ -310,7 +310,7 @@ def test_f_unsupported_plate_under_edge_moments():
     # measured on this 2 x 0.5 strip: L2 errors of w 2.10 %, 0.41 %, 0.22 % at W/20, /40, /80; on a 2 x 1 plate
     # 2.51 %, 0.87 %, 0.70 % (nu = 0.3 there: 4.30 %, 2.06 %, 1.53 %), the spurious anticlastic curvature of the
     # anisotropic default family (test_raw_family_is_anisotropic_and_corrected_family_is_not) grows with the plate's extent along y
-    from pd_implicit.loads import rigid_modes
+    from pd_implicit.core.modes import rigid_modes
 
     W, L, h = 2.0, 0.5, 0.1   # a 2 x 0.5 strip: with nu = 0 the length along y does not enter the closed form
     EI = E * h**3 / 12.0

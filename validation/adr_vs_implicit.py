@@ -8,7 +8,7 @@ Per case:
 
 * implicit: ``pipeline.run(scene, method=--implicit)`` at rtol 1e-8 gives the reference K1 (mean over the
   scene's default domains, left tip; the scene is symmetric) and max |w|;
-* ADR: :func:`pd_implicit.adr.solve_adr` on the same K (for the Gerschgorin mass) with the matrix-free
+* ADR: :func:`pd_implicit.linalg.adr.solve_adr` on the same K (for the Gerschgorin mass) with the matrix-free
   force, to rtol 1e-8, keeping snapshots of u at every half decade of residual; K1 is computed at each
   snapshot.  "Equal accuracy" = the first snapshot whose K1 is within 0.1% of the implicit K1 (and whose
   max |w| is within 0.1%): its step count and time are reported next to the implicit solve time.
@@ -45,8 +45,8 @@ ROOT = os.path.dirname(HERE)
 sys.path.insert(0, ROOT)
 
 def SCENE_TEXT(h: float, dx: float) -> str:
-    """The seed's central crack (2a/W = 0.3) under pressure, rtol 1e-8 (pd_implicit.scenes)."""
-    from pd_implicit.scenes import central_crack
+    """The seed's central crack (2a/W = 0.3) under pressure, rtol 1e-8 (pd_implicit.gallery)."""
+    from pd_implicit.gallery import central_crack
 
     return central_crack(spacing=dx, thickness=h, rtol=1e-8)
 
@@ -59,7 +59,7 @@ def as_written(x: float) -> float:
 
 
 def k1_of(result_like, u_block):
-    from pd_implicit.fracture import fracture_parameters
+    from pd_implicit.post.fracture import fracture_parameters
 
     u = np.zeros_like(result_like.u)
     u[:, 2:5] = u_block.reshape(-1, 3)
@@ -68,9 +68,7 @@ def k1_of(result_like, u_block):
 
 
 def one_case(n, ratio, implicit, adr_seconds, acc, engines=("auto",)):
-    from pd_implicit.adr import solve_adr
-    from pd_implicit.forces import MatrixFreeOperator
-    from pd_implicit.material import PDConstants
+    from pd_implicit.linalg.adr import solve_adr
     from pd_implicit.pipeline import run
     from pd_implicit.scene import load_scene_text
 
@@ -110,12 +108,9 @@ def one_case(n, ratio, implicit, adr_seconds, acc, engines=("auto",)):
                 if row["dK1"] <= acc and row["dw"] <= acc:
                     rows.append(row)
                     break
-    mat = scene.material
-    consts = PDConstants.of(mat.E, mat.nu, h, r_i.grid.delta, mat.shear_correction)
     t = time.perf_counter()
-    grid = getattr(r_i, "solve_grid", None) or r_i.grid
-    assert grid.n_real == r_i.grid.n_real
-    op = MatrixFreeOperator(grid, consts, r_i.factors, r_i.mu, "out_of_plane")
+    assert r_i.solve_grid.n_real == r_i.grid.n_real    # the whole plate
+    op = dataclasses.replace(blk.system).operator()    # the scene's material, built (timed) afresh
     t_op = time.perf_counter() - t
     res = solve_adr(blk.K, blk.f, 1e-8, operator=op, snapshots=SNAPSHOTS, time_limit=adr_seconds,
                     progress=False)
@@ -157,11 +152,7 @@ def matvec_bench(grids, repeats=20):
     count (1 and numba's default), in the same run."""
     import numba
 
-    from pd_implicit.correction import surface_factors
-    from pd_implicit.discretization import build_grid
-    from pd_implicit.forces import MatrixFreeOperator
-    from pd_implicit.material import PDConstants
-    from pd_implicit.operator import assemble
+    from pd_implicit.core.system import block_system, discretize
     from pd_implicit.scene import load_scene_text
 
     nthreads = numba.get_num_threads()
@@ -169,11 +160,8 @@ def matvec_bench(grids, repeats=20):
           + " ".join(f"{'mf ms t=' + str(t):>10}" for t in sorted({1, nthreads})) + "  max rel diff")
     for n in grids:
         scene = load_scene_text(SCENE_TEXT(0.5, 2.0 / n))
-        g = build_grid(scene)
-        fac, mu, _ = surface_factors(g)
-        c = PDConstants.of(1e6, 0.3, 0.5, g.delta)
-        K = assemble(g, c, fac, mu, "out_of_plane")
-        op = MatrixFreeOperator(g, c, fac, mu, "out_of_plane")
+        system = block_system(discretize(scene, symmetry=False), "out_of_plane")   # the whole plate
+        K, op = system.K, system.operator()
         u = np.random.default_rng(0).standard_normal(K.shape[0])
         ref = K @ u
         t = time.perf_counter()
@@ -194,7 +182,7 @@ def matvec_bench(grids, repeats=20):
         err = np.linalg.norm(out - ref) / np.linalg.norm(ref)
         print(f"{n:>5d}^2 {K.shape[0]:>8,d} {K.nnz:>11,d} {mb:>7.0f} {1e3 * tk:>8.2f} "
               + " ".join(f"{1e3 * x:>10.2f}" for x in tm) + f"  {err:.1e}", flush=True)
-        del K
+        del K, op, system
 
 
 def fmt(r):

@@ -16,20 +16,16 @@ hierarchy's matrices (bytes of data + indices).  Prints a Markdown table, a row 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import platform
 import time
 
-import numpy as np
-
-from pd_implicit import solvers
-from pd_implicit.correction import surface_factors
-from pd_implicit.discretization import build_grid
-from pd_implicit.loads import load_vector, near_nullspace
-from pd_implicit.material import PDConstants
-from pd_implicit.operator import assemble
+from pd_implicit.core.system import block_system, discretize
+from pd_implicit.gallery import central_crack
+from pd_implicit.linalg.amg import solve_amg
+from pd_implicit.linalg.direct import pardiso_available, solve_direct
 from pd_implicit.scene import load_scene_text
-from pd_implicit.scenes import central_crack
 
 
 METHODS = ("superlu", "pardiso", "amg")
@@ -38,30 +34,24 @@ METHODS = ("superlu", "pardiso", "amg")
 def one(n: int, h: float, rtol: float, superlu_max: int, maxiter: int, methods=METHODS):
     dx = 2.0 / n
     scene = load_scene_text(central_crack(spacing=dx, thickness=h))
-    g = build_grid(scene)
-    fac, mu, _ = surface_factors(g)
-    consts = PDConstants.of(1e6, 0.3, h, g.delta)
-    K = assemble(g, consts, fac, mu, "out_of_plane")
-    f = load_vector(scene, g, "out_of_plane")
-    B = near_nullspace(g, "out_of_plane")
+    base = block_system(discretize(scene, symmetry=False), "out_of_plane")   # the whole plate
+    K, f = base.K, base.f
     rows = []
-    methods = [m for m in methods if (m != "pardiso" or solvers.pardiso_available())
+    methods = [m for m in methods if (m != "pardiso" or pardiso_available())
                and (m != "superlu" or K.shape[0] <= superlu_max)]
     for m in methods:
         t = time.perf_counter()
         mem = float("nan")
         if m == "amg":
-            from pd_implicit.forces import MatrixFreeOperator
-
             # as in the pipeline: the bond-only assembly, the matrix-free operator, AMG setup + CG
-            Kp = assemble(g, consts, fac, mu, "out_of_plane", dilatation=False)
-            op = MatrixFreeOperator(g, consts, fac, mu, "out_of_plane")
-            r = solvers.solve_amg(K, f, rtol, B=B, blocksize=3, precond_operator=Kp, maxiter=maxiter,
-                                  h_over_dx=h / dx, operator=op)
+            system = dataclasses.replace(base)
+            Kp, op = system.bond_only(), system.operator()
+            r = solve_amg(K, f, rtol, B=system.near_nullspace, blocksize=3, precond_operator=Kp, maxiter=maxiter,
+                          h_over_dx=system.h_over_dx, operator=op)
             dt = time.perf_counter() - t
             mem = r.precond_bytes + op._coef.nbytes    # the hierarchy and the per-bond coefficients
         else:
-            r = solvers.solve_direct(K, f, rtol, backend=m)
+            r = solve_direct(K, f, rtol, backend=m)
             dt = r.seconds                        # analysis + factorization + solve (+ refinement)
             mem = r.factor_bytes
         rows.append((m, dt, r.iterations, r.relative_residual, r.converged, mem))

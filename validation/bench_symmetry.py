@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from pd_implicit.commands.demo import DEMO_SCENE
+from pd_implicit.gallery import DEMO_SCENE
 from pd_implicit.pipeline import peak_memory_mb, run
 from pd_implicit.scene import load_scene_text
 

@@ -13,25 +13,19 @@ Writes ``docs/figures/speed_accuracy.png`` and ``validation/results/speed_accura
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import os
 import time
 
-import numpy as np
-
-from pd_implicit.adr import solve_adr
-from pd_implicit.correction import surface_factors
-from pd_implicit.discretization import build_grid
-from pd_implicit.forces import MatrixFreeOperator
-from pd_implicit.fracture import fracture_parameters
-from pd_implicit.loads import load_vector, near_nullspace
-from pd_implicit.material import PDConstants
-from pd_implicit.operator import assemble
-from pd_implicit.pipeline import Result
+from pd_implicit.core.system import block_system, discretize
+from pd_implicit.gallery import central_crack
+from pd_implicit.linalg.direct import pardiso_available
+from pd_implicit.linalg.options import SolveOptions
+from pd_implicit.linalg.solve import solve
+from pd_implicit.pipeline import BlockSolution, make_result
+from pd_implicit.post.fracture import fracture_parameters
 from pd_implicit.scene import load_scene_text
-from pd_implicit.scenes import central_crack
-from pd_implicit.solvers import pardiso_available, solve
-from pd_implicit.symmetry import detect, expand
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -40,41 +34,26 @@ A = 0.3              # half crack length (2a/W = 0.3, W = 2)
 
 
 def system(dx, h):
+    """The quarter plate's out-of-plane system (the pipeline's builder, the scene's material)."""
     scene = load_scene_text(central_crack(spacing=dx, thickness=h, domains=[(4, 10)]))
-    full = build_grid(scene)
-    planes = detect(scene, full)
-    grid = build_grid(scene, symmetry=planes)
-    fac, mu, _ = surface_factors(grid)
-    consts = PDConstants.of(1e6, 0.3, h, grid.delta)
-    K = assemble(grid, consts, fac, mu, "out_of_plane")
-    return dict(scene=scene, full=full, grid=grid, planes=planes, fac=fac, mu=mu, consts=consts, K=K,
-                Kp=assemble(grid, consts, fac, mu, "out_of_plane", dilatation=False),
-                f=load_vector(scene, grid, "out_of_plane"), B=near_nullspace(grid, "out_of_plane"))
+    return block_system(discretize(scene), "out_of_plane")
 
 
-def f1_of(s, ublock):
-    u = np.zeros((s["grid"].n_real, 5))
-    u[:, 2:] = ublock.reshape(-1, 3)
-    if s["planes"]:
-        u = expand(s["full"], s["grid"], u)
-    tips = fracture_parameters(Result(scene=s["scene"], grid=s["full"], u=u))
+def f1_of(s, res):
+    tips = fracture_parameters(make_result(s.model, {"out_of_plane": BlockSolution(s, res)}))
     k1 = max(tips, key=lambda tp: tp["tip"][0])["K1"][0]
     return k1 / (1.0 * 1.0 * math.sqrt(A))
 
 
 def run_method(s, method, rtol, adr_seconds):
+    s = dataclasses.replace(s)    # AMG as in the pipeline: the matrix-free operator built inside the timing
     t = time.perf_counter()
     if method == "adr":
-        r = solve_adr(s["K"], s["f"], rtol, progress=False, time_limit=adr_seconds,
-                      operator=MatrixFreeOperator(s["grid"], s["consts"], s["fac"], s["mu"], "out_of_plane"))
+        r = solve(s, "adr", SolveOptions(rtol=rtol, adr_progress=False, adr_time_limit=adr_seconds))
+    elif method in ("pardiso", "superlu"):
+        r = solve(s, "direct", SolveOptions(rtol=rtol, direct_backend=method))
     else:
-        sc = s["scene"]
-        direct = method in ("pardiso", "superlu")
-        # AMG as in the pipeline: the matrix-free operator (built inside the timing) for CG and the finest level
-        op = None if direct else MatrixFreeOperator(s["grid"], s["consts"], s["fac"], s["mu"], "out_of_plane")
-        r = solve(s["K"], s["f"], "direct" if direct else method, rtol, B=s["B"], blocksize=3,
-                  precond_operator=s["Kp"], h_over_dx=sc.plate.thickness / sc.discretization.spacing,
-                  direct_backend=method if direct else "auto", operator=op)
+        r = solve(s, method, SolveOptions(rtol=rtol))
     return r, time.perf_counter() - t
 
 
@@ -93,19 +72,19 @@ def main(argv=None):
         sf = system(0.00625, h)
         rf, _ = run_method(sf, "amg", 1e-9, 0)
         assert rf.converged, "the reference solve must converge"
-        f1_finest = f1_of(sf, rf.u)
+        f1_finest = f1_of(sf, rf)
         del sf
         print(f"(W/2h = {ratio:g}: finest implicit F1 = {f1_finest:.5f} at spacing 0.00625)", flush=True)
         for dx in args.spacings:
             s = system(dx, h)
             plan = [("amg", r) for r in (1e-4, 1e-6, 1e-8)] + [("adr", r) for r in (1e-3, 1e-4, 1e-6)]
-            if s["K"].shape[0] <= 20_000:
+            if s.K.shape[0] <= 20_000:
                 plan.insert(0, ("superlu", 1e-8))
             if pardiso_available():
                 plan.insert(0, ("pardiso", 1e-8))
             for method, rtol in plan:
                 r, wall = run_method(s, method, rtol, args.adr_seconds)
-                f1 = f1_of(s, r.u)
+                f1 = f1_of(s, r)
                 e12 = abs(f1 / REF12[ratio] - 1) if ratio in REF12 else float("nan")
                 efin = abs(f1 / f1_finest - 1)
                 rows.append((ratio, dx, method, rtol, r.converged, r.iterations, wall, f1, e12, efin))

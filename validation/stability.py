@@ -7,7 +7,7 @@ method on the same assembled system:
 * ``pardiso`` MKL PARDISO's Cholesky (when installed; the K1 reference then);
 * ``superlu`` SciPy SuperLU;
 * ``amg:pd-sa``    CG + smoothed aggregation (hierarchy on the bond-only operator, rigid + Kirchhoff
-  near-nullspace), finest level matrix-free (:mod:`pd_implicit.multigrid`; the default engine);
+  near-nullspace), finest level matrix-free (:mod:`pd_implicit.linalg.multigrid`; the default engine);
 * ``amg:pyamg-sa`` the same CG with PyAMG's own V-cycle;
 * ``adr``     adaptive dynamic relaxation with the matrix-free force, capped by wall time.
 
@@ -21,65 +21,46 @@ model's energy release rate.  Also one near-cut ligament case
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 
 import numpy as np
 
-from pd_implicit.correction import surface_factors
-from pd_implicit.discretization import build_grid
-from pd_implicit.fracture import fracture_parameters
-from pd_implicit.loads import load_vector, near_nullspace
-from pd_implicit.material import PDConstants
-from pd_implicit.operator import assemble
-from pd_implicit.pipeline import Result, check_held
+from pd_implicit.core.system import block_system, discretize
+from pd_implicit.errors import SolverError
+from pd_implicit.gallery import central_crack
+from pd_implicit.linalg.direct import pardiso_available
+from pd_implicit.linalg.options import SolveOptions
+from pd_implicit.linalg.solve import solve
+from pd_implicit.pipeline import BlockSolution, make_result
+from pd_implicit.post.fracture import fracture_parameters
 from pd_implicit.scene import load_scene_text
-from pd_implicit.scenes import central_crack
-from pd_implicit.solvers import SolverError, pardiso_available, solve
-from pd_implicit.symmetry import detect, expand
 
 
 def one_case(n: int, h: float, ratio: float, methods, rtol: float, adr_seconds: float):
     dx = 2.0 / n
     scene = load_scene_text(central_crack(spacing=dx, thickness=h, crack_ratio=ratio, domains=[(4, 10)]))
-    full = build_grid(scene)
-    check_held(scene, full, scene.blocks)
-    planes = detect(scene, full)
-    grid = build_grid(scene, symmetry=planes)
-    fac, mu, _ = surface_factors(grid)
-    consts = PDConstants.of(1e6, 0.3, h, grid.delta)
-    K = assemble(grid, consts, fac, mu, "out_of_plane")
-    Kp = assemble(grid, consts, fac, mu, "out_of_plane", dilatation=False)
-    f = load_vector(scene, grid, "out_of_plane")
-    B = near_nullspace(grid, "out_of_plane")
+    model = discretize(scene)
+    base = block_system(model, "out_of_plane")
     rows = []
     for method in methods:
+        system = dataclasses.replace(base)     # the bond-only and matrix-free operators are built (timed) per method
         t = time.perf_counter()
         try:
             if method == "adr":
-                from pd_implicit.adr import solve_adr
-                from pd_implicit.forces import MatrixFreeOperator
-
-                r = solve_adr(K, f, rtol, operator=MatrixFreeOperator(grid, consts, fac, mu, "out_of_plane"),
-                              progress=False, time_limit=adr_seconds)
+                r = solve(system, "adr", SolveOptions(rtol=rtol, adr_progress=False, adr_time_limit=adr_seconds))
             elif method.startswith("amg"):
-                from pd_implicit.forces import MatrixFreeOperator
-
-                op = MatrixFreeOperator(grid, consts, fac, mu, "out_of_plane")   # timed: part of the solve
-                r = solve(K, f, "amg", rtol, B=B, blocksize=3, precond_operator=Kp, maxiter=1000,
-                          h_over_dx=h / dx, operator=op, engine=method.split(":")[1])
+                r = solve(system, "amg", SolveOptions(rtol=rtol, max_iterations=1000, amg_engine=method.split(":")[1]))
             else:
-                r = solve(K, f, "direct", rtol, direct_backend=method)
+                r = solve(system, "direct", SolveOptions(rtol=rtol, direct_backend=method))
         except SolverError as exc:
             rows.append((method, False, 0, time.perf_counter() - t, float("nan"), None, str(exc)))
             continue
         wall = time.perf_counter() - t
-        u = np.zeros((grid.n_real, 5))
-        u[:, 2:] = r.u.reshape(-1, 3)
-        res = Result(scene=scene, grid=full, u=expand(full, grid, u) if planes else u)
-        tips = fracture_parameters(res)
+        tips = fracture_parameters(make_result(model, {"out_of_plane": BlockSolution(system, r)}))
         k1 = max(tips, key=lambda tp: tp["tip"][0])["K1"][0] if tips else float("nan")
         rows.append((method, r.converged, r.iterations, wall, r.relative_residual, k1, "; ".join(r.notes)))
-    return grid.n_real * 3, rows
+    return model.grid.n_real * 3, rows
 
 
 def main(argv=None):

@@ -31,13 +31,13 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, ROOT)
 
-from pd_implicit.fracture import DEFAULT_Q, DEFAULT_Q_GRADIENT, crack_tips, domain_j  # noqa: E402
-from pd_implicit.gradient import shape_inverse  # noqa: E402
-from pd_implicit.scenes import central_crack  # noqa: E402
+from pd_implicit.post.fracture import DEFAULT_Q, DEFAULT_Q_GRADIENT, crack_tips, domain_j  # noqa: E402
+from pd_implicit.post.gradient import shape_inverse  # noqa: E402
+from pd_implicit.gallery import central_crack  # noqa: E402
 from pd_implicit.pipeline import Result, run  # noqa: E402
-from pd_implicit.discretization import build_grid  # noqa: E402
-from pd_implicit.resultants import result_kinematics  # noqa: E402
+from pd_implicit.core.grid import build_grid  # noqa: E402
 from pd_implicit.scene import load_scene_text  # noqa: E402
+from pd_implicit.verification.suite import reference_rows  # noqa: E402
 
 RESULTS = os.path.join(HERE, "results")
 CACHE = os.path.join(RESULTS, "cache")
@@ -62,14 +62,10 @@ VARIANTS = ("default", "q_analytic", "linear_q", "seed_eq38", "no_pressure_term"
 
 
 def read_ref():
-    ref = {}
-    with open(os.path.join(HERE, "reference", "table1_sosa_eischen.csv")) as fh:
-        for row in csv.DictReader(fh):
-            ref[round(float(row["two_a_over_W"]), 3)] = float(row["F1"])
-    seed = {}
-    with open(os.path.join(HERE, "reference", "table1_seed_pd.csv")) as fh:
-        for row in csv.DictReader(fh):
-            seed[(round(float(row["two_a_over_W"]), 3), int(row["domain"]))] = float(row["F1"])
+    ref = {round(float(row["two_a_over_W"]), 3): float(row["F1"])
+           for row in reference_rows("table1_sosa_eischen.csv")}
+    seed = {(round(float(row["two_a_over_W"]), 3), int(row["domain"])): float(row["F1"])
+            for row in reference_rows("table1_seed_pd.csv")}
     return ref, seed
 
 
@@ -86,7 +82,7 @@ def post(result, c: float, dx: float):
     """Rows of F1 for every domain and variant, from a solved result."""
     grid = result.grid
     a = c * W / 2
-    kin = result_kinematics(result)
+    kin = result.kinematics
     tips = crack_tips(grid.cracks, W, L)
     finite = np.all(np.isfinite(kin.grad.reshape(grid.n_real, -1)), axis=1)
     cut = grid.n_broken[: grid.n_real] > 0

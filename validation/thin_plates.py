@@ -19,11 +19,11 @@ import time
 
 import numpy as np
 
-from pd_implicit.fracture import fracture_parameters
+from pd_implicit.post.fracture import fracture_parameters
 from pd_implicit.pipeline import run
-from pd_implicit.resultants import result_kinematics
+from pd_implicit.post.resultants import result_kinematics
 from pd_implicit.scene import load_scene_text
-from pd_implicit.scenes import central_crack
+from pd_implicit.gallery import central_crack
 
 E = 1.0e6
 DOMAINS = [(4, 8), (4, 10), (6, 12)]

@@ -16,7 +16,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, ROOT)
 
-from validation import suite  # noqa: E402
+from pd_implicit.verification import suite  # noqa: E402
 
 RESULTS = os.path.join(HERE, "results")
 DOC = os.path.join(ROOT, "docs", "validation.md")
@@ -29,7 +29,7 @@ examples and two in-plane mode-I cracks, prints one line per solve as it finishe
 spacing, DOFs, time) and `docs/figures/validate_<case>.png`, and checks stated bands and trends
 (exit 0: all passed, 1: a check failed, 2: bad input). `--quick` (CI, `tests/test_validate.py`) uses coarse
 spacings and two or three points per case, writes `<case>_quick.csv`, and runs in about 15 s in total.
-The case registry is `validation/suite.py`; the scenes come from builders in `pd_implicit/scenes.py`
+The case registry is `pd_implicit/verification/suite.py`; the scenes come from builders in `pd_implicit/gallery.py`
 (`central_crack`, `edge_crack_bending`, `double_edge_crack_bending`, `inclined_crack_bending`,
 `tension_crack`). This page is written by `python3 validation/write_validation_md.py` from the CSVs.
 

@@ -80,8 +80,9 @@ class BlockSystem:
     near_nullspace: np.ndarray
     nullspace: np.ndarray | None = None   # the rigid modes, for an unsupported plate
     pins: np.ndarray | None = None        # the DOFs pinned to remove them
-    _bond_only: sp.csr_matrix | None = field(default=None, repr=False)
-    _operator: MatrixFreeOperator | None = field(default=None, repr=False)
+    # built on first use; ``dataclasses.replace(system)`` is a copy without them (to time their building)
+    _bond_only: sp.csr_matrix | None = field(default=None, init=False, repr=False)
+    _operator: MatrixFreeOperator | None = field(default=None, init=False, repr=False)
 
     @property
     def grid(self) -> Grid:

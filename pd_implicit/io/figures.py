@@ -8,6 +8,8 @@ matplotlib interpolates linearly inside each triangle only to draw the contours.
 """
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from ..core.grid import COMPONENTS

@@ -1,4 +1,4 @@
-"""pd_implicit.multigrid: each kernel against a naive reference, the V-cycle's symmetry and positivity,
+"""pd_implicit.linalg.multigrid: each kernel against a naive reference, the V-cycle's symmetry and positivity,
 and the convergence factor over refinements."""
 from __future__ import annotations
 
@@ -7,15 +7,16 @@ import pytest
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-import pd_implicit.multigrid as mg
-from pd_implicit.correction import surface_factors
-from pd_implicit.discretization import build_grid
-from pd_implicit.forces import MatrixFreeOperator
-from pd_implicit.loads import load_vector, near_nullspace
-from pd_implicit.material import PDConstants
-from pd_implicit.operator import assemble
+import pd_implicit.linalg.multigrid as mg
+from pd_implicit.core.correction import surface_factors
+from pd_implicit.core.grid import build_grid
+from pd_implicit.core.force import MatrixFreeOperator
+from pd_implicit.core.loads import load_vector
+from pd_implicit.core.modes import near_nullspace
+from pd_implicit.core.constants import PDConstants
+from pd_implicit.core.stiffness import assemble
 from pd_implicit.scene import load_scene_text
-from pd_implicit.scenes import central_crack  # the seed's central crack under pressure (2 x 2 mm)
+from pd_implicit.gallery import central_crack  # the seed's central crack under pressure (2 x 2 mm)
 
 
 def plate(n=16, h_over_dx=8.0):

@@ -1,4 +1,4 @@
-"""ParaView export (pd_implicit.export): meshio round trips in .vtu and .xdmf, cells, cracks, history.
+"""ParaView export (pd_implicit.io.mesh): meshio round trips in .vtu and .xdmf, cells, cracks, history.
 
 Expected values: the displacements come from RESULT.npz (written by output.write_npz, a separate code
 path); the resultants from resultants.resultant_fields (the NPZ does not hold them); cell counts and
@@ -13,13 +13,14 @@ import numpy as np
 import pytest
 
 from conftest import PRESSURE_SS, write_scene
-from pd_implicit import export
+from pd_implicit.io import mesh as export
 from pd_implicit.cli import main
-from pd_implicit.discretization import COMPONENTS
-from pd_implicit.output import write_npz
+from pd_implicit.core.grid import COMPONENTS
+from pd_implicit.io.results import write_npz
 from pd_implicit.pipeline import run
-from pd_implicit.resultants import resultant_fields
-from pd_implicit.scene import SceneError, load_scene_text
+from pd_implicit.post.resultants import resultant_fields
+from pd_implicit.errors import InputError, SceneError
+from pd_implicit.scene import load_scene_text
 
 # A central crack whose ends (x = +-0.33) are no lattice bond's crossing point of y = 0 (those are
 # multiples of 0.1 / k, k <= 4 inside the horizon), so no count below hangs on an end-touching bond.
@@ -186,15 +187,17 @@ def test_unknown_suffix_is_an_input_error(tmp_path, capsys):
 
 def test_xdmf_without_h5py_is_an_input_error(monkeypatch):
     monkeypatch.setitem(sys.modules, "h5py", None)  # makes "import h5py" raise ImportError
-    with pytest.raises(SceneError) as e:
+    with pytest.raises(InputError) as e:
         export.check_mesh_path("r.xdmf")
+    # a command-line path, not the scene: an InputError that is not a SceneError
+    assert not isinstance(e.value, SceneError)
     assert e.value.field == "--vtu" and "h5py" in e.value.message
     assert export.check_mesh_path("r.vtu") == "vtu"
 
 
 @pytest.mark.skipif(not HAVE_H5PY, reason="the XDMF time series needs h5py")
 def test_adr_history_time_series(tmp_path):
-    from pd_implicit.adr import solve_adr
+    from pd_implicit.linalg.adr import solve_adr
 
     res = run(load_scene_text(PRESSURE_SS), fracture=False, symmetry=False)
     b = res.blocks["out_of_plane"]
@@ -219,8 +222,8 @@ def test_adr_history_time_series(tmp_path):
 def test_adr_history_of_a_symmetry_reduced_solve_is_for_the_whole_plate(tmp_path):
     # PRESSURE_SS is symmetric about both axes: the quarter plate is solved; the history frames are
     # mirrored onto every point of the whole plate, like the final solution (symmetry.expand)
-    from pd_implicit.adr import solve_adr
-    from pd_implicit.symmetry import expand
+    from pd_implicit.linalg.adr import solve_adr
+    from pd_implicit.core.symmetry import expand
 
     res = run(load_scene_text(PRESSURE_SS), fracture=False)
     assert res.symmetry == ("x", "y")

@@ -1,4 +1,4 @@
-"""The Numba Hessian assembly (pd_implicit.operator.assemble) against independent references.
+"""The Numba Hessian assembly (pd_implicit.core.stiffness.assemble) against independent references.
 
 Reference = tests/reference.py: pure NumPy, written from model-notes sections 1-4 and the operator's
 docstring (dense linear maps theta = B u, s = S u, gamma = G u in the all-point space, the boundary map
@@ -8,20 +8,17 @@ Grids are tiny (6x6 .. 8x10 points, nx != ny to catch x/y swaps).
 from __future__ import annotations
 
 import inspect
-import os
-import sys
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, os.path.dirname(__file__))
 import reference as ref  # noqa: E402
 
-from pd_implicit import correction  # noqa: E402
-from pd_implicit.correction import surface_factors  # noqa: E402
-from pd_implicit.discretization import build_grid  # noqa: E402
-from pd_implicit.material import PDConstants  # noqa: E402
-from pd_implicit.operator import assemble  # noqa: E402
+from pd_implicit.core import correction  # noqa: E402
+from pd_implicit.core.correction import surface_factors  # noqa: E402
+from pd_implicit.core.grid import build_grid  # noqa: E402
+from pd_implicit.core.constants import PDConstants  # noqa: E402
+from pd_implicit.core.stiffness import assemble  # noqa: E402
 from pd_implicit.scene import Crack, Discretization, Load, Material, Plate, Scene, Support  # noqa: E402
 
 BLOCKS = ("in_plane", "out_of_plane")

@@ -10,7 +10,7 @@ import pytest
 
 from conftest import PRESSURE_SS_CRACK, write_scene
 from pd_implicit.cli import main
-from pd_implicit.commands import plot
+from pd_implicit.io import figures
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -67,7 +67,7 @@ def test_available_fields():
     data = {"points": pts, "u": np.zeros((100, 5)), "M_xx": np.zeros(100), "cracks": np.zeros((1, 4)),
             "spacing": np.float64(0.2), "residual_history_out_of_plane": np.zeros(7), "converged": np.bool_(True)}
     # per-point 1-D arrays only: not cracks (1, 4), spacing (), the residual history (7,) or converged ()
-    assert plot.available_fields(data) == ["u", "v", "w", "theta_x", "theta_y", "M_xx"]
+    assert figures.available_fields(data) == ["u", "v", "w", "theta_x", "theta_y", "M_xx"]
 
 
 def test_unknown_field_lists_the_available_ones(tmp_path, capsys):
@@ -84,14 +84,14 @@ def test_crack_masks_the_triangles_it_cuts():
     # lose both triangles (3 x 2); the square [-0.5, -0.3] loses only (a, b, c), which has the cut edge
     # x = -0.3 (its diagonal crosses y = 0 at x = -0.4), and [0.3, 0.5] only (a, c, d): 8 triangles.
     pts, dx = grid_points()
-    i, j, d = plot.grid_layout(pts, dx)
+    i, j, d = figures.grid_layout(pts, dx)
     assert d == dx and i.max() == 9 and j.max() == 9
-    tri, mask = plot.triangles(pts, i, j, np.array([[-0.33, 0.0, 0.33, 0.0]]), 4e-12)
+    tri, mask = figures.triangles(pts, i, j, np.array([[-0.33, 0.0, 0.33, 0.0]]), 4e-12)
     assert len(tri) == 2 * 81 and mask.sum() == 8
     cut = pts[tri[mask]]
     assert np.all(cut[:, :, 1].min(axis=1) < 0) and np.all(cut[:, :, 1].max(axis=1) > 0)
     assert np.all(np.abs(cut[:, :, 0]).max(axis=1) <= 0.5 + 1e-12)
-    _, none = plot.triangles(pts, i, j, np.zeros((0, 4)), 4e-12)
+    _, none = figures.triangles(pts, i, j, np.zeros((0, 4)), 4e-12)
     assert not none.any()
 
 

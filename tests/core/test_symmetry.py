@@ -15,7 +15,7 @@ import pytest
 from pd_implicit.cli import main
 from pd_implicit.pipeline import run
 from pd_implicit.scene import load_scene_text
-from pd_implicit.symmetry import detect
+from pd_implicit.core.symmetry import detect
 
 
 def scene_toml(cracks=(), supports=(("bottom", "simply_supported"), ("top", "simply_supported")),
@@ -120,7 +120,7 @@ def test_cli_no_symmetry_and_summary(tmp_path):
 def test_reduction_can_fail_when_mirror_signs_are_wrong(monkeypatch):
     # the comparison above is a real test: with a wrong mirror sign on theta_y the quarter model
     # solves a different problem and no longer matches the whole plate
-    import pd_implicit.discretization as d
+    import pd_implicit.core.grid as d
 
     monkeypatch.setattr(d, "SYM_SIGNS_X", d.SYM_SIGNS_X * np.array([1, 1, 1, 1, -1.0]))
     with pytest.raises(AssertionError):
@@ -135,7 +135,7 @@ def test_cracks_through_lines_of_points_are_not_reduced_wrongly():
     cr = [((0.05, -0.3), (0.05, 0.3)), ((-0.05, -0.3), (-0.05, 0.3))]
     sc = scene(cr)
     assert detect(sc) == ("x", "y")                  # geometry alone looks symmetric
-    from pd_implicit.discretization import build_grid
+    from pd_implicit.core.grid import build_grid
 
     assert detect(sc, build_grid(sc)) == ("y",)      # the masks say otherwise
     _compare(sc, ("y",))

@@ -13,7 +13,7 @@ import numpy as np
 
 from conftest import PRESSURE_SS_CRACK, write_scene
 from pd_implicit.cli import main
-from pd_implicit.forces import MatrixFreeOperator
+from pd_implicit.core.force import MatrixFreeOperator
 
 
 def _run(tmp_path, capsys, *extra):

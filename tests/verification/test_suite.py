@@ -46,7 +46,7 @@ def test_quick_in_plane_edge_crack_against_tada(tmp_path, capsys):
 
 def test_band_failure_gives_exit_1(tmp_path, capsys, monkeypatch):
     """A check that fails must make the command fail (the bands are not decoration)."""
-    from validation import suite
+    from pd_implicit.verification import suite
 
     monkeypatch.setattr(suite.CASES["tension-centre"], "band", 1e-6)
     rc = main(["validate", "--quick", "--out", str(tmp_path), "tension-centre"])
@@ -70,10 +70,9 @@ def test_bad_spacing_is_exit_2(tmp_path, capsys):
 
 
 def test_reference_csv_matches_the_formulas_the_suite_uses():
-    from validation import suite
+    from pd_implicit.verification import suite
 
-    with open(suite.os.path.join(suite.REFERENCE, "inplane_tada.csv")) as fh:
-        rows = list(csv.DictReader(fh))
+    rows = suite.reference_rows("inplane_tada.csv")     # the CSV shipped with the package
     assert {r["case"] for r in rows} == {"tension-centre", "tension-edge"}
     for r in rows:
         ref = {"tension-centre": suite._ref_tc, "tension-edge": suite._ref_te}[r["case"]]
@@ -85,7 +84,7 @@ def test_reference_csv_matches_the_formulas_the_suite_uses():
 
 def test_trend_checks_reject_the_wrong_trend():
     """The trend-only cases' checks fail on data that contradict the paper's statements."""
-    from validation import suite
+    from pd_implicit.verification import suite
 
     def rows(series, xs, vs):
         return [dict(series=series, x=x, value=v) for x, v in zip(xs, vs)]

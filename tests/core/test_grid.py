@@ -2,23 +2,20 @@
 
 References: brute-force integer loops, Eq. 27 of the seed (volume factor), model-notes sections 3-4
 (sums, mirror signs), and an exact-arithmetic crack test (tests/reference.py, exact_bond_cut) with the
-conventions documented in pd_implicit.discretization.bond_cut.
+conventions documented in pd_implicit.core.grid.bond_cut.
 """
 from __future__ import annotations
 
 import itertools
 import math
-import os
-import sys
 from fractions import Fraction
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, os.path.dirname(__file__))
 import reference as ref  # noqa: E402
 
-from pd_implicit.discretization import bond_cut, build_grid, horizon_offsets, volume_factor  # noqa: E402
+from pd_implicit.core.grid import bond_cut, build_grid, horizon_offsets, volume_factor  # noqa: E402
 from pd_implicit.scene import Crack, Discretization, Load, Material, Plate, Scene, Support  # noqa: E402
 
 SS, CL = "simply_supported", "clamped"

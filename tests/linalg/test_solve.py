@@ -4,15 +4,23 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import pd_implicit.solvers as solvers
-from pd_implicit.correction import surface_factors
-from pd_implicit.discretization import build_grid
-from pd_implicit.loads import load_vector, near_nullspace, rigid_modes
-from pd_implicit.material import PDConstants
-from pd_implicit.operator import assemble
+import pd_implicit.linalg.memory as memory
+import pd_implicit.linalg.solve as policy
+from pd_implicit.errors import SolverError
+from pd_implicit.linalg import direct
+from pd_implicit.linalg.amg import amg_smoothing_for, solve_amg
+from pd_implicit.linalg.options import MatrixSystem, SolveOptions
+from pd_implicit.linalg.result import relative_residual, rounding_floor
+from pd_implicit.linalg.solve import solve
+from pd_implicit.core.correction import surface_factors
+from pd_implicit.core.grid import build_grid
+from pd_implicit.core.loads import load_vector
+from pd_implicit.core.modes import near_nullspace, rigid_modes
+from pd_implicit.core.constants import PDConstants
+from pd_implicit.core.stiffness import assemble
 from pd_implicit.scene import load_scene_text
 
-from pd_implicit.scenes import central_crack  # the seed's central crack under pressure (2 x 2 mm)
+from pd_implicit.gallery import central_crack  # the seed's central crack under pressure (2 x 2 mm)
 
 
 def system(n=40, h=0.5):
@@ -31,22 +39,22 @@ def sys40():
 
 
 BACKENDS = [pytest.param("superlu"),
-            pytest.param("pardiso", marks=pytest.mark.skipif(not solvers.pardiso_available(),
+            pytest.param("pardiso", marks=pytest.mark.skipif(not direct.pardiso_available(),
                                                              reason="PyPardiso not installed"))]
 
 
 @pytest.fixture
 def small_direct_limit(monkeypatch):
     """auto's size threshold below the 4,800-DOF test systems, so that they exercise the AMG branch."""
-    monkeypatch.setattr(solvers, "AUTO_DIRECT_MAX_DOFS", {"superlu": 1000, "pardiso": 1000})
+    monkeypatch.setattr(policy, "AUTO_DIRECT_MAX_DOFS", {"superlu": 1000, "pardiso": 1000})
 
 
 @pytest.mark.parametrize("engine, max_factor", [("pd-sa", 0.35), ("pyamg-sa", 0.15)])
 def test_amg_matches_direct_and_converges_fast(sys40, engine, max_factor):
     g, K, Kp, f = sys40
-    rd = solvers.solve(K, f, "direct", 1e-10)
-    ra = solvers.solve(K, f, "amg", 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
-                       engine=engine)
+    rd = solve(MatrixSystem(K, f), "direct", SolveOptions(rtol=1e-10))
+    ra = solve(MatrixSystem(K, f, near_nullspace=near_nullspace(g, "out_of_plane"),
+               blocksize=3, bond_only_matrix=Kp), "amg", SolveOptions(rtol=1e-10, amg_engine=engine))
     assert rd.converged and ra.converged and ra.backend == engine
     assert ra.relative_residual <= 1e-10
     # K is SPD with cond(K) << 1e4 here, so a 1e-10 residual bounds the relative error well below 1e-6
@@ -83,43 +91,45 @@ def test_kirchhoff_modes_are_low_energy_and_rigid_modes_null():
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_auto_falls_back_to_direct_when_amg_stalls(sys40, small_direct_limit, backend):
     g, K, Kp, f = sys40
-    r = solvers.solve(K, f, "auto", 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
-                      maxiter=1, direct_backend=backend)
+    r = solve(MatrixSystem(K, f, near_nullspace=near_nullspace(g, "out_of_plane"),
+              blocksize=3, bond_only_matrix=Kp), "auto",
+              SolveOptions(rtol=1e-10, max_iterations=1, direct_backend=backend))
     assert r.method == "direct" and r.converged and r.backend == backend
     assert any("fell back to direct" in n for n in r.notes)
 
 
 def test_amg_cap_reports_not_converged(sys40):
     g, K, Kp, f = sys40
-    r = solvers.solve(K, f, "amg", 1e-12, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
-                      maxiter=2)
+    r = solve(MatrixSystem(K, f, near_nullspace=near_nullspace(g, "out_of_plane"),
+              blocksize=3, bond_only_matrix=Kp), "amg", SolveOptions(rtol=1e-12, max_iterations=2))
     assert not r.converged and r.relative_residual > 1e-12
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_direct_refuses_when_memory_would_not_suffice(sys40, monkeypatch, backend):
     g, K, Kp, f = sys40
-    monkeypatch.setattr(solvers, "available_memory_bytes", lambda: 10 * 2**20)   # pretend 10 MiB
-    with pytest.raises(solvers.SolverError, match=f"direct \\({backend}\\) factorization .* would need about"):
-        solvers.solve(K, f, "direct", 1e-8, direct_backend=backend)
+    monkeypatch.setattr(memory, "available_memory_bytes", lambda: 10 * 2**20)   # pretend 10 MiB
+    with pytest.raises(SolverError, match=f"direct \\({backend}\\) factorization .* would need about"):
+        solve(MatrixSystem(K, f), "direct", SolveOptions(rtol=1e-8, direct_backend=backend))
     # auto: the factorization does not fit, so AMG runs; it stalls (cap 1) and the refused fallback is
     # reported, not attempted
-    r = solvers.solve(K, f, "auto", 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
-                      maxiter=1, direct_backend=backend)
+    r = solve(MatrixSystem(K, f, near_nullspace=near_nullspace(g, "out_of_plane"),
+              blocksize=3, bond_only_matrix=Kp), "auto",
+              SolveOptions(rtol=1e-10, max_iterations=1, direct_backend=backend))
     assert r.method == "amg" and not r.converged and any("no direct fallback" in n for n in r.notes)
 
 
-@pytest.mark.skipif(not solvers.pardiso_available(), reason="PyPardiso not installed")
+@pytest.mark.skipif(not direct.pardiso_available(), reason="PyPardiso not installed")
 def test_pardiso_checks_its_own_memory_report_after_the_analysis(sys40, monkeypatch):
     # The rough estimate passes, then PARDISO's analysis reports the real need: a budget just below it
     # must refuse before the numerical factorization.
     g, K, Kp, f = sys40
-    fac = solvers._Pardiso(K, None)
+    fac = direct._Pardiso(K, None)
     need = fac.bytes
     fac.free()
-    assert 0.2 * solvers.estimate_direct_bytes(K, "pardiso") < need < 5 * solvers.estimate_direct_bytes(K, "pardiso")
-    with pytest.raises(solvers.SolverError, match="would need about"):
-        solvers._Pardiso(K, 0.9 * need)
+    assert 0.2 * direct.estimate_direct_bytes(K, "pardiso") < need < 5 * direct.estimate_direct_bytes(K, "pardiso")
+    with pytest.raises(SolverError, match="would need about"):
+        direct._Pardiso(K, 0.9 * need)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -127,17 +137,17 @@ def test_direct_backends_agree_and_report_themselves(sys40, backend):
     # Independent computation: SuperLU and PARDISO factorize the same K; each solution's true residual
     # is below rtol, and the two agree to what that residual implies (condition number ~ 1e4 here).
     g, K, Kp, f = sys40
-    r = solvers.solve(K, f, "direct", 1e-10, direct_backend=backend)
-    ref = solvers.solve(K, f, "direct", 1e-10, direct_backend="superlu")
+    r = solve(MatrixSystem(K, f), "direct", SolveOptions(rtol=1e-10, direct_backend=backend))
+    ref = solve(MatrixSystem(K, f), "direct", SolveOptions(rtol=1e-10, direct_backend="superlu"))
     assert r.converged and r.backend == backend and r.summary()["backend"] == backend
     assert np.abs(r.u - ref.u).max() < 1e-8 * np.abs(ref.u).max()
 
 
 def test_auto_backend_falls_back_to_superlu_without_pardiso(monkeypatch):
-    monkeypatch.setattr(solvers, "pardiso_available", lambda: False)
-    assert solvers.resolve_direct_backend("auto") == "superlu"
-    with pytest.raises(solvers.SolverError, match="not installed"):
-        solvers.resolve_direct_backend("pardiso")
+    monkeypatch.setattr(direct, "pardiso_available", lambda: False)
+    assert direct.resolve_direct_backend("auto") == "superlu"
+    with pytest.raises(SolverError, match="not installed"):
+        direct.resolve_direct_backend("pardiso")
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -145,8 +155,8 @@ def test_direct_singular_is_an_error(backend):
     import scipy.sparse as sp
 
     K = sp.csr_matrix(np.array([[1.0, 1.0], [1.0, 1.0]]))
-    with pytest.raises(solvers.SolverError, match="singular"):
-        solvers.solve_direct(K, np.array([1.0, 0.0]), 1e-8, check_memory=False, backend=backend)
+    with pytest.raises(SolverError, match="singular"):
+        direct.solve_direct(K, np.array([1.0, 0.0]), 1e-8, check_memory=False, backend=backend)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -154,14 +164,17 @@ def test_auto_prefers_direct_for_large_thin_plates(small_direct_limit, backend, 
     # thin = h < dx: above AUTO_THIN_DIRECT_MIN_DOFS auto factorizes when it fits in memory (measured
     # crossover, docs/performance.md); the limit is lowered here so that the 4,800-DOF system is "large"
     g, K, Kp, f = system(n=40, h=0.01)    # dx = 0.05, h/dx = 0.2
-    kw = dict(B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp, direct_backend=backend)
-    r = solvers.solve(K, f, "auto", 1e-8, thin=True, **kw)
+    thin = MatrixSystem(K, f, near_nullspace=near_nullspace(g, "out_of_plane"), blocksize=3, bond_only_matrix=Kp,
+                        thin=True)
+    options = SolveOptions(rtol=1e-8, direct_backend=backend)
+    r = solve(thin, "auto", options)
     assert r.method == "amg" and r.converged          # below the limit: AMG (faster there)
-    monkeypatch.setattr(solvers, "AUTO_THIN_DIRECT_MIN_DOFS", 4_000)
-    r = solvers.solve(K, f, "auto", 1e-8, thin=True, **kw)
+    monkeypatch.setattr(policy, "AUTO_THIN_DIRECT_MIN_DOFS", 4_000)
+    r = solve(thin, "auto", options)
     assert r.method == "direct" and any("thin plate" in n for n in r.notes)
-    r = solvers.solve(K, f, "auto", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
-                      thin=False, maxiter=5, direct_backend=backend)
+    r = solve(MatrixSystem(K, f, near_nullspace=near_nullspace(g, "out_of_plane"),
+              blocksize=3, bond_only_matrix=Kp, thin=False), "auto",
+              SolveOptions(rtol=1e-8, max_iterations=5, direct_backend=backend))
     assert r.method in ("amg", "direct") and not any("thin plate" in n for n in r.notes)
 
 
@@ -170,10 +183,10 @@ def test_amg_failure_on_a_very_thin_plate_is_never_reported_as_converged():
     # is marked not converged rather than handed back as fine (docs/stability.md: on 160 x 160 at
     # h/dx = 0.2 CG + SA does stall)
     g, K, Kp, f = system(n=40, h=0.0025)
-    r = solvers.solve(K, f, "amg", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
-                      maxiter=5)
+    r = solve(MatrixSystem(K, f, near_nullspace=near_nullspace(g, "out_of_plane"),
+              blocksize=3, bond_only_matrix=Kp), "amg", SolveOptions(rtol=1e-8, max_iterations=5))
     assert not r.converged and r.relative_residual > 1e-8
-    assert r.relative_residual == pytest.approx(solvers.relative_residual(K, r.u, f), rel=1e-12)
+    assert r.relative_residual == pytest.approx(relative_residual(K, r.u, f), rel=1e-12)
 
 
 @pytest.mark.parametrize("engine, h_over_dx, max_its, max_factor", [
@@ -186,7 +199,7 @@ def test_amg_failure_on_a_very_thin_plate_is_never_reported_as_converged():
     ("pyamg-sa", 1.0, 15, 0.3), ("pyamg-sa", 0.2, 40, 0.6), ("pyamg-sa", 0.05, 60, 0.7)])
 def test_amg_stays_robust_for_thin_plates(engine, h_over_dx, max_its, max_factor):
     g, K, Kp, f = system(n=40, h=h_over_dx * 0.05)
-    r = solvers.solve_amg(K, f, 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
+    r = solve_amg(K, f, 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
                           maxiter=300, engine=engine, h_over_dx=h_over_dx)
     assert r.backend == engine
     assert r.converged and r.relative_residual <= 1e-8 and r.iterations <= max_its
@@ -199,7 +212,7 @@ def test_near_cut_ligament_solves_with_every_method():
     # simply supported edges; AMG must agree with the direct solve (as rtol implies, cond(K) < 1e4 here)
     sc = load_scene_text(central_crack(spacing=0.05, crack_ratio=0.95))
     g = build_grid(sc)
-    from pd_implicit.pipeline import check_held
+    from pd_implicit.core.modes import check_held
 
     check_held(sc, g, sc.blocks)          # not cut loose
     fac, mu, _ = surface_factors(g)
@@ -207,8 +220,9 @@ def test_near_cut_ligament_solves_with_every_method():
     K = assemble(g, c, fac, mu, "out_of_plane")
     Kp = assemble(g, c, fac, mu, "out_of_plane", dilatation=False)
     f = load_vector(sc, g, "out_of_plane")
-    rd = solvers.solve(K, f, "direct", 1e-10)
-    ra = solvers.solve(K, f, "amg", 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp)
+    rd = solve(MatrixSystem(K, f), "direct", SolveOptions(rtol=1e-10))
+    ra = solve(MatrixSystem(K, f, near_nullspace=near_nullspace(g, "out_of_plane"),
+               blocksize=3, bond_only_matrix=Kp), "amg", SolveOptions(rtol=1e-10))
     assert rd.converged and ra.converged
     assert np.linalg.norm(ra.u - rd.u) / np.linalg.norm(rd.u) < 1e-6
 
@@ -219,7 +233,7 @@ def test_cg_drift_is_corrected_not_restarted():
     # gap of finite-precision CG: a correction solve only reaches 3.0e-10 here); restarting pyamg's cg from
     # that iterate diverged to 1e62.  Required: a finite answer no worse than the first CG's, its true
     # residual reported, and converged only if that meets rtol.
-    from pd_implicit.symmetry import detect
+    from pd_implicit.core.symmetry import detect
 
     sc = load_scene_text(central_crack(spacing=0.00625, thickness=0.1))
     full = build_grid(sc)
@@ -229,13 +243,14 @@ def test_cg_drift_is_corrected_not_restarted():
     K = assemble(g, c, fac, mu, "out_of_plane")
     Kp = assemble(g, c, fac, mu, "out_of_plane", dilatation=False)
     f = load_vector(sc, g, "out_of_plane")
-    r = solvers.solve(K, f, "amg", 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp)
+    r = solve(MatrixSystem(K, f, near_nullspace=near_nullspace(g, "out_of_plane"),
+              blocksize=3, bond_only_matrix=Kp), "amg", SolveOptions(rtol=1e-10))
     assert np.all(np.isfinite(r.u))
-    assert r.relative_residual == pytest.approx(solvers.relative_residual(K, r.u, f), rel=1e-12)
+    assert r.relative_residual == pytest.approx(relative_residual(K, r.u, f), rel=1e-12)
     assert r.relative_residual < 3.4e-10                  # no worse than the first CG (3.3e-10)
     # that residual gap is rounding: the system's floor 4 eps || |K||u| || / ||f|| is 2.9e-9 here, so the
     # answer is accepted at the floor, and says so; it is never called converged above both
-    floor = solvers.rounding_floor(K, r.u, f)
+    floor = rounding_floor(K, r.u, f)
     assert r.converged == (r.relative_residual <= max(1e-10, floor))
     assert r.converged and (r.relative_residual <= 1e-10 or any("rounding floor" in n for n in r.notes))
 
@@ -245,7 +260,7 @@ def test_direct_accepts_a_thin_plate_at_its_rounding_floor_and_says_so(backend):
     # h/dx = 0.05: the relative residual cannot be certified below 4 eps || |K||u| || / ||f|| (measured
     # 2.3e-7 at 80 x 80); asking for 1e-12 ends at the floor, accepted with a note, never silently.
     g, K, Kp, f = system(n=40, h=0.0025)
-    r = solvers.solve(K, f, "direct", 1e-12, direct_backend=backend)
+    r = solve(MatrixSystem(K, f), "direct", SolveOptions(rtol=1e-12, direct_backend=backend))
     floor = 4 * np.finfo(float).eps * np.linalg.norm(abs(K) @ np.abs(r.u)) / np.linalg.norm(f)
     assert r.relative_residual > 1e-12                       # rtol itself is out of reach
     assert r.converged and r.tolerance == pytest.approx(floor, rel=1e-12)
@@ -253,33 +268,37 @@ def test_direct_accepts_a_thin_plate_at_its_rounding_floor_and_says_so(backend):
     assert any("rounding floor" in n for n in r.notes)
     # a thick plate reaches the rtol asked for, and no floor is invoked
     g, K, Kp, f = system(n=16)
-    r = solvers.solve(K, f, "direct", 1e-12, direct_backend=backend)
+    r = solve(MatrixSystem(K, f), "direct", SolveOptions(rtol=1e-12, direct_backend=backend))
     assert r.converged and r.relative_residual <= 1e-12 and r.tolerance == 1e-12 and not r.notes
 
 
 def test_amg_accepts_a_lazily_built_preconditioner_operator(sys40):
     g, K, Kp, f = sys40
     B = near_nullspace(g, "out_of_plane")
-    a = solvers.solve(K, f, "amg", 1e-10, B=B, blocksize=3, precond_operator=Kp)
-    b = solvers.solve(K, f, "amg", 1e-10, B=B, blocksize=3, precond_operator=lambda: Kp)
+    a = solve(MatrixSystem(K, f, near_nullspace=B, blocksize=3, bond_only_matrix=Kp),
+              "amg", SolveOptions(rtol=1e-10))
+    b = solve(MatrixSystem(K, f, near_nullspace=B, blocksize=3, bond_only_matrix=lambda: Kp),
+              "amg", SolveOptions(rtol=1e-10))
     # (PyAMG's setup is not bitwise reproducible run to run; the answers agree to what rtol implies)
     assert a.iterations == b.iterations and np.abs(a.u - b.u).max() < 1e-8 * np.abs(a.u).max()
 
 
 def test_prolongation_smoothing_follows_thickness(sys40):
     # pyamg-sa: energy smoothing for h/dx >= 2 (faster on thick plates), Jacobi below and when h/dx is unknown
-    assert solvers.amg_smoothing_for(10.0) == "energy" and solvers.amg_smoothing_for(2.0) == "energy"
-    assert solvers.amg_smoothing_for(1.0) == "jacobi" and solvers.amg_smoothing_for(None) == "jacobi"
+    assert amg_smoothing_for(10.0) == "energy" and amg_smoothing_for(2.0) == "energy"
+    assert amg_smoothing_for(1.0) == "jacobi" and amg_smoothing_for(None) == "jacobi"
     # both pyamg-sa hierarchies converge fast on the thick 40 x 40 plate (h/dx = 10; measured 7 iterations
     # with Jacobi, 10 with energy smoothing)
     g, K, Kp, f = sys40
     for hd in (10.0, None):
-        r = solvers.solve(K, f, "amg", 1e-8, B=near_nullspace(g, "out_of_plane"), blocksize=3,
-                          precond_operator=Kp, h_over_dx=hd, engine="pyamg-sa")
+        r = solve(MatrixSystem(K, f, near_nullspace=near_nullspace(g, "out_of_plane"),
+                  blocksize=3, bond_only_matrix=Kp, h_over_dx=hd), "amg",
+                  SolveOptions(rtol=1e-8, amg_engine="pyamg-sa"))
         assert r.converged and r.iterations <= 12 and r.backend == "pyamg-sa"
 
+
 def test_pipeline_amg_runs_matrix_free_and_matches_direct():
-    # the pipeline hands AMG the matrix-free K u (pd_implicit.forces); its answer must be the direct one
+    # the pipeline hands AMG the matrix-free K u (pd_implicit.core.force); its answer must be the direct one
     # to what rtol implies (SPD, cond(K) << 1e4 on this 20 x 20 plate)
     from pd_implicit.pipeline import run
 
@@ -296,7 +315,7 @@ def test_free_plate_pins_keep_whole_blocks_for_pd_sa():
     # system at full size (identity rows), so the multigrid keeps its nodal blocks and runs matrix-free,
     # and the answer (rigid modes projected out) is the direct solve's
     from pd_implicit.pipeline import run
-    from pd_implicit.scenes import tension_crack
+    from pd_implicit.gallery import tension_crack
 
     sc = load_scene_text(tension_crack(spacing=0.1))
     ra = run(sc, method="amg", symmetry=False, fracture=False)

@@ -1,4 +1,4 @@
-"""ADR (pd_implicit.adr) reaches the implicit solution of the same discrete system.
+"""ADR (pd_implicit.linalg.adr) reaches the implicit solution of the same discrete system.
 
 Expected values: the direct (SuperLU) solution of the assembled K, and the a-priori bound that a
 residual-based stop implies, computed independently here from a dense eigen-decomposition:
@@ -14,11 +14,12 @@ import pytest
 import scipy.linalg as sla
 
 from conftest import PRESSURE_SS_CRACK, TENSION_FREE, write_scene
-from pd_implicit.adr import default_maxiter, solve_adr
+from pd_implicit.linalg.adr import default_maxiter, solve_adr
 from pd_implicit.cli import main
-from pd_implicit.pipeline import _pin_dofs, run
+from pd_implicit.core.modes import pin_dofs as _pin_dofs
+from pd_implicit.pipeline import run
 from pd_implicit.scene import load_scene_text
-from pd_implicit.solvers import SolverError
+from pd_implicit.errors import SolverError
 
 MOMENT_SS_CRACK = PRESSURE_SS_CRACK.replace('''[[load]]
 kind = "pressure"

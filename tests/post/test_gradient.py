@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from pd_implicit.discretization import build_grid
-from pd_implicit.gradient import bond_shear_strain, nonlocal_gradient, shape_inverse
+from pd_implicit.core.grid import build_grid
+from pd_implicit.post.gradient import bond_shear_strain, nonlocal_gradient, shape_inverse
 from pd_implicit.scene import load_scene_text
 
 # a free plate (no fictitious layers) with a straight and an inclined crack; tiny so Numba compile dominates

@@ -14,20 +14,17 @@ Continuum values (plane stress / Mindlin plate, per unit area):
 from __future__ import annotations
 
 import math
-import os
-import sys
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, os.path.dirname(__file__))
 import reference as ref  # noqa: E402
 
-from pd_implicit import correction  # noqa: E402
-from pd_implicit.correction import surface_factors  # noqa: E402
-from pd_implicit.discretization import build_grid  # noqa: E402
-from pd_implicit.material import PDConstants  # noqa: E402
-from pd_implicit.operator import assemble  # noqa: E402
+from pd_implicit.core import correction  # noqa: E402
+from pd_implicit.core.correction import surface_factors  # noqa: E402
+from pd_implicit.core.grid import build_grid  # noqa: E402
+from pd_implicit.core.constants import PDConstants  # noqa: E402
+from pd_implicit.core.stiffness import assemble  # noqa: E402
 from pd_implicit.scene import Crack, Discretization, Load, Material, Plate, Scene, Support  # noqa: E402
 
 E, H, KS = 1.0, 0.2, 5.0 / 6.0

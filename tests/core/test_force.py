@@ -1,6 +1,6 @@
 """The matrix-free internal force equals the assembled Hessian times u (same energy, same P).
 
-Expected values: the assembled K of ``pd_implicit.operator`` (itself checked against an independent
+Expected values: the assembled K of ``pd_implicit.core.stiffness`` (itself checked against an independent
 NumPy energy in test_operator.py).  Both are exact for this quadratic energy, so K u and the
 matrix-free gradient agree to rounding: the brief asks for 1e-12 relative on random u.
 """
@@ -8,15 +8,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
 
-from pd_implicit.correction import surface_factors
-from pd_implicit.discretization import build_grid
-from pd_implicit.forces import MatrixFreeOperator, ReducedOperator, abs_rowsum, internal_force
-from pd_implicit.material import PDConstants
-from pd_implicit.operator import assemble
+from pd_implicit.core.correction import surface_factors
+from pd_implicit.core.grid import build_grid
+from pd_implicit.core.force import MatrixFreeOperator, internal_force
+from pd_implicit.linalg.constraints import ReducedOperator
+from pd_implicit.linalg.operators import abs_rowsum
+from pd_implicit.core.constants import PDConstants
+from pd_implicit.core.stiffness import assemble
 from pd_implicit.scene import load_scene_text
-from pd_implicit.scenes import central_crack
+from pd_implicit.gallery import central_crack
 
 # A 10 x 8 plate with every kind of edge (clamped left, simply supported bottom and top, free right),
 # an interior crack off the grid lines and an edge crack from the free edge: exercises mirrored and fixed
@@ -142,7 +143,7 @@ def test_pinned_matrix_and_operator_match_the_reduced_system():
     # equals the pinned matrix (independent computation: SciPy slicing and spsolve)
     import scipy.sparse.linalg as spla
 
-    from pd_implicit.forces import PinnedOperator, pinned_matrix
+    from pd_implicit.linalg.constraints import PinnedOperator, pinned_matrix
 
     sc = load_scene_text(central_crack(spacing=0.2, thickness=0.5))
     g = build_grid(sc)

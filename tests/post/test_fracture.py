@@ -1,4 +1,4 @@
-"""J, K1 and K_I by the equivalent domain integral (pd_implicit.fracture).
+"""J, K1 and K_I by the equivalent domain integral (pd_implicit.post.fracture).
 
 Small grids (dx = 0.05 on the seed's 2 x 2 mm plate, 40 x 40 points) solved directly, so that the whole
 file runs in seconds; the numbers quoted as "measured" were taken with the same code and grid.
@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from pd_implicit.fracture import crack_tips, domain_j, fracture_parameters, k_from_j
+from pd_implicit.post.fracture import crack_tips, domain_j, fracture_parameters, k_from_j
 from pd_implicit.pipeline import run
-from pd_implicit.resultants import resultant_fields, result_kinematics
+from pd_implicit.post.resultants import resultant_fields, result_kinematics
 from pd_implicit.scene import load_scene_text
 
 DX = 0.05
@@ -249,7 +249,7 @@ def test_tip_frame_rotates_with_the_crack():
 def test_thin_plate_J_equals_energy_release_rate(h_over_dx, band):
     # Independent computation as above (G = -dPi/da from two solves, midpoint rule), for plates as thin
     # as the spacing and half of it (W/2h = 40 and 80), 2a/W = 0.4, domain 4-8.  Measured with the bond shear
-    # strains (pd_implicit.resultants): J/G - 1 = +0.17 % (h/dx = 1) and -0.65 % (h/dx = 0.5).  With the
+    # strains (pd_implicit.post.resultants): J/G - 1 = +0.17 % (h/dx = 1) and -0.65 % (h/dx = 0.5).  With the
     # point-wise grad w + phi the shear force carries an O(delta^2 lap phi) error magnified by (delta/h)^2:
     # the same check gave -24 % and -134 % (a negative J), so this test fails on that measure.
     h = h_over_dx * DX
