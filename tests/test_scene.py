@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import PRESSURE_SS, TENSION_FREE, write_scene
+from conftest import PRESSURE_SS, PRESSURE_SS_CRACK, TENSION_FREE, write_scene
 from pd_implicit.cli import main
 from pd_implicit.scene import SceneError, load_scene_text, parse_override
 
@@ -297,3 +297,69 @@ def test_pardiso_requested_but_not_installed_exits_2(tmp_path, capsys, monkeypat
 
     assert code == 0, err
     assert json.loads((tmp_path / "s.json").read_text())["solver"]["backend"] == "superlu"
+
+
+# ------------------------------------------------------------------ fuzzing every field
+#: every field a user sets a value in (as --set names it), and the error line's field prefix
+FUZZ_FIELDS = [
+    ("plate.width", "plate.width"), ("plate.length", "plate.length"), ("plate.thickness", "plate.thickness"),
+    ("material.E", "material.E"), ("material.nu", "material.nu"),
+    ("material.shear_correction", "material.shear_correction"),
+    ("discretization.spacing", "discretization.spacing"), ("discretization.horizon", "discretization.horizon"),
+    ("discretization.surface_correction", "discretization.surface_correction"),
+    ("discretization.symmetry", "discretization.symmetry"),
+    ("load.0.value", "load"), ("load.0.kind", "load[0].kind"), ("support.0.edge", "support"),
+    ("solver.rtol", "solver.rtol"), ("solver.max_iterations", "solver.max_iterations"),
+    ("solver.method", "solver.method"), ("solver.direct_backend", "solver.direct_backend"),
+    ("crack.0.start", "crack[0].start"), ("crack.0.end", "crack[0]"), ("fracture.domains", "fracture.domains"),
+]
+#: huge, tiny, non-finite and wrong-typed values (TOML: nan and inf are floats)
+FUZZ_VALUES = ["1e308", "-1e308", "1e-308", "5e-324", "-5e-324", "nan", "inf", "-inf", "0", "-1",
+               '"text"', "true", "[1, 2]", "[1e308, 0]", "[[1e308, 1e309]]", "{a = 1}"]
+
+
+@pytest.mark.parametrize("key, field", FUZZ_FIELDS, ids=[k for k, _ in FUZZ_FIELDS])
+def test_fuzzed_field_gives_one_line_and_exit_2_or_a_finite_result(tmp_path, capsys, key, field):
+    """Whatever value a field is given, the command either rejects it (exit 2, one line naming the field,
+    no traceback) or solves the scene and writes finite numbers (exit 0, or 3 if a solver honestly did not
+    converge); never a traceback, never a NaN."""
+    import json
+
+    import numpy as np
+
+    path = write_scene(tmp_path, PRESSURE_SS_CRACK)
+    for val in FUZZ_VALUES:
+        js, out = tmp_path / "s.json", tmp_path / "r.npz"
+        for p in (js, out):
+            if p.exists():
+                p.unlink()
+        code, _out, err = run_cli(["solve", path, "-q", "--set", f"{key}={val}", "--json", str(js),
+                                   "--out", str(out)], capsys)
+        assert "Traceback" not in err, (key, val, err)
+        assert code in (0, 2, 3), (key, val, code, err)
+        if code == 2:
+            lines = err.strip().splitlines()
+            assert len(lines) == 1 and lines[0].startswith(f"error: {field}"), (key, val, err)
+            assert not js.exists()
+        else:
+            with np.load(out) as z:
+                assert np.all(np.isfinite(z["u"])), (key, val)
+            s = json.loads(js.read_text())
+            assert s["solver"]["relative_residual"] is not None and all(
+                v is not None for t in s["fracture"] for v in t["K1"]), (key, val)
+
+
+@pytest.mark.parametrize("override", ["material.E=1e15", "material.E=1e-15", "plate.thickness=1e-3",
+                                      "load.0.value=1e15", "load.0.value=-1e-15"])
+def test_values_at_the_accepted_magnitudes_solve_to_finite_numbers(tmp_path, capsys, override):
+    """The magnitude bounds (scene.MAGNITUDE) are where the arithmetic stays finite: values at the bounds
+    are accepted and give finite results (exit 0, or 3 when a very thin plate cannot reach rtol)."""
+    import json
+
+    path = write_scene(tmp_path, PRESSURE_SS_CRACK)
+    js = tmp_path / "s.json"
+    code, _out, err = run_cli(["solve", path, "-q", "--set", override, "--json", str(js)], capsys)
+    assert code in (0, 3) and "Traceback" not in err, err
+    s = json.loads(js.read_text())
+    assert s["solver"]["relative_residual"] is not None
+    assert all(v is not None for t in s["fracture"] for v in t["K1"] + t["J"])

@@ -156,3 +156,79 @@ def test_zero_load_and_singular_mass():
         solve_adr(b.K, b.f, 1e-8, mass=lam)
     with pytest.raises(ValueError, match="rtol"):
         solve_adr(b.K, b.f, 0.0)
+
+
+def test_free_plate_adr_stops_on_the_residual_it_reports(tmp_path, capsys):
+    # Found by a new user: a free 1 x 1 plate (h = 0.1, dx = 0.025, crack (-0.15, 0) -> (0.15, 0)) pulled by
+    # tension 1 on top and bottom, --solver adr, rtol 1e-9.  ADR integrates the pinned (reduced) system;
+    # it used to stop on that system's residual (after 1,859 steps), after which the whole system's
+    # residual was 2.4e-9 and the run exited 3.  ADR now counts the pinned rows' residual in its stop
+    # test, so the residual it stops on is the one reported, and it is the whole system's (recomputed
+    # here from the assembled K).
+    from pd_implicit.linalg.result import relative_residual
+
+    text = """
+[plate]
+width = 1.0
+length = 1.0
+thickness = 0.1
+[material]
+E = 1.0e6
+nu = 0.3
+[discretization]
+spacing = 0.025
+[[crack]]
+start = [-0.15, 0.0]
+end = [0.15, 0.0]
+[[load]]
+kind = "edge_traction"
+edge = "top"
+value = 1.0
+[[load]]
+kind = "edge_traction"
+edge = "bottom"
+value = 1.0
+[solver]
+method = "adr"
+rtol = 1e-9
+"""
+    r = run(load_scene_text(text))
+    b = r.blocks["in_plane"]
+    res = b.result
+    assert b.rigid_modes_removed and res.converged
+    assert res.relative_residual <= 1e-9 * (1 + 1e-6)
+    assert res.relative_residual == pytest.approx(relative_residual(b.K, res.u, b.f), rel=1e-12)
+    # the last residual of ADR's history is the one it stopped on: the whole system's, to round-off
+    # (matrix-free against CSR products and the rigid-mode projection)
+    assert res.residual_history[-1] <= 1e-9
+    assert res.residual_history[-1] == pytest.approx(res.relative_residual, rel=1e-6)
+    code = main(["solve", write_scene(tmp_path, text), "-q"])
+    assert code == 0, capsys.readouterr().err
+
+
+def test_constraint_rows_count_in_the_stop_test():
+    # Independent check on a random 20 x 20 SPD system (A A^T + I: Gerschgorin's bound not attained, so the
+    # scheme is strictly stable) whose solution has x_19 = 0: ADR on the leading 19 x 19 block (DOF 19
+    # pinned) with row 19 as a constraint row reports the residual of all 20 rows, computed here directly;
+    # without the row it reports the 19 x 19 block's alone.
+    import scipy.sparse as sp
+
+    n = 20
+    A = np.random.default_rng(3).standard_normal((n, n))
+    K = A @ A.T / n + np.eye(n)
+    x = np.sin(np.arange(n) + 1.0)
+    x[-1] = 0.0
+    f = K @ x
+    m = n - 1
+    Kr, Kc, fc = sp.csr_matrix(K[:m, :m]), sp.csr_matrix(K[m:, :m]), f[m:]
+
+    def whole(u):
+        return np.linalg.norm(f - K[:, :m] @ u) / np.linalg.norm(f)
+
+    r = solve_adr(Kr, f[:m], 1e-10, constraint_rows=(Kc, fc))
+    assert r.converged and r.relative_residual == pytest.approx(whole(r.u), rel=1e-9)
+    assert r.relative_residual <= 1e-10
+    plain = solve_adr(Kr, f[:m], 1e-6)
+    reduced = np.linalg.norm(f[:m] - K[:m, :m] @ plain.u) / np.linalg.norm(f[:m])
+    assert plain.relative_residual == pytest.approx(reduced, rel=1e-9)
+    assert plain.relative_residual != pytest.approx(whole(plain.u), rel=1e-3)

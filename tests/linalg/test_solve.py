@@ -324,3 +324,25 @@ def test_free_plate_pins_keep_whole_blocks_for_pd_sa():
     assert ra.blocks["in_plane"].rigid_modes_removed and res.converged
     assert res.backend == "pd-sa (matrix-free)"
     assert np.linalg.norm(ra.u - rd.u) / np.linalg.norm(rd.u) < 1e-6
+
+
+def test_choose_method_is_a_pure_policy(monkeypatch):
+    # auto's policy depends on the size, thinness and the memory budget only (no solve is run): sparse
+    # identities of the sizes that matter stand in for K
+    import scipy.sparse as sp
+
+    from pd_implicit.linalg.solve import choose_method
+
+    def sys_(n, thin=False):
+        return MatrixSystem(sp.identity(n, format="csr"), np.ones(n), thin=thin)
+
+    small, big = policy.AUTO_DIRECT_MAX_DOFS["superlu"], policy.AUTO_THIN_DIRECT_MIN_DOFS + 1
+    opts = SolveOptions(direct_backend="superlu")
+    assert choose_method(sys_(small), opts) == ("direct", None)
+    assert choose_method(sys_(small + 1), opts) == ("amg", None)
+    method, note = choose_method(sys_(big, thin=True), opts)
+    assert method == "direct" and "thin plate" in note
+    assert choose_method(sys_(big, thin=False), opts) == ("amg", None)
+    monkeypatch.setattr(memory, "available_memory_bytes", lambda: 2**20)   # nothing fits: AMG
+    assert choose_method(sys_(small), opts) == ("amg", None)
+    assert choose_method(sys_(big, thin=True), opts) == ("amg", None)

@@ -1,0 +1,62 @@
+"""The block-system builder (pd_implicit.core.system): one place builds K, f and what the solvers need,
+from the scene's own material.
+
+Expected values: the same objects built by hand from the lower-level functions (PDConstants.of with the
+scene's E, nu, k_s; assemble; load_vector; MatrixFreeOperator), compared entry by entry."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from conftest import PRESSURE_SS_CRACK, TENSION_FREE
+from pd_implicit.core.constants import PDConstants
+from pd_implicit.core.correction import surface_factors
+from pd_implicit.core.force import MatrixFreeOperator
+from pd_implicit.core.grid import build_grid
+from pd_implicit.core.loads import load_vector
+from pd_implicit.core.stiffness import assemble
+from pd_implicit.core.system import block_system, discretize
+from pd_implicit.scene import load_scene_text
+
+# a material other than the benchmarks' usual 1e6 / 0.3, so a hard-coded material would show
+STEEL = PRESSURE_SS_CRACK.replace("E = 1.0e6", "E = 210.0e3").replace("nu = 0.3", "nu = 0.25\nshear_correction = 0.85")
+
+
+def test_builder_reads_the_material_from_the_scene():
+    sc = load_scene_text(STEEL)
+    model = discretize(sc, symmetry=False)
+    s = block_system(model, "out_of_plane")
+    g = build_grid(sc)
+    fac, mu, _ = surface_factors(g)
+    c = PDConstants.of(210.0e3, 0.25, 0.5, 3.015 * 0.2, 0.85)
+    assert model.consts == c
+    K = assemble(g, c, fac, mu, "out_of_plane")
+    assert abs(s.K - K).max() == 0.0
+    assert np.array_equal(s.f, load_vector(sc, g, "out_of_plane"))
+    u = np.random.default_rng(1).standard_normal(K.shape[0])
+    np.testing.assert_allclose(s.operator() @ u, MatrixFreeOperator(g, c, fac, mu, "out_of_plane") @ u, rtol=0,
+                               atol=1e-12 * np.abs(K @ u).max())
+    Kp = assemble(g, c, fac, mu, "out_of_plane", dilatation=False)
+    assert abs(s.bond_only() - Kp).max() == 0.0
+    assert s.blocksize == 3 and s.h_over_dx == pytest.approx(2.5) and not s.thin
+    assert s.nullspace is None and s.pins is None
+
+
+def test_lazy_operators_are_built_once_and_replace_drops_them():
+    s = block_system(discretize(load_scene_text(PRESSURE_SS_CRACK)), "out_of_plane")
+    assert s._bond_only is None and s._operator is None            # nothing built before a solver asks
+    assert s.bond_only() is s.bond_only() and s.operator() is s.operator()
+    fresh = dataclasses.replace(s)
+    assert fresh._bond_only is None and fresh._operator is None and fresh.K is s.K
+
+
+def test_symmetric_scene_is_reduced_and_unsupported_one_gets_its_modes():
+    model = discretize(load_scene_text(PRESSURE_SS_CRACK))
+    assert model.symmetry == ("x", "y") and model.grid.n_real * 4 == model.full.n_real
+    assert discretize(load_scene_text(PRESSURE_SS_CRACK), symmetry=False).symmetry == ()
+    free = block_system(discretize(load_scene_text(TENSION_FREE)), "in_plane")
+    assert free.nullspace.shape == (free.K.shape[0], 3) and free.pins.shape == (3,)
+    # K R = 0: the rigid modes are exact zero-energy modes of the assembled block
+    assert np.abs(free.K @ free.nullspace).max() < 1e-9 * abs(free.K).max()

@@ -1,0 +1,59 @@
+"""The orchestration (pd_implicit.pipeline): what run() returns, and make_result's assembly of blocks.
+
+Expected values: the same scene solved without the symmetry reduction (the reduced problem is the same
+discrete problem, docs/model.md), and the timings/notes the interface documents."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import PRESSURE_SS, PRESSURE_SS_CRACK
+from pd_implicit.core.system import block_system, discretize
+from pd_implicit.linalg.options import SolveOptions
+from pd_implicit.linalg.solve import solve
+from pd_implicit.pipeline import BlockSolution, make_result, run, solve_options
+from pd_implicit.scene import load_scene_text
+
+
+def test_run_returns_the_whole_plate_with_timings_and_notes():
+    sc = load_scene_text(PRESSURE_SS_CRACK)
+    r = run(sc)
+    assert r.u.shape == (100, 5) and r.grid.n_real == 100 and r.solve_grid.n_real == 25
+    assert r.symmetry == ("x", "y") and r.converged and r.dofs == 75
+    assert set(r.timings) == {"discretize", "assemble", "solve", "fracture", "total"}
+    assert r.timings["total"] >= r.timings["solve"] > 0
+    assert any(n.startswith("symmetry: solved the quarter") for n in r.notes)
+    # (a 10 x 10 grid: the domains reach past the plate, so K1 means little here; it is there and finite)
+    assert len(r.fracture) == 2 and np.isfinite(r.fracture[0]["K1_mean"])
+    assert not r.u[:, :2].any()                  # only the excited block (out of plane) is solved
+    whole = run(sc, symmetry=False)
+    np.testing.assert_allclose(r.u, whole.u, rtol=0, atol=1e-9 * np.abs(whole.u).max())
+
+
+def test_make_result_expands_a_quarter_solution():
+    sc = load_scene_text(PRESSURE_SS)
+    model = discretize(sc)
+    s = block_system(model, "out_of_plane")
+    res = solve(s, "direct", SolveOptions(rtol=1e-10))
+    r = make_result(model, {"out_of_plane": BlockSolution(s, res)})
+    assert r.u.shape == (model.full.n_real, 5)
+    w = r.u[:, 2].reshape(10, 10)
+    np.testing.assert_allclose(w, w[:, ::-1], rtol=1e-12)     # even in x
+    np.testing.assert_allclose(w, w[::-1, :], rtol=1e-12)     # even in y
+    np.testing.assert_allclose(r.u[:, 3].reshape(10, 10), -r.u[:, 3].reshape(10, 10)[::-1, :], rtol=1e-12,
+                               atol=1e-300)                   # theta_x = w_,y odd in y
+
+
+def test_solve_options_follow_the_scene():
+    sc = load_scene_text(PRESSURE_SS, ["solver.max_iterations=7", 'solver.direct_backend="superlu"'])
+    o = solve_options(sc, amg_engine="pyamg-sa", adr_snapshots=[1e-2])
+    assert (o.rtol, o.max_iterations, o.direct_backend, o.amg_engine, o.adr_snapshots) == \
+        (1e-10, 7, "superlu", "pyamg-sa", (1e-2,))
+
+
+def test_thin_plate_carries_a_warning_note():
+    sc = load_scene_text(PRESSURE_SS, ["plate.thickness=0.05"])      # h/dx = 0.25 < 0.5
+    r = run(sc)
+    assert any(n.startswith("thin plate: h/dx = 0.25") for n in r.notes)
+    with pytest.raises(ValueError):
+        run(sc, method="magic")
