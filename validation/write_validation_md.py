@@ -27,16 +27,16 @@ HEAD = """# Validation (`pd-implicit validate`)
 examples and two in-plane mode-I cracks, prints one line per solve as it finishes, writes
 `validation/results/<case>.csv` (one row per solve: PD value, reference and its source, relative error,
 spacing, DOFs, time) and `docs/figures/validate_<case>.png`, and checks stated bands and trends
-(exit 0: all passed, 1: a check failed, 2: bad input). `--quick` (CI, `tests/test_validate.py`) uses coarse
+(exit 0: all passed, 1: a check failed, 2: bad input). `--quick` (CI, `tests/verification/test_suite.py`) uses coarse
 spacings and two or three points per case, writes `<case>_quick.csv`, and runs in about 15 s in total.
 The case registry is `pd_implicit/verification/suite.py`; the scenes come from builders in `pd_implicit/gallery.py`
 (`central_crack`, `edge_crack_bending`, `double_edge_crack_bending`, `inclined_crack_bending`,
 `tension_crack`). This page is written by `python3 validation/write_validation_md.py` from the CSVs.
 
 **Reference policy.** Published numbers are used only where we hold them with their source:
-Sosa & Eischen 1986 via the seed's Table 1 (`validation/reference/table1_sosa_eischen.csv`, W/2h = 2,
+Sosa & Eischen 1986 via the seed's Table 1 (`pd_implicit/verification/references/table1_sosa_eischen.csv`, W/2h = 2,
 2a/W = 0.1 ... 0.7) and closed-form handbook formulas for the in-plane cracks
-(`validation/reference/inplane_tada.csv`). The reference curves of the seed's Figs. 8, 10, 12, 14 and 15
+(`pd_implicit/verification/references/inplane_tada.csv`). The reference curves of the seed's Figs. 8, 10, 12, 14 and 15
 (Sosa & Eischen [12] at W/2h = 6, 10; DBEM [15]; RKPM [21]; Sih [35]; Joseph & Erdogan [36]; Refs. [17],
 [35] for J) are only plotted in the paper, and we have no tabulated values: for those cases
 **no published numbers are at hand: trend only** -- the suite checks the trend the paper describes and

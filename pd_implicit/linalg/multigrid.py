@@ -24,7 +24,7 @@ PyAMG's own Jacobi-smoothed setup spent 0.66 s of its 0.8-1.6 s in an Arnoldi es
 The V-cycle is symmetric by construction (the same Chebyshev polynomial before and after, Galerkin coarse
 operators, symmetric Gauss-Seidel below) and positive definite as long as the smoother contracts, i.e.
 ``lambda_max(D^-1 K) < hi + lo``: with degree 1 that holds if the Lanczos estimate is less than 21 % low
-(10 steps were 1.4-1.7 % low, tests/test_multigrid.py); :func:`pcg` stops if ``r . M r <= 0`` all the
+(10 steps were 1.4-1.7 % low, tests/linalg/test_multigrid.py); :func:`pcg` stops if ``r . M r <= 0`` all the
 same, and the caller checks the true residual.
 
 Kernels take arrays and fill arrays; :class:`VCycle` and :func:`pcg` orchestrate.

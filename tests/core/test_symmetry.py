@@ -1,4 +1,4 @@
-"""Symmetry reduction (pd_implicit/symmetry.py): detection, and the half/quarter model is the same
+"""Symmetry reduction (pd_implicit/core/symmetry.py): detection, and the half/quarter model is the same
 discrete problem as the whole plate.
 
 Expected values: the whole-plate solve of the same scene (an independent computation through the
