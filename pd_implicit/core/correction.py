@@ -73,6 +73,109 @@ def _weights(o_c, o_s, o_xi, o_vol):
 MOMENT_COLUMNS = ("D_cc", "D_cs", "D_ss", "S_c4", "S_c3s", "S_c2s2", "S_cs3", "S_s4", "T_cc", "T_cs", "T_ss")
 
 
+@nb.njit(cache=True, inline="always")
+def _moment_system(k, kind, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, T, A, t, m):
+    """Gram matrix ``A`` and right-hand side ``t`` of the moment equations of point k and factor kind
+    (0 D, 1 S, 2 T); returns the raw sum of the weights (0 when the point has no bond)."""
+    nb_ = A.shape[0]
+    A[:] = 0.0
+    t[:] = 0.0
+    raw = 0.0
+    for b in range(fam_ptr[k], fam_ptr[k + 1]):
+        o = fam_off[b]
+        c, s = o_c[o], o_s[o]
+        w = o_vol[o] if kind == 0 else o_xi[o] * o_vol[o]
+        if kind == 1:
+            m[0] = c ** 4
+            m[1] = c ** 3 * s
+            m[2] = c * c * s * s
+            m[3] = c * s ** 3
+            m[4] = s ** 4
+            raw += w * (c * c * c * c + s * s * s * s)
+        else:
+            m[0] = c * c
+            m[1] = c * s
+            m[2] = s * s
+            raw += w
+        for i in range(nb_):
+            for l in range(nb_):
+                A[i, l] += w * m[i] * m[l]
+    if kind == 1:
+        t[0] = T
+        t[2] = T / 3.0
+        t[4] = T
+    else:
+        t[0] = T
+        t[2] = T
+    return raw
+
+
+@nb.njit(cache=True, inline="always")
+def _positive_on_bonds(k, kind, coef, fam_ptr, fam_off, o_c, o_s) -> bool:
+    """Is the polynomial factor positive on every bond of point k?"""
+    for b in range(fam_ptr[k], fam_ptr[k + 1]):
+        o = fam_off[b]
+        c, s = o_c[o], o_s[o]
+        if kind == 1:
+            g = (coef[0] * c ** 4 + coef[1] * c ** 3 * s + coef[2] * c * c * s * s
+                 + coef[3] * c * s ** 3 + coef[4] * s ** 4)
+        else:
+            g = coef[0] * c * c + coef[1] * c * s + coef[2] * s * s
+        if g <= 0.0:
+            return False
+    return True
+
+
+@nb.njit(cache=True, inline="always")
+def _axial_fallback(k, kind, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, T, raw, coef) -> int:
+    """Fill ``coef`` with the axial form G = al c^2 + be s^2 (for S: al c^4 + (al+be) c^2 s^2 + be s^4), two
+    coefficients matching the two axial moments, so the x1 and x2 test fields stay exact; it is positive
+    for every direction when al, be > 0.  Where it is not, a direction-independent factor matching the
+    sum of the two moments.  Returns 1 (axial) or 2 (isotropic)."""
+    a11 = 0.0
+    a12 = 0.0
+    a21 = 0.0
+    a22 = 0.0
+    for b in range(fam_ptr[k], fam_ptr[k + 1]):
+        o = fam_off[b]
+        c, s = o_c[o], o_s[o]
+        w = o_vol[o] if kind == 0 else o_xi[o] * o_vol[o]
+        c2 = c * c
+        s2 = s * s
+        if kind == 1:
+            a11 += w * c2 * c2 * c2
+            a12 += w * c2 * c2 * s2
+            a21 += w * c2 * s2 * s2
+            a22 += w * s2 * s2 * s2
+        else:
+            a11 += w * c2 * c2
+            a12 += w * c2 * s2
+            a21 += w * c2 * s2
+            a22 += w * s2 * s2
+    det = a11 * a22 - a12 * a21
+    al = -1.0
+    be = -1.0
+    if det > 1e-12 * max(a11 * a22, 1e-300):
+        al = (a22 * T - a12 * T) / det
+        be = (a11 * T - a21 * T) / det
+    flag = 1
+    if not (al > 0.0 and be > 0.0):
+        flag = 2
+        al = 2.0 * T / raw
+        be = al
+    if kind == 1:
+        coef[0] = al
+        coef[1] = 0.0
+        coef[2] = al + be
+        coef[3] = 0.0
+        coef[4] = be
+    else:
+        coef[0] = al
+        coef[1] = 0.0
+        coef[2] = be
+    return flag
+
+
 @nb.njit(cache=True, parallel=True)
 def _moment_factors(fac, n_real, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, tgt):
     """Per point: coefficients of G(n) so that every moment of the corrected sums is the continuum one.
@@ -91,34 +194,8 @@ def _moment_factors(fac, n_real, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, tgt):
             A = np.zeros((nb_, nb_))
             t = np.zeros(nb_)
             m = np.zeros(nb_)
-            raw = 0.0
-            for b in range(fam_ptr[k], fam_ptr[k + 1]):
-                o = fam_off[b]
-                c, s = o_c[o], o_s[o]
-                w = o_vol[o] if kind == 0 else o_xi[o] * o_vol[o]
-                if kind == 1:
-                    m[0] = c ** 4
-                    m[1] = c ** 3 * s
-                    m[2] = c * c * s * s
-                    m[3] = c * s ** 3
-                    m[4] = s ** 4
-                    raw += w * (c * c * c * c + s * s * s * s)
-                else:
-                    m[0] = c * c
-                    m[1] = c * s
-                    m[2] = s * s
-                    raw += w
-                for i in range(nb_):
-                    for l in range(nb_):
-                        A[i, l] += w * m[i] * m[l]
             T = tgt[kind]
-            if kind == 1:
-                t[0] = T
-                t[2] = T / 3.0
-                t[4] = T
-            else:
-                t[0] = T
-                t[2] = T
+            raw = _moment_system(k, kind, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, T, A, t, m)
             ok = raw > 0.0
             coef = np.zeros(nb_)
             if ok:
@@ -132,67 +209,12 @@ def _moment_factors(fac, n_real, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, tgt):
                 else:
                     coef = np.linalg.solve(A, t)
             if ok:
-                for b in range(fam_ptr[k], fam_ptr[k + 1]):
-                    o = fam_off[b]
-                    c, s = o_c[o], o_s[o]
-                    if kind == 1:
-                        g = (coef[0] * c ** 4 + coef[1] * c ** 3 * s + coef[2] * c * c * s * s
-                             + coef[3] * c * s ** 3 + coef[4] * s ** 4)
-                    else:
-                        g = coef[0] * c * c + coef[1] * c * s + coef[2] * s * s
-                    if g <= 0.0:
-                        ok = False
-                        break
+                ok = _positive_on_bonds(k, kind, coef, fam_ptr, fam_off, o_c, o_s)
             if not ok:
                 fallback[k, kind] = 1
                 if raw <= 0.0:
                     continue  # no bond: keep the bulk coefficients
-                # first fallback: the axial form G = al c^2 + be s^2 (for S: al c^4 + (al+be) c^2 s^2
-                # + be s^4), two coefficients matching the two axial moments, so the x1 and x2 test
-                # fields stay exact; it is positive for every direction when al, be > 0
-                a11 = 0.0
-                a12 = 0.0
-                a21 = 0.0
-                a22 = 0.0
-                for b in range(fam_ptr[k], fam_ptr[k + 1]):
-                    o = fam_off[b]
-                    c, s = o_c[o], o_s[o]
-                    w = o_vol[o] if kind == 0 else o_xi[o] * o_vol[o]
-                    c2 = c * c
-                    s2 = s * s
-                    if kind == 1:
-                        a11 += w * c2 * c2 * c2
-                        a12 += w * c2 * c2 * s2
-                        a21 += w * c2 * s2 * s2
-                        a22 += w * s2 * s2 * s2
-                    else:
-                        a11 += w * c2 * c2
-                        a12 += w * c2 * s2
-                        a21 += w * c2 * s2
-                        a22 += w * s2 * s2
-                det = a11 * a22 - a12 * a21
-                al = -1.0
-                be = -1.0
-                if det > 1e-12 * max(a11 * a22, 1e-300):
-                    al = (a22 * T - a12 * T) / det
-                    be = (a11 * T - a21 * T) / det
-                if al > 0.0 and be > 0.0:
-                    fallback[k, kind] = 1
-                else:
-                    # last resort: a direction-independent factor matching the sum of the two moments
-                    fallback[k, kind] = 2
-                    al = 2.0 * T / raw
-                    be = al
-                if kind == 1:
-                    coef[0] = al
-                    coef[1] = 0.0
-                    coef[2] = al + be
-                    coef[3] = 0.0
-                    coef[4] = be
-                else:
-                    coef[0] = al
-                    coef[1] = 0.0
-                    coef[2] = be
+                fallback[k, kind] = _axial_fallback(k, kind, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, T, raw, coef)
             off = 0 if kind == 0 else (3 if kind == 1 else 8)
             for i in range(nb_):
                 fac[k, off + i] = coef[i]

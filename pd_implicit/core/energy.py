@@ -227,14 +227,10 @@ def _structural(op, lev, ci, cj):
 
 
 @nb.njit(cache=True, parallel=True)
-def _assemble_csr(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
-                  o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, nchunks, maxs, with_dil):
-    nc = 3 if op else 2
-    n_all = rep.shape[0]
-    bself = _bself(op, nc, d, mu, n_all, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac)
+def _row_sizes(op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, nchunks, maxs, with_dil):
+    """Pass 1 of the assembly: the number of stored entries of every row (CSR ``indptr`` increments)."""
     row_nnz = np.zeros(n_real * nc + 1, dtype=np.int64)
     chunk = (n_real + nchunks - 1) // nchunks
-    # ---- pass 1: pattern size
     for ch in nb.prange(nchunks):
         slot = -np.ones(n_real, dtype=np.int64)
         pts = np.empty(maxs, dtype=np.int64)
@@ -252,12 +248,134 @@ def _assemble_csr(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fa
                     row_nnz[r * nc + ci + 1] = 3 * n1 if ci == 0 else 3 * n1 + 2 * n2
                 else:
                     row_nnz[r * nc + ci + 1] = nc * ns
-    indptr = np.cumsum(row_nnz)
-    nnz = indptr[-1]
-    indices = np.empty(nnz, dtype=np.int32)
-    data = np.empty(nnz, dtype=np.float64)
+    return row_nnz
+
+
+@nb.njit(cache=True, inline="always")
+def _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol,
+                fac, mu, slot, vals, e, gk, gj):
+    """Add to block row r the Hessian of the bond terms (stretch and shear) of every bond of image p,
+    in the energy of each plate end with that end's factors."""
+    sp_ = sgn[p]
+    tp = slot[r]
+    for bb in range(fam_ptr[p], fam_ptr[p + 1]):
+        j = fam_j[bb]
+        if not (is_real[p] or is_real[j]):
+            continue
+        rj = rep[j]
+        o = fam_off[bb]
+        xi, c, s, V = o_xi[o], o_c[o], o_s[o], o_vol[o]
+        gs = 0.0
+        gt = 0.0
+        if is_real[p]:
+            gs += bond_factor(fac, p, j, 2, mu, c, s)
+            gt += bond_factor(fac, p, j, 4, mu, c, s)
+        if is_real[j]:
+            gs += bond_factor(fac, j, p, 2, mu, c, s)
+            gt += bond_factor(fac, j, p, 4, mu, c, s)
+        kap = 2.0 * area * b_ * gs * V / xi
+        _stretch_vec(op, c, s, e)
+        for ci in range(nc):
+            for cj in range(nc):
+                hv = kap * e[ci] * e[cj] * sp_[ci]
+                vals[tp, ci, cj] += hv * sp_[cj]
+                if rj >= 0:
+                    vals[slot[rj], ci, cj] -= hv * sgn[j, cj]
+        if op:
+            sig = 0.5 * area * cs * gt * xi * V
+            gk[0] = -1.0 / xi
+            gk[1] = -0.5 * s
+            gk[2] = 0.5 * c
+            gj[0] = 1.0 / xi
+            gj[1] = -0.5 * s
+            gj[2] = 0.5 * c
+            for ci in range(3):
+                for cj in range(3):
+                    hv = sig * gk[ci] * sp_[ci]
+                    vals[tp, ci, cj] += hv * gk[cj] * sp_[cj]
+                    if rj >= 0:
+                        vals[slot[rj], ci, cj] += hv * gj[cj] * sgn[j, cj]
+
+
+@nb.njit(cache=True, inline="always")
+def _dilatation_terms(op, nc, p, d, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol,
+                      fac, mu, bself, slot, vals, e, ek, bkp):
+    """Add the Hessian of the dilatation terms of the plate points k2 in {p} U fam(p) (the row of image p):
+    ``alpha beta_{k2 p} beta_{k2 m}`` for every m in {k2} U fam(k2)."""
+    sp_ = sgn[p]
+    for t in range(fam_ptr[p] - 1, fam_ptr[p + 1]):
+        if t < fam_ptr[p]:
+            k2 = p
+        else:
+            k2 = fam_j[t]
+        if not is_real[k2]:
+            continue
+        if k2 == p:
+            for ci in range(nc):
+                bkp[ci] = bself[p, ci]
+        else:
+            # beta_{k2 p} = -beta_{p k2}: same G, V and xi, opposite direction
+            o = fam_off[t]
+            c, s = o_c[o], o_s[o]
+            gd = bond_factor(fac, k2, p, 0, mu, c, s)
+            coef = -d * gd * o_vol[o] / o_xi[o]
+            _stretch_vec(op, c, s, e)
+            for ci in range(nc):
+                bkp[ci] = coef * e[ci]
+        for ci in range(nc):
+            bkp[ci] *= alpha * sp_[ci]
+        # m = k2 itself
+        tk = slot[k2]
+        for ci in range(nc):
+            for cj in range(nc):
+                vals[tk, ci, cj] += bkp[ci] * bself[k2, cj]
+        for b2 in range(fam_ptr[k2], fam_ptr[k2 + 1]):
+            m = fam_j[b2]
+            rm = rep[m]
+            if rm < 0:
+                continue
+            o = fam_off[b2]
+            c, s = o_c[o], o_s[o]
+            gd = bond_factor(fac, k2, m, 0, mu, c, s)
+            coef = d * gd * o_vol[o] / o_xi[o]
+            _stretch_vec(op, c, s, ek)
+            tm = slot[rm]
+            for ci in range(nc):
+                for cj in range(nc):
+                    vals[tm, ci, cj] += bkp[ci] * coef * ek[cj] * sgn[m, cj]
+
+
+@nb.njit(cache=True, inline="always")
+def _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data):
+    """Write block row r's values into the CSR arrays, in sorted column order (structural entries only)."""
+    order = np.argsort(pts[:ns])
+    for ci in range(nc):
+        w = indptr[r * nc + ci]
+        for q in range(ns):
+            t = order[q]
+            pt = pts[t]
+            for cj in range(nc):
+                if _structural(op, levs[t], ci, cj):
+                    indices[w] = pt * nc + cj
+                    data[w] = vals[t, ci, cj]
+                    w += 1
+
+
+@nb.njit(cache=True, parallel=True)
+def _assemble_csr(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
+                  o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, nchunks, maxs, with_dil):
+    """The Hessian of the energy over the plate points' DOFs as CSR (indptr, indices, data): per block row r,
+    the column points are collected (:func:`_collect`), then the bond and dilatation terms of every image
+    of r are added (``P^T K P`` on the fly) and the row is emitted."""
+    nc = 3 if op else 2
+    n_all = rep.shape[0]
+    bself = _bself(op, nc, d, mu, n_all, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac)
+    indptr = np.cumsum(_row_sizes(op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, nchunks, maxs,
+                                  with_dil))
+    indices = np.empty(indptr[-1], dtype=np.int32)
+    data = np.empty(indptr[-1], dtype=np.float64)
     alpha = 2.0 * area * a
-    # ---- pass 2: values
+    chunk = (n_real + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
         slot = -np.ones(n_real, dtype=np.int64)
         pts = np.empty(maxs, dtype=np.int64)
@@ -270,108 +388,15 @@ def _assemble_csr(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fa
         bkp = np.zeros(nc)
         for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
             ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
-            for t in range(ns):
-                for ci in range(nc):
-                    for cj in range(nc):
-                        vals[t, ci, cj] = 0.0
+            vals[:ns] = 0.0
             for ii in range(img_ptr[r], img_ptr[r + 1]):
                 p = img[ii]
-                sp_ = sgn[p]
-                # -- bond terms (bending / in-plane stretch and shear), energy of both ends
-                for bb in range(fam_ptr[p], fam_ptr[p + 1]):
-                    j = fam_j[bb]
-                    if not (is_real[p] or is_real[j]):
-                        continue
-                    rj = rep[j]
-                    o = fam_off[bb]
-                    xi, c, s, V = o_xi[o], o_c[o], o_s[o], o_vol[o]
-                    # the bond appears in the energy of each plate end, with that end's factors
-                    gs = 0.0
-                    gt = 0.0
-                    if is_real[p]:
-                        gs += bond_factor(fac, p, j, 2, mu, c, s)
-                        gt += bond_factor(fac, p, j, 4, mu, c, s)
-                    if is_real[j]:
-                        gs += bond_factor(fac, j, p, 2, mu, c, s)
-                        gt += bond_factor(fac, j, p, 4, mu, c, s)
-                    kap = 2.0 * area * b_ * gs * V / xi
-                    _stretch_vec(op, c, s, e)
-                    tp = slot[r]
-                    for ci in range(nc):
-                        for cj in range(nc):
-                            hv = kap * e[ci] * e[cj] * sp_[ci]
-                            vals[tp, ci, cj] += hv * sp_[cj]
-                            if rj >= 0:
-                                vals[slot[rj], ci, cj] -= hv * sgn[j, cj]
-                    if op:
-                        sig = 0.5 * area * cs * gt * xi * V
-                        gk[0] = -1.0 / xi
-                        gk[1] = -0.5 * s
-                        gk[2] = 0.5 * c
-                        gj[0] = 1.0 / xi
-                        gj[1] = -0.5 * s
-                        gj[2] = 0.5 * c
-                        for ci in range(3):
-                            for cj in range(3):
-                                hv = sig * gk[ci] * sp_[ci]
-                                vals[tp, ci, cj] += hv * gk[cj] * sp_[cj]
-                                if rj >= 0:
-                                    vals[slot[rj], ci, cj] += hv * gj[cj] * sgn[j, cj]
-                # -- dilatation terms of plate points k2 in {p} U fam(p)
-                if not with_dil:
-                    continue
-                for t in range(fam_ptr[p] - 1, fam_ptr[p + 1]):
-                    if t < fam_ptr[p]:
-                        k2 = p
-                    else:
-                        k2 = fam_j[t]
-                    if not is_real[k2]:
-                        continue
-                    if k2 == p:
-                        for ci in range(nc):
-                            bkp[ci] = bself[p, ci]
-                    else:
-                        # beta_{k2 p} = -beta_{p k2}: same G, V and xi, opposite direction
-                        o = fam_off[t]
-                        c, s = o_c[o], o_s[o]
-                        gd = bond_factor(fac, k2, p, 0, mu, c, s)
-                        coef = -d * gd * o_vol[o] / o_xi[o]
-                        _stretch_vec(op, c, s, e)
-                        for ci in range(nc):
-                            bkp[ci] = coef * e[ci]
-                    for ci in range(nc):
-                        bkp[ci] *= alpha * sp_[ci]
-                    # m = k2 itself
-                    tk = slot[k2]
-                    for ci in range(nc):
-                        for cj in range(nc):
-                            vals[tk, ci, cj] += bkp[ci] * bself[k2, cj]
-                    for b2 in range(fam_ptr[k2], fam_ptr[k2 + 1]):
-                        m = fam_j[b2]
-                        rm = rep[m]
-                        if rm < 0:
-                            continue
-                        o = fam_off[b2]
-                        c, s = o_c[o], o_s[o]
-                        gd = bond_factor(fac, k2, m, 0, mu, c, s)
-                        coef = d * gd * o_vol[o] / o_xi[o]
-                        _stretch_vec(op, c, s, ek)
-                        tm = slot[rm]
-                        for ci in range(nc):
-                            for cj in range(nc):
-                                vals[tm, ci, cj] += bkp[ci] * coef * ek[cj] * sgn[m, cj]
-            # -- emit the row in sorted column order
-            order = np.argsort(pts[:ns])
-            for ci in range(nc):
-                w = indptr[r * nc + ci]
-                for q in range(ns):
-                    t = order[q]
-                    pt = pts[t]
-                    for cj in range(nc):
-                        if _structural(op, levs[t], ci, cj):
-                            indices[w] = pt * nc + cj
-                            data[w] = vals[t, ci, cj]
-                            w += 1
+                _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
+                            o_s, o_vol, fac, mu, slot, vals, e, gk, gj)
+                if with_dil:
+                    _dilatation_terms(op, nc, p, d, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
+                                      o_c, o_s, o_vol, fac, mu, bself, slot, vals, e, ek, bkp)
+            _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data)
             for t in range(ns):
                 slot[pts[t]] = -1
     return indptr, indices, data

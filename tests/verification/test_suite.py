@@ -109,3 +109,16 @@ def test_whole_quick_suite_passes(tmp_path, capsys):
     out = capsys.readouterr().out
     assert rc == 0, out
     assert "all checks passed" in out
+
+
+def test_default_output_folder_is_in_the_current_folder(tmp_path, monkeypatch, capsys):
+    # without --out the CSVs and figures go to ./pd-implicit-validate (never into the source tree)
+    monkeypatch.chdir(tmp_path)
+    rc = main(["validate", "--quick", "4.1-conv"])
+    assert rc == 0, capsys.readouterr().out
+    out = tmp_path / "pd-implicit-validate"
+    assert sorted(p.name for p in out.iterdir()) == ["4.1-conv_quick.csv", "validate_4.1-conv_quick.png"]
+    # --out naming a file is an input error
+    (tmp_path / "afile").write_text("x")
+    assert main(["validate", "--quick", "--out", str(tmp_path / "afile"), "4.1-conv"]) == 2
+    assert capsys.readouterr().err.startswith("error: --out:")
