@@ -167,32 +167,10 @@ def test_free_plate_adr_stops_on_the_residual_it_reports(tmp_path, capsys):
     # here from the assembled K).
     from pd_implicit.linalg.result import relative_residual
 
-    text = """
-[plate]
-width = 1.0
-length = 1.0
-thickness = 0.1
-[material]
-E = 1.0e6
-nu = 0.3
-[discretization]
-spacing = 0.025
-[[crack]]
-start = [-0.15, 0.0]
-end = [0.15, 0.0]
-[[load]]
-kind = "edge_traction"
-edge = "top"
-value = 1.0
-[[load]]
-kind = "edge_traction"
-edge = "bottom"
-value = 1.0
-[solver]
-method = "adr"
-rtol = 1e-9
-"""
-    r = run(load_scene_text(text))
+    text = TENSION_FREE + '\n[[crack]]\nstart = [-0.15, 0.0]\nend = [0.15, 0.0]\n'
+    overrides = ["plate.width=1.0", "discretization.spacing=0.025", 'load.0.edge="top"', 'load.1.edge="bottom"',
+                 'solver.method="adr"', "solver.rtol=1e-9"]
+    r = run(load_scene_text(text, overrides))
     b = r.blocks["in_plane"]
     res = b.result
     assert b.rigid_modes_removed and res.converged
@@ -202,7 +180,7 @@ rtol = 1e-9
     # (matrix-free against CSR products and the rigid-mode projection)
     assert res.residual_history[-1] <= 1e-9
     assert res.residual_history[-1] == pytest.approx(res.relative_residual, rel=1e-6)
-    code = main(["solve", write_scene(tmp_path, text), "-q"])
+    code = main(["solve", write_scene(tmp_path, text), "-q"] + [a for o in overrides for a in ("--set", o)])
     assert code == 0, capsys.readouterr().err
 
 
