@@ -25,13 +25,16 @@ HEAD = """# Validation (`pd-implicit validate`)
 
 `pd-implicit validate [CASE ...] [--quick] [--out DIR] [--spacing DX] [--list]` runs the seed's section-4
 examples and two in-plane mode-I cracks, prints one line per solve as it finishes, writes
-`validation/results/<case>.csv` (one row per solve: PD value, reference and its source, relative error,
-spacing, DOFs, time) and `docs/figures/validate_<case>.png`, and checks stated bands and trends
-(exit 0: all passed, 1: a check failed, 2: bad input). `--quick` (CI, `tests/verification/test_suite.py`) uses coarse
+`DIR/<case>.csv` (one row per solve: PD value, reference and its source, relative error, spacing, DOFs,
+time) and `DIR/validate_<case>.png` (DIR: `--out`, default `./pd-implicit-validate`), and checks stated
+bands and trends (exit 0: all passed, 1: a check failed, 2: bad input). It runs from an installed package
+(the suite and its reference CSVs are package data). `--quick` (CI, `tests/verification/test_suite.py`) uses coarse
 spacings and two or three points per case, writes `<case>_quick.csv`, and runs in about 15 s in total.
 The case registry is `pd_implicit/verification/suite.py`; the scenes come from builders in `pd_implicit/gallery.py`
 (`central_crack`, `edge_crack_bending`, `double_edge_crack_bending`, `inclined_crack_bending`,
-`tension_crack`). This page is written by `python3 validation/write_validation_md.py` from the CSVs.
+`tension_crack`). This page is written by `python3 validation/write_validation_md.py` from the CSVs of a
+full run into `validation/results` (`pd-implicit validate --out validation/results`), which also redraws
+`docs/figures/validate_<case>.png`.
 
 **Reference policy.** Published numbers are used only where we hold them with their source:
 Sosa & Eischen 1986 via the seed's Table 1 (`pd_implicit/verification/references/table1_sosa_eischen.csv`, W/2h = 2,
