@@ -122,24 +122,27 @@ def format_summary(result: Result, summary: dict | None = None) -> str:
 
 
 def format_fracture(tips: list) -> str:
-    """Readable table of the ``fracture`` block: one row per tip and domain, then the mean over domains
-    and the spread of K ((max - min) / |mean|) as a domain-independence check."""
-    rows = ["fracture parameters (domain = r_in-r_out in spacings; K1 moment intensity, K_I plane stress)",
+    """Readable table of the ``fracture`` block: one row per tip and domain, then the mean over domains,
+    the spread of K ((max - min) / |mean|) as a domain-independence check, and the kink angle."""
+    keys = ("K1", "K2", "K3", "K_I", "K_II")
+    rows = ["fracture parameters (domain = r_in-r_out in spacings; K1, K2, K3 plate bending / twisting / "
+            "transverse shear, K_I, K_II membrane, plane stress)",
             f"{'tip':>18} {'dir':>13} {'domain':>7} {'J':>12} {'J_plate':>12} {'J_membrane':>12} "
-            f"{'K1':>12} {'K_I':>12}"]
+            + " ".join(f"{k:>12}" for k in keys)]
     for tip in tips:
         pos = f"({tip['tip'][0]:.4g}, {tip['tip'][1]:.4g})"
         dirn = f"({tip['direction'][0]:.2f}, {tip['direction'][1]:.2f})"
         for i, dom in enumerate(tip["domains"]):
             d = f"{dom[0]:g}-{dom[1]:g}"
             rows.append(f"{pos:>18} {dirn:>13} {d:>7} {tip['J'][i]:12.5e} {tip['J_plate'][i]:12.5e} "
-                        f"{tip['J_membrane'][i]:12.5e} {tip['K1'][i]:12.5e} {tip['K_I'][i]:12.5e}")
+                        f"{tip['J_membrane'][i]:12.5e} " + " ".join(f"{tip[k][i]:12.5e}" for k in keys))
         spread = []
         for key in ("K1", "K_I"):
             m = tip[f"{key}_mean"]
             spread.append(f"{key} {100 * (max(tip[key]) - min(tip[key])) / abs(m):.2f}%" if m else f"{key} -")
         rows.append(f"{pos:>18} {dirn:>13} {'mean':>7} {tip['J_mean']:12.5e} {'':>12} {'':>12} "
-                    f"{tip['K1_mean']:12.5e} {tip['K_I_mean']:12.5e}   spread {', '.join(spread)}")
+                    + " ".join(f"{tip[k + '_mean']:12.5e}" for k in keys)
+                    + f"   spread {', '.join(spread)}; kink {tip['kink_angle_deg']:.1f} deg")
     return "\n".join(rows)
 
 

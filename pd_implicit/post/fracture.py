@@ -88,19 +88,16 @@ def q_weights(points: np.ndarray, tip, r_in: float, r_out: float, shape: str = "
     return q, dq
 
 
-def domain_j(kin: Kinematics, points: np.ndarray, area: float, tip, direction, r_in: float, r_out: float, *,
-             pressure: float = 0.0, pressure_term: bool = True, q_grad: np.ndarray | None = None,
-             q_val: np.ndarray | None = None, mask: np.ndarray | None = None,
-             q_shape: str = DEFAULT_Q, q_gradient: str = "analytic", grid=None,
-             Kinv: np.ndarray | None = None) -> tuple[float, float]:
-    """(J_plate, J_membrane) of one tip and one domain (radii in length units).
+def domain_weights(points: np.ndarray, tip, r_in: float, r_out: float, *, q_shape: str = DEFAULT_Q,
+                   q_gradient: str = "analytic", grid=None, Kinv: np.ndarray | None = None,
+                   q_grad: np.ndarray | None = None, q_val: np.ndarray | None = None,
+                   mask: np.ndarray | None = None):
+    """The points of one domain and their weights: ``(idx, q[idx], q_,b[idx])`` (radii in length units).
 
     ``q_gradient``: ``"analytic"`` (exact gradient of q) or ``"nonlocal"`` (the nonlocal gradient of the
     q field, Eq. 33, over intact bonds, with q evaluated at every point's own position; needs ``grid``).
     ``q_grad``/``q_val`` override both (used to measure conventions); ``mask`` limits the points that
-    enter the sum.
-    """
-    e1 = np.asarray(direction, dtype=float)
+    enter the sum."""
     q, dq = q_weights(points, tip, r_in, r_out, q_shape)
     if q_gradient == "nonlocal" and q_grad is None:
         if grid is None:
@@ -117,7 +114,21 @@ def domain_j(kin: Kinematics, points: np.ndarray, area: float, tip, direction, r
     if mask is not None:
         sel &= mask
     idx = np.flatnonzero(sel)
-    dq, q = dq[idx], q[idx]
+    return idx, q[idx], dq[idx]
+
+
+def domain_j(kin: Kinematics, points: np.ndarray, area: float, tip, direction, r_in: float, r_out: float, *,
+             pressure: float = 0.0, pressure_term: bool = True, q_grad: np.ndarray | None = None,
+             q_val: np.ndarray | None = None, mask: np.ndarray | None = None,
+             q_shape: str = DEFAULT_Q, q_gradient: str = "analytic", grid=None,
+             Kinv: np.ndarray | None = None, weights=None) -> tuple[float, float]:
+    """(J_plate, J_membrane) of one tip and one domain (radii in length units); the domain's points and
+    weights are :func:`domain_weights` of the same arguments (or ``weights`` when given)."""
+    e1 = np.asarray(direction, dtype=float)
+    if weights is None:
+        weights = domain_weights(points, tip, r_in, r_out, q_shape=q_shape, q_gradient=q_gradient, grid=grid,
+                                 Kinv=Kinv, q_grad=q_grad, q_val=q_val, mask=mask)
+    idx, q, dq = weights
     dphi1 = kin.dphi[idx] @ e1           # phi_a,1   (n, 2)
     dw1 = kin.dw[idx] @ e1               # w_,1      (n,)
     du1 = kin.du[idx] @ e1               # u_a,1     (n, 2)
@@ -131,6 +142,85 @@ def domain_j(kin: Kinematics, points: np.ndarray, area: float, tip, direction, r
     return Jp, Jm
 
 
+def _frame(e1) -> np.ndarray:
+    """Rows e1, e2 of the tip frame (e2 = e1 turned by +90 degrees): local = R @ global."""
+    e1 = np.asarray(e1, dtype=float)
+    return np.array([e1, [-e1[1], e1[0]]])
+
+
+def _to_global(R, t):
+    """A tensor field (n, 2, 2) or vector field (n, 2) of the tip frame in global components."""
+    if t.ndim == 3:
+        return np.einsum("ia,nij,jb->nab", R, t, R)
+    return t @ R
+
+
+def _crack_line_side(x: np.ndarray, e1) -> np.ndarray:
+    """x2 of points of the tip frame, with points on the crack line behind the tip (x2 ~ 0, x1 < 0) put on
+    the side the bond masking gives them (:func:`pd_implicit.core.grid.bond_cut`: left of the crack
+    oriented toward +x, toward +y for a crack along y), so that the auxiliary fields see them on the face
+    whose bonds they keep (theta = +pi or -pi)."""
+    x2 = x[:, 1].copy()
+    scale = float(np.abs(x).max()) or 1.0
+    on = (np.abs(x2) <= 1e-9 * scale) & (x[:, 0] < 0)
+    if on.any():
+        canonical = e1[0] > 0 or (e1[0] == 0 and e1[1] > 0)
+        x2[on] = (1.0 if canonical else -1.0) * 1e-12 * scale
+    return x2
+
+
+def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction, weights, *, E: float,
+                nu: float, h: float, k_s: float, pressure: float = 0.0) -> dict:
+    """Separated intensity factors of one tip and domain by interaction integrals with the auxiliary fields
+    of :mod:`pd_implicit.post.auxiliary` (same points ``idx``, weights ``q`` and gradients ``dq`` as the
+    EDI), each auxiliary field of unit intensity:
+
+    * membrane: ``I = sum [N^aux_ab u_a,1 + N_ab u^aux_a,1 - N_ab eps^aux_ab delta_1b] q_,b A``,
+      ``N^aux = h sigma^aux``; ``K_I, K_II = E I / (2 h)``;
+    * bending: ``I = sum [M^aux_ab phi_a,1 + M_ab phi^aux_a,1 - M_ab kappa^aux_ab delta_1b] q_,b A``;
+      ``K1, K2 = E h^3 I / (24 pi)``;
+    * transverse shear: ``I = sum {[Q^aux_b w_,1 + Q_b w^aux_,1 - Q_b gamma^aux_b delta_1b] q_,b
+      - p w^aux_,1 q} A``; ``K3 = k_s G h I / pi``.
+
+    ``weights``: the domain's :func:`domain_weights` (``idx, q, q_,b``); ``points`` all plate points.
+    Returns ``{"K_I", "K_II", "K1", "K2", "K3"}`` (raw: the plate's are scaled to the EDI's J by
+    :func:`fracture_parameters`)."""
+    from . import auxiliary as aux
+
+    idx, q, dq = weights
+    R = _frame(direction)
+    e1 = R[0]
+    x = (np.asarray(points, dtype=float)[idx] - np.asarray(tip, dtype=float)) @ R.T
+    x[:, 1] = _crack_line_side(x, e1)
+    du1 = kin.du[idx] @ e1            # u_a,1   (n, 2)
+    dphi1 = kin.dphi[idx] @ e1        # phi_a,1 (n, 2)
+    dw1 = kin.dw[idx] @ e1            # w_,1    (n,)
+    N, M, Q = kin.N[idx], kin.M[idx], kin.Q[idx]
+    out = {}
+
+    def tensor_term(S_aux, v1, S, v_aux1, strain_aux):
+        P = (np.einsum("nab,na->nb", S_aux, v1) + np.einsum("nab,na->nb", S, v_aux1)
+             - np.einsum("nab,nab->n", S, strain_aux)[:, None] * e1[None, :])
+        return float(np.einsum("nb,nb->", P, dq)) * area
+
+    for mode, key in (("I", "K_I"), ("II", "K_II")):
+        sig, du_aux, eps = aux.williams(x, mode, E, nu)
+        I = tensor_term(h * _to_global(R, sig), du1, N, _to_global(R, du_aux), _to_global(R, eps))
+        out[key] = E * I / (2.0 * h)
+    for mode, key in ((1, "K1"), (2, "K2")):
+        Ma, dphi_aux, kap = aux.bending(x, mode, E, nu, h)
+        I = tensor_term(_to_global(R, Ma), dphi1, M, _to_global(R, dphi_aux), _to_global(R, kap))
+        out[key] = E * h**3 * I / (24.0 * math.pi)
+    Qa, dw_aux, gam = aux.transverse_shear(x, E, nu, h, k_s)
+    Qa, gam = _to_global(R, Qa), _to_global(R, gam)
+    P = Qa * dw1[:, None] + Q * dw_aux[:, None] - np.einsum("nb,nb->n", Q, gam)[:, None] * e1[None, :]
+    I = float(np.einsum("nb,nb->", P, dq)) * area
+    if pressure != 0.0:
+        I -= float(pressure * np.sum(dw_aux * q)) * area
+    out["K3"] = k_s * E / (2.0 * (1.0 + nu)) * h * I / math.pi
+    return out
+
+
 def k_from_j(J: float, factor: float) -> float:
     """sign(J) sqrt(factor |J|)."""
     return math.copysign(math.sqrt(factor * abs(J)), J) if J != 0.0 else 0.0
@@ -139,7 +229,12 @@ def k_from_j(J: float, factor: float) -> float:
 @dataclass(frozen=True)
 class TipResult(Mapping):
     """The fracture parameters of one crack tip, per domain; read as a mapping of its SUMMARY.json keys
-    (``tip["K1_mean"]``), written by :meth:`to_json`."""
+    (``tip["K1_mean"]``), written by :meth:`to_json`.
+
+    ``J_plate``, ``J_membrane`` come from the EDI; ``K_I``, ``K_II`` from the membrane interaction integrals;
+    ``K1``, ``K2``, ``K3`` from the plate interaction integrals scaled to the EDI's ``J_plate``
+    (``plate_scale`` per domain, module docstring); ``kink_angle_deg`` by the maximum hoop stress from the
+    means of the dominant part (membrane when ``|J_membrane| >= |J_plate|``, else plate)."""
 
     tip: tuple[float, float]
     direction: tuple[float, float]
@@ -149,22 +244,39 @@ class TipResult(Mapping):
     K1: tuple[float, ...]
     K_I: tuple[float, ...]
     domains_valid: tuple[bool, ...]
+    K2: tuple[float, ...] = ()
+    K3: tuple[float, ...] = ()
+    K_II: tuple[float, ...] = ()
+    plate_scale: tuple[float, ...] = ()
 
     @property
     def J(self) -> tuple[float, ...]:
         return tuple(a + b for a, b in zip(self.J_plate, self.J_membrane))
 
+    @property
+    def kink_angle_deg(self) -> float:
+        membrane = abs(float(np.mean(self.J_membrane))) >= abs(float(np.mean(self.J_plate)))
+        k1, k2 = (self.K_I, self.K_II) if membrane else (self.K1, self.K2)
+        return kink_angle_deg(float(np.mean(k1)), float(np.mean(k2)) if k2 else 0.0)
+
     def to_json(self) -> dict:
         """The tip's entry of SUMMARY.json's ``fracture`` list (plain floats and lists)."""
         J = self.J
-        return {
+        out = {
             "tip": list(self.tip), "direction": list(self.direction),
             "domains": [list(d) for d in self.domains],
             "J": list(J), "J_plate": list(self.J_plate), "J_membrane": list(self.J_membrane),
-            "K1": list(self.K1), "K_I": list(self.K_I),
-            "J_mean": float(np.mean(J)), "K1_mean": float(np.mean(self.K1)), "K_I_mean": float(np.mean(self.K_I)),
-            "domains_valid": list(self.domains_valid),
+            "K1": list(self.K1), "K2": list(self.K2), "K3": list(self.K3),
+            "K_I": list(self.K_I), "K_II": list(self.K_II),
+            "J_mean": float(np.mean(J)),
         }
+        for key in ("K1", "K2", "K3", "K_I", "K_II"):
+            vals = getattr(self, key)
+            out[f"{key}_mean"] = float(np.mean(vals)) if vals else 0.0
+        out["kink_angle_deg"] = self.kink_angle_deg
+        out["plate_scale"] = list(self.plate_scale)
+        out["domains_valid"] = list(self.domains_valid)
+        return out
 
     def __getitem__(self, key):
         return self.to_json()[key]
@@ -174,6 +286,21 @@ class TipResult(Mapping):
 
     def __len__(self) -> int:
         return len(self.to_json())
+
+
+def kink_angle_deg(k_open: float, k_shear: float) -> float:
+    """Direction of growth by the maximum hoop stress (Erdogan & Sih 1963), in degrees from the crack's
+    direction, counter-clockwise positive: ``theta = 2 atan((K_1 - sqrt(K_1^2 + 8 K_2^2)) / (4 K_2))``
+    (0 in pure mode 1; -70.5 degrees in pure positive mode 2)."""
+    if k_shear == 0.0:
+        return 0.0
+    return math.degrees(2.0 * math.atan((k_open - math.sqrt(k_open**2 + 8.0 * k_shear**2)) / (4.0 * k_shear)))
+
+
+def plate_energy(K1: float, K2: float, K3: float, *, E: float, nu: float, h: float, k_s: float) -> float:
+    """The seed's Eq. (41): ``J_plate = 12 pi (K1^2 + K2^2) / (E h^3) + pi K3^2 / (2 k_s G h)``."""
+    G = E / (2.0 * (1.0 + nu))
+    return 12.0 * math.pi * (K1**2 + K2**2) / (E * h**3) + math.pi * K3**2 / (2.0 * k_s * G * h)
 
 
 def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressure_term: bool = True,
@@ -212,17 +339,28 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
         other = dist[dist > 1e-9 * dx]
         near = float(other.min()) if other.size else math.inf
         valid = [bool(r_out * dx < min(room, near)) for _, r_out in doms]
-        Jp, Jm = [], []
+        Jp, Jm, ks, scale = [], [], [], []
         for r_in, r_out in doms:
+            w = domain_weights(pts, x_tip, r_in * dx, r_out * dx, q_shape=q_shape, q_gradient=q_gradient,
+                               grid=grid, Kinv=Kinv, mask=finite)
             jp, jm = domain_j(kin, pts, dx * dx, x_tip, e1, r_in * dx, r_out * dx, pressure=p,
-                              pressure_term=pressure_term, mask=finite, q_shape=q_shape,
-                              q_gradient=q_gradient, grid=grid, Kinv=Kinv)
+                              pressure_term=pressure_term, weights=w)
+            k = interaction(kin, pts, dx * dx, x_tip, e1, w, E=mat.E, nu=mat.nu, h=h, k_s=mat.shear_correction,
+                            pressure=p if pressure_term else 0.0)
+            raw = plate_energy(k["K1"], k["K2"], k["K3"], E=mat.E, nu=mat.nu, h=h, k_s=mat.shear_correction)
+            c = math.sqrt(jp / raw) if (raw > 0.0 and jp > 0.0) else 1.0
+            scale.append(c)
+            ks.append({key: (c * v if key in ("K1", "K2", "K3") else v) for key, v in k.items()})
             Jp.append(jp)
             Jm.append(jm)
+
+        def col(key):
+            return tuple(float(k[key]) for k in ks)
+
         out.append(TipResult(
             tip=(float(tip[0]), float(tip[1])), direction=(float(e1[0]), float(e1[1])),
             domains=tuple((float(a), float(b)) for a, b in doms),
             J_plate=tuple(float(v) for v in Jp), J_membrane=tuple(float(v) for v in Jm),
-            K1=tuple(k_from_j(v, mat.E * h**3 / (12.0 * math.pi)) for v in Jp),
-            K_I=tuple(k_from_j(v, mat.E / h) for v in Jm), domains_valid=tuple(valid)))
+            K1=col("K1"), K2=col("K2"), K3=col("K3"), K_I=col("K_I"), K_II=col("K_II"),
+            plate_scale=tuple(scale), domains_valid=tuple(valid)))
     return out

@@ -1,0 +1,95 @@
+"""Auxiliary crack-tip fields for the interaction integrals (:func:`pd_implicit.post.fracture.interaction`).
+
+Every field is given in the tip's own frame (x1 along the direction of growth, x2 to its left), at points
+``x`` (n, 2) of that frame, for a unit intensity factor, and returns what the interaction integral needs:
+the auxiliary "stress" (a 2 x 2 tensor or a vector), the derivative along x1 of the auxiliary
+"displacement", and the auxiliary "strain" (from the stress by the compliance, so that the interaction
+energy is the contraction of the actual stress with it).  Polar coordinates ``r``, ``theta`` about the tip;
+the crack faces are ``theta = +-pi``.
+
+Membrane (plane stress, Williams' fields)
+    ``mode = "I"`` or ``"II"``, unit K_I or K_II: ``sigma = K / sqrt(2 pi r) g(theta)``,
+    ``u = K / (2 mu) sqrt(r / (2 pi)) f(theta)``, ``kappa = (3 - nu) / (1 + nu)``.  They solve plane
+    elasticity exactly with traction-free faces; with force resultants ``N = h sigma`` the interaction
+    integral is ``I = 2 h (K_I K_I,aux + K_II K_II,aux) / E``.
+
+Plate bending (modes 1, 2: the plane-stress analogue of the Reissner plate's near-tip field)
+    Near the tip of a Reissner (Mindlin) plate the moments and rotations have the angular form of plane
+    stress with the same ``kappa = (3 - nu)/(1 + nu)`` (Hartranft & Sih; Sosa & Eischen): ``M <-> sigma``,
+    ``phi <-> u``, ``kappa_ab <-> eps_ab``, ``E -> E h^3 / 12``.  With the seed's moment intensity
+    ``K1 = lim sqrt(2 r) M_22`` the plane-stress factor of the analogue is ``sqrt(pi) K1``, and
+    ``J_bending = 12 pi (K1^2 + K2^2) / (E h^3)``.  The auxiliary deflection is zero and its shear force
+    is zero: it is the leading (singular) term of the near-tip field, not a solution of the Mindlin
+    equations at every distance (its shear strain phi does not vanish), so the interaction integral
+    with it is exact only as the domain shrinks against h (docs/fracture.md measures the domain effect).
+
+Plate transverse shear (mode 3: the anti-plane analogue)
+    ``w = 2 K_III / mu_s sqrt(r / (2 pi)) sin(theta / 2)``, ``Q = K_III / sqrt(2 pi r) (-sin(theta/2),
+    cos(theta/2))``, ``mu_s = k_s G h``, ``K_III = sqrt(pi) K3``, so that ``J_shear = pi K3^2 / (2 k_s G h)``
+    (the seed's Eq. 41); zero rotations and moments, with the same proviso as the bending fields.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def polar(x: np.ndarray):
+    """``r``, ``theta`` (in (-pi, pi]) of points ``x`` (n, 2) of the tip frame."""
+    return np.hypot(x[:, 0], x[:, 1]), np.arctan2(x[:, 1], x[:, 0])
+
+
+def williams(x: np.ndarray, mode: str, E: float, nu: float):
+    """Plane-stress Williams field of unit K (``mode`` ``"I"`` or ``"II"``) at ``x`` (n, 2), tip frame.
+
+    Returns ``(sigma (n, 2, 2), du_dx1 (n, 2), eps (n, 2, 2))``."""
+    r, th = polar(x)
+    mu = E / (2.0 * (1.0 + nu))
+    kap = (3.0 - nu) / (1.0 + nu)
+    s, c = np.sin(th / 2), np.cos(th / 2)
+    s3, c3 = np.sin(1.5 * th), np.cos(1.5 * th)
+    a = 1.0 / np.sqrt(2.0 * math.pi * r)
+    sig = np.empty((len(r), 2, 2))
+    if mode == "I":
+        sig[:, 0, 0] = a * c * (1 - s * s3)
+        sig[:, 1, 1] = a * c * (1 + s * s3)
+        sig[:, 0, 1] = a * c * s * c3
+        F = (c * (kap - 1 + 2 * s * s), s * (kap + 1 - 2 * c * c))
+        dF = (-0.5 * s * (kap - 1 + 2 * s * s) + 2 * s * c * c, 0.5 * c * (kap + 1 - 2 * c * c) + 2 * c * s * s)
+    elif mode == "II":
+        sig[:, 0, 0] = -a * s * (2 + c * c3)
+        sig[:, 1, 1] = a * s * c * c3
+        sig[:, 0, 1] = a * c * (1 - s * s3)
+        F = (s * (kap + 1 + 2 * c * c), -c * (kap - 1 - 2 * s * s))
+        dF = (0.5 * c * (kap + 1 + 2 * c * c) - 2 * c * s * s, 0.5 * s * (kap - 1 - 2 * s * s) + 2 * s * c * c)
+    else:
+        raise ValueError(f"mode must be 'I' or 'II', got {mode!r}")
+    sig[:, 1, 0] = sig[:, 0, 1]
+    # u_i = A sqrt(r) F_i(theta), A = 1 / (2 mu sqrt(2 pi)); d/dx1 = cos(th) d/dr - sin(th)/r d/dth
+    A = 1.0 / (2.0 * mu * math.sqrt(2.0 * math.pi))
+    du = np.column_stack([A * (np.cos(th) * Fi / 2 - np.sin(th) * dFi) / np.sqrt(r) for Fi, dFi in zip(F, dF)])
+    tr = sig[:, 0, 0] + sig[:, 1, 1]
+    eps = ((1.0 + nu) * sig - nu * tr[:, None, None] * np.eye(2)) / E
+    return sig, du, eps
+
+
+def bending(x: np.ndarray, mode: int, E: float, nu: float, h: float):
+    """Plate bending field of unit moment intensity (``mode`` 1 or 2) at ``x`` (n, 2), tip frame: the
+    plane-stress analogue (module docstring).  Returns ``(M (n, 2, 2), dphi_dx1 (n, 2), kappa (n, 2, 2))``."""
+    Ep = E * h**3 / 12.0
+    sig, du, eps = williams(x, {1: "I", 2: "II"}[mode], Ep, nu)
+    k = math.sqrt(math.pi)        # plane-stress factor of the analogue for K1 = 1
+    return k * sig, k * du, k * eps
+
+
+def transverse_shear(x: np.ndarray, E: float, nu: float, h: float, k_s: float):
+    """Plate transverse-shear field of unit K3 at ``x`` (n, 2), tip frame (module docstring).
+    Returns ``(Q (n, 2), dw_dx1 (n,), gamma (n, 2))``."""
+    r, th = polar(x)
+    mu_s = k_s * E / (2.0 * (1.0 + nu)) * h
+    K = math.sqrt(math.pi)        # K_III of the analogue for K3 = 1
+    a = K / np.sqrt(2.0 * math.pi * r)
+    Q = np.column_stack([-a * np.sin(th / 2), a * np.cos(th / 2)])
+    # w = (2 K / mu_s) sqrt(r / 2 pi) sin(th / 2): w_,1 = -K / (mu_s sqrt(2 pi r)) sin(th / 2) = Q_1 / mu_s
+    return Q, Q[:, 0] / mu_s, Q / mu_s
