@@ -119,6 +119,26 @@ def tension_crack(*, spacing: float, kind: str = "centre", crack_ratio: float = 
                        method=method, rtol=rtol, domains=domains)
 
 
+
+def inclined_tension_crack(*, spacing: float, angle_deg: float = 45.0, half_crack: float = 0.25, width: float = 6.0,
+                           thickness: float = 0.1, E: float = 1.0e3, nu: float = 0.3, stress: float = 1.0,
+                           horizon: float = 3.015, method: str = "auto", rtol: float = 1e-8, domains=None,
+                           rotate: bool = False) -> str:
+    """A centre crack 2a (a = ``half_crack``) at ``angle_deg`` to the x axis in a free square plate ``width``
+    wide (24 a by default: close to infinite), pulled by a uniform stress on top and bottom (mixed mode I/II;
+    the closed form of the infinite plate is K_I = s sqrt(pi a) cos^2 b, K_II = s sqrt(pi a) sin b cos b).
+    ``rotate``: the whole scene turned by +90 degrees (the load on left and right)."""
+    c, s = math.cos(math.radians(angle_deg)), math.sin(math.radians(angle_deg))
+    p0, p1 = (-half_crack * c, -half_crack * s), (half_crack * c, half_crack * s)
+    edges = ("top", "bottom")
+    if rotate:
+        p0, p1 = (-p0[1], p0[0]), (-p1[1], p1[0])
+        edges = ("left", "right")
+    return scene_text(width=width, length=width, thickness=thickness, E=E, nu=nu, spacing=spacing, horizon=horizon,
+                      cracks=[(p0, p1)], supports=[], loads=[("edge_traction", e, stress) for e in edges],
+                      method=method, rtol=rtol, domains=domains)
+
+
 #: The demo: seed section 4.1 (W = L = 2 mm, W/2h = 2, E = 1000 GPa, nu = 0.3, p0 = 1 MPa, simply supported
 #: top and bottom), at a spacing that solves in seconds.
 DEMO_SCENE = central_crack(spacing=0.025, domains=[(4, 6), (4, 8), (4, 10)])

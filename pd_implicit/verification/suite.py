@@ -70,7 +70,8 @@ def _tips_mean(tips, key):
 def reference_rows(name: str) -> list[dict]:
     """Rows of a reference CSV shipped with the package (``verification/references/<name>``)."""
     text = resources.files(__package__).joinpath("references", name).read_text(encoding="utf-8")
-    return list(csv.DictReader(io.StringIO(text)))
+    lines = [ln for ln in text.splitlines() if not ln.startswith("#")]      # a header of comments: the method
+    return list(csv.DictReader(io.StringIO("\n".join(lines))))
 
 
 def _read_ref(name: str, key_col: str, val_col: str = "F1", filt=None) -> dict:
@@ -203,12 +204,29 @@ def _checks_43(rows, quick):
 
 
 # ------------------------------------------------------------------ 4.4 inclined centre crack, bending
-_HA = tuple(round(0.1 * k, 1) for k in range(1, 10)) + tuple(float(k) for k in range(1, 10))
+_HA = (0.05,) + tuple(round(0.1 * k, 1) for k in range(1, 10)) + tuple(float(k) for k in range(1, 11))
+#: the computed references of section 4.4 (verification/references, method in each file's header)
+FINITE_PLATE = "reissner_finite_plate_fe.csv"
+INFINITE_PLATE = "reissner_through_crack_bending.csv"
+FE_SOURCE = ("computed for this project (not published): Mindlin FE (MITC4) of the same 10 x 10 plate, hard simple "
+             "support top/bottom, free sides (validation/mindlin_fe.py)")
+
+
+def _ref_table(name: str, nu: float) -> dict:
+    col = f"F1_nu{nu:g}" if nu else "F1_nu0.0"
+    return {round(float(r["h_over_a"]), 4): float(r[col]) for r in reference_rows(name)}
 
 
 def _pts_44f(quick):
-    has = (0.5, 2.0) if quick else _HA
-    return [Point("nu=0.3", ha, dict(thickness=ha * 0.5, angle_deg=0.0, nu=0.3)) for ha in has]
+    if quick:
+        return [Point("nu=0.3", ha, dict(thickness=ha * 0.5, angle_deg=0.0, nu=0.3)) for ha in (0.5, 2.0)]
+    return ([Point("nu=0.3", ha, dict(thickness=ha * 0.5, angle_deg=0.0, nu=0.3)) for ha in _HA]
+            + [Point("nu=0", ha, dict(thickness=ha * 0.5, angle_deg=0.0, nu=0.0)) for ha in (0.1, 0.5, 1.0, 2.0, 4.0)])
+
+
+def _ref_44(p):
+    val = _ref_table(FINITE_PLATE, p.params["nu"]).get(round(p.params["thickness"] / 0.5, 4))
+    return (val, FE_SOURCE) if val is not None else None
 
 
 def _f1_moment_halfcrack(p, tips, scene):
@@ -216,9 +234,44 @@ def _f1_moment_halfcrack(p, tips, scene):
 
 
 def _checks_44f(rows, quick):
-    v = [r["value"] for r in sorted(rows, key=lambda r: r["x"])]
-    return [("4.4 F1 grows with h/a at phi = 0 (Fig. 14: thick-plate values above thin-plate ones)",
-             all(b > a for a, b in zip(v, v[1:])))]
+    out = []
+    for s, rs in _by_series(rows).items():
+        v = [r["value"] for r in rs]
+        out.append((f"4.4 {s}: F1 grows with h/a at phi = 0 (Fig. 14: thick-plate values above thin-plate ones)",
+                    all(b > a for a, b in zip(v, v[1:]))))
+    if not quick:
+        errs = [abs(r["rel_err"]) for r in rows if r["rel_err"] == r["rel_err"]]
+        out.append((f"4.4-F1 (dx = 0.04): max |rel err| {max(errs):.2%} <= 3% against the FE of the same plate", max(errs) <= 0.03))
+        # the infinite Reissner plate (the seed's "Sih [35]" curve) lies above the finite plate at nu = 0.3
+        # (the supports stop the anticlastic curvature, M_yy(0,0) = 0.977 M) and below it at nu = 0 (the crack's
+        # interaction with the free edges): the ordering the FE of both plates gives at h/a = 0.1 ... 4
+        inf = {nu: _ref_table(INFINITE_PLATE, nu) for nu in (0.3, 0.0)}
+        for s, nu, sign in (("nu=0.3", 0.3, -1), ("nu=0", 0.0, +1)):
+            rs = [r for r in rows if r["series"] == s and round(r["x"], 4) in inf[nu] and r["x"] <= 4]
+            if rs:
+                ok = all(sign * (r["value"] - inf[nu][round(r["x"], 4)]) > -0.005 * r["value"] for r in rs)
+                out.append((f"4.4 {s}: PD F1 {'below' if sign < 0 else 'above'} the infinite Reissner plate (to 0.5 %) "
+                            "for h/a <= 4, as the finite plate's FE is", ok))
+    return out
+
+
+def _pts_44c(quick):
+    if quick:
+        return [Point("nu=0.3 h/a=1", dx, dict(thickness=0.5, angle_deg=0.0, nu=0.3)) for dx in (0.1, 0.05)]
+    return [Point(f"nu={nu:g} h/a={ha:g}", dx, dict(thickness=0.5 * ha, angle_deg=0.0, nu=nu))
+            for nu in (0.3, 0.0) for ha in (0.5, 1.0) for dx in (0.08, 0.04, 0.02)]
+
+
+def _checks_44c(rows, quick):
+    out = []
+    for s, rs in _by_series(rows).items():
+        e = {r["x"]: abs(r["rel_err"]) for r in rs}
+        out.append((f"4.4 convergence {s}: error at dx = {min(e):g} below the error at dx = {max(e):g}",
+                    e[min(e)] < e[max(e)]))
+        if not quick:
+            out.append((f"4.4 convergence {s}: error at dx = {min(e):g} is {e[min(e)]:.2%} <= 1% against the FE "
+                        "of the same plate (measured 0.5 % at h/a = 1)", e[min(e)] <= 0.01))
+    return out
 
 
 def _pts_44j(quick):
@@ -284,6 +337,48 @@ def _fi_edge(p, tips, scene):
     return _tips_mean(tips, "K_I") / (1.0 * math.sqrt(math.pi * p.x * scene.plate.width))
 
 
+# ------------------------------------------------------------------ mixed mode (interaction integrals)
+def _pts_ti(quick):
+    angles = (45.0,) if quick else (15.0, 30.0, 45.0, 60.0, 75.0)
+    return [Point(key, b, dict(angle_deg=b)) for key in ("K_I", "K_II") for b in angles]
+
+
+def _ref_ti(p):
+    b = math.radians(p.x)
+    val = math.cos(b) ** 2 if p.series == "K_I" else math.sin(b) * math.cos(b)
+    return (val, "closed form, infinite plate: K_I = s sqrt(pi a) cos^2 b, K_II = s sqrt(pi a) sin b cos b "
+                 "(Tada, Paris & Irwin, The Stress Analysis of Cracks Handbook, the load resolved on the crack)")
+
+
+def _f_mixed(p, tips, scene):
+    return _tips_mean(tips, p.series) / (1.0 * math.sqrt(math.pi * 0.25))
+
+
+def _pts_44m(quick):
+    angles = (0.0, 45.0) if quick else (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
+    return [Point(key, ang, dict(thickness=1.0, angle_deg=ang, nu=0.3)) for key in ("K1", "K2", "K3")
+            for ang in angles]
+
+
+def _f_plate_modes(p, tips, scene):
+    return _tips_mean(tips, p.series) / (1.0 * math.sqrt(0.5))
+
+
+def _checks_44m(rows, quick):
+    by = _by_series(rows)
+    k1 = {r["x"]: r["value"] for r in by.get("K1", [])}
+    k2 = {r["x"]: r["value"] for r in by.get("K2", [])}
+    k3 = {r["x"]: r["value"] for r in by.get("K3", [])}
+    out = [("4.4 modes: at phi = 0 the crack is in pure mode 1 (|K2|, |K3| < 1 % of K1)",
+            abs(k2[0.0]) < 0.01 * k1[0.0] and abs(k3[0.0]) < 0.01 * k1[0.0]),
+           ("4.4 modes: K1 falls as the crack turns toward the bending stress (cos^2-like)",
+            all(b < a for a, b in zip([k1[x] for x in sorted(k1)], [k1[x] for x in sorted(k1)][1:])))]
+    if 45.0 in k2:
+        out.append(("4.4 modes: the inclined crack has a twisting mode (|K2| > 10 % of K1 at 45 deg)",
+                    abs(k2[45.0]) > 0.1 * k1[45.0]))
+    return out
+
+
 # ------------------------------------------------------------------ registry
 def _sp(quick_dx, full_dx):
     return lambda quick, p: quick_dx if quick else full_dx
@@ -312,12 +407,35 @@ CASES = {c.name: c for c in [
                "a = W/2 - c the edge-crack length in F1 = K1 / (M sqrt(a))."),
     Case("4.4-F1", "4.4", "Inclined centre crack under bending, F1 against h/a at phi = 0 (Fig. 14)",
          scenes.inclined_crack_bending, _pts_44f, _sp(0.1, 0.04), "F1", _f1_moment_halfcrack, "h/a",
-         checks=_checks_44f, figure_style="Fig. 14", domains=((2, 4), (3, 5), (4, 6), (4, 8), (4, 10)),
-         notes="Sih [35] and Joseph & Erdogan [36] curves of Fig. 14: " + NO_REFERENCE + "."),
+         reference=_ref_44, checks=_checks_44f, figure_style="Fig. 14", band=0.05,
+         band_reason="measured above the FE of the same plate by +0.5 ... +2.6 % at dx = 0.04 (the largest at h/a = 0.1; "
+                     "the full run also checks 3 %) and +2.9 ... +4.7 % at the quick 0.1; first-order convergence to it "
+                     "(h/a = 1: +1.5 % at 0.04, +0.5 % at 0.02, +0.1 % at 0.01)",
+         notes="Reference: the same finite plate by an independent Mindlin FE, computed for this project (h/a = 0.1, 0.5, "
+               "1, 2, 4; verification/references/reissner_finite_plate_fe.csv). The seed's Sih [35] curve is the "
+               "infinite Reissner plate (reissner_through_crack_bending.csv, computed): the 10 x 10 plate differs "
+               "from it by -1.6 % (nu = 0.3) and +0.75 % (nu = 0) at h/a = 1 (docs/validation.md)."),
+    Case("4.4-conv", "4.4", "Inclined centre crack under bending, convergence of F1 with the spacing (h/a = 0.5, 1)",
+         scenes.inclined_crack_bending, _pts_44c, lambda quick, p: p.x, "F1", _f1_moment_halfcrack,
+         "spacing dx (mm)", reference=_ref_44, checks=_checks_44c, figure_style="Fig. 14",
+         notes="Reference: the FE of the same finite plate (computed). --spacing does not apply."),
     Case("4.4-J", "4.4", "Inclined centre crack under bending, J against the crack angle at h/a = 2 (Fig. 15)",
          scenes.inclined_crack_bending, _pts_44j, _sp(0.1, 0.04), "J", _j_total, "crack angle phi (deg)",
-         checks=_checks_44j, figure_style="Fig. 15", domains=((2, 4), (3, 5), (4, 6), (4, 8), (4, 10)),
+         checks=_checks_44j, figure_style="Fig. 15",
          notes="Reference J from K1, K2, K3 of Refs. [17], [35] (Fig. 15): " + NO_REFERENCE + "."),
+    Case("tension-inclined", "in-plane", "Inclined centre crack in tension: K_I, K_II / (s sqrt(pi a)) (mixed mode)",
+         scenes.inclined_tension_crack, _pts_ti, _sp(0.025, 0.0125), "F", _f_mixed, "crack angle b (deg)",
+         reference=_ref_ti, band=0.03,
+         band_reason="measured +0.8 ... +2.7 % at a = 20 spacings in a plate 24 a wide (the largest: K_I at 75 deg, "
+                     "where K_I is small); the issue's band",
+         figure_style="(closed form)", domains=((4, 8), (4, 10)),
+         notes="Free plate 6 x 6, a = 0.25, interaction integrals (docs/fracture.md, mixed mode); the quick run "
+               "(a = 10 spacings) is checked against the same band."),
+    Case("4.4-modes", "4.4", "Inclined centre crack under bending: K1, K2, K3 / (M sqrt(a)) against the angle (h/a = 2)",
+         scenes.inclined_crack_bending, _pts_44m, _sp(0.1, 0.04), "F", _f_plate_modes, "crack angle phi (deg)",
+         checks=_checks_44m, figure_style="Fig. 15",
+         notes="K1, K2, K3 of Refs. [17], [35] (Fig. 15): " + NO_REFERENCE + "; the plate factors are scaled to the "
+               "EDI's J (plate_scale, docs/fracture.md)."),
     Case("tension-centre", "in-plane", "Centre crack in tension, K_I / (s sqrt(pi a))", scenes.tension_crack,
          _pts_tc, _sp(0.05, 0.0125), "F_I", _fi_centre, "2a/W", reference=_ref_tc, band=0.06,
          band_reason="measured 2-3% above the formula at dx = 0.05; the plate is L/W = 2, not an infinitely "
@@ -342,14 +460,18 @@ def run_case(case: Case, *, quick: bool, out_dir: str, say=print, spacing: float
     rows = []
     t_case = time.perf_counter()
     pts = case.points(quick)
+    solved = {}          # scene text -> result: the series of a mixed-mode case share their solves
     with open(path, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=FIELDS)
         w.writeheader()
         for i, p in enumerate(pts, 1):
-            dx = case.spacing(quick, p) if (spacing is None or case.name == "4.1-conv") else spacing
+            dx = case.spacing(quick, p) if (spacing is None or case.name.endswith("-conv")) else spacing
             t0 = time.perf_counter()
-            scene = load_scene_text(case.builder(spacing=dx, domains=case.domains, **p.params))
-            res = run(scene)
+            text = case.builder(spacing=dx, domains=case.domains, **p.params)
+            scene = load_scene_text(text)
+            if text not in solved:
+                solved[text] = run(scene)
+            res = solved[text]
             val = case.value(p, res.fracture, scene)
             ref = case.reference(p) if case.reference else None
             row = dict(case=case.name, series=p.series, x=p.x, quantity=case.quantity, value=val,
@@ -406,13 +528,13 @@ def figure(summary: dict, path: str) -> str:
     case, rows = summary["case"], summary["rows"]
     fig, ax = plt.subplots(figsize=(5.0, 3.8))
     markers = "os^dv<>"
-    if case.name == "4.1-conv":  # Fig. 7: error of K1 against the spacing
+    if case.name.endswith("-conv"):  # Fig. 7 style: the error against the spacing
         for k, (s, rs) in enumerate(_by_series(rows).items()):
             ax.loglog([r["x"] for r in rs], [100 * abs(r["rel_err"]) for r in rs], "-" + markers[k % 7],
                       label=f"PD (this code), {s}")
         ax.set_xlabel(case.xlabel)
-        ax.set_ylabel("|K1 error| vs Sosa & Eischen (%)")
-        ax.set_title(f"4.1: convergence of K1 (W/2h = 2)", fontsize=8)
+        ax.set_ylabel("|K1 error| vs Sosa & Eischen (%)" if case.section == "4.1" else "|F1 error| vs FE of the same plate (%)")
+        ax.set_title(f"{case.section}: {case.title}", fontsize=8)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
         fig.tight_layout()
@@ -428,11 +550,17 @@ def figure(summary: dict, path: str) -> str:
             ax.plot(*zip(*rr), markers[k % 7], mfc="none", color="k", ms=8,
                     label=(f"Sosa & Eischen [12] via seed Table 1, {s}" if case.name.startswith("4.1")
                            else "handbook formula (Tada, Paris & Irwin)" if case.section == "in-plane"
+                           else f"FE of the same plate (computed), {s}" if case.section == "4.4"
                            else f"reference, {s}"))
     ax.set_xlabel(case.xlabel)
-    ax.set_ylabel({"F1": "$F_1$", "F_I": "$K_I / (s\\sqrt{\\pi a})$", "J": "J (N/mm)"}[case.quantity])
-    if case.name in ("4.4-F1", "4.1-conv"):
+    ax.set_ylabel({"F1": "$F_1$", "F_I": "$K_I / (s\\sqrt{\\pi a})$", "J": "J (N/mm)",
+                   "F": "K / (load $\\sqrt{a}$), $\\sqrt{\\pi a}$ in plane"}[case.quantity])
+    if case.name == "4.4-F1":
         ax.set_xscale("log")
+        for nu, style in ((0.3, "--"), (0.0, ":")):
+            tab = sorted(_ref_table(INFINITE_PLATE, nu).items())
+            ax.plot([t[0] for t in tab], [t[1] for t in tab], style, color="0.4", lw=1,
+                    label=f"infinite Reissner plate (computed), nu = {nu:g}")
     dxs = sorted({r["spacing"] for r in rows})
     import re
 

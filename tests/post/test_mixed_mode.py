@@ -1,0 +1,145 @@
+"""Mixed-mode fracture parameters (pd_implicit.post.fracture.interaction, pd_implicit.post.auxiliary).
+
+Expected values:
+* the auxiliary fields: Williams' plane-stress crack-tip fields as printed in Anderson, Fracture Mechanics
+  (3rd ed.), Table 2.1/2.2 (displacements written out independently here and differentiated by central
+  differences), plane-stress Hooke's law, traction-free crack faces;
+* an inclined centre crack (angle b to x) in a plate much larger than the crack under uniaxial tension s
+  along y (infinite plate): K_I = s sqrt(pi a) cos^2 b, K_II = s sqrt(pi a) sin b cos b (Tada, Paris &
+  Irwin, The Stress Analysis of Cracks Handbook, 3rd ed., p. 5.1 with the load resolved on the crack);
+  the maximum-hoop-stress kink angle (Erdogan & Sih 1963) from those factors;
+* the energy identities J_membrane = h (K_I^2 + K_II^2) / E and the seed's Eq. (41).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pd_implicit.gallery import central_crack, inclined_tension_crack
+from pd_implicit.pipeline import run
+from pd_implicit.post import auxiliary as aux
+from pd_implicit.post.fracture import kink_angle_deg, plate_energy
+from pd_implicit.scene import load_scene_text
+
+E, NU = 1.0e3, 0.3
+
+
+def _williams_u(x, mode):
+    """Anderson's Table 2.2 (plane stress, kappa = (3 - nu)/(1 + nu), unit K), written out again."""
+    r, th = np.hypot(x[:, 0], x[:, 1]), np.arctan2(x[:, 1], x[:, 0])
+    mu, kap = E / (2 * (1 + NU)), (3 - NU) / (1 + NU)
+    f = np.sqrt(r / (2 * math.pi)) / (2 * mu)
+    if mode == "I":
+        return np.column_stack([f * np.cos(th / 2) * (kap - 1 + 2 * np.sin(th / 2) ** 2),
+                                f * np.sin(th / 2) * (kap + 1 - 2 * np.cos(th / 2) ** 2)])
+    return np.column_stack([f * np.sin(th / 2) * (kap + 1 + 2 * np.cos(th / 2) ** 2),
+                            -f * np.cos(th / 2) * (kap - 1 - 2 * np.sin(th / 2) ** 2)])
+
+
+@pytest.mark.parametrize("mode", ["I", "II"])
+def test_williams_fields_are_consistent(mode):
+    rng = np.random.default_rng(5)
+    r = rng.uniform(0.2, 2.0, 200)
+    th = rng.uniform(-3.0, 3.0, 200)
+    x = np.column_stack([r * np.cos(th), r * np.sin(th)])
+    sig, du1, eps = aux.williams(x, mode, E, NU)
+    d = 1e-6
+    ex, ey = np.array([d, 0.0]), np.array([0.0, d])
+    gx = (_williams_u(x + ex, mode) - _williams_u(x - ex, mode)) / (2 * d)     # u_i,1
+    gy = (_williams_u(x + ey, mode) - _williams_u(x - ey, mode)) / (2 * d)     # u_i,2
+    np.testing.assert_allclose(du1, gx, rtol=1e-6, atol=1e-9 * np.abs(gx).max())
+    # the strain the module returns is the symmetric gradient of the displacement (compatibility with
+    # the stress through Hooke's law)
+    np.testing.assert_allclose(eps[:, 0, 0], gx[:, 0], rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(eps[:, 1, 1], gy[:, 1], rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(eps[:, 0, 1], 0.5 * (gy[:, 0] + gx[:, 1]), rtol=1e-6, atol=1e-9)
+    # traction-free faces: sigma_22 = sigma_12 = 0 at theta = +-pi
+    faces = np.array([[-1.0, 1e-14], [-1.0, -1e-14]])
+    s_f, _, _ = aux.williams(faces, mode, E, NU)
+    assert np.abs(s_f[:, 1, :]).max() < 1e-6
+
+
+def test_transverse_shear_field():
+    # anti-plane analogue: Q = mu_s grad w (w = 2 K/mu_s sqrt(r/2 pi) sin(theta/2), K = sqrt(pi)), Q_2 on the
+    # line ahead of the tip is K3 / sqrt(2 r) with K3 = 1, and the faces carry no shear force (Q_2 = 0)
+    h, ks = 0.2, 5.0 / 6.0
+    mu_s = ks * E / (2 * (1 + NU)) * h
+    x = np.array([[0.5, 0.0], [-0.3, 1e-14], [0.2, 0.4]])
+    Q, dw1, gam = aux.transverse_shear(x, E, NU, h, ks)
+    assert Q[0, 1] == pytest.approx(1.0 / math.sqrt(2 * 0.5), rel=1e-12)
+    assert abs(Q[1, 1]) < 1e-6
+    np.testing.assert_allclose(gam * mu_s, Q, rtol=1e-12)
+    np.testing.assert_allclose(dw1 * mu_s, Q[:, 0], rtol=1e-12)
+
+
+def test_kink_angle_and_plate_energy():
+    # Erdogan & Sih: pure mode I grows straight; pure mode II at -70.53 deg (2 atan(-1/sqrt(2)))
+    assert kink_angle_deg(1.0, 0.0) == 0.0
+    assert kink_angle_deg(0.0, 1.0) == pytest.approx(math.degrees(2 * math.atan(-1 / math.sqrt(2))), abs=1e-12)
+    assert kink_angle_deg(1.0, 1.0) == pytest.approx(math.degrees(2 * math.atan(-0.5)), abs=1e-12)
+    assert kink_angle_deg(1.0, -1.0) == pytest.approx(-kink_angle_deg(1.0, 1.0), abs=1e-12)
+    h, ks = 0.5, 5.0 / 6.0
+    G = E / (2 * (1 + NU))
+    assert plate_energy(2.0, 1.0, 3.0, E=E, nu=NU, h=h, k_s=ks) == pytest.approx(
+        12 * math.pi * 5.0 / (E * h**3) + math.pi * 9.0 / (2 * ks * G * h), rel=1e-15)
+
+
+def _inclined_tension(b_deg, **kw):
+    return inclined_tension_crack(spacing=kw.pop("dx", 0.0125), angle_deg=b_deg, E=E, nu=NU,
+                                  domains=[(4, 8), (4, 10)], **kw)
+
+
+@pytest.mark.parametrize("b", [15.0, 30.0, 45.0, 60.0, 75.0])
+def test_inclined_crack_in_tension_against_the_closed_form(b):
+    # a = 20 spacings, plate 24 a wide (the gallery's default), against the infinite-plate closed form.
+    # Measured: K_I +0.8 ... +2.7 %, K_II +1.6 ... +2.2 % (b = 30, 45, 75), the discretization and the finite
+    # plate (16 a wide: K_I +2.0 ... +3.7 %, K_II +2.9 ... +3.1 %; the band is the issue's 3 %).  Both tips:
+    # by the half-turn symmetry of the scene they have the same factors (K_I and K_II equal, not opposite).
+    res = run(load_scene_text(_inclined_tension(b)))
+    k0 = math.sqrt(math.pi * 0.25)
+    KI, KII = k0 * math.cos(math.radians(b)) ** 2, k0 * math.sin(math.radians(b)) * math.cos(math.radians(b))
+    h = 0.1
+    for tip in res.fracture:
+        assert tip["K_I_mean"] == pytest.approx(KI, rel=0.03)
+        assert tip["K_II_mean"] == pytest.approx(KII, rel=0.03)
+        assert abs(tip["kink_angle_deg"] - kink_angle_deg(KI, KII)) < 2.0
+        # the energy identity holds domain by domain within 1 % (J from the EDI, K from the interaction)
+        for j, ki, kii in zip(tip["J_membrane"], tip["K_I"], tip["K_II"]):
+            assert h * (ki**2 + kii**2) / E == pytest.approx(j, rel=0.01)
+        assert all(k == 0.0 for k in tip["K1"] + tip["K2"] + tip["K3"])
+    a, c = res.fracture
+    assert a["K_I_mean"] == pytest.approx(c["K_I_mean"], rel=0.01)
+    assert a["K_II_mean"] == pytest.approx(c["K_II_mean"], rel=0.01)
+
+
+def test_rotating_the_scene_leaves_every_factor_unchanged():
+    # the square grid maps onto itself under a quarter turn: the same discrete problem, the same factors
+    a = run(load_scene_text(_inclined_tension(30.0, width=1.0, half_crack=0.2, dx=0.025)))
+    b = run(load_scene_text(_inclined_tension(30.0, width=1.0, half_crack=0.2, dx=0.025, rotate=True)))
+    for ta, tb in zip(a.fracture, b.fracture):
+        assert np.allclose(tb["tip"], [-ta["tip"][1], ta["tip"][0]])
+        for key in ("K_I", "K_II", "J"):
+            np.testing.assert_allclose(tb[key], ta[key], rtol=1e-6, atol=1e-12)
+        assert tb["kink_angle_deg"] == pytest.approx(ta["kink_angle_deg"], abs=1e-6)
+
+
+def test_pure_modes_stay_pure_and_plate_interaction_matches_J_for_thick_plates():
+    # the seed's central crack under pressure (pure mode 1, W/2h = 2): K2, K3 vanish; and with domains
+    # small against h (r_out = 10 dx = 0.125 against h = 0.5) the Reissner near-tip auxiliary field is the
+    # actual field's leading term, so the plate interaction integral gives the EDI's J without scaling
+    # (measured plate_scale 0.993-0.999 at dx = 0.025 and 0.0125)
+    res = run(load_scene_text(central_crack(spacing=0.0125, domains=[(4, 6), (4, 8), (4, 10)])))
+    for tip in res.fracture:
+        assert all(abs(k2) < 0.01 * tip["K1_mean"] and abs(k3) < 0.01 * tip["K1_mean"]
+                   for k2, k3 in zip(tip["K2"], tip["K3"]))
+        assert all(abs(c - 1.0) < 0.01 for c in tip["plate_scale"])
+        assert tip["kink_angle_deg"] == pytest.approx(0.0, abs=0.1)
+        # Eq. (41) holds (the scaling makes it exact; the scale itself is checked above)
+        for j, k1, k2, k3 in zip(tip["J_plate"], tip["K1"], tip["K2"], tip["K3"]):
+            assert plate_energy(k1, k2, k3, E=1e6, nu=0.3, h=0.5, k_s=5 / 6) == pytest.approx(j, rel=1e-9)
+    # a straight crack in tension: K_II vanishes
+    t = run(load_scene_text(_inclined_tension(0.0, width=1.0, half_crack=0.2, dx=0.025)))
+    for tip in t.fracture:
+        assert all(abs(k) < 0.01 * tip["K_I_mean"] for k in tip["K_II"])
