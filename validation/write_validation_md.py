@@ -83,24 +83,37 @@ edge crack is short (a = 0.2, 0.1 mm) and F1 = K1 / (M sqrt(a)) tends to its sho
 same rise seen in 4.2 at a/W = 0.1. Whether the paper's Fig. 12 shows this minimum we cannot say without
 its numbers; the paper's sentence is about small c, so the check was narrowed to 2c/W <= 0.5.
 """),
-    ("4.4 Flat square shell with an inclined center crack under bending load", ["4.4-F1", "4.4-J"], """
-L = W = 10 mm, 2a = 1 mm, E = 200 GPa, M = 1 on top and bottom, simply supported top and bottom,
-dx = 0.04 mm. Fig. 14 style: F1 = K1 / (M sqrt(a)) against h/a (0.1 ... 0.9 and 1 ... 9) at phi = 0,
-nu = 0.3. Fig. 15 style: J (plate + membrane, per unit crack-front length) against the crack angle
-phi = 0 ... 90 degrees at h/a = 2 for nu = 0 and 0.3. **No published numbers at hand: trend only**
-(Sih [35], Joseph & Erdogan [36], Refs. [17]/[35] are only plotted). Checks: F1 rises with h/a (the
-paper: thick-plate values agree between the methods, thin ones scatter); J falls from phi = 0 to 90
-degrees and does not rise by more than 5 % between neighbouring angles (the opening load on the crack
-falls as the crack turns towards the bending direction). One exact value: with nu = 0 the uncracked field
-(M_yy only) already leaves a crack along y (phi = 90 degrees) traction-free, so J(90) = 0; the check allows
-1 % of J(0) for discretisation and domain error. At h/a = 0.1 the plate is h = 0.05 mm against
-dx = 0.04 mm (h/dx = 1.25), the thinnest case of the suite. Rerun on 2026-12-14 after the shear force of
-the EDI was changed to the bonds' own shear strains (docs/fracture.md, step 2): F1 at h/a = 0.1 / 0.2 / 0.3
-went from 0.568 / 0.658 / 0.678 (point-wise grad w + phi) to 0.660 / 0.672 / 0.683; from h/a = 1 up the
-values agree to 0.02 %. The other cases have h/dx >= 12 and were not rerun (there the two measures
-differ by under 0.3 %, docs/stability.md).
+    ("4.4 Flat square shell with an inclined center crack under bending load", ["4.4-F1", "4.4-conv", "4.4-J", "4.4-modes"], """
+L = W = 10 mm, 2a = 1 mm, E = 200 GPa, M = 1 on top and bottom, simply supported top and bottom (free sides),
+dx = 0.04 mm. Fig. 14 style (4.4-F1): F1 = K1 / (M sqrt(a)) against h/a = 0.05 ... 10 at phi = 0, nu = 0.3 (and
+nu = 0 at the referenced h/a), the scene's default domains. **Reference: computed, not published** -- the
+seed's "Sih [35]" curve is the infinite Reissner plate (`reissner_through_crack_bending.csv`, computed for this
+project, plotted dashed), and the 10 x 10 plate with its supports is *not* close to infinite at nu = 0.3: an
+independent Mindlin FE of the same plate (`validation/mindlin_fe.py`, MITC4; `reissner_finite_plate_fe.csv`,
+computed) puts it -1.6 % below the infinite plate at nu = 0.3 and +0.75 % above at nu = 0 (h/a = 1), because
+the supports stop the anticlastic curvature (M_yy = 0.977 M at the crack, nu = 0.3) and the crack interacts
+with the free edges. The suite compares with the FE of the same plate (h/a = 0.1, 0.5, 1, 2, 4) and checks
+that the PD lies on the FE's side of the infinite plate; the evidence is in docs/fracture.md ("Section 4.4:
+the finite plate, not the model"). This explains the "2 % gap that refinement does not close" of issue 19:
+the PD converges to the finite plate (h/a = 1: +1.5 / +0.5 / +0.1 % at dx = 0.04 / 0.02 / 0.01), and the near
+agreement with the infinite plate at dx = 0.04 was the discretization error cancelling the finite-plate
+effect. 4.4-conv: the convergence rows (dx = 0.08, 0.04, 0.02 at h/a = 0.5 and 1, both nu) against the FE.
+Fig. 15 style (4.4-J): J (plate + membrane, per unit crack-front length) against the crack angle
+phi = 0 ... 90 degrees at h/a = 2 for nu = 0 and 0.3; **no published numbers at hand: trend only**. Checks:
+J falls from phi = 0 to 90 degrees and does not rise by more than 5 % between neighbouring angles. One exact
+value: with nu = 0 the uncracked field (M_yy only) already leaves a crack along y (phi = 90 degrees)
+traction-free, so J(90) = 0; the check allows 1 % of J(0). 4.4-J keeps the small domains 2-4 and 3-5 dx
+beside the default ones (its table predates issue 19; at dx = 0.04 all are valid). 4.4-modes: the separated
+plate factors K1, K2, K3 / (M sqrt(a)) against the angle (h/a = 2, nu = 0.3) by interaction integrals
+(docs/fracture.md, "Mixed mode"; the plate factors scaled to the EDI's J); **no published numbers at hand:
+trend only** -- pure mode 1 at phi = 0, K1 falling with the angle, a twisting mode at 45 degrees.
 """),
-    ("In-plane mode I: centre and edge crack in tension", ["tension-centre", "tension-edge"], """
+    ("In-plane cracks in tension: mode I (centre, edge) and mixed mode (inclined)", ["tension-centre", "tension-edge", "tension-inclined"], """
+tension-inclined: a centre crack 2a = 0.5 at b = 15 ... 75 degrees in a free 6 x 6 plate (24 a) pulled along
+y, K_I and K_II by the membrane interaction integrals (docs/fracture.md, "Mixed mode"), against the
+infinite-plate closed form K_I = s sqrt(pi a) cos^2 b, K_II = s sqrt(pi a) sin b cos b (the load resolved on
+the crack; Tada, Paris & Irwin); a = 20 spacings.
+
 A free plate W = 2, L = 4 (L/W = 2), h = 0.1, E = 1e6, nu = 0.3, pulled by a uniform stress s = 1 on its
 top and bottom edges (self-equilibrated; the rigid modes are removed), K_I from the membrane J
 (K_I = sqrt(E J_membrane / h), plane stress). References (closed form, Tada, Paris & Irwin, *The Stress
@@ -128,7 +141,8 @@ bounds), 2026-12-13:
 | 4.1 | 0.00625 (the paper's) | 27 | 362 s (76,800 DOFs each, quarter plate) |
 | 4.2 | 0.008 (the paper's) | 18 | 204 s |
 | 4.3 | 0.008 (the paper's) | 18 | 202 s |
-| 4.4-F1 | 0.04 (the paper's) | 18 | 96 s |
+| 4.4-F1 | 0.04 (the paper's) | 25 | 148 s (2026-12-16, with other jobs running) |
+| 4.4-conv | 0.08, 0.04, 0.02 | 12 | 119 s (2026-12-16) |
 | 4.4-J | 0.04 (the paper's) | 14 | 438 s (the inclined cracks have no mirror symmetry: 187,500 DOFs each) |
 | tension-centre, tension-edge | 0.0125 | 7 + 6 | 112 s + 77 s (102,400 DOFs each: free plates are not symmetry-reduced) |
 

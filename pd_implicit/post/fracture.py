@@ -24,9 +24,14 @@ seed's Eq. 38 leaves it out (``pressure_term=False`` reproduces that).  Gradient
 ``domains_valid`` (an addition to the interface's keys) flags the domains whose disc of radius r_out stays
 inside the plate and holds no other crack end; the others are computed all the same but mean little.
 
-Intensity factors: ``K1 = sqrt(E h^3 J_plate / (12 pi))`` (moment intensity),
-``K_I = sqrt(E J_membrane / h)`` (plane stress, J from force resultants).  A negative J (a closing
-crack) is reported as a negative K, ``sign(J) sqrt(|J| ...)``, never as NaN.
+Intensity factors, separated by interaction integrals (:func:`interaction`, auxiliary fields of
+:mod:`pd_implicit.post.auxiliary`; docs/fracture.md, "Mixed mode"): ``K_I``, ``K_II`` (membrane, plane stress)
+as the integrals give them, so that ``J_membrane = h (K_I^2 + K_II^2) / E`` is a check; ``K1``, ``K2``, ``K3``
+(plate bending, twisting, transverse shear) scaled per domain by ``plate_scale`` so that the seed's Eq. (41)
+``J_plate = 12 pi (K1^2 + K2^2) / (E h^3) + pi K3^2 / (2 k_s G h)`` holds with the EDI's J_plate (the plate's
+auxiliary fields are the near-tip Reissner terms, exact as r/h -> 0).  In pure mode 1 this is
+``K1 = sqrt(E h^3 J_plate / (12 pi))``.  Signs come from the integrals (negative: faces pushed together); never
+NaN.  :func:`k_from_j` is the pure-mode relation ``sign(J) sqrt(factor |J|)``.
 """
 from __future__ import annotations
 

@@ -421,7 +421,7 @@ CASES = {c.name: c for c in [
          notes="Reference: the FE of the same finite plate (computed). --spacing does not apply."),
     Case("4.4-J", "4.4", "Inclined centre crack under bending, J against the crack angle at h/a = 2 (Fig. 15)",
          scenes.inclined_crack_bending, _pts_44j, _sp(0.1, 0.04), "J", _j_total, "crack angle phi (deg)",
-         checks=_checks_44j, figure_style="Fig. 15",
+         checks=_checks_44j, figure_style="Fig. 15", domains=((2, 4), (3, 5), (4, 6), (4, 8), (4, 10)),
          notes="Reference J from K1, K2, K3 of Refs. [17], [35] (Fig. 15): " + NO_REFERENCE + "."),
     Case("tension-inclined", "in-plane", "Inclined centre crack in tension: K_I, K_II / (s sqrt(pi a)) (mixed mode)",
          scenes.inclined_tension_crack, _pts_ti, _sp(0.025, 0.0125), "F", _f_mixed, "crack angle b (deg)",

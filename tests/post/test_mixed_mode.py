@@ -143,3 +143,31 @@ def test_pure_modes_stay_pure_and_plate_interaction_matches_J_for_thick_plates()
     t = run(load_scene_text(_inclined_tension(0.0, width=1.0, half_crack=0.2, dx=0.025)))
     for tip in t.fracture:
         assert all(abs(k) < 0.01 * tip["K_I_mean"] for k in tip["K_II"])
+
+
+def test_plate_modes_of_an_inclined_crack_under_bending_keep_their_symmetries():
+    # The seed's 4.4 plate (coarse, dx = 0.1) with the crack at 30 degrees: the scene is unchanged by a
+    # half-turn, so both tips have the same K1, K2 and K3 (equal, not opposite: each tip's frame turns with
+    # it); turning the whole scene by 90 degrees (supports and moments onto left and right) changes no factor
+    from pd_implicit.gallery import scene_text
+
+    def scene(rotate):
+        c, s = math.cos(math.radians(30.0)), math.sin(math.radians(30.0))
+        p0, p1 = (-0.5 * c, -0.5 * s), (0.5 * c, 0.5 * s)
+        edges = ("bottom", "top")
+        if rotate:
+            p0, p1 = (-p0[1], p0[0]), (-p1[1], p1[0])
+            edges = ("left", "right")
+        return load_scene_text(scene_text(
+            width=10.0, length=10.0, thickness=1.0, E=200e3, nu=0.3, spacing=0.1, horizon=3.015,
+            cracks=[(p0, p1)], supports=[(e, "simply_supported") for e in edges],
+            loads=[("edge_moment", e, 1.0) for e in edges], method="auto", rtol=1e-10, domains=[(4, 6), (4, 8)]))
+
+    a, b = run(scene(False)), run(scene(True))
+    t0, t1 = a.fracture
+    for key in ("K1", "K2", "K3"):
+        np.testing.assert_allclose(t0[key], t1[key], rtol=1e-6, atol=1e-12)
+    assert abs(t0["K2_mean"]) > 0.05 * t0["K1_mean"] and t0["K1_mean"] > 0
+    for ta, tb in zip(a.fracture, b.fracture):
+        for key in ("K1", "K2", "K3", "J"):
+            np.testing.assert_allclose(tb[key], ta[key], rtol=1e-6, atol=1e-12)

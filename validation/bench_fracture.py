@@ -1,0 +1,68 @@
+"""Cost of the interaction integrals against the EDI on the same result (issue 14's budget: the interaction
+integrals of all domains and tips cost at most the EDI's own time again).
+
+    python3 validation/bench_fracture.py [--spacing 0.00625] [--repeats 3]
+
+Solves the seed's central crack (2a/W = 0.3, pressure) once, then times, in one process: the kinematics
+(gradients and resultants, shared by both), the EDI alone (J of every tip and domain: ``domain_weights`` +
+``domain_j``) and the whole ``fracture_parameters`` (EDI + five interaction integrals per tip and domain).
+Prints the medians and the ratio (interaction time / EDI time).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import time
+
+from pd_implicit.gallery import central_crack
+from pd_implicit.pipeline import run
+from pd_implicit.post.fracture import crack_tips, domain_j, domain_weights, fracture_parameters
+from pd_implicit.post.gradient import shape_inverse
+from pd_implicit.post.resultants import result_kinematics
+from pd_implicit.scene import load_scene_text
+
+
+def edi_only(res):
+    sc, g = res.scene, res.grid
+    kin = res.kinematics
+    Kinv = shape_inverse(g)[0]
+    import numpy as np
+
+    finite = np.all(np.isfinite(kin.grad.reshape(g.n_real, -1)), axis=1)
+    for tip, e1 in crack_tips(g.cracks, sc.plate.width, sc.plate.length):
+        for r_in, r_out in sc.fracture.domains:
+            w = domain_weights(g.points, tip, r_in * g.dx, r_out * g.dx, q_gradient="nonlocal", grid=g, Kinv=Kinv,
+                               mask=finite)
+            domain_j(kin, g.points, g.dx**2, tip, e1, r_in * g.dx, r_out * g.dx, pressure=sc.pressure, weights=w)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--spacing", type=float, default=0.00625)
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args(argv)
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}")
+    res = run(load_scene_text(central_crack(spacing=args.spacing)), fracture=False)
+    fracture_parameters(res)                       # warm up (Numba kernels, caches)
+    t_kin, t_edi, t_all = [], [], []
+    for _ in range(args.repeats):
+        t = time.perf_counter()
+        result_kinematics(res)
+        t_kin.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        edi_only(res)
+        t_edi.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        fracture_parameters(res)
+        t_all.append(time.perf_counter() - t)
+    kin, edi, both = (statistics.median(v) for v in (t_kin, t_edi, t_all))
+    print(f"{res.grid.n_real:,} points, 2 tips x {len(res.scene.fracture.domains)} domains")
+    print(f"kinematics {kin:.3f} s; EDI alone {edi:.3f} s; EDI + interaction integrals {both:.3f} s; "
+          f"interaction integrals {both - edi:.3f} s = {(both - edi) / edi:.2f} x the EDI")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
