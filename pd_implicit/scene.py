@@ -248,7 +248,8 @@ def _point(tbl: dict, key: str, where: str) -> tuple[float, float]:
     for v in val:
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise SceneError(name, f"must be a pair of finite numbers, got {val!r}")
-        _check_magnitude(name, float(v))
+        if abs(v) > MAGNITUDE[1]:      # a coordinate may be 0 or tiny (cos 90 deg): only the upper bound
+            raise SceneError(name, f"{v!r} is beyond the accepted magnitude {MAGNITUDE[1]:g} (double precision)")
         out.append(float(v))
     return (out[0], out[1])
 

@@ -363,3 +363,11 @@ def test_values_at_the_accepted_magnitudes_solve_to_finite_numbers(tmp_path, cap
     s = json.loads(js.read_text())
     assert s["solver"]["relative_residual"] is not None
     assert all(v is not None for t in s["fracture"] for v in t["K1"] + t["J"])
+
+
+def test_a_tiny_coordinate_is_a_coordinate():
+    # cos(90 deg) * a = 3e-17: a crack end at (-3e-17, -0.5) is on the y axis, not a magnitude error (the
+    # magnitude bounds are for sizes, moduli and loads; coordinates have only the upper one)
+    text = PRESSURE_SS + CRACK.format(start="[-3.061616997868383e-17, -0.3]", end="[3.061616997868383e-17, 0.3]")
+    s = load_scene_text(text)
+    assert s.cracks[0].start == (-3.061616997868383e-17, -0.3)
