@@ -158,11 +158,19 @@ def make_result(model: DiscreteModel, sols: dict, *, timings: dict | None = None
 
 def _notes(scene: Scene, model) -> list:
     notes = []
-    if "out_of_plane" in scene.blocks and model.h_over_dx < THIN_WARNING:
+    alpha = scene.discretization.shear_stabilization
+    if "out_of_plane" in scene.blocks and model.h_over_dx < THIN_WARNING and alpha == 0.0:
         notes.append(f"thin plate: h/dx = {model.h_over_dx:.3g} < "
                      f"{THIN_WARNING:g}; below h/dx ~ 0.5 the PD Mindlin discretization is not reliable (measured "
                      "against the model's own energy release rate: EDI K1 within 0.5 % for h/dx >= 1, 1-2 % at "
-                     "0.5, 30 % to a wrong sign at 0.2-0.05; docs/stability.md): use a spacing <= h")
+                     "0.5, 30 % to a wrong sign at 0.2-0.05; docs/stability.md): use a spacing <= h or the "
+                     "default shear_stabilization")
+    elif "out_of_plane" in scene.blocks and model.h_over_dx < THIN_WARNING:
+        s = min(1.0, model.h_over_dx**2 / alpha)
+        notes.append(f"thin plate: h/dx = {model.h_over_dx:.3g} < {THIN_WARNING:g}; the shear stiffness is capped at "
+                     f"k_s G h^3 / ({alpha:g} dx^2) (x{s:.3g}), which removes shear locking (measured, docs/model.md: "
+                     "EDI K1 within 1.1 % of the model's energy release rate at h/dx = 0.4 ... 0.1, W/2h = 200); K1 "
+                     "still carries the error of the coarse spacing")
     if model.symmetry:
         notes.append(f"symmetry: solved the {sym.describe(model.symmetry)}, {model.grid.n_real} of "
                      f"{model.full.n_real} points; all results are for the whole plate")

@@ -35,6 +35,14 @@ SOLVER_METHODS = METHODS
 #: Lowest accepted Poisson ratio: measured on a free 8 x 9 plate, the corrected K stays positive
 #: semi-definite down to -0.85 and turns indefinite at -0.9 (tests/core/test_stiffness.py).
 NU_MIN = -0.8
+#: Default alpha of the capped transverse-shear stiffness ``k_s G h min(1, h^2 / (alpha dx^2))``
+#: (:func:`pd_implicit.core.constants.shear_scale`; chosen by measurement, docs/model.md, issue 16).
+SHEAR_STABILIZATION = 1.0
+#: Largest accepted alpha: beyond, the shear stiffness of a plate with h ~ dx falls below 1 % of k_s G h and
+#: the rotations decouple from w (measured alpha = 0.1 ... 16 in issue 16's study; 1 is the default)
+MAX_SHEAR_STABILIZATION = 100.0
+#: Smallest non-zero alpha: below it the cap acts only on plates thinner than 1e-3 dx
+MIN_SHEAR_STABILIZATION = 1e-6
 #: Smallest accepted relative residual tolerance.
 RTOL_MIN = 1e-13
 #: Loads that excite each DOF block.
@@ -100,6 +108,9 @@ class Discretization:
     horizon: float = 3.015
     surface_correction: bool = True
     symmetry: bool = True          # solve a half/quarter plate where the scene is mirror-symmetric
+    #: alpha of the capped shear stiffness k_s G h min(1, h^2 / (alpha dx^2)) (0: the unscaled model;
+    #: :func:`pd_implicit.core.constants.shear_scale`)
+    shear_stabilization: float = SHEAR_STABILIZATION
 
     @property
     def layer_depth(self) -> int:
@@ -191,7 +202,7 @@ class Scene:
 _SCHEMA: dict[str, tuple[str, ...]] = {
     "plate": ("width", "length", "thickness"),
     "material": ("E", "nu", "shear_correction"),
-    "discretization": ("spacing", "horizon", "surface_correction", "symmetry"),
+    "discretization": ("spacing", "horizon", "surface_correction", "symmetry", "shear_stabilization"),
     "crack": ("start", "end"),
     "support": ("edge", "kind"),
     "load": ("kind", "value", "edge"),
@@ -329,6 +340,11 @@ def _discretization(d: dict, plate: Plate) -> Discretization:
         raise SceneError("discretization.horizon", f"must lie in [1, 10] (units of spacing), got {horizon!r}")
     sc = _flag(d, "surface_correction", "discretization", True)
     sym = _flag(d, "symmetry", "discretization", True)
+    alpha = _number(d, "shear_stabilization", "discretization", default=SHEAR_STABILIZATION, dimensional=False)
+    if not (alpha == 0.0 or MIN_SHEAR_STABILIZATION <= alpha <= MAX_SHEAR_STABILIZATION):
+        raise SceneError("discretization.shear_stabilization",
+                         f"must be 0 (the unscaled shear term) or lie in [{MIN_SHEAR_STABILIZATION:g}, "
+                         f"{MAX_SHEAR_STABILIZATION:g}], got {alpha!r}")
     cells = {}
     for name, extent in (("width", plate.width), ("length", plate.length)):
         n = extent / dx
@@ -343,7 +359,8 @@ def _discretization(d: dict, plate: Plate) -> Discretization:
     if cells["width"] * cells["length"] > MAX_POINTS:
         raise SceneError("discretization.spacing", f"{cells['width']:,} x {cells['length']:,} points exceed "
                                                    f"{MAX_POINTS:,} (no machine holds that system)")
-    disc = Discretization(spacing=dx, horizon=horizon, surface_correction=sc, symmetry=sym)
+    disc = Discretization(spacing=dx, horizon=horizon, surface_correction=sc, symmetry=sym,
+                          shear_stabilization=alpha)
     min_cells = disc.layer_depth
     for name, n in cells.items():
         if n < max(min_cells, 1):

@@ -30,8 +30,10 @@ S = 1.0                   # edge traction (normal stress)
 DIRECT_MAX_DOFS = 5000    # SciPy's SuperLU is slow above this (project brief); use AMG there
 
 
-def scene_text(*, width, length, thickness, nu, spacing, supports, loads, horizon=None) -> str:
+def scene_text(*, width, length, thickness, nu, spacing, supports, loads, horizon=None, stabilization=None) -> str:
     disc = f"spacing = {spacing!r}" + (f"\nhorizon = {horizon!r}" if horizon else "")
+    if stabilization is not None:
+        disc += f"\nshear_stabilization = {stabilization!r}"
     text = f"""
 [plate]
 width = {width!r}
@@ -224,6 +226,22 @@ def test_c_navier_mindlin_square_default_horizon():
     # continuum 3) gave +0.55 %, +2.33 %, +2.64 % at W/20, /40, /80 (growing); now -2.08 %, -0.39 %.
     errs, _field = navier_case(None, (20, 40))
     assert abs(errs[-1]) < abs(errs[0]) and abs(errs[-1]) < 0.01
+
+
+@pytest.mark.parametrize("stabilization, lo, hi", [(None, 0.98, 1.02), (0.0, 0.4, 0.6)], ids=["default", "alpha=0"])
+def test_thin_square_does_not_lock(stabilization, lo, hi):
+    # issue 16: W/h = 1000 on 41 points a side (h/dx = 0.041), SS on all edges.  The unscaled shear term
+    # (alpha = 0) locks: w_max / Navier = 0.487; with the default stabilised shear stiffness
+    # k_s G h min(1, h^2 / dx^2) it is 0.9980 (measured, docs/model.md, issue 16)
+    a, h = 1.0, 1e-3
+    res = solve(width=a, length=a, thickness=h, nu=0.3, spacing=a / 41, stabilization=stabilization,
+                supports=[(e, "simply_supported") for e in ("left", "right", "bottom", "top")],
+                loads=[("pressure", None, P)])
+    pts = res.grid.points
+    k = centre_index(pts)
+    ratio = res.u[k, 2] / navier_mindlin(pts[k:k + 1, 0], pts[k:k + 1, 1], a, a, h, 0.3)[0]
+    print(f"\n  W/h = 1000, 41 points a side, shear_stabilization = {stabilization}: w_max / Navier = {ratio:.4f}")
+    assert lo < ratio < hi
 
 
 def test_raw_family_is_anisotropic_and_corrected_family_is_not():

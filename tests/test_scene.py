@@ -40,6 +40,8 @@ BAD_SCENES = [
     ("spacing-negative", sub(PRESSURE_SS, "spacing = 0.2", "spacing = -0.2"), "discretization.spacing"),
     ("shear-correction-zero", sub(PRESSURE_SS, "nu = 0.3", "nu = 0.3\nshear_correction = 0.0"),
      "material.shear_correction"),
+    ("shear-stabilization-negative", sub(PRESSURE_SS, "spacing = 0.2", "spacing = 0.2\nshear_stabilization = -1.0"),
+     "discretization.shear_stabilization"),
     # Poisson's ratio outside (-1, 0.5): both ends are excluded
     ("nu-half", sub(PRESSURE_SS, "nu = 0.3", "nu = 0.5"), "material.nu"),
     ("nu-minus-one", sub(PRESSURE_SS, "nu = 0.3", "nu = -1.0"), "material.nu"),
@@ -233,6 +235,7 @@ def test_valid_scene_values_and_defaults():
     assert s.material.shear_correction == pytest.approx(5.0 / 6.0)  # interface.md default 5/6
     assert s.discretization.horizon == 3.015                        # interface.md default
     assert s.discretization.surface_correction is True
+    assert s.discretization.shear_stabilization == 1.0              # issue 16: k_s G h min(1, h^2 / dx^2)
     assert (s.nx, s.ny) == (10, 10)                                 # 2.0 / 0.2
     assert s.support_kind("bottom") == "simply_supported" and s.support_kind("left") == "free"
     assert s.blocks == ("out_of_plane",)
@@ -308,6 +311,7 @@ FUZZ_FIELDS = [
     ("discretization.spacing", "discretization.spacing"), ("discretization.horizon", "discretization.horizon"),
     ("discretization.surface_correction", "discretization.surface_correction"),
     ("discretization.symmetry", "discretization.symmetry"),
+    ("discretization.shear_stabilization", "discretization.shear_stabilization"),
     ("load.0.value", "load"), ("load.0.kind", "load[0].kind"), ("support.0.edge", "support"),
     ("solver.rtol", "solver.rtol"), ("solver.max_iterations", "solver.max_iterations"),
     ("solver.method", "solver.method"), ("solver.direct_backend", "solver.direct_backend"),

@@ -143,10 +143,12 @@ bounds), 2026-12-13:
 | 4.3 | 0.008 (the paper's) | 18 | 202 s |
 | 4.4-F1 | 0.04 (the paper's) | 25 | 148 s (2026-12-16, with other jobs running) |
 | 4.4-conv | 0.08, 0.04, 0.02 | 12 | 119 s (2026-12-16) |
+| 4.4-modes | 0.04 | 7 (3 series each) | 69 s (2026-12-16) |
+| tension-inclined | 0.0125 (a = 20 spacings) | 5 (2 series each) | 326 s (2026-12-16; 460,800 DOFs each, a free plate) |
 | 4.4-J | 0.04 (the paper's) | 14 | 438 s (the inclined cracks have no mirror symmetry: 187,500 DOFs each) |
 | tension-centre, tension-edge | 0.0125 | 7 + 6 | 112 s + 77 s (102,400 DOFs each: free plates are not symmetry-reduced) |
 
-The whole full suite (`pd-implicit validate`) is therefore about 25 min here; `pd-implicit validate --quick`
+The whole full suite (`pd-implicit validate`) is therefore about 35 min here; `pd-implicit validate --quick`
 about 15 s. The per-solve times are in each table (column s: solve plus fracture post-processing).
 """
 
@@ -163,7 +165,8 @@ def summary() -> str:
         errs = [abs(r["rel_err"]) for r in rows if r["rel_err"] == r["rel_err"]]
         chk = suite.evaluate(case, rows, False)
         ref = ("Sosa & Eischen via seed Table 1" if name.startswith("4.1") else
-               "Tada, Paris & Irwin (closed form)" if name.startswith("tension") else suite.NO_REFERENCE)
+               "Tada, Paris & Irwin (closed form)" if name.startswith("tension") else
+               "Mindlin FE of the same plate (computed)" if name in ("4.4-F1", "4.4-conv") else suite.NO_REFERENCE)
         dx = ", ".join(sorted({f"{r['spacing']:g}" for r in rows}, key=float))
         lines.append(f"| {name} (dx = {dx}) | {case.section} {case.figure_style} | {ref} | "
                      f"{f'{max(errs):.2%} ({len(errs)} points)' if errs else '-'} | "
@@ -171,7 +174,10 @@ def summary() -> str:
     lines.append("\nFor comparison, the seed's own PD values in Table 1 are up to 2.2 % off Sosa & Eischen "
                  "(0.467 ... 0.570 against 0.457 ... 0.566, their Table 1); the 4.1-conv maximum is at the coarsest "
                  "spacing (0.05 mm). At the paper's dx = 0.00625 our 4.1 errors are 0.2-1.2 %: the paper "
-                 "reports below 1 % there; 2a/W = 0.2 (1.16 %) is just above it.\n")
+                 "reports below 1 % there; 2a/W = 0.2 (1.16 %) is just above it. The 4.4-conv maximum (3.9 %) is at "
+                 "dx = 0.08; at 0.02 it is 0.5-0.9 %. 4.4: the F1 of the finite plate converges to its Mindlin FE; "
+                 "the seed's infinite-plate curve differs from that plate by -1.6 % / +0.75 % (nu = 0.3 / 0) at "
+                 "h/a = 1 (section 4.4 below, docs/fracture.md).\n")
     return "".join(lines)
 
 

@@ -9,12 +9,39 @@ Every energy density W is per unit area at a point; volumes carry the thickness 
 | d    | 2 / (pi h delta^2)  (both blocks) |
 | a_b  | E h^3 (3 nu - 1) / (48 (1 - nu^2)) |
 | b_b  | E h^2 / (4 pi delta^3 (1 + nu)) |
-| C_s  | 3 k_s E / (pi delta^3 (1 + nu)) |
+| C_s  | 3 k_s E / (pi delta^3 (1 + nu)) x shear_scale(h, dx, alpha) |
+
+Stabilised transverse shear (issue 16): the shear term's stiffness is ``k_s G h s`` with the factor
+``s = min(1, h^2 / (alpha dx^2))`` (:func:`shear_scale`): for plates thinner than ``sqrt(alpha) dx`` the shear
+stiffness is capped at ``k_s G h^3 / (alpha dx^2)``, the thin-plate limit of the stabilised Reissner-Mindlin
+elements' ``k_s G h^3 / (h^2 + alpha dx^2)``; at ``h >= sqrt(alpha) dx`` the model is the unscaled one, bit for
+bit (every thick-plate result, Table 1 included, is unchanged).  The energy stays the stated quadratic form
+(only C_s is scaled; K is its exact Hessian), and it removes the locking of the bond shear strains, whose
+spurious part (of order ``xi^2 w_,xxx``, different for every bond length) the unscaled stiffness weighs by
+``(dx/h)^2`` against the bending energy.  The post-processing uses the same scaled stiffness
+(``Q = k_s s G h gamma``), so the EDI stays the energy release rate of this energy.  ``alpha = 0`` is the
+unscaled model.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
+
+def shear_scale(h: float, spacing: float, alpha: float) -> float:
+    """``min(1, h^2 / (alpha dx^2))``: the factor on the transverse-shear stiffness ``k_s G h`` (and on C_s);
+    1 for ``alpha = 0`` (the unscaled model) and wherever ``h >= sqrt(alpha) dx``."""
+    cap = alpha * spacing * spacing
+    if not cap > h * h:          # alpha = 0, or a plate at least sqrt(alpha) dx thick
+        return 1.0
+    return h * h / cap
+
+
+def effective_shear_correction(scene) -> float:
+    """``k_s`` times :func:`shear_scale` of a scene: the shear correction the energy actually carries."""
+    disc = scene.discretization
+    return scene.material.shear_correction * shear_scale(scene.plate.thickness, disc.spacing,
+                                                         disc.shear_stabilization)
 
 
 @dataclass(frozen=True)
@@ -39,9 +66,11 @@ class PDConstants:
 
     @classmethod
     def of_scene(cls, scene) -> "PDConstants":
-        """The constants of a scene's material, thickness and horizon (delta = horizon x spacing)."""
+        """The constants of a scene's material, thickness and horizon (delta = horizon x spacing), with the
+        stabilised shear stiffness (k_s replaced by :func:`effective_shear_correction`)."""
         mat, disc = scene.material, scene.discretization
-        return cls.of(mat.E, mat.nu, scene.plate.thickness, disc.horizon * disc.spacing, mat.shear_correction)
+        return cls.of(mat.E, mat.nu, scene.plate.thickness, disc.horizon * disc.spacing,
+                      effective_shear_correction(scene))
 
     def block(self, name: str) -> tuple[float, float, float, float]:
         """(a, b, d, C_s) of a DOF block; C_s = 0 in plane."""

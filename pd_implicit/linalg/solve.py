@@ -37,8 +37,11 @@ AUTO_DIRECT_MAX_DOFS = {"superlu": 3_000, "pardiso": 3_000}
 #: the pd-sa engine AMG was faster than PARDISO on every thin system measured up to 19,200 DOFs (4,800 DOFs,
 #: h/dx = 0.5 ... 0.05: 1.7-5.3x; 19,200: h/dx = 0.5 whole plate 2.0x, quarter plates at 0.5 / 0.2 2.4x /
 #: 1.3x) except the quarter plates at h/dx 0.1 and 0.05 (1.2x / 1.4x slower), and slower at 76,800 DOFs,
-#: h/dx = 0.5 (8.2 s against 6.3 s; docs/stability.md, docs/performance.md); 40,000 lies between.
-AUTO_THIN_DIRECT_MIN_DOFS = 40_000
+#: h/dx = 0.5 (8.2 s against 6.3 s; docs/stability.md, docs/performance.md); 40,000 lies between.  Only for
+#: PARDISO: with SciPy's SuperLU (the default install) the seed's plate at h = 0.005 mm, dx = 0.00625 mm
+#: (quarter, 76,800 DOFs) ran for more than 10 minutes where pd-sa takes seconds (issue 16), so a thin block
+#: never goes to SuperLU by size (None).
+AUTO_THIN_DIRECT_MIN_DOFS = {"pardiso": 40_000, "superlu": None}
 #: iterative methods solve a pinned system to rtol / PIN_RTOL_FACTOR: the pins carry a reaction of the
 #: order of the pinned system's residual in its softest (rigid-like) modes, the ones an iterative method
 #: resolves last (measured 6.4x rtol for ADR on a free plate); the whole system's residual is checked after.
@@ -50,15 +53,17 @@ def choose_method(system: LinearSystem, options: SolveOptions = SolveOptions()) 
     ``thin``, the direct backend that is installed and whether its factorization fits in memory.
 
     Direct up to :data:`AUTO_DIRECT_MAX_DOFS` of the backend; direct also for a thin system (h/dx < 1, where
-    AMG needs 3-20x more iterations than at h/dx = 8) above :data:`AUTO_THIN_DIRECT_MIN_DOFS`; otherwise AMG."""
+    AMG needs 3-20x more iterations than at h/dx = 8) above :data:`AUTO_THIN_DIRECT_MIN_DOFS` of the backend
+    that is installed (PARDISO only); otherwise AMG."""
     backend = resolve_direct_backend(options.direct_backend)
     n = system.K.shape[0]
     ok = fits(system.K, backend)
     if ok and n <= AUTO_DIRECT_MAX_DOFS[backend]:
         return "direct", None
-    if ok and system.thin and n > AUTO_THIN_DIRECT_MIN_DOFS:
-        return "direct", (f"auto: thin plate (h/dx < 1) with more than {AUTO_THIN_DIRECT_MIN_DOFS:,} DOFs: "
-                          "direct solver chosen")
+    thin_min = AUTO_THIN_DIRECT_MIN_DOFS[backend]
+    if ok and system.thin and thin_min is not None and n > thin_min:
+        return "direct", (f"auto: thin plate (h/dx < 1) with more than {thin_min:,} DOFs: "
+                          f"direct solver ({backend}) chosen")
     return "amg", None
 
 

@@ -42,6 +42,7 @@ import numpy as np
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from ..core.constants import effective_shear_correction
 from .gradient import nonlocal_gradient_of_positions, shape_inverse
 from .resultants import Kinematics
 
@@ -328,6 +329,7 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
     if kin is None:
         kin = result.kinematics
     mat = scene.material
+    k_s = effective_shear_correction(scene)    # the shear stiffness the energy carries (stabilised)
     h, dx = grid.h, grid.dx
     p = scene.pressure
     pts = grid.points
@@ -350,9 +352,9 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
                                grid=grid, Kinv=Kinv, mask=finite)
             jp, jm = domain_j(kin, pts, dx * dx, x_tip, e1, r_in * dx, r_out * dx, pressure=p,
                               pressure_term=pressure_term, weights=w)
-            k = interaction(kin, pts, dx * dx, x_tip, e1, w, E=mat.E, nu=mat.nu, h=h, k_s=mat.shear_correction,
+            k = interaction(kin, pts, dx * dx, x_tip, e1, w, E=mat.E, nu=mat.nu, h=h, k_s=k_s,
                             pressure=p if pressure_term else 0.0)
-            raw = plate_energy(k["K1"], k["K2"], k["K3"], E=mat.E, nu=mat.nu, h=h, k_s=mat.shear_correction)
+            raw = plate_energy(k["K1"], k["K2"], k["K3"], E=mat.E, nu=mat.nu, h=h, k_s=k_s)
             c = math.sqrt(jp / raw) if (raw > 0.0 and jp > 0.0) else 1.0
             scale.append(c)
             ks.append({key: (c * v if key in ("K1", "K2", "K3") else v) for key, v in k.items()})

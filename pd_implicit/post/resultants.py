@@ -5,7 +5,7 @@ Rotations for post-processing: ``phi_x = theta_y``, ``phi_y = -theta_x`` (then t
 
     kappa_ab = (phi_a,b + phi_b,a) / 2              gamma_b = reconstructed from the bonds' shear strains
     M_ab = D [(1 - nu) kappa_ab + nu kappa_gg delta_ab]
-    Q_b  = k_s G h gamma_b
+    Q_b  = k_s G h gamma_b     (k_s: the energy's, scaled by the shear stabilisation; see result_kinematics)
     eps_ab = (u_a,b + u_b,a) / 2                    N_ab = E h / (1 - nu^2) [(1 - nu) eps_ab + nu eps_gg delta_ab]
 
 The transverse shear strain is not ``grad w + phi`` at the point but the nonlocal reconstruction of the
@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.constants import effective_shear_correction
 from .gradient import bond_shear_strain, nonlocal_gradient, shape_inverse
 
 #: names of the fields :func:`resultant_fields` returns
@@ -93,10 +94,12 @@ def kinematics(grid, u: np.ndarray, E: float, nu: float, k_s: float, *, shear: s
 
 
 def result_kinematics(result, *, shear: str = "bond") -> Kinematics:
-    """:func:`kinematics` of a result (its grid, solution and material), computed afresh; a
+    """:func:`kinematics` of a result (its grid, solution and material), computed afresh, with the shear
+    correction the energy carries (:func:`pd_implicit.core.constants.effective_shear_correction`: k_s times
+    the stabilisation factor min(1, h^2 / (alpha dx^2))), so that the EDI matches this energy; a
     :class:`pd_implicit.pipeline.Result` keeps the default one as ``result.kinematics``."""
     mat = result.scene.material
-    return kinematics(result.grid, result.u, mat.E, mat.nu, mat.shear_correction, shear=shear)
+    return kinematics(result.grid, result.u, mat.E, mat.nu, effective_shear_correction(result.scene), shear=shear)
 
 
 def resultant_fields(result) -> dict[str, np.ndarray]:

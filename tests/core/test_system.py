@@ -2,7 +2,7 @@
 from the scene's own material.
 
 Expected values: the same objects built by hand from the lower-level functions (PDConstants.of with the
-scene's E, nu, k_s; assemble; load_vector; MatrixFreeOperator), compared entry by entry."""
+scene's E, nu, k_s (times the shear stabilisation factor); assemble; load_vector; MatrixFreeOperator), compared entry by entry."""
 from __future__ import annotations
 
 import dataclasses
@@ -11,14 +11,14 @@ import numpy as np
 import pytest
 
 from conftest import PRESSURE_SS_CRACK, TENSION_FREE
-from pd_implicit.core.constants import PDConstants
+from pd_implicit.core.constants import PDConstants, shear_scale
 from pd_implicit.core.correction import surface_factors
 from pd_implicit.core.force import MatrixFreeOperator
 from pd_implicit.core.grid import build_grid
 from pd_implicit.core.loads import load_vector
 from pd_implicit.core.stiffness import assemble
 from pd_implicit.core.system import block_system, discretize
-from pd_implicit.scene import load_scene_text
+from pd_implicit.scene import SHEAR_STABILIZATION, load_scene_text
 
 # a material other than the benchmarks' usual 1e6 / 0.3, so a hard-coded material would show
 STEEL = PRESSURE_SS_CRACK.replace("E = 1.0e6", "E = 210.0e3").replace("nu = 0.3", "nu = 0.25\nshear_correction = 0.85")
@@ -30,7 +30,8 @@ def test_builder_reads_the_material_from_the_scene():
     s = block_system(model, "out_of_plane")
     g = build_grid(sc)
     fac, mu, _ = surface_factors(g)
-    c = PDConstants.of(210.0e3, 0.25, 0.5, 3.015 * 0.2, 0.85)
+    # k_s carries the default shear stabilisation h^2 / (h^2 + alpha dx^2) (issue 16)
+    c = PDConstants.of(210.0e3, 0.25, 0.5, 3.015 * 0.2, 0.85 * shear_scale(0.5, 0.2, SHEAR_STABILIZATION))
     assert model.consts == c
     K = assemble(g, c, fac, mu, "out_of_plane")
     assert abs(s.K - K).max() == 0.0
@@ -60,3 +61,18 @@ def test_symmetric_scene_is_reduced_and_unsupported_one_gets_its_modes():
     assert free.nullspace.shape == (free.K.shape[0], 3) and free.pins.shape == (3,)
     # K R = 0: the rigid modes are exact zero-energy modes of the assembled block
     assert np.abs(free.K @ free.nullspace).max() < 1e-9 * abs(free.K).max()
+
+
+def test_capped_shear_leaves_thick_plates_alone_and_scales_thin_ones():
+    # issue 16: s = min(1, h^2 / (alpha dx^2)); h/dx = 2.5 here, so the default alpha = 1 changes nothing, bit
+    # for bit; at h/dx = 0.25 the shear constant is (h/dx)^2 = 1/16 of the unscaled one (closed form of s)
+    def consts(thickness, alpha):
+        sc = load_scene_text(PRESSURE_SS_CRACK, [f"plate.thickness={thickness}",
+                                                 f"discretization.shear_stabilization={alpha}"])
+        return discretize(sc).consts
+
+    assert consts(0.5, 1.0) == consts(0.5, 0.0)
+    thin, raw = consts(0.05, 1.0), consts(0.05, 0.0)
+    assert thin.C_s == pytest.approx(raw.C_s * (0.05 / 0.2) ** 2, rel=1e-14)
+    assert (thin.a_b, thin.b_b, thin.d) == (raw.a_b, raw.b_b, raw.d)     # only the shear term is scaled
+    assert shear_scale(0.1, 0.2, 0.0) == 1.0 and shear_scale(0.3, 0.2, 1.0) == 1.0

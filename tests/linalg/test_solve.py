@@ -161,17 +161,21 @@ def test_direct_singular_is_an_error(backend):
 
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_auto_prefers_direct_for_large_thin_plates(small_direct_limit, backend, monkeypatch):
-    # thin = h < dx: above AUTO_THIN_DIRECT_MIN_DOFS auto factorizes when it fits in memory (measured
-    # crossover, docs/performance.md); the limit is lowered here so that the 4,800-DOF system is "large"
+    # thin = h < dx: above AUTO_THIN_DIRECT_MIN_DOFS auto factorizes with PARDISO when it fits in memory
+    # (measured crossover, docs/performance.md), never with SuperLU (> 10 min where pd-sa takes seconds on the
+    # seed's plate at h/dx = 0.8, issue 16); the limit is lowered here so that the 4,800-DOF system is "large"
     g, K, Kp, f = system(n=40, h=0.01)    # dx = 0.05, h/dx = 0.2
     thin = MatrixSystem(K, f, near_nullspace=near_nullspace(g, "out_of_plane"), blocksize=3, bond_only_matrix=Kp,
                         thin=True)
     options = SolveOptions(rtol=1e-8, direct_backend=backend)
     r = solve(thin, "auto", options)
     assert r.method == "amg" and r.converged          # below the limit: AMG (faster there)
-    monkeypatch.setattr(policy, "AUTO_THIN_DIRECT_MIN_DOFS", 4_000)
+    monkeypatch.setattr(policy, "AUTO_THIN_DIRECT_MIN_DOFS", {"pardiso": 4_000, "superlu": None})
     r = solve(thin, "auto", options)
-    assert r.method == "direct" and any("thin plate" in n for n in r.notes)
+    if backend == "pardiso":
+        assert r.method == "direct" and any("thin plate" in n for n in r.notes)
+    else:
+        assert r.method == "amg" and r.converged and not any("thin plate" in n for n in r.notes)
     r = solve(MatrixSystem(K, f, near_nullspace=near_nullspace(g, "out_of_plane"),
               blocksize=3, bond_only_matrix=Kp, thin=False), "auto",
               SolveOptions(rtol=1e-8, max_iterations=5, direct_backend=backend))
@@ -336,13 +340,16 @@ def test_choose_method_is_a_pure_policy(monkeypatch):
     def sys_(n, thin=False):
         return MatrixSystem(sp.identity(n, format="csr"), np.ones(n), thin=thin)
 
-    small, big = policy.AUTO_DIRECT_MAX_DOFS["superlu"], policy.AUTO_THIN_DIRECT_MIN_DOFS + 1
+    small, big = policy.AUTO_DIRECT_MAX_DOFS["superlu"], policy.AUTO_THIN_DIRECT_MIN_DOFS["pardiso"] + 1
     opts = SolveOptions(direct_backend="superlu")
     assert choose_method(sys_(small), opts) == ("direct", None)
     assert choose_method(sys_(small + 1), opts) == ("amg", None)
-    method, note = choose_method(sys_(big, thin=True), opts)
-    assert method == "direct" and "thin plate" in note
+    # a large thin system: SuperLU never (issue 16), PARDISO when installed
+    assert choose_method(sys_(big, thin=True), opts) == ("amg", None)
+    monkeypatch.setattr(direct, "pardiso_available", lambda: True)
+    method, note = choose_method(sys_(big, thin=True), SolveOptions(direct_backend="pardiso"))
+    assert method == "direct" and "thin plate" in note and "pardiso" in note
     assert choose_method(sys_(big, thin=False), opts) == ("amg", None)
     monkeypatch.setattr(memory, "available_memory_bytes", lambda: 2**20)   # nothing fits: AMG
     assert choose_method(sys_(small), opts) == ("amg", None)
-    assert choose_method(sys_(big, thin=True), opts) == ("amg", None)
+    assert choose_method(sys_(big, thin=True), SolveOptions(direct_backend="pardiso")) == ("amg", None)
