@@ -1,0 +1,70 @@
+"""Thin plates (issue 16): simply supported square (all four edges, mirror layers), uniform pressure, E = 1, nu = 0.3:
+centre deflection of the PD plate against Navier's series (Kirchhoff + the Mindlin shear term).
+
+    python3 validation/thin_navier.py --alpha 0 0.25 0.5 1 --cases 100:41 1000:41 1000:81 1000:161
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+
+from pd_implicit.pipeline import run
+from pd_implicit.scene import load_scene_text
+
+E, NU, KS, P, A = 1.0, 0.3, 5.0 / 6.0, 1.0, 1.0
+
+
+def navier(h: float, a: float = A, terms: int = 801) -> tuple[float, float]:
+    """(Mindlin, Kirchhoff) centre deflection, hard-SS Navier series (the mirror layer's symmetry)."""
+    D = E * h**3 / (12 * (1 - NU**2))
+    S = KS * E / (2 * (1 + NU)) * h
+    m = np.arange(1, terms + 1, 2, dtype=float)
+    M, N = np.meshgrid(m, m)
+    lam2 = math.pi**2 * ((M / a) ** 2 + (N / a) ** 2)
+    sgn = np.sin(M * math.pi / 2) * np.sin(N * math.pi / 2)
+    wk = 16 * P / (math.pi**2 * M * N) * sgn / (D * lam2**2)
+    return float((wk * (1 + D * lam2 / S)).sum()), float(wk.sum())
+
+
+def scene(h: float, n: int, alpha: float | None, rtol: float = 1e-8) -> str:
+    dx = A / n
+    stab = "" if alpha is None else f"shear_stabilization = {alpha!r}\n"
+    sup = "".join(f'[[support]]\nedge = "{e}"\nkind = "simply_supported"\n\n' for e in ("left", "right", "bottom", "top"))
+    return (f"[plate]\nwidth = {A!r}\nlength = {A!r}\nthickness = {h!r}\n\n[material]\nE = {E!r}\nnu = {NU!r}\n\n"
+            f"[discretization]\nspacing = {dx!r}\nhorizon = 3.015\n{stab}\n{sup}"
+            f'[[load]]\nkind = "pressure"\nvalue = {P!r}\n\n[solver]\nmethod = "direct"\nrtol = {rtol!r}\n')
+
+
+def wmax(h: float, n: int, alpha: float | None) -> tuple[float, bool]:
+    r = run(load_scene_text(scene(h, n, alpha)))
+    g = r.grid
+    x = np.asarray(g.x)[: g.n_real]
+    k = int(np.argmin(np.hypot(x[:, 0], x[:, 1])))
+    return float(r.u[k, 2]), bool(r.converged)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--alpha", type=float, nargs="+", default=[0.0])
+    ap.add_argument("--cases", nargs="+", default=["100:41", "1000:41", "1000:81", "1000:161"])
+    args = ap.parse_args(argv)
+    print("| alpha | W/h | points a side | h/dx | w_max / Navier (Mindlin) | Navier Mindlin / Kirchhoff | converged | s |")
+    print("|---|---|---|---|---|---|---|---|")
+    for alpha in args.alpha:
+        for c in args.cases:
+            wh, n = c.split(":")
+            wh, n = float(wh), int(n)
+            h = A / wh
+            t = time.perf_counter()
+            w, ok = wmax(h, n, alpha)
+            wm, wk = navier(h)
+            print(f"| {alpha:g} | {wh:g} | {n} | {h * n / A:.3g} | {w / wm:.4f} | {wm / wk:.5f} | "
+                  f"{'yes' if ok else 'NO'} | {time.perf_counter() - t:.1f} |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
