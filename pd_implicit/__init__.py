@@ -13,6 +13,7 @@ Rooms, in the order data flows through them (imports run one way, down this list
 ``pipeline``      orchestration: :func:`~pd_implicit.pipeline.run` -> :class:`Result`
 ``io``            RESULT.npz / SUMMARY.json, ParaView export, pictures
 ``verification``  the implicit-vs-ADR cross-check and the validation suite
+``study``         many solves of one scene on Dask (``pd-implicit sweep``)
 ``cli`` + ``commands``  the ``pd-implicit`` command (parsing, printing, exit codes)
 
 See docs/architecture.md.
@@ -23,8 +24,16 @@ from .errors import InputError, SceneError, SolverError  # noqa: E402
 from .pipeline import Result  # noqa: E402
 from .scene import Scene, load_scene, load_scene_text  # noqa: E402
 
-__all__ = ["load_scene", "load_scene_text", "solve_scene", "Scene", "Result", "InputError", "SceneError",
+__all__ = ["load_scene", "load_scene_text", "solve_scene", "sweep", "Scene", "Result", "InputError", "SceneError",
            "SolverError", "__version__"]
+
+
+def sweep(study, client=None, **kw):
+    """Run a study (a study file's path or :class:`pd_implicit.study.Study`) on Dask; returns the results
+    table (:func:`pd_implicit.study.sweep`)."""
+    from .study import sweep as _sweep
+
+    return _sweep(study, client, **kw)
 
 
 def solve_scene(scene, **kw) -> Result:

@@ -500,61 +500,81 @@ def _self_equilibrated(scene: Scene, block: str) -> bool:
 
 
 # ------------------------------------------------------------------ file level
-def parse_override(text: str) -> tuple[list[str | int], Any]:
-    """``section.key=value`` (or ``crack.0.start=[0,0]``) -> (path, value); value parsed as TOML."""
-    if "=" not in text:
-        raise SceneError("--set", f"expected key=value, got {text!r}")
-    key, raw = text.split("=", 1)
+def parse_key(key: str, label: str = "--set") -> list[str | int]:
+    """``section.key`` / ``crack.0.start`` / ``crack[0].start`` -> the path of names and indices."""
     key = key.strip()
     if not key:
-        raise SceneError("--set", f"empty key in {text!r}")
-    try:
-        value = tomllib.loads(f"v = {raw.strip()}")["v"]
-    except tomllib.TOMLDecodeError:
-        value = raw.strip()
+        raise SceneError(label, f"empty key in {key!r}")
     path: list[str | int] = []
     for part in key.replace("[", ".").replace("]", "").split("."):
         if part == "":
             continue
         path.append(int(part) if part.isdigit() else part)
     if not path:
+        raise SceneError(label, f"no field name in {key!r}")
+    return path
+
+
+def parse_override(text: str) -> tuple[list[str | int], Any]:
+    """``section.key=value`` (or ``crack.0.start=[0,0]``) -> (path, value); value parsed as TOML."""
+    if "=" not in text:
+        raise SceneError("--set", f"expected key=value, got {text!r}")
+    key, raw = text.split("=", 1)
+    if not key.strip():
+        raise SceneError("--set", f"empty key in {text!r}")
+    try:
+        value = tomllib.loads(f"v = {raw.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    path = parse_key(key)
+    if not path:  # pragma: no cover - parse_key refuses it
         raise SceneError("--set", f"no field name in {text!r}")
     return path, value
+
+
+def assign(data: dict, path: list, value, text: str, label: str = "--set") -> None:
+    """Set ``value`` at ``path`` in a parsed scene document (creating missing tables), as ``--set`` does;
+    errors name ``label`` and quote ``text``."""
+    node: Any = data
+    for i, part in enumerate(path[:-1]):
+        nxt = path[i + 1]
+        if isinstance(part, int):
+            if not isinstance(node, list) or part >= len(node):
+                raise SceneError(label, f"{text!r}: index {part} does not exist")
+            node = node[part]
+        else:
+            if not isinstance(node, dict):
+                where = ".".join(map(str, path[:i])) or "the scene"
+                raise SceneError(label, f"{text!r}: {where} is not a table")
+            if part not in node:
+                node[part] = [] if isinstance(nxt, int) else {}
+            node = node[part]
+    last = path[-1]
+    if isinstance(last, int):
+        raise SceneError(label, f"{text!r}: the key must end with a field name")
+    if not isinstance(node, dict):
+        raise SceneError(label, f"{text!r}: {'.'.join(map(str, path[:-1]))} is not a table")
+    node[last] = value
 
 
 def apply_overrides(data: dict, overrides: list[str]) -> dict:
     data = copy.deepcopy(data)
     for text in overrides or []:
         path, value = parse_override(text)
-        node: Any = data
-        for i, part in enumerate(path[:-1]):
-            nxt = path[i + 1]
-            if isinstance(part, int):
-                if not isinstance(node, list) or part >= len(node):
-                    raise SceneError("--set", f"{text!r}: index {part} does not exist")
-                node = node[part]
-            else:
-                if not isinstance(node, dict):
-                    where = ".".join(map(str, path[:i])) or "the scene"
-                    raise SceneError("--set", f"{text!r}: {where} is not a table")
-                if part not in node:
-                    node[part] = [] if isinstance(nxt, int) else {}
-                node = node[part]
-        last = path[-1]
-        if isinstance(last, int):
-            raise SceneError("--set", f"{text!r}: the key must end with a field name")
-        if not isinstance(node, dict):
-            raise SceneError("--set", f"{text!r}: {'.'.join(map(str, path[:-1]))} is not a table")
-        node[last] = value
+        assign(data, path, value, text)
     return data
 
 
-def load_scene_text(text: str, overrides: list[str] | None = None) -> Scene:
+def parse_text(text: str) -> dict:
+    """A scene's TOML text as a document (SceneError ``scene`` when it is not TOML)."""
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SceneError("scene", f"not valid TOML: {exc}") from None
-    return scene_from_dict(apply_overrides(data, overrides or []))
+
+
+def load_scene_text(text: str, overrides: list[str] | None = None) -> Scene:
+    return scene_from_dict(apply_overrides(parse_text(text), overrides or []))
 
 
 def load_scene(path, overrides: list[str] | None = None) -> Scene:

@@ -1,0 +1,316 @@
+"""Studies: many solves of one scene, run on Dask distributed (``pd-implicit sweep``, :func:`sweep`).
+
+A study file (``shared/interface.md``, "Studies")::
+
+    base = "scene.toml"          # the scene, relative to the study file
+    # mode = "zip"               # pair the axes element by element (default: the full product)
+    [[vary]]
+    key = "plate.thickness"      # any key --set accepts, e.g. "crack[0].end"
+    values = [0.1, 0.2, 0.5]
+
+Every case is the base scene with one value per axis applied exactly as ``--set`` applies it
+(:func:`pd_implicit.scene.assign`). Cases run as Dask tasks: on a local cluster of N worker processes
+(one task at a time per worker, each with its share of the cores as Numba threads) or on an existing
+cluster (``--scheduler tcp://host:port``). A worker returns the case's row, its SUMMARY.json and (with
+``save_fields``) its RESULT.npz bytes; the client writes ``DIR/cases/<n>/`` and ``DIR/results.csv``, so the
+workers need no shared file system. A case that fails (invalid input, a solver error, out of memory, a worker
+lost) is a row with ``status = failed`` and its error (and ``cases/<n>/FAILED.json``); the study goes on.
+``resume`` skips every case whose SUMMARY.json is there and was written for the same scene (its
+``study_case.scene_sha256``), and the cases whose input was invalid for that scene (they would fail again);
+it runs the rest (failed solves, new cases).
+"""
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import itertools
+import json
+import math
+import os
+import time
+from dataclasses import dataclass
+
+from .errors import InputError, SceneError
+from .scene import assign, parse_key, parse_text, scene_from_dict
+
+try:  # Python >= 3.11
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+__all__ = ["Study", "load_study", "sweep"]
+
+#: fracture columns of results.csv, per tip (tip0_K1_mean, ...)
+TIP_KEYS = ("K1_mean", "K2_mean", "K3_mean", "K_I_mean", "K_II_mean", "J_mean")
+
+
+@dataclass(frozen=True)
+class Study:
+    base_text: str                  # the base scene's TOML text
+    base_path: str
+    keys: tuple[str, ...]           # the varied keys, in the order of the [[vary]] tables
+    cases: tuple[tuple, ...]        # one tuple of values per case (same order as keys)
+    mode: str = "product"
+
+    def case_document(self, n: int) -> dict:
+        """Case ``n``'s scene document: the base with this case's values set as --set sets them."""
+        data = parse_text(self.base_text)
+        for key, value in zip(self.keys, self.cases[n]):
+            assign(data, parse_key(key, f"vary[{self.keys.index(key)}].key"), value, f"{key}={value!r}",
+                   f"vary[{self.keys.index(key)}].key")
+        return data
+
+
+def _fingerprint(data: dict) -> str:
+    return hashlib.sha256(json.dumps(data, sort_keys=True, default=repr).encode()).hexdigest()
+
+
+def load_study(path) -> Study:
+    """Read and check a study file (InputError naming ``study``, ``base``, ``mode`` or ``vary[i]...``)."""
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.loads(fh.read().decode("utf-8"))
+    except OSError as exc:
+        raise InputError("study", f"cannot read {path}: {exc.strerror}") from None
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise InputError("study", f"{path} is not a TOML study file ({exc})") from None
+    for key in data:
+        if key not in ("base", "mode", "vary"):
+            raise InputError(key, "unknown key of a study (known: base, mode, vary)")
+    if not isinstance(data.get("base"), str):
+        raise InputError("base", "missing: the path of the base scene (relative to the study file)")
+    base = os.path.join(os.path.dirname(os.path.abspath(path)), data["base"])
+    try:
+        with open(base, encoding="utf-8") as fh:
+            base_text = fh.read()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError("base", f"cannot read the base scene {base}: {getattr(exc, 'strerror', exc)}") from None
+    scene_from_dict(parse_text(base_text))          # the base itself must be a valid scene
+    mode = data.get("mode", "product")
+    if mode not in ("product", "zip"):
+        raise InputError("mode", f"must be 'product' or 'zip', got {mode!r}")
+    vary = data.get("vary")
+    if not isinstance(vary, list) or not vary or not all(isinstance(v, dict) for v in vary):
+        raise InputError("vary", "needs at least one [[vary]] table with key and values")
+    keys, axes = [], []
+    for i, v in enumerate(vary):
+        for k in v:
+            if k not in ("key", "values"):
+                raise InputError(f"vary[{i}].{k}", "unknown key (known: key, values)")
+        if not isinstance(v.get("key"), str):
+            raise InputError(f"vary[{i}].key", "missing: the scene key to vary, as --set names it")
+        parse_key(v["key"], f"vary[{i}].key")
+        if not isinstance(v.get("values"), list) or not v["values"]:
+            raise InputError(f"vary[{i}].values", "must be a non-empty list")
+        keys.append(v["key"])
+        axes.append(v["values"])
+    if len(set(keys)) != len(keys):
+        raise InputError("vary", "a key is varied twice")
+    if mode == "zip":
+        if len({len(a) for a in axes}) != 1:
+            raise InputError("vary", "mode = 'zip' needs axes of equal length")
+        cases = tuple(zip(*axes))
+    else:
+        cases = tuple(itertools.product(*axes))
+    return Study(base_text=base_text, base_path=base, keys=tuple(keys), cases=cases, mode=mode)
+
+
+# ------------------------------------------------------------------ one case (runs on a worker)
+def run_case(n: int, data: dict, save_fields: bool = False, numba_threads: int | None = None) -> dict:
+    """Solve one case's scene document; returns ``{"n", "status", "row", "summary", "npz", "error"}`` and
+    never raises for a failure of the case itself (it is reported in the dict)."""
+    t0 = time.perf_counter()
+    out = {"n": n, "status": "failed", "summary": None, "npz": None, "error": "", "seconds": 0.0}
+    try:
+        if numba_threads:
+            import numba
+
+            numba.set_num_threads(max(1, min(int(numba_threads), numba.config.NUMBA_NUM_THREADS)))
+        from .io.results import summary_dict, write_npz
+        from .pipeline import run
+
+        scene = scene_from_dict(data)
+        res = run(scene)
+        summary = summary_dict(res)
+        out["summary"] = summary
+        out["status"] = "ok" if res.converged else "not converged"
+        if save_fields:
+            buf = io.BytesIO()
+            write_npz(res, buf)
+            out["npz"] = buf.getvalue()
+    except InputError as exc:
+        out["error"] = f"invalid input: {exc}"
+    except MemoryError:
+        out["error"] = "out of memory on the worker"
+    except Exception as exc:        # a solver error or a bug: recorded, the study goes on
+        out["error"] = f"{type(exc).__name__}: {exc}"
+    out["seconds"] = time.perf_counter() - t0
+    return out
+
+
+# ------------------------------------------------------------------ the study (runs on the client)
+def _row(study: Study, n: int, rec: dict) -> dict:
+    row = {"case": n}
+    for key, value in zip(study.keys, study.cases[n]):
+        row[key] = json.dumps(value) if isinstance(value, (list, dict)) else value
+    s = rec.get("summary") or {}
+    sv = s.get("solver", {})
+    row.update(status=rec["status"], converged=sv.get("converged", ""), dofs=s.get("dofs", ""),
+               solve_s=round(s.get("timings_s", {}).get("solve", float("nan")), 4) if s else "",
+               method=sv.get("method", ""), iterations=sv.get("iterations", ""),
+               relative_residual=sv.get("relative_residual", ""), error=rec.get("error", ""))
+    for i, tip in enumerate(s.get("fracture") or []):
+        for k in TIP_KEYS:
+            row[f"tip{i}_{k}"] = tip.get(k, "")
+    return row
+
+
+def _case_dir(out: str, n: int) -> str:
+    return os.path.join(out, "cases", str(n))
+
+
+def _done_before(out: str, n: int, fingerprint: str) -> dict | None:
+    """The record of case n from an earlier run of the same scene: its SUMMARY.json, or its FAILED.json when
+    the case's input was invalid (that fails the same way again); None when it must run."""
+    d = _case_dir(out, n)
+    for name in ("SUMMARY.json", "FAILED.json"):
+        try:
+            with open(os.path.join(d, name)) as fh:
+                s = json.load(fh)
+        except (OSError, ValueError):
+            continue
+        meta = s.get("study_case") or {}
+        if meta.get("scene_sha256") != fingerprint:
+            continue
+        if name == "SUMMARY.json" and meta.get("status") in ("ok", "not converged"):
+            return {"n": n, "status": meta["status"], "summary": s, "error": "", "seconds": 0.0, "npz": None}
+        if name == "FAILED.json" and str(s.get("error", "")).startswith("invalid input"):
+            return {"n": n, "status": "failed", "summary": None, "error": s["error"], "seconds": 0.0, "npz": None}
+    return None
+
+
+def _write_case(out: str, n: int, rec: dict, fingerprint: str) -> None:
+    d = _case_dir(out, n)
+    os.makedirs(d, exist_ok=True)
+    if rec.get("summary") is not None:
+        s = dict(rec["summary"])
+        s["study_case"] = {"case": n, "status": rec["status"], "scene_sha256": fingerprint}
+        with open(os.path.join(d, "SUMMARY.json"), "w") as fh:
+            json.dump(s, fh, indent=2)
+            fh.write("\n")
+    else:
+        with open(os.path.join(d, "FAILED.json"), "w") as fh:
+            json.dump({"error": rec.get("error", ""),
+                       "study_case": {"case": n, "status": rec["status"], "scene_sha256": fingerprint}}, fh, indent=2)
+            fh.write("\n")
+    if rec.get("npz"):
+        with open(os.path.join(d, "RESULT.npz"), "wb") as fh:
+            fh.write(rec["npz"])
+
+
+def _write_table(out: str, rows: list) -> str:
+    path = os.path.join(out, "results.csv")
+    fields = []
+    for r in rows:
+        fields += [k for k in r if k not in fields]
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=fields, restval="")
+        w.writeheader()
+        for r in sorted(rows, key=lambda r: r["case"]):
+            w.writerow({k: (f"{v:.10g}" if isinstance(v, float) and math.isfinite(v) else v) for k, v in r.items()})
+    return path
+
+
+def sweep(study, client=None, *, out: str = "pd-implicit-sweep", workers: int | None = None,
+          scheduler: str | None = None, resume: bool = False, save_fields: bool = False, progress=None):
+    """Run a study (a :class:`Study` or the path of a study file) and return its table: a pandas DataFrame
+    when pandas is installed, else a list of dicts (one per case, as in ``results.csv``).
+
+    ``client``: a ``distributed.Client`` to use; else one is made for ``scheduler`` (an address) or a local
+    cluster of ``workers`` processes (default: the number of cores), and closed at the end.
+    ``progress``: None = a tqdm bar when stderr is a terminal."""
+    if not isinstance(study, Study):
+        study = load_study(study)
+    os.makedirs(out, exist_ok=True)
+    docs, prints, rows, pending = {}, {}, {}, []
+    for n in range(len(study.cases)):
+        try:
+            docs[n] = study.case_document(n)
+        except SceneError as exc:          # a value that cannot be set: the case fails, the study goes on
+            rows[n] = _row(study, n, {"status": "failed", "error": f"invalid input: {exc}"})
+            continue
+        prints[n] = _fingerprint(docs[n])
+        rec = _done_before(out, n, prints[n]) if resume else None
+        if rec is not None:
+            rows[n] = _row(study, n, rec)
+        else:
+            pending.append(n)
+    if pending:
+        rows.update(_run_pending(study, docs, prints, pending, client, out, workers, scheduler, save_fields,
+                                 progress))
+    table = [rows[n] for n in sorted(rows)]
+    _write_table(out, table)
+    try:
+        import pandas as pd
+    except ImportError:
+        return table
+    return pd.DataFrame(table)
+
+
+def _run_pending(study, docs, prints, pending, client, out, workers, scheduler, save_fields, progress) -> dict:
+    from distributed import Client, LocalCluster, as_completed
+
+    own = client is None
+    cluster = None
+    threads = None
+    if own:
+        if scheduler:
+            try:
+                client = Client(scheduler, timeout="10s")
+            except (OSError, TimeoutError) as exc:
+                raise InputError("--scheduler", f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+        else:
+            n = workers or os.cpu_count() or 1
+            threads = max(1, (os.cpu_count() or 1) // n)   # each worker's share of the cores, as Numba threads
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+            client = Client(cluster)
+    rows = {}
+    bar = _bar(progress, len(pending))
+    try:
+        futures = {client.submit(run_case, n, docs[n], save_fields, threads, pure=False, retries=0): n
+                   for n in pending}
+        failed = 0
+        for fut in as_completed(futures):
+            n = futures[fut]
+            try:
+                rec = fut.result()
+            except Exception as exc:       # the worker died (killed, out of memory) or the task was lost
+                rec = {"n": n, "status": "failed", "summary": None, "npz": None,
+                       "error": f"worker lost: {type(exc).__name__}: {exc}"}
+            _write_case(out, n, rec, prints[n])
+            rows[n] = _row(study, n, rec)
+            failed += rec["status"] == "failed"
+            if bar is not None:
+                bar.set_postfix_str(f"failed {failed}", refresh=False)
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+        if own:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    return rows
+
+
+def _bar(progress, total):
+    import sys
+
+    if progress is None:
+        progress = hasattr(sys.stderr, "isatty") and sys.stderr.isatty()
+    if not progress:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc="cases", unit="case", file=sys.stderr)
