@@ -121,16 +121,24 @@ def _ref_41c(p):
     return _read_ref("table1_sosa_eischen.csv", "two_a_over_W").get(round(p.params["crack_ratio"], 3))
 
 
-def _checks_41c(rows, quick):
-    out = []
-    for s, rs in _by_series(rows).items():
-        e = {r["x"]: abs(r["rel_err"]) for r in rs}
-        out.append((f"4.1 convergence {s}: error at dx = {min(e):g} below the error at dx = {max(e):g} (Fig. 7)",
-                    e[min(e)] < e[max(e)]))
-        if not quick:
-            out.append((f"4.1 convergence {s}: error at dx = {min(e):g} is {e[min(e)]:.2%} <= 1.5% (the paper: "
-                        "< 1% at 0.00625; validation 4.1 measured 0.2-1.2% over 2a/W = 0.1 ... 0.7)", e[min(e)] <= 0.015))
-    return out
+def _checks_convergence(section: str, limit: float, why: str, fig: str = ""):
+    """Checks of a convergence case: per series, the finest spacing's error below the coarsest's, and (full
+    run) at most ``limit``."""
+    def chk(rows, quick):
+        out = []
+        for s, rs in _by_series(rows).items():
+            e = {r["x"]: abs(r["rel_err"]) for r in rs}
+            out.append((f"{section} convergence {s}: error at dx = {min(e):g} below the error at dx = {max(e):g}{fig}",
+                        e[min(e)] < e[max(e)]))
+            if not quick:
+                out.append((f"{section} convergence {s}: error at dx = {min(e):g} is {e[min(e)]:.2%} <= {limit:.1%}"
+                            f"{why}", e[min(e)] <= limit))
+        return out
+    return chk
+
+
+_checks_41c = _checks_convergence("4.1", 0.015, " (the paper: < 1% at 0.00625; validation 4.1 measured 0.2-1.2% over "
+                                               "2a/W = 0.1 ... 0.7)", " (Fig. 7)")
 
 
 def _checks_rising(label, x_lo, x_hi):
@@ -262,16 +270,7 @@ def _pts_44c(quick):
             for nu in (0.3, 0.0) for ha in (0.5, 1.0) for dx in (0.08, 0.04, 0.02)]
 
 
-def _checks_44c(rows, quick):
-    out = []
-    for s, rs in _by_series(rows).items():
-        e = {r["x"]: abs(r["rel_err"]) for r in rs}
-        out.append((f"4.4 convergence {s}: error at dx = {min(e):g} below the error at dx = {max(e):g}",
-                    e[min(e)] < e[max(e)]))
-        if not quick:
-            out.append((f"4.4 convergence {s}: error at dx = {min(e):g} is {e[min(e)]:.2%} <= 1% against the FE "
-                        "of the same plate (measured 0.5 % at h/a = 1)", e[min(e)] <= 0.01))
-    return out
+_checks_44c = _checks_convergence("4.4", 0.01, " against the FE of the same plate (measured 0.5 % at h/a = 1)")
 
 
 def _pts_44j(quick):
