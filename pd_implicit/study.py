@@ -21,6 +21,7 @@ it runs the rest (failed solves, new cases).
 """
 from __future__ import annotations
 
+import contextlib
 import csv
 import hashlib
 import io
@@ -258,23 +259,42 @@ def sweep(study, client=None, *, out: str = "pd-implicit-sweep", workers: int | 
     return pd.DataFrame(table)
 
 
-def _run_pending(study, docs, prints, pending, client, out, workers, scheduler, save_fields, progress) -> dict:
-    from distributed import Client, LocalCluster, as_completed
+@contextlib.contextmanager
+def dask_client(workers: int | None = None, scheduler: str | None = None, *, always: bool = False):
+    """A Dask client for ``scheduler`` (an address) or a local cluster of ``workers`` processes (one task
+    at a time each; their Numba threads are set per task, :func:`run_case`), closed on exit; ``None`` when
+    neither is asked for (unless ``always``: then a local cluster of one worker per core)."""
+    if not (workers or scheduler or always):
+        yield None
+        return
+    from distributed import Client, LocalCluster
 
-    own = client is None
     cluster = None
-    threads = None
-    if own:
-        if scheduler:
-            try:
-                client = Client(scheduler, timeout="10s")
-            except (OSError, TimeoutError) as exc:
-                raise InputError("--scheduler", f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
-        else:
-            n = workers or os.cpu_count() or 1
-            threads = max(1, (os.cpu_count() or 1) // n)   # each worker's share of the cores, as Numba threads
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
-            client = Client(cluster)
+    if scheduler:
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            raise InputError("--scheduler", f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+    else:
+        n = workers or os.cpu_count() or 1
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                               env={"NUMBA_NUM_THREADS": str(max(1, (os.cpu_count() or 1) // n))})
+        client = Client(cluster)
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _run_pending(study, docs, prints, pending, client, out, workers, scheduler, save_fields, progress) -> dict:
+    from distributed import as_completed
+
+    if client is None:
+        with dask_client(workers, scheduler, always=True) as own:
+            return _run_pending(study, docs, prints, pending, own, out, workers, scheduler, save_fields, progress)
+    threads = None if scheduler else max(1, (os.cpu_count() or 1) // (workers or os.cpu_count() or 1))
     rows = {}
     bar = _bar(progress, len(pending))
     try:
@@ -297,10 +317,6 @@ def _run_pending(study, docs, prints, pending, client, out, workers, scheduler, 
     finally:
         if bar is not None:
             bar.close()
-        if own:
-            client.close()
-            if cluster is not None:
-                cluster.close()
     return rows
 
 

@@ -109,3 +109,22 @@ def test_unreachable_scheduler_is_an_input_error(tmp_path, capsys):
     code = main(["sweep", path, "--out", str(tmp_path / "out"), "--scheduler", "tcp://127.0.0.1:9", "-q"])
     err = capsys.readouterr().err
     assert code == 2 and err.startswith("error: --scheduler:") and len(err.strip().splitlines()) == 1
+
+
+def test_validate_on_two_workers_gives_the_sequential_values(tmp_path, capsys):
+    # the suite's solves as Dask tasks: the same rows (values to 1e-8, in the same order) as one process
+    assert main(["validate", "--quick", "--out", str(tmp_path / "seq"), "4.1"]) == 0
+    assert main(["validate", "--quick", "--workers", "2", "--out", str(tmp_path / "par"), "4.1"]) == 0
+    import csv
+
+    def rows(d):
+        with open(tmp_path / d / "4.1_quick.csv") as fh:
+            return list(csv.DictReader(fh))
+
+    a, b = rows("seq"), rows("par")
+    assert [r["x"] for r in a] == [r["x"] for r in b]
+    for ra, rb in zip(a, b):
+        assert float(rb["value"]) == pytest.approx(float(ra["value"]), rel=1e-8)
+    capsys.readouterr()
+    assert main(["validate", "--quick", "--workers", "2", "--scheduler", "tcp://127.0.0.1:9", "4.1"]) == 2
+    assert capsys.readouterr().err.startswith("error: --workers:")

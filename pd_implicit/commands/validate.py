@@ -4,7 +4,9 @@
 ``DIR/<case>[_quick].csv`` (one row per solve, each reference number with its source) and a figure
 ``DIR/validate_<case>[_quick].png``, and prints one line per solve as it finishes.  ``DIR`` defaults to
 ``./pd-implicit-validate`` in the current folder (only ``validation/write_validation_md.py`` of a source
-checkout writes into ``docs/``).  Exit status: 0 every check passed, 1 a check failed, 2 bad input.
+checkout writes into ``docs/``).  ``--workers N`` / ``--scheduler ADDRESS``: the solves run as Dask tasks
+(:mod:`pd_implicit.study`'s cluster), the rows come out as they finish.  Exit status: 0 every check passed,
+1 a check failed, 2 bad input.
 The suite is :mod:`pd_implicit.verification.suite` (installed with the package).
 """
 from __future__ import annotations
@@ -25,6 +27,8 @@ def add_args(p):
                    help=f"write CSVs and figures here (default: ./{DEFAULT_OUT})")
     p.add_argument("--spacing", type=float, help="override every case's spacing")
     p.add_argument("--list", action="store_true", help="list the cases and exit")
+    p.add_argument("--workers", type=int, metavar="N", help="solve on a local Dask cluster of N worker processes")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="solve on an existing Dask cluster (tcp://host:port)")
 
 
 def run(args) -> int:
@@ -43,11 +47,26 @@ def run(args) -> int:
     out = args.out
     if os.path.exists(out) and not os.path.isdir(out):
         raise InputError("--out", f"{out} exists and is not a folder")
+    if args.workers is not None and args.workers < 1:
+        raise InputError("--workers", f"must be at least 1, got {args.workers}")
+    if args.workers and args.scheduler:
+        raise InputError("--workers", "give --workers (a local cluster) or --scheduler (an existing one), not both")
+    from ..study import dask_client
+
     t0 = time.perf_counter()
+    failed = 0
+    with dask_client(args.workers, args.scheduler) as client:
+        failed = _run_cases(suite, names, args, out, client)
+    print(f"validate: {len(names)} case(s) in {time.perf_counter() - t0:.1f} s, "
+          f"{'all checks passed' if not failed else f'{failed} check(s) FAILED'}", flush=True)
+    return 0 if not failed else 1
+
+
+def _run_cases(suite, names, args, out, client) -> int:
     failed = 0
     for n in names:
         s = suite.run_case(suite.CASES[n], quick=args.quick, out_dir=out, spacing=args.spacing,
-                           say=lambda m: print(m, flush=True))
+                           say=lambda m: print(m, flush=True), client=client)
         fig = suite.figure(s, os.path.join(out, f"validate_{n}{'_quick' if args.quick else ''}.png"))
         print(f"{n}: {s['runtime_s']:.1f} s, {s['csv']}, {fig}", flush=True)
         if s["case"].notes:
@@ -55,6 +74,4 @@ def run(args) -> int:
         for text, ok in s["checks"]:
             print(f"  {'PASS' if ok else 'FAIL'} {text}", flush=True)
             failed += not ok
-    print(f"validate: {len(names)} case(s) in {time.perf_counter() - t0:.1f} s, "
-          f"{'all checks passed' if not failed else f'{failed} check(s) FAILED'}", flush=True)
-    return 0 if not failed else 1
+    return failed

@@ -452,41 +452,66 @@ FIELDS = ["case", "series", "x", "quantity", "value", "reference", "rel_err", "s
           "symmetry", "solve_s", "total_s", "converged"]
 
 
-def run_case(case: Case, *, quick: bool, out_dir: str, say=print, spacing: float | None = None) -> dict:
-    """Solve every point of ``case``, writing ``out_dir/<case>.csv`` row by row; return the summary."""
+def solve_record(text: str) -> dict:
+    """Solve one scene text and keep what a suite row needs (runs in this process or on a Dask worker)."""
+    t0 = time.perf_counter()
+    res = run(load_scene_text(text))
+    return {"tips": [t.to_json() for t in res.fracture], "dofs": res.dofs, "symmetry": "".join(res.symmetry),
+            "solve_s": res.timings["solve"], "converged": bool(res.converged), "seconds": time.perf_counter() - t0}
+
+
+def _solved(texts: list, client):
+    """``(text, record)`` as each solve finishes: here one after the other, or on a Dask ``client``."""
+    if client is None:
+        for text in texts:
+            yield text, solve_record(text)
+        return
+    from distributed import as_completed
+
+    futures = {client.submit(solve_record, text, pure=False): text for text in texts}
+    for fut in as_completed(futures):
+        yield futures[fut], fut.result()
+
+
+def run_case(case: Case, *, quick: bool, out_dir: str, say=print, spacing: float | None = None,
+             client=None) -> dict:
+    """Solve every point of ``case`` (on a Dask ``client`` when given), writing ``out_dir/<case>.csv`` row by
+    row as the solves finish; return the summary."""
     os.makedirs(out_dir, exist_ok=True)
     path = os.path.join(out_dir, f"{case.name}{'_quick' if quick else ''}.csv")
     rows = []
     t_case = time.perf_counter()
     pts = case.points(quick)
-    solved = {}          # scene text -> result: the series of a mixed-mode case share their solves
+    plan = []            # (index, point, spacing, scene text); the series of a mixed-mode case share solves
+    for p in pts:
+        dx = case.spacing(quick, p) if (spacing is None or case.name.endswith("-conv")) else spacing
+        plan.append((len(plan) + 1, p, dx, case.builder(spacing=dx, domains=case.domains, **p.params)))
+    texts = list(dict.fromkeys(t for *_, t in plan))
     with open(path, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=FIELDS)
         w.writeheader()
-        for i, p in enumerate(pts, 1):
-            dx = case.spacing(quick, p) if (spacing is None or case.name.endswith("-conv")) else spacing
-            t0 = time.perf_counter()
-            text = case.builder(spacing=dx, domains=case.domains, **p.params)
+        for text, rec in _solved(texts, client):
             scene = load_scene_text(text)
-            if text not in solved:
-                solved[text] = run(scene)
-            res = solved[text]
-            val = case.value(p, res.fracture, scene)
-            ref = case.reference(p) if case.reference else None
-            row = dict(case=case.name, series=p.series, x=p.x, quantity=case.quantity, value=val,
-                       reference=ref[0] if ref else float("nan"),
-                       rel_err=(val - ref[0]) / ref[0] if ref else float("nan"),
-                       source=ref[1] if ref else NO_REFERENCE, spacing=dx, dofs=res.dofs,
-                       symmetry="".join(res.symmetry), solve_s=res.timings["solve"],
-                       total_s=time.perf_counter() - t0, converged=int(res.converged))
-            rows.append(row)
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
-            fh.flush()
-            msg = (f"[{case.name} {i}/{len(pts)}] {p.series} {case.xlabel.split(' ')[0]}={p.x:g} dx={dx:g}: "
-                   f"{case.quantity} = {val:.4g}")
-            if ref:
-                msg += f" (ref {ref[0]:.4g}, {row['rel_err']:+.2%})"
-            say(msg + f", {res.dofs} DOFs, {row['total_s']:.1f} s")
+            for i, p, dx, t in plan:
+                if t != text:
+                    continue
+                val = case.value(p, rec["tips"], scene)
+                ref = case.reference(p) if case.reference else None
+                row = dict(case=case.name, series=p.series, x=p.x, quantity=case.quantity, value=val,
+                           reference=ref[0] if ref else float("nan"),
+                           rel_err=(val - ref[0]) / ref[0] if ref else float("nan"),
+                           source=ref[1] if ref else NO_REFERENCE, spacing=dx, dofs=rec["dofs"],
+                           symmetry=rec["symmetry"], solve_s=rec["solve_s"], total_s=rec["seconds"],
+                           converged=int(rec["converged"]))
+                rows.append((i, row))
+                w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+                fh.flush()
+                msg = (f"[{case.name} {i}/{len(pts)}] {p.series} {case.xlabel.split(' ')[0]}={p.x:g} dx={dx:g}: "
+                       f"{case.quantity} = {val:.4g}")
+                if ref:
+                    msg += f" (ref {ref[0]:.4g}, {row['rel_err']:+.2%})"
+                say(msg + f", {rec['dofs']} DOFs, {rec['seconds']:.1f} s")
+    rows = [r for _, r in sorted(rows, key=lambda t: t[0])]
     checks = evaluate(case, rows, quick)
     errs = [abs(r["rel_err"]) for r in rows if r["rel_err"] == r["rel_err"]]
     return dict(case=case, rows=rows, checks=checks, csv=path, runtime_s=time.perf_counter() - t_case,
