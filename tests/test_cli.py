@@ -246,3 +246,18 @@ def test_thin_plate_warning(tmp_path, capsys):
     # and a thick one carries no such note
     code, cap, _, js = solve(tmp_path, capsys, PRESSURE_SS)
     assert not any(n.startswith("thin plate") for n in read_json(js)["notes"])
+
+
+def test_first_run_says_why_it_is_slow(tmp_path, capsys, monkeypatch):
+    # issue 17: a fresh install spends its first minute compiling; the command says so (once the kernels
+    # are cached it does not)
+    from pd_implicit.commands import solve as solve_cmd
+
+    path = tmp_path / "s.toml"
+    path.write_text(PRESSURE_SS)
+    monkeypatch.setattr(solve_cmd, "kernels_cached", lambda: False)
+    assert main(["solve", str(path)]) == 0
+    assert "first run here: Numba compiles the kernels" in capsys.readouterr().err
+    monkeypatch.setattr(solve_cmd, "kernels_cached", lambda: True)
+    assert main(["solve", str(path)]) == 0
+    assert "first run" not in capsys.readouterr().err

@@ -34,6 +34,18 @@ def progress_printer(quiet: bool):
     return say
 
 
+def kernels_cached() -> bool:
+    """Has Numba already compiled the stiffness kernel into its cache (next to ``core/energy.py``, or in
+    ``NUMBA_CACHE_DIR``)?  Only for the first-run message: a wrong guess costs nothing."""
+    import glob
+    import os
+
+    from ..core import energy
+
+    where = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(os.path.dirname(energy.__file__), "__pycache__")
+    return bool(glob.glob(os.path.join(where, "**", "energy._assemble_csr-*.nbi"), recursive=True))
+
+
 def check_output_path(path, field: str) -> None:
     """Refuse an unwritable output path before the solve, as ``--field: problem``."""
     import os
@@ -60,6 +72,9 @@ def solve_and_write(scene, args) -> int:
         from ..io.mesh import check_mesh_path
 
         check_mesh_path(args.vtu)
+    if not args.quiet and not kernels_cached():
+        print("... first run here: Numba compiles the kernels once (about a minute; later runs start in a "
+              "second)", file=sys.stderr, flush=True)
     result = run(scene, method=args.solver, fracture=not getattr(args, "no_fracture", False),
                  progress=progress_printer(args.quiet),
                  symmetry=False if getattr(args, "no_symmetry", False) else None,
