@@ -512,6 +512,11 @@ def run_case(case: Case, *, quick: bool, out_dir: str, say=print, spacing: float
                     msg += f" (ref {ref[0]:.4g}, {row['rel_err']:+.2%})"
                 say(msg + f", {rec['dofs']} DOFs, {rec['seconds']:.1f} s")
     rows = [r for _, r in sorted(rows, key=lambda t: t[0])]
+    if client is not None:      # written as the solves finished: rewrite in the points' order
+        with open(path, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=FIELDS)
+            w.writeheader()
+            w.writerows({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()} for row in rows)
     checks = evaluate(case, rows, quick)
     errs = [abs(r["rel_err"]) for r in rows if r["rel_err"] == r["rel_err"]]
     return dict(case=case, rows=rows, checks=checks, csv=path, runtime_s=time.perf_counter() - t_case,
