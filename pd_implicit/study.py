@@ -288,13 +288,17 @@ def dask_client(workers: int | None = None, scheduler: str | None = None, *, alw
             cluster.close()
 
 
-def _run_pending(study, docs, prints, pending, client, out, workers, scheduler, save_fields, progress) -> dict:
+def _run_pending(study, docs, prints, pending, client, out, workers, scheduler, save_fields, progress,
+                 threads=None) -> dict:
+    """Run the pending cases on ``client`` (or on a cluster made here: a local one gets each worker's share
+    of the cores as Numba threads; a user's client or a remote scheduler keeps its workers' settings)."""
     from distributed import as_completed
 
     if client is None:
+        local = None if scheduler else max(1, (os.cpu_count() or 1) // (workers or os.cpu_count() or 1))
         with dask_client(workers, scheduler, always=True) as own:
-            return _run_pending(study, docs, prints, pending, own, out, workers, scheduler, save_fields, progress)
-    threads = None if scheduler else max(1, (os.cpu_count() or 1) // (workers or os.cpu_count() or 1))
+            return _run_pending(study, docs, prints, pending, own, out, workers, scheduler, save_fields, progress,
+                                threads=local)
     rows = {}
     bar = _bar(progress, len(pending))
     try:
