@@ -111,7 +111,8 @@ def render(data: dict, name: str, output, *, levels: int = 20, dpi: int = 150, s
     from matplotlib.tri import Triangulation
     from matplotlib.ticker import MaxNLocator
 
-    from .mesh import clip_segments, crack_tol
+    from ..core.grid import crack_tolerance
+    from .mesh import clip_segments
 
     pts = np.asarray(data["points"], dtype=float)
     vals = field_values(data, name)
@@ -119,7 +120,7 @@ def render(data: dict, name: str, output, *, levels: int = 20, dpi: int = 150, s
     xmin, xmax = pts[:, 0].min() - dx / 2, pts[:, 0].max() + dx / 2
     ymin, ymax = pts[:, 1].min() - dx / 2, pts[:, 1].max() + dx / 2
     cracks = data["cracks"]
-    tri, mask = triangles(pts, i, j, cracks, crack_tol(xmax - xmin, ymax - ymin))
+    tri, mask = triangles(pts, i, j, cracks, crack_tolerance(xmax - xmin, ymax - ymin))
     finite = np.isfinite(vals)
     if len(tri):
         mask |= ~finite[tri].all(axis=1)

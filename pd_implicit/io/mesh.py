@@ -58,8 +58,6 @@ FIELDS = COMPONENTS + tuple(RESULTANT_NAMES.values()) + ("broken_bond_fraction",
 
 
 # ------------------------------------------------------------------ geometry helpers
-#: the orientation tolerance the crack masking of the grid uses (one home: :mod:`pd_implicit.core.grid`)
-crack_tol = crack_tolerance
 
 
 def cut_mask(p: np.ndarray, q: np.ndarray, cracks: np.ndarray, tol: float) -> np.ndarray:
@@ -179,7 +177,7 @@ def plate_mesh(result):
 
     g = result.grid
     plate = result.scene.plate
-    quads, lonely = plate_cells(g, crack_tol(plate.width, plate.length))
+    quads, lonely = plate_cells(g, crack_tolerance(plate.width, plate.length))
     cells = []
     if len(quads):
         cells.append(meshio.CellBlock("quad", quads))

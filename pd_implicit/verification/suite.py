@@ -473,6 +473,10 @@ def _solved(texts: list, client):
         yield futures[fut], fut.result()
 
 
+def _csv_row(row: dict) -> dict:
+    return {k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()}
+
+
 def run_case(case: Case, *, quick: bool, out_dir: str, say=print, spacing: float | None = None,
              client=None) -> dict:
     """Solve every point of ``case`` (on a Dask ``client`` when given), writing ``out_dir/<case>.csv`` row by
@@ -504,7 +508,7 @@ def run_case(case: Case, *, quick: bool, out_dir: str, say=print, spacing: float
                            symmetry=rec["symmetry"], solve_s=rec["solve_s"], total_s=rec["seconds"],
                            converged=int(rec["converged"]))
                 rows.append((i, row))
-                w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+                w.writerow(_csv_row(row))
                 fh.flush()
                 msg = (f"[{case.name} {i}/{len(pts)}] {p.series} {case.xlabel.split(' ')[0]}={p.x:g} dx={dx:g}: "
                        f"{case.quantity} = {val:.4g}")
@@ -516,7 +520,7 @@ def run_case(case: Case, *, quick: bool, out_dir: str, say=print, spacing: float
         with open(path, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=FIELDS)
             w.writeheader()
-            w.writerows({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()} for row in rows)
+            w.writerows(_csv_row(row) for row in rows)
     checks = evaluate(case, rows, quick)
     errs = [abs(r["rel_err"]) for r in rows if r["rel_err"] == r["rel_err"]]
     return dict(case=case, rows=rows, checks=checks, csv=path, runtime_s=time.perf_counter() - t_case,
@@ -566,11 +570,7 @@ def figure(summary: dict, path: str) -> str:
         ax.set_title(f"{case.section}: {case.title}", fontsize=8)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
-        fig.tight_layout()
-        os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        return path
+        return _save(fig, path)
     for k, (s, rs) in enumerate(_by_series(rows).items()):
         xs = [r["x"] for r in rs]
         line, = ax.plot(xs, [r["value"] for r in rs], "-" + markers[k % 7], label=f"PD (this code), {s}")
@@ -597,6 +597,12 @@ def figure(summary: dict, path: str) -> str:
                  fontsize=8)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
+    return _save(fig, path)
+
+
+def _save(fig, path: str) -> str:
+    import matplotlib.pyplot as plt
+
     fig.tight_layout()
     os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
     fig.savefig(path, dpi=120)
