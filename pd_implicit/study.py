@@ -40,7 +40,7 @@ try:  # Python >= 3.11
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-__all__ = ["Study", "load_study", "sweep"]
+__all__ = ["Study", "load_study", "run_tasks", "sweep"]
 
 #: fracture columns of results.csv, per tip (tip0_K1_mean, ...)
 TIP_KEYS = ("K1_mean", "K2_mean", "K3_mean", "K_I_mean", "K_II_mean", "J_mean")
@@ -118,16 +118,12 @@ def load_study(path) -> Study:
 
 
 # ------------------------------------------------------------------ one case (runs on a worker)
-def run_case(n: int, data: dict, save_fields: bool = False, numba_threads: int | None = None) -> dict:
+def run_case(n: int, data: dict, save_fields: bool = False) -> dict:
     """Solve one case's scene document; returns ``{"n", "status", "row", "summary", "npz", "error"}`` and
     never raises for a failure of the case itself (it is reported in the dict)."""
     t0 = time.perf_counter()
     out = {"n": n, "status": "failed", "summary": None, "npz": None, "error": "", "seconds": 0.0}
     try:
-        if numba_threads:
-            import numba
-
-            numba.set_num_threads(max(1, min(int(numba_threads), numba.config.NUMBA_NUM_THREADS)))
         from .io.results import summary_dict, write_npz
         from .pipeline import run
 
@@ -260,11 +256,11 @@ def sweep(study, client=None, *, out: str = "pd-implicit-sweep", workers: int | 
 
 
 @contextlib.contextmanager
-def dask_client(workers: int | None = None, scheduler: str | None = None, *, always: bool = False):
+def dask_client(workers: int | None = None, scheduler: str | None = None):
     """A Dask client for ``scheduler`` (an address) or a local cluster of ``workers`` processes (one task
-    at a time each; their Numba threads are set per task, :func:`run_case`), closed on exit; ``None`` when
-    neither is asked for (unless ``always``: then a local cluster of one worker per core)."""
-    if not (workers or scheduler or always):
+    at a time each, ``NUMBA_NUM_THREADS`` = their share of the cores), closed on exit; ``None`` when
+    neither is asked for."""
+    if not (workers or scheduler):
         yield None
         return
     from distributed import Client, LocalCluster
@@ -276,9 +272,9 @@ def dask_client(workers: int | None = None, scheduler: str | None = None, *, alw
         except (OSError, TimeoutError) as exc:
             raise InputError("--scheduler", f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
     else:
-        n = workers or os.cpu_count() or 1
+        n = workers
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               env={"NUMBA_NUM_THREADS": str(max(1, (os.cpu_count() or 1) // n))})
+                               env={"NUMBA_NUM_THREADS": str(_threads_per_worker(n))})
         client = Client(cluster)
     try:
         yield client
@@ -288,30 +284,84 @@ def dask_client(workers: int | None = None, scheduler: str | None = None, *, alw
             cluster.close()
 
 
-def _run_pending(study, docs, prints, pending, client, out, workers, scheduler, save_fields, progress,
-                 threads=None) -> dict:
-    """Run the pending cases on ``client`` (or on a cluster made here: a local one gets each worker's share
-    of the cores as Numba threads; a user's client or a remote scheduler keeps its workers' settings)."""
+def _threads_per_worker(workers: int) -> int:
+    return max(1, (os.cpu_count() or 1) // max(1, workers))
+
+
+def _call(fn, item, numba_threads):
+    """``fn(item)`` on a worker, with ``numba_threads`` Numba threads when given."""
+    if numba_threads:
+        import numba
+
+        numba.set_num_threads(max(1, min(int(numba_threads), numba.config.NUMBA_NUM_THREADS)))
+    return fn(item)
+
+
+def run_tasks(fn, items, *, client=None, workers: int | None = None, scheduler: str | None = None,
+              on_error=None):
+    """Yield ``(i, fn(items[i]))`` for every item as it finishes: the one execution path of every study
+    (:func:`sweep`, ``pd-implicit validate``, the scripts in ``validation/``).
+
+    With no ``client``, ``workers`` or ``scheduler`` the items run here, one after the other, in order.
+    Otherwise each is a Dask task (``pure=False``, no retries): on ``client``, or on a cluster made here for
+    ``scheduler`` (its workers keep their settings) or for a local cluster of ``workers`` processes (each
+    task gets its worker's share of the cores as Numba threads), closed when the generator ends. ``fn`` must
+    be picklable (a module-level function; ``validation/`` scripts run as ``__main__`` are pickled by value).
+    ``on_error(i, exc)``: the value to yield when item i raised or its worker was lost; without it the
+    exception propagates."""
+    items = list(items)
+    if client is None and not (workers or scheduler):
+        for i, item in enumerate(items):
+            try:
+                value = fn(item)
+            except Exception as exc:
+                if on_error is None:
+                    raise
+                value = on_error(i, exc)
+            yield i, value
+        return
+    if client is None:
+        threads = None if scheduler else _threads_per_worker(workers)
+        with dask_client(workers, scheduler) as own:
+            yield from _submitted(own, fn, items, threads, on_error)
+        return
+    yield from _submitted(client, fn, items, None, on_error)
+
+
+def _submitted(client, fn, items, threads, on_error):
     from distributed import as_completed
 
-    if client is None:
-        local = None if scheduler else max(1, (os.cpu_count() or 1) // (workers or os.cpu_count() or 1))
-        with dask_client(workers, scheduler, always=True) as own:
-            return _run_pending(study, docs, prints, pending, own, out, workers, scheduler, save_fields, progress,
-                                threads=local)
+    futures = {client.submit(_call, fn, item, threads, pure=False, retries=0): i for i, item in enumerate(items)}
+    try:
+        for fut in as_completed(futures):
+            i = futures[fut]
+            try:
+                value = fut.result()
+            except Exception as exc:       # the task raised, its worker died (killed, out of memory) or it was lost
+                if on_error is None:
+                    raise
+                value = on_error(i, exc)
+            yield i, value
+    finally:
+        client.cancel(list(futures))       # nothing left running when the caller stops early
+
+
+def _run_pending(study, docs, prints, pending, client, out, workers, scheduler, save_fields, progress) -> dict:
+    """Run the pending cases (:func:`run_tasks`), writing each case's files as it finishes."""
+    def lost(i, exc):
+        return {"n": pending[i], "status": "failed", "summary": None, "npz": None,
+                "error": f"worker lost: {type(exc).__name__}: {exc}"}
+
     rows = {}
     bar = _bar(progress, len(pending))
+    failed = 0
     try:
-        futures = {client.submit(run_case, n, docs[n], save_fields, threads, pure=False, retries=0): n
-                   for n in pending}
-        failed = 0
-        for fut in as_completed(futures):
-            n = futures[fut]
-            try:
-                rec = fut.result()
-            except Exception as exc:       # the worker died (killed, out of memory) or the task was lost
-                rec = {"n": n, "status": "failed", "summary": None, "npz": None,
-                       "error": f"worker lost: {type(exc).__name__}: {exc}"}
+        tasks = [(n, docs[n], save_fields) for n in pending]
+        if client is None and not scheduler:
+            workers = workers or os.cpu_count() or 1      # a study always runs on Dask (default: one worker per core)
+        for _, rec in run_tasks(_case_task, tasks, client=client, workers=workers, scheduler=scheduler,
+                                on_error=lost):
+            n = rec["n"]
             _write_case(out, n, rec, prints[n])
             rows[n] = _row(study, n, rec)
             failed += rec["status"] == "failed"
@@ -322,6 +372,11 @@ def _run_pending(study, docs, prints, pending, client, out, workers, scheduler, 
         if bar is not None:
             bar.close()
     return rows
+
+
+def _case_task(task):
+    n, data, save_fields = task
+    return run_case(n, data, save_fields)
 
 
 def _bar(progress, total):

@@ -112,19 +112,43 @@ def test_unreachable_scheduler_is_an_input_error(tmp_path, capsys):
 
 
 def test_validate_on_two_workers_gives_the_sequential_values(tmp_path, capsys):
-    # the suite's solves as Dask tasks: the same rows (values to 1e-8, in the same order) as one process
-    assert main(["validate", "--quick", "--out", str(tmp_path / "seq"), "4.1"]) == 0
-    assert main(["validate", "--quick", "--workers", "2", "--out", str(tmp_path / "par"), "4.1"]) == 0
+    # the solves of two cases as one list of Dask tasks: the same rows (values to 1e-8, in the points' order)
+    # as one process, each case's checks reported once
+    assert main(["validate", "--quick", "--out", str(tmp_path / "seq"), "4.1", "4.2"]) == 0
+    capsys.readouterr()
+    assert main(["validate", "--quick", "--workers", "2", "--out", str(tmp_path / "par"), "4.1", "4.2"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("PASS 4.1: every solve converged") == 1 and out.count("PASS 4.2: every solve converged") == 1
     import csv
 
-    def rows(d):
-        with open(tmp_path / d / "4.1_quick.csv") as fh:
+    def rows(d, case):
+        with open(tmp_path / d / f"{case}_quick.csv") as fh:
             return list(csv.DictReader(fh))
 
-    a, b = rows("seq"), rows("par")
-    assert [r["x"] for r in a] == [r["x"] for r in b]
-    for ra, rb in zip(a, b):
-        assert float(rb["value"]) == pytest.approx(float(ra["value"]), rel=1e-8)
+    for case in ("4.1", "4.2"):
+        a, b = rows("seq", case), rows("par", case)
+        assert len(a) >= 2 and [(r["series"], r["x"]) for r in a] == [(r["series"], r["x"]) for r in b]
+        for ra, rb in zip(a, b):
+            assert float(rb["value"]) == pytest.approx(float(ra["value"]), rel=1e-8)
     capsys.readouterr()
     assert main(["validate", "--quick", "--workers", "2", "--scheduler", "tcp://127.0.0.1:9", "4.1"]) == 2
     assert capsys.readouterr().err.startswith("error: --workers:")
+
+
+def _square(x):
+    if x < 0:
+        raise ValueError(f"negative {x}")
+    return x * x
+
+
+def test_run_tasks_here_and_on_two_workers():
+    # the one execution path of the studies: in order here; on Dask the same values in any order; a task's
+    # exception propagates or becomes on_error's value
+    from pd_implicit.study import run_tasks
+
+    assert list(run_tasks(_square, [3, 1, 2])) == [(0, 9), (1, 1), (2, 4)]
+    with pytest.raises(ValueError):
+        list(run_tasks(_square, [1, -1]))
+    got = list(run_tasks(_square, [3, -1, 2], workers=2, on_error=lambda i, e: f"failed {i}: {e}"))
+    assert sorted(got) == [(0, 9), (1, "failed 1: negative -1"), (2, 4)]
+    assert list(run_tasks(_square, [2, -2], on_error=lambda i, e: None)) == [(0, 4), (1, None)]

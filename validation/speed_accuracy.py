@@ -8,7 +8,11 @@ sqrt(a)), domain 4-10. Errors against (a) Ref. [12] (Sosa & Eischen 1986 via the
 
 Writes ``docs/figures/speed_accuracy.png`` and ``validation/results/speed_accuracy.md``.
 
-    python -m validation.speed_accuracy [--adr-seconds 60]
+    python -m validation.speed_accuracy [--adr-seconds 60] [--workers N | --scheduler ADDRESS]
+
+The finest references and the grids are independent tasks (:func:`pd_implicit.study.run_tasks`): one after
+the other here, or on Dask workers.  The methods of one grid always run one after the other on one worker, so
+their times compare with each other (on N local workers each has 1/N of the cores).
 """
 from __future__ import annotations
 
@@ -26,6 +30,7 @@ from pd_implicit.linalg.solve import solve
 from pd_implicit.pipeline import BlockSolution, make_result
 from pd_implicit.post.fracture import fracture_parameters
 from pd_implicit.scene import load_scene_text
+from pd_implicit.study import run_tasks
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -57,42 +62,58 @@ def run_method(s, method, rtol, adr_seconds):
     return r, time.perf_counter() - t
 
 
+def _task(task):
+    """One independent unit: the finest reference of a W/2h (dx None), or every method on one grid."""
+    ratio, dx, adr_seconds = task
+    h = 2.0 / (2 * ratio)
+    if dx is None:
+        sf = system(0.00625, h)
+        rf, _ = run_method(sf, "amg", 1e-9, 0)
+        assert rf.converged, "the reference solve must converge"
+        return f1_of(sf, rf)
+    s = system(dx, h)
+    plan = [("amg", r) for r in (1e-4, 1e-6, 1e-8)] + [("adr", r) for r in (1e-3, 1e-4, 1e-6)]
+    if s.K.shape[0] <= 20_000:
+        plan.insert(0, ("superlu", 1e-8))
+    if pardiso_available():
+        plan.insert(0, ("pardiso", 1e-8))
+    out = []
+    for method, rtol in plan:
+        r, wall = run_method(s, method, rtol, adr_seconds)
+        out.append((method, rtol, r.converged, r.iterations, wall, f1_of(s, r)))
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--adr-seconds", type=float, default=60.0)
     ap.add_argument("--spacings", type=float, nargs="+", default=[0.05, 0.025, 0.0125])
     ap.add_argument("--ratios", type=float, nargs="+", default=[2, 10], help="W/2h values")
+    ap.add_argument("--workers", type=int, help="run the grids on a local Dask cluster of N worker processes "
+                                                "(times per worker: each has 1/N of the cores)")
+    ap.add_argument("--scheduler", help="run the grids on an existing Dask cluster (tcp://host:port)")
     args = ap.parse_args(argv)
+    tasks = [(ratio, dx, args.adr_seconds) for ratio in args.ratios for dx in [None] + list(args.spacings)]
+    done = {}
+    for i, value in run_tasks(_task, tasks, workers=args.workers, scheduler=args.scheduler):
+        done[tasks[i][:2]] = value
+        ratio, dx = tasks[i][:2]
+        print(f"(W/2h = {ratio:g}: " + (f"finest implicit F1 = {value:.5f} at spacing 0.00625)" if dx is None else
+                                        f"spacing {dx:g}: {len(value)} runs done)"), flush=True)
     rows = []
     lines = ["| W/2h | spacing | method | rtol | converged | iterations | solve s | F1 | err vs Ref[12] | "
              "err vs finest |", "|---|---|---|---|---|---|---|---|---|---|"]
-    print("\n".join(lines), flush=True)
     for ratio in args.ratios:
-        h = 2.0 / (2 * ratio)
-        sf = system(0.00625, h)
-        rf, _ = run_method(sf, "amg", 1e-9, 0)
-        assert rf.converged, "the reference solve must converge"
-        f1_finest = f1_of(sf, rf)
-        del sf
-        print(f"(W/2h = {ratio:g}: finest implicit F1 = {f1_finest:.5f} at spacing 0.00625)", flush=True)
+        f1_finest = done[(ratio, None)]
         for dx in args.spacings:
-            s = system(dx, h)
-            plan = [("amg", r) for r in (1e-4, 1e-6, 1e-8)] + [("adr", r) for r in (1e-3, 1e-4, 1e-6)]
-            if s.K.shape[0] <= 20_000:
-                plan.insert(0, ("superlu", 1e-8))
-            if pardiso_available():
-                plan.insert(0, ("pardiso", 1e-8))
-            for method, rtol in plan:
-                r, wall = run_method(s, method, rtol, args.adr_seconds)
-                f1 = f1_of(s, r)
+            for method, rtol, conv, its, wall, f1 in done[(ratio, dx)]:
                 e12 = abs(f1 / REF12[ratio] - 1) if ratio in REF12 else float("nan")
                 efin = abs(f1 / f1_finest - 1)
-                rows.append((ratio, dx, method, rtol, r.converged, r.iterations, wall, f1, e12, efin))
-                line = (f"| {ratio:g} | {dx:g} | {method} | {rtol:g} | {'yes' if r.converged else 'no'} | "
-                        f"{r.iterations:,} | {wall:.3f} | {f1:.5f} | "
-                        f"{'-' if math.isnan(e12) else f'{e12:.2%}'} | {efin:.2%} |")
-                lines.append(line)
-                print(line, flush=True)
+                rows.append((ratio, dx, method, rtol, conv, its, wall, f1, e12, efin))
+                lines.append(f"| {ratio:g} | {dx:g} | {method} | {rtol:g} | {'yes' if conv else 'no'} | "
+                             f"{its:,} | {wall:.3f} | {f1:.5f} | "
+                             f"{'-' if math.isnan(e12) else f'{e12:.2%}'} | {efin:.2%} |")
+    print("\n".join(lines), flush=True)
     os.makedirs(os.path.join(HERE, "results"), exist_ok=True)
     with open(os.path.join(HERE, "results", "speed_accuracy.md"), "w") as fh:
         fh.write("# Speed against accuracy (validation/speed_accuracy.py)\n\n" + "\n".join(lines) + "\n")
@@ -121,7 +142,7 @@ def plot(rows, path):
         ax.set_xlabel("solve time [s] (2-core machine, quarter plate)")
         ax.grid(True, which="both", alpha=0.3)
     axes[0].set_ylabel("|F1 / F1(dx = 0.00625) - 1|")
-    axes[-1].legend(fontsize=7, ncol=2)
+    next((ax for ax in axes[::-1] if ax.lines), axes[-1]).legend(fontsize=7, ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
 

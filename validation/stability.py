@@ -14,9 +14,13 @@ method on the same assembled system:
 K1 (domain 4-10, tip (0.3, 0)) is compared with the first direct solve's.  Whether that K1 is right is a
 question of the model, not of the solver: ``validation/thin_plates.py`` checks it against the discrete
 model's energy release rate.  Also one near-cut ligament case
-(2a/W = 0.95) with each method.  Prints a Markdown table (one row per run, flushed as it comes).
+(2a/W = 0.95) with each method.  Prints a Markdown table (one row per run, flushed as each case is done).
 
-    python -m validation.stability [--n 80] [--adr-seconds 60] [--rtol 1e-8]
+    python -m validation.stability [--n 80] [--adr-seconds 60] [--rtol 1e-8] [--workers N | --scheduler ADDR]
+
+The cases are independent tasks (:func:`pd_implicit.study.run_tasks`): one after the other here, or on Dask
+workers (``--workers N``: a local cluster, each worker with 1/N of the cores; ``--scheduler``: an existing
+cluster).  The methods of one case always run one after the other on one worker, so their times compare.
 """
 from __future__ import annotations
 
@@ -35,6 +39,7 @@ from pd_implicit.linalg.solve import solve
 from pd_implicit.pipeline import BlockSolution, make_result
 from pd_implicit.post.fracture import fracture_parameters
 from pd_implicit.scene import load_scene_text
+from pd_implicit.study import run_tasks
 
 
 def one_case(n: int, h: float, ratio: float, methods, rtol: float, adr_seconds: float):
@@ -63,6 +68,11 @@ def one_case(n: int, h: float, ratio: float, methods, rtol: float, adr_seconds: 
     return model.grid.n_real * 3, rows
 
 
+def _case_task(task):
+    n, label, h, ratio, methods, rtol, adr_seconds = task
+    return label, h, one_case(n, h, ratio, methods, rtol, adr_seconds)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=80, help="points per side of the whole plate")
@@ -71,17 +81,21 @@ def main(argv=None):
     ap.add_argument("--methods", nargs="+", default=None,
                     help="subset of pardiso superlu amg:pd-sa amg:pyamg-sa adr (default: all available)")
     ap.add_argument("--ratios", type=float, nargs="+", default=[20, 5, 1, 0.5, 0.2, 0.1, 0.05], help="h/dx values")
+    ap.add_argument("--workers", type=int, help="run the cases on a local Dask cluster of N worker processes")
+    ap.add_argument("--scheduler", help="run the cases on an existing Dask cluster (tcp://host:port)")
     args = ap.parse_args(argv)
     methods = (["pardiso"] if pardiso_available() else []) + ["superlu", "amg:pd-sa", "amg:pyamg-sa", "adr"]
     methods = [m for m in methods if args.methods is None or m in args.methods]   # the first: K1 reference
     dx = 2.0 / args.n
+    where = (f", on {args.workers} Dask workers (times per worker)" if args.workers else
+             f", on the Dask cluster at {args.scheduler}" if args.scheduler else "")
     print(f"grid {args.n} x {args.n} (dx = {dx:g} mm), quarter plate, rtol {args.rtol:g}, ADR capped at "
-          f"{args.adr_seconds:g} s\n")
+          f"{args.adr_seconds:g} s{where}\n")
     print(f"| case | h/dx | DOFs | method | converged | iterations | time s | rel. residual | K1 | K1 vs {methods[0]} |")
     print("|---|---|---|---|---|---|---|---|---|---|")
-    cases = [(f"2a/W = 0.3", r * dx, 0.3) for r in args.ratios] + [("2a/W = 0.95 (near-cut ligament)", 20 * dx, 0.95)]
-    for label, h, ratio in cases:
-        dofs, rows = one_case(args.n, h, ratio, methods, args.rtol, args.adr_seconds)
+    cases = [("2a/W = 0.3", r * dx, 0.3) for r in args.ratios] + [("2a/W = 0.95 (near-cut ligament)", 20 * dx, 0.95)]
+    tasks = [(args.n, label, h, ratio, methods, args.rtol, args.adr_seconds) for label, h, ratio in cases]
+    for _, (label, h, (dofs, rows)) in run_tasks(_case_task, tasks, workers=args.workers, scheduler=args.scheduler):
         ref = rows[0][5]
         for method, ok, its, wall, rr, k1, notes in rows:
             err = abs(k1 / ref - 1) if (k1 is not None and ref not in (None, 0) and np.isfinite(k1)) else float("nan")

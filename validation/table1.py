@@ -10,6 +10,7 @@ Usage::
     python3 validation/table1.py solve --spacing 0.05 0.025 0.0125
     python3 validation/table1.py post  --spacing 0.00625          # redo the post-processing from the cache
     python3 validation/table1.py report                           # Markdown table + convergence plot
+    python3 validation/table1.py solve --spacing 0.0125 --workers 2   # the solves as Dask tasks
 
 ``solve`` caches every solution (``validation/results/cache/*.npz``, not committed), so conventions can be
 re-measured by ``post`` without solving again.  Results: ``validation/results/table1_<spacing>.csv``
@@ -37,6 +38,7 @@ from pd_implicit.gallery import central_crack  # noqa: E402
 from pd_implicit.pipeline import Result, run  # noqa: E402
 from pd_implicit.core.grid import build_grid  # noqa: E402
 from pd_implicit.scene import load_scene_text  # noqa: E402
+from pd_implicit.study import run_tasks  # noqa: E402
 from pd_implicit.verification.suite import reference_rows  # noqa: E402
 
 RESULTS = os.path.join(HERE, "results")
@@ -138,40 +140,57 @@ def write_rows(dx, c, rows, extra, path, first):
                                                                       for k, v in r.items()}, **extra))
 
 
+def _task(task):
+    """One crack length on one grid (runs here or on a Dask worker): solve (or take the cached solution),
+    then every domain and variant. Returns the rows, the solve's figures and, for a new solve, what to cache."""
+    dx, c, solver, rtol, cached = task
+    t0 = time.perf_counter()
+    scene = scene_for(dx, c, solver, rtol)
+    if cached is None:
+        res = run(scene, fracture=False)
+        sol = res.blocks["out_of_plane"].result
+        extra = dict(dofs=res.dofs, iterations=sol.iterations, solve_s=f"{res.timings['solve']:.2f}",
+                     assemble_s=f"{res.timings['assemble']:.2f}", converged=int(res.converged))
+        payload = dict(u=res.u, **extra,
+                       timings=np.array([res.timings[k] for k in ("discretize", "assemble", "solve")]))
+    else:
+        res = Result(scene=scene, grid=build_grid(scene), u=cached["u"])
+        extra = dict(dofs=int(cached["dofs"]), iterations=int(cached["iterations"]), solve_s=str(cached["solve_s"]),
+                     assemble_s=str(cached["assemble_s"]) if "assemble_s" in cached else "",
+                     converged=int(cached["converged"]) if "converged" in cached else "")
+        payload = None
+    t1 = time.perf_counter()
+    rows = post(res, c, dx)
+    extra["total_s"] = f"{time.perf_counter() - t0:.2f}"
+    return rows, extra, payload, time.perf_counter() - t1
+
+
 def cmd_solve(args, solve: bool):
+    """Every (spacing, crack length) is an independent task (:func:`pd_implicit.study.run_tasks`): one after
+    the other here, or on Dask workers (``--workers N`` / ``--scheduler ADDRESS``).  Rows are appended to the
+    spacing's CSV as they come and the CSV is rewritten in crack order when the spacing is complete."""
     os.makedirs(CACHE, exist_ok=True)
+    tasks = []
     for dx in args.spacing:
-        path = csv_path(dx)
-        first = True
         for c in args.cases:
-            t0 = time.perf_counter()
-            scene = scene_for(dx, c, args.solver, args.rtol)
             cp = cache_path(dx, c)
-            if solve or not os.path.exists(cp):
-                res = run(scene, fracture=False)
-                sol = res.blocks["out_of_plane"].result
-                extra = dict(dofs=res.dofs, iterations=sol.iterations, solve_s=f"{res.timings['solve']:.2f}",
-                             assemble_s=f"{res.timings['assemble']:.2f}", converged=int(res.converged))
-                if not res.converged:
-                    print(f"  WARNING: dx={dx} 2a/W={c}: solver did not converge", flush=True)
-                np.savez_compressed(cp, u=res.u, **{k: v for k, v in extra.items()},
-                                    timings=np.array([res.timings[k] for k in ("discretize", "assemble", "solve")]))
-            else:
-                d = np.load(cp)
-                grid = build_grid(scene)
-                res = Result(scene=scene, grid=grid, u=d["u"])
-                extra = dict(dofs=int(d["dofs"]), iterations=int(d["iterations"]), solve_s=str(d["solve_s"]),
-                             assemble_s=str(d["assemble_s"]) if "assemble_s" in d else "",
-                             converged=int(d["converged"]) if "converged" in d else "")
-            t1 = time.perf_counter()
-            rows = post(res, c, dx)
-            extra["total_s"] = f"{time.perf_counter() - t0:.2f}"
-            write_rows(dx, c, rows, extra, path, first)
-            first = False
-            dflt = {(r["r_in"], r["r_out"]): r["F1"] for r in rows if r["variant"] == "default"}
-            print(f"dx={dx:g} 2a/W={c:.1f}: {extra['dofs']} DOFs, solve {extra['solve_s']} s, "
-                  f"post {time.perf_counter() - t1:.1f} s, F1 " +
-                  " ".join(f"{k[0]}-{k[1]}:{v:.4f}" for k, v in dflt.items()), flush=True)
+            cached = None if (solve or not os.path.exists(cp)) else dict(np.load(cp))
+            tasks.append((dx, c, args.solver, args.rtol, cached))
+    done = {dx: {} for dx in args.spacing}
+    for i, (rows, extra, payload, post_s) in run_tasks(_task, tasks, workers=args.workers, scheduler=args.scheduler):
+        dx, c = tasks[i][:2]
+        if payload is not None:
+            if not payload["converged"]:
+                print(f"  WARNING: dx={dx} 2a/W={c}: solver did not converge", flush=True)
+            np.savez_compressed(cache_path(dx, c), **payload)
+        write_rows(dx, c, rows, extra, csv_path(dx), first=not done[dx])
+        done[dx][c] = (rows, extra)
+        dflt = {(r["r_in"], r["r_out"]): r["F1"] for r in rows if r["variant"] == "default"}
+        print(f"dx={dx:g} 2a/W={c:.1f}: {extra['dofs']} DOFs, solve {extra['solve_s']} s, "
+              f"post {post_s:.1f} s, F1 " + " ".join(f"{k[0]}-{k[1]}:{v:.4f}" for k, v in dflt.items()), flush=True)
+        if len(done[dx]) == len(args.cases):          # the spacing is complete: its CSV in crack order
+            for k, c_ in enumerate(args.cases):
+                write_rows(dx, c_, *done[dx][c_], csv_path(dx), first=k == 0)
 
 
 def load_csv(dx):
@@ -359,6 +378,8 @@ def main(argv=None):
     p.add_argument("--solver", default="amg",
                    help="amg (default: the direct fallback of 'auto' is hopeless at 300k DOFs), auto, direct")
     p.add_argument("--rtol", type=float, default=1e-8)
+    p.add_argument("--workers", type=int, help="solve on a local Dask cluster of N worker processes")
+    p.add_argument("--scheduler", help="solve on an existing Dask cluster (tcp://host:port)")
     args = p.parse_args(argv)
     if args.command == "report":
         cmd_report(args)

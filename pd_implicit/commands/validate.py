@@ -5,7 +5,7 @@
 ``DIR/validate_<case>[_quick].png``, and prints one line per solve as it finishes.  ``DIR`` defaults to
 ``./pd-implicit-validate`` in the current folder (only ``validation/write_validation_md.py`` of a source
 checkout writes into ``docs/``).  ``--workers N`` / ``--scheduler ADDRESS``: the solves run as Dask tasks
-(:mod:`pd_implicit.study`'s cluster), the rows come out as they finish.  Exit status: 0 every check passed,
+(:func:`pd_implicit.study.run_tasks`), all the cases' solves at once, the rows come out as they finish.  Exit status: 0 every check passed,
 1 a check failed, 2 bad input.
 The suite is :mod:`pd_implicit.verification.suite` (installed with the package).
 """
@@ -20,8 +20,7 @@ DEFAULT_OUT = "pd-implicit-validate"
 
 
 def add_args(p):
-    p.add_argument("cases", nargs="*", metavar="CASE",
-                   help="cases to run (default: all): 4.1 4.1-conv 4.2 4.3 4.4-F1 4.4-J tension-centre tension-edge")
+    p.add_argument("cases", nargs="*", metavar="CASE", help="cases to run (default: all; --list names them)")
     p.add_argument("--quick", action="store_true", help="coarse spacings and few points (CI), loose stated bands")
     p.add_argument("--out", metavar="DIR", default=DEFAULT_OUT,
                    help=f"write CSVs and figures here (default: ./{DEFAULT_OUT})")
@@ -64,11 +63,11 @@ def run(args) -> int:
 
 def _run_cases(suite, names, args, out, client) -> int:
     failed = 0
-    for n in names:
-        s = suite.run_case(suite.CASES[n], quick=args.quick, out_dir=out, spacing=args.spacing,
-                           say=lambda m: print(m, flush=True), client=client)
+    for s in suite.run_cases([suite.CASES[n] for n in names], quick=args.quick, out_dir=out, spacing=args.spacing,
+                             say=lambda m: print(m, flush=True), client=client):
+        n = s["case"].name
         fig = suite.figure(s, os.path.join(out, f"validate_{n}{'_quick' if args.quick else ''}.png"))
-        print(f"{n}: {s['runtime_s']:.1f} s, {s['csv']}, {fig}", flush=True)
+        print(f"{n}: {s['runtime_s']:.1f} s of solves, {s['csv']}, {fig}", flush=True)
         if s["case"].notes:
             print(f"  note: {s['case'].notes}", flush=True)
         for text, ok in s["checks"]:

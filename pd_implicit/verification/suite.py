@@ -460,71 +460,87 @@ def solve_record(text: str) -> dict:
             "solve_s": res.timings["solve"], "converged": bool(res.converged), "seconds": time.perf_counter() - t0}
 
 
-def _solved(texts: list, client):
-    """``(text, record)`` as each solve finishes: here one after the other, or on a Dask ``client``."""
-    if client is None:
-        for text in texts:
-            yield text, solve_record(text)
-        return
-    from distributed import as_completed
-
-    futures = {client.submit(solve_record, text, pure=False): text for text in texts}
-    for fut in as_completed(futures):
-        yield futures[fut], fut.result()
-
-
 def _csv_row(row: dict) -> dict:
     return {k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()}
 
 
-def run_case(case: Case, *, quick: bool, out_dir: str, say=print, spacing: float | None = None,
-             client=None) -> dict:
-    """Solve every point of ``case`` (on a Dask ``client`` when given), writing ``out_dir/<case>.csv`` row by
-    row as the solves finish; return the summary."""
-    os.makedirs(out_dir, exist_ok=True)
-    path = os.path.join(out_dir, f"{case.name}{'_quick' if quick else ''}.csv")
-    rows = []
-    t_case = time.perf_counter()
-    pts = case.points(quick)
-    plan = []            # (index, point, spacing, scene text); the series of a mixed-mode case share solves
-    for p in pts:
+def _plan(case: Case, quick: bool, spacing: float | None) -> list:
+    """``(index, point, spacing, scene text)`` per point; the series of a mixed-mode case share solves."""
+    plan = []
+    for p in case.points(quick):
         dx = case.spacing(quick, p) if (spacing is None or case.name.endswith("-conv")) else spacing
         plan.append((len(plan) + 1, p, dx, case.builder(spacing=dx, domains=case.domains, **p.params)))
-    texts = list(dict.fromkeys(t for *_, t in plan))
-    with open(path, "w", newline="") as fh:
+    return plan
+
+
+def _row(case: Case, p: Point, dx: float, rec: dict, scene) -> dict:
+    val = case.value(p, rec["tips"], scene)
+    ref = case.reference(p) if case.reference else None
+    return dict(case=case.name, series=p.series, x=p.x, quantity=case.quantity, value=val,
+                reference=ref[0] if ref else float("nan"), rel_err=(val - ref[0]) / ref[0] if ref else float("nan"),
+                source=ref[1] if ref else NO_REFERENCE, spacing=dx, dofs=rec["dofs"], symmetry=rec["symmetry"],
+                solve_s=rec["solve_s"], total_s=rec["seconds"], converged=int(rec["converged"]))
+
+
+def _write_csv(path: str, rows: list, mode: str = "w") -> None:
+    with open(path, mode, newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=FIELDS)
-        w.writeheader()
-        for text, rec in _solved(texts, client):
-            scene = load_scene_text(text)
+        if mode == "w":
+            w.writeheader()
+        w.writerows(_csv_row(row) for row in rows)
+
+
+def run_cases(cases: list, *, quick: bool, out_dir: str, say=print, spacing: float | None = None, client=None,
+              workers: int | None = None, scheduler: str | None = None):
+    """Solve every point of every case and yield each case's summary when its last solve is in.
+
+    The distinct scenes of all the cases are one list of tasks (:func:`pd_implicit.study.run_tasks`): here one
+    after the other, case by case, or all at once on a Dask ``client`` / ``workers`` / ``scheduler``, so no
+    worker waits for a case's last solve. ``out_dir/<case>[_quick].csv`` gets each row as its solve finishes
+    (nothing is lost if the run stops) and is rewritten in the points' order when the case is complete."""
+    from ..study import run_tasks
+
+    os.makedirs(out_dir, exist_ok=True)
+    plans = {c.name: _plan(c, quick, spacing) for c in cases}
+    texts = list(dict.fromkeys(t for plan in plans.values() for *_, t in plan))
+    waiting = {c.name: {t for *_, t in plans[c.name]} for c in cases}
+    rows = {c.name: [] for c in cases}
+    seconds = {c.name: 0.0 for c in cases}
+    paths = {c.name: os.path.join(out_dir, f"{c.name}{'_quick' if quick else ''}.csv") for c in cases}
+    for c in cases:
+        _write_csv(paths[c.name], [])
+    for k, rec in run_tasks(solve_record, texts, client=client, workers=workers, scheduler=scheduler):
+        text = texts[k]
+        scene = load_scene_text(text)
+        for case in cases:
+            if text not in waiting[case.name]:
+                continue
+            waiting[case.name].discard(text)
+            seconds[case.name] += rec["seconds"]
+            plan = plans[case.name]
             for i, p, dx, t in plan:
                 if t != text:
                     continue
-                val = case.value(p, rec["tips"], scene)
-                ref = case.reference(p) if case.reference else None
-                row = dict(case=case.name, series=p.series, x=p.x, quantity=case.quantity, value=val,
-                           reference=ref[0] if ref else float("nan"),
-                           rel_err=(val - ref[0]) / ref[0] if ref else float("nan"),
-                           source=ref[1] if ref else NO_REFERENCE, spacing=dx, dofs=rec["dofs"],
-                           symmetry=rec["symmetry"], solve_s=rec["solve_s"], total_s=rec["seconds"],
-                           converged=int(rec["converged"]))
-                rows.append((i, row))
-                w.writerow(_csv_row(row))
-                fh.flush()
-                msg = (f"[{case.name} {i}/{len(pts)}] {p.series} {case.xlabel.split(' ')[0]}={p.x:g} dx={dx:g}: "
-                       f"{case.quantity} = {val:.4g}")
-                if ref:
-                    msg += f" (ref {ref[0]:.4g}, {row['rel_err']:+.2%})"
+                row = _row(case, p, dx, rec, scene)
+                rows[case.name].append((i, row))
+                _write_csv(paths[case.name], [row], mode="a")
+                msg = (f"[{case.name} {i}/{len(plan)}] {p.series} {case.xlabel.split(' ')[0]}={p.x:g} dx={dx:g}: "
+                       f"{case.quantity} = {row['value']:.4g}")
+                if row["reference"] == row["reference"]:
+                    msg += f" (ref {row['reference']:.4g}, {row['rel_err']:+.2%})"
                 say(msg + f", {rec['dofs']} DOFs, {rec['seconds']:.1f} s")
-    rows = [r for _, r in sorted(rows, key=lambda t: t[0])]
-    if client is not None:      # written as the solves finished: rewrite in the points' order
-        with open(path, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=FIELDS)
-            w.writeheader()
-            w.writerows(_csv_row(row) for row in rows)
-    checks = evaluate(case, rows, quick)
-    errs = [abs(r["rel_err"]) for r in rows if r["rel_err"] == r["rel_err"]]
-    return dict(case=case, rows=rows, checks=checks, csv=path, runtime_s=time.perf_counter() - t_case,
-                max_err=max(errs) if errs else None)
+            if not waiting[case.name]:
+                done = [r for _, r in sorted(rows[case.name], key=lambda t: t[0])]
+                _write_csv(paths[case.name], done)
+                errs = [abs(r["rel_err"]) for r in done if r["rel_err"] == r["rel_err"]]
+                yield dict(case=case, rows=done, checks=evaluate(case, done, quick), csv=paths[case.name],
+                           runtime_s=seconds[case.name], max_err=max(errs) if errs else None)
+
+
+def run_case(case: Case, *, quick: bool, out_dir: str, say=print, spacing: float | None = None,
+             client=None) -> dict:
+    """One case's summary (:func:`run_cases`)."""
+    return next(run_cases([case], quick=quick, out_dir=out_dir, say=say, spacing=spacing, client=client))
 
 
 def evaluate(case: Case, rows: list, quick: bool) -> list:
