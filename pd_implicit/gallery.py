@@ -55,6 +55,16 @@ def central_crack(*, spacing: float, thickness: float = 0.5, crack_ratio: float 
                       loads=[("pressure", None, pressure)], method=method, rtol=rtol, domains=domains)
 
 
+def simply_supported_square(*, spacing: float, thickness: float = 0.01, width: float = 1.0, E: float = 1.0,
+                            nu: float = 0.3, pressure: float = 1.0, horizon: float = 3.015, method: str = "auto",
+                            rtol: float = 1e-10, domains=None) -> str:
+    """Navier's plate (issue 16): an uncracked W x W square, simply supported on all four edges, under uniform
+    pressure (E = 1, nu = 0.3, p = 1, W = 1 by default)."""
+    return scene_text(width=width, length=width, thickness=thickness, E=E, nu=nu, spacing=spacing, horizon=horizon,
+                      cracks=[], supports=[(e, "simply_supported") for e in ("left", "right", "bottom", "top")],
+                      loads=[("pressure", None, pressure)], method=method, rtol=rtol, domains=domains)
+
+
 def edge_crack_bending(*, spacing: float, thickness: float = 0.5, crack_ratio: float = 0.5, width: float = 1.0,
                        length: float = 2.0, E: float = 210.0e3, nu: float = 0.3, moment: float = 1.0,
                        horizon: float = 3.015, method: str = "auto", rtol: float = 1e-8, domains=None) -> str:

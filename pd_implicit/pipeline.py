@@ -80,6 +80,14 @@ class Result:
             self._kinematics = result_kinematics(self)
         return self._kinematics
 
+    def external_work(self) -> float:
+        """``f . u`` of the whole plate: the work of the loads, twice the strain energy at equilibrium (the
+        potential energy is ``-f . u / 2``). Energy release rates by crack extension are differences of it."""
+        from .core.loads import load_vector
+
+        return float(sum(load_vector(self.scene, self.grid, b) @ self.u[:, list(BLOCK_COMPONENTS[b])].ravel()
+                         for b in self.blocks))
+
 
 #: below this h/dx an out-of-plane result carries a warning note (docs/stability.md)
 THIN_WARNING = 0.5

@@ -21,6 +21,7 @@ import pytest
 
 from pd_implicit.pipeline import run
 from pd_implicit.scene import load_scene_text
+from pd_implicit.verification.closed_form import navier_mindlin as _navier
 
 E = 1.0e6
 KS = 5.0 / 6.0            # shear correction k_s, the interface's default
@@ -100,21 +101,10 @@ def beam_edge_moment(y, L, h):
     return M * (L**2 / 4.0 - y**2) / (2 * D)
 
 
-def navier_mindlin(x, y, a, b, h, nu, terms=201):
-    """Simply supported rectangle a x b under uniform p.  Kirchhoff: Navier series
-    w_K = 16 p / (pi^6 D) sum_{m,n odd} sin(m pi X/a) sin(n pi Y/b) / (m n (m^2/a^2 + n^2/b^2)^2)
-    (Timoshenko & Woinowsky-Krieger, sec. 28, eq. 133), X = x + a/2, Y = y + b/2, D = E h^3/(12(1-nu^2)).
-    Mindlin: w_M = w_K + M_K / (k_s G h) with the Marcus moment M_K = (M_xx + M_yy)/(1+nu) = -D lap w_K
-    = 16 p / pi^4 sum sin sin / (m n (m^2/a^2 + n^2/b^2))  (Wang, Reddy & Lee 2000, ch. 6, exact for
-    simply supported polygonal plates).  Truncation at 201 terms: < 1e-5 relative at the centre."""
-    D, G = E * h**3 / (12 * (1 - nu**2)), E / (2 * (1 + nu))
-    k = np.arange(1, terms + 1, 2, dtype=float)
-    sx = np.sin(np.pi * np.outer(x + a / 2, k) / a) / k            # (N, K)
-    sy = np.sin(np.pi * np.outer(y + b / 2, k) / b) / k
-    q = (k[:, None] / a) ** 2 + (k[None, :] / b) ** 2              # (K, K)
-    wk = 16 * P / (np.pi**6 * D) * np.einsum("im,mn,in->i", sx, 1.0 / q**2, sy)
-    mk = 16 * P / np.pi**4 * np.einsum("im,mn,in->i", sx, 1.0 / q, sy)
-    return wk + mk / (KS * G * h)
+def navier_mindlin(x, y, a, b, h, nu):
+    """Navier's series with the Mindlin shear term (pd_implicit.verification.closed_form, checked below
+    against Timoshenko & Woinowsky-Krieger's tabulated coefficient)."""
+    return _navier(x, y, a, b, h, E=E, nu=nu, p=P, ks=KS)
 
 
 def centre_index(points):
@@ -214,6 +204,21 @@ def test_navier_reference_against_tabulated_coefficient():
     assert w0 * D / (P * a**4) == pytest.approx(0.00406, abs=0.000005)
 
 
+def test_navier_shear_term_against_tabulated_moment():
+    # The Mindlin term is M_K / (k_s G h) with the Marcus moment M_K = (M_xx + M_yy) / (1 + nu); at the centre
+    # of a square (nu = 0.3) Timoshenko & Woinowsky-Krieger Table 8 gives M_xx = M_yy = 0.0479 p a^2, so
+    # M_K = 2 x 0.0479 / 1.3 = 0.07369 p a^2 (3 digits: +-0.0001). Recovered from two thicknesses: w D / (p a^4)
+    # = c_K + (M_K / (p a^2)) D / (k_s G h a^2), c_K independent of h.
+    a, nu = 2.0, 0.3
+    G = E / (2 * (1 + nu))
+    c, s = [], []
+    for h in (1e-4, 0.2):
+        D = E * h**3 / (12 * (1 - nu**2))
+        c.append(navier_mindlin(np.zeros(1), np.zeros(1), a, a, h, nu)[0] * D / (P * a**4))
+        s.append(D / (KS * G * h * a**2))
+    assert (c[1] - c[0]) / (s[1] - s[0]) == pytest.approx(0.07369, abs=1e-4)
+
+
 def test_c_navier_mindlin_square_isotropic_horizon():
     # horizon 3.5 dx; measured with the moments correction: -3.26 %, -0.57 %, -0.13 % at W/20, /40, /80
     errs, field = navier_case(3.5, SPANS)
@@ -228,19 +233,22 @@ def test_c_navier_mindlin_square_default_horizon():
     assert abs(errs[-1]) < abs(errs[0]) and abs(errs[-1]) < 0.01
 
 
-@pytest.mark.parametrize("stabilization, lo, hi", [(None, 0.98, 1.02), (0.0, 0.4, 0.6)], ids=["default", "alpha=0"])
-def test_thin_square_does_not_lock(stabilization, lo, hi):
-    # issue 16: W/h = 1000 on 41 points a side (h/dx = 0.041), SS on all edges.  The unscaled shear term
-    # (alpha = 0) locks: w_max / Navier = 0.487; with the default stabilised shear stiffness
-    # k_s G h min(1, h^2 / dx^2) it is 0.9980 (measured, docs/model.md, issue 16)
-    a, h = 1.0, 1e-3
+@pytest.mark.parametrize("w_over_h, stabilization, lo, hi", [(1000, None, 0.98, 1.02), (100, None, 0.99, 1.01),
+                                                         (1000, 0.0, 0.4, 0.6)],
+                         ids=["W/h=1000", "W/h=100", "W/h=1000,alpha=0"])
+def test_thin_square_does_not_lock(w_over_h, stabilization, lo, hi):
+    # issue 16's targets, 41 points a side, SS on all edges, against Navier + Mindlin: within 2 % at
+    # W/h = 1000 (h/dx = 0.041) and 1 % at W/h = 100 (h/dx = 0.41). The unscaled shear term (alpha = 0) locks:
+    # 0.487 at W/h = 1000; the default capped shear stiffness k_s G h min(1, h^2 / dx^2) gives 0.9980 and 0.9975
+    # (measured, docs/model.md)
+    a, h = 1.0, 1.0 / w_over_h
     res = solve(width=a, length=a, thickness=h, nu=0.3, spacing=a / 41, stabilization=stabilization,
                 supports=[(e, "simply_supported") for e in ("left", "right", "bottom", "top")],
                 loads=[("pressure", None, P)])
     pts = res.grid.points
     k = centre_index(pts)
     ratio = res.u[k, 2] / navier_mindlin(pts[k:k + 1, 0], pts[k:k + 1, 1], a, a, h, 0.3)[0]
-    print(f"\n  W/h = 1000, 41 points a side, shear_stabilization = {stabilization}: w_max / Navier = {ratio:.4f}")
+    print(f"\n  W/h = {w_over_h}, 41 points a side, shear_stabilization = {stabilization}: w_max / Navier = {ratio:.4f}")
     assert lo < ratio < hi
 
 

@@ -57,3 +57,14 @@ def test_thin_plate_carries_a_warning_note():
     assert any(n.startswith("thin plate: h/dx = 0.25") for n in r.notes)
     with pytest.raises(ValueError):
         run(sc, method="magic")
+
+
+def test_external_work_is_twice_the_strain_energy_of_the_whole_plate():
+    # at equilibrium f.u = u.K.u (Clapeyron); the whole plate's work is what a quarter solve expands to
+    # (the same scene without the symmetry reduction: the same discrete problem)
+    sc = load_scene_text(PRESSURE_SS_CRACK)
+    whole = run(sc, symmetry=False, fracture=False)
+    sol = whole.blocks["out_of_plane"]
+    x = sol.result.u
+    assert whole.external_work() == pytest.approx(float(x @ (sol.K @ x)), rel=1e-9)
+    assert run(sc, fracture=False).external_work() == pytest.approx(whole.external_work(), rel=1e-9)

@@ -6,27 +6,22 @@ centre deflection of the PD plate against Navier's series (Kirchhoff + the Mindl
 from __future__ import annotations
 
 import argparse
-import math
 import time
 
 import numpy as np
 
 from pd_implicit.pipeline import run
 from pd_implicit.scene import load_scene_text
+from pd_implicit.verification.closed_form import navier_mindlin
 
 E, NU, KS, P, A = 1.0, 0.3, 5.0 / 6.0, 1.0, 1.0
 
 
-def navier(h: float, a: float = A, terms: int = 801) -> tuple[float, float]:
+def navier(h: float, a: float = A) -> tuple[float, float]:
     """(Mindlin, Kirchhoff) centre deflection, hard-SS Navier series (the mirror layer's symmetry)."""
-    D = E * h**3 / (12 * (1 - NU**2))
-    S = KS * E / (2 * (1 + NU)) * h
-    m = np.arange(1, terms + 1, 2, dtype=float)
-    M, N = np.meshgrid(m, m)
-    lam2 = math.pi**2 * ((M / a) ** 2 + (N / a) ** 2)
-    sgn = np.sin(M * math.pi / 2) * np.sin(N * math.pi / 2)
-    wk = 16 * P / (math.pi**2 * M * N) * sgn / (D * lam2**2)
-    return float((wk * (1 + D * lam2 / S)).sum()), float(wk.sum())
+    w = lambda hh: float(navier_mindlin(0.0, 0.0, a, a, hh, E=E, nu=NU, p=P, ks=KS)[0])  # noqa: E731
+    D = lambda hh: E * hh**3 / (12 * (1 - NU**2))  # noqa: E731
+    return w(h), w(1e-5 * a) * D(1e-5 * a) / D(h)     # Kirchhoff: the same series with a negligible shear term
 
 
 def scene(h: float, n: int, alpha: float | None, rtol: float = 1e-8) -> str:

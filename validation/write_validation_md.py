@@ -108,6 +108,19 @@ plate factors K1, K2, K3 / (M sqrt(a)) against the angle (h/a = 2, nu = 0.3) by 
 (docs/fracture.md, "Mixed mode"; the plate factors scaled to the EDI's J); **no published numbers at hand:
 trend only** -- pure mode 1 at phi = 0, K1 falling with the angle, a twisting mode at 45 degrees.
 """),
+    ("Thin plates (issue 16): spacing larger than the thickness", ["thin-navier", "thin-crack", "thin-crack-G"], """
+The capped transverse-shear stiffness `k_s G h min(1, h^2 / dx^2)` (docs/model.md) against three references.
+**thin-navier**: the simply supported square (all four edges, W = 1, E = 1, nu = 0.3, p = 1), the centre
+deflection as w D / (p W^4) against Navier's double series with the Mindlin shear term
+(`pd_implicit/verification/closed_form.py`; Timoshenko & Woinowsky-Krieger sec. 28, Wang, Reddy & Lee ch. 6; the
+series is checked in the tests against Timoshenko's tabulated 0.00406 and 0.0479), W/h = 10 ... 10,000 on 41 and
+101 points a side: h/dx from 10.1 down to 0.0041. **thin-crack**: the seed's 4.1 plate (2a/W = 0.3) at W/2h = 20,
+100, 200, 400 on coarse grids (h/dx = 1 ... 0.05, at least 40 points a side so that a = 6 dx) against the same
+plate on a 1000 x 1000 grid (h/dx = 25, 5, 2.5, 1.25: the shear term uncapped), computed by
+`validation/thin_crack_reference.py` (`pd_implicit/verification/references/thin_crack_fine.csv`).
+**thin-crack-G**: on the same coarse grids, the EDI's K1 against the K1 of the model's own energy release
+rate (two solves, both tips one spacing on), the check of `validation/thin_plates.py`.
+"""),
     ("In-plane cracks in tension: mode I (centre, edge) and mixed mode (inclined)", ["tension-centre", "tension-edge", "tension-inclined"], """
 tension-inclined: a centre crack 2a = 0.5 at b = 15 ... 75 degrees in a free 6 x 6 plate (24 a) pulled along
 y, K_I and K_II by the membrane interaction integrals (docs/fracture.md, "Mixed mode"), against the
@@ -132,24 +145,25 @@ handbook's accuracy statements (not at hand); the edge-crack formula is only use
 RUNS = """
 ## What was run (full resolution), and how long it took
 
-On this 2-core machine, with two suite processes sharing it part of the time (so the times are upper
-bounds), 2026-12-13:
+On this 2-core, 24 GB machine, 2026-12-16, one process (`pd-implicit validate --out validation/results`, the
+cases one after the other; wall time per case, solves plus post-processing):
 
 | case | spacing (mm) | solves | wall time of the case |
 |---|---|---|---|
-| 4.1-conv | 0.05 ... 0.00625 | 8 | 31 s |
-| 4.1 | 0.00625 (the paper's) | 27 | 362 s (76,800 DOFs each, quarter plate) |
-| 4.2 | 0.008 (the paper's) | 18 | 204 s |
-| 4.3 | 0.008 (the paper's) | 18 | 202 s |
-| 4.4-F1 | 0.04 (the paper's) | 25 | 148 s (2026-12-16, with other jobs running) |
-| 4.4-conv | 0.08, 0.04, 0.02 | 12 | 119 s (2026-12-16) |
-| 4.4-modes | 0.04 | 7 (3 series each) | 69 s (2026-12-16) |
-| tension-inclined | 0.0125 (a = 20 spacings) | 5 (2 series each) | 326 s (2026-12-16; 460,800 DOFs each, a free plate) |
-| 4.4-J | 0.04 (the paper's) | 14 | 438 s (the inclined cracks have no mirror symmetry: 187,500 DOFs each) |
-| tension-centre, tension-edge | 0.0125 | 7 + 6 | 112 s + 77 s (102,400 DOFs each: free plates are not symmetry-reduced) |
-
-The whole full suite (`pd-implicit validate`) is therefore about 35 min here; `pd-implicit validate --quick`
-about 15 s. The per-solve times are in each table (column s: solve plus fracture post-processing).
+| 4.1-conv | 0.05 ... 0.00625 | 8 | 18 s |
+| 4.1 | 0.00625 (the paper's) | 27 | 132 s (76,800 DOFs each, quarter plate) |
+| 4.2 | 0.008 (the paper's) | 18 | 51 s |
+| 4.3 | 0.008 (the paper's) | 18 | 54 s |
+| 4.4-F1 | 0.04 (the paper's) | 25 | 62 s |
+| 4.4-conv | 0.08, 0.04, 0.02 | 12 | 57 s |
+| 4.4-J | 0.04 (the paper's) | 14 | 96 s (the inclined cracks have no mirror symmetry: 187,500 DOFs each) |
+| 4.4-modes | 0.04 | 7 (3 series each) | 40 s |
+| tension-inclined | 0.0125 (a = 20 spacings) | 5 (2 series each) | 151 s (460,800 DOFs each, a free plate) |
+| tension-centre, tension-edge | 0.0125 | 7 + 6 | 43 s + 40 s (102,400 DOFs each: free plates are not symmetry-reduced) |
+THIN_RUNS
+These eleven cases took 747 s in one process and 495 s with `--workers 2` (docs/scaling.md: the same values);
+`pd-implicit validate --quick` takes about 30 s. The per-solve times are in each table (column s: solve plus
+fracture post-processing).
 """
 
 
@@ -166,7 +180,10 @@ def summary() -> str:
         chk = suite.evaluate(case, rows, False)
         ref = ("Sosa & Eischen via seed Table 1" if name.startswith("4.1") else
                "Tada, Paris & Irwin (closed form)" if name.startswith("tension") else
-               "Mindlin FE of the same plate (computed)" if name in ("4.4-F1", "4.4-conv") else suite.NO_REFERENCE)
+               "Mindlin FE of the same plate (computed)" if name in ("4.4-F1", "4.4-conv") else
+               "Navier + Mindlin (closed form)" if name == "thin-navier" else
+               "the same plate on a fine grid, h/dx >= 1 (computed)" if name == "thin-crack" else
+               "the model's energy release rate (computed)" if name == "thin-crack-G" else suite.NO_REFERENCE)
         dx = ", ".join(sorted({f"{r['spacing']:g}" for r in rows}, key=float))
         lines.append(f"| {name} (dx = {dx}) | {case.section} {case.figure_style} | {ref} | "
                      f"{f'{max(errs):.2%} ({len(errs)} points)' if errs else '-'} | "

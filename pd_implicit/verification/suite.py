@@ -24,6 +24,7 @@ import numpy as np
 from .. import gallery as scenes
 from ..pipeline import run
 from ..scene import load_scene_text
+from .closed_form import navier_mindlin
 
 #: the seed's domains (r_in = 4 dx, r_out = 6 ... 10 dx); F1 is their mean over the valid ones
 PAPER_DOMAINS = ((4, 6), (4, 7), (4, 8), (4, 9), (4, 10))
@@ -42,11 +43,11 @@ class Case:
     name: str
     section: str
     title: str
-    builder: Callable[..., str]
+    builder: Callable[..., str | tuple]      # (spacing, domains, **params) -> scene text(s) of a point
     points: Callable[[bool], list]           # quick -> [Point]
     spacing: Callable[[bool, Point], float]  # quick, point -> spacing
     quantity: str                            # column name: F1, F_I, J
-    value: Callable[[Point, list, object], float]   # point, tips, scene -> value
+    value: Callable[[Point, list, object], float]   # point, its solves' records, the first scene -> value
     xlabel: str
     reference: Callable[[Point], tuple] | None = None  # point -> (value, source) or None
     checks: Callable[[list, bool], list] | None = None  # rows, quick -> [(text, passed)]
@@ -106,7 +107,8 @@ def _ref_41(p):
     return _read_ref("table1_sosa_eischen.csv", "two_a_over_W").get(round(p.x, 3))
 
 
-def _f1_pressure(p, tips, scene):
+def _f1_pressure(p, recs, scene):
+    tips = recs[0]["tips"]
     a = p.params["crack_ratio"] * scene.plate.width / 2
     return _tips_mean(tips, "K1") / (1.0 * (scene.plate.width / 2) ** 2 * math.sqrt(a))
 
@@ -161,7 +163,8 @@ def _pts_42(quick):
             for r in (2, 10) for c in (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)]
 
 
-def _f1_edge(p, tips, scene):
+def _f1_edge(p, recs, scene):
+    tips = recs[0]["tips"]
     return _tips_mean(tips, "K1") / (1.0 * math.sqrt(p.x * scene.plate.width))
 
 
@@ -188,7 +191,8 @@ def _pts_43(quick):
             for r in (2, 10) for c in (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)]
 
 
-def _f1_dedge(p, tips, scene):
+def _f1_dedge(p, recs, scene):
+    tips = recs[0]["tips"]
     a = scene.plate.width / 2 * (1 - p.x)  # edge-crack length a = W/2 - c
     return _tips_mean(tips, "K1") / (1.0 * math.sqrt(a))
 
@@ -237,7 +241,8 @@ def _ref_44(p):
     return (val, FE_SOURCE) if val is not None else None
 
 
-def _f1_moment_halfcrack(p, tips, scene):
+def _f1_moment_halfcrack(p, recs, scene):
+    tips = recs[0]["tips"]
     return _tips_mean(tips, "K1") / (1.0 * math.sqrt(0.5))
 
 
@@ -252,14 +257,19 @@ def _checks_44f(rows, quick):
         out.append((f"4.4-F1 (dx = 0.04): max |rel err| {max(errs):.2%} <= 3% against the FE of the same plate", max(errs) <= 0.03))
         # the infinite Reissner plate (the seed's "Sih [35]" curve) lies above the finite plate at nu = 0.3
         # (the supports stop the anticlastic curvature, M_yy(0,0) = 0.977 M) and below it at nu = 0 (the crack's
-        # interaction with the free edges): the ordering the FE of both plates gives at h/a = 0.1 ... 4
-        inf = {nu: _ref_table(INFINITE_PLATE, nu) for nu in (0.3, 0.0)}
+        # interaction with the free edges): the ordering the FE of both plates gives at h/a = 0.1 ... 4. A plate
+        # thinner than the spacing is the model's plate of thickness dx (the capped shear stiffness: K1 does not
+        # change with h below h = dx, docs/model.md), so it is compared at h/a = max(h, dx) / a (the table
+        # interpolated linearly in h/a)
+        inf = {nu: sorted(_ref_table(INFINITE_PLATE, nu).items()) for nu in (0.3, 0.0)}
         for s, nu, sign in (("nu=0.3", 0.3, -1), ("nu=0", 0.0, +1)):
-            rs = [r for r in rows if r["series"] == s and round(r["x"], 4) in inf[nu] and r["x"] <= 4]
+            rs = [r for r in rows if r["series"] == s and r["x"] <= 4]
             if rs:
-                ok = all(sign * (r["value"] - inf[nu][round(r["x"], 4)]) > -0.005 * r["value"] for r in rs)
+                hx, fx = zip(*inf[nu])
+                ref = [float(np.interp(max(r["x"], r["spacing"] / 0.5), hx, fx)) for r in rs]
+                ok = all(sign * (r["value"] - f) > -0.005 * r["value"] for r, f in zip(rs, ref))
                 out.append((f"4.4 {s}: PD F1 {'below' if sign < 0 else 'above'} the infinite Reissner plate (to 0.5 %) "
-                            "for h/a <= 4, as the finite plate's FE is", ok))
+                            "for h/a <= 4 (at max(h, dx) / a), as the finite plate's FE is", ok))
     return out
 
 
@@ -315,7 +325,8 @@ def _ref_tc(p):
             f"{TADA}: Feddersen's secant correction K_I = s sqrt(pi a) sqrt(sec(pi a / W)) (infinitely long strip)")
 
 
-def _fi_centre(p, tips, scene):
+def _fi_centre(p, recs, scene):
+    tips = recs[0]["tips"]
     a = p.x * scene.plate.width / 2
     return _tips_mean(tips, "K_I") / (1.0 * math.sqrt(math.pi * a))
 
@@ -332,7 +343,8 @@ def _ref_te(p):
             "r = a/W <= 0.6, ends free to rotate")
 
 
-def _fi_edge(p, tips, scene):
+def _fi_edge(p, recs, scene):
+    tips = recs[0]["tips"]
     return _tips_mean(tips, "K_I") / (1.0 * math.sqrt(math.pi * p.x * scene.plate.width))
 
 
@@ -349,7 +361,8 @@ def _ref_ti(p):
                  "(Tada, Paris & Irwin, The Stress Analysis of Cracks Handbook, the load resolved on the crack)")
 
 
-def _f_mixed(p, tips, scene):
+def _f_mixed(p, recs, scene):
+    tips = recs[0]["tips"]
     return _tips_mean(tips, p.series) / (1.0 * math.sqrt(math.pi * 0.25))
 
 
@@ -359,7 +372,8 @@ def _pts_44m(quick):
             for ang in angles]
 
 
-def _f_plate_modes(p, tips, scene):
+def _f_plate_modes(p, recs, scene):
+    tips = recs[0]["tips"]
     return _tips_mean(tips, p.series) / (1.0 * math.sqrt(0.5))
 
 
@@ -376,6 +390,114 @@ def _checks_44m(rows, quick):
         out.append(("4.4 modes: the inclined crack has a twisting mode (|K2| > 10 % of K1 at 45 deg)",
                     abs(k2[45.0]) > 0.1 * k1[45.0]))
     return out
+
+
+# ------------------------------------------------------------------ thin plates (issue 16)
+NAVIER = ("Navier's double series with the Mindlin shear term, simply supported square (Timoshenko & "
+          "Woinowsky-Krieger sec. 28; Wang, Reddy & Lee 2000 ch. 6; pd_implicit.verification.closed_form)")
+
+
+def _square(*, spacing, domains, thickness, points_a_side):
+    return scenes.simply_supported_square(spacing=spacing, thickness=thickness, domains=domains)
+
+
+def _pts_tn(quick):
+    ns = (21,) if quick else (41, 101)
+    whs = (100.0, 1000.0) if quick else (10.0, 100.0, 1000.0, 10000.0)
+    return [Point(f"{n} points a side", wh, dict(thickness=1.0 / wh, points_a_side=n)) for n in ns for wh in whs]
+
+
+def _d_plate(scene):
+    m, h = scene.material, scene.plate.thickness
+    return m.E * h**3 / (12 * (1 - m.nu**2))
+
+
+def _w_navier(p, recs, scene):
+    """Centre deflection as the coefficient w D / (p W^4) (odd points a side: a point sits at the centre)."""
+    return recs[0]["centre"][2] * _d_plate(scene) / scene.plate.width**4
+
+
+def _ref_tn(p):
+    h = p.params["thickness"]
+    d = 1.0 * h**3 / (12 * (1 - 0.3**2))      # the scene's E = 1, nu = 0.3, p = 1, W = 1
+    return float(navier_mindlin(0.0, 0.0, 1.0, 1.0, h, E=1.0, nu=0.3)[0]) * d, NAVIER
+
+
+def _checks_tn(rows, quick):
+    """The issue's two targets, where the run has them (41 points a side)."""
+    out = []
+    for wh, band in ((100.0, 0.01), (1000.0, 0.02)):
+        r = [r for r in rows if r["series"] == "41 points a side" and r["x"] == wh]
+        if r:
+            out.append((f"thin-navier: W/h = {wh:g} on 41 points (h/dx = {41 / wh:g}): |w / Navier - 1| = "
+                        f"{abs(r[0]['rel_err']):.2%} <= {band:.0%} (issue 16)", abs(r[0]["rel_err"]) <= band))
+    return out
+
+
+#: the thin cracked plate: W/2h and h/dx of each coarse grid (whole plate n = 2 (h/dx) / h points a side,
+#: at least 40 so that a = 6 dx); W/2h = 20 cannot be thinner than h/dx = 1 on 40 points
+THIN_CRACK_GRIDS = {20.0: (1.0,), 100.0: (0.5, 0.2), 200.0: (0.8, 0.4, 0.2, 0.1), 400.0: (0.5, 0.2, 0.1, 0.05)}
+THIN_CRACK_QUICK = {100.0: (0.2,), 400.0: (0.1, 0.05)}
+
+
+def _thin_crack(*, spacing, domains, thickness, pair=False):
+    one = lambda c: scenes.central_crack(spacing=spacing, thickness=thickness, crack_ratio=c,  # noqa: E731
+                                         method="amg", domains=domains)
+    return (one(0.3), one(0.3 + spacing)) if pair else one(0.3)   # 0.3 + dx: both tips one spacing on (W = 2)
+
+
+def _pts_thin_crack(pair):
+    def pts(quick):
+        grids = THIN_CRACK_QUICK if quick else THIN_CRACK_GRIDS
+        return [Point(f"W/2h={r:g}", hdx, dict(thickness=1.0 / r, **({"pair": True} if pair else {})))
+                for r, hs in grids.items() for hdx in hs]
+    return pts
+
+
+def _f1_thin(p, recs, scene):
+    """F1 of the crack 2a/W = 0.3 (the first solve)."""
+    return _f1_pressure(Point(p.series, p.x, dict(crack_ratio=0.3)), recs[:1], scene)
+
+
+def _sp_thin(quick, p):
+    return p.params["thickness"] / p.x
+
+
+def _ref_thin_crack(p):
+    rows = {round(float(r["W_over_2h"]), 6): r for r in reference_rows("thin_crack_fine.csv")}
+    r = rows[round(1.0 / (2 * p.params["thickness"]), 6)]
+    return (float(r["F1_edi"]), f"computed: the same plate at h/dx = {float(r['h_over_dx']):g} "
+                                f"({r['points_a_side']} points a side, EDI 4-10; validation/thin_crack_reference.py)")
+
+
+def _edi_over_g(p, recs, scene):
+    """K1 of the EDI (domain 4-10, the mean of the two solves) over K1 from the model's energy release rate
+    G = (f.u(a + dx) - f.u(a)) / (4 dx) (two tips, each one spacing on)."""
+    dx = scene.discretization.spacing
+    G = (recs[1]["work"] - recs[0]["work"]) / (4 * dx)
+    jm = np.mean([_tips_mean(r["tips"], "J_plate") for r in recs])
+    return math.sqrt(jm / G)
+
+
+def _checks_thin_crack(rows, quick):
+    """Issue 16: at W/2h = 200, K1 at h/dx = 0.2 within 3 % of K1 at h/dx = 0.8 (grids of 80 and 320 points)."""
+    k = {r["x"]: r["value"] for r in rows if r["series"] == "W/2h=200"}
+    if 0.2 not in k or 0.8 not in k:
+        return []
+    d = k[0.2] / k[0.8] - 1
+    return [(f"thin-crack W/2h=200: F1 at h/dx = 0.2 is {d:+.2%} from h/dx = 0.8 (issue 16: within 3 %)", abs(d) <= 0.03)]
+
+
+def _checks_thin_g(rows, quick):
+    """Issue 16's target on the coarse grids (h/dx <= 0.5): the EDI within 2 % of the energy release rate."""
+    coarse = [r for r in rows if r["x"] <= 0.5]
+    worst = max(abs(r["value"] - 1) for r in coarse)
+    return [(f"thin-crack-G: |EDI / G - 1| <= 2 % at every h/dx <= 0.5 (issue 16; max {worst:.2%} over "
+             f"{len(coarse)} grids)", worst <= 0.02)]
+
+
+def _ref_one(p):
+    return 1.0, "the discrete model's own energy release rate (two solves, crack one spacing longer; computed)"
 
 
 # ------------------------------------------------------------------ registry
@@ -435,6 +557,24 @@ CASES = {c.name: c for c in [
          checks=_checks_44m, figure_style="Fig. 15",
          notes="K1, K2, K3 of Refs. [17], [35] (Fig. 15): " + NO_REFERENCE + "; the plate factors are scaled to the "
                "EDI's J (plate_scale, docs/fracture.md)."),
+    Case("thin-navier", "thin", "Simply supported square under pressure, thin plates: w D / (p W^4) at the centre",
+         _square, _pts_tn, lambda quick, p: 1.0 / p.params["points_a_side"], "w", _w_navier, "W/h",
+         reference=_ref_tn, checks=_checks_tn, band=0.01,
+         band_reason="issue 16's 1 % (its 2 % for W/h = 1000 tightened: measured at most 0.32 % on 41 and 101 "
+                     "points a side, 0.79 % on the quick run's 21)", figure_style="(closed form)",
+         notes="E = 1, nu = 0.3, W = 1, whole plate (an odd number of points a side puts a point at the centre; "
+               "the mirror planes then pass through points, which the symmetry reduction leaves alone); h/dx = points a side / (W/h), from 10 "
+               "down to 0.004; the capped shear stiffness (docs/model.md)."),
+    Case("thin-crack", "thin", "Central crack under pressure on coarse grids (h < dx): F1 against the fine grid",
+         _thin_crack, _pts_thin_crack(False), _sp_thin, "F1", _f1_thin, "h/dx", reference=_ref_thin_crack,
+         checks=_checks_thin_crack, figure_style="(computed)", domains=((4, 10),),
+         notes="The seed's 4.1 plate (2a/W = 0.3) at W/2h = 20, 100, 200, 400; the reference is the same plate on the "
+               "finest grid with h/dx >= 1 (computed, stored)."),
+    Case("thin-crack-G", "thin", "Central crack, thin plates: EDI K1 over K1 from the energy release rate",
+         _thin_crack, _pts_thin_crack(True), _sp_thin, "EDI/G", _edi_over_g, "h/dx", reference=_ref_one,
+         checks=_checks_thin_g, figure_style="(computed)", domains=((4, 10),),
+         notes="Two solves a point (a and a + dx), as validation/thin_plates.py; h/dx = 0.8 (W/2h = 200) is "
+               "shown but outside the issue's coarse range (0.05 ... 0.5): measured +3.2 % there (docs/model.md)."),
     Case("tension-centre", "in-plane", "Centre crack in tension, K_I / (s sqrt(pi a))", scenes.tension_crack,
          _pts_tc, _sp(0.05, 0.0125), "F_I", _fi_centre, "2a/W", reference=_ref_tc, band=0.06,
          band_reason="measured 2-3% above the formula at dx = 0.05; the plate is L/W = 2, not an infinitely "
@@ -453,11 +593,16 @@ FIELDS = ["case", "series", "x", "quantity", "value", "reference", "rel_err", "s
 
 
 def solve_record(text: str) -> dict:
-    """Solve one scene text and keep what a suite row needs (runs in this process or on a Dask worker)."""
+    """Solve one scene text and keep what a suite row needs (runs in this process or on a Dask worker): the
+    tips' fracture parameters, the work of the loads ``f . u`` and the deflection at the point nearest the
+    plate's centre."""
     t0 = time.perf_counter()
     res = run(load_scene_text(text))
+    pts = res.grid.points
+    k = int(np.argmin(np.hypot(pts[:, 0], pts[:, 1])))
     return {"tips": [t.to_json() for t in res.fracture], "dofs": res.dofs, "symmetry": "".join(res.symmetry),
-            "solve_s": res.timings["solve"], "converged": bool(res.converged), "seconds": time.perf_counter() - t0}
+            "solve_s": res.timings["solve"], "converged": bool(res.converged), "seconds": time.perf_counter() - t0,
+            "work": res.external_work(), "centre": [float(pts[k, 0]), float(pts[k, 1]), float(res.u[k, 2])]}
 
 
 def _csv_row(row: dict) -> dict:
@@ -465,21 +610,25 @@ def _csv_row(row: dict) -> dict:
 
 
 def _plan(case: Case, quick: bool, spacing: float | None) -> list:
-    """``(index, point, spacing, scene text)`` per point; the series of a mixed-mode case share solves."""
+    """``(index, point, spacing, scene texts)`` per point (a point may need several solves, e.g. two crack
+    lengths for an energy release rate); the series of a mixed-mode case share solves."""
     plan = []
     for p in case.points(quick):
         dx = case.spacing(quick, p) if (spacing is None or case.name.endswith("-conv")) else spacing
-        plan.append((len(plan) + 1, p, dx, case.builder(spacing=dx, domains=case.domains, **p.params)))
+        texts = case.builder(spacing=dx, domains=case.domains, **p.params)
+        plan.append((len(plan) + 1, p, dx, (texts,) if isinstance(texts, str) else tuple(texts)))
     return plan
 
 
-def _row(case: Case, p: Point, dx: float, rec: dict, scene) -> dict:
-    val = case.value(p, rec["tips"], scene)
+def _row(case: Case, p: Point, dx: float, recs: list, scene) -> dict:
+    rec = recs[0]
+    val = case.value(p, recs, scene)
     ref = case.reference(p) if case.reference else None
     return dict(case=case.name, series=p.series, x=p.x, quantity=case.quantity, value=val,
                 reference=ref[0] if ref else float("nan"), rel_err=(val - ref[0]) / ref[0] if ref else float("nan"),
                 source=ref[1] if ref else NO_REFERENCE, spacing=dx, dofs=rec["dofs"], symmetry=rec["symmetry"],
-                solve_s=rec["solve_s"], total_s=rec["seconds"], converged=int(rec["converged"]))
+                solve_s=sum(r["solve_s"] for r in recs), total_s=sum(r["seconds"] for r in recs),
+                converged=int(all(r["converged"] for r in recs)))
 
 
 def _write_csv(path: str, rows: list, mode: str = "w") -> None:
@@ -502,33 +651,35 @@ def run_cases(cases: list, *, quick: bool, out_dir: str, say=print, spacing: flo
 
     os.makedirs(out_dir, exist_ok=True)
     plans = {c.name: _plan(c, quick, spacing) for c in cases}
-    texts = list(dict.fromkeys(t for plan in plans.values() for *_, t in plan))
-    waiting = {c.name: {t for *_, t in plans[c.name]} for c in cases}
-    rows = {c.name: [] for c in cases}
+    texts = list(dict.fromkeys(t for plan in plans.values() for *_, ts in plan for t in ts))
+    waiting = {c.name: {(i, t) for i, *_, ts in plans[c.name] for t in ts} for c in cases}
+    records, rows = {}, {c.name: [] for c in cases}
     seconds = {c.name: 0.0 for c in cases}
     paths = {c.name: os.path.join(out_dir, f"{c.name}{'_quick' if quick else ''}.csv") for c in cases}
     for c in cases:
         _write_csv(paths[c.name], [])
     for k, rec in run_tasks(solve_record, texts, client=client, workers=workers, scheduler=scheduler):
         text = texts[k]
-        scene = load_scene_text(text)
+        records[text] = rec
         for case in cases:
-            if text not in waiting[case.name]:
-                continue
-            waiting[case.name].discard(text)
-            seconds[case.name] += rec["seconds"]
             plan = plans[case.name]
-            for i, p, dx, t in plan:
-                if t != text:
-                    continue
-                row = _row(case, p, dx, rec, scene)
+            hit = {(i, t) for i, t in waiting[case.name] if t == text}
+            if not hit:
+                continue
+            waiting[case.name] -= hit
+            seconds[case.name] += rec["seconds"]
+            for i, p, dx, ts in plan:
+                if (i, text) not in hit or any((i, t) in waiting[case.name] for t in ts):
+                    continue          # not this point's solve, or the point still waits for another
+                recs = [records[t] for t in ts]
+                row = _row(case, p, dx, recs, load_scene_text(ts[0]))
                 rows[case.name].append((i, row))
                 _write_csv(paths[case.name], [row], mode="a")
                 msg = (f"[{case.name} {i}/{len(plan)}] {p.series} {case.xlabel.split(' ')[0]}={p.x:g} dx={dx:g}: "
                        f"{case.quantity} = {row['value']:.4g}")
                 if row["reference"] == row["reference"]:
                     msg += f" (ref {row['reference']:.4g}, {row['rel_err']:+.2%})"
-                say(msg + f", {rec['dofs']} DOFs, {rec['seconds']:.1f} s")
+                say(msg + f", {rec['dofs']} DOFs, {row['total_s']:.1f} s")
             if not waiting[case.name]:
                 done = [r for _, r in sorted(rows[case.name], key=lambda t: t[0])]
                 _write_csv(paths[case.name], done)
@@ -596,11 +747,14 @@ def figure(summary: dict, path: str) -> str:
                     label=(f"Sosa & Eischen [12] via seed Table 1, {s}" if case.name.startswith("4.1")
                            else "handbook formula (Tada, Paris & Irwin)" if case.section == "in-plane"
                            else f"FE of the same plate (computed), {s}" if case.section == "4.4"
+                           else f"Navier + Mindlin (closed form), {s}" if case.name == "thin-navier"
+                           else f"computed reference, {s}" if case.section == "thin"
                            else f"reference, {s}"))
     ax.set_xlabel(case.xlabel)
-    ax.set_ylabel({"F1": "$F_1$", "F_I": "$K_I / (s\\sqrt{\\pi a})$", "J": "J (N/mm)",
+    ax.set_ylabel({"F1": "$F_1$", "F_I": "$K_I / (s\\sqrt{\\pi a})$", "J": "J (N/mm)", "w": "$w D / (p W^4)$",
+                   "EDI/G": "$K_1$ (EDI) / $K_1$ (energy release rate)",
                    "F": "K / (load $\\sqrt{a}$), $\\sqrt{\\pi a}$ in plane"}[case.quantity])
-    if case.name == "4.4-F1":
+    if case.name == "4.4-F1" or case.section == "thin":
         ax.set_xscale("log")
         for nu, style in ((0.3, "--"), (0.0, ":")):
             tab = sorted(_ref_table(INFINITE_PLATE, nu).items())

@@ -122,3 +122,21 @@ def test_default_output_folder_is_in_the_current_folder(tmp_path, monkeypatch, c
     (tmp_path / "afile").write_text("x")
     assert main(["validate", "--quick", "--out", str(tmp_path / "afile"), "4.1-conv"]) == 2
     assert capsys.readouterr().err.startswith("error: --out:")
+
+
+def test_quick_thin_plates_against_navier_and_the_energy_release_rate(tmp_path, capsys):
+    # issue 16's references: Navier's series (Kirchhoff + Mindlin shear term, recomputed here from the tabulated
+    # Kirchhoff coefficient's series in pd_implicit.verification.closed_form) for the SS square at h/dx = 0.21 and
+    # 0.021 (21 points a side); and the EDI against the model's own energy release rate (two solves) of the
+    # seed's central crack at W/2h = 100 and 400, h/dx = 0.2 ... 0.05 -- the issue's 2 % target
+    rc = main(["validate", "--quick", "--out", str(tmp_path), "thin-navier", "thin-crack-G"])
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    nav = _rows(tmp_path / "thin-navier_quick.csv")
+    assert [float(r["x"]) for r in nav] == [100.0, 1000.0] and all("Navier" in r["source"] for r in nav)
+    for r in nav:     # measured -0.79 % and -0.74 % on 21 points (the suite's band is 1 %)
+        assert abs(float(r["value"]) / float(r["reference"]) - 1) < 0.01
+    g = _rows(tmp_path / "thin-crack-G_quick.csv")
+    assert len(g) == 3
+    for r in g:       # measured within 0.15 % (docs/validation.md)
+        assert abs(float(r["value"]) - 1) < 0.02
