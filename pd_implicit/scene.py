@@ -21,16 +21,21 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 from .errors import InputError, SceneError
-from .geometry import clip_params
+from .geometry import Region, clip_params
 from .linalg.direct import pardiso_available
 from .linalg.options import DIRECT_BACKENDS, METHODS
 
 __all__ = ["Scene", "SceneError", "load_scene", "load_scene_text", "scene_from_dict", "parse_override",
-           "apply_overrides", "holds", "layer_depth"]
+           "apply_overrides", "holds", "layer_depth", "support_constraints"]
 
 EDGES = ("left", "right", "bottom", "top")
-SUPPORT_KINDS = ("simply_supported", "clamped", "free")
-LOAD_KINDS = ("pressure", "edge_moment", "edge_traction")
+SUPPORT_KINDS = ("simply_supported", "clamped", "free", "point")
+LOAD_KINDS = ("pressure", "edge_moment", "edge_traction", "patch_pressure", "point_force", "edge_force",
+              "edge_shear")
+#: edge loads (they carry ``edge`` and may carry ``from``/``to``)
+EDGE_LOADS = ("edge_moment", "edge_traction", "edge_force", "edge_shear")
+HOLE_SHAPES = ("circle", "ellipse", "polygon")
+REGION_SHAPES = ("rectangle", "circle", "ellipse", "polygon")
 SOLVER_METHODS = METHODS
 #: Lowest accepted Poisson ratio: measured on a free 8 x 9 plate, the corrected K stays positive
 #: semi-definite down to -0.85 and turns indefinite at -0.9 (tests/core/test_stiffness.py).
@@ -46,7 +51,9 @@ MIN_SHEAR_STABILIZATION = 1e-6
 #: Smallest accepted relative residual tolerance.
 RTOL_MIN = 1e-13
 #: Loads that excite each DOF block.
-LOAD_BLOCK = {"pressure": "out_of_plane", "edge_moment": "out_of_plane", "edge_traction": "in_plane"}
+LOAD_BLOCK = {"pressure": "out_of_plane", "edge_moment": "out_of_plane", "edge_traction": "in_plane",
+              "patch_pressure": "out_of_plane", "point_force": "out_of_plane", "edge_force": "out_of_plane",
+              "edge_shear": "in_plane"}
 #: Accepted magnitudes of every dimensional number (lengths, moduli, loads): within 15 decades of 1.
 #: The model's energies combine them as E h^3, E / delta^3, p W^4 / (E h^3) and square the result (norms,
 #: energies); within these bounds every such product stays finite and normal in double precision
@@ -66,18 +73,52 @@ def layer_depth(horizon: float) -> int:
     return int(math.ceil(horizon + 0.5)) - 1
 
 
-def holds(block: str, kinds) -> bool:
-    """Do supports of these kinds, on these edges, hold ``block`` against its rigid motions?
+#: position of each edge in coordinates normalised by the half-sides (x / (W/2), y / (L/2))
+_EDGE_AT = {"left": -1.0, "right": 1.0, "bottom": -1.0, "top": 1.0}
 
-    ``kinds`` maps each supported edge a piece of the plate touches to its support kind.  Out of plane:
-    a clamped edge, or two simply supported edges.  In plane: a clamped edge, or simply supported (roller)
-    edges in both directions (one of left/right and one of bottom/top)."""
-    ss = [e for e, k in kinds.items() if k == "simply_supported"]
-    if any(k == "clamped" for k in kinds.values()):
-        return True
+
+def holds(block: str, kinds, points=()) -> bool:
+    """Do these supports hold ``block`` against its three rigid motions?
+
+    ``kinds`` maps each supported edge (that a piece of the plate touches) to its support kind, or to
+    ``(kind, (s0, s1))`` with the part of the edge touched, as coordinates along it normalised by the
+    half-side (x / (W/2) on bottom and top, y / (L/2) on left and right; the whole edge, -1 ... 1, when not
+    given); ``points``: point supports (w = 0) on the piece, in the same normalised coordinates. Each support
+    constrains the rigid modes (out of plane ``w = a + b x + c y``; in plane ``u = t_x - r y``,
+    ``v = t_y + r x``) along its part of the edge or at its point; the block is held when those constraints
+    have rank 3: out of plane a clamped edge, two simply supported edges, an edge and a point off its line,
+    three points not on one line; in plane a clamped edge, or simply supported (roller) edges in both
+    directions. (Normalising the coordinates is a linear change of the modes: it keeps the rank.)"""
+    rows = []
+    for e, k in kinds.items():
+        kind, span = (k if isinstance(k, tuple) else (k, None))
+        if kind not in ("simply_supported", "clamped"):
+            continue
+        along_x = e in ("bottom", "top")
+        at = _EDGE_AT[e]
+        for sv in (span if span is not None else (-1.0, 1.0)):
+            x, y = (sv, at) if along_x else (at, sv)
+            if block == "out_of_plane":
+                rows.append((1.0, x, y))                                   # w = 0 on the supported part
+            else:
+                rows.append((0.0, 1.0, x) if along_x else (1.0, 0.0, -y))  # the normal displacement = 0
+                if kind == "clamped":                                      # and the tangential one
+                    rows.append((1.0, 0.0, -y) if along_x else (0.0, 1.0, x))
+        if block == "out_of_plane" and kind == "clamped":                  # the slope across the edge = 0
+            rows.append((0.0, 0.0, 1.0) if along_x else (0.0, 1.0, 0.0))
     if block == "out_of_plane":
-        return len(ss) >= 2
-    return any(e in ("left", "right") for e in ss) and any(e in ("bottom", "top") for e in ss)
+        rows += [(1.0, float(x), float(y)) for x, y in points]
+    return len(rows) >= 3 and _rank3(rows)
+
+
+def _rank3(rows) -> bool:
+    """Do these rows (3 numbers each) span R^3 (to round-off, relative to their size)?"""
+    import numpy as np
+
+    A = np.array(rows, dtype=float)
+    A = A / np.maximum(np.abs(A).max(axis=1, keepdims=True), 1e-300)
+    sv = np.linalg.svd(A, compute_uv=False)
+    return bool(sv.size >= 3 and sv[2] > 1e-9 * sv[0])
 
 
 @dataclass(frozen=True)
@@ -125,9 +166,17 @@ class Crack:
 
 
 @dataclass(frozen=True)
+class Hole:
+    """A cut-out (``[[hole]]``): no material inside ``region``; its rim is a free edge."""
+    region: Region
+
+
+@dataclass(frozen=True)
 class Support:
-    edge: str
+    edge: str | None                       # None for a point support
     kind: str
+    span: tuple[float, float] | None = None   # from, to along the edge (None: the whole edge)
+    at: tuple[float, float] | None = None     # a point support's place
 
 
 @dataclass(frozen=True)
@@ -135,6 +184,9 @@ class Load:
     kind: str
     value: float
     edge: str | None = None
+    span: tuple[float, float] | None = None   # from, to along the edge (edge loads; None: the whole edge)
+    region: Region | None = None              # patch_pressure
+    at: tuple[float, float] | None = None     # point_force
 
 
 @dataclass(frozen=True)
@@ -159,6 +211,7 @@ class Scene:
     supports: tuple[Support, ...] = ()
     loads: tuple[Load, ...] = ()
     solver: Solver = field(default_factory=Solver)
+    holes: tuple[Hole, ...] = ()
     fracture: Fracture = field(default_factory=Fracture)
 
     # ----------------------------------------------------------------- derived
@@ -176,10 +229,21 @@ class Scene:
                 return s.kind
         return "free"
 
+    def support_span(self, edge: str) -> tuple[float, float] | None:
+        """The supported part of an edge (from, to), or None for the whole edge."""
+        for s in self.supports:
+            if s.edge == edge:
+                return s.span
+        return None
+
+    @property
+    def point_supports(self) -> tuple[tuple[float, float], ...]:
+        return tuple(s.at for s in self.supports if s.kind == "point")
+
     @property
     def unsupported(self) -> bool:
-        """No edge is supported (the loads must then be self-equilibrated; rigid modes are removed)."""
-        return all(self.support_kind(e) == "free" for e in EDGES)
+        """Nothing is supported (the loads must then be self-equilibrated; rigid modes are removed)."""
+        return all(self.support_kind(e) == "free" for e in EDGES) and not self.point_supports
 
     @property
     def blocks(self) -> tuple[str, ...]:
@@ -204,12 +268,13 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
     "material": ("E", "nu", "shear_correction"),
     "discretization": ("spacing", "horizon", "surface_correction", "symmetry", "shear_stabilization"),
     "crack": ("start", "end"),
-    "support": ("edge", "kind"),
-    "load": ("kind", "value", "edge"),
+    "hole": ("shape", "center", "radius", "semi_axes", "angle", "vertices"),
+    "support": ("edge", "kind", "from", "to", "at"),
+    "load": ("kind", "value", "edge", "from", "to", "region", "at"),
     "solver": ("method", "rtol", "max_iterations", "direct_backend"),
     "fracture": ("domains",),
 }
-_ARRAY_TABLES = ("crack", "support", "load")
+_ARRAY_TABLES = ("crack", "hole", "support", "load")
 
 
 def _unknown(name: str, known, where: str) -> SceneError:
@@ -384,32 +449,155 @@ def _cracks(items: list, plate: Plate) -> tuple[Crack, ...]:
     return tuple(cracks)
 
 
-def _supports(items: list) -> tuple[Support, ...]:
+def _region(tbl, where: str, shapes, plate: Plate) -> Region:
+    """A region table (``[[hole]]`` or a load's ``region``): shape and its keys, checked."""
+    if not isinstance(tbl, dict):
+        raise SceneError(where, "must be a table, e.g. { shape = \"circle\", center = [0, 0], radius = 0.1 }")
+    shape = _choice(tbl, "shape", where, shapes)
+    allowed = {"circle": ("shape", "center", "radius"), "ellipse": ("shape", "center", "semi_axes", "angle"),
+               "polygon": ("shape", "vertices"), "rectangle": ("shape", "min", "max")}[shape]
+    for key in tbl:
+        if key not in allowed:
+            raise SceneError(f"{where}.{key}", f"not a key of a {shape} (its keys: {', '.join(allowed[1:])})")
+    if shape == "circle":
+        reg = Region("circle", center=_point(tbl, "center", where), radius=_number(tbl, "radius", where, positive=True))
+    elif shape == "ellipse":
+        ab = _point(tbl, "semi_axes", where)
+        if min(ab) <= 0 or not all(MAGNITUDE[0] <= v <= MAGNITUDE[1] for v in ab):
+            raise SceneError(f"{where}.semi_axes", f"must be two positive lengths, got {list(ab)!r}")
+        ang = _number(tbl, "angle", where, default=0.0, dimensional=False)
+        if abs(ang) > 360.0:
+            raise SceneError(f"{where}.angle", f"must lie in [-360, 360] degrees, got {ang!r}")
+        reg = Region("ellipse", center=_point(tbl, "center", where), semi_axes=ab, angle=ang)
+    elif shape == "rectangle":
+        lo, hi = _point(tbl, "min", where), _point(tbl, "max", where)
+        if not (lo[0] < hi[0] and lo[1] < hi[1]):
+            raise SceneError(f"{where}.max", f"must exceed min in both coordinates, got min {list(lo)}, max {list(hi)}")
+        reg = Region("rectangle", lo=lo, hi=hi)
+    else:
+        verts = tbl.get("vertices")
+        if not isinstance(verts, list) or len(verts) < 3:
+            raise SceneError(f"{where}.vertices", "must be a list of at least three [x, y] points")
+        if len(verts) > 10_000:
+            raise SceneError(f"{where}.vertices", f"{len(verts)} vertices: at most 10,000")
+        pts = [_point({"v": v}, "v", f"{where}.vertices[{k}]") for k, v in enumerate(verts)]
+        reg = Region("polygon", vertices=pts)
+        if reg.area() <= 1e-12 * max(plate.width, plate.length) ** 2:
+            raise SceneError(f"{where}.vertices", "the polygon has no area (its vertices lie on one line)")
+        if _self_intersecting(pts):
+            raise SceneError(f"{where}.vertices", "the polygon's outline crosses itself")
+    xmin, xmax, ymin, ymax = reg.bounds()
+    hw, hl = plate.width / 2, plate.length / 2
+    if xmin >= hw or xmax <= -hw or ymin >= hl or ymax <= -hl:
+        raise SceneError(where, f"the {shape} lies wholly outside the plate")
+    return reg
+
+
+def _self_intersecting(pts) -> bool:
+    n = len(pts)
+    if n > 2000:                 # O(n^2): only small outlines are checked
+        return False
+
+    def orient(a, b, c):
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+    segs = [(pts[k], pts[(k + 1) % n]) for k in range(n)]
+    for i in range(n):
+        for j in range(i + 1, n):
+            if j == i + 1 or (i == 0 and j == n - 1):
+                continue                         # neighbours share a vertex
+            (p, q), (r, t) = segs[i], segs[j]
+            if (orient(p, q, r) > 0) != (orient(p, q, t) > 0) and (orient(r, t, p) > 0) != (orient(r, t, q) > 0) \
+                    and 0.0 not in (orient(p, q, r), orient(p, q, t), orient(r, t, p), orient(r, t, q)):
+                return True
+    return False
+
+
+def _holes(items: list, plate: Plate) -> tuple[Hole, ...]:
+    holes = []
+    for i, h in enumerate(items):
+        holes.append(Hole(region=_region(h, f"hole[{i}]", HOLE_SHAPES, plate)))
+    return tuple(holes)
+
+
+def _edge_extent(edge: str, plate: Plate) -> float:
+    """Half the length of an edge (its coordinate runs from -this to +this)."""
+    return plate.width / 2 if edge in ("bottom", "top") else plate.length / 2
+
+
+def _span(tbl: dict, where: str, edge: str, plate: Plate):
+    """``from``/``to`` along an edge (x on bottom/top, y on left/right), or None for the whole edge."""
+    if "from" not in tbl and "to" not in tbl:
+        return None
+    half = _edge_extent(edge, plate)
+    lo = _number(tbl, "from", where, default=-half, dimensional=False) if "from" in tbl else -half
+    hi = _number(tbl, "to", where, default=half, dimensional=False) if "to" in tbl else half
+    for key, v in (("from", lo), ("to", hi)):
+        if abs(v) > MAGNITUDE[1]:
+            raise SceneError(f"{where}.{key}", f"{v!r} is beyond the accepted magnitude {MAGNITUDE[1]:g}")
+    if not lo < hi:
+        raise SceneError(f"{where}.to", f"must be larger than from, got from = {lo!r}, to = {hi!r}")
+    if hi <= -half or lo >= half:
+        raise SceneError(where, f"from = {lo!r}, to = {hi!r} misses the {edge} edge (it runs from {-half:g} to {half:g})")
+    return (max(lo, -half), min(hi, half))
+
+
+def _inside_plate(p, plate: Plate) -> bool:
+    return abs(p[0]) <= plate.width / 2 and abs(p[1]) <= plate.length / 2
+
+
+def _supports(items: list, plate: Plate) -> tuple[Support, ...]:
     supports, seen = [], set()
     for i, s in enumerate(items):
         where = f"support[{i}]"
-        edge = _choice(s, "edge", where, EDGES)
         kind = _choice(s, "kind", where, SUPPORT_KINDS)
+        if kind == "point":
+            for key in ("edge", "from", "to"):
+                if key in s:
+                    raise SceneError(f"{where}.{key}", "a point support has 'at' only (w = 0 at one place)")
+            at = _point(s, "at", where)
+            if not _inside_plate(at, plate):
+                raise SceneError(f"{where}.at", f"{list(at)} lies outside the plate")
+            supports.append(Support(edge=None, kind=kind, at=at))
+            continue
+        if "at" in s:
+            raise SceneError(f"{where}.at", "only a point support (kind = \"point\") has 'at'")
+        edge = _choice(s, "edge", where, EDGES)
         if edge in seen:
             raise SceneError(f"{where}.edge", f"edge {edge!r} has more than one support")
         seen.add(edge)
-        supports.append(Support(edge=edge, kind=kind))
+        span = _span(s, where, edge, plate)
+        if span is not None and kind == "free":
+            raise SceneError(f"{where}.from", "a free edge has no supported part")
+        supports.append(Support(edge=edge, kind=kind, span=span))
     return tuple(supports)
 
 
-def _loads(items: list) -> tuple[Load, ...]:
+def _loads(items: list, plate: Plate) -> tuple[Load, ...]:
     loads = []
     for i, ld in enumerate(items):
         where = f"load[{i}]"
         kind = _choice(ld, "kind", where, LOAD_KINDS)
         value = _number(ld, "value", where)
-        if kind == "pressure":
-            if "edge" in ld:
-                raise SceneError(f"{where}.edge", "a pressure acts on the whole plate; remove 'edge'")
-            edge = None
-        else:
+        allowed = {"pressure": (), "patch_pressure": ("region",), "point_force": ("at",)}.get(kind, ("edge", "from", "to"))
+        for key in ("edge", "from", "to", "region", "at"):
+            if key in ld and key not in allowed:
+                what = {"pressure": "a pressure acts on the whole plate", "patch_pressure": "a patch pressure has 'region'",
+                        "point_force": "a point force has 'at'"}.get(kind, f"an {kind} has 'edge' (and 'from', 'to')")
+                raise SceneError(f"{where}.{key}", f"{what}; remove '{key}'")
+        edge = span = region = at = None
+        if kind in EDGE_LOADS:
             edge = _choice(ld, "edge", where, EDGES)
-        loads.append(Load(kind=kind, value=value, edge=edge))
+            span = _span(ld, where, edge, plate)
+        elif kind == "patch_pressure":
+            if "region" not in ld:
+                raise SceneError(f"{where}.region", "missing (required): the region the pressure acts on")
+            region = _region(ld["region"], f"{where}.region", REGION_SHAPES, plate)
+        elif kind == "point_force":
+            at = _point(ld, "at", where)
+            if not _inside_plate(at, plate):
+                raise SceneError(f"{where}.at", f"{list(at)} lies outside the plate")
+        loads.append(Load(kind=kind, value=value, edge=edge, span=span, region=region, at=at))
     if not loads or all(ld.value == 0.0 for ld in loads):
         raise SceneError("load", "no non-zero load: add at least one [[load]] with a non-zero value")
     return tuple(loads)
@@ -463,22 +651,51 @@ def scene_from_dict(data: dict[str, Any]) -> Scene:
     plate = _plate(data["plate"])
     scene = Scene(plate=plate, material=_material(data["material"]),
                   discretization=_discretization(data["discretization"], plate),
-                  cracks=_cracks(data.get("crack", []), plate), supports=_supports(data.get("support", [])),
-                  loads=_loads(data.get("load", [])), solver=_solver(data.get("solver", {})),
-                  fracture=_fracture(data.get("fracture", {})))
+                  cracks=_cracks(data.get("crack", []), plate), supports=_supports(data.get("support", []), plate),
+                  loads=_loads(data.get("load", []), plate), solver=_solver(data.get("solver", {})),
+                  fracture=_fracture(data.get("fracture", {})), holes=_holes(data.get("hole", []), plate))
+    _check_places(scene)
     _check_supports(scene)
     return scene
 
 
+def _check_places(scene: Scene) -> None:
+    """A point force or point support inside a hole, a patch wholly inside one: input errors naming them."""
+    for i, ld in enumerate(scene.loads):
+        if ld.at is not None:
+            for k, h in enumerate(scene.holes):
+                if h.region.contains(*ld.at):
+                    raise SceneError(f"load[{i}].at", f"{list(ld.at)} lies inside hole[{k}] (no material there)")
+    for i, s in enumerate(scene.supports):
+        if s.at is not None:
+            for k, h in enumerate(scene.holes):
+                if h.region.contains(*s.at):
+                    raise SceneError(f"support[{i}].at", f"{list(s.at)} lies inside hole[{k}] (no material there)")
+
+
+def support_constraints(scene: Scene, edges=None) -> tuple[dict, list]:
+    """The scene's supports as :func:`holds` takes them (normalised coordinates), for ``edges`` (default all)
+    and every point support."""
+    hw, hl = scene.plate.width / 2, scene.plate.length / 2
+    kinds = {}
+    for s in scene.supports:
+        if s.edge is None or s.kind == "free" or (edges is not None and s.edge not in edges):
+            continue
+        half = hw if s.edge in ("bottom", "top") else hl
+        kinds[s.edge] = (s.kind, None if s.span is None else (s.span[0] / half, s.span[1] / half))
+    return kinds, [(p[0] / hw, p[1] / hl) for p in scene.point_supports]
+
+
 def _check_supports(scene: Scene) -> None:
     """Reject a load that no support holds, unless it is self-equilibrated (then rigid modes are removed)."""
-    kinds = {s.edge: s.kind for s in scene.supports if s.kind != "free"}
+    kinds, points = support_constraints(scene)
     for block in scene.blocks:
-        if holds(block, kinds) or (scene.unsupported and _self_equilibrated(scene, block)):
+        if holds(block, kinds, points) or (scene.unsupported and _self_equilibrated(scene, block)):
             continue
         if block == "out_of_plane":
-            raise SceneError("support", "the out-of-plane load needs a clamped edge or two simply supported "
-                                        "edges (or no supports and self-equilibrated edge moments)")
+            raise SceneError("support", "the out-of-plane load needs a clamped edge, two simply supported "
+                                        "edges, an edge and a point support off its line or three point supports "
+                                        "not on one line (or no supports and a self-equilibrated load)")
         why = ("is not self-equilibrated (equal tractions on opposite edges)" if scene.unsupported
                else "is not held against in-plane rigid motion")
         raise SceneError("support", f"the in-plane load {why}: it needs a clamped edge or simply supported "
@@ -487,7 +704,12 @@ def _check_supports(scene: Scene) -> None:
 
 
 def _self_equilibrated(scene: Scene, block: str) -> bool:
-    """Uniform edge loads of one block balance: equal values on opposite edges (and no pressure)."""
+    """Uniform edge loads of one block balance: equal values on opposite edges (and no pressure). Local loads
+    (patches, point forces, edge forces and shears, parts of edges) are checked on the discrete load vector
+    instead (:func:`pd_implicit.core.modes.check_equilibrium`): True here."""
+    if any(LOAD_BLOCK[ld.kind] == block and (ld.kind not in ("pressure", "edge_moment", "edge_traction")
+                                             or ld.span is not None) for ld in scene.loads):
+        return True
     if block == "out_of_plane" and scene.pressure != 0.0:
         return False
     kind = "edge_moment" if block == "out_of_plane" else "edge_traction"

@@ -1,8 +1,11 @@
 """The grid (discretization): cell-centred points, fictitious layers, families, volume correction, crack masking.
 
 Points
-    The plate's own points come first (``0 .. n_real-1``, row-major: ``index = j * nx + i``), then the
-    fictitious (ghost) points of the layers that edge conditions need.  Free edges get no layer.
+    The plate's own points come first (``0 .. n_real-1``, row-major over the cells that hold material:
+    ``index = cell[j * nx + i]``, ``-1`` for a cell inside a hole), then the fictitious (ghost) points of
+    the layers that edge conditions need.  Free edges get no layer; a support on part of an edge
+    (``from``/``to``) gets its layer only along that part (the ghosts whose coordinate along the edge lies
+    in it).  Points strictly inside a hole are removed, and so are the ghosts whose mirror image is.
 
 Boundary map
     Every point ``p`` carries ``rep[p]`` (the plate point whose DOFs it copies, ``-1`` for a fixed
@@ -16,7 +19,8 @@ Boundary map
 Families
     Flat CSR arrays over *all* points: ``fam_ptr``, ``fam_j`` (neighbour), ``fam_off`` (index into the
     offset table, which holds ``xi``, ``cos``, ``sin`` and the volume factor upsilon of Eq. 27).
-    Bonds cut by a crack are left out; ``n_broken[p]`` counts them.
+    Bonds cut by a crack, or whose segment passes through a hole (or the mirror image of one in a
+    fictitious layer), are left out; ``n_broken[p]`` counts them (not the bonds to removed points).
 """
 from __future__ import annotations
 
@@ -26,7 +30,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from ..geometry import clip_params
+from ..geometry import clip_params, encode_regions
 from ..scene import EDGES, Scene
 
 #: component order of the 5 DOFs at a point
@@ -106,6 +110,8 @@ class Grid:
     symmetry: tuple = ()   # mirror planes of a reduced grid ("x": x = 0, "y": y = 0)
     edge_kinds: dict | None = None  # condition of each edge of this grid (incl. "symmetry")
     mask_cracks: np.ndarray | None = None  # segments the bonds were tested against (clipped + mirrored)
+    cell: np.ndarray | None = None  # (nx * ny,) plate point of each cell (row-major), -1 inside a hole
+    holes: tuple = ()      # the scene's hole regions (geometry.Region)
 
     @property
     def n_all(self) -> int:
@@ -125,6 +131,16 @@ class Grid:
 
     def family_size(self) -> np.ndarray:
         return np.diff(self.fam_ptr)
+
+    def point_of_cell(self, i, j) -> np.ndarray:
+        """Plate point of cells (i, j) of this grid (-1: inside a hole or outside the grid)."""
+        scalar = np.ndim(i) == 0 and np.ndim(j) == 0
+        i, j = np.broadcast_arrays(np.atleast_1d(np.asarray(i, dtype=np.int64)), np.atleast_1d(np.asarray(j, dtype=np.int64)))
+        ok = (i >= 0) & (i < self.nx) & (j >= 0) & (j < self.ny)
+        out = -np.ones(i.shape, dtype=np.int64)
+        cell = self.cell if self.cell is not None else np.arange(self.nx * self.ny)
+        out[ok] = cell[(j * self.nx + i)[ok]]
+        return int(out[0]) if scalar else out
 
 
 def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
@@ -147,6 +163,9 @@ def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
     ii, jj, n_real, lookup, lo = _points(nx, ny, layers)
     x = np.column_stack([-W / 2 + (i0 + ii + 0.5) * dx, -L / 2 + (j0 + jj + 0.5) * dx])
     rep, sign = _boundary_map(ii, jj, nx, ny, n_real, kinds)
+    holes = tuple(hh.region for hh in scene.holes)
+    keep = _kept_points(scene, x, ii, jj, nx, ny, n_real, rep, holes, kinds)
+    ii, jj, x, rep, sign, lookup, n_real, cell = _remove(keep, ii, jj, x, rep, sign, lookup, lo, n_real)
 
     # ---- offsets and bond geometry
     odi, odj, orho = horizon_offsets(m)
@@ -157,16 +176,66 @@ def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
 
     cracks = np.array([[c.start[0], c.start[1], c.end[0], c.end[1]] for c in scene.cracks], dtype=float).reshape(-1, 4)
     box = (-W / 2 + i0 * dx, -W / 2 + (i0 + nx) * dx, -L / 2 + j0 * dx, -L / 2 + (j0 + ny) * dx)
-    masking = mirrored_cracks(cracks, box, {e: layers[e] > 0 for e in layers})
+    layered = {e: layers[e] > 0 for e in layers}
+    masking = mirrored_cracks(cracks, box, layered)
+    regions = encode_regions(mirrored_holes(holes, box, layered))
     fam_ptr, fam_j, fam_off, n_broken = _families(
-        ii, jj, x, lookup, lo[0], lo[1], odi, odj, masking, crack_tolerance(W, L))
+        ii, jj, x, lookup, lo[0], lo[1], odi, odj, masking, crack_tolerance(W, L), *regions)
     img_ptr, img = _images(rep, n_real)
 
     return Grid(dx=dx, h=h, delta=delta, nx=nx, ny=ny, n_real=n_real, x=x, i0=i0, j0=j0,
                 symmetry=tuple(a for a in ("x", "y") if a in symmetry), edge_kinds=kinds, mask_cracks=masking,
                 ij=np.column_stack([ii, jj]).astype(np.int64), rep=rep, sign=sign,
                 fam_ptr=fam_ptr, fam_j=fam_j, fam_off=fam_off, off_xi=off_xi, off_c=off_c, off_s=off_s,
-                off_vol=off_vol, n_broken=n_broken, cracks=cracks, img_ptr=img_ptr, img=img)
+                off_vol=off_vol, n_broken=n_broken, cracks=cracks, img_ptr=img_ptr, img=img, cell=cell, holes=holes)
+
+
+def _kept_points(scene: Scene, x, ii, jj, nx, ny, n_real, rep, holes, kinds) -> np.ndarray:
+    """Which points stay: plate points outside every hole; ghosts whose mirror image stays and that lie
+    along the supported part of their edge(s) (a support's ``from``/``to``; the mirror planes of a
+    symmetry reduction are whole)."""
+    keep = np.ones(x.shape[0], dtype=bool)
+    for reg in holes:
+        keep[:n_real] &= ~reg.contains(x[:n_real, 0], x[:n_real, 1])
+    g = np.arange(n_real, x.shape[0])
+    keep[g] = keep[rep[g]]
+    for edge, sel, along in (("left", ii < 0, 1), ("right", ii >= nx, 1), ("bottom", jj < 0, 0), ("top", jj >= ny, 0)):
+        span = scene.support_span(edge) if kinds.get(edge) != "symmetry" else None
+        if span is not None and sel.any():
+            c = x[sel, along]
+            keep[sel] &= (c >= span[0]) & (c <= span[1])
+    return keep
+
+
+def _remove(keep, ii, jj, x, rep, sign, lookup, lo, n_real):
+    """Drop the points not kept and renumber (the plate points stay first and row-major)."""
+    new = -np.ones(x.shape[0], dtype=np.int64)
+    new[keep] = np.arange(int(keep.sum()))
+    cell = new[:n_real].copy()
+    if keep.all():
+        return ii, jj, x, rep, sign, lookup, n_real, cell
+    rep = new[rep[keep]]
+    assert (rep >= 0).all(), "a kept ghost maps to a removed point"
+    lk = lookup.copy()
+    ok = lk >= 0
+    lk[ok] = new[lk[ok]]
+    return ii[keep], jj[keep], x[keep], rep, sign[keep], lk, int(keep[:n_real].sum()), cell
+
+
+def mirrored_holes(holes, box, layered: dict) -> list:
+    """The holes and their mirror images in the fictitious layers (as :func:`mirrored_cracks`)."""
+    xmin, xmax, ymin, ymax = box
+    out = []
+    for reg in holes:
+        xs = [reg] + ([reg.mirrored("x", xmin)] if layered.get("left") else []) + \
+             ([reg.mirrored("x", xmax)] if layered.get("right") else [])
+        for r in xs:
+            out.append(r)
+            if layered.get("bottom"):
+                out.append(r.mirrored("y", ymin))
+            if layered.get("top"):
+                out.append(r.mirrored("y", ymax))
+    return out
 
 
 def crack_tolerance(width: float, length: float) -> float:
@@ -341,7 +410,51 @@ def bond_cut(px, py, qx, qy, cracks, tol):
 
 
 @nb.njit(cache=True)
-def _families(ii, jj, x, lookup, i_lo, j_lo, odi, odj, cracks, tol):
+def _through_regions(px, py, qx, qy, codes, par, vptr, verts):
+    """Does the segment p-q pass through the interior of a region (a hole)? Ellipses (code 0): its distance
+    from the centre in the ellipse's unit-circle coordinates is below 1. Polygons (code 1): it crosses an
+    edge properly, or one of its quarter points lies inside (the even-odd rule)."""
+    for k in range(codes.shape[0]):
+        if codes[k] == 0:
+            cx, cy, a, b, c, s = par[k, 0], par[k, 1], par[k, 2], par[k, 3], par[k, 4], par[k, 5]
+            ux = ((px - cx) * c + (py - cy) * s) / a
+            uy = (-(px - cx) * s + (py - cy) * c) / b
+            vx = ((qx - cx) * c + (qy - cy) * s) / a
+            vy = (-(qx - cx) * s + (qy - cy) * c) / b
+            ex, ey = vx - ux, vy - uy
+            L2 = ex * ex + ey * ey
+            t = 0.0 if L2 == 0.0 else min(1.0, max(0.0, -(ux * ex + uy * ey) / L2))
+            dxm, dym = ux + t * ex, uy + t * ey
+            if dxm * dxm + dym * dym < 1.0 - 1e-12:
+                return True
+            continue
+        n = vptr[k + 1] - vptr[k]
+        for e in range(n):
+            ax, ay = verts[vptr[k] + e, 0], verts[vptr[k] + e, 1]
+            bx, by = verts[vptr[k] + (e + 1) % n, 0], verts[vptr[k] + (e + 1) % n, 1]
+            o1 = _orient(ax, ay, bx, by, px, py)
+            o2 = _orient(ax, ay, bx, by, qx, qy)
+            o3 = _orient(px, py, qx, qy, ax, ay)
+            o4 = _orient(px, py, qx, qy, bx, by)
+            if o1 * o2 < 0.0 and o3 * o4 < 0.0:
+                return True
+        for f in (0.25, 0.5, 0.75):
+            sx, sy = px + f * (qx - px), py + f * (qy - py)
+            inside = False
+            for e in range(n):
+                ax, ay = verts[vptr[k] + e, 0], verts[vptr[k] + e, 1]
+                bx, by = verts[vptr[k] + (e + 1) % n, 0], verts[vptr[k] + (e + 1) % n, 1]
+                if (ay > sy) != (by > sy):
+                    xi = ax + (sy - ay) * (bx - ax) / (by - ay)
+                    if sx < xi:
+                        inside = not inside
+            if inside:
+                return True
+    return False
+
+
+@nb.njit(cache=True)
+def _families(ii, jj, x, lookup, i_lo, j_lo, odi, odj, cracks, tol, codes, par, vptr, verts):
     n = ii.shape[0]
     no = odi.shape[0]
     ni, nj = lookup.shape[1], lookup.shape[0]
@@ -359,7 +472,8 @@ def _families(ii, jj, x, lookup, i_lo, j_lo, odi, odj, cracks, tol):
             q = lookup[gj, gi]
             if q < 0:
                 continue
-            if cracks.shape[0] > 0 and bond_cut(x[p, 0], x[p, 1], x[q, 0], x[q, 1], cracks, tol):
+            if (cracks.shape[0] > 0 and bond_cut(x[p, 0], x[p, 1], x[q, 0], x[q, 1], cracks, tol)) or \
+                    (codes.shape[0] > 0 and _through_regions(x[p, 0], x[p, 1], x[q, 0], x[q, 1], codes, par, vptr, verts)):
                 nbk += 1
                 continue
             c += 1
@@ -378,7 +492,8 @@ def _families(ii, jj, x, lookup, i_lo, j_lo, odi, odj, cracks, tol):
             q = lookup[gj, gi]
             if q < 0:
                 continue
-            if cracks.shape[0] > 0 and bond_cut(x[p, 0], x[p, 1], x[q, 0], x[q, 1], cracks, tol):
+            if (cracks.shape[0] > 0 and bond_cut(x[p, 0], x[p, 1], x[q, 0], x[q, 1], cracks, tol)) or \
+                    (codes.shape[0] > 0 and _through_regions(x[p, 0], x[p, 1], x[q, 0], x[q, 1], codes, par, vptr, verts)):
                 continue
             fam_j[b] = q
             fam_off[b] = o

@@ -11,6 +11,24 @@ from ..scene import EDGES, Scene, SceneError, holds
 from .grid import Grid, block_size
 
 
+def point_support_points(scene: Scene, grid: Grid) -> np.ndarray:
+    """Plate points of ``grid`` held at w = 0 by the point supports: for each support whose place lies on this
+    grid (a reduced grid holds the x >= 0 / y >= 0 part), the plate point nearest to it, or all of them when
+    several are equally near (to 1e-9 dx; a support midway between points holds them all, symmetrically)."""
+    pts = grid.points
+    if not scene.point_supports or pts.shape[0] == 0:
+        return np.zeros(0, dtype=np.int64)
+    W, L, dx = scene.plate.width, scene.plate.length, grid.dx
+    x0, y0 = -W / 2 + grid.i0 * dx, -L / 2 + grid.j0 * dx
+    out = []
+    for ax, ay in scene.point_supports:
+        if ax < x0 - 1e-9 * dx or ay < y0 - 1e-9 * dx:
+            continue                        # on the other side of a mirror plane: its image is a support too
+        d = np.hypot(pts[:, 0] - ax, pts[:, 1] - ay)
+        out.extend(np.flatnonzero(d <= d.min() + 1e-9 * dx).tolist())
+    return np.unique(np.array(out, dtype=np.int64))
+
+
 def rigid_modes(grid: Grid, block: str) -> np.ndarray:
     """Zero-energy modes of an unsupported block, as columns (n_dofs, 3).
 
@@ -78,35 +96,89 @@ def pieces(grid: Grid) -> tuple[int, np.ndarray]:
 
 
 def check_held(scene: Scene, grid: Grid, blocks) -> None:
-    """Every piece the cracks leave must be held against the rigid modes of each loaded block (an
-    unsupported plate in one piece is allowed: its self-equilibrated load was checked by the scene, and
-    its rigid modes are removed after the solve).  Raises :class:`SceneError` naming ``crack`` (a piece cut
-    loose) or ``support``."""
+    """Every piece the cracks and holes leave must be held against the rigid modes of each loaded block (an
+    unsupported plate in one piece is allowed: its load is checked for self-equilibrium, and its rigid modes
+    are removed after the solve). Each piece's supports are the parts of the supported edges it touches
+    (through bonds from its points into the fictitious layers) and the point supports on it, combined by
+    :func:`pd_implicit.scene.holds`. Raises :class:`SceneError` naming ``crack`` or ``hole[k]`` (a piece cut
+    loose), ``hole[k]`` (a hole that takes away what held the plate) or ``support``."""
+    if grid.n_real == 0:
+        raise SceneError(_covering_hole(scene), "the holes cover the whole plate: nothing is left to solve")
     ncomp, label = pieces(grid)
     if scene.unsupported:
         if ncomp == 1:
             return
         sizes = np.bincount(label)
         small = int(np.argmin(sizes))
-        c = grid.points[label == small].mean(axis=0)
-        raise SceneError("crack", f"the cracks cut the unsupported plate into {ncomp} pieces "
-                                  f"(one of {sizes[small]} points around ({c[0]:.4g}, {c[1]:.4g}))")
-    # supports each piece touches, through bonds from its points into the fictitious layers
+        pts = grid.points[label == small]
+        c = pts.mean(axis=0)
+        raise SceneError(_cutter(scene, pts), f"the cracks and holes cut the unsupported plate into {ncomp} pieces "
+                                              f"(one of {sizes[small]} points around ({c[0]:.4g}, {c[1]:.4g}))")
     n = grid.n_real
+    hw, hl = scene.plate.width / 2, scene.plate.length / 2
     p = np.repeat(np.arange(grid.n_all), np.diff(grid.fam_ptr))
     q = grid.fam_j.astype(np.int64)
     ghost = (p < n) & (q >= n)
-    touch = np.zeros(ncomp, dtype=np.int64)
-    np.bitwise_or.at(touch, label[p[ghost]], _ghost_edges(grid)[q[ghost]])
+    gedge = _ghost_edges(grid)[q[ghost]]
+    pl, px = label[p[ghost]], grid.x[p[ghost]]
+    held_pts = point_support_points(scene, grid)
     for c in range(ncomp):
-        kinds = {e: scene.support_kind(e) for e in EDGES
-                 if int(touch[c]) & _EDGE_BIT[e] and scene.support_kind(e) != "free"}
-        if all(holds(block, kinds) for block in blocks):
+        kinds = {}
+        for e in EDGES:
+            kind = scene.support_kind(e)
+            sel = (pl == c) & ((gedge & _EDGE_BIT[e]) > 0)
+            if kind == "free" or not sel.any():
+                continue
+            along, half = (0, hw) if e in ("bottom", "top") else (1, hl)
+            coord = px[sel, along] / half
+            kinds[e] = (kind, (float(coord.min()), float(coord.max())))
+        on = held_pts[label[held_pts] == c]
+        points = [(grid.x[k, 0] / hw, grid.x[k, 1] / hl) for k in on]
+        if all(holds(block, kinds, points) for block in blocks):
             continue
         pts = grid.points[label == c]
         cx, cy = pts.mean(axis=0)
         what = "the plate" if ncomp == 1 else f"a piece of {len(pts)} points around ({cx:.4g}, {cy:.4g})"
-        ss = [e for e, k in kinds.items() if k == "simply_supported"]
-        raise SceneError("crack" if ncomp > 1 else "support",
-                         f"{what} is not held by any support against rigid motion "
-                         f"(touches: {', '.join(ss) or 'no supported edge'})")
+        ss = [e for e, k in kinds.items() if k[0] == "simply_supported"]
+        touches = ", ".join(ss + [f"{len(points)} point support(s)"] * bool(points)) or "no support"
+        field = _cutter(scene, pts) if ncomp > 1 else _hole_on_supports(scene, kinds) or "support"
+        raise SceneError(field, f"{what} is not held by any support against rigid motion (touches: {touches})")
+
+
+def _covering_hole(scene: Scene) -> str:
+    for k, h in enumerate(scene.holes):
+        if h.region.contains(0.0, 0.0, closed=True):
+            return f"hole[{k}]"
+    return "hole[0]" if scene.holes else "hole"
+
+
+def _cutter(scene: Scene, pts: np.ndarray) -> str:
+    """What cut a piece loose: the hole nearest to it when it lies along a hole's rim and no crack comes
+    nearer, else ``crack``."""
+    if not scene.holes:
+        return "crack"
+    d = [float(h.region.distance_to_outline(pts[:, 0], pts[:, 1]).min()) for h in scene.holes]
+    k = int(np.argmin(d))
+    if scene.cracks:
+        from ..geometry import Region
+
+        dc = min(float(Region("polygon", vertices=[c.start, c.end, c.end]).distance_to_outline(pts[:, 0], pts[:, 1]).min())
+                 for c in scene.cracks)
+        if dc < d[k]:
+            return "crack"
+    return f"hole[{k}]"
+
+
+def _hole_on_supports(scene: Scene, touched: dict) -> str | None:
+    """A hole over a supported edge that the plate no longer touches (the hole took its support away)."""
+    hw, hl = scene.plate.width / 2, scene.plate.length / 2
+    at = {"left": ("x", -hw), "right": ("x", hw), "bottom": ("y", -hl), "top": ("y", hl)}
+    for e in EDGES:
+        if scene.support_kind(e) == "free" or e in touched:
+            continue
+        axis, v = at[e]
+        for k, h in enumerate(scene.holes):
+            xmin, xmax, ymin, ymax = h.region.bounds()
+            if (axis == "x" and xmin <= v <= xmax) or (axis == "y" and ymin <= v <= ymax):
+                return f"hole[{k}]"
+    return None

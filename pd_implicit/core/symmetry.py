@@ -1,8 +1,9 @@
 """Mirror symmetry: detect it, solve the half or quarter plate, expand the solution to the whole plate.
 
-A scene is symmetric about x = 0 when the supports of the left and right edges are the same, the
-loads on them are equal, the other loads map to themselves (pressure; loads on the top and bottom
-edges), and the set of crack segments maps onto itself.  Likewise about y = 0.  The reduced grid keeps
+A scene is symmetric about x = 0 when the supports of the left and right edges are the same (kind and
+supported part), the supported parts of the top and bottom edges and the point supports map onto
+themselves, the sets of crack segments and of holes map onto themselves, and (checked on the whole plate's
+grid) the bond mask and every block's load vector are their own mirror images.  Likewise about y = 0.  The reduced grid keeps
 the half x > 0 (and/or y > 0) and puts a fictitious layer beyond the plane that mirrors the solution
 (``grid.SYM_SIGNS_X``/``_Y``) through the same boundary map ``u_all = P u_free`` as every
 support.  Because every plate point of the reduced grid sees exactly the family it has in the whole
@@ -16,8 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..scene import Scene
-from .grid import SYM_SIGNS_X, SYM_SIGNS_Y, Grid
+from ..scene import LOAD_BLOCK, Scene
+from .grid import BLOCK_COMPONENTS, SYM_SIGNS_X, SYM_SIGNS_Y, Grid
 
 _TOL = 1e-9
 
@@ -41,7 +42,55 @@ def _cracks_invariant(scene: Scene, axis: str) -> bool:
 
 
 def _edge_loads(scene: Scene, edge: str) -> list:
-    return sorted((ld.kind, ld.value) for ld in scene.loads if ld.edge == edge)
+    return sorted((ld.kind, ld.value, ld.span or ()) for ld in scene.loads if ld.edge == edge)
+
+
+def _holes_invariant(scene: Scene, axis: str) -> bool:
+    tol = _TOL * max(scene.plate.width, scene.plate.length)
+    regs = [h.region for h in scene.holes]
+    return all(any(r.mirrored(axis, 0.0).same_as(q, tol) for q in regs) for r in regs)
+
+
+def _points_invariant(pts, axis: str, scale: float) -> bool:
+    fx, fy = (-1.0, 1.0) if axis == "x" else (1.0, -1.0)
+    return all(any(abs(fx * p[0] - q[0]) <= _TOL * scale and abs(fy * p[1] - q[1]) <= _TOL * scale for q in pts)
+               for p in pts)
+
+
+def _spans_invariant(scene: Scene, axis: str) -> bool:
+    """Supported parts of the edges along the mirror's axis map onto themselves (x = 0: bottom and top)."""
+    scale = max(scene.plate.width, scene.plate.length)
+    for e in (("bottom", "top") if axis == "x" else ("left", "right")):
+        sp_ = scene.support_span(e)
+        if sp_ is not None and abs(sp_[0] + sp_[1]) > _TOL * scale:
+            return False
+    return True
+
+
+def loads_symmetric(scene: Scene, grid: Grid, axis: str) -> bool:
+    """Is every block's load vector on the whole plate its own mirror image (with the mirror's signs)?"""
+    from .loads import load_vector
+
+    mirror = _mirror_points(grid, axis)
+    if mirror is None:
+        return False
+    signs = SYM_SIGNS_X if axis == "x" else SYM_SIGNS_Y
+    for block in {LOAD_BLOCK[ld.kind] for ld in scene.loads}:
+        comps = list(BLOCK_COMPONENTS[block])
+        f = load_vector(scene, grid, block).reshape(grid.n_real, len(comps))
+        g = f[mirror] * signs[comps]
+        if not np.allclose(g, f, rtol=1e-10, atol=1e-12 * max(float(np.abs(f).max()), 1e-300)):
+            return False
+    return True
+
+
+def _mirror_points(grid: Grid, axis: str):
+    """Plate point of each plate point's mirror image about x = 0 or y = 0 (None when one has none)."""
+    n = grid.n_real
+    i, j = grid.ij[:n, 0], grid.ij[:n, 1]
+    mi, mj = (grid.nx - 1 - i, j) if axis == "x" else (i, grid.ny - 1 - j)
+    m = grid.point_of_cell(mi, mj)
+    return None if (m < 0).any() else m
 
 
 def mask_symmetric(grid: Grid, axis: str) -> bool:
@@ -54,10 +103,9 @@ def mask_symmetric(grid: Grid, axis: str) -> bool:
     dj = np.rint(grid.off_s * grid.off_xi / grid.dx).astype(np.int64)
     index = {(a, b): k for k, (a, b) in enumerate(zip(di, dj))}
     mirror_off = np.array([index[(-a, b) if axis == "x" else (a, -b)] for a, b in zip(di, dj)])
-    ij = grid.ij[:n]
-    i, j = ij[:, 0], ij[:, 1]
-    mi, mj = (grid.nx - 1 - i, j) if axis == "x" else (i, grid.ny - 1 - j)
-    mirror_pt = mj * grid.nx + mi
+    mirror_pt = _mirror_points(grid, axis)
+    if mirror_pt is None:
+        return False
     present = np.zeros((n, len(di)), dtype=bool)
     p = np.repeat(np.arange(n), np.diff(grid.fam_ptr[: n + 1]))
     present[p, grid.fam_off[: grid.fam_ptr[n]]] = True
@@ -76,13 +124,19 @@ def detect(scene: Scene, grid: Grid | None = None) -> tuple[str, ...]:
     for axis, (e1, e2), n in (("x", ("left", "right"), scene.nx), ("y", ("bottom", "top"), scene.ny)):
         if n % 2 or n // 2 < layer:
             continue
-        if scene.support_kind(e1) != scene.support_kind(e2):
+        if scene.support_kind(e1) != scene.support_kind(e2) or scene.support_span(e1) != scene.support_span(e2):
+            continue
+        if not _spans_invariant(scene, axis):
+            continue
+        if not _points_invariant(scene.point_supports, axis, max(scene.plate.width, scene.plate.length)):
             continue
         if _edge_loads(scene, e1) != _edge_loads(scene, e2):
             continue
-        if not _cracks_invariant(scene, axis):
+        if not (_cracks_invariant(scene, axis) and _holes_invariant(scene, axis)):
             continue
-        if grid is not None and scene.cracks and not mask_symmetric(grid, axis):
+        if grid is not None and (scene.cracks or scene.holes) and not mask_symmetric(grid, axis):
+            continue
+        if grid is not None and not loads_symmetric(scene, grid, axis):
             continue
         planes.append(axis)
     return tuple(planes)
@@ -101,7 +155,7 @@ def expand(full: Grid, reduced: Grid, u_reduced: np.ndarray) -> np.ndarray:
         low = j < reduced.j0
         j[low] = 2 * reduced.j0 - 1 - j[low]
         sign[low] *= SYM_SIGNS_Y
-    k = (j - reduced.j0) * reduced.nx + (i - reduced.i0)
+    k = reduced.point_of_cell(i - reduced.i0, j - reduced.j0)
     return u_reduced[k] * sign
 
 

@@ -21,14 +21,15 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from ..scene import Scene
+from ..linalg.constraints import PinnedOperator, pinned_matrix
+from ..scene import Scene, SceneError
 from . import symmetry as sym
 from .constants import PDConstants
 from .correction import surface_factors
 from .force import MatrixFreeOperator
 from .grid import Grid, block_size, build_grid
 from .loads import load_vector
-from .modes import check_held, near_nullspace, pin_dofs, rigid_modes
+from .modes import check_held, near_nullspace, pin_dofs, point_support_points, rigid_modes
 from .stiffness import assemble
 
 __all__ = ["DiscreteModel", "BlockSystem", "discretize", "block_system"]
@@ -80,6 +81,7 @@ class BlockSystem:
     near_nullspace: np.ndarray
     nullspace: np.ndarray | None = None   # the rigid modes, for an unsupported plate
     pins: np.ndarray | None = None        # the DOFs pinned to remove them
+    fixed: np.ndarray | None = None       # DOFs held at zero by point supports (already pinned in K and f)
     # built on first use; ``dataclasses.replace(system)`` is a copy without them (to time their building)
     _bond_only: sp.csr_matrix | None = field(default=None, init=False, repr=False)
     _operator: MatrixFreeOperator | None = field(default=None, init=False, repr=False)
@@ -107,6 +109,8 @@ class BlockSystem:
         if self._bond_only is None:
             m = self.model
             self._bond_only = assemble(m.grid, m.consts, m.factors, m.mu, self.block, dilatation=False)
+            if self.fixed is not None:
+                self._bond_only = pinned_matrix(self._bond_only, self.fixed)
         return self._bond_only
 
     def operator(self) -> MatrixFreeOperator:
@@ -114,6 +118,8 @@ class BlockSystem:
         if self._operator is None:
             m = self.model
             self._operator = MatrixFreeOperator(m.grid, m.consts, m.factors, m.mu, self.block)
+            if self.fixed is not None:
+                self._operator = PinnedOperator(self._operator, self.fixed)
         return self._operator
 
 
@@ -123,6 +129,26 @@ def block_system(model: DiscreteModel, block: str) -> BlockSystem:
     K = assemble(g, model.consts, model.factors, model.mu, block)
     f = load_vector(model.scene, g, block)
     unsupported = model.scene.unsupported
+    fixed = None
+    if block == "out_of_plane" and model.scene.point_supports:
+        fixed = point_support_points(model.scene, g) * block_size(block)     # w of each held point
+        K = pinned_matrix(K, fixed)
+        f = f.copy()
+        f[fixed] = 0.0              # the support's reaction takes the load there
+    R = rigid_modes(g, block) if unsupported else None
+    if R is not None:
+        check_equilibrium(f, R, block)
     return BlockSystem(block=block, model=model, K=K, f=f, near_nullspace=near_nullspace(g, block),
-                       nullspace=rigid_modes(g, block) if unsupported else None,
-                       pins=pin_dofs(g, block) if unsupported else None)
+                       nullspace=R, pins=pin_dofs(g, block) if unsupported else None,
+                       fixed=fixed if fixed is not None and fixed.size else None)
+
+
+def check_equilibrium(f: np.ndarray, R: np.ndarray, block: str) -> None:
+    """An unsupported plate's load must do no work on its rigid modes (``R^T f = 0`` to round-off), else no
+    static solution exists: a SceneError naming ``load``."""
+    r = R.T @ f
+    scale = np.linalg.norm(R, axis=0) * np.linalg.norm(f)
+    if np.any(np.abs(r) > 1e-9 * np.maximum(scale, 1e-300)):
+        what = "transverse force or moment" if block == "out_of_plane" else "in-plane force or moment"
+        raise SceneError("load", f"the loads on the unsupported plate are not self-equilibrated (their net {what} "
+                                 "is not zero): add supports or balance the loads")

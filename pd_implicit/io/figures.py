@@ -73,10 +73,10 @@ def grid_layout(points: np.ndarray, spacing=None):
     i, j = np.rint(fi).astype(np.int64), np.rint(fj).astype(np.int64)
     if np.abs(fi - i).max() > 1e-6 or np.abs(fj - j).max() > 1e-6:
         raise InputError(_ARG, "'points' do not lie on a regular grid of the given spacing")
-    nx, ny = int(i.max()) + 1, int(j.max()) + 1
-    if nx * ny != len(points) or len(np.unique(j * nx + i)) != len(points):
-        raise InputError(_ARG, "'points' are not a full rectangular grid")
-    return i, j, dx
+    nx = int(i.max()) + 1
+    if len(np.unique(j * nx + i)) != len(points):
+        raise InputError(_ARG, "'points' hold the same grid point twice")
+    return i, j, dx          # cells without a point (holes) are left out of the triangles
 
 
 def triangles(points: np.ndarray, i, j, cracks: np.ndarray, tol: float):
@@ -95,6 +95,8 @@ def triangles(points: np.ndarray, i, j, cracks: np.ndarray, tol: float):
     b = idx[:-1, 1:].ravel()
     c = idx[1:, 1:].ravel()
     d = idx[1:, :-1].ravel()
+    whole = (a >= 0) & (b >= 0) & (c >= 0) & (d >= 0)      # a corner in a hole: the square is left out
+    a, b, c, d = a[whole], b[whole], c[whole], d[whole]
     tri = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
     mask = np.zeros(len(tri), dtype=bool)
     for s, t in ((0, 1), (1, 2), (2, 0)):

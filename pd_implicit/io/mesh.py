@@ -100,18 +100,22 @@ def plate_cells(grid, tol: float):
     """Cells of the plate surface: (quads (m, 4) int64, lonely points (k,) int64) -- module docstring."""
     nx, ny = grid.nx, grid.ny
     n = grid.n_real
-    ij = grid.ij[:n]
-    if not (np.array_equal(ij[:, 0], np.tile(np.arange(nx), ny))
-            and np.array_equal(ij[:, 1], np.repeat(np.arange(ny), nx))):  # pragma: no cover - layout guard
-        raise AssertionError("plate points are not row-major (index = j * nx + i)")
     if nx < 2 or ny < 2:
         quads = np.zeros((0, 4), dtype=np.int64)
     else:
         i, j = np.meshgrid(np.arange(nx - 1), np.arange(ny - 1), indexing="xy")
-        a = (j * nx + i).ravel()
-        quads = np.column_stack([a, a + 1, a + 1 + nx, a + nx]).astype(np.int64)
-        if len(grid.cracks):
-            x = grid.points
+        i, j = i.ravel(), j.ravel()
+        quads = np.column_stack([grid.point_of_cell(i, j), grid.point_of_cell(i + 1, j),
+                                 grid.point_of_cell(i + 1, j + 1), grid.point_of_cell(i, j + 1)]).astype(np.int64)
+        quads = quads[(quads >= 0).all(axis=1)]           # a corner in a hole: the cell is left out
+        x = grid.points
+        if len(quads) and grid.holes:                     # a hole smaller than a cell, between four points
+            mid = x[quads].mean(axis=1)
+            inside = np.zeros(len(quads), dtype=bool)
+            for reg in grid.holes:
+                inside |= reg.contains(mid[:, 0], mid[:, 1])
+            quads = quads[~inside]
+        if len(grid.cracks) and len(quads):
             drop = np.zeros(len(quads), dtype=bool)
             for s, t in ((0, 1), (1, 2), (2, 3), (3, 0), (0, 2), (1, 3)):
                 drop |= cut_mask(x[quads[:, s]], x[quads[:, t]], grid.cracks, tol)

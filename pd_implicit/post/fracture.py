@@ -49,14 +49,16 @@ from .resultants import Kinematics
 __all__ = ["TipResult", "crack_tips", "domain_j", "fracture_parameters", "k_from_j"]
 
 
-def crack_tips(cracks: np.ndarray, width: float, length: float) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(tip, direction) for every crack end strictly inside the plate ``[-W/2, W/2] x [-L/2, L/2]``."""
+def crack_tips(cracks: np.ndarray, width: float, length: float, holes=()) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(tip, direction) for every crack end strictly inside the plate ``[-W/2, W/2] x [-L/2, L/2]`` and not in
+    or on the rim of a hole (``holes``: geometry.Region; a crack from a hole has one tip)."""
     tol = 1e-12 * max(width, length)
     out = []
     for x0, y0, x1, y1 in np.asarray(cracks, dtype=float).reshape(-1, 4):
         a, b = np.array([x0, y0]), np.array([x1, y1])
         for end, other in ((a, b), (b, a)):
-            if abs(end[0]) < width / 2 - tol and abs(end[1]) < length / 2 - tol:
+            in_hole = any(bool(h.contains(end[0], end[1], closed=True)) for h in holes)
+            if abs(end[0]) < width / 2 - tol and abs(end[1]) < length / 2 - tol and not in_hole:
                 d = end - other
                 out.append((end.copy(), d / np.linalg.norm(d)))
     return out
@@ -323,7 +325,7 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
     for d in doms:
         if not (0.0 <= d[0] < d[1]) or not all(math.isfinite(v) for v in d):
             raise ValueError(f"fracture domain {d}: needs 0 <= r_in < r_out")
-    tips = crack_tips(grid.cracks, scene.plate.width, scene.plate.length)
+    tips = crack_tips(grid.cracks, scene.plate.width, scene.plate.length, [h.region for h in scene.holes])
     if not tips:
         return []
     if kin is None:

@@ -464,10 +464,12 @@ def _sp_thin(quick, p):
 
 
 def _ref_thin_crack(p):
+    """F1 of the model's own energy release rate on the fine grid: its EDI carries the error the EDI has when
+    its domain lies at r ~ h (+1.4 / +2.8 / ... % at W/2h = 100 / 200 there, the file's edi_over_G)."""
     rows = {round(float(r["W_over_2h"]), 6): r for r in reference_rows("thin_crack_fine.csv")}
-    r = rows[round(1.0 / (2 * p.params["thickness"]), 6)]
-    return (float(r["F1_edi"]), f"computed: the same plate at h/dx = {float(r['h_over_dx']):g} "
-                                f"({r['points_a_side']} points a side, EDI 4-10; validation/thin_crack_reference.py)")
+    r = rows[round(2.0 / (2 * p.params["thickness"]), 6)]      # W = 2: W/2h = 1 / h
+    return (float(r["F1_G"]), f"computed: the same plate at h/dx = {float(r['h_over_dx']):g} ({r['points_a_side']} "
+                              "points a side), K1 from its energy release rate (validation/thin_crack_reference.py)")
 
 
 def _edi_over_g(p, recs, scene):
@@ -480,12 +482,25 @@ def _edi_over_g(p, recs, scene):
 
 
 def _checks_thin_crack(rows, quick):
-    """Issue 16: at W/2h = 200, K1 at h/dx = 0.2 within 3 % of K1 at h/dx = 0.8 (grids of 80 and 320 points)."""
+    """The cap's exact property: below h = dx the model is the plate of thickness dx scaled by (h/dx)^3, so K1
+    does not depend on h: grids of the same spacing with h/dx <= 1 agree (to 0.1 %, the solver's tolerance
+    and the EDI's round-off). Issue 16: at W/2h = 200, K1 at h/dx = 0.2 within 3 % of K1 at h/dx = 0.8."""
+    out = []
+    by_dx = {}
+    for r in rows:
+        if r["x"] <= 1.0:
+            by_dx.setdefault(round(r["spacing"], 12), []).append(r["value"])
+    groups = {dx: v for dx, v in by_dx.items() if len(v) > 1}
+    if groups:
+        worst = max((max(v) - min(v)) / abs(np.mean(v)) for v in groups.values())
+        out.append((f"thin-crack: K1 independent of h below h = dx (same spacing, {len(groups)} group(s)): spread "
+                    f"{worst:.3%} <= 0.1 %", worst <= 1e-3))
     k = {r["x"]: r["value"] for r in rows if r["series"] == "W/2h=200"}
-    if 0.2 not in k or 0.8 not in k:
-        return []
-    d = k[0.2] / k[0.8] - 1
-    return [(f"thin-crack W/2h=200: F1 at h/dx = 0.2 is {d:+.2%} from h/dx = 0.8 (issue 16: within 3 %)", abs(d) <= 0.03)]
+    if 0.2 in k and 0.8 in k:
+        d = k[0.2] / k[0.8] - 1
+        out.append((f"thin-crack W/2h=200: F1 at h/dx = 0.2 is {d:+.2%} from h/dx = 0.8 (issue 16: within 3 %)",
+                    abs(d) <= 0.03))
+    return out
 
 
 def _checks_thin_g(rows, quick):
