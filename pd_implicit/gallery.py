@@ -65,6 +65,17 @@ def simply_supported_square(*, spacing: float, thickness: float = 0.01, width: f
                       loads=[("pressure", None, pressure)], method=method, rtol=rtol, domains=domains)
 
 
+def kirsch_plate(*, spacing: float, radius: float = 1.0, width: float = 40.0, thickness: float = 0.1, E: float = 1000.0,
+                 nu: float = 0.3, stress: float = 1.0, horizon: float = 3.015, method: str = "amg", rtol: float = 1e-10,
+                 domains=None) -> str:
+    """Kirsch's problem (issue 15): a free square plate with a central circular hole of ``radius``, pulled by a
+    uniform normal stress on its top and bottom edges (self-equilibrated, no supports)."""
+    text = scene_text(width=width, length=width, thickness=thickness, E=E, nu=nu, spacing=spacing, horizon=horizon,
+                      cracks=[], supports=[], loads=[("edge_traction", "top", stress), ("edge_traction", "bottom", stress)],
+                      method=method, rtol=rtol, domains=domains)
+    return text + f'\n[[hole]]\nshape = "circle"\ncenter = [0.0, 0.0]\nradius = {float(radius)!r}\n'
+
+
 def edge_crack_bending(*, spacing: float, thickness: float = 0.5, crack_ratio: float = 0.5, width: float = 1.0,
                        length: float = 2.0, E: float = 210.0e3, nu: float = 0.3, moment: float = 1.0,
                        horizon: float = 3.015, method: str = "auto", rtol: float = 1e-8, domains=None) -> str:

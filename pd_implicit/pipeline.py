@@ -145,6 +145,7 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
         from .post.fracture import fracture_parameters
 
         result.fracture = fracture_parameters(result)
+        result.notes += _slender_notes(scene, result.fracture)
     timings["fracture"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t_all
     return result
@@ -162,6 +163,27 @@ def make_result(model: DiscreteModel, sols: dict, *, timings: dict | None = None
     return Result(scene=model.scene, grid=model.full, u=u, blocks=dict(sols), timings=timings if timings is not None else {},
                   factors=model.factors, mu=model.mu, correction_report=model.correction_report,
                   notes=_notes(model.scene, model), solve_grid=grid, symmetry=model.symmetry)
+
+
+def _slender_notes(scene: Scene, tips) -> list:
+    """A note per plate-crack tip whose EDI is expected to be biased high by the slenderness (measured fit,
+    docs/fracture.md "Slender plates"), with the domain that keeps it within about 1 %."""
+    if "out_of_plane" not in scene.blocks:
+        return []
+    from .post.fracture import slender_edi_bias
+
+    dx, h = scene.discretization.spacing, scene.plate.thickness
+    out = []
+    for k, tip in enumerate(tips):
+        doms = [d for d, ok in zip(tip.domains, tip.domains_valid) if ok] or list(tip.domains)
+        est = [slender_edi_bias(scene, tip, r_in, r_out, h, dx) for r_in, r_out in doms]
+        bias = float(np.mean([e[0] for e in est]))          # of the reported mean over the valid domains
+        _, a, rule = est[0]
+        if bias > 0.01:
+            out.append(f"tip {k}: a slender plate for these fracture domains (a / max(h, dx) = {a / max(h, dx):.0f}): "
+                       f"K1 may be about {100 * bias:.0f} % high (J twice that; a measured trend, docs/fracture.md); "
+                       f"domains [{rule[0]:g}, {rule[1]:g}] keep it within about 1 %")
+    return out
 
 
 def _notes(scene: Scene, model) -> list:

@@ -219,6 +219,21 @@ def test_navier_shear_term_against_tabulated_moment():
     assert (c[1] - c[0]) / (s[1] - s[0]) == pytest.approx(0.07369, abs=1e-4)
 
 
+def test_local_load_series_against_tabulated_coefficients():
+    # pd_implicit.verification.closed_form.navier_mindlin_local: a central point force on a simply supported
+    # square gives w_max = 0.01160 P a^2 / D (Timoshenko & Woinowsky-Krieger Table 23, b/a = 1, 4 digits:
+    # +-0.000005; a thin plate so that the shear term is negligible there); a "patch" covering the whole
+    # plate is the uniform load (the series above, 0.00406 p a^4 / D)
+    from pd_implicit.verification.closed_form import navier_mindlin_local
+
+    a, h, nu = 2.0, 1e-4, 0.3
+    D = E * h**3 / (12 * (1 - nu**2))
+    w = navier_mindlin_local(0.0, 0.0, a, a, h, E=E, nu=nu, load="point", terms=801)[0]
+    assert w * D / (1.0 * a**2) == pytest.approx(0.01160, abs=0.000005)
+    wp = navier_mindlin_local(0.3, -0.2, a, a, 0.2, E=E, nu=nu, load="patch", patch=(a, a))[0]
+    assert wp == pytest.approx(navier_mindlin(np.array([0.3]), np.array([-0.2]), a, a, 0.2, nu)[0], rel=1e-6)
+
+
 def test_c_navier_mindlin_square_isotropic_horizon():
     # horizon 3.5 dx; measured with the moments correction: -3.26 %, -0.57 %, -0.13 % at W/20, /40, /80
     errs, field = navier_case(3.5, SPANS)

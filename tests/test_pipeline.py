@@ -68,3 +68,20 @@ def test_external_work_is_twice_the_strain_energy_of_the_whole_plate():
     x = sol.result.u
     assert whole.external_work() == pytest.approx(float(x @ (sol.K @ x)), rel=1e-9)
     assert run(sc, fracture=False).external_work() == pytest.approx(whole.external_work(), rel=1e-9)
+
+
+def test_slender_plate_note_names_a_better_domain():
+    # the seed's central crack at W/2h = 200 on 160 points a side (h/dx = 0.4): the EDI with the default
+    # domains 4-6 ... 4-10 was measured +1.1 % above the energy release rate's K1 (thin-crack-G), the fit
+    # (docs/fracture.md) predicts about 1.2 %: a note with the rule's domain; the thick Table 1 plate has none
+    from pd_implicit.gallery import central_crack
+    from pd_implicit.post.fracture import slender_edi_bias
+
+    r = run(load_scene_text(central_crack(spacing=0.0125, thickness=0.005, method="amg")))
+    notes = [n for n in r.notes if "slender plate" in n]
+    assert len(notes) == 2 and "domains [6, 15]" in notes[0]        # r_in = ceil(0.25 x 0.3 / 0.0125) = 6
+    bias, a, rule = slender_edi_bias(r.scene, r.fracture[0], 4, 10, 0.005, 0.0125)
+    assert a == pytest.approx(0.3) and rule == (6, 15.0)
+    assert bias == pytest.approx(0.0024 * 24**1.2 * 4**-0.4 * 10**-0.8, rel=1e-12)
+    thick = run(load_scene_text(central_crack(spacing=0.05, thickness=0.5, method="direct")))
+    assert not [n for n in thick.notes if "slender plate" in n]

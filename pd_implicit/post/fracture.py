@@ -39,6 +39,8 @@ import math
 
 import numpy as np
 
+from ..geometry import clip_params
+
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -373,3 +375,36 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
             K1=col("K1"), K2=col("K2"), K3=col("K3"), K_I=col("K_I"), K_II=col("K_II"),
             plate_scale=tuple(scale), domains_valid=tuple(valid)))
     return out
+
+
+def slender_edi_bias(scene, tip, r_in: float, r_out: float, h: float, dx: float):
+    """The plate EDI's expected relative bias of K1 for a slender plate, from the fit to the measured EDI / G of the
+    seed's central crack (helper study, docs/fracture.md "Slender plates"; good to about 20 % of the bias):
+    ``0.0024 (a / h_eff)^1.2 (r_in / dx)^-0.4 (r_out / dx)^-0.8``, h_eff = max(h, dx), ``a`` the tip's crack
+    length (half a crack with two tips, the whole part inside the plate for an edge crack or one from a hole).
+    Returns (bias, a, the rule's domain in spacings: r_in = max(4, 0.25 a / h_eff), r_out = 2.5 r_in)."""
+    a = _crack_length(scene, tip)
+    h_eff = max(h, dx)
+    bias = 0.0024 * (a / h_eff) ** 1.2 * max(r_in, 0.5) ** -0.4 * max(r_out, 1.0) ** -0.8
+    r = max(4.0, math.ceil(0.25 * a / h_eff))
+    return bias, a, (r, 2.5 * r)
+
+
+def _crack_length(scene, tip) -> float:
+    """The crack's length behind this tip: half the segment when its other end is a tip too, else all of it
+    inside the plate."""
+    W, L = scene.plate.width, scene.plate.length
+    holes = [hh.region for hh in scene.holes]
+    x = np.asarray(tip.tip, dtype=float)
+    best = None
+    for c in scene.cracks:
+        for end, other in ((c.start, c.end), (c.end, c.start)):
+            if np.hypot(*(np.asarray(end) - x)) <= 1e-9 * max(W, L):
+                best = (np.asarray(end, float), np.asarray(other, float))
+    if best is None:
+        return 0.0
+    end, other = best
+    t = clip_params(end[0], end[1], other[0], other[1], -W / 2, W / 2, -L / 2, L / 2)
+    length = float(np.hypot(*(other - end))) * (t[1] - t[0] if t else 1.0)
+    inside = abs(other[0]) < W / 2 and abs(other[1]) < L / 2 and not any(h.contains(*other, closed=True) for h in holes)
+    return length / 2 if inside else length

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["navier_mindlin"]
+__all__ = ["navier_mindlin", "navier_mindlin_local"]
 
 
 def navier_mindlin(x, y, a: float, b: float, h: float, *, E: float, nu: float, p: float = 1.0,
@@ -25,3 +25,32 @@ def navier_mindlin(x, y, a: float, b: float, h: float, *, E: float, nu: float, p
     wk = 16 * p / (np.pi**6 * D) * np.einsum("im,mn,in->i", sx, 1.0 / q**2, sy)
     mk = 16 * p / np.pi**4 * np.einsum("im,mn,in->i", sx, 1.0 / q, sy)
     return wk + mk / (ks * G * h)
+
+
+def navier_mindlin_local(x, y, a: float, b: float, h: float, *, E: float, nu: float, load: str, value: float = 1.0,
+                         at=(0.0, 0.0), patch=(0.0, 0.0), ks: float = 5.0 / 6.0, terms: int = 401) -> np.ndarray:
+    """The same simply supported rectangle under a local load (Timoshenko & Woinowsky-Krieger sec. 30, the load
+    expanded in the plate's modes sin(m pi X/a) sin(n pi Y/b), all m, n): ``load = "patch"`` a uniform pressure
+    ``value`` on the rectangle of sides ``patch`` centred at ``at``, q_mn = 16 p / (pi^2 m n) sin(m pi xi/a)
+    sin(n pi eta/b) sin(m pi u/(2a)) sin(n pi v/(2b)); ``load = "point"`` a force ``value`` at ``at``,
+    q_mn = 4 P / (a b) sin(m pi xi/a) sin(n pi eta/b) (xi, eta: the place in corner coordinates). Kirchhoff
+    w_mn = q_mn / (D pi^4 k^4), k^2 = m^2/a^2 + n^2/b^2; Mindlin adds the Marcus-moment term q_mn / (k_s G h
+    pi^2 k^2) (exact for simply supported polygonal plates). Under a point force the Mindlin series diverges
+    (logarithmically) at the force itself: evaluate it away from the force."""
+    x, y = np.atleast_1d(np.asarray(x, float)), np.atleast_1d(np.asarray(y, float))
+    D, G = E * h**3 / (12 * (1 - nu**2)), E / (2 * (1 + nu))
+    k = np.arange(1, terms + 1, dtype=float)
+    xi, eta = at[0] + a / 2, at[1] + b / 2
+    if load == "patch":
+        qm = np.sin(k * np.pi * xi / a) * np.sin(k * np.pi * patch[0] / (2 * a)) / k
+        qn = np.sin(k * np.pi * eta / b) * np.sin(k * np.pi * patch[1] / (2 * b)) / k
+        q = 16 * value / np.pi**2 * np.outer(qm, qn)
+    elif load == "point":
+        q = 4 * value / (a * b) * np.outer(np.sin(k * np.pi * xi / a), np.sin(k * np.pi * eta / b))
+    else:
+        raise ValueError(f"load must be 'patch' or 'point', got {load!r}")
+    k2 = (k[:, None] / a) ** 2 + (k[None, :] / b) ** 2
+    coef = q / (D * np.pi**4 * k2**2) + q / (ks * G * h * np.pi**2 * k2)
+    sx = np.sin(np.pi * np.outer(x + a / 2, k) / a)
+    sy = np.sin(np.pi * np.outer(y + b / 2, k) / b)
+    return np.einsum("im,mn,in->i", sx, coef, sy)

@@ -24,7 +24,7 @@ import numpy as np
 from .. import gallery as scenes
 from ..pipeline import run
 from ..scene import load_scene_text
-from .closed_form import navier_mindlin
+from .closed_form import navier_mindlin, navier_mindlin_local
 
 #: the seed's domains (r_in = 4 dx, r_out = 6 ... 10 dx); F1 is their mean over the valid ones
 PAPER_DOMAINS = ((4, 6), (4, 7), (4, 8), (4, 9), (4, 10))
@@ -434,13 +434,152 @@ def _checks_tn(rows, quick):
     return out
 
 
+PATCH = 0.2          # side of the centred square patch of thin-navier-patch (W = 1)
+
+
+def _square_patch(*, spacing, domains, thickness, points_a_side):
+    t = scenes.simply_supported_square(spacing=spacing, thickness=thickness, domains=domains)
+    return t.replace('kind = "pressure"\nvalue = 1.0\n', 'kind = "patch_pressure"\nvalue = 1.0\nregion = { shape = '
+                     f'"rectangle", min = [{-PATCH / 2!r}, {-PATCH / 2!r}], max = [{PATCH / 2!r}, {PATCH / 2!r}] }}\n')
+
+
+def _ref_tnp(p):
+    h = p.params["thickness"]
+    d = 1.0 * h**3 / (12 * (1 - 0.3**2))
+    w = navier_mindlin_local(0.0, 0.0, 1.0, 1.0, h, E=1.0, nu=0.3, load="patch", patch=(PATCH, PATCH))[0]
+    return float(w) * d, NAVIER_LOCAL
+
+
+NAVIER_LOCAL = ("Navier's double series for a local load with the Mindlin shear term, simply supported square "
+                "(Timoshenko & Woinowsky-Krieger sec. 30; pd_implicit.verification.closed_form.navier_mindlin_local, "
+                "checked against Timoshenko's 0.01160 P a^2 / D for a central force)")
+
+
+def _square_point(*, spacing, domains, thickness, points_a_side):
+    t = scenes.simply_supported_square(spacing=spacing, thickness=thickness, domains=domains)
+    return t.replace('kind = "pressure"\nvalue = 1.0\n', 'kind = "point_force"\nvalue = 1.0\nat = [0.0, 0.0]\n')
+
+
+def _pts_np(quick):
+    ns = (21,) if quick else (21, 41, 81)
+    whs = (100.0,) if quick else (10.0, 100.0, 1000.0)
+    return [Point(f"{n} points a side", wh, dict(thickness=1.0 / wh, points_a_side=n)) for n in ns for wh in whs]
+
+
+def _w_quarter(p, recs, scene):
+    """w D / (P W^2) at the row point nearest to (W/4, 0) (P = 1, W = 1)."""
+    row = np.array(recs[0]["row"])          # x, y, u, v, w
+    k = int(np.argmin(np.abs(row[:, 0] - 0.25)))
+    return float(row[k, 4]) * _d_plate(scene)
+
+
+def _ref_np(p):
+    # the reference at the point the PD value is read at: the row point nearest to x = W/4 (odd n: y = 0)
+    n = p.params["points_a_side"]
+    xs = -0.5 + (np.arange(n) + 0.5) / n
+    x = float(xs[np.argmin(np.abs(xs - 0.25))])
+    h = p.params["thickness"]
+    d = 1.0 * h**3 / (12 * (1 - 0.3**2))
+    return float(navier_mindlin_local(x, 0.0, 1.0, 1.0, h, E=1.0, nu=0.3, load="point", terms=801)[0]) * d, NAVIER_LOCAL
+
+
+def _checks_np(rows, quick):
+    """The error at W/h = 100 falls as the grid is refined (a rate over the refinements)."""
+    rs = sorted((r for r in rows if r["x"] == 100.0), key=lambda r: r["spacing"], reverse=True)
+    if len(rs) < 2:
+        return []
+    errs = [abs(r["rel_err"]) for r in rs]
+    rate = math.log(errs[0] / errs[-1]) / math.log(rs[0]["spacing"] / rs[-1]["spacing"]) if errs[-1] > 0 else float("inf")
+    return [(f"navier-point W/h=100: |error| falls with refinement ({', '.join(f'{e:.2%}' for e in errs)}; observed "
+             f"order {rate:.2f})", all(b < a for a, b in zip(errs, errs[1:])))]
+
+
+# ------------------------------------------------------------------ Kirsch: a circular hole in tension (issue 15)
+KIRSCH = ("Kirsch 1898, plane stress (e.g. Barber, Elasticity, ch. 8): u_r = s/(8 G r) ((k - 1) r^2 + 2 R^2 + "
+          "2 cos 2t (r^2 + (k + 1) R^2 - R^4/r^2)), u_t = -s/(4 G r) sin 2t (r^2 + (k - 1) R^2 + R^4/r^2), "
+          "k = (3 - nu)/(1 + nu), infinite plate, evaluated at the PD points")
+KIRSCH_W = 40.0        # plate width / R: the displacement perturbation decays like R^2 / r (at W/R = 20 the
+#                        x-diameter change is still 5 % off, at 40 0.5 %: measured, docs/validation.md)
+
+
+def _kirsch(*, spacing, domains, **_):
+    return scenes.kirsch_plate(spacing=spacing, width=KIRSCH_W, domains=domains)
+
+
+def _pts_kirsch(quick):
+    ratios = (5.0,) if quick else (5.0, 10.0, 20.0)
+    return [Point(s, r, dict(axis=ax)) for s, ax in (("diameter along the load (y)", 1), ("diameter across (x)", 0))
+            for r in ratios]
+
+
+def _kirsch_u(x, y, E=1000.0, nu=0.3, s=1.0, R=1.0):
+    """Kirsch displacement (ux, uy) for tension s along y (the x-tension formula in the frame turned by 90 deg)."""
+    G, kap = E / (2 * (1 + nu)), (3 - nu) / (1 + nu)
+    r, th = math.hypot(x, y), math.atan2(y, x)
+    t2 = th - math.pi / 2
+    ur = s / (8 * G * r) * ((kap - 1) * r**2 + 2 * R**2 + 2 * math.cos(2 * t2) * (r**2 + R**2 * (kap + 1) - R**4 / r**2))
+    ut = -s / (4 * G * r) * math.sin(2 * t2) * (r**2 + R**2 * (kap - 1) + R**4 / r**2)
+    return ur * math.cos(th) - ut * math.sin(th), ur * math.sin(th) + ut * math.cos(th)
+
+
+def _rim_pair(line, axis):
+    """The two points of a row / column nearest to the hole's rim (R = 1) on either side."""
+    c = line[:, axis]
+    out = []
+    for sgn in (1, -1):
+        sel = np.flatnonzero(sgn * c > 1.0)
+        out.append(sel[np.argmin(np.abs(c[sel]))])
+    return out
+
+
+def _kirsch_value(p, recs, scene):
+    """The hole's change of diameter along the axis, (u(+) - u(-)) E / (s R), at the points nearest the rim."""
+    ax = p.params["axis"]
+    line = np.array(recs[0]["column" if ax == 1 else "row"])       # x, y, u, v, w
+    kp, km = _rim_pair(line, ax)
+    return float(line[kp, 2 + ax] - line[km, 2 + ax]) * 1000.0
+
+
+def _ref_kirsch(p):
+    ax, dx = p.params["axis"], 1.0 / p.x
+    n = int(round(KIRSCH_W / dx))
+    c = -KIRSCH_W / 2 + (np.arange(n) + 0.5) * dx
+    off = float(c[np.argmin(np.abs(c))])             # the row / column nearest the axis (dx/2 off it)
+    pos = c[np.abs(c) > 1.0]
+    vals = []
+    for sgn in (1, -1):
+        t = float(pos[np.argmin(np.where(sgn * pos > 0, np.abs(pos), np.inf))])
+        x, y = (t, off) if ax == 0 else (off, t)
+        vals.append(_kirsch_u(x, y)[ax])
+    return (vals[0] - vals[1]) * 1000.0, KIRSCH
+
+
+def _checks_kirsch(rows, quick):
+    out = []
+    for s, rs in _by_series(rows).items():
+        if len(rs) >= 2:
+            errs = [abs(r["rel_err"]) for r in sorted(rs, key=lambda r: r["x"])]
+            out.append((f"kirsch {s}: the error falls as R/dx grows ({', '.join(f'{e:.2%}' for e in errs)})",
+                        errs[-1] < errs[0]))
+    return out
+
+
 #: the thin cracked plate: W/2h and h/dx of each coarse grid (whole plate n = 2 (h/dx) / h points a side,
 #: at least 40 so that a = 6 dx); W/2h = 20 cannot be thinner than h/dx = 1 on 40 points
 THIN_CRACK_GRIDS = {20.0: (1.0,), 100.0: (0.5, 0.2), 200.0: (0.8, 0.4, 0.2, 0.1), 400.0: (0.5, 0.2, 0.1, 0.05)}
 THIN_CRACK_QUICK = {100.0: (0.2,), 400.0: (0.1, 0.05)}
 
 
+def edi_rule_domain(a: float, h: float, dx: float) -> tuple[float, float]:
+    """The domain (in spacings) that keeps the EDI within about 1 % of the energy release rate of a plate
+    crack (measured, docs/fracture.md "Slender plates"): r_in = max(4, 0.25 a / h_eff) with h_eff = max(h, dx),
+    r_out = 2.5 r_in (keep r_out dx <= a)."""
+    r_in = max(4.0, math.ceil(0.25 * a / max(h, dx)))
+    return (r_in, 2.5 * r_in)
+
+
 def _thin_crack(*, spacing, domains, thickness, pair=False):
+    domains = tuple(domains) + (edi_rule_domain(0.3, thickness, spacing),) if pair else domains
     one = lambda c: scenes.central_crack(spacing=spacing, thickness=thickness, crack_ratio=c,  # noqa: E731
                                          method="amg", domains=domains)
     return (one(0.3), one(0.3 + spacing)) if pair else one(0.3)   # 0.3 + dx: both tips one spacing on (W = 2)
@@ -449,8 +588,10 @@ def _thin_crack(*, spacing, domains, thickness, pair=False):
 def _pts_thin_crack(pair):
     def pts(quick):
         grids = THIN_CRACK_QUICK if quick else THIN_CRACK_GRIDS
-        return [Point(f"W/2h={r:g}", hdx, dict(thickness=1.0 / r, **({"pair": True} if pair else {})))
-                for r, hs in grids.items() for hdx in hs]
+        if not pair:
+            return [Point(f"W/2h={r:g}", hdx, dict(thickness=1.0 / r)) for r, hs in grids.items() for hdx in hs]
+        return [Point(f"W/2h={r:g}, {dom}", hdx, dict(thickness=1.0 / r, pair=True))
+                for dom in ("domain 4-10", "rule domain") for r, hs in grids.items() for hdx in hs]
     return pts
 
 
@@ -477,7 +618,8 @@ def _edi_over_g(p, recs, scene):
     G = (f.u(a + dx) - f.u(a)) / (4 dx) (two tips, each one spacing on)."""
     dx = scene.discretization.spacing
     G = (recs[1]["work"] - recs[0]["work"]) / (4 * dx)
-    jm = np.mean([_tips_mean(r["tips"], "J_plate") for r in recs])
+    k = 0 if p.series.endswith("4-10") else 1            # the domain: 4-10, or the slender-plate rule's
+    jm = np.mean([np.mean([t["J_plate"][k] for t in r["tips"]]) for r in recs])
     return math.sqrt(jm / G)
 
 
@@ -504,11 +646,22 @@ def _checks_thin_crack(rows, quick):
 
 
 def _checks_thin_g(rows, quick):
-    """Issue 16's target on the coarse grids (h/dx <= 0.5): the EDI within 2 % of the energy release rate."""
-    coarse = [r for r in rows if r["x"] <= 0.5]
-    worst = max(abs(r["value"] - 1) for r in coarse)
-    return [(f"thin-crack-G: |EDI / G - 1| <= 2 % at every h/dx <= 0.5 (issue 16; max {worst:.2%} over "
-             f"{len(coarse)} grids)", worst <= 0.02)]
+    """Issue 16's target on the coarse grids (h/dx <= 0.5): the EDI within 2 % of the energy release rate, with
+    the slender-plate domain rule (:func:`edi_rule_domain`); and the rule at least as close as domain 4-10."""
+    out = []
+    rule = [r for r in rows if r["series"].endswith("rule domain")]
+    fixed = {(r["series"].split(",")[0], r["x"]): r["value"] for r in rows if r["series"].endswith("4-10")}
+    coarse = [r for r in rule if r["x"] <= 0.5]
+    if coarse:
+        worst = max(abs(r["value"] - 1) for r in coarse)
+        out.append((f"thin-crack-G: |EDI / G - 1| <= 2 % at every h/dx <= 0.5 with the rule domain (issue 16; max "
+                    f"{worst:.2%} over {len(coarse)} grids)", worst <= 0.02))
+    pairs = [(abs(r["value"] - 1), abs(fixed[(r["series"].split(",")[0], r["x"])] - 1)) for r in rule
+             if (r["series"].split(",")[0], r["x"]) in fixed]
+    if pairs:
+        out.append(("thin-crack-G: the rule domain is never worse than 4-10 by more than 0.2 %",
+                    all(a <= b + 0.002 for a, b in pairs)))
+    return out
 
 
 def _ref_one(p):
@@ -580,6 +733,27 @@ CASES = {c.name: c for c in [
          notes="E = 1, nu = 0.3, W = 1, whole plate (an odd number of points a side puts a point at the centre; "
                "the mirror planes then pass through points, which the symmetry reduction leaves alone); h/dx = points a side / (W/h), from 10 "
                "down to 0.004; the capped shear stiffness (docs/model.md)."),
+    Case("thin-navier-patch", "thin", "Simply supported square under a central patch pressure (W/5 square): w D / (p W^4)",
+         _square_patch, _pts_tn, lambda quick, p: 1.0 / p.params["points_a_side"], "w", _w_navier, "W/h",
+         reference=_ref_tnp, band=0.02,
+         band_reason="issue 16's 2 % for thin plates; measured at most 0.60 % on 41 and 101 points a side",
+         figure_style="(closed form)",
+         notes="The patch edges (+-0.1) do not lie on cell boundaries: the cells' covered fractions carry the load "
+               "(core/loads.py)."),
+    Case("navier-point", "local loads", "Simply supported square, central point force: w D / (P W^2) at (W/4, 0)",
+         _square_point, _pts_np, lambda quick, p: 1.0 / p.params["points_a_side"], "w", _w_quarter, "W/h",
+         reference=_ref_np, checks=_checks_np, band=0.02,
+         band_reason="measured at most 1.48 % on 21 points a side (W/h = 10), 0.36 % on 41, 0.11 % on 81",
+         figure_style="(closed form)",
+         notes="The force is spread over the four points around it (bilinear weights; core/loads.py); "
+               "the Mindlin series is singular at the force, so w is compared a quarter span away."),
+    Case("kirsch", "holes", "Circular hole in a plate under tension (Kirsch): the hole's change of diameter E / (s R)",
+         _kirsch, _pts_kirsch, lambda quick, p: 1.0 / p.x, "d", _kirsch_value, "R/dx", reference=_ref_kirsch,
+         checks=_checks_kirsch, band=0.06,
+         band_reason="measured +5.1 / +2.4 % along the load at R/dx = 5 / 10 (first order), within 0.5 % across; the "
+                     "finite plate (W = 40 R) adds about 0.5 %", figure_style="(closed form)",
+         notes="Free plate 40 R x 40 R, uniform stress s on top and bottom, R = 1; points strictly inside the hole "
+               "removed, bonds through it cut. The hoop stress at the rim is in validation/kirsch.py (docs)."),
     Case("thin-crack", "thin", "Central crack under pressure on coarse grids (h < dx): F1 against the fine grid",
          _thin_crack, _pts_thin_crack(False), _sp_thin, "F1", _f1_thin, "h/dx", reference=_ref_thin_crack,
          checks=_checks_thin_crack, figure_style="(computed)", domains=((4, 10),),
@@ -615,9 +789,16 @@ def solve_record(text: str) -> dict:
     res = run(load_scene_text(text))
     pts = res.grid.points
     k = int(np.argmin(np.hypot(pts[:, 0], pts[:, 1])))
+    # the grid row and column nearest the axes (the lower / left one when two are equally near; a hole may
+    # have taken the centre itself)
+    y0, x0 = pts[np.argmin(np.abs(pts[:, 1])), 1], pts[np.argmin(np.abs(pts[:, 0])), 0]
+    row = np.flatnonzero(np.abs(pts[:, 1] - y0) <= 1e-9 * res.grid.dx)
+    col = np.flatnonzero(np.abs(pts[:, 0] - x0) <= 1e-9 * res.grid.dx)
     return {"tips": [t.to_json() for t in res.fracture], "dofs": res.dofs, "symmetry": "".join(res.symmetry),
             "solve_s": res.timings["solve"], "converged": bool(res.converged), "seconds": time.perf_counter() - t0,
-            "work": res.external_work(), "centre": [float(pts[k, 0]), float(pts[k, 1]), float(res.u[k, 2])]}
+            "work": res.external_work(), "centre": [float(pts[k, 0]), float(pts[k, 1]), float(res.u[k, 2])],
+            "row": [[float(pts[i, 0]), float(pts[i, 1]), *map(float, res.u[i, :3])] for i in row],
+            "column": [[float(pts[i, 0]), float(pts[i, 1]), *map(float, res.u[i, :3])] for i in col]}
 
 
 def _csv_row(row: dict) -> dict:
@@ -762,14 +943,17 @@ def figure(summary: dict, path: str) -> str:
                     label=(f"Sosa & Eischen [12] via seed Table 1, {s}" if case.name.startswith("4.1")
                            else "handbook formula (Tada, Paris & Irwin)" if case.section == "in-plane"
                            else f"FE of the same plate (computed), {s}" if case.section == "4.4"
-                           else f"Navier + Mindlin (closed form), {s}" if case.name == "thin-navier"
+                           else f"Navier + Mindlin (closed form), {s}" if case.name.startswith(("thin-navier", "navier"))
+                           else f"Kirsch (closed form), {s}" if case.name == "kirsch"
                            else f"computed reference, {s}" if case.section == "thin"
                            else f"reference, {s}"))
     ax.set_xlabel(case.xlabel)
     ax.set_ylabel({"F1": "$F_1$", "F_I": "$K_I / (s\\sqrt{\\pi a})$", "J": "J (N/mm)", "w": "$w D / (p W^4)$",
                    "EDI/G": "$K_1$ (EDI) / $K_1$ (energy release rate)",
-                   "F": "K / (load $\\sqrt{a}$), $\\sqrt{\\pi a}$ in plane"}[case.quantity])
-    if case.name == "4.4-F1" or case.section == "thin":
+                   "F": "K / (load $\\sqrt{a}$), $\\sqrt{\\pi a}$ in plane"}.get(case.quantity, case.quantity)
+                  if case.name not in ("kirsch", "navier-point") else
+                  {"kirsch": "change of the hole's diameter  E / (s R)", "navier-point": "$w D / (P W^2)$"}[case.name])
+    if case.name in ("4.4-F1", "navier-point") or case.section == "thin":
         ax.set_xscale("log")
         for nu, style in ((0.3, "--"), (0.0, ":")):
             tab = sorted(_ref_table(INFINITE_PLATE, nu).items())

@@ -129,7 +129,8 @@ def test_quick_thin_plates_against_navier_and_the_energy_release_rate(tmp_path, 
     # Kirchhoff coefficient's series in pd_implicit.verification.closed_form) for the SS square at h/dx = 0.21 and
     # 0.021 (21 points a side); and the EDI against the model's own energy release rate (two solves) of the
     # seed's central crack at W/2h = 100 and 400, h/dx = 0.2 ... 0.05 -- the 2 % target
-    rc = main(["validate", "--quick", "--out", str(tmp_path), "thin-navier", "thin-crack-G"])
+    rc = main(["validate", "--quick", "--out", str(tmp_path), "thin-navier", "thin-crack-G", "thin-navier-patch",
+               "navier-point"])
     out = capsys.readouterr().out
     assert rc == 0, out
     nav = _rows(tmp_path / "thin-navier_quick.csv")
@@ -137,6 +138,11 @@ def test_quick_thin_plates_against_navier_and_the_energy_release_rate(tmp_path, 
     for r in nav:     # measured -0.79 % and -0.74 % on 21 points (the suite's band is 1 %)
         assert abs(float(r["value"]) / float(r["reference"]) - 1) < 0.01
     g = _rows(tmp_path / "thin-crack-G_quick.csv")
-    assert len(g) == 3
+    assert len(g) == 6       # three grids, each with domain 4-10 and with the slender-plate rule's domain
     for r in g:       # measured within 0.15 % (docs/validation.md)
         assert abs(float(r["value"]) - 1) < 0.02
+    # local loads against the local-load series (recomputed in the package, checked in tests/test_closed_form.py):
+    # measured +0.17 / +0.25 % (patch) and -0.95 % (point force, a quarter span away) on 21 points
+    for name in ("thin-navier-patch", "navier-point"):
+        for r in _rows(tmp_path / f"{name}_quick.csv"):
+            assert "Navier" in r["source"] and abs(float(r["value"]) / float(r["reference"]) - 1) < 0.02
