@@ -66,7 +66,7 @@ def simply_supported_square(*, spacing: float, thickness: float = 0.01, width: f
 
 
 def kirsch_plate(*, spacing: float, radius: float = 1.0, width: float = 40.0, thickness: float = 0.1, E: float = 1000.0,
-                 nu: float = 0.3, stress: float = 1.0, horizon: float = 3.015, method: str = "amg", rtol: float = 1e-10,
+                 nu: float = 0.3, stress: float = 1.0, horizon: float = 3.015, method: str = "amg", rtol: float = 1e-8,
                  domains=None) -> str:
     """Kirsch's problem (issue 15): a free square plate with a central circular hole of ``radius``, pulled by a
     uniform normal stress on its top and bottom edges (self-equilibrated, no supports)."""
@@ -163,3 +163,73 @@ def inclined_tension_crack(*, spacing: float, angle_deg: float = 45.0, half_crac
 #: The demo: seed section 4.1 (W = L = 2 mm, W/2h = 2, E = 1000 GPa, nu = 0.3, p0 = 1 MPa, simply supported
 #: top and bottom), at a spacing that solves in seconds.
 DEMO_SCENE = central_crack(spacing=0.025, domains=[(4, 6), (4, 8), (4, 10)])
+
+#: the second demo (issue 15): a 2 x 1 mm panel (E = 70 GPa, h = 0.05 mm) with three holes -- two rivet holes
+#: and an elliptical cut-out -- a crack growing from the right rivet hole, a patch load on part of the panel,
+#: simply supported on part of the bottom edge and on the whole top edge, and a column under one point
+HOLES_SCENE = """
+[plate]
+width = 2.0
+length = 1.0
+thickness = 0.05
+
+[material]
+E = 70000.0
+nu = 0.33
+
+[discretization]
+spacing = 0.0125
+
+[[hole]]
+shape = "circle"
+center = [-0.5, 0.0]
+radius = 0.1
+
+[[hole]]
+shape = "circle"
+center = [0.5, 0.0]
+radius = 0.1
+
+[[hole]]
+shape = "ellipse"
+center = [0.0, 0.2]
+semi_axes = [0.2, 0.08]
+angle = 20.0
+
+[[crack]]
+start = [0.6, 0.0]
+end = [0.8, 0.05]
+
+[[support]]
+edge = "bottom"
+kind = "simply_supported"
+from = -0.8
+to = 0.8
+
+[[support]]
+edge = "top"
+kind = "simply_supported"
+
+[[support]]
+kind = "point"
+at = [-0.8, -0.3]
+
+[[load]]
+kind = "patch_pressure"
+value = 1.0
+region = { shape = "rectangle", min = [0.2, -0.4], max = [0.9, 0.3] }
+
+[[load]]
+kind = "pressure"
+value = 0.1
+
+[solver]
+method = "auto"
+rtol = 1e-8
+
+[fracture]
+domains = [[4, 6], [4, 8], [4, 10]]
+"""
+
+#: the demos by name (``pd-implicit demo --scene NAME``)
+DEMOS = {"crack": DEMO_SCENE, "holes": HOLES_SCENE}

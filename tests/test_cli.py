@@ -157,6 +157,16 @@ def test_demo_print_scene(capsys):
     assert "[plate]" in capsys.readouterr().out
 
 
+def test_holes_demo_runs(tmp_path, capsys):
+    # issue 15's second demo: three holes, a crack from the right one (one tip: its other end is on the rim),
+    # a patch load, a partial and a point support; 160 x 80 cells minus the holes
+    js = tmp_path / "holes.json"
+    assert main(["demo", "--scene", "holes", "--json", str(js), "-q"]) == 0, capsys.readouterr().err
+    s = read_json(js)
+    assert s["solver"]["converged"] is True and 11_000 < s["points"] < 160 * 80
+    assert len(s["fracture"]) == 1 and s["fracture"][0]["tip"] == [0.8, 0.05]
+
+
 @pytest.mark.parametrize("argv", [[], ["nosuchcommand"]])
 def test_bad_command_exits_2(argv, capsys):
     with pytest.raises(SystemExit) as exc:

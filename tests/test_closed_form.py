@@ -371,3 +371,36 @@ def test_f_unsupported_plate_under_edge_moments():
         print(f"  spacing = W/{n:<3d} L2 error {e:.4%}")
     print("  observed orders:", ", ".join(f"{p:.2f}" for p in rates(errs)))
     assert errs[-1] < 0.01 and errs[-1] < errs[0]
+
+
+def test_kirsch_displacements_are_the_kirsch_field():
+    # pd_implicit.verification.suite._kirsch_u (tension s along y, plane stress): its strains are Kirsch's
+    # stresses through Hooke's law (sigma_rr, sigma_tt of Timoshenko & Goodier sec. 35, turned by 90 degrees),
+    # the rim values are u_r = (s R / E)(1 - 2 cos 2t), u_t = (2 s R / E) sin 2t, and far away the field is
+    # the uniform one (eps_yy = s/E, eps_xx = -nu s/E)
+    import math
+
+    from pd_implicit.verification.suite import _kirsch_u
+
+    E_, nu, s, R = 1000.0, 0.3, 1.0, 1.0
+
+    def polar(x, y):
+        ux, uy = _kirsch_u(x, y)
+        t = math.atan2(y, x)
+        return ux * math.cos(t) + uy * math.sin(t), -ux * math.sin(t) + uy * math.cos(t)
+
+    for t in (0.0, 0.4, math.pi / 2, 2.0):
+        ur, ut = polar(R * math.cos(t), R * math.sin(t))
+        assert ur == pytest.approx(s * R / E_ * (1 - 2 * math.cos(2 * t)), abs=1e-12)
+        assert ut == pytest.approx(2 * s * R / E_ * math.sin(2 * t), abs=1e-12)
+    r, t, d = 1.7, 0.3, 1e-6
+    tt = t - math.pi / 2                      # the x-tension formulas' angle
+    srr = s / 2 * (1 - R**2 / r**2) + s / 2 * (1 - 4 * R**2 / r**2 + 3 * R**4 / r**4) * math.cos(2 * tt)
+    stt = s / 2 * (1 + R**2 / r**2) - s / 2 * (1 + 3 * R**4 / r**4) * math.cos(2 * tt)
+    u_r = lambda rr, th: polar(rr * math.cos(th), rr * math.sin(th))  # noqa: E731
+    err = (u_r(r + d, t)[0] - u_r(r - d, t)[0]) / (2 * d)
+    ett = u_r(r, t)[0] / r + (u_r(r, t + d)[1] - u_r(r, t - d)[1]) / (2 * d * r)
+    assert err == pytest.approx((srr - nu * stt) / E_, rel=1e-6)
+    assert ett == pytest.approx((stt - nu * srr) / E_, rel=1e-6)
+    ux, uy = _kirsch_u(0.0, 1e4)
+    assert uy == pytest.approx(s / E_ * 1e4, rel=1e-6) and abs(ux) < 1e-9

@@ -8,7 +8,6 @@ runtimes); the prose around them is below.  A case whose CSV is missing is repor
 """
 from __future__ import annotations
 
-import csv
 import os
 import sys
 
@@ -108,18 +107,65 @@ plate factors K1, K2, K3 / (M sqrt(a)) against the angle (h/a = 2, nu = 0.3) by 
 (docs/fracture.md, "Mixed mode"; the plate factors scaled to the EDI's J); **no published numbers at hand:
 trend only** -- pure mode 1 at phi = 0, K1 falling with the angle, a twisting mode at 45 degrees.
 """),
-    ("Thin plates (issue 16): spacing larger than the thickness", ["thin-navier", "thin-crack", "thin-crack-G"], """
+    ("Thin plates (issue 16): spacing larger than the thickness", ["thin-navier", "thin-navier-patch", "thin-crack",
+                                                                    "thin-crack-G"], """
 The capped transverse-shear stiffness `k_s G h min(1, h^2 / dx^2)` (docs/model.md) against three references.
-**thin-navier**: the simply supported square (all four edges, W = 1, E = 1, nu = 0.3, p = 1), the centre
-deflection as w D / (p W^4) against Navier's double series with the Mindlin shear term
-(`pd_implicit/verification/closed_form.py`; Timoshenko & Woinowsky-Krieger sec. 28, Wang, Reddy & Lee ch. 6; the
-series is checked in the tests against Timoshenko's tabulated 0.00406 and 0.0479), W/h = 10 ... 10,000 on 41 and
-101 points a side: h/dx from 10.1 down to 0.0041. **thin-crack**: the seed's 4.1 plate (2a/W = 0.3) at W/2h = 20,
-100, 200, 400 on coarse grids (h/dx = 1 ... 0.05, at least 40 points a side so that a = 6 dx) against the same
-plate on a 1000 x 1000 grid (h/dx = 25, 5, 2.5, 1.25: the shear term uncapped), computed by
-`validation/thin_crack_reference.py` (`pd_implicit/verification/references/thin_crack_fine.csv`).
-**thin-crack-G**: on the same coarse grids, the EDI's K1 against the K1 of the model's own energy release
-rate (two solves, both tips one spacing on), the check of `validation/thin_plates.py`.
+**thin-navier**, **thin-navier-patch**: the simply supported square (all four edges, W = 1, E = 1, nu = 0.3,
+p = 1) under uniform pressure and under a central W/5 x W/5 patch, the centre deflection as w D / (p W^4)
+against Navier's double series with the Mindlin shear term (`pd_implicit/verification/closed_form.py`;
+Timoshenko & Woinowsky-Krieger secs. 28 and 30, Wang, Reddy & Lee ch. 6; the series are checked in the tests
+against Timoshenko's tabulated 0.00406, 0.0479 and 0.01160), W/h = 10 ... 10,000 on 41 and 101 points a side:
+h/dx from 10.1 down to 0.0041. Within 0.32 % (uniform) and 0.60 % (patch) everywhere, and within 0.25 % / 0.20 %
+at the issue's two targets (W/h = 100 at h/dx = 0.41, W/h = 1000 at h/dx = 0.041; before the cap 0.987 and
+0.487). **thin-crack**: the seed's 4.1 plate (2a/W = 0.3) at W/2h = 20, 100, 200, 400 on coarse grids (h/dx = 1
+... 0.05, at least 40 points a side so that a = 6 dx) against the same plate on a 1000 x 1000 grid (h/dx = 25,
+5, 2.5, 1.25: the shear term uncapped), K1 from that grid's own energy release rate (its EDI is biased for slender
+plates, docs/fracture.md "Slender plates"), computed by `validation/thin_crack_reference.py`
+(`pd_implicit/verification/references/thin_crack_fine.csv`). What the differences are: below h = dx the model is
+the plate of thickness dx (K1 the same to every digit at every W/2h on one grid: the case's first check), so
+a coarse grid gives the K1 of a thicker plate -- F1 = 0.3394 at W/2h = 20 against 0.3226 at 400 on the fine
+grid, 5 % apart -- plus the coarse grid's own error (+2.5 % at 40 points, W/2h = 20, where nothing is capped).
+The issue's check (W/2h = 200: K1 at h/dx = 0.2 within 3 % of h/dx = 0.8) holds: +0.21 %. **thin-crack-G**: on the
+same coarse grids, the EDI's K1 against the K1 of the model's own energy release rate (two solves, both tips one
+spacing on), with the paper's domain 4-10 and with the slender-plate rule's domain
+(`edi_rule_domain`: r_in = max(4, 0.25 a / max(h, dx)) dx, r_out = 2.5 r_in). With 4-10 the EDI is up to +4.2 %
+high (W/2h = 400, h/dx = 0.5, 400 points: the issue's 2 % is **missed** there with the paper's domain, and +3.2 % at
+W/2h = 200, h/dx = 0.8); with the rule's domain it is within 0.58 % on every grid (+0.54 % at W/2h = 200,
+h/dx = 0.8). The result of a solve says so in a note when its domains are too small for the plate's slenderness.
+"""),
+    ("Holes and local loads (issue 15)", ["kirsch", "navier-point"], """
+**kirsch**: a circular hole of radius R = 1 in a free 40 R x 40 R plate (h = 0.1, E = 1000, nu = 0.3) pulled by a
+uniform stress s = 1 on its top and bottom edges; the hole's change of diameter along the load and across it,
+read at the plate points nearest the rim on the axes, against Kirsch's infinite-plate displacements at those
+points (plane stress; `_kirsch_u`, checked in the tests against the strains of Kirsch's stresses and the rim
+values u_r = (sR/E)(1 + 2 cos 2t), u_t = -(2sR/E) sin 2t). R/dx = 5, 10, 20. The plate size matters for
+displacements (Kirsch's perturbation decays like R^2/r): at W = 20 R the diameter across the load stays 5 % off at
+every spacing, at 40 R it is within 0.5 %. `python3 validation/kirsch.py` (2026-12-16; errors against Kirsch at the
+PD points; u errors as the largest over the points within 0.75 dx of the rim, relative to 3 s R / E):
+
+| W/R | R/dx | DOFs | diameter along the load | across | max u_r err | max u_theta err | sigma_yy at the rim point on the x axis | Kirsch there | err |
+|---|---|---|---|---|---|---|---|---|---|
+| 20 | 5 | 19,840 | +7.55% | +5.12% | 7.42% | 7.58% | 2.3443 at (1.1, -0.1) | 2.3852 | -1.72% |
+| 20 | 10 | 79,368 | +4.70% | +4.76% | 4.84% | 5.86% | 2.6045 at (1.05, -0.05) | 2.6690 | -2.41% |
+| 20 | 20 | 317,472 | +3.68% | +5.37% | 3.85% | 4.34% | 2.7124 at (1.025, -0.025) | 2.8293 | -4.13% |
+| 40 | 5 | 79,840 | +5.07% | -0.24% | 4.97% | 5.62% | 2.2932 at (1.1, -0.1) | 2.3852 | -3.86% |
+| 40 | 10 | 319,368 | +2.37% | -0.50% | 2.57% | 4.33% | 2.5489 at (1.05, -0.05) | 2.6690 | -4.50% |
+| 40 | 20 | 1,277,472 | +1.43% | +0.15% | 1.63% | 2.38% | 2.6550 at (1.025, -0.025) | 2.8293 | -6.16% |
+
+The rim's displacements converge (u_r within 3 % from R/dx = 10 at W = 40 R: issue 15's target), first order.
+The **stress concentration does not**: the recovered membrane stress (N_yy / h from the nonlocal gradient,
+docs/fracture.md) at the rim point is 4-6 % below Kirsch at that point and the gap grows as the point comes
+closer to the rim (r = 1.1 R ... 1.025 R): the nonlocal gradient of a point dx/2 from a free surface averages
+over a one-sided family across the steep rise of the stress (Kirsch's hoop stress falls from 3 s to 2.4 s within
+0.1 R). The hoop stress concentration (3 in an infinite plate; Heywood's finite-width factor is not needed at
+W = 40 R) is therefore **not** validated to a few per cent by this stress recovery; a boundary-aware recovery
+(e.g. extrapolating the second and third rows to the rim) is not built.
+**navier-point**: the simply supported square under a central point force P (spread over the four points around
+it, docs/model.md), w a quarter span away, (W/4, 0), against the local-load Navier series with the Mindlin term
+(singular at the force itself), W/h = 10, 100, 1000 on 21, 41, 81 points: first-order-plus convergence
+(-0.95 / -0.29 / -0.11 % at W/h = 100). Not yet here: Bowie's crack from a hole, the bending stress
+concentration of a hole (Kirchhoff (5 + 3 nu)/(3 + nu)), Navier under a patch and a point force with the
+shear term on partial supports.
 """),
     ("In-plane cracks in tension: mode I (centre, edge) and mixed mode (inclined)", ["tension-centre", "tension-edge", "tension-inclined"], """
 tension-inclined: a centre crack 2a = 0.5 at b = 15 ... 75 degrees in a free 6 x 6 plate (24 a) pulled along
@@ -160,8 +206,10 @@ cases one after the other; wall time per case, solves plus post-processing):
 | 4.4-modes | 0.04 | 7 (3 series each) | 40 s |
 | tension-inclined | 0.0125 (a = 20 spacings) | 5 (2 series each) | 151 s (460,800 DOFs each, a free plate) |
 | tension-centre, tension-edge | 0.0125 | 7 + 6 | 43 s + 40 s (102,400 DOFs each: free plates are not symmetry-reduced) |
-THIN_RUNS
-These eleven cases took 747 s in one process and 495 s with `--workers 2` (docs/scaling.md: the same values);
+| thin-navier, thin-navier-patch | 1/41, 1/101 (W = 1) | 8 + 8 | 14 s + 12 s (30,603 DOFs at 101 points: whole plates, odd point counts) |
+| thin-crack, thin-crack-G | 0.05 ... 0.005 | 11 + 22 x 2 | 40 s + 128 s (two solves a G point) |
+| kirsch, navier-point | R/20 ... R/5; 1/21 ... 1/81 | 3 (2 series) + 9 | 122 s (1,277,472 DOFs at R/dx = 20: a free plate, whole) + 5 s |
+The first eleven cases took 747 s in one process and 495 s with `--workers 2` (docs/scaling.md: the same values);
 `pd-implicit validate --quick` takes about 30 s. The per-solve times are in each table (column s: solve plus
 fracture post-processing).
 """
@@ -181,7 +229,8 @@ def summary() -> str:
         ref = ("Sosa & Eischen via seed Table 1" if name.startswith("4.1") else
                "Tada, Paris & Irwin (closed form)" if name.startswith("tension") else
                "Mindlin FE of the same plate (computed)" if name in ("4.4-F1", "4.4-conv") else
-               "Navier + Mindlin (closed form)" if name == "thin-navier" else
+               "Navier + Mindlin (closed form)" if name in ("thin-navier", "thin-navier-patch", "navier-point") else
+               "Kirsch (closed form)" if name == "kirsch" else
                "the same plate on a fine grid, h/dx >= 1 (computed)" if name == "thin-crack" else
                "the model's energy release rate (computed)" if name == "thin-crack-G" else suite.NO_REFERENCE)
         dx = ", ".join(sorted({f"{r['spacing']:g}" for r in rows}, key=float))

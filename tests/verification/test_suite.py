@@ -146,3 +146,18 @@ def test_quick_thin_plates_against_navier_and_the_energy_release_rate(tmp_path, 
     for name in ("thin-navier-patch", "navier-point"):
         for r in _rows(tmp_path / f"{name}_quick.csv"):
             assert "Navier" in r["source"] and abs(float(r["value"]) / float(r["reference"]) - 1) < 0.02
+
+
+def test_quick_kirsch_hole_in_tension(tmp_path, capsys):
+    # issue 15: the hole's diameter changes against Kirsch's infinite-plate displacements at the same points
+    # (pd_implicit.verification.suite._kirsch_u, checked in tests/test_closed_form.py); R/dx = 5, W = 40 R:
+    # measured +5.07 % along the load and -0.24 % across (the suite's band 6 %, first order: +2.4 % at R/dx = 10)
+    rc = main(["validate", "--quick", "--out", str(tmp_path), "kirsch"])
+    assert rc == 0, capsys.readouterr().out
+    rows = {r["series"]: r for r in _rows(tmp_path / "kirsch_quick.csv")}
+    along, across = rows["diameter along the load (y)"], rows["diameter across (x)"]
+    assert "Kirsch" in along["source"]
+    # the infinite plate's rim values (6 s R / E and -2 s R / E, E = 1000), read dx/2 off the rim and the axis
+    assert float(along["reference"]) == pytest.approx(6.0, rel=0.01)
+    assert float(across["reference"]) == pytest.approx(-2.1, rel=0.03)
+    assert abs(float(along["rel_err"])) < 0.06 and abs(float(across["rel_err"])) < 0.01

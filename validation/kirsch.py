@@ -1,0 +1,87 @@
+"""Kirsch's problem (issue 15): a circular hole of radius R in a free square plate pulled by a uniform stress s
+on its top and bottom edges (plane stress, E = 1000, nu = 0.3, h = 0.1). Prints, against the spacing R/dx and
+the plate size W/R, the hole's diameter changes (along and across the load), the largest error of the rim's
+u_r and u_theta on the points within 0.75 dx of the rim, and the stress along the load at the rim point on the
+x axis (the hoop stress concentration), each against Kirsch's infinite-plate fields evaluated at the PD points
+(pd_implicit.verification.suite._kirsch_u; the stresses as in Timoshenko & Goodier sec. 35).
+
+    python3 validation/kirsch.py --ratios 5 10 20 --widths 20 40
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+
+from pd_implicit.gallery import kirsch_plate
+from pd_implicit.pipeline import run
+from pd_implicit.post.resultants import resultant_fields
+from pd_implicit.scene import load_scene_text
+from pd_implicit.verification.suite import _kirsch_u
+
+E, NU, S, R, H = 1000.0, 0.3, 1.0, 1.0, 0.1
+
+
+def kirsch_stress_along_load(x: float, y: float) -> float:
+    """sigma_yy for tension s along y: the x-tension polar stresses in the frame turned by 90 degrees."""
+    r, t = math.hypot(x, y), math.atan2(y, x) - math.pi / 2
+    srr = S / 2 * (1 - R**2 / r**2) + S / 2 * (1 - 4 * R**2 / r**2 + 3 * R**4 / r**4) * math.cos(2 * t)
+    stt = S / 2 * (1 + R**2 / r**2) - S / 2 * (1 + 3 * R**4 / r**4) * math.cos(2 * t)
+    srt = -S / 2 * (1 + 2 * R**2 / r**2 - 3 * R**4 / r**4) * math.sin(2 * t)
+    c, s = math.cos(t), math.sin(t)
+    return srr * c * c + stt * s * s - 2 * srt * s * c
+
+
+def one(ratio: float, width: float) -> dict:
+    t0 = time.perf_counter()
+    res = run(load_scene_text(kirsch_plate(spacing=R / ratio, width=width * R)))
+    pts, u = res.grid.points, res.u
+    r = np.hypot(pts[:, 0], pts[:, 1])
+    th = np.arctan2(pts[:, 1], pts[:, 0])
+    ring = np.flatnonzero(r < R + 0.75 * R / ratio)
+    uk = np.array([_kirsch_u(pts[k, 0], pts[k, 1]) for k in ring])
+    c, s = np.cos(th[ring]), np.sin(th[ring])
+    d_ur = (u[ring, 0] - uk[:, 0]) * c + (u[ring, 1] - uk[:, 1]) * s
+    d_ut = -(u[ring, 0] - uk[:, 0]) * s + (u[ring, 1] - uk[:, 1]) * c
+    scale = 3 * S * R / E
+    out = dict(R_over_dx=ratio, W_over_R=width, dofs=res.dofs, converged=res.converged,
+               ur_err=float(np.abs(d_ur).max() / scale), ut_err=float(np.abs(d_ut).max() / scale))
+    for ax, name in ((1, "along"), (0, "across")):
+        line = np.flatnonzero(np.abs(pts[:, 1 - ax] - pts[np.argmin(np.abs(pts[:, 1 - ax])), 1 - ax]) < 1e-9)
+        c_ = pts[line, ax]
+        kp = line[np.argmin(np.where(c_ > R, c_, np.inf))]
+        km = line[np.argmin(np.where(c_ < -R, -c_, np.inf))]
+        d_pd = u[kp, ax] - u[km, ax]
+        d_k = _kirsch_u(*pts[kp])[ax] - _kirsch_u(*pts[km])[ax]
+        out[f"diam_{name}_err"] = float(d_pd / d_k - 1)
+    f = resultant_fields(res)
+    row = np.flatnonzero(np.abs(pts[:, 1] - pts[np.argmin(np.abs(pts[:, 1])), 1]) < 1e-9)
+    k = row[np.argmin(np.where(pts[row, 0] > R, pts[row, 0], np.inf))]
+    sig = f["N_yy"][k] / H
+    sig_k = kirsch_stress_along_load(*pts[k])
+    out.update(rim_point=f"({pts[k, 0]:.4g}, {pts[k, 1]:.4g})", sigma=float(sig), sigma_kirsch=float(sig_k),
+               sigma_err=float(sig / sig_k - 1), seconds=time.perf_counter() - t0)
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--ratios", type=float, nargs="+", default=[5.0, 10.0, 20.0], help="R/dx")
+    ap.add_argument("--widths", type=float, nargs="+", default=[20.0, 40.0], help="W/R")
+    args = ap.parse_args(argv)
+    print("| W/R | R/dx | DOFs | diameter along the load | across | max u_r err (/ 3sR/E) | max u_theta err | "
+          "sigma_yy at the rim point | Kirsch there | err | s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for w in args.widths:
+        for q in args.ratios:
+            o = one(q, w)
+            print(f"| {w:g} | {q:g} | {o['dofs']:,} | {o['diam_along_err']:+.2%} | {o['diam_across_err']:+.2%} | "
+                  f"{o['ur_err']:.2%} | {o['ut_err']:.2%} | {o['sigma']:.4f} at {o['rim_point']} | "
+                  f"{o['sigma_kirsch']:.4f} | {o['sigma_err']:+.2%} | {o['seconds']:.0f} |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
