@@ -106,7 +106,7 @@ ALLOWED = {
     "pd_implicit.linalg": {"pd_implicit.errors"},
     "pd_implicit.scene": {"pd_implicit.errors", "pd_implicit.geometry", "pd_implicit.linalg"},
     "pd_implicit.core": {"pd_implicit.errors", "pd_implicit.geometry", "pd_implicit.linalg", "pd_implicit.scene"},
-    "pd_implicit.post": {"pd_implicit.core"},
+    "pd_implicit.post": {"pd_implicit.core", "pd_implicit.geometry"},   # geometry: a leaf (crack lengths)
 }
 
 

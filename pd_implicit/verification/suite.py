@@ -289,8 +289,8 @@ def _pts_44j(quick):
             for nu in ((0.3,) if quick else (0.0, 0.3)) for ang in angles]
 
 
-def _j_total(p, tips, scene):
-    return _tips_mean(tips, "J")
+def _j_total(p, recs, scene):
+    return _tips_mean(recs[0]["tips"], "J")
 
 
 def _checks_44j(rows, quick):
