@@ -85,3 +85,17 @@ def test_slender_plate_note_names_a_better_domain():
     assert bias == pytest.approx(0.0024 * 24**1.2 * 4**-0.4 * 10**-0.8, rel=1e-12)
     thick = run(load_scene_text(central_crack(spacing=0.05, thickness=0.5, method="direct")))
     assert not [n for n in thick.notes if "slender plate" in n]
+
+
+def test_holes_point_support_and_patch_solve_alike_by_every_method():
+    # the holes demo on a coarse grid (three holes, a crack from one, a patch, partial and point supports): ADR
+    # (matrix-free force with the pinned point support) and pd-sa (matrix-free finest level) reach the direct
+    # solution (measured 1.5e-8 and 5e-13 of max |u| at rtol 1e-8 / 1e-10)
+    from pd_implicit.gallery import HOLES_SCENE
+
+    t = HOLES_SCENE.replace("spacing = 0.0125", "spacing = 0.05")
+    ref = run(load_scene_text(t, ['solver.method="direct"', "solver.rtol=1e-10"]), fracture=False)
+    for method, rtol, tol in (("adr", 1e-8, 1e-6), ("amg", 1e-10, 1e-8)):
+        r = run(load_scene_text(t, [f'solver.method="{method}"', f"solver.rtol={rtol}"]), fracture=False)
+        assert r.converged
+        assert np.abs(r.u - ref.u).max() <= tol * np.abs(ref.u).max()
