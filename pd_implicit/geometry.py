@@ -155,6 +155,16 @@ class Region:
             return False
         return all(_np.hypot(*(q - v).T).min() <= tol for v in p)
 
+    def outline(self, n: int = 96) -> _np.ndarray:
+        """The outline as a closed polyline (m + 1, 2): ellipses sampled at ``n`` points, polygons their vertices."""
+        if self.is_ellipse:
+            t = _np.linspace(0.0, 2 * _math.pi, n + 1)
+            c, s = _math.cos(_math.radians(self.angle)), _math.sin(_math.radians(self.angle))
+            a, b = self.axes
+            x, y = a * _np.cos(t), b * _np.sin(t)
+            return _np.column_stack([self.center[0] + x * c - y * s, self.center[1] + x * s + y * c])
+        return _np.vstack([self.vertices, self.vertices[:1]])
+
     def encode(self):
         """(code, params (6,), vertices (m, 2)) for the kernels: code 0 ellipse with params (cx, cy, a, b,
         cos, sin); code 1 polygon (its vertices)."""
@@ -193,3 +203,21 @@ def cell_coverage(region: Region, x, y, dx: float, sub: int = 8) -> _np.ndarray:
     py = y[k, None] + dx * sy.ravel()[None, :]
     out[k] = region.contains(px, py, closed=True).mean(axis=1)
     return out
+
+
+def rim_segments(regions, box=None) -> tuple[_np.ndarray, _np.ndarray]:
+    """The outlines of ``regions`` as segments (m, 4) and the index of the region of each (m,), the parts inside
+    ``box`` = (xmin, xmax, ymin, ymax) only when given (a notch's rim stops at the plate's outline)."""
+    seg, idx = [], []
+    for k, r in enumerate(regions):
+        o = r.outline()
+        for (x0, y0), (x1, y1) in zip(o[:-1], o[1:]):
+            if box is not None:
+                t = clip_params(x0, y0, x1, y1, *box)
+                if t is None or t[0] >= t[1]:
+                    continue
+                dx, dy = x1 - x0, y1 - y0
+                x0, y0, x1, y1 = x0 + t[0] * dx, y0 + t[0] * dy, x0 + t[1] * dx, y0 + t[1] * dy
+            seg.append((x0, y0, x1, y1))
+            idx.append(k)
+    return _np.array(seg, dtype=float).reshape(-1, 4), _np.array(idx, dtype=_np.int64)

@@ -154,6 +154,8 @@ def render(data: dict, name: str, output, *, levels: int = 20, dpi: int = 150, s
     else:  # a plate one point wide: points only
         cs = ax.scatter(pts[finite, 0], pts[finite, 1], c=good, cmap=cmap, vmin=lv[0], vmax=lv[-1], s=12)
     ax.plot([xmin, xmax, xmax, xmin, xmin], [ymin, ymin, ymax, ymax, ymin], color="0.4", lw=0.8)
+    for x0, y0, x1, y1 in np.asarray(data.get("hole_rims", np.zeros((0, 4))), dtype=float).reshape(-1, 4):
+        ax.plot([x0, x1], [y0, y1], color="0.3", lw=1.0)                   # the holes' rims
     seg, _ = clip_segments(cracks, xmin, xmax, ymin, ymax)
     for x0, y0, x1, y1 in seg:
         ax.plot([x0, x1], [y0, y1], color="k", lw=2.0, solid_capstyle="butt")

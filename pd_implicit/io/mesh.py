@@ -15,6 +15,10 @@ What is written
     data.  The cracks are a separate file, not extra vertices of the plate, so that no vertex of the
     plate file carries made-up values and ParaView's data ranges are the PD data's own.
 
+    ``<stem>_holes<ext>`` (only when the scene has holes) -- the holes' rims inside the plate as ``line``
+    cells (an ellipse as a 96-sided polygon), cell data ``hole_id``; the plate file leaves the holes out
+    (no quad with a corner in a hole).
+
     ``<stem>_history.xdmf`` (only when an ADR solve kept snapshots, ``adr_info["snapshots"]``) -- a
     time series of ``u, v, w, theta_x, theta_y`` on the plate mesh; time ``t = -log10(relative
     residual threshold)`` (t = 2 is the state when the residual first fell below 1e-2).  Its data
@@ -203,6 +207,21 @@ def crack_mesh(result):
     return meshio.Mesh(pts, [meshio.CellBlock("line", lines)], cell_data={"crack_id": [idx]})
 
 
+def hole_mesh(result):
+    """Line cells of the holes' rims inside the plate (ellipses as 96-sided polygons), or None without holes."""
+    import meshio
+
+    from ..geometry import rim_segments
+
+    p = result.scene.plate
+    seg, idx = rim_segments([h.region for h in result.scene.holes], (-p.width / 2, p.width / 2, -p.length / 2, p.length / 2))
+    if len(seg) == 0:
+        return None
+    pts = _points3(seg.reshape(-1, 2))
+    lines = np.arange(len(pts), dtype=np.int64).reshape(-1, 2)
+    return meshio.Mesh(pts, [meshio.CellBlock("line", lines)], cell_data={"hole_id": [idx]})
+
+
 def adr_frames(result) -> list:
     """[(t, u (n_real, 5))] from ADR snapshots kept in every solved block, t = -log10(threshold)."""
     per_block = {}
@@ -259,11 +278,11 @@ def write_mesh(result, path, *, history: bool = True) -> list[str]:
         os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
         meshio.write(path, plate_mesh(result), file_format=fmt)
         written.append(path)
-        cm = crack_mesh(result)
-        if cm is not None:
-            cpath = sibling(path, "cracks")
-            meshio.write(cpath, cm, file_format=fmt)
-            written.append(cpath)
+        for name, mesh in (("cracks", crack_mesh(result)), ("holes", hole_mesh(result))):
+            if mesh is not None:
+                cpath = sibling(path, name)
+                meshio.write(cpath, mesh, file_format=fmt)
+                written.append(cpath)
         frames = adr_frames(result) if history else []
         if frames:
             written.append(write_history(result, sibling(path, "history", ".xdmf"), frames))

@@ -86,7 +86,15 @@ def write_npz(result: Result, path) -> None:
     extra.update({k: np.asarray(v, dtype=float) for k, v in fields.items() if k in FIELDS[5:]})
     with open(path, "wb") as fh:  # a file handle: numpy would append ".npz" to a bare path
         np.savez_compressed(fh, points=result.grid.points.copy(), u=result.u, converged=np.bool_(result.converged),
-                            cracks=result.grid.cracks, spacing=result.grid.dx, thickness=result.grid.h, **extra)
+                            cracks=result.grid.cracks, spacing=result.grid.dx, thickness=result.grid.h,
+                            hole_rims=_hole_rims(result), **extra)
+
+
+def _hole_rims(result) -> np.ndarray:
+    from ..geometry import rim_segments
+
+    p = result.scene.plate
+    return rim_segments([h.region for h in result.scene.holes], (-p.width / 2, p.width / 2, -p.length / 2, p.length / 2))[0]
 
 
 def write_json(summary: dict, path) -> None:
@@ -151,7 +159,7 @@ _ARG = "RESULT.npz"
 
 def read_npz(path) -> dict:
     """Arrays of a RESULT.npz, checked: ``points`` (N, 2), ``u`` (N, 5), optional ``cracks`` (n, 4),
-    ``spacing``.  InputError naming RESULT.npz when the file is missing or not such a file."""
+    ``hole_rims`` (m, 4: the holes' outlines inside the plate as segments), ``spacing``.  InputError naming RESULT.npz when the file is missing or not such a file."""
     try:
         with open(path, "rb") as fh:
             magic = fh.read(4)
@@ -183,4 +191,8 @@ def read_npz(path) -> dict:
     if cr.size and (cr.ndim != 2 or cr.shape[1] != 4):
         raise InputError(_ARG, f"'cracks' must be an (n, 4) array, got shape {cr.shape}")
     data["cracks"] = np.asarray(cr, dtype=float).reshape(-1, 4)
+    rims = data.get("hole_rims", np.zeros((0, 4)))
+    if rims.size and (rims.ndim != 2 or rims.shape[1] != 4 or not np.issubdtype(rims.dtype, np.number)):
+        raise InputError(_ARG, f"'hole_rims' must be an (n, 4) numeric array, got shape {rims.shape}")
+    data["hole_rims"] = np.asarray(rims, dtype=float).reshape(-1, 4)
     return data

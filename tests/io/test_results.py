@@ -64,3 +64,28 @@ def test_terminal_summary_says_what_was_solved(result):
     text = format_summary(result)
     assert "DOFs 75 (out_of_plane)" in text and "converged" in text and "fracture parameters" in text
     assert math.isfinite(result.fracture[0]["K1_mean"])
+
+
+def test_holes_are_drawn_in_the_files(tmp_path):
+    # issue 15: the NPZ carries the holes' rims (segments inside the plate), the VTU a <stem>_holes file with
+    # one line cell per rim segment (an ellipse as 96 sides, a circle crossing the outline clipped to it),
+    # and the plate file has no quad with a corner in a hole
+    import meshio
+
+    from pd_implicit.gallery import HOLES_SCENE
+    from pd_implicit.io.mesh import write_mesh
+    from pd_implicit.io.results import read_npz, write_npz
+    from pd_implicit.pipeline import run
+    from pd_implicit.scene import load_scene_text
+
+    r = run(load_scene_text(HOLES_SCENE.replace("spacing = 0.0125", "spacing = 0.05")), fracture=False)
+    write_npz(r, tmp_path / "r.npz")
+    d = read_npz(tmp_path / "r.npz")
+    assert d["hole_rims"].shape == (3 * 96, 4)
+    written = write_mesh(r, tmp_path / "r.vtu")
+    assert str(tmp_path / "r_holes.vtu") in written
+    m = meshio.read(tmp_path / "r_holes.vtu")
+    assert sorted(set(m.cell_data["hole_id"][0].tolist())) == [0, 1, 2]
+    plate = meshio.read(tmp_path / "r.vtu")
+    quads = plate.cells_dict["quad"]
+    assert quads.max() < r.grid.n_real
