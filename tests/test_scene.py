@@ -375,3 +375,75 @@ def test_a_tiny_coordinate_is_a_coordinate():
     text = PRESSURE_SS + CRACK.format(start="[-3.061616997868383e-17, -0.3]", end="[3.061616997868383e-17, 0.3]")
     s = load_scene_text(text)
     assert s.cracks[0].start == (-3.061616997868383e-17, -0.3)
+
+
+#: issue 15's scene parts: a hole, a patch load, a point force, a partial and a point support
+HOLES_BASE = """
+[plate]
+width = 2.0
+length = 2.0
+thickness = 0.2
+[material]
+E = 1.0e3
+nu = 0.3
+[discretization]
+spacing = 0.2
+[[hole]]
+shape = "circle"
+center = [0.5, 0.4]
+radius = 0.3
+[[support]]
+edge = "bottom"
+kind = "simply_supported"
+from = -0.6
+to = 0.8
+[[support]]
+edge = "top"
+kind = "simply_supported"
+[[support]]
+kind = "point"
+at = [-0.7, 0.0]
+[[load]]
+kind = "patch_pressure"
+value = 1.0
+region = { shape = "circle", center = [-0.3, 0.2], radius = 0.4 }
+[[load]]
+kind = "point_force"
+value = 1.0
+at = [0.2, -0.5]
+[[load]]
+kind = "edge_force"
+edge = "left"
+value = 0.5
+from = -0.5
+to = 0.5
+[solver]
+method = "direct"
+"""
+FUZZ_FIELDS_15 = [
+    ("hole.0.center", "hole[0]"), ("hole.0.radius", "hole[0]"), ("hole.0.shape", "hole[0]"),
+    ("load.0.region", "load[0].region"), ("load.0.region.radius", "load[0]"), ("load.1.at", "load[1]"),
+    ("load.2.from", "load[2]"), ("load.2.to", "load[2]"), ("support.0.from", "support"),
+    ("support.2.at", "support"),
+]
+
+
+@pytest.mark.parametrize("key, field", FUZZ_FIELDS_15, ids=[k for k, _ in FUZZ_FIELDS_15])
+def test_fuzzed_hole_and_local_load_fields(tmp_path, capsys, key, field):
+    """As above for the new keys: one line naming the field and exit 2, or finite numbers."""
+    import numpy as np
+
+    path = write_scene(tmp_path, HOLES_BASE)
+    for val in FUZZ_VALUES:
+        out = tmp_path / "r.npz"
+        if out.exists():
+            out.unlink()
+        code, _out, err = run_cli(["solve", path, "-q", "--set", f"{key}={val}", "--out", str(out)], capsys)
+        assert "Traceback" not in err, (key, val, err)
+        assert code in (0, 2, 3), (key, val, code, err)
+        if code == 2:
+            lines = err.strip().splitlines()
+            assert len(lines) == 1 and lines[0].startswith(f"error: {field}"), (key, val, err)
+        else:
+            with np.load(out) as z:
+                assert np.all(np.isfinite(z["u"])), (key, val)
