@@ -23,12 +23,14 @@ DOC = os.path.join(ROOT, "docs", "validation.md")
 HEAD = """# Validation (`pd-implicit validate`)
 
 `pd-implicit validate [CASE ...] [--quick] [--out DIR] [--spacing DX] [--list]` runs the seed's section-4
-examples and two in-plane mode-I cracks, prints one line per solve as it finishes, writes
+examples, in-plane cracks in tension (mode I and mixed), thin plates against Navier's series and the model's
+own energy release rate, a hole in tension (Kirsch) and a point force (`--list` names them all), prints one
+line per solve as it finishes, writes
 `DIR/<case>.csv` (one row per solve: PD value, reference and its source, relative error, spacing, DOFs,
 time) and `DIR/validate_<case>.png` (DIR: `--out`, default `./pd-implicit-validate`), and checks stated
 bands and trends (exit 0: all passed, 1: a check failed, 2: bad input). It runs from an installed package
 (the suite and its reference CSVs are package data). `--quick` (CI, `tests/verification/test_suite.py`) uses coarse
-spacings and two or three points per case, writes `<case>_quick.csv`, and runs in about 15 s in total.
+spacings and two or three points per case, writes `<case>_quick.csv`, and runs in about 30 s in total (2026-12-16, 18 cases).
 The case registry is `pd_implicit/verification/suite.py`; the scenes come from builders in `pd_implicit/gallery.py`
 (`central_crack`, `edge_crack_bending`, `double_edge_crack_bending`, `inclined_crack_bending`,
 `tension_crack`). This page is written by `python3 validation/write_validation_md.py` from the CSVs of a
