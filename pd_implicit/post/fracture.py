@@ -146,10 +146,28 @@ def domain_j(kin: Kinematics, points: np.ndarray, area: float, tip, direction, r
           - kin.W_plate[idx, None] * e1[None, :])
     Pm = np.einsum("nab,na->nb", kin.N[idx], du1) - kin.W_membrane[idx, None] * e1[None, :]
     Jp = float(np.einsum("nb,nb->", Pp, dq)) * area
-    if pressure_term and pressure != 0.0:
-        Jp -= float(pressure * np.sum(dw1 * q)) * area
+    if pressure_term and np.any(pressure):
+        Jp -= float(np.sum(_at(pressure, idx) * dw1 * q)) * area
     Jm = float(np.einsum("nb,nb->", Pm, dq)) * area
     return Jp, Jm
+
+
+def _at(pressure, idx):
+    """The transverse load per area at the domain's points: a number, or a per-point array indexed."""
+    return pressure[idx] if np.ndim(pressure) else pressure
+
+
+def load_per_area(result) -> np.ndarray | float:
+    """The transverse load per unit area at each plate point, ``f_w / dx^2`` of the whole plate's load vector
+    (uniform and patch pressures, point forces as their spread density), or the uniform ``pressure`` when the
+    scene has no local transverse load: the EDI's pressure domain term (docs/fracture.md)."""
+    scene = result.scene
+    if not any(ld.kind in ("patch_pressure", "point_force") for ld in scene.loads):
+        return scene.pressure
+    from ..core.loads import load_vector
+
+    g = result.grid
+    return load_vector(scene, g, "out_of_plane").reshape(g.n_real, 3)[:, 0] / (g.dx * g.dx)
 
 
 def _frame(e1) -> np.ndarray:
@@ -225,8 +243,8 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
     Qa, gam = _to_global(R, Qa), _to_global(R, gam)
     P = Qa * dw1[:, None] + Q * dw_aux[:, None] - np.einsum("nb,nb->n", Q, gam)[:, None] * e1[None, :]
     I = float(np.einsum("nb,nb->", P, dq)) * area
-    if pressure != 0.0:
-        I -= float(pressure * np.sum(dw_aux * q)) * area
+    if np.any(pressure):
+        I -= float(np.sum(_at(pressure, idx) * dw_aux * q)) * area
     out["K3"] = k_s * E / (2.0 * (1.0 + nu)) * h * I / math.pi
     return out
 
@@ -335,7 +353,7 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
     mat = scene.material
     k_s = effective_shear_correction(scene)    # the shear stiffness the energy carries (stabilised)
     h, dx = grid.h, grid.dx
-    p = scene.pressure
+    p = load_per_area(result)
     pts = grid.points
     # points whose gradient is undefined (isolated by cracks) never enter a sum
     finite = np.all(np.isfinite(kin.grad.reshape(grid.n_real, -1)), axis=1)

@@ -259,3 +259,28 @@ def test_thin_plate_J_equals_energy_release_rate(h_over_dx, band):
     J = [fracture_parameters(r, domains=[(4, 8)])[1]["J_plate"][0] for r in rs]
     assert G > 0
     assert abs(0.5 * (J[0] + J[1]) / G - 1) < band
+
+
+def test_patch_load_enters_the_pressure_domain_term():
+    # issue 15: a patch pressure over part of a tip's domain (the seed's central crack, W/2h = 2, dx = 0.025,
+    # the patch x >= 0.25 covering the right tip's domain in part). The EDI's pressure term now reads the load per
+    # area at each point (post.fracture.load_per_area). Against the model's own energy release rate (two solves,
+    # both tips one spacing on: G_1 + G_2 = (f.u(a + dx) - f.u(a)) / (2 dx)), the sum of the tips' EDI J was
+    # measured -0.41 % with it and +9.0 % without it; a patch over the whole plate is the uniform pressure.
+    from pd_implicit.gallery import central_crack
+    from pd_implicit.pipeline import run
+    from pd_implicit.scene import load_scene_text
+
+    def scene(c, region="min = [0.25, -1.0], max = [1.0, 1.0]"):
+        t = central_crack(spacing=0.025, thickness=0.5, crack_ratio=c, method="direct", domains=[(4, 10)])
+        return load_scene_text(t.replace('kind = "pressure"\nvalue = 1.0\n', 'kind = "patch_pressure"\nvalue = 1.0\n'
+                                         f'region = {{ shape = "rectangle", {region} }}\n'))
+
+    rs = [run(scene(c)) for c in (0.3, 0.325)]
+    G = (rs[1].external_work() - rs[0].external_work()) / (2 * 0.025)
+    J = np.mean([sum(t["J_plate"][0] for t in r.fracture) for r in rs])
+    assert abs(J / G - 1) < 0.015
+    whole = run(scene(0.3, "min = [-1.0, -1.0], max = [1.0, 1.0]"))
+    uniform = run(load_scene_text(central_crack(spacing=0.025, thickness=0.5, crack_ratio=0.3, method="direct",
+                                                domains=[(4, 10)])))
+    assert whole.fracture[1]["K1"][0] == pytest.approx(uniform.fracture[1]["K1"][0], rel=1e-12)
