@@ -36,6 +36,14 @@ def clip_params(x0: float, y0: float, x1: float, y1: float, xmin: float, xmax: f
 SHAPE_CODE = {"circle": 0, "ellipse": 0, "rectangle": 1, "polygon": 1}
 
 
+def segment_distance(x, y, a, b) -> _np.ndarray:
+    """Distance of points (x, y) to the closed segment a-b."""
+    x, y = _np.asarray(x, float), _np.asarray(y, float)
+    ex, ey = b[0] - a[0], b[1] - a[1]
+    t = _np.clip(((x - a[0]) * ex + (y - a[1]) * ey) / max(ex * ex + ey * ey, 1e-300), 0.0, 1.0)
+    return _np.hypot(x - a[0] - t * ex, y - a[1] - t * ey)
+
+
 class Region:
     """A closed plane region: ``circle`` (center, radius), ``ellipse`` (center, semi_axes, angle in degrees
     from +x, counter-clockwise), ``rectangle`` (min, max corners) or ``polygon`` (vertices, either
@@ -108,13 +116,9 @@ class Region:
             u, v = self._local(x, y)
             return _np.abs(_np.hypot(u, v) - 1.0) * min(self.axes)
         d = _np.full(x.shape, _np.inf)
-        vx, vy = self.vertices[:, 0], self.vertices[:, 1]
-        n = len(vx)
-        for k in range(n):
-            x0, y0, x1, y1 = vx[k], vy[k], vx[(k + 1) % n], vy[(k + 1) % n]
-            ex, ey = x1 - x0, y1 - y0
-            t = _np.clip(((x - x0) * ex + (y - y0) * ey) / max(ex * ex + ey * ey, 1e-300), 0.0, 1.0)
-            d = _np.minimum(d, _np.hypot(x - x0 - t * ex, y - y0 - t * ey))
+        v = self.vertices
+        for k in range(len(v)):
+            d = _np.minimum(d, segment_distance(x, y, v[k], v[(k + 1) % len(v)]))
         return d
 
     def bounds(self):

@@ -530,8 +530,8 @@ def _span(tbl: dict, where: str, edge: str, plate: Plate):
     if "from" not in tbl and "to" not in tbl:
         return None
     half = _edge_extent(edge, plate)
-    lo = _number(tbl, "from", where, default=-half, dimensional=False) if "from" in tbl else -half
-    hi = _number(tbl, "to", where, default=half, dimensional=False) if "to" in tbl else half
+    lo = _number(tbl, "from", where, default=-half, dimensional=False)
+    hi = _number(tbl, "to", where, default=half, dimensional=False)
     for key, v in (("from", lo), ("to", hi)):
         if abs(v) > MAGNITUDE[1]:
             raise SceneError(f"{where}.{key}", f"{v!r} is beyond the accepted magnitude {MAGNITUDE[1]:g}")

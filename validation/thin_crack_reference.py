@@ -14,6 +14,7 @@ import os
 import platform
 import time
 
+from pd_implicit.post.fracture import energy_release_rate
 from pd_implicit.scene import load_scene_text
 from pd_implicit.study import run_tasks
 from pd_implicit.verification import suite
@@ -33,7 +34,7 @@ def _task(task):
     p = suite.Point(f"W/2h={ratio:g}", h / dx, {})
     f1 = suite._f1_thin(p, recs, scene)
     ratio_g = suite._edi_over_g(p, recs, scene)       # the EDI of both solves over G
-    G = (recs[1]["work"] - recs[0]["work"]) / (4 * dx)
+    G = energy_release_rate(recs[0]["work"], recs[1]["work"], dx)
     a_mid = 0.3 + dx / 2                                # the secant's crack length
     f1_g = math.sqrt(E * h**3 * G / (12 * math.pi)) / (P * (W / 2) ** 2 * math.sqrt(a_mid))
     return dict(W_over_2h=ratio, h=h, points_a_side=n, h_over_dx=h / dx, F1_edi=f1, F1_G=f1_g,

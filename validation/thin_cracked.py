@@ -15,7 +15,7 @@ import numpy as np
 
 from pd_implicit.gallery import central_crack
 from pd_implicit.pipeline import run
-from pd_implicit.post.fracture import fracture_parameters
+from pd_implicit.post.fracture import energy_release_rate, fracture_parameters
 from pd_implicit.scene import load_scene_text
 
 E = 1.0e6
@@ -37,8 +37,7 @@ def one(h, h_over_dx, alpha, rtol=1e-8):
     dx = 2.0 / n
     t = time.perf_counter()
     rs = [run(scene(dx, h, c, alpha, rtol)) for c in (0.3, 0.3 + dx)]
-    pi = [-0.5 * dx * dx * float(r.u[:, 2].sum()) for r in rs]
-    G = -(pi[1] - pi[0]) / (2 * dx)
+    G = energy_release_rate(rs[0].external_work(), rs[1].external_work(), dx)
     kfac = E * h**3 / (12 * math.pi)
     k = lambda j: math.copysign(math.sqrt(kfac * abs(j)), j)  # noqa: E731
     J = [np.array(fracture_parameters(r, domains=DOMAINS)[0]["J_plate"]) for r in rs]

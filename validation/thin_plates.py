@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from pd_implicit.post.fracture import fracture_parameters
+from pd_implicit.post.fracture import energy_release_rate, fracture_parameters
 from pd_implicit.pipeline import run
 from pd_implicit.post.resultants import result_kinematics
 from pd_implicit.scene import load_scene_text
@@ -35,8 +35,7 @@ def one(n: int, h_over_dx: float, rtol: float):
     t = time.perf_counter()
     rs = [run(load_scene_text(central_crack(spacing=dx, thickness=h, crack_ratio=c, rtol=rtol)))
           for c in (0.3, 0.3 + dx)]   # crack_ratio = 2a/W with W = 2: half-length 0.3 and 0.3 + dx
-    pi = [-0.5 * dx * dx * float(r.u[:, 2].sum()) for r in rs]
-    G = -(pi[1] - pi[0]) / (2 * dx)
+    G = energy_release_rate(rs[0].external_work(), rs[1].external_work(), dx)
     kfac = E * h**3 / (12 * math.pi)
     k = lambda j: math.copysign(math.sqrt(kfac * abs(j)), j)  # noqa: E731
     bond = [np.array(fracture_parameters(r, domains=DOMAINS)[0]["J_plate"]) for r in rs]

@@ -7,6 +7,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
+from ..geometry import segment_distance
 from ..scene import EDGES, Scene, SceneError, holds
 from .grid import Grid, block_size
 
@@ -160,10 +161,7 @@ def _cutter(scene: Scene, pts: np.ndarray) -> str:
     d = [float(h.region.distance_to_outline(pts[:, 0], pts[:, 1]).min()) for h in scene.holes]
     k = int(np.argmin(d))
     if scene.cracks:
-        from ..geometry import Region
-
-        dc = min(float(Region("polygon", vertices=[c.start, c.end, c.end]).distance_to_outline(pts[:, 0], pts[:, 1]).min())
-                 for c in scene.cracks)
+        dc = min(float(segment_distance(pts[:, 0], pts[:, 1], c.start, c.end).min()) for c in scene.cracks)
         if dc < d[k]:
             return "crack"
     return f"hole[{k}]"

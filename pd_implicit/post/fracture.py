@@ -404,8 +404,22 @@ def slender_edi_bias(scene, tip, r_in: float, r_out: float, h: float, dx: float)
     a = _crack_length(scene, tip)
     h_eff = max(h, dx)
     bias = 0.0024 * (a / h_eff) ** 1.2 * max(r_in, 0.5) ** -0.4 * max(r_out, 1.0) ** -0.8
-    r = max(4.0, math.ceil(0.25 * a / h_eff))
-    return bias, a, (r, 2.5 * r)
+    return bias, a, edi_rule_domain(a, h, dx)
+
+
+def edi_rule_domain(a: float, h: float, dx: float) -> tuple[float, float]:
+    """The domain (in spacings) that keeps a plate crack's EDI within about 1 % of the energy release rate
+    (measured, docs/fracture.md "Slender plates"): r_in = max(4, 0.25 a / h_eff) with h_eff = max(h, dx),
+    r_out = 2.5 r_in (keep r_out dx <= a)."""
+    r_in = max(4.0, math.ceil(0.25 * a / max(h, dx)))
+    return (r_in, 2.5 * r_in)
+
+
+def energy_release_rate(work_short: float, work_long: float, da: float, tips: int = 2) -> float:
+    """The discrete model's energy release rate per tip from two solves whose ``tips`` crack tips each advance
+    by ``da``: the potential energy is ``-f.u / 2`` (``Result.external_work``), so
+    ``G = (f.u(long) - f.u(short)) / (2 tips da)`` (the secant: the crack at ``a + da/2``)."""
+    return (work_long - work_short) / (2 * tips * da)
 
 
 def _crack_length(scene, tip) -> float:

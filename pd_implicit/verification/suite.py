@@ -11,6 +11,7 @@ instead.
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import math
 import os
@@ -23,6 +24,7 @@ import numpy as np
 
 from .. import gallery as scenes
 from ..pipeline import run
+from ..post.fracture import edi_rule_domain, energy_release_rate
 from ..scene import load_scene_text
 from .closed_form import navier_mindlin, navier_mindlin_local
 
@@ -412,6 +414,11 @@ def _d_plate(scene):
     return m.E * h**3 / (12 * (1 - m.nu**2))
 
 
+def _d_unit(h: float) -> float:
+    """D of the Navier cases' plate (E = 1, nu = 0.3; p = P = 1, W = 1)."""
+    return h**3 / (12 * (1 - 0.3**2))
+
+
 def _w_navier(p, recs, scene):
     """Centre deflection as the coefficient w D / (p W^4) (odd points a side: a point sits at the centre)."""
     return recs[0]["centre"][2] * _d_plate(scene) / scene.plate.width**4
@@ -419,8 +426,7 @@ def _w_navier(p, recs, scene):
 
 def _ref_tn(p):
     h = p.params["thickness"]
-    d = 1.0 * h**3 / (12 * (1 - 0.3**2))      # the scene's E = 1, nu = 0.3, p = 1, W = 1
-    return float(navier_mindlin(0.0, 0.0, 1.0, 1.0, h, E=1.0, nu=0.3)[0]) * d, NAVIER
+    return float(navier_mindlin(0.0, 0.0, 1.0, 1.0, h, E=1.0, nu=0.3)[0]) * _d_unit(h), NAVIER
 
 
 def _checks_tn(rows, quick):
@@ -445,9 +451,8 @@ def _square_patch(*, spacing, domains, thickness, points_a_side):
 
 def _ref_tnp(p):
     h = p.params["thickness"]
-    d = 1.0 * h**3 / (12 * (1 - 0.3**2))
     w = navier_mindlin_local(0.0, 0.0, 1.0, 1.0, h, E=1.0, nu=0.3, load="patch", patch=(PATCH, PATCH))[0]
-    return float(w) * d, NAVIER_LOCAL
+    return float(w) * _d_unit(h), NAVIER_LOCAL
 
 
 NAVIER_LOCAL = ("Navier's double series for a local load with the Mindlin shear term, simply supported square "
@@ -479,8 +484,8 @@ def _ref_np(p):
     xs = -0.5 + (np.arange(n) + 0.5) / n
     x = float(xs[np.argmin(np.abs(xs - 0.25))])
     h = p.params["thickness"]
-    d = 1.0 * h**3 / (12 * (1 - 0.3**2))
-    return float(navier_mindlin_local(x, 0.0, 1.0, 1.0, h, E=1.0, nu=0.3, load="point", terms=801)[0]) * d, NAVIER_LOCAL
+    return (float(navier_mindlin_local(x, 0.0, 1.0, 1.0, h, E=1.0, nu=0.3, load="point", terms=801)[0]) * _d_unit(h),
+            NAVIER_LOCAL)
 
 
 def _checks_np(rows, quick):
@@ -570,14 +575,6 @@ THIN_CRACK_GRIDS = {20.0: (1.0,), 100.0: (0.5, 0.2), 200.0: (0.8, 0.4, 0.2, 0.1)
 THIN_CRACK_QUICK = {100.0: (0.2,), 400.0: (0.1, 0.05)}
 
 
-def edi_rule_domain(a: float, h: float, dx: float) -> tuple[float, float]:
-    """The domain (in spacings) that keeps the EDI within about 1 % of the energy release rate of a plate
-    crack (measured, docs/fracture.md "Slender plates"): r_in = max(4, 0.25 a / h_eff) with h_eff = max(h, dx),
-    r_out = 2.5 r_in (keep r_out dx <= a)."""
-    r_in = max(4.0, math.ceil(0.25 * a / max(h, dx)))
-    return (r_in, 2.5 * r_in)
-
-
 def _thin_crack(*, spacing, domains, thickness, pair=False):
     domains = tuple(domains) + (edi_rule_domain(0.3, thickness, spacing),) if pair else domains
     one = lambda c: scenes.central_crack(spacing=spacing, thickness=thickness, crack_ratio=c,  # noqa: E731
@@ -604,11 +601,15 @@ def _sp_thin(quick, p):
     return p.params["thickness"] / p.x
 
 
+@functools.lru_cache(maxsize=None)
+def _thin_crack_fine() -> dict:
+    return {round(float(r["W_over_2h"]), 6): r for r in reference_rows("thin_crack_fine.csv")}
+
+
 def _ref_thin_crack(p):
     """F1 of the model's own energy release rate on the fine grid: its EDI carries the error the EDI has when
     its domain lies at r ~ h (+1.4 / +2.8 / ... % at W/2h = 100 / 200 there, the file's edi_over_G)."""
-    rows = {round(float(r["W_over_2h"]), 6): r for r in reference_rows("thin_crack_fine.csv")}
-    r = rows[round(2.0 / (2 * p.params["thickness"]), 6)]      # W = 2: W/2h = 1 / h
+    r = _thin_crack_fine()[round(2.0 / (2 * p.params["thickness"]), 6)]      # W = 2: W/2h = 1 / h
     return (float(r["F1_G"]), f"computed: the same plate at h/dx = {float(r['h_over_dx']):g} ({r['points_a_side']} "
                               "points a side), K1 from its energy release rate (validation/thin_crack_reference.py)")
 
@@ -617,7 +618,7 @@ def _edi_over_g(p, recs, scene):
     """K1 of the EDI (domain 4-10, the mean of the two solves) over K1 from the model's energy release rate
     G = (f.u(a + dx) - f.u(a)) / (4 dx) (two tips, each one spacing on)."""
     dx = scene.discretization.spacing
-    G = (recs[1]["work"] - recs[0]["work"]) / (4 * dx)
+    G = energy_release_rate(recs[0]["work"], recs[1]["work"], dx)
     k = 0 if p.series.endswith("4-10") else 1            # the domain: 4-10, or the slender-plate rule's
     jm = np.mean([np.mean([t["J_plate"][k] for t in r["tips"]]) for r in recs])
     return math.sqrt(jm / G)
@@ -857,6 +858,7 @@ def run_cases(cases: list, *, quick: bool, out_dir: str, say=print, spacing: flo
     for k, rec in run_tasks(solve_record, texts, client=client, workers=workers, scheduler=scheduler):
         text = texts[k]
         records[text] = rec
+        scene = None          # parsed once, when a point that starts with this text is complete
         for case in cases:
             plan = plans[case.name]
             hit = {(i, t) for i, t in waiting[case.name] if t == text}
@@ -868,7 +870,10 @@ def run_cases(cases: list, *, quick: bool, out_dir: str, say=print, spacing: flo
                 if (i, text) not in hit or any((i, t) in waiting[case.name] for t in ts):
                     continue          # not this point's solve, or the point still waits for another
                 recs = [records[t] for t in ts]
-                row = _row(case, p, dx, recs, load_scene_text(ts[0]))
+                first = scene if ts[0] == text and scene is not None else load_scene_text(ts[0])
+                if ts[0] == text:
+                    scene = first
+                row = _row(case, p, dx, recs, first)
                 rows[case.name].append((i, row))
                 _write_csv(paths[case.name], [row], mode="a")
                 msg = (f"[{case.name} {i}/{len(plan)}] {p.series} {case.xlabel.split(' ')[0]}={p.x:g} dx={dx:g}: "

@@ -6,7 +6,6 @@ with a dense sampling of each bond's segment; a free edge's surface factors (the
 outline instead of a hole) as the rim's reference."""
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest
@@ -98,7 +97,7 @@ def test_rim_is_surface_corrected_like_a_free_edge():
     # points along its side see the same family as points along a free outline edge of a plate, so their
     # correction factors match (here: the hole's right side against the plate's left outline edge)
     hole = '[[hole]]\nshape = "polygon"\nvertices = [[-0.5, -0.5], [0.0, -0.5], [0.0, 0.5], [-0.5, 0.5]]\n'
-    sc = load_scene_text(BASE.format(holes=hole).replace('edge = "bottom"', 'edge = "bottom"'))
+    sc = load_scene_text(BASE.format(holes=hole))
     m = discretize(sc, symmetry=False)
     g = m.grid
     k_rim = int(np.argmin(np.hypot(g.points[:, 0] - 0.05, g.points[:, 1] - 0.05)))
