@@ -20,13 +20,15 @@ Plate bending (modes 1, 2: the plane-stress analogue of the Reissner plate's nea
     ``K1 = lim sqrt(2 r) M_22`` the plane-stress factor of the analogue is ``sqrt(pi) K1``, and
     ``J_bending = 12 pi (K1^2 + K2^2) / (E h^3)``.  The auxiliary deflection is zero and its shear force
     is zero: it is the leading (singular) term of the near-tip field, not a solution of the Mindlin
-    equations at every distance (its shear strain phi does not vanish), so the interaction integral
-    with it is exact only as the domain shrinks against h (docs/fracture.md measures the domain effect).
+    equations at every distance (its shear strain phi does not vanish).  The interaction integral
+    therefore carries the divergence of its integrand, ``Q_a phi^aux_a,1`` (``fracture.interaction``), which
+    makes it the crack-tip limit whatever the domain.
 
 Plate transverse shear (mode 3: the anti-plane analogue)
     ``w = 2 K_III / mu_s sqrt(r / (2 pi)) sin(theta / 2)``, ``Q = K_III / sqrt(2 pi r) (-sin(theta/2),
     cos(theta/2))``, ``mu_s = k_s G h``, ``K_III = sqrt(pi) K3``, so that ``J_shear = pi K3^2 / (2 k_s G h)``
-    (the seed's Eq. 41); zero rotations and moments, with the same proviso as the bending fields.
+    (the seed's Eq. 41); zero rotations and moments, so it violates moment equilibrium (``M_ab,b = Q_a``):
+    the integral carries ``-Q^aux_a phi_a,1`` for it, as for the bending fields.
 """
 from __future__ import annotations
 

@@ -27,11 +27,14 @@ inside the plate and holds no other crack end; the others are computed all the s
 Intensity factors, separated by interaction integrals (:func:`interaction`, auxiliary fields of
 :mod:`pd_implicit.post.auxiliary`; docs/fracture.md, "Mixed mode"): ``K_I``, ``K_II`` (membrane, plane stress)
 as the integrals give them, so that ``J_membrane = h (K_I^2 + K_II^2) / E`` is a check; ``K1``, ``K2``, ``K3``
-(plate bending, twisting, transverse shear) scaled per domain by ``plate_scale`` so that the seed's Eq. (41)
-``J_plate = 12 pi (K1^2 + K2^2) / (E h^3) + pi K3^2 / (2 k_s G h)`` holds with the EDI's J_plate (the plate's
-auxiliary fields are the near-tip Reissner terms, exact as r/h -> 0).  In pure mode 1 this is
-``K1 = sqrt(E h^3 J_plate / (12 pi))``.  Signs come from the integrals (negative: faces pushed together); never
-NaN.  :func:`k_from_j` is the pure-mode relation ``sign(J) sqrt(factor |J|)``.
+(plate bending, twisting, transverse shear) from integrals that carry the divergence of their integrand
+(the plate's auxiliary fields are near-tip terms, not Mindlin solutions), so that they do not depend on the
+domain, then scaled per domain by ``plate_scale`` so that the seed's Eq. (41)
+``J_plate = 12 pi (K1^2 + K2^2) / (E h^3) + pi K3^2 / (2 k_s G h)`` holds with the EDI's J_plate: the
+integrals give the mode split, the EDI the magnitude (``plate_scale - 1`` is the integrals' own distance from
+Eq. (41): 2.7 / 1.3 / 0.6 % on Table 1's plate at 12 / 24 / 48 spacings a crack half-length, docs/fracture.md).
+In pure mode 1 this is ``K1 = sqrt(E h^3 J_plate / (12 pi))``.  Signs come from the integrals (negative: faces
+pushed together); never NaN.  :func:`k_from_j` is the pure-mode relation ``sign(J) sqrt(factor |J|)``.
 """
 from __future__ import annotations
 
@@ -198,17 +201,25 @@ def _crack_line_side(x: np.ndarray, e1) -> np.ndarray:
 
 
 def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction, weights, *, E: float,
-                nu: float, h: float, k_s: float, pressure: float = 0.0) -> dict:
+                nu: float, h: float, k_s: float, pressure: float = 0.0, equilibrium_term: bool = True) -> dict:
     """Separated intensity factors of one tip and domain by interaction integrals with the auxiliary fields
     of :mod:`pd_implicit.post.auxiliary` (same points ``idx``, weights ``q`` and gradients ``dq`` as the
     EDI), each auxiliary field of unit intensity:
 
     * membrane: ``I = sum [N^aux_ab u_a,1 + N_ab u^aux_a,1 - N_ab eps^aux_ab delta_1b] q_,b A``,
       ``N^aux = h sigma^aux``; ``K_I, K_II = E I / (2 h)``;
-    * bending: ``I = sum [M^aux_ab phi_a,1 + M_ab phi^aux_a,1 - M_ab kappa^aux_ab delta_1b] q_,b A``;
-      ``K1, K2 = E h^3 I / (24 pi)``;
+    * bending: ``I = sum {[M^aux_ab phi_a,1 + M_ab phi^aux_a,1 - M_ab kappa^aux_ab delta_1b] q_,b
+      + Q_a phi^aux_a,1 q} A``; ``K1, K2 = E h^3 I / (24 pi)``;
     * transverse shear: ``I = sum {[Q^aux_b w_,1 + Q_b w^aux_,1 - Q_b gamma^aux_b delta_1b] q_,b
-      - p w^aux_,1 q} A``; ``K3 = k_s G h I / pi``.
+      - p w^aux_,1 q - Q^aux_a phi_a,1 q} A``; ``K3 = k_s G h I / pi``.
+
+    The terms with ``q`` (not ``q_,b``) are the divergence of the bracket where the actual field solves the
+    Mindlin equations (``M_ab,b = Q_a``, ``Q_b,b = -p``) and the auxiliary one does not (the plate's
+    auxiliary fields are near-tip terms: zero shear force with nonzero rotations, or shear without
+    moments); with them the integral equals the crack-tip limit whatever the domain
+    (``equilibrium_term=False`` leaves them out: the integral then drifts with r/h; docs/fracture.md).
+    Points within a quarter spacing (``sqrt(area) / 4``) of the tip, where the auxiliary fields are singular, are
+    left out.
 
     ``weights``: the domain's :func:`domain_weights` (``idx, q, q_,b``); ``points`` all plate points.
     Returns ``{"K_I", "K_II", "K1", "K2", "K3"}`` (raw: the plate's are scaled to the EDI's J by
@@ -219,6 +230,11 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
     R = _frame(direction)
     e1 = R[0]
     x = (np.asarray(points, dtype=float)[idx] - np.asarray(tip, dtype=float)) @ R.T
+    # a point within a quarter spacing of the tip: its one-point share of the singular fields would be
+    # more than twice its cell's integral (and infinite on the tip), so it is left out
+    away = np.hypot(x[:, 0], x[:, 1]) > 0.25 * math.sqrt(area)
+    if not away.all():
+        idx, q, dq, x = idx[away], q[away], dq[away], x[away]
     x[:, 1] = _crack_line_side(x, e1)
     du1 = kin.du[idx] @ e1            # u_a,1   (n, 2)
     dphi1 = kin.dphi[idx] @ e1        # phi_a,1 (n, 2)
@@ -237,7 +253,10 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
         out[key] = E * I / (2.0 * h)
     for mode, key in ((1, "K1"), (2, "K2")):
         Ma, dphi_aux, kap = aux.bending(x, mode, E, nu, h)
-        I = tensor_term(_to_global(R, Ma), dphi1, M, _to_global(R, dphi_aux), _to_global(R, kap))
+        dphi_aux = _to_global(R, dphi_aux)
+        I = tensor_term(_to_global(R, Ma), dphi1, M, dphi_aux, _to_global(R, kap))
+        if equilibrium_term:      # the divergence of the integrand: Q_a phi^aux_a,1 (docs/fracture.md)
+            I += float(np.sum(np.einsum("na,na->n", Q, dphi_aux) * q)) * area
         out[key] = E * h**3 * I / (24.0 * math.pi)
     Qa, dw_aux, gam = aux.transverse_shear(x, E, nu, h, k_s)
     Qa, gam = _to_global(R, Qa), _to_global(R, gam)
@@ -245,6 +264,8 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
     I = float(np.einsum("nb,nb->", P, dq)) * area
     if np.any(pressure):
         I -= float(np.sum(_at(pressure, idx) * dw_aux * q)) * area
+    if equilibrium_term:          # the divergence of the integrand: -Q^aux_a phi_a,1 (docs/fracture.md)
+        I -= float(np.sum(np.einsum("na,na->n", Qa, dphi1) * q)) * area
     out["K3"] = k_s * E / (2.0 * (1.0 + nu)) * h * I / math.pi
     return out
 

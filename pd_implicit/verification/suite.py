@@ -369,14 +369,36 @@ def _f_mixed(p, recs, scene):
     return _tips_mean(tips, p.series) / (1.0 * math.sqrt(math.pi * 0.25))
 
 
+def _pts_tie(quick):
+    angles = (45.0,) if quick else (15.0, 30.0, 45.0, 60.0, 75.0)
+    return [Point("h (K_I^2 + K_II^2) / (E J_membrane)", b, dict(angle_deg=b)) for b in angles]
+
+
+def _identity_membrane(p, recs, scene):
+    """The worst domain (largest |ratio - 1|) over the tips' valid domains of h (K_I^2 + K_II^2) / (E J_membrane):
+    the interaction integrals' factors against the EDI's J of the same solve."""
+    E, h = scene.material.E, scene.plate.thickness
+    ratios = [h * (ki**2 + kii**2) / (E * j) for t in recs[0]["tips"]
+              for j, ki, kii, ok in zip(t["J_membrane"], t["K_I"], t["K_II"], t["domains_valid"]) if ok]
+    return max(ratios, key=lambda v: abs(v - 1.0))
+
+
+def _ref_identity(p):
+    return 1.0, ("the energy identity J_membrane = h (K_I^2 + K_II^2) / E of plane stress (closed form; J from the "
+                 "EDI, K_I and K_II from the interaction integrals of the same solve)")
+
+
 def _pts_44m(quick):
     angles = (0.0, 45.0) if quick else (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
-    return [Point(key, ang, dict(thickness=1.0, angle_deg=ang, nu=0.3)) for key in ("K1", "K2", "K3")
+    return [Point(key, ang, dict(thickness=1.0, angle_deg=ang, nu=0.3)) for key in ("K1", "K2", "K3", "plate_scale")
             for ang in angles]
 
 
 def _f_plate_modes(p, recs, scene):
     tips = recs[0]["tips"]
+    if p.series == "plate_scale":      # the raw integrals' distance from Eq. (41): the worst valid domain
+        return max((c for t in tips for c, ok in zip(t["plate_scale"], t["domains_valid"]) if ok),
+                   key=lambda c: abs(c - 1.0))
     return _tips_mean(tips, p.series) / (1.0 * math.sqrt(0.5))
 
 
@@ -801,18 +823,32 @@ CASES = {c.name: c for c in [
          checks=_checks_44j, figure_style="Fig. 15", domains=((2, 4), (3, 5), (4, 6), (4, 8), (4, 10)),
          notes="Reference J from K1, K2, K3 of Refs. [17], [35] (Fig. 15): " + NO_REFERENCE + "."),
     Case("tension-inclined", "in-plane", "Inclined centre crack in tension: K_I, K_II / (s sqrt(pi a)) (mixed mode)",
-         scenes.inclined_tension_crack, _pts_ti, _sp(0.025, 0.0125), "F", _f_mixed, "crack angle b (deg)",
+         scenes.inclined_tension_crack, _pts_ti, _sp(0.025, 0.00625), "F", _f_mixed, "crack angle b (deg)",
          reference=_ref_ti, band=0.03,
-         band_reason="measured +0.8 ... +2.7 % at a = 20 spacings in a plate 24 a wide (the largest: K_I at 75 deg, "
-                     "where K_I is small); the issue's band",
+         band_reason="the issue's band; measured +0.8 ... +2.7 % at a = 20 spacings in a plate 24 a wide (the largest: "
+                     "K_I at 75 deg, where K_I is small; tests/post/test_mixed_mode.py), +0.8 ... +2.5 % at 75 deg and "
+                     "a = 40 spacings (the full run)",
          figure_style="(closed form)", domains=((4, 8), (4, 10)),
-         notes="Free plate 6 x 6, a = 0.25, interaction integrals (docs/fracture.md, mixed mode); the quick run "
-               "(a = 10 spacings) is checked against the same band."),
+         notes="Free plate 6 x 6, a = 0.25, interaction integrals (docs/fracture.md, mixed mode); the full run at a = 40 "
+               "spacings (its solves are shared with tension-inclined-energy), the quick run (a = 10 spacings) is "
+               "checked against the same band."),
+    Case("tension-inclined-energy", "in-plane", "Inclined centre crack in tension: the energy identity of the mixed-mode factors",
+         scenes.inclined_tension_crack, _pts_tie, _sp(0.0125, 0.00625), "ratio", _identity_membrane,
+         "crack angle b (deg)", reference=_ref_identity, band=0.01,
+         band_reason="issue 14's 1 %, domain by domain (the worst valid domain of either tip is the value); measured at "
+                     "a = 20 spacings: within 1 % up to 45 deg, 1.5 / 2.2 % at 60 / 75 deg; at a = 40 spacings (the "
+                     "full run) within 0.6 %",
+         figure_style="(closed form)", domains=((4, 8), (4, 10)),
+         notes="The same scenes as tension-inclined (shared solves when both run); the full run at a = 40 spacings, the "
+               "quick one at 45 deg and a = 20 spacings. docs/fracture.md, mixed mode: the gap is the EDI's "
+               "discretization error (quadratic in the fields' error), larger in mode II, and closes with the spacing."),
     Case("4.4-modes", "4.4", "Inclined centre crack under bending: K1, K2, K3 / (M sqrt(a)) against the angle (h/a = 2)",
          scenes.inclined_crack_bending, _pts_44m, _sp(0.1, 0.04), "F", _f_plate_modes, "crack angle phi (deg)",
          checks=_checks_44m, figure_style="Fig. 15",
-         notes="K1, K2, K3 of Refs. [17], [35] (Fig. 15): " + NO_REFERENCE + "; the plate factors are scaled to the "
-               "EDI's J (plate_scale, docs/fracture.md)."),
+         notes="K1, K2, K3 of Refs. [17], [35] (Fig. 15): " + NO_REFERENCE + ". The plate factors come from the "
+               "interaction integrals with their equilibrium terms (domain independent), scaled to the EDI's J; the "
+               "series plate_scale is that scale (the worst valid domain): sqrt(J_plate / Eq. 41 of the raw factors), "
+               "1.02 at this spacing, falling at first order with it (docs/fracture.md)."),
     Case("thin-navier", "thin", "Simply supported square under pressure, thin plates: w D / (p W^4) at the centre",
          _square, _pts_tn, lambda quick, p: 1.0 / p.params["points_a_side"], "w", _w_navier, "W/h",
          reference=_ref_tn, checks=_checks_tn, band=0.01,

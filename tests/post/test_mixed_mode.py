@@ -106,10 +106,12 @@ def test_inclined_crack_in_tension_against_the_closed_form(b):
         assert tip["K_II_mean"] == pytest.approx(KII, rel=0.03)
         assert abs(tip["kink_angle_deg"] - kink_angle_deg(KI, KII)) < 2.0
         # the energy identity, domain by domain (J from the EDI, K from the interaction integrals): within 1 %
-        # up to 45 degrees; at 60 and 75 degrees (mode II dominant) measured 1.5 % and 2.2 % low, the EDI's J
-        # being the less accurate of the two there (at a = 10 spacings, 75 deg: K_eff from J 7 % above the
-        # closed form, from the interaction integrals 4 %), so those two are held to 2.5 % -- the issue's
-        # 1 % is not met there (docs/fracture.md)
+        # up to 45 degrees; at 60 and 75 degrees (mode II dominant) measured 1.5 % and 2.2 % low at this
+        # a = 20 spacings, the EDI's J being the less accurate of the two there (at a = 10 spacings, 75 deg:
+        # K_eff from J 7 % above the closed form, from the interaction integrals 4 %), so those two are held
+        # to 2.5 % here; the gap closes with the spacing (75 deg, a = 10 / 20 / 40 spacings: 5.0 / 2.2 /
+        # 0.05-0.5 %), and the validation suite's full run (a = 40 spacings) checks the issue's 1 % at every
+        # angle (docs/fracture.md)
         band = 0.01 if b <= 45.0 else 0.025
         for j, ki, kii in zip(tip["J_membrane"], tip["K_I"], tip["K_II"]):
             assert h * (ki**2 + kii**2) / E == pytest.approx(j, rel=band)
@@ -130,20 +132,24 @@ def test_rotating_the_scene_leaves_every_factor_unchanged():
         assert tb["kink_angle_deg"] == pytest.approx(ta["kink_angle_deg"], abs=1e-6)
 
 
-def test_pure_modes_stay_pure_and_plate_interaction_matches_J_for_thick_plates():
-    # the seed's central crack under pressure (pure mode 1, W/2h = 2): K2, K3 vanish; and with domains
-    # small against h (r_out = 10 dx = 0.125 against h = 0.5) the Reissner near-tip auxiliary field is the
-    # actual field's leading term, so the plate interaction integral gives the EDI's J without scaling
-    # (measured plate_scale 0.993-0.999 at dx = 0.025 and 0.0125)
-    res = run(load_scene_text(central_crack(spacing=0.0125, domains=[(4, 6), (4, 8), (4, 10)])))
-    for tip in res.fracture:
-        assert all(abs(k2) < 0.01 * tip["K1_mean"] and abs(k3) < 0.01 * tip["K1_mean"]
-                   for k2, k3 in zip(tip["K2"], tip["K3"]))
-        assert all(abs(c - 1.0) < 0.01 for c in tip["plate_scale"])
-        assert tip["kink_angle_deg"] == pytest.approx(0.0, abs=0.1)
-        # Eq. (41) holds (the scaling makes it exact; the scale itself is checked above)
-        for j, k1, k2, k3 in zip(tip["J_plate"], tip["K1"], tip["K2"], tip["K3"]):
-            assert plate_energy(k1, k2, k3, E=1e6, nu=0.3, h=0.5, k_s=5 / 6) == pytest.approx(j, rel=1e-9)
+def test_pure_modes_stay_pure_and_plate_interaction_converges_to_J():
+    # the seed's central crack under pressure (pure mode 1, W/2h = 2, h/dx = 20 and 40): K2, K3 vanish; the
+    # plate interaction integral (with its equilibrium term) tends to the EDI's J as the spacing falls, at
+    # first order: measured plate_scale - 1 = 2.7 % / 1.3 % / 0.6 % at dx = 0.025 / 0.0125 / 0.00625
+    # (a = 12 / 24 / 48 spacings; docs/fracture.md), so the log-log slope over the first two is 1.05
+    dev = []
+    for dx in (0.025, 0.0125):
+        res = run(load_scene_text(central_crack(spacing=dx, domains=[(4, 6), (4, 8), (4, 10)])))
+        for tip in res.fracture:
+            assert all(abs(k2) < 0.01 * tip["K1_mean"] and abs(k3) < 0.01 * tip["K1_mean"]
+                       for k2, k3 in zip(tip["K2"], tip["K3"]))
+            assert tip["kink_angle_deg"] == pytest.approx(0.0, abs=0.1)
+            # Eq. (41) holds with the EDI's J (the scaling makes it exact; the scale is checked below)
+            for j, k1, k2, k3 in zip(tip["J_plate"], tip["K1"], tip["K2"], tip["K3"]):
+                assert plate_energy(k1, k2, k3, E=1e6, nu=0.3, h=0.5, k_s=5 / 6) == pytest.approx(j, rel=1e-9)
+        dev.append(max(abs(c - 1.0) for c in res.fracture[0]["plate_scale"]))
+    assert dev[1] < 0.02
+    assert math.log(dev[0] / dev[1]) / math.log(2.0) > 0.7      # first order (measured 1.05)
     # a straight crack in tension: K_II vanishes
     t = run(load_scene_text(_inclined_tension(0.0, width=1.0, half_crack=0.2, dx=0.025)))
     for tip in t.fracture:
@@ -176,3 +182,135 @@ def test_plate_modes_of_an_inclined_crack_under_bending_keep_their_symmetries():
     for ta, tb in zip(a.fracture, b.fracture):
         for key in ("K1", "K2", "K3", "J"):
             np.testing.assert_allclose(tb[key], ta[key], rtol=1e-6, atol=1e-12)
+
+
+def _manufactured(x):
+    """A smooth plate field (not a solution: Mindlin's equations hold with a distributed moment and load) and
+    its resultants: phi, phi_a,b, w_,b, M, Q at points x (n, 2)."""
+    X, Y = x[:, 0], x[:, 1]
+    phi = np.column_stack([0.3 * np.sin(X + 2 * Y) + X**2, 0.2 * np.cos(X - Y) + X * Y])
+    dphi = np.empty((len(X), 2, 2))
+    dphi[:, 0, 0], dphi[:, 0, 1] = 0.3 * np.cos(X + 2 * Y) + 2 * X, 0.6 * np.cos(X + 2 * Y)
+    dphi[:, 1, 0], dphi[:, 1, 1] = -0.2 * np.sin(X - Y) + Y, 0.2 * np.sin(X - Y) + X
+    dw = np.column_stack([0.3 * np.exp(0.3 * X) * np.sin(Y), np.exp(0.3 * X) * np.cos(Y)])
+    return phi, dphi, dw
+
+
+def test_plate_integrands_diverge_as_the_equilibrium_terms_say():
+    # The identity behind interaction()'s equilibrium terms, checked by central differences on a manufactured
+    # smooth actual field (compatible, Hooke's law, any loads) in the tip frame: the bending bracket
+    # P_b = M^aux_ab phi_a,1 + M_ab phi^aux_a,1 - M_ab kappa^aux_ab delta_1b has div P = M_ab,b phi^aux_a,1
+    # (= Q_a phi^aux_a,1 when M_ab,b = Q_a), and the shear bracket P_b = Q^aux_b w_,1 + Q_b w^aux_,1 -
+    # Q_a gamma^aux_a delta_1b has div P = Q_b,b w^aux_,1 - Q^aux_a phi_a,1 (= -p w^aux_,1 - Q^aux_a phi_a,1).
+    # Expected values: the derivation in docs/fracture.md; the finite differences are independent of it.
+    h, ks = 0.4, 5.0 / 6.0
+    D = E * h**3 / (12 * (1 - NU**2))
+    mu_s = ks * E / (2 * (1 + NU)) * h
+
+    def resultants(x):
+        phi, dphi, dw = _manufactured(x)
+        kap = 0.5 * (dphi + np.swapaxes(dphi, 1, 2))
+        tr = kap[:, 0, 0] + kap[:, 1, 1]
+        M = D * ((1 - NU) * kap + NU * tr[:, None, None] * np.eye(2))
+        return phi, dphi, dw, M, mu_s * (dw + phi)
+
+    def P_bending(x, mode):
+        _, dphi, _, M, _ = resultants(x)
+        Ma, dphi_aux, kap = aux.bending(x, mode, E, NU, h)
+        P = np.einsum("nab,na->nb", Ma, dphi[:, :, 0]) + np.einsum("nab,na->nb", M, dphi_aux)
+        P[:, 0] -= np.einsum("nab,nab->n", M, kap)
+        return P
+
+    def P_shear(x):
+        _, _, dw, _, Q = resultants(x)
+        Qa, dw_aux, gam = aux.transverse_shear(x, E, NU, h, ks)
+        P = Qa * dw[:, :1] + Q * dw_aux[:, None]
+        P[:, 0] -= np.einsum("na,na->n", Q, gam)
+        return P
+
+    def div(f, x, d=1e-5):
+        ex, ey = np.array([d, 0.0]), np.array([0.0, d])
+        return (f(x + ex)[:, 0] - f(x - ex)[:, 0] + f(x + ey)[:, 1] - f(x - ey)[:, 1]) / (2 * d)
+
+    rng = np.random.default_rng(11)
+    r, th = rng.uniform(0.3, 1.5, 40), rng.uniform(-2.8, 2.8, 40)
+    x = np.column_stack([r * np.cos(th), r * np.sin(th)])
+    _, dphi, _, M, _ = resultants(x)
+    d = 1e-5
+    dM = np.zeros((len(r), 2))                      # M_ab,b by central differences of the resultants
+    for b, e in enumerate((np.array([d, 0.0]), np.array([0.0, d]))):
+        dM += (resultants(x + e)[3][:, :, b] - resultants(x - e)[3][:, :, b]) / (2 * d)
+    for mode in (1, 2):
+        _, dphi_aux, _ = aux.bending(x, mode, E, NU, h)
+        want = np.einsum("na,na->n", dM, dphi_aux)
+        np.testing.assert_allclose(div(lambda z: P_bending(z, mode), x), want, rtol=1e-5, atol=1e-6 * np.abs(want).max())
+    Qa, dw_aux, _ = aux.transverse_shear(x, E, NU, h, ks)
+    divQ = sum((resultants(x + e)[4][:, b] - resultants(x - e)[4][:, b]) / (2 * d)
+               for b, e in enumerate((np.array([d, 0.0]), np.array([0.0, d]))))
+    want = divQ * dw_aux - np.einsum("na,na->n", Qa, dphi[:, :, 0])
+    np.testing.assert_allclose(div(P_shear, x), want, rtol=1e-5, atol=1e-6 * np.abs(want).max())
+
+
+def _inclined_bending_result(domains):
+    from pd_implicit.gallery import inclined_crack_bending
+
+    return run(load_scene_text(inclined_crack_bending(spacing=0.1, angle_deg=30.0, rtol=1e-10, domains=domains)))
+
+
+def test_plate_factors_do_not_drift_with_the_domain():
+    # The seed's 4.4 plate (h/a = 2, coarse dx = 0.1) with the crack at 30 degrees, domains 2-4, 3-6, 4-8
+    # spacings (all inside the crack's own length). With the equilibrium terms the integral is the tip's
+    # limit whatever the domain (the continuum property; docs/fracture.md): measured spreads over the three
+    # domains K1 1.7 %, K2 2.8 %, Eq. (41) of the raw factors against the EDI's J 1.2 %. Without them the
+    # shear integral grows with the domain (raw K3 0.22 / 0.37 / 0.55, Eq. (41) / J 1.11 / 1.25 / 1.43).
+    from pd_implicit.core.constants import effective_shear_correction
+    from pd_implicit.post import fracture as F
+
+    doms = [(2, 4), (3, 6), (4, 8)]
+    res = _inclined_bending_result(doms)
+    tip = res.fracture[0]
+    raw = {k: np.array(tip[k]) / np.array(tip["plate_scale"]) for k in ("K1", "K2", "K3")}
+    ratio = 1.0 / np.array(tip["plate_scale"]) ** 2            # Eq. (41) of the raw factors / J_plate
+
+    def spread(v):
+        return (v.max() - v.min()) / abs(v.mean())
+
+    assert spread(raw["K1"]) < 0.04 and spread(raw["K2"]) < 0.04 and spread(ratio) < 0.03
+    assert raw["K1"].min() > 0 and raw["K2"].min() > 0
+    # the negative control: the same integrals without the terms
+    grid, kin, mat, dx = res.grid, res.kinematics, res.scene.material, res.grid.dx
+    ks = effective_shear_correction(res.scene)
+    x_tip, e1 = np.array(tip["tip"]), np.array(tip["direction"])
+    finite = np.all(np.isfinite(kin.grad.reshape(grid.n_real, -1)), axis=1)
+    Kinv = F.shape_inverse(grid)[0]
+    plain = []
+    for (a, b), jp in zip(doms, tip["J_plate"]):
+        w = F.domain_weights(grid.points, x_tip, a * dx, b * dx, grid=grid, Kinv=Kinv, mask=finite,
+                             q_gradient="nonlocal")
+        k = F.interaction(kin, grid.points, dx * dx, x_tip, e1, w, E=mat.E, nu=mat.nu, h=grid.h, k_s=ks,
+                          equilibrium_term=False)
+        plain.append(plate_energy(k["K1"], k["K2"], k["K3"], E=mat.E, nu=mat.nu, h=grid.h, k_s=ks) / jp)
+    assert spread(np.array(plain)) > 0.15
+
+
+def test_a_tip_on_a_grid_point_gives_finite_factors():
+    # a crack along a row of points (y = dx/2 in the seed's central-crack plate) puts both tips on points:
+    # the auxiliary fields are singular there, the point is left out, and the factors are finite. The mirror
+    # x -> -x of the scene gives both tips the same K1 and opposite K2, K3 (each tip's frame is mirrored);
+    # K1 within 3 % of the same crack between two rows (y = 0; measured +1.0 %, the crack half a spacing off)
+    from pd_implicit.gallery import scene_text
+
+    def crack_at(y):
+        return run(load_scene_text(scene_text(
+            width=2.0, length=2.0, thickness=0.5, E=1e6, nu=0.3, spacing=0.025, horizon=3.015,
+            cracks=[((-0.3125, y), (0.3125, y))], supports=[("bottom", "simply_supported"), ("top", "simply_supported")],
+            loads=[("pressure", None, 1.0)], method="auto", rtol=1e-8, domains=[(4, 6), (4, 8)])))
+
+    on, between = crack_at(0.0125), crack_at(0.0)
+    assert np.hypot(*(on.grid.points - np.array(on.fracture[0]["tip"])).T).min() < 1e-9
+    a, b = on.fracture
+    for key in ("J", "K1", "K2", "K3", "K_I", "K_II"):
+        assert np.all(np.isfinite(a[key])) and np.all(np.isfinite(b[key]))
+    np.testing.assert_allclose(a["K1"], b["K1"], rtol=1e-8)
+    np.testing.assert_allclose(a["K2"], -np.array(b["K2"]), rtol=1e-8, atol=1e-12)
+    assert a["K1_mean"] == pytest.approx(between.fracture[0]["K1_mean"], rel=0.03)
