@@ -160,8 +160,9 @@ K_PER_BOND_ENTRY = 4.0
 
 
 def _matrix_free(method: str, options) -> bool:
-    """Does ``method`` apply K without assembling it (pd-sa: ``amg`` unless PyAMG's engine is asked for)?"""
-    return method in ("amg", "auto") and options.amg_engine != "pyamg-sa"
+    """Does ``method`` apply K without assembling it (ADR, and pd-sa: ``amg`` unless PyAMG's engine is asked
+    for)?"""
+    return method == "adr" or (method in ("amg", "auto") and options.amg_engine != "pyamg-sa")
 
 
 def _check_memory(what: str, bond_entries: float, matrix_free: bool) -> None:
@@ -193,8 +194,8 @@ def _check_scene_fits(scene: Scene, method: str, options, symmetry) -> None:
 def _build_operators(system: BlockSystem, method: str, options) -> None:
     """Build what ``method`` will apply (so that ``timings_s.assemble`` holds it): for the pd-sa multigrid the
     matrix-free operator and the bond-only matrix (K itself is never assembled), for PyAMG's engine K and the
-    bond-only matrix, for ADR K (its mass) and the operator, for a direct solve K; the memory is checked
-    first."""
+    bond-only matrix, for ADR the matrix-free operator (its Gerschgorin mass is computed from it when the solve
+    starts, K is never assembled), for a direct solve K; the memory is checked first."""
     from .linalg.solve import choose_method
 
     if method == "auto":
@@ -210,7 +211,7 @@ def _build_operators(system: BlockSystem, method: str, options) -> None:
         else:
             system.K
     elif method == "adr":
-        system.K, system.operator()
+        system.operator()
     else:
         system.K
 

@@ -21,7 +21,10 @@ every cache that holds it.
 
 * :func:`bond_factor` (and the ellipse rule, the moments polynomial), :func:`corrected_sums` and the
   Newton solve of the ``point`` scheme's factors;
-* the Hessian (global stiffness) in CSR, ``_assemble_csr`` (wrapper: :func:`pd_implicit.core.stiffness.assemble`);
+* the Hessian (global stiffness) in CSR, ``_assemble_csr`` (wrapper: :func:`pd_implicit.core.stiffness.assemble`),
+  and, row by row from the same terms without storing K (``_row_entries``), ``|K| x`` and the row sums
+  ``sum_j |K_ij|`` (``_abs_rows``: ADR's Gerschgorin mass, the rounding floor) and a few rows of K
+  (``_pick_rows``: the pinned rows of a free plate); wrappers: :class:`pd_implicit.core.force.MatrixFreeOperator`;
 * the gradient (internal force ``K u`` without K), ``_bond_coefficients`` and ``_internal_force``
   (wrapper: :class:`pd_implicit.core.force.MatrixFreeOperator`).
 
@@ -400,6 +403,195 @@ def _assemble_csr(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fa
             for t in range(ns):
                 slot[pts[t]] = -1
     return indptr, indices, data
+
+
+@nb.njit(cache=True)
+def _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
+                 o_vol, fac, mu, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj, bkp):
+    """Block row r of K (the full stencil) in the work arrays, as :func:`_assemble_csr` builds it before
+    emitting it: the column points ``pts[:ns]`` with their levels, ``vals[:ns]`` the (nc, nc) blocks, every
+    contribution of a column summed.  Returns ns; the caller resets ``slot[pts[:ns]] = -1``."""
+    ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, True)
+    vals[:ns] = 0.0
+    for ii in range(img_ptr[r], img_ptr[r + 1]):
+        p = img[ii]
+        _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
+                    o_s, o_vol, fac, mu, slot, vals, e, gk, gj)
+        _dilatation_terms(op, nc, p, d, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
+                          o_c, o_s, o_vol, fac, mu, bself, slot, vals, e, ek, bkp)
+    return ns
+
+
+@nb.njit(cache=True)
+def _pairwise_block(buf, lo, n):
+    """``sum(buf[lo:lo + n])`` for n <= 128 in NumPy's order (``DOUBLE_pairwise_sum``'s leaves: sequential below
+    8 terms, else 8 accumulators, combined as ((0+1)+(2+3))+((4+5)+(6+7)), then the rest in order)."""
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += buf[lo + i]
+        return res
+    r0, r1, r2, r3 = buf[lo], buf[lo + 1], buf[lo + 2], buf[lo + 3]
+    r4, r5, r6, r7 = buf[lo + 4], buf[lo + 5], buf[lo + 6], buf[lo + 7]
+    i = 8
+    while i < n - (n % 8):
+        r0 += buf[lo + i]
+        r1 += buf[lo + i + 1]
+        r2 += buf[lo + i + 2]
+        r3 += buf[lo + i + 3]
+        r4 += buf[lo + i + 4]
+        r5 += buf[lo + i + 5]
+        r6 += buf[lo + i + 6]
+        r7 += buf[lo + i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += buf[lo + i]
+        i += 1
+    return res
+
+
+@nb.njit(cache=True)
+def _pairwise(buf, lo, n, s_lo, s_n, s_acc, s_state):
+    """``sum(buf[lo:lo + n])`` in NumPy's pairwise order (above 128 terms: the halves split at a multiple of 8,
+    ``left + right``), so that a row sum is bit for bit ``np.add.reduceat``'s.  The recursion is unrolled on
+    the stacks ``s_*`` (64 deep; a cached Numba function that recurses crashed when loaded from the cache)."""
+    if n <= 128:
+        return _pairwise_block(buf, lo, n)
+    top = 0
+    s_lo[0] = lo
+    s_n[0] = n
+    s_state[0] = 0           # 0: not split yet, 1: left half pending, 2: left half summed (in s_acc)
+    while True:
+        m = s_n[top]
+        if m > 128 and s_state[top] == 0:
+            h = m // 2
+            h -= h % 8
+            s_state[top] = 1
+            s_lo[top + 1] = s_lo[top]
+            s_n[top + 1] = h
+            s_state[top + 1] = 0
+            top += 1
+            continue
+        v = _pairwise_block(buf, s_lo[top], m)
+        top -= 1
+        while top >= 0 and s_state[top] == 2:
+            v = s_acc[top] + v
+            top -= 1
+        if top < 0:
+            return v
+        s_acc[top] = v
+        s_state[top] = 2
+        h = s_n[top] // 2
+        h -= h % 8
+        s_lo[top + 1] = s_lo[top] + h
+        s_n[top + 1] = s_n[top] - h
+        s_state[top + 1] = 0
+        top += 1
+
+
+@nb.njit(cache=True, parallel=True)
+def _abs_rows(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
+              o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, nchunks, maxs, x, drop, pairwise, out):
+    """``out_i = sum_j |K_ij| x_j`` without storing K: block row by block row (:func:`_row_entries`, one row's
+    values held at a time per chunk), over the row's structural entries in sorted column order, i.e. the
+    stored entries of the CSR row :func:`_assemble_csr` emits, leaving out the columns with ``drop[j]``.
+
+    ``pairwise=False``: summed in order from 0, bit for bit SciPy's ``abs(K) @ x``.  ``pairwise=True``: the
+    first term plus the rest in NumPy's pairwise order (:func:`_pairwise`), bit for bit
+    ``abs(K).sum(axis=1)`` (= ``np.add.reduceat``) with ``x`` = 1 (0 in pinned columns, whose entries
+    :func:`pd_implicit.linalg.constraints.pinned_matrix` zeroes but keeps) and the dropped columns deleted
+    (``K[keep][:, keep]``): ADR's Gerschgorin mass exactly as it was from the assembled K.  ``x``, ``drop``,
+    ``out`` are flat (n_real * nc)."""
+    nc = 3 if op else 2
+    n_all = rep.shape[0]
+    bself = _bself(op, nc, d, mu, n_all, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac)
+    alpha = 2.0 * area * a
+    chunk = (n_real + nchunks - 1) // nchunks
+    for ch in nb.prange(nchunks):
+        slot = -np.ones(n_real, dtype=np.int64)
+        pts = np.empty(maxs, dtype=np.int64)
+        levs = np.empty(maxs, dtype=np.int64)
+        vals = np.zeros((maxs, nc, nc))
+        buf = np.empty(maxs * nc)
+        s_lo = np.empty(64, dtype=np.int64)
+        s_n = np.empty(64, dtype=np.int64)
+        s_acc = np.empty(64)
+        s_state = np.empty(64, dtype=np.int64)
+        e = np.zeros(nc)
+        ek = np.zeros(nc)
+        gk = np.zeros(3)
+        gj = np.zeros(3)
+        bkp = np.zeros(nc)
+        for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
+            ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
+                              o_c, o_s, o_vol, fac, mu, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk,
+                              gj, bkp)
+            order = np.argsort(pts[:ns])
+            for ci in range(nc):
+                m = 0
+                for q in range(ns):
+                    t = order[q]
+                    pt = pts[t]
+                    for cj in range(nc):
+                        col = pt * nc + cj
+                        if _structural(op, levs[t], ci, cj) and not drop[col]:
+                            buf[m] = abs(vals[t, ci, cj]) * x[col]
+                            m += 1
+                if pairwise:
+                    acc = 0.0 if m == 0 else buf[0] + _pairwise(buf, 1, m - 1, s_lo, s_n, s_acc, s_state)
+                else:
+                    acc = 0.0
+                    for k in range(m):
+                        acc += buf[k]
+                out[r * nc + ci] = acc
+            for t in range(ns):
+                slot[pts[t]] = -1
+    return out
+
+
+@nb.njit(cache=True)
+def _pick_rows(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
+               o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, dofs):
+    """Rows ``dofs`` of K exactly as :func:`_assemble_csr` emits them (sorted columns, structural entries):
+    ``(counts, indices, data)``, row t's entries in ``indices[t, :counts[t]]``; for a few rows (the pinned DOFs
+    of an unsupported plate), without assembling K."""
+    nc = 3 if op else 2
+    n_all = rep.shape[0]
+    bself = _bself(op, nc, d, mu, n_all, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac)
+    alpha = 2.0 * area * a
+    slot = -np.ones(n_real, dtype=np.int64)
+    pts = np.empty(maxs, dtype=np.int64)
+    levs = np.empty(maxs, dtype=np.int64)
+    vals = np.zeros((maxs, nc, nc))
+    e = np.zeros(nc)
+    ek = np.zeros(nc)
+    gk = np.zeros(3)
+    gj = np.zeros(3)
+    bkp = np.zeros(nc)
+    nr = dofs.shape[0]
+    counts = np.zeros(nr, dtype=np.int64)
+    indices = np.zeros((nr, maxs * nc), dtype=np.int64)
+    data = np.zeros((nr, maxs * nc))
+    for t_row in range(nr):
+        r = dofs[t_row] // nc
+        ci = dofs[t_row] % nc
+        ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
+                          o_c, o_s, o_vol, fac, mu, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj, bkp)
+        order = np.argsort(pts[:ns])
+        m = 0
+        for q in range(ns):
+            t = order[q]
+            pt = pts[t]
+            for cj in range(nc):
+                if _structural(op, levs[t], ci, cj):
+                    indices[t_row, m] = pt * nc + cj
+                    data[t_row, m] = vals[t, ci, cj]
+                    m += 1
+        counts[t_row] = m
+        for t in range(ns):
+            slot[pts[t]] = -1
+    return counts, indices, data
 
 
 # ------------------------------------------------------------------ gradient (internal force)

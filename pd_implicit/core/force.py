@@ -23,16 +23,20 @@ j's factor on the bond is ``bond_factor(fac, j, p, ...)`` evaluated with p's (c,
 
 Per-bond coefficients are precomputed once (4 floats per bond) so that the per-step kernel does no
 square roots; the per-step cost is about 3 passes over the bond list.
+
+Beside ``K u``, the operator gives what needs K's entries without storing K: ``|K| x`` and the Gerschgorin
+row sums ``sum_j |K_ij|`` (ADR's mass, the rounding floor) and a few rows of K (a free plate's pinned rows),
+each row built from the assembler's own terms one at a time (:func:`pd_implicit.core.energy._abs_rows`,
+``_pick_rows``), bit for bit what the assembled K gives.
 """
 from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
 
-from ..linalg.operators import abs_rowsum
-from .energy import _bond_coefficients, _internal_force
+from .energy import _abs_rows, _bond_coefficients, _internal_force, _pick_rows
 from .grid import Grid, block_size
-from .stiffness import block_signs
+from .stiffness import _max_slots, block_signs
 
 
 class MatrixFreeOperator:
@@ -85,14 +89,49 @@ class MatrixFreeOperator:
 
     __matmul__ = matvec
 
-    def diag_abs_rowsum(self, K: sp.spmatrix | None = None) -> np.ndarray:
-        """Gerschgorin row sums ``sum_j |K_ij|``.  From ``K`` when given (the pipeline already has it);
-        otherwise K is assembled once for this (a one-off setup cost, never per step)."""
-        if K is None:
-            from .stiffness import assemble
+    def _row_args(self):
+        g = self.grid
+        a, b, d, cs = self._consts.block(self.block)
+        is_real = np.zeros(g.n_all, dtype=np.bool_)
+        is_real[: g.n_real] = True
+        return (self.op, a, b, d, cs, g.area, g.n_real, g.rep, self._sgn, is_real, g.fam_ptr, g.fam_j, g.fam_off,
+                g.off_xi, g.off_c, g.off_s, g.off_vol, self._fac, self._mu, g.img_ptr, g.img)
 
-            K = assemble(self.grid, self._consts, self._fac, self._mu, self.block)
-        return abs_rowsum(K)
+    def _abs(self, x, drop, pairwise: bool, out=None) -> np.ndarray:
+        import numba as nb
+
+        n = self.shape[0]
+        x = np.ascontiguousarray(x, dtype=np.float64).ravel()
+        if x.size != n:
+            raise ValueError(f"x must have {n} entries, got {x.size}")
+        drop = np.zeros(n, dtype=np.bool_) if drop is None else np.ascontiguousarray(drop, dtype=np.bool_)
+        res = np.empty(n) if out is None else out.reshape(-1)
+        nchunks = max(1, min(self.n_real, 8 * nb.get_num_threads()))
+        _abs_rows(*self._row_args(), int(nchunks), _max_slots(self.grid), x, drop, bool(pairwise), res)
+        return res if out is None else out
+
+    def abs_matvec(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """``|K| x`` (``|K|``: the entrywise absolute value of the assembled K) without K, bit for bit SciPy's
+        ``abs(K) @ x``: each row's entries are summed per column as the assembler sums them, one row at a time
+        (:func:`pd_implicit.core.energy._abs_rows`).  About one assembly's arithmetic and none of its memory:
+        for setup and the rounding floor, never per step."""
+        return self._abs(x, None, False, out)
+
+    def diag_abs_rowsum(self, weights: np.ndarray | None = None, drop: np.ndarray | None = None) -> np.ndarray:
+        """Gerschgorin row sums ``sum_j |K_ij|`` of the assembled K without assembling it, bit for bit
+        ``abs(K).sum(axis=1)`` (NumPy's pairwise order); ADR's mass is a quarter of it.  ``weights`` (default 1)
+        scale the columns (0 for the pinned columns of :func:`pd_implicit.linalg.constraints.pinned_matrix`),
+        the columns with ``drop`` are left out (the reduced ``K[keep][:, keep]``)."""
+        w = np.ones(self.shape[0]) if weights is None else weights
+        return self._abs(w, drop, True)
+
+    def rows(self, dofs: np.ndarray) -> sp.csr_matrix:
+        """``K[dofs]`` (entries and pattern exactly the assembler's) without assembling K; for a few rows."""
+        dofs = np.ascontiguousarray(dofs, dtype=np.int64).ravel()
+        counts, idx, dat = _pick_rows(*self._row_args(), _max_slots(self.grid), dofs)
+        indptr = np.concatenate([[0], np.cumsum(counts)])
+        take = np.arange(idx.shape[1])[None, :] < counts[:, None]
+        return sp.csr_matrix((dat[take], idx[take], indptr), shape=(dofs.size, self.shape[1]))
 
 
 def internal_force(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, u: np.ndarray) -> np.ndarray:

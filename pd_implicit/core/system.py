@@ -11,9 +11,9 @@ operator, matrix-free operator is written once and reads the material from the s
 :func:`block_system`
     f of one block, with what the solvers may need beside it: a :class:`BlockSystem`, which is a
     :class:`pd_implicit.linalg.options.LinearSystem`.  K itself (the two-horizon stencil), the bond-only
-    operator (AMG's hierarchy) and the matrix-free operator (AMG's CG and smoothing, ADR) are built on
-    first use and kept: a pd-sa solve never assembles K (issue 17: at 1000 x 1000 points it would be
-    ~700 M nonzeros).
+    operator (AMG's hierarchy) and the matrix-free operator (AMG's CG and smoothing, ADR's steps and mass) are
+    built on first use and kept: a pd-sa or ADR solve never assembles K (issue 17: at 1000 x 1000 points it
+    would be ~700 M nonzeros).
 """
 from __future__ import annotations
 
@@ -109,8 +109,9 @@ class BlockSystem:
     @property
     def K(self) -> sp.csr_matrix:
         """The assembled stiffness (the full two-horizon stencil, point supports pinned), assembled on first use:
-        the direct solvers, PyAMG's engine, ADR's mass and the cross-checks read it; the pd-sa multigrid does
-        not (it applies K matrix-free and builds its hierarchy on :meth:`bond_only`)."""
+        the direct solvers, PyAMG's engine and the cross-checks read it; the pd-sa multigrid and ADR do not
+        (they apply K matrix-free, pd-sa builds its hierarchy on :meth:`bond_only`, ADR's mass and the rounding
+        floor come from :meth:`operator`'s ``diag_abs_rowsum`` / ``abs_matvec``)."""
         if self._K is None:
             m = self.model
             K = assemble(m.grid, m.consts, m.factors, m.mu, self.block)
@@ -119,7 +120,7 @@ class BlockSystem:
 
     @property
     def assembled(self) -> bool:
-        """Whether K has been assembled (it is not after a matrix-free pd-sa solve)."""
+        """Whether K has been assembled (it is not after a matrix-free pd-sa or ADR solve)."""
         return self._K is not None
 
     @property

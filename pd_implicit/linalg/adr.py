@@ -4,7 +4,10 @@ The static problem ``K u = f`` is reached as the steady state of the damped fict
 ``Lam u'' + c Lam u' + K u = f`` integrated by explicit central differences (velocity Verlet, dt = 1):
 
 * fictitious mass, diagonal, from Gerschgorin's bound: ``lam_ii = (1/4) dt^2 sum_j |K_ij|``, which
-  keeps every eigenvalue of ``Lam^-1 K`` at or below 4 = (2/dt)^2, i.e. the scheme stable;
+  keeps every eigenvalue of ``Lam^-1 K`` at or below 4 = (2/dt)^2, i.e. the scheme stable.  The row sums
+  come from the operator when it has ``diag_abs_rowsum()`` (the pipeline's
+  :class:`pd_implicit.core.force.MatrixFreeOperator`, pinned or reduced: each row of K built and summed
+  one at a time, never stored; bit for bit ``abs(K).sum(axis=1)`` of the assembled K), else from K;
 * residual force ``F^n = f - K u^n``, with ``K u`` from the matrix-free kernel
   (:class:`pd_implicit.core.force.MatrixFreeOperator`) when the pipeline gives one, or a matrix product;
 * ``v^(1/2) = F^0 / (2 Lam)``, then ``v^(n+1/2) = ((2 - c^n) v^(n-1/2) + 2 F^n / Lam) / (2 + c^n)``,
@@ -17,7 +20,7 @@ The static problem ``K u = f`` is reached as the steady state of the damped fict
 It stops when the relative residual ``||f - K u|| / ||f||`` reaches ``rtol`` (checked every step:
 the residual is the force the step needs anyway), never after a fixed number of steps.  When the system
 is a reduced one (pinned DOFs removed, :mod:`pd_implicit.linalg.constraints`), ``constraint_rows = (Kc,
-fc)`` are the removed rows: their residual ``fc - Kc u`` counts in the stop test and in the reported
+fc)`` are the removed rows (a sparse matrix, from the operator without K in the pipeline): their residual ``fc - Kc u`` counts in the stop test and in the reported
 residual, so that what ADR stops on is the whole system's residual.  The
 iteration cap only guards against runs that would not finish: reaching it returns
 ``converged=False`` with a note that says how to raise it (``[solver] max_iterations``).
@@ -128,7 +131,7 @@ def solve_adr(K, f, rtol: float, maxiter: int | None = None, *, operator=None, m
 
     ``K``: the assembled matrix (used for the Gerschgorin mass, and for the products when no
     ``operator`` is given), or None when ``operator`` (anything with ``matvec`` and, without ``mass``,
-    ``diag_abs_rowsum()``) is given.  ``mass``: the diagonal ``lam`` directly.  ``maxiter``: the cap
+    ``diag_abs_rowsum()``) is given: the pipeline's ADR passes None, K is never assembled.  ``mass``: the diagonal ``lam`` directly.  ``maxiter``: the cap
     (default :func:`default_maxiter`).  ``progress``: None = a bar when stderr is a terminal.
     ``snapshots``: relative residuals at which to keep a copy of u; they are returned in
     ``result.adr_info["snapshots"]`` as (threshold, iteration, seconds, u) tuples.

@@ -14,6 +14,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import multigrid
+from .constraints import has_abs_matvec
 from .operators import as_apply
 from .options import AMG_ENGINES
 from .result import SolveResult, accept_at_floor, matrix_of, relative_residual
@@ -178,7 +179,8 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
                       relative_residual=rr, seconds=time.perf_counter() - t0,
                       residual_history=[float(r / nf) for r in res], tolerance=rtol, backend=engine,
                       precond_bytes=nbytes)
-    # the rounding floor needs |K|: assembled only when the solve missed rtol
-    return accept_at_floor(out, get_K, f, rtol) if finite else out
+    # the rounding floor needs |K| |u|: matrix-free when the operator gives it (pd-sa), else K assembled, only
+    # when the solve missed rtol
+    return accept_at_floor(out, Kop if has_abs_matvec(Kop) else get_K, f, rtol) if finite else out
 
 

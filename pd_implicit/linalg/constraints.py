@@ -11,8 +11,12 @@ residual does not change).  Two forms of the pinned system:
   :class:`PinnedOperator`): nodal blocks stay whole (the pd-sa multigrid needs them), a direct solve is
   unchanged;
 * reduced, the pinned DOFs removed (:class:`ReducedOperator`): ADR integrates it; the residual of the
-  removed rows is kept track of (``solve_adr(..., constraint_rows=...)``), so the residual ADR stops on is
-  the whole system's.
+  removed rows is kept track of (``solve_adr(..., constraint_rows=...)``, the rows from
+  :func:`operator_rows`), so the residual ADR stops on is the whole system's.
+
+Both wrappers also give ``|K| x`` and the Gerschgorin row sums of the pinned or reduced matrix
+(``abs_matvec``, ``diag_abs_rowsum``) when the operator they wrap does (:meth:`pd_implicit.core.force.
+MatrixFreeOperator.abs_matvec`): ADR's mass and the rounding floor without an assembled K.
 """
 from __future__ import annotations
 
@@ -37,6 +41,19 @@ class ReducedOperator:
 
     __matmul__ = matvec
 
+    def abs_matvec(self, x):
+        """``|K_r| x`` of the reduced matrix ``K_r = K[keep][:, keep]`` (``op`` needs ``abs_matvec``)."""
+        full = np.zeros(self.op.shape[0])
+        full[self.keep] = x
+        return self.op.abs_matvec(full)[self.keep]
+
+    def diag_abs_rowsum(self):
+        """``sum_j |K_r,ij|`` over the kept columns (bit for bit ``abs(K[keep][:, keep]).sum(axis=1)``): ADR's
+        Gerschgorin mass of the reduced system."""
+        drop = np.ones(self.op.shape[0], dtype=np.bool_)
+        drop[self.keep] = False
+        return self.op.diag_abs_rowsum(drop=drop)[self.keep]
+
 
 class PinnedOperator:
     """``op`` with the DOFs ``pins`` held at zero, keeping the system's size: ``x -> m * op(m * x) + (1 - m) * x``
@@ -60,6 +77,50 @@ class PinnedOperator:
         return y
 
     __matmul__ = matvec
+
+    def abs_matvec(self, x, out=None):
+        """``|K_p| x`` of the pinned matrix (``pinned_matrix(K, pins)``: the pinned rows and columns those of
+        the identity; ``op`` needs ``abs_matvec``)."""
+        xp = np.abs(np.asarray(x)[self.pins])
+        xm = np.multiply(x, self.mask)
+        y = self.op.abs_matvec(xm, out=out) if out is not None else self.op.abs_matvec(xm)
+        y[self.pins] = xp
+        return y
+
+    def diag_abs_rowsum(self, weights=None, drop=None):
+        """``sum_j |K_p,ij|`` of the pinned matrix (its zeroed entries kept, 1 in a pinned row), bit for bit
+        ``abs(pinned_matrix(K, pins)).sum(axis=1)``; ``weights``, ``drop``: as for
+        :meth:`pd_implicit.core.force.MatrixFreeOperator.diag_abs_rowsum` (an outer pinning or reduction)."""
+        w = self.mask if weights is None else self.mask * np.asarray(weights)
+        y = self.op.diag_abs_rowsum(weights=w, drop=drop)
+        diag = np.ones(self.pins.size) if weights is None else np.abs(np.asarray(weights)[self.pins])
+        if drop is not None:
+            diag = np.where(np.asarray(drop)[self.pins], 0.0, diag)
+        y[self.pins] = diag
+        return y
+
+
+def has_abs_matvec(op) -> bool:
+    """Can ``op`` (a matrix-free operator, possibly pinned or reduced) give ``|K| x`` without K?"""
+    while isinstance(op, (PinnedOperator, ReducedOperator)):
+        op = op.op
+    return op is not None and hasattr(op, "abs_matvec")
+
+
+def operator_rows(op, rows: np.ndarray, keep: np.ndarray) -> sp.csr_matrix:
+    """``K[rows][:, keep]`` of the symmetric matrix that ``op`` applies, without K: from ``op.rows`` when it
+    has them (:meth:`pd_implicit.core.force.MatrixFreeOperator.rows`: the assembler's entries exactly), else
+    row i as the column ``K e_i`` (one product per row); for the few pinned DOFs of an unsupported plate."""
+    rows, keep = np.asarray(rows), np.asarray(keep)
+    if hasattr(op, "rows"):
+        return op.rows(rows)[:, keep].tocsr()
+    e = np.zeros(op.shape[0])
+    cols = []
+    for i in rows:
+        e[i] = 1.0
+        cols.append(sp.csr_matrix(np.asarray(op.matvec(e))[keep]))
+        e[i] = 0.0
+    return sp.vstack(cols, format="csr") if cols else sp.csr_matrix((0, keep.size))
 
 
 @nb.njit(cache=True, parallel=True)

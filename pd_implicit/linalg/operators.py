@@ -33,6 +33,8 @@ def as_apply(op):
 
 
 def abs_rowsum(K) -> np.ndarray:
-    """``sum_j |K_ij|`` of a sparse matrix (Gerschgorin's bound; ADR's fictitious mass)."""
+    """``sum_j |K_ij|`` of a sparse matrix (Gerschgorin's bound; ADR's fictitious mass when a system has K and no
+    matrix-free operator: :meth:`pd_implicit.core.force.MatrixFreeOperator.diag_abs_rowsum` gives the same
+    bits without K)."""
     K = sp.csr_matrix(K)
     return np.asarray(abs(K).sum(axis=1)).ravel()

@@ -41,9 +41,13 @@ def rounding_floor(K, u, f) -> float:
     """The smallest relative residual that double precision can certify for ``u``:
     ``4 eps || |K| |u| || / ||f||`` (the rounding error of evaluating ``f - K u`` itself).  Thin plates
     (h/dx < 1) reach 1e-8 here: measured 2.9e-9 / 4.5e-8 / 2.3e-7 for 80 x 80 at h/dx = 0.5, 160 x 160 at
-    0.5 and 80 x 80 at 0.05 (the direct residuals ended at 1.2e-9, 1.9e-8, 9.2e-8)."""
+    0.5 and 80 x 80 at 0.05 (the direct residuals ended at 1.2e-9, 1.9e-8, 9.2e-8).  ``K``: a sparse matrix,
+    or an operator with ``abs_matvec`` (``|K| x`` without K: :class:`pd_implicit.core.force.MatrixFreeOperator`,
+    pinned or reduced)."""
     nf = np.linalg.norm(f) or 1.0
-    return float(4.0 * np.finfo(float).eps * np.linalg.norm(abs(K) @ np.abs(u)) / nf)
+    au = np.abs(u)
+    Kau = K.abs_matvec(au) if hasattr(K, "abs_matvec") else abs(K) @ au
+    return float(4.0 * np.finfo(float).eps * np.linalg.norm(Kau) / nf)
 
 
 def matrix_of(K):
@@ -55,9 +59,9 @@ def matrix_of(K):
 def accept_at_floor(res: SolveResult, K, f, rtol: float) -> SolveResult:
     """A residual cannot be certified below its own rounding error: a result that misses rtol but lies
     under :func:`rounding_floor` is accepted there, with a note naming both.  ``K`` may be a getter (called
-    only when rtol was missed)."""
+    only when rtol was missed), or a matrix-free operator with ``abs_matvec`` (then no K is assembled)."""
     if res.relative_residual > rtol:
-        floor = rounding_floor(matrix_of(K), res.u, f)
+        floor = rounding_floor(K if hasattr(K, "abs_matvec") else matrix_of(K), res.u, f)
         if res.relative_residual <= floor:
             res.converged, res.tolerance = True, floor
             res.notes.append(f"rtol {rtol:.1e} is below this system's rounding floor {floor:.1e} "

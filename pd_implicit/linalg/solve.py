@@ -10,6 +10,11 @@ Methods
 A system with a ``nullspace`` (an unsupported body under a self-equilibrated load) is solved with its
 ``pins`` held at zero, then the zero-energy modes are projected out (:mod:`pd_implicit.linalg.constraints`).
 
+Matrix-free (issue 17): with a system whose ``operator()`` also gives ``|K| x``
+(:class:`pd_implicit.core.force.MatrixFreeOperator`), ADR and the pd-sa multigrid never assemble K: the
+products, residuals, ADR's mass, the pinned rows of a free plate and the rounding floor come from the
+operator (and pd-sa's hierarchy from the bond-only operator); the direct backends and ``pyamg-sa`` assemble K.
+
 Every result carries the *true* relative residual ``||f - K u|| / ||f||`` of the whole system; a solve that
 misses ``rtol`` is returned with ``converged=False`` (the CLI exits with status 3), never as if it were fine.
 """
@@ -22,7 +27,8 @@ import numpy as np
 from ..errors import SolverError
 from .adr import solve_adr
 from .amg import solve_amg
-from .constraints import PinnedOperator, ReducedOperator, pinned_matrix, remove_modes
+from .constraints import (PinnedOperator, ReducedOperator, has_abs_matvec, operator_rows, pinned_matrix,
+                          remove_modes)
 from .direct import fits, resolve_direct_backend, solve_direct
 from .options import METHODS, LinearSystem, MatrixSystem, SolveOptions  # noqa: F401  (re-exported)
 from .result import SolveResult, relative_residual
@@ -124,7 +130,10 @@ def _run(system: LinearSystem, method: str, options: SolveOptions, *, rtol: floa
                          blocksize=system.blocksize, precond_operator=system.bond_only,
                          h_over_dx=system.h_over_dx, operator=system.operator, engine=options.amg_engine,
                          progress=options.cg_progress)
-    return solve_adr(_matrix(system), system.f, rtol, maxiter=options.max_iterations, operator=system.operator(),
+    # ADR matrix-free when the operator also gives |K| x (its Gerschgorin mass): K is then never assembled
+    op = system.operator()
+    K = None if has_abs_matvec(op) else _matrix(system)
+    return solve_adr(K, system.f, rtol, maxiter=options.max_iterations, operator=op,
                      snapshots=tuple(options.adr_snapshots), progress=options.adr_progress,
                      time_limit=options.adr_time_limit, constraint_rows=adr_rows)
 
@@ -153,13 +162,17 @@ def _solve_constrained(system: LinearSystem, method: str, options: SolveOptions)
     n = f.shape[0]
     keep = np.setdiff1d(np.arange(n), pins)
     if method == "adr":
-        K = system.K
         B = system.near_nullspace
         op = system.operator()
-        Kk = K[keep][:, keep].tocsr()
+        if has_abs_matvec(op):
+            # matrix-free: the reduced operator's products and mass, the pinned rows from the operator
+            Kk, rows = None, operator_rows(op, pins, keep)
+        else:
+            K = _matrix(system)
+            Kk, rows = K[keep][:, keep].tocsr(), K[pins][:, keep].tocsr()
         reduced = MatrixSystem(Kk, f[keep], blocksize=1, near_nullspace=None if B is None else B[keep],
                                matrix_free=None if op is None else ReducedOperator(op, keep))
-        res = _run(reduced, "adr", options, adr_rows=(K[pins][:, keep].tocsr(), f[pins]))
+        res = _run(reduced, "adr", options, adr_rows=(rows, f[pins]))
         sol = res.u
         rtol_pin = options.rtol
     else:
@@ -177,7 +190,8 @@ def _solve_constrained(system: LinearSystem, method: str, options: SolveOptions)
     if method != "adr":
         u = _refine_pinned(system, pinned, method, options, pins, keep, u, res, rtol_pin)
     res.u = u
-    # (1 + 1e-6): the ADR stop test and this check evaluate K u by different products (matrix-free, CSR)
+    # (1 + 1e-6): the ADR stop test and this check evaluate K u by different products (the reduced operator and
+    # the pinned rows, against the whole operator after the projection; or CSR products)
     res.converged = bool(res.converged and res.relative_residual <= max(options.rtol, res.tolerance or 0.0) * (1 + 1e-6))
     res.notes.append("unsupported plate under a self-equilibrated load: rigid-body modes removed "
                      "(the solution is L2-orthogonal to them)")

@@ -1,4 +1,5 @@
-"""The matrix-free internal force equals the assembled Hessian times u (same energy, same P).
+"""The matrix-free internal force equals the assembled Hessian times u (same energy, same P), and its |K| x,
+Gerschgorin row sums and rows are the assembled K's.
 
 Expected values: the assembled K of ``pd_implicit.core.stiffness`` (itself checked against an independent
 NumPy energy in test_operator.py).  Both are exact for this quadratic energy, so K u and the
@@ -120,10 +121,134 @@ def test_reduced_operator_and_rowsum():
     ref = K[keep][:, keep] @ u
     got = ReducedOperator(op, keep).matvec(u)
     assert np.linalg.norm(got - ref) <= 1e-12 * np.linalg.norm(ref)
-    # Gerschgorin sums: matrix-free path assembles once; equals |K| row sums computed densely
+    # Gerschgorin sums (no K assembled by the operator): equal to the |K| row sums computed densely
     dense = np.abs(K.toarray()).sum(axis=1)
     np.testing.assert_allclose(op.diag_abs_rowsum(), dense, rtol=1e-14)
     np.testing.assert_allclose(abs_rowsum(K), dense, rtol=1e-14)
+    dense_r = np.abs(K[keep][:, keep].toarray()).sum(axis=1)
+    np.testing.assert_allclose(ReducedOperator(op, keep).diag_abs_rowsum(), dense_r, rtol=1e-14)
+
+
+# scenes for the matrix-free |K| (issue 17): every one solved as the pipeline builds it (BlockSystem), both
+# blocks; (scene text, symmetry)
+_HALF_TURN = """
+[plate]
+width = 2.0
+length = 2.0
+thickness = 0.2
+[material]
+E = 1000.0
+nu = 0.3
+[discretization]
+spacing = 0.1
+[[crack]]
+start = [-0.5, -0.2]
+end = [0.5, 0.2]
+[[hole]]
+shape = "circle"
+center = [0.45, 0.35]
+radius = 0.2
+[[hole]]
+shape = "circle"
+center = [-0.45, -0.35]
+radius = 0.2
+[[support]]
+edge = "left"
+kind = "clamped"
+from = -0.5
+to = 0.8
+[[support]]
+edge = "right"
+kind = "clamped"
+from = -0.8
+to = 0.5
+[[support]]
+kind = "point"
+at = [0.3, -0.6]
+[[support]]
+kind = "point"
+at = [-0.3, 0.6]
+[[load]]
+kind = "pressure"
+value = 1.0
+[[load]]
+kind = "edge_traction"
+edge = "top"
+value = 5.0
+[[load]]
+kind = "edge_traction"
+edge = "bottom"
+value = 5.0
+"""
+
+
+def _abs_scenes():
+    from pd_implicit.gallery import HOLES_SCENE, central_crack
+
+    return {
+        "mixed_edges_cracks": (MIXED, False),
+        "free_plate": (FREE, False),
+        # three holes, a crack from one, a patch load, partial and point supports (w pinned in K)
+        "holes_point_supports": (HOLES_SCENE.replace("spacing = 0.0125", "spacing = 0.05"), False),
+        "quarter_mirror_planes": (central_crack(spacing=0.1, thickness=0.5), True),
+        # the half-turn: an inclined crack, two holes, partly clamped edges, point supports
+        "half_turn": (_HALF_TURN, True),
+    }
+
+
+@pytest.mark.parametrize("name", list(_abs_scenes()))
+@pytest.mark.parametrize("block", ["in_plane", "out_of_plane"])
+def test_matrix_free_abs_row_sums_are_the_assembled_K_s(name, block):
+    """ADR's Gerschgorin mass without K (issue 17).  Expected values: independent computation, the assembled K
+    (SciPy: ``abs(K).sum(axis=1)``, ``abs(K) @ x``, ``K[keep][:, keep]``, ``K[rows]``).  Bit for bit, not just
+    to rounding: the kernel sums the entries of each row per column exactly as the assembler does (two-bond
+    paths through the dilatations and the ghost images summed before the abs), then adds the row in NumPy's
+    pairwise order; ADR's adaptive damping amplifies a rounding change of the mass to a different step count
+    (measured: 184 -> 197 steps for a 1e-15 change on a 10 x 10 plate), so the same bits keep its results."""
+    from pd_implicit.core.system import block_system, discretize
+    from pd_implicit.linalg.constraints import PinnedOperator, operator_rows, pinned_matrix
+
+    text, symmetry = _abs_scenes()[name]
+    model = discretize(load_scene_text(text), symmetry=symmetry)
+    assert bool(model.symmetry) == symmetry
+    s = block_system(model, block)
+    op = s.operator()             # pinned at the point supports (out of plane) like s.K
+    assert isinstance(op, PinnedOperator) == (s.fixed is not None)
+    K = s.K
+    n = K.shape[0]
+    assert np.array_equal(op.diag_abs_rowsum(), np.asarray(abs(K).sum(axis=1)).ravel())
+    assert np.array_equal(op.diag_abs_rowsum(), abs_rowsum(K))
+    x = np.random.default_rng(3).random(n)
+    assert np.array_equal(op.abs_matvec(x), abs(K) @ x)
+    # the reduced system of a pinned free plate (DOFs removed) and its removed rows
+    pins = np.array([1, n // 2, n - 2])
+    keep = np.setdiff1d(np.arange(n), pins)
+    red = ReducedOperator(op, keep)
+    assert np.array_equal(red.diag_abs_rowsum(), abs_rowsum(K[keep][:, keep]))
+    assert np.array_equal(red.abs_matvec(x[keep]), abs(K[keep][:, keep]) @ x[keep])
+    rows, ref = operator_rows(op, pins, keep), K[pins][:, keep].tocsr()
+    assert rows.shape == ref.shape and abs(rows - ref).max() <= 1e-13 * abs(ref).max()
+    # pinned again at those DOFs (a pinned operator inside a pinned one) is the pinned matrix's
+    assert np.array_equal(PinnedOperator(op, pins).diag_abs_rowsum(), abs_rowsum(pinned_matrix(K, pins)))
+    if s.fixed is None:
+        # the assembler's own rows, entries and pattern (the pinned rows of a free plate's reduced system)
+        sel = np.array([0, n // 3, n - 1])
+        got, want = op.rows(sel), K[sel].tocsr()
+        assert np.array_equal(got.indptr, want.indptr) and np.array_equal(got.indices, want.indices)
+        assert np.array_equal(got.data, want.data)
+        assert np.array_equal(operator_rows(op, pins, keep).toarray(), K[pins][:, keep].toarray())
+
+
+def test_pairwise_row_sum_is_numpys():
+    # the order the row sums are added in: expected values from NumPy itself (np.add.reduceat, what SciPy's
+    # abs(K).sum(axis=1) calls), for lengths across the 8-term, 128-term and halving branches
+    from pd_implicit.core.energy import _pairwise
+
+    rng = np.random.default_rng(5)
+    stacks = (np.empty(64, np.int64), np.empty(64, np.int64), np.empty(64), np.empty(64, np.int64))
+    for n in [1, 2, 7, 8, 9, 15, 16, 17, 127, 128, 129, 130, 255, 256, 257, 263, 1000, 1083, 5000]:
+        a = rng.random(n) * 10.0 ** rng.uniform(-6, 6, n)
+        assert a[0] + _pairwise(a, 1, n - 1, *stacks) == np.add.reduceat(a, [0])[0], n
 
 
 def test_validation_errors():

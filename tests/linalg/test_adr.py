@@ -211,3 +211,74 @@ def test_constraint_rows_count_in_the_stop_test():
     reduced = np.linalg.norm(f[:m] - K[:m, :m] @ plain.u) / np.linalg.norm(f[:m])
     assert plain.relative_residual == pytest.approx(reduced, rel=1e-9)
     assert plain.relative_residual != pytest.approx(whole(plain.u), rel=1e-3)
+
+
+class _NoAbs:
+    """The matrix-free operator without its |K| products: what ADR had before issue 17 (products matrix-free,
+    the mass and the pinned rows from the assembled K)."""
+
+    def __init__(self, op):
+        self.op, self.shape, self.dtype = op, op.shape, op.dtype
+
+    def matvec(self, x, out=None):
+        return self.op.matvec(x, out=out)
+
+
+def _forbid_K(monkeypatch):
+    """Any read of an assembled K (full stencil or bond-only) during what follows fails the test."""
+    from pd_implicit.core import system as system_mod
+
+    def no_K(self):
+        raise AssertionError("ADR read the assembled K")
+
+    def no_assembly(*a, **k):
+        raise AssertionError("ADR assembled a stiffness matrix")
+
+    monkeypatch.setattr(system_mod.BlockSystem, "K", property(no_K))
+    monkeypatch.setattr(system_mod, "assemble", no_assembly)
+
+
+@pytest.mark.parametrize("text,symmetry", [(PRESSURE_SS_CRACK, False), (PRESSURE_SS_CRACK, True),
+                                           (TRACTION_FREE_CRACK, False)],
+                         ids=["supported", "supported_quarter", "free_pinned"])
+def test_adr_never_assembles_K(text, symmetry, tmp_path, monkeypatch):
+    """Issue 17: an ADR solve applies K, takes its mass and (free plate) its pinned rows from the matrix-free
+    operator; K is never assembled, also not by the post-processing and the outputs (fracture, RESULT.npz,
+    SUMMARY.json, the ParaView file and the ADR history).  Expected values: the same solve with the mass and
+    the pinned rows from the assembled K (the path before issue 17, an independent computation of them):
+    the same bits, so the same steps and fields (one Numba thread, so that the parallel reductions of the
+    steps add in one order in both)."""
+    import numba
+
+    from pd_implicit.core.system import block_system, discretize
+    from pd_implicit.linalg.options import MatrixSystem, SolveOptions
+    from pd_implicit.linalg.solve import solve
+
+    scene = load_scene_text(text, ["solver.rtol=1e-8"])
+    with monkeypatch.context() as m:
+        _forbid_K(m)
+        r = run(scene, method="adr", symmetry=symmetry)
+        assert r.converged and bool(r.symmetry) == symmetry
+        assert all(not b.system.assembled for b in r.blocks.values())
+        assert r.nnz > 0                      # counted by the assembler's first pass, no values
+        path = write_scene(tmp_path, text)
+        args = ["solve", path, "-q", "--solver", "adr", "--set", "solver.rtol=1e-8", "--out", str(tmp_path / "r.npz"),
+                "--json", str(tmp_path / "s.json"), "--vtu", str(tmp_path / "r.vtu"), "--adr-history"]
+        assert main(args + ([] if symmetry else ["--no-symmetry"])) == 0
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        model = discretize(scene, symmetry=symmetry)
+        for block in scene.blocks:
+            s = block_system(model, block)
+            with monkeypatch.context() as m:
+                _forbid_K(m)
+                new = solve(s, "adr", SolveOptions(rtol=1e-8))
+            old = solve(MatrixSystem(s.K, s.f, nullspace=s.nullspace, pins=s.pins, matrix_free=_NoAbs(s.operator())),
+                        "adr", SolveOptions(rtol=1e-8))
+            assert new.converged and new.iterations == old.iterations > 10
+            assert np.array_equal(new.u, old.u)
+            assert new.relative_residual == pytest.approx(old.relative_residual, rel=1e-9)
+            assert (s.nullspace is not None) == (text == TRACTION_FREE_CRACK)
+    finally:
+        numba.set_num_threads(threads)

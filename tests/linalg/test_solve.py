@@ -400,3 +400,18 @@ def test_cg_progress_line_after_a_few_seconds(monkeypatch):
     assert text.startswith("\rcg: iteration 1, relative residual 5.00e-01") and text.endswith("\n")
     assert "\rcg: iteration 2, relative residual 1.00e-02" in text and text.count("\n") == 1
     assert not amg.CGProgress(None, stream=io.StringIO()).on          # not a terminal: off by default
+
+
+def test_pd_sa_rounding_floor_is_matrix_free():
+    # issue 17: a pd-sa solve that misses rtol on a thin plate (h/dx = 0.05) is accepted at its rounding floor
+    # 4 eps || |K||u| || / ||f|| computed from the matrix-free |K| product, without assembling K; expected
+    # value: the floor of the assembled K (an independent computation, SciPy's abs(K) @ |u|), the same bits
+    from pd_implicit.linalg.result import rounding_floor
+    from pd_implicit.pipeline import run
+
+    sc = load_scene_text(central_crack(spacing=0.05, thickness=0.0025, rtol=1e-12))
+    b = run(sc, method="amg", symmetry=False, fracture=False).blocks["out_of_plane"]
+    res = b.result
+    assert res.relative_residual > 1e-12 and res.converged and any("rounding floor" in n for n in res.notes)
+    assert not b.system.assembled
+    assert res.tolerance == rounding_floor(b.system.K, res.u, b.f)
