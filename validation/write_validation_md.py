@@ -106,8 +106,13 @@ value: with nu = 0 the uncracked field (M_yy only) already leaves a crack along 
 traction-free, so J(90) = 0; the check allows 1 % of J(0). 4.4-J keeps the small domains 2-4 and 3-5 dx
 beside the default ones (its table predates issue 19; at dx = 0.04 all are valid). 4.4-modes: the separated
 plate factors K1, K2, K3 / (M sqrt(a)) against the angle (h/a = 2, nu = 0.3) by interaction integrals
-(docs/fracture.md, "Mixed mode"; the plate factors scaled to the EDI's J); **no published numbers at hand:
-trend only** -- pure mode 1 at phi = 0, K1 falling with the angle, a twisting mode at 45 degrees.
+(docs/fracture.md, "Mixed mode": the integrals carry their equilibrium terms, so they do not depend on the
+domain; the plate factors are then scaled to the EDI's J); **no published numbers at hand: trend only** -- pure
+mode 1 at phi = 0, K1 falling with the angle, a twisting mode at 45 degrees. The series plate_scale is that
+scale for the worst valid domain, sqrt(J_plate / Eq. (41) of the raw factors): 1.015-1.033 here, the raw
+integrals' own distance from the seed's Eq. (41), which falls at first order with the spacing (docs/fracture.md);
+Eq. (41) with the EDI's J is therefore not a check of the plate factors. K3 is small and negative at every
+angle (-0.017 ... -0.053 M sqrt(a)); its share of J is below 1 %.
 """),
     ("Thin plates (issue 16): spacing larger than the thickness", ["thin-navier", "thin-navier-patch", "thin-crack",
                                                                     "thin-crack-G"], """
@@ -208,15 +213,23 @@ tried on Kirsch's plate) gave 3.2-3.7 instead of 3, not converging: the rim rows
 (Kirsch's diameter change along the load is +1.4 % at R/dx = 20). A quarter radius from the rim the PD field converges to the
 FE (the numbers above; +0.2 % one radius from the rim at R/dx = 10).
 """),
-    ("In-plane cracks in tension: mode I (centre, edge) and mixed mode (inclined)", ["tension-centre", "tension-edge", "tension-inclined"], """
+    ("In-plane cracks in tension: mode I (centre, edge) and mixed mode (inclined)", ["tension-centre", "tension-edge", "tension-inclined", "tension-inclined-energy"], """
 tension-inclined: a centre crack 2a = 0.5 at b = 15 ... 75 degrees in a free 6 x 6 plate (24 a) pulled along
 y, K_I and K_II by the membrane interaction integrals (docs/fracture.md, "Mixed mode"), against the
 infinite-plate closed form K_I = s sqrt(pi a) cos^2 b, K_II = s sqrt(pi a) sin b cos b (the load resolved on
-the crack; Tada, Paris & Irwin); a = 20 spacings.
+the crack; Tada, Paris & Irwin); a = 40 spacings (the unit tests check a = 20 spacings against the same 3 %).
+tension-inclined-energy: the same solves, the energy identity J_membrane = h (K_I^2 + K_II^2) / E of the
+interaction integrals' factors against the EDI's J, domain by domain (the value is the worst valid domain of
+either tip), against issue 14's 1 %. At a = 20 spacings it is 1.5 / 2.2 % low at 60 / 75 degrees; the gap is the
+EDI's discretization error and closes with the spacing (docs/fracture.md). On the mode-I scenes below it is not
+a suite check; measured at their spacing 0.0125 (domains 4-6 ... 4-10): centre crack 2a/W = 0.1 / 0.3 / 0.5 / 0.7
+(a = 8 / 24 / 40 / 56 spacings) 0.968-0.972 / 0.989-0.996 / 0.994-1.001 / 0.996-1.003; edge crack a/W = 0.1 /
+0.3 / 0.6: 0.992-0.999 / 1.001-1.008 / 1.009-1.017 -- **outside 1 % for the shortest centre crack (8 spacings)
+and the deepest edge crack**.
 
 A free plate W = 2, L = 4 (L/W = 2), h = 0.1, E = 1e6, nu = 0.3, pulled by a uniform stress s = 1 on its
-top and bottom edges (self-equilibrated; the rigid modes are removed), K_I from the membrane J
-(K_I = sqrt(E J_membrane / h), plane stress). References (closed form, Tada, Paris & Irwin, *The Stress
+top and bottom edges (self-equilibrated; the rigid modes are removed), K_I from the membrane interaction
+integral (plane stress; pure mode I). References (closed form, Tada, Paris & Irwin, *The Stress
 Analysis of Cracks Handbook*): centre crack, Feddersen's secant correction
 K_I = s sqrt(pi a) sqrt(sec(pi a / W)), 2a/W = 0.1 ... 0.7; edge crack,
 K_I = s sqrt(pi a) (1.12 - 0.231 r + 10.55 r^2 - 21.72 r^3 + 30.39 r^4), r = a/W <= 0.6 (the formula's
@@ -244,8 +257,8 @@ cases one after the other; wall time per case, solves plus post-processing):
 | 4.4-F1 | 0.04 (the paper's) | 25 | 62 s |
 | 4.4-conv | 0.08, 0.04, 0.02 | 12 | 57 s |
 | 4.4-J | 0.04 (the paper's) | 14 | 96 s (the inclined cracks have no mirror symmetry: 187,500 DOFs each when run; since the half-turn reduction 93,750) |
-| 4.4-modes | 0.04 | 7 (3 series each) | 40 s |
-| tension-inclined | 0.0125 (a = 20 spacings) | 5 (2 series each) | 151 s (460,800 DOFs each, a free plate) |
+| 4.4-modes | 0.04 | 7 (4 series each) | 49 s of solves (93,750 DOFs by the half-turn; 187,500 at 45 degrees, where the crack runs through grid points and the half-turn does not apply; 46,875 at 0 and 90, mirror planes) |
+| tension-inclined, tension-inclined-energy | 0.00625 (a = 40 spacings) | 5 (shared; 2 + 1 series) | 700 s of solves, 751 s with 4.4-modes (921,600 DOFs by the half-turn; 1,843,200 at 45 degrees), machine shared with other jobs |
 | tension-centre, tension-edge | 0.0125 | 7 + 6 | 43 s + 40 s (102,400 DOFs each: measured before free plates were symmetry-reduced) |
 | thin-navier, thin-navier-patch | 1/41, 1/101 (W = 1) | 8 + 8 | 14 s + 12 s (30,603 DOFs at 101 points: whole plates, odd point counts) |
 | thin-crack, thin-crack-G | 0.05 ... 0.005 | 11 + 22 x 2 | 40 s + 128 s (two solves a G point) |
