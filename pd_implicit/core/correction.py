@@ -177,6 +177,71 @@ def _axial_fallback(k, kind, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, T, raw, co
 
 
 @nb.njit(cache=True)
+def _moment_systems(pts, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, tgt, A3, t3, A5, t5, raw):
+    """The moment equations (:func:`_moment_system`) of the points ``pts``: kinds D and T in ``A3[q, 0 | 1]``,
+    ``t3``, kind S in ``A5[q]``, ``t5``; the raw sums in ``raw[q, kind]``."""
+    m = np.zeros(5)
+    for q in range(pts.shape[0]):
+        for kind in range(3):   # a loop variable, not constants: Numba would compile one helper per literal
+            if kind == 1:
+                A, t = A5[q], t5[q]
+            else:
+                A, t = A3[q, kind // 2], t3[q, kind // 2]
+            raw[q, kind] = _moment_system(pts[q], kind, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, tgt[kind], A, t, m)
+
+
+@nb.njit(cache=True)
+def _moment_store(fac, pts, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, tgt, raw, coef3, ok3, coef5, ok5, fallback):
+    """Check the solved coefficients of the points ``pts`` (positive on every bond), fall back where they are not
+    (or were not solved, ``ok`` false), write them into ``fac`` and the flags into ``fallback``."""
+    coef = np.zeros(5)
+    for q in range(pts.shape[0]):
+        k = pts[q]
+        for kind in range(3):
+            nb_ = 5 if kind == 1 else 3
+            if kind == 1:
+                ok = ok5[q]
+                for i in range(5):
+                    coef[i] = coef5[q, i]
+            else:
+                ok = ok3[q, kind // 2]
+                for i in range(3):
+                    coef[i] = coef3[q, kind // 2, i]
+            if ok:
+                ok = _positive_on_bonds(k, kind, coef, fam_ptr, fam_off, o_c, o_s)
+            if not ok:
+                fallback[k, kind] = 1
+                if raw[q, kind] <= 0.0:
+                    continue  # no bond: keep the bulk coefficients
+                fallback[k, kind] = _axial_fallback(k, kind, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, tgt[kind],
+                                                    raw[q, kind], coef)
+            off = 0 if kind == 0 else (3 if kind == 1 else 8)
+            for i in range(nb_):
+                fac[k, off + i] = coef[i]
+
+
+def _solve_gram(A, t, raw):
+    """Coefficients of the stacked moment systems ``A c = t`` and whether each was solved: a point with no bond
+    (``raw <= 0``) or an ill-conditioned Gram matrix (smallest eigenvalue <= 1e-10 of the largest diagonal
+    entry, a scale-free check) is not.  NumPy's batched LAPACK (``syevd``, ``gesv``), the routines Numba's
+    ``eigvalsh`` and ``solve`` call, outside Numba: compiling those two wrappers cost ~4 s of a cold start."""
+    n = t.shape[-1]
+    A, t = A.reshape(-1, n, n), t.reshape(-1, n)
+    coef = np.zeros(t.shape)
+    ok = raw.reshape(-1) > 0.0
+    if ok.any():
+        idx = np.flatnonzero(ok)
+        Ao = A[idx]
+        dmax = np.maximum(np.diagonal(Ao, axis1=-2, axis2=-1).max(axis=-1), 0.0)
+        good = np.linalg.eigvalsh(Ao)[:, 0] > 1e-10 * dmax
+        ok[idx[~good]] = False
+        idx = idx[good]
+        if idx.size:
+            coef[idx] = np.linalg.solve(A[idx], t[idx][..., None])[..., 0]
+    coef, ok = coef.reshape(raw.shape + (n,)), ok.reshape(raw.shape)
+    return coef, ok
+
+
 def _moment_factors(fac, n_real, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, tgt, skip_complete):
     """Per point: coefficients of G(n) so that every moment of the corrected sums is the continuum one.
 
@@ -188,41 +253,24 @@ def _moment_factors(fac, n_real, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, tgt, s
     plate) at the bulk coefficients ``fac`` already holds, which the solve gives them to round-off.
     Returns a flag per point and kind: 0 all moments exact, 1 axial fallback (the two axial test
     fields exact), 2 isotropic fallback.
+
+    Three steps: the Gram matrices of the points to solve (Numba), their solves (NumPy, :func:`_solve_gram`),
+    the positivity check and fallbacks (Numba).
     """
     fallback = np.zeros((n_real, 3), dtype=np.int64)
-    n_full = o_c.shape[0]
-    for k in range(n_real):
-        if fam_ptr[k + 1] - fam_ptr[k] == n_full and skip_complete:
-            continue            # a complete family: the bulk coefficients already in fac (every moment exact)
-        for kind in range(3):
-            nb_ = 5 if kind == 1 else 3
-            A = np.zeros((nb_, nb_))
-            t = np.zeros(nb_)
-            m = np.zeros(nb_)
-            T = tgt[kind]
-            raw = _moment_system(k, kind, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, T, A, t, m)
-            ok = raw > 0.0
-            coef = np.zeros(nb_)
-            if ok:
-                # scale-free conditioning check on the Gram matrix
-                dmax = 0.0
-                for i in range(nb_):
-                    dmax = max(dmax, A[i, i])
-                ev = np.linalg.eigvalsh(A)
-                if ev[0] <= 1e-10 * dmax:
-                    ok = False
-                else:
-                    coef = np.linalg.solve(A, t)
-            if ok:
-                ok = _positive_on_bonds(k, kind, coef, fam_ptr, fam_off, o_c, o_s)
-            if not ok:
-                fallback[k, kind] = 1
-                if raw <= 0.0:
-                    continue  # no bond: keep the bulk coefficients
-                fallback[k, kind] = _axial_fallback(k, kind, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, T, raw, coef)
-            off = 0 if kind == 0 else (3 if kind == 1 else 8)
-            for i in range(nb_):
-                fac[k, off + i] = coef[i]
+    sizes = np.diff(fam_ptr[: n_real + 1])
+    pts = np.flatnonzero(sizes != o_c.shape[0]) if skip_complete else np.arange(n_real)
+    pts = pts.astype(np.int64)
+    m = pts.shape[0]
+    if m == 0:
+        return fallback
+    A3, t3 = np.zeros((m, 2, 3, 3)), np.zeros((m, 2, 3))
+    A5, t5 = np.zeros((m, 5, 5)), np.zeros((m, 5))
+    raw = np.zeros((m, 3))
+    _moment_systems(pts, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, tgt, A3, t3, A5, t5, raw)
+    coef3, ok3 = _solve_gram(A3, t3, raw[:, [0, 2]])
+    coef5, ok5 = _solve_gram(A5, t5, raw[:, 1])
+    _moment_store(fac, pts, fam_ptr, fam_off, o_c, o_s, o_xi, o_vol, tgt, raw, coef3, ok3, coef5, ok5, fallback)
     return fallback
 
 

@@ -226,28 +226,35 @@ def _structural(op, lev, ci, cj):
     return (not op) or lev == 1 or (ci > 0 and cj > 0)
 
 
+@nb.njit(cache=True)
+def _row_sizes_chunk(ch, chunk, op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, maxs, with_dil, row_nnz):
+    """The rows of chunk ``ch`` of :func:`_row_sizes` (a serial helper: the parallel loop only calls it)."""
+    slot = -np.ones(n_real, dtype=np.int64)
+    pts = np.empty(maxs, dtype=np.int64)
+    levs = np.empty(maxs, dtype=np.int64)
+    for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
+        ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
+        n1 = 0
+        for t in range(ns):
+            if levs[t] == 1:
+                n1 += 1
+            slot[pts[t]] = -1
+        n2 = ns - n1
+        for ci in range(nc):
+            if op:
+                row_nnz[r * nc + ci + 1] = 3 * n1 if ci == 0 else 3 * n1 + 2 * n2
+            else:
+                row_nnz[r * nc + ci + 1] = nc * ns
+
+
 @nb.njit(cache=True, parallel=True)
 def _row_sizes(op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, nchunks, maxs, with_dil):
     """Pass 1 of the assembly: the number of stored entries of every row (CSR ``indptr`` increments)."""
     row_nnz = np.zeros(n_real * nc + 1, dtype=np.int64)
     chunk = (n_real + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
-        slot = -np.ones(n_real, dtype=np.int64)
-        pts = np.empty(maxs, dtype=np.int64)
-        levs = np.empty(maxs, dtype=np.int64)
-        for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
-            ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
-            n1 = 0
-            for t in range(ns):
-                if levs[t] == 1:
-                    n1 += 1
-                slot[pts[t]] = -1
-            n2 = ns - n1
-            for ci in range(nc):
-                if op:
-                    row_nnz[r * nc + ci + 1] = 3 * n1 if ci == 0 else 3 * n1 + 2 * n2
-                else:
-                    row_nnz[r * nc + ci + 1] = nc * ns
+        _row_sizes_chunk(np.int64(ch), chunk, op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, maxs,
+                         with_dil, row_nnz)
     return row_nnz
 
 
@@ -361,15 +368,47 @@ def _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data):
                     w += 1
 
 
+@nb.njit(cache=True)
+def _assemble_chunk(ch, chunk, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
+                    o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself, indptr, indices, data):
+    """The block rows of chunk ``ch`` of :func:`_assemble_csr` (a serial helper: the parallel loop only calls
+    it, which keeps Numba's parallel compilation small)."""
+    slot = -np.ones(n_real, dtype=np.int64)
+    pts = np.empty(maxs, dtype=np.int64)
+    levs = np.empty(maxs, dtype=np.int64)
+    vals = np.zeros((maxs, nc, nc))
+    e = np.zeros(nc)
+    ek = np.zeros(nc)
+    gk = np.zeros(3)
+    gj = np.zeros(3)
+    bkp = np.zeros(nc)
+    for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
+        ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
+        vals[:ns] = 0.0
+        for ii in range(img_ptr[r], img_ptr[r + 1]):
+            p = img[ii]
+            _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
+                        o_s, o_vol, fac, mu, slot, vals, e, gk, gj)
+            if bself is not None:   # pruned when compiling for bself None (the bond-only operator)
+                _dilatation_terms(op, nc, p, d, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
+                                  o_c, o_s, o_vol, fac, mu, bself, slot, vals, e, ek, bkp)
+        _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data)
+        for t in range(ns):
+            slot[pts[t]] = -1
+
+
 @nb.njit(cache=True, parallel=True)
 def _assemble_csr(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
-                  o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, nchunks, maxs, with_dil):
+                  o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, nchunks, maxs, bself):
     """The Hessian of the energy over the plate points' DOFs as CSR (indptr, indices, data): per block row r,
     the column points are collected (:func:`_collect`), then the bond and dilatation terms of every image
-    of r are added (``P^T K P`` on the fly) and the row is emitted."""
+    of r are added (``P^T K P`` on the fly) and the row is emitted.
+
+    ``bself``: :func:`_bself` of the block for K, or ``None`` for the bond-only operator (no dilatation terms).
+    Numba compiles the two cases separately and prunes the dilatation code from the ``None`` one, so a run that
+    only needs the bond-only operator (a pd-sa solve) does not compile it."""
     nc = 3 if op else 2
-    n_all = rep.shape[0]
-    bself = _bself(op, nc, d, mu, n_all, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac)
+    with_dil = bself is not None
     indptr = np.cumsum(_row_sizes(op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, nchunks, maxs,
                                   with_dil))
     indices = np.empty(indptr[-1], dtype=np.int32)
@@ -377,61 +416,49 @@ def _assemble_csr(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fa
     alpha = 2.0 * area * a
     chunk = (n_real + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
-        slot = -np.ones(n_real, dtype=np.int64)
-        pts = np.empty(maxs, dtype=np.int64)
-        levs = np.empty(maxs, dtype=np.int64)
-        vals = np.zeros((maxs, nc, nc))
-        e = np.zeros(nc)
-        ek = np.zeros(nc)
-        gk = np.zeros(3)
-        gj = np.zeros(3)
-        bkp = np.zeros(nc)
-        for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
-            ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
-            vals[:ns] = 0.0
-            for ii in range(img_ptr[r], img_ptr[r + 1]):
-                p = img[ii]
-                _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
-                            o_s, o_vol, fac, mu, slot, vals, e, gk, gj)
-                if with_dil:
-                    _dilatation_terms(op, nc, p, d, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
-                                      o_c, o_s, o_vol, fac, mu, bself, slot, vals, e, ek, bkp)
-            _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data)
-            for t in range(ns):
-                slot[pts[t]] = -1
+        _assemble_chunk(np.int64(ch), chunk, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_real, fam_ptr,
+                        fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself,
+                        indptr, indices, data)
     return indptr, indices, data
 
 
 # ------------------------------------------------------------------ gradient (internal force)
+@nb.njit(cache=True)
+def _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area,
+                             coef):
+    """The rows of :func:`_bond_coefficients` of point p's bonds (a serial helper: the parallel loop only calls
+    it, which keeps Numba's parallel compilation small)."""
+    rp = p < n_real
+    for b in range(fam_ptr[p], fam_ptr[p + 1]):
+        j = fam_j[b]
+        rj = j < n_real
+        if not (rp or rj):
+            continue
+        o = fam_off[b]
+        xi, c, s, V = o_xi[o], o_c[o], o_s[o], o_vol[o]
+        gs = 0.0
+        gt = 0.0
+        if rp:
+            coef[b, 0] = d * bond_factor(fac, p, j, 0, mu, c, s) * V / xi
+            gs += bond_factor(fac, p, j, 2, mu, c, s)
+            gt += bond_factor(fac, p, j, 4, mu, c, s)
+        if rj:
+            coef[b, 1] = d * bond_factor(fac, j, p, 0, mu, c, s) * V / xi
+            gs += bond_factor(fac, j, p, 2, mu, c, s)
+            gt += bond_factor(fac, j, p, 4, mu, c, s)
+        coef[b, 2] = 2.0 * area * b_ * gs * V
+        if op:
+            coef[b, 3] = 0.5 * area * cs * gt * xi * V
+
+
 @nb.njit(cache=True, parallel=True)
 def _bond_coefficients(op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area):
     """Per bond p->j: (d G_D(p,j) V/xi [p real], d G_D(j,p) V/xi [j real], 2 A b (G_S sum) V,
     (A C_s/2) (G_T sum) xi V)."""
-    nb_ = fam_j.shape[0]
-    n_all = fam_ptr.shape[0] - 1
-    coef = np.zeros((nb_, 4))
-    for p in nb.prange(n_all):
-        rp = p < n_real
-        for b in range(fam_ptr[p], fam_ptr[p + 1]):
-            j = fam_j[b]
-            rj = j < n_real
-            if not (rp or rj):
-                continue
-            o = fam_off[b]
-            xi, c, s, V = o_xi[o], o_c[o], o_s[o], o_vol[o]
-            gs = 0.0
-            gt = 0.0
-            if rp:
-                coef[b, 0] = d * bond_factor(fac, p, j, 0, mu, c, s) * V / xi
-                gs += bond_factor(fac, p, j, 2, mu, c, s)
-                gt += bond_factor(fac, p, j, 4, mu, c, s)
-            if rj:
-                coef[b, 1] = d * bond_factor(fac, j, p, 0, mu, c, s) * V / xi
-                gs += bond_factor(fac, j, p, 2, mu, c, s)
-                gt += bond_factor(fac, j, p, 4, mu, c, s)
-            coef[b, 2] = 2.0 * area * b_ * gs * V
-            if op:
-                coef[b, 3] = 0.5 * area * cs * gt * xi * V
+    coef = np.zeros((fam_j.shape[0], 4))
+    for p in nb.prange(fam_ptr.shape[0] - 1):
+        _bond_coefficients_point(np.int64(p), op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu,
+                                 d, b_, cs, area, coef)
     return coef
 
 

@@ -14,7 +14,7 @@ import numba as nb
 import numpy as np
 import scipy.sparse as sp
 
-from .energy import _assemble_csr, _row_sizes
+from .energy import _assemble_csr, _bself, _row_sizes
 from .grid import BLOCK_COMPONENTS, Grid, block_size
 
 
@@ -44,10 +44,15 @@ def assemble(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *,
     is_real[: grid.n_real] = True
     if nchunks is None:
         nchunks = max(1, min(grid.n_real, 8 * nb.get_num_threads()))
+    fac = np.ascontiguousarray(fac)
+    bself = None
+    if dilatation:
+        bself = _bself(op, nc, d, float(mu), grid.n_all, is_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi,
+                       grid.off_c, grid.off_s, grid.off_vol, fac)
     indptr, indices, data = _assemble_csr(
         op, a, b, d, cs, grid.area, grid.n_real, grid.rep, block_signs(grid, block), is_real,
         grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol,
-        np.ascontiguousarray(fac), float(mu), grid.img_ptr, grid.img, int(nchunks), _max_slots(grid), bool(dilatation))
+        fac, float(mu), grid.img_ptr, grid.img, int(nchunks), _max_slots(grid), bself)
     n = grid.n_real * nc
     if indptr[-1] < np.iinfo(np.int32).max:
         indptr = indptr.astype(np.int32)

@@ -72,7 +72,10 @@ def _block_diag_inv(indptr, indices, data, bs):
             while k < indptr[r + 1] and indices[k] < (i + 1) * bs:
                 blk[a, indices[k] - i * bs] = data[k]
                 k += 1
-        out[i] = np.linalg.inv(blk)
+        inv = np.linalg.inv(blk)
+        for a in range(bs):         # element by element: an array assignment compiles Numba's shape-error
+            for c in range(bs):     # formatting (~1-2 s of a cold start)
+                out[i, a, c] = inv[a, c]
     return out
 
 
@@ -180,7 +183,10 @@ def _bsr_diag_inv(bptr, bind, bdata):
     for i in nb.prange(npt):
         for k in range(bptr[i], bptr[i + 1]):
             if bind[k] == i:
-                out[i] = np.linalg.inv(bdata[k])
+                inv = np.linalg.inv(bdata[k])
+                for a in range(bs):     # element by element (see _block_diag_inv)
+                    for c in range(bs):
+                        out[i, a, c] = inv[a, c]
                 found[i] = 1
     return out, found
 
@@ -209,64 +215,77 @@ def _prolongator_count(bptr, bind, agg):
     return cnt
 
 
+@nb.njit(cache=True)
+def _prolongator_row(i, bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat):
+    """Row ``i`` of :func:`_prolongator_fill`: a serial helper, so that the parallel kernel's loop only calls
+    it (Numba's parallel compilation of a large loop body cost ~6 s of the cold start)."""
+    bs = bdata.shape[1]
+    ncand = Tblk.shape[2]
+    s0 = pptr[i]
+    nslot = pptr[i + 1] - s0
+    acc = np.zeros((nslot, bs, ncand))
+    cols = np.empty(nslot, dtype=np.int64)
+    m = 0
+    for k in range(bptr[i], bptr[i + 1]):
+        j = bind[k]
+        a = agg[j]
+        if a < 0:
+            continue
+        slot = -1
+        for q in range(m):
+            if cols[q] == a:
+                slot = q
+                break
+        if slot < 0:
+            slot = m
+            cols[m] = a
+            m += 1
+        for r in range(bs):
+            for t in range(ncand):
+                s = 0.0
+                for c in range(bs):
+                    s += bdata[k, r, c] * Tblk[j, c, t]
+                acc[slot, r, t] += s
+    tmp = np.empty((bs, ncand))
+    for q in range(m):
+        for r in range(bs):
+            for t in range(ncand):
+                s = 0.0
+                for c in range(bs):
+                    s += Dinv[i, r, c] * acc[q, c, t]
+                tmp[r, t] = -scale * s
+        for r in range(bs):
+            for t in range(ncand):
+                acc[q, r, t] = tmp[r, t]
+    ai = agg[i]
+    if ai >= 0:
+        slot = -1
+        for q in range(m):
+            if cols[q] == ai:
+                slot = q
+        if slot < 0:
+            slot = m
+            cols[m] = ai
+            m += 1
+        for r in range(bs):
+            for t in range(ncand):
+                acc[slot, r, t] += Tblk[i, r, t]
+    order = np.argsort(cols[:m])
+    for q in range(m):
+        pcol[s0 + q] = cols[order[q]]
+        for r in range(bs):
+            for t in range(ncand):
+                pdat[s0 + q, r, t] = acc[order[q], r, t]
+
+
 @nb.njit(cache=True, parallel=True)
 def _prolongator_fill(bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat):
     """``P = T - scale * D^-1 A T`` in BSR (bs x ncand), A in BSR; ``T`` has one block ``Tblk[i]`` per
     point row, in column block ``agg[i]`` (``agg < 0``: a zero row).  ``pptr`` from
     :func:`_prolongator_count`; fills ``pcol`` (sorted per row) and ``pdat``."""
-    npt = bptr.shape[0] - 1
-    bs = bdata.shape[1]
-    ncand = Tblk.shape[2]
-    for i in nb.prange(npt):
-        s0 = pptr[i]
-        nslot = pptr[i + 1] - s0
-        acc = np.zeros((nslot, bs, ncand))
-        cols = np.empty(nslot, dtype=np.int64)
-        m = 0
-        for k in range(bptr[i], bptr[i + 1]):
-            j = bind[k]
-            a = agg[j]
-            if a < 0:
-                continue
-            slot = -1
-            for q in range(m):
-                if cols[q] == a:
-                    slot = q
-                    break
-            if slot < 0:
-                slot = m
-                cols[m] = a
-                m += 1
-            for r in range(bs):
-                for t in range(ncand):
-                    s = 0.0
-                    for c in range(bs):
-                        s += bdata[k, r, c] * Tblk[j, c, t]
-                    acc[slot, r, t] += s
-        tmp = np.empty((bs, ncand))
-        for q in range(m):
-            for r in range(bs):
-                for t in range(ncand):
-                    s = 0.0
-                    for c in range(bs):
-                        s += Dinv[i, r, c] * acc[q, c, t]
-                    tmp[r, t] = -scale * s
-            acc[q] = tmp
-        ai = agg[i]
-        if ai >= 0:
-            slot = -1
-            for q in range(m):
-                if cols[q] == ai:
-                    slot = q
-            if slot < 0:
-                slot = m
-                cols[m] = ai
-                m += 1
-            acc[slot] += Tblk[i]
-        order = np.argsort(cols[:m])
-        for q in range(m):
-            pcol[s0 + q] = cols[order[q]]
-            pdat[s0 + q] = acc[order[q]]
+    for i in nb.prange(bptr.shape[0] - 1):
+        # np.int64: the parallel loop's index is unsigned, the serial typing's signed; one helper signature
+        _prolongator_row(np.int64(i), bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat)
 
 
 # ---------------------------------------------------------------------------------------------- helpers
