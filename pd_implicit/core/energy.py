@@ -34,6 +34,8 @@ import math
 import numba as nb
 import numpy as np
 
+from .sorting import argsort_distinct
+
 # ------------------------------------------------------------------ bond factors
 @nb.njit(cache=True, inline="always")
 def ellipse(c, s, gx, gy):
@@ -274,12 +276,21 @@ def _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, f
         xi, c, s, V = o_xi[o], o_c[o], o_s[o], o_vol[o]
         gs = 0.0
         gt = 0.0
-        if is_real[p]:
-            gs += bond_factor(fac, p, j, 2, mu, c, s)
-            gt += bond_factor(fac, p, j, 4, mu, c, s)
-        if is_real[j]:
-            gs += bond_factor(fac, j, p, 2, mu, c, s)
-            gt += bond_factor(fac, j, p, 4, mu, c, s)
+        # the S and T factors of each plate end (p's, then j's), written as loops so that bond_factor is
+        # inlined once, not four times (Numba's compile time grows with the inlined copies)
+        for end in range(2):
+            if end == 0:
+                k_, m_ = p, np.int64(j)
+            else:
+                k_, m_ = np.int64(j), p
+            if not is_real[k_]:
+                continue
+            for t in range(2):
+                g = bond_factor(fac, k_, m_, 2 + 2 * t, mu, c, s)
+                if t == 0:
+                    gs += g
+                else:
+                    gt += g
         kap = 2.0 * area * b_ * gs * V / xi
         _stretch_vec(op, c, s, e)
         for ci in range(nc):
@@ -355,7 +366,8 @@ def _dilatation_terms(op, nc, p, d, alpha, rep, sgn, is_real, fam_ptr, fam_j, fa
 @nb.njit(cache=True)
 def _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data):
     """Write block row r's values into the CSR arrays, in sorted column order (structural entries only)."""
-    order = np.argsort(pts[:ns])
+    order = np.empty(ns, dtype=np.int64)
+    argsort_distinct(pts, ns, order)
     for ci in range(nc):
         w = indptr[r * nc + ci]
         for q in range(ns):
@@ -399,27 +411,24 @@ def _assemble_chunk(ch, chunk, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn,
 
 @nb.njit(cache=True, parallel=True)
 def _assemble_csr(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
-                  o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, nchunks, maxs, bself):
-    """The Hessian of the energy over the plate points' DOFs as CSR (indptr, indices, data): per block row r,
-    the column points are collected (:func:`_collect`), then the bond and dilatation terms of every image
-    of r are added (``P^T K P`` on the fly) and the row is emitted.
+                  o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, nchunks, maxs, bself, indptr, indices, data):
+    """The Hessian of the energy over the plate points' DOFs as CSR: fills ``indices`` and ``data`` for the row
+    pointers ``indptr`` (the cumulative sum of :func:`_row_sizes`, which the caller computes: linked into this
+    kernel it would be compiled twice).  Per block row r, the column points are collected (:func:`_collect`),
+    then the bond and dilatation terms of every image of r are added (``P^T K P`` on the fly) and the row is
+    emitted.
 
     ``bself``: :func:`_bself` of the block for K, or ``None`` for the bond-only operator (no dilatation terms).
     Numba compiles the two cases separately and prunes the dilatation code from the ``None`` one, so a run that
     only needs the bond-only operator (a pd-sa solve) does not compile it."""
     nc = 3 if op else 2
     with_dil = bself is not None
-    indptr = np.cumsum(_row_sizes(op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, nchunks, maxs,
-                                  with_dil))
-    indices = np.empty(indptr[-1], dtype=np.int32)
-    data = np.empty(indptr[-1], dtype=np.float64)
     alpha = 2.0 * area * a
     chunk = (n_real + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
         _assemble_chunk(np.int64(ch), chunk, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_real, fam_ptr,
                         fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself,
                         indptr, indices, data)
-    return indptr, indices, data
 
 
 # ------------------------------------------------------------------ gradient (internal force)
@@ -438,14 +447,22 @@ def _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, 
         xi, c, s, V = o_xi[o], o_c[o], o_s[o], o_vol[o]
         gs = 0.0
         gt = 0.0
-        if rp:
-            coef[b, 0] = d * bond_factor(fac, p, j, 0, mu, c, s) * V / xi
-            gs += bond_factor(fac, p, j, 2, mu, c, s)
-            gt += bond_factor(fac, p, j, 4, mu, c, s)
-        if rj:
-            coef[b, 1] = d * bond_factor(fac, j, p, 0, mu, c, s) * V / xi
-            gs += bond_factor(fac, j, p, 2, mu, c, s)
-            gt += bond_factor(fac, j, p, 4, mu, c, s)
+        # the D, S, T factors of each plate end (p's, then j's), as loops: bond_factor inlined once, not six times
+        for end in range(2):
+            if end == 0:
+                k_, m_, real = p, np.int64(j), rp
+            else:
+                k_, m_, real = np.int64(j), p, rj
+            if not real:
+                continue
+            for t in range(3):
+                g = bond_factor(fac, k_, m_, 2 * t, mu, c, s)
+                if t == 0:
+                    coef[b, end] = d * g * V / xi
+                elif t == 1:
+                    gs += g
+                else:
+                    gt += g
         coef[b, 2] = 2.0 * area * b_ * gs * V
         if op:
             coef[b, 3] = 0.5 * area * cs * gt * xi * V

@@ -517,7 +517,9 @@ def _families(ii, jj, x, lookup, i_lo, j_lo, odi, odj, cracks, tol, codes, par, 
             c += 1
         counts[p + 1] = c
         n_broken[p] = nbk
-    ptr = np.cumsum(counts)
+    ptr = counts        # in place: the cumulative sum (np.cumsum would compile one more Numba helper)
+    for p in range(n):
+        ptr[p + 1] += ptr[p]
     fam_j = np.empty(ptr[n], dtype=np.int32)
     fam_off = np.empty(ptr[n], dtype=np.int16)
     for p in range(n):

@@ -49,10 +49,13 @@ def assemble(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *,
     if dilatation:
         bself = _bself(op, nc, d, float(mu), grid.n_all, is_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi,
                        grid.off_c, grid.off_s, grid.off_vol, fac)
-    indptr, indices, data = _assemble_csr(
-        op, a, b, d, cs, grid.area, grid.n_real, grid.rep, block_signs(grid, block), is_real,
-        grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol,
-        fac, float(mu), grid.img_ptr, grid.img, int(nchunks), _max_slots(grid), bself)
+    indptr = np.cumsum(_row_sizes(op, nc, grid.n_real, grid.rep, is_real, grid.fam_ptr, grid.fam_j, grid.img_ptr,
+                                  grid.img, int(nchunks), _max_slots(grid), bool(dilatation)))
+    indices = np.empty(indptr[-1], dtype=np.int32)
+    data = np.empty(indptr[-1], dtype=np.float64)
+    _assemble_csr(op, a, b, d, cs, grid.area, grid.n_real, grid.rep, block_signs(grid, block), is_real,
+                  grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol,
+                  fac, float(mu), grid.img_ptr, grid.img, int(nchunks), _max_slots(grid), bself, indptr, indices, data)
     n = grid.n_real * nc
     if indptr[-1] < np.iinfo(np.int32).max:
         indptr = indptr.astype(np.int32)

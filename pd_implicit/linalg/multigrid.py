@@ -35,6 +35,7 @@ import numba as nb
 import numpy as np
 import scipy.sparse as sp
 
+from ..core.sorting import argsort_distinct
 from .operators import as_apply
 
 #: Jacobi weight of the prolongation smoothing (``omega / rho(D^-1 A)``, PyAMG's default 4/3)
@@ -79,11 +80,12 @@ def _block_diag_inv(indptr, indices, data, bs):
     return out
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def _block_apply(Dinv, x, out):
-    """``out = blockdiag(Dinv) x``."""
+    """``out = blockdiag(Dinv) x``.  Serial: ``bs^2`` products a point, memory-bound (two threads were no
+    faster on 76,800 DOFs), and a parallel kernel costs ~0.3 s more to compile."""
     npt, bs, _ = Dinv.shape
-    for i in nb.prange(npt):
+    for i in range(npt):
         for a in range(bs):
             s = 0.0
             for c in range(bs):
@@ -96,28 +98,23 @@ def _csr_has_dense_blocks(indptr, indices, bs):
     """True if every point's ``bs`` rows store the same columns, in whole sorted ``bs``-blocks (the
     assembler's layout), so that :func:`_csr_to_bsr` applies."""
     npt = (indptr.shape[0] - 1) // bs
-    bad = np.zeros(npt, dtype=np.bool_)
-    for i in nb.prange(npt):
+    for i in range(npt):
         r0 = i * bs
         s0 = indptr[r0]
         n0 = indptr[r0 + 1] - s0
         if n0 % bs:
-            bad[i] = True
-            continue
+            return False
         for a in range(1, bs):
             if indptr[r0 + a + 1] - indptr[r0 + a] != n0:
-                bad[i] = True
-        if bad[i]:
-            continue
+                return False
         for q in range(n0):
             c0 = indices[s0 + (q // bs) * bs]
             if c0 % bs or indices[s0 + q] != c0 + q % bs or (q >= bs and c0 <= indices[s0 + q - bs]):
-                bad[i] = True
-                break
+                return False
             for a in range(1, bs):
                 if indices[indptr[r0 + a] + q] != indices[s0 + q]:
-                    bad[i] = True
-    return not np.any(bad)
+                    return False
+    return True
 
 
 @nb.njit(cache=True, parallel=True)
@@ -270,7 +267,8 @@ def _prolongator_row(i, bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, p
         for r in range(bs):
             for t in range(ncand):
                 acc[slot, r, t] += Tblk[i, r, t]
-    order = np.argsort(cols[:m])
+    order = np.empty(m, dtype=np.int64)
+    argsort_distinct(cols, m, order)
     for q in range(m):
         pcol[s0 + q] = cols[order[q]]
         for r in range(bs):
