@@ -488,8 +488,9 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, fam_ptr, fam_j, fam_off, o_x
     """
     nc = u.shape[1]
     n_all = rep.shape[0]
-    # ---- pass 1: displacements of all points through the boundary map
-    for p in nb.prange(n_all):
+    # ---- pass 1: displacements of all points through the boundary map (serial: a copy, memory-bound, and a
+    # third parallel loop cost ~0.3 s more to compile)
+    for p in range(n_all):
         r = rep[p]
         if r < 0:
             for ci in range(nc):

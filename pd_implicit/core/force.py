@@ -7,7 +7,8 @@ bonds are absent from the families) and the same boundary map ``u_all = P u_free
     Pi_int = sum_{k plate} A [ a th_k^2 + sum_j b G_S(k,j) s_kj^2 xi V + (C_s/4) sum_j G_T(k,j) gamma_kj^2 xi V ]
     th_k   = d sum_j G_D(k,j) s_kj V
 
-Three passes, each a ``prange`` loop that writes only its own rows (no write races):
+Three passes that each write only their own rows (no write races), the last two ``prange`` loops (the first is
+a copy, serial):
 
 1. ``u_all[p] = sign[p] * u[rep[p]]`` (zero for a fixed ghost, ``rep = -1``), all points;
 2. the dilatation ``th_k`` of every plate point (ghosts carry no energy, their ``th`` is 0);

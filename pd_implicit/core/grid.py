@@ -194,9 +194,10 @@ def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
     layered = {e: layers[e] > 0 for e in layers}
     half_turn = kinds["bottom"] == "half_turn"
     masking = mirrored_cracks(cracks, box, layered, half_turn=half_turn)
-    regions = encode_regions(mirrored_holes(holes, box, layered, half_turn=half_turn))
+    codes, par, vptr, verts = encode_regions(mirrored_holes(holes, box, layered, half_turn=half_turn))
     fam_ptr, fam_j, fam_off, n_broken = _families(
-        ii, jj, x, lookup, lo[0], lo[1], odi, odj, masking, crack_tolerance(W, L), *regions)
+        ii, jj, x, lookup, lo[0], lo[1], odi, odj, masking, crack_tolerance(W, L), codes if codes.shape[0] else None,
+        par, vptr, verts)
     img_ptr, img = _images(rep, n_real)
 
     return Grid(dx=dx, h=h, delta=delta, nx=nx, ny=ny, n_real=n_real, x=x, i0=i0, j0=j0,
@@ -493,6 +494,8 @@ def _through_regions(px, py, qx, qy, codes, par, vptr, verts):
 
 @nb.njit(cache=True)
 def _families(ii, jj, x, lookup, i_lo, j_lo, odi, odj, cracks, tol, codes, par, vptr, verts):
+    """Families in CSR (ptr, fam_j, fam_off) and the number of broken bonds per point.  ``codes`` is ``None``
+    for a plate without holes: Numba then prunes the region test (:func:`_through_regions`) at compile time."""
     n = ii.shape[0]
     no = odi.shape[0]
     ni, nj = lookup.shape[1], lookup.shape[0]
@@ -510,8 +513,10 @@ def _families(ii, jj, x, lookup, i_lo, j_lo, odi, odj, cracks, tol, codes, par, 
             q = lookup[gj, gi]
             if q < 0:
                 continue
-            if (cracks.shape[0] > 0 and bond_cut(x[p, 0], x[p, 1], x[q, 0], x[q, 1], cracks, tol)) or \
-                    (codes.shape[0] > 0 and _through_regions(x[p, 0], x[p, 1], x[q, 0], x[q, 1], codes, par, vptr, verts)):
+            cut = cracks.shape[0] > 0 and bond_cut(x[p, 0], x[p, 1], x[q, 0], x[q, 1], cracks, tol)
+            if not cut and codes is not None:
+                cut = _through_regions(x[p, 0], x[p, 1], x[q, 0], x[q, 1], codes, par, vptr, verts)
+            if cut:
                 nbk += 1
                 continue
             c += 1
@@ -532,8 +537,10 @@ def _families(ii, jj, x, lookup, i_lo, j_lo, odi, odj, cracks, tol, codes, par, 
             q = lookup[gj, gi]
             if q < 0:
                 continue
-            if (cracks.shape[0] > 0 and bond_cut(x[p, 0], x[p, 1], x[q, 0], x[q, 1], cracks, tol)) or \
-                    (codes.shape[0] > 0 and _through_regions(x[p, 0], x[p, 1], x[q, 0], x[q, 1], codes, par, vptr, verts)):
+            cut = cracks.shape[0] > 0 and bond_cut(x[p, 0], x[p, 1], x[q, 0], x[q, 1], cracks, tol)
+            if not cut and codes is not None:
+                cut = _through_regions(x[p, 0], x[p, 1], x[q, 0], x[q, 1], codes, par, vptr, verts)
+            if cut:
                 continue
             fam_j[b] = q
             fam_off[b] = o
