@@ -35,15 +35,16 @@ def progress_printer(quiet: bool):
 
 
 def kernels_cached() -> bool:
-    """Has Numba already compiled the stiffness kernel into its cache (next to ``core/energy.py``, or in
-    ``NUMBA_CACHE_DIR``)?  Only for the first-run message: a wrong guess costs nothing."""
+    """Has Numba already compiled the assembly's row helper (which every run compiles, on threads or not) into
+    its cache (next to ``core/energy.py``, or in ``NUMBA_CACHE_DIR``)?  Only for the first-run message: a wrong
+    guess costs nothing."""
     import glob
     import os
 
     from ..core import energy
 
     where = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(os.path.dirname(energy.__file__), "__pycache__")
-    return bool(glob.glob(os.path.join(where, "**", "energy._assemble_csr-*.nbi"), recursive=True))
+    return bool(glob.glob(os.path.join(where, "**", "energy._assemble_chunk-*.nbi"), recursive=True))
 
 
 def check_output_path(path, field: str) -> None:

@@ -34,7 +34,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .sorting import argsort_distinct
+from ..linalg.sorting import argsort_distinct
 
 # ------------------------------------------------------------------ bond factors
 @nb.njit(cache=True, inline="always")
@@ -229,12 +229,12 @@ def _structural(op, lev, ci, cj):
 
 
 @nb.njit(cache=True)
-def _row_sizes_chunk(ch, chunk, op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, maxs, with_dil, row_nnz):
-    """The rows of chunk ``ch`` of :func:`_row_sizes` (a serial helper: the parallel loop only calls it)."""
+def _row_sizes_chunk(lo, hi, op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, maxs, with_dil, row_nnz):
+    """Rows ``lo <= r < hi`` of :func:`_row_sizes` (the serial range helper: the parallel loop only calls it)."""
     slot = -np.ones(n_real, dtype=np.int64)
     pts = np.empty(maxs, dtype=np.int64)
     levs = np.empty(maxs, dtype=np.int64)
-    for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
+    for r in range(lo, hi):
         ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
         n1 = 0
         for t in range(ns):
@@ -251,12 +251,13 @@ def _row_sizes_chunk(ch, chunk, op, nc, n_real, rep, is_real, fam_ptr, fam_j, im
 
 @nb.njit(cache=True, parallel=True)
 def _row_sizes(op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, nchunks, maxs, with_dil):
-    """Pass 1 of the assembly: the number of stored entries of every row (CSR ``indptr`` increments)."""
+    """Pass 1 of the assembly: the number of stored entries of every row (CSR ``indptr`` increments), on
+    threads (the serial path calls :func:`_row_sizes_chunk` from Python)."""
     row_nnz = np.zeros(n_real * nc + 1, dtype=np.int64)
     chunk = (n_real + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
-        _row_sizes_chunk(np.int64(ch), chunk, op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, maxs,
-                         with_dil, row_nnz)
+        _row_sizes_chunk(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, nc, n_real, rep, is_real,
+                         fam_ptr, fam_j, img_ptr, img, maxs, with_dil, row_nnz)
     return row_nnz
 
 
@@ -381,10 +382,10 @@ def _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data):
 
 
 @nb.njit(cache=True)
-def _assemble_chunk(ch, chunk, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
+def _assemble_chunk(lo, hi, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
                     o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself, indptr, indices, data):
-    """The block rows of chunk ``ch`` of :func:`_assemble_csr` (a serial helper: the parallel loop only calls
-    it, which keeps Numba's parallel compilation small)."""
+    """Block rows ``lo <= r < hi`` of :func:`_assemble_csr` (the serial range helper: the parallel loop only
+    calls it, which keeps Numba's parallel compilation small)."""
     slot = -np.ones(n_real, dtype=np.int64)
     pts = np.empty(maxs, dtype=np.int64)
     levs = np.empty(maxs, dtype=np.int64)
@@ -394,7 +395,7 @@ def _assemble_chunk(ch, chunk, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn,
     gk = np.zeros(3)
     gj = np.zeros(3)
     bkp = np.zeros(nc)
-    for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
+    for r in range(lo, hi):
         ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
         vals[:ns] = 0.0
         for ii in range(img_ptr[r], img_ptr[r + 1]):
@@ -410,33 +411,36 @@ def _assemble_chunk(ch, chunk, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn,
 
 
 @nb.njit(cache=True, parallel=True)
-def _assemble_csr(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
-                  o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, nchunks, maxs, bself, indptr, indices, data):
-    """The Hessian of the energy over the plate points' DOFs as CSR: fills ``indices`` and ``data`` for the row
-    pointers ``indptr`` (the cumulative sum of :func:`_row_sizes`, which the caller computes: linked into this
-    kernel it would be compiled twice).  Per block row r, the column points are collected (:func:`_collect`),
-    then the bond and dilatation terms of every image of r are added (``P^T K P`` on the fly) and the row is
-    emitted.
+def _assemble_csr(nchunks, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
+                  o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself, indptr, indices, data):
+    """The Hessian of the energy over the plate points' DOFs as CSR, on threads: fills ``indices`` and ``data``
+    for the row pointers ``indptr`` (the cumulative sum of :func:`_row_sizes`), :func:`_assemble_chunk` over
+    ``nchunks`` chunks of block rows (the serial path calls it from Python: :mod:`pd_implicit.linalg.parallel`).
 
     ``bself``: :func:`_bself` of the block for K, or ``None`` for the bond-only operator (no dilatation terms).
     Numba compiles the two cases separately and prunes the dilatation code from the ``None`` one, so a run that
     only needs the bond-only operator (a pd-sa solve) does not compile it."""
-    nc = 3 if op else 2
-    with_dil = bself is not None
-    alpha = 2.0 * area * a
     chunk = (n_real + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
-        _assemble_chunk(np.int64(ch), chunk, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_real, fam_ptr,
-                        fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself,
-                        indptr, indices, data)
+        _assemble_chunk(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, nc, b_, d, cs, area, alpha,
+                        n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, img_ptr,
+                        img, maxs, with_dil, bself, indptr, indices, data)
 
 
 # ------------------------------------------------------------------ gradient (internal force)
 @nb.njit(cache=True)
+def _bond_coefficients_rows(lo, hi, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs,
+                            area, coef):
+    """The rows of ``coef`` (:func:`_bond_coefficients`) of the bonds of points ``lo <= p < hi``: the serial
+    range helper (:mod:`pd_implicit.linalg.parallel`)."""
+    for p in range(lo, hi):
+        _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs,
+                                 area, coef)
+
+
+@nb.njit(cache=True, inline="always")
 def _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area,
                              coef):
-    """The rows of :func:`_bond_coefficients` of point p's bonds (a serial helper: the parallel loop only calls
-    it, which keeps Numba's parallel compilation small)."""
     rp = p < n_real
     for b in range(fam_ptr[p], fam_ptr[p + 1]):
         j = fam_j[b]
@@ -469,28 +473,22 @@ def _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, 
 
 
 @nb.njit(cache=True, parallel=True)
-def _bond_coefficients(op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area):
-    """Per bond p->j: (d G_D(p,j) V/xi [p real], d G_D(j,p) V/xi [j real], 2 A b (G_S sum) V,
-    (A C_s/2) (G_T sum) xi V)."""
-    coef = np.zeros((fam_j.shape[0], 4))
-    for p in nb.prange(fam_ptr.shape[0] - 1):
-        _bond_coefficients_point(np.int64(p), op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu,
-                                 d, b_, cs, area, coef)
-    return coef
+def _bond_coefficients(op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area, nchunks,
+                       coef):
+    """Per bond p->j into ``coef`` (n_bonds, 4): (d G_D(p,j) V/xi [p real], d G_D(j,p) V/xi [j real],
+    2 A b (G_S sum) V, (A C_s/2) (G_T sum) xi V); the parallel loop over ``nchunks`` chunks of points."""
+    n_all = fam_ptr.shape[0] - 1
+    chunk = (n_all + nchunks - 1) // nchunks
+    for ch in nb.prange(nchunks):
+        _bond_coefficients_rows(np.int64(ch) * chunk, min(n_all, (np.int64(ch) + 1) * chunk), op, n_real, fam_ptr,
+                                fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area, coef)
 
 
-@nb.njit(cache=True, parallel=True)
-def _internal_force(op, u, alpha, n_real, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
-                    coef, img_ptr, img, ua, th, out):
-    """out = K u for the block (op: out of plane, 3 components; else in plane, 2).
-
-    ``u`` is (n_real, nc); ``ua`` (n_all, nc) and ``th`` (n_all,) are work arrays; ``alpha = 2 A a``.
-    """
+@nb.njit(cache=True)
+def _force_copy(rep, sgn, u, ua):
+    """Pass 1 of the internal force: ``ua[p] = sgn[p] * u[rep[p]]`` (0 for a fixed ghost), every point."""
     nc = u.shape[1]
-    n_all = rep.shape[0]
-    # ---- pass 1: displacements of all points through the boundary map (serial: a copy, memory-bound, and a
-    # third parallel loop cost ~0.3 s more to compile)
-    for p in range(n_all):
+    for p in range(rep.shape[0]):
         r = rep[p]
         if r < 0:
             for ci in range(nc):
@@ -498,8 +496,12 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, fam_ptr, fam_j, fam_off, o_x
         else:
             for ci in range(nc):
                 ua[p, ci] = sgn[p, ci] * u[r, ci]
-    # ---- pass 2: dilatation of every plate point (ghosts: 0)
-    for k in nb.prange(n_all):
+
+
+@nb.njit(cache=True)
+def _force_dilatation_rows(lo, hi, op, n_real, fam_ptr, fam_j, fam_off, o_c, o_s, coef, ua, th):
+    """Pass 2: the dilatation ``th`` of the points ``lo <= k < hi`` (ghosts: 0)."""
+    for k in range(lo, hi):
         t = 0.0
         if k < n_real:
             for b in range(fam_ptr[k], fam_ptr[k + 1]):
@@ -512,8 +514,13 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, fam_ptr, fam_j, fam_off, o_x
                     ds = c * (ua[j, 0] - ua[k, 0]) + s * (ua[j, 1] - ua[k, 1])
                 t += coef[b, 0] * ds
         th[k] = t
-    # ---- pass 3: gradient at every image of each plate point, folded back with P^T
-    for r in nb.prange(n_real):
+
+
+@nb.njit(cache=True)
+def _force_gradient_rows(lo, hi, op, alpha, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, coef, img_ptr, img, sgn, ua, th,
+                         out):
+    """Pass 3: the gradient at every image of the plate points ``lo <= r < hi``, folded back with ``P^T``."""
+    for r in range(lo, hi):
         f0 = 0.0
         f1 = 0.0
         f2 = 0.0
@@ -552,3 +559,24 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, fam_ptr, fam_j, fam_off, o_x
         out[r, 1] = f1
         if op:
             out[r, 2] = f2
+
+
+@nb.njit(cache=True, parallel=True)
+def _internal_force(op, u, alpha, n_real, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
+                    coef, img_ptr, img, ua, th, out, nchunks):
+    """out = K u for the block (op: out of plane, 3 components; else in plane, 2), on threads: pass 1 serial
+    (a copy), passes 2 and 3 in parallel over ``nchunks`` chunks (the helpers above; the serial path calls them
+    from Python, :class:`pd_implicit.core.force.MatrixFreeOperator`).
+
+    ``u`` is (n_real, nc); ``ua`` (n_all, nc) and ``th`` (n_all,) are work arrays; ``alpha = 2 A a``.
+    """
+    n_all = rep.shape[0]
+    _force_copy(rep, sgn, u, ua)
+    chunk = (n_all + nchunks - 1) // nchunks
+    for ch in nb.prange(nchunks):
+        _force_dilatation_rows(np.int64(ch) * chunk, min(n_all, (np.int64(ch) + 1) * chunk), op, n_real, fam_ptr,
+                               fam_j, fam_off, o_c, o_s, coef, ua, th)
+    chunk = (n_real + nchunks - 1) // nchunks
+    for ch in nb.prange(nchunks):
+        _force_gradient_rows(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, alpha, fam_ptr,
+                             fam_j, fam_off, o_xi, o_c, o_s, coef, img_ptr, img, sgn, ua, th, out)

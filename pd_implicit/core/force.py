@@ -31,7 +31,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..linalg.operators import abs_rowsum
-from .energy import _bond_coefficients, _internal_force
+from ..linalg.parallel import n_chunks, use_threads
+from .energy import (_bond_coefficients, _bond_coefficients_rows, _force_copy, _force_dilatation_rows,
+                     _force_gradient_rows, _internal_force)
 from .grid import Grid, block_size
 from .stiffness import block_signs
 
@@ -61,9 +63,15 @@ class MatrixFreeOperator:
         self._alpha = 2.0 * grid.area * a
         self._sgn = block_signs(grid, block)
         self._args = (grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s)
-        self._coef = _bond_coefficients(self.op, grid.n_real, grid.fam_ptr, grid.fam_j, grid.fam_off,
-                                        grid.off_xi, grid.off_c, grid.off_s, grid.off_vol, fac, float(mu),
-                                        d, b, cs, grid.area)
+        self._threads = use_threads(grid.n_real)
+        self._nchunks = n_chunks(grid.n_all)
+        self._coef = np.zeros((grid.fam_j.shape[0], 4))
+        args = (self.op, grid.n_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s,
+                grid.off_vol, fac, float(mu), d, b, cs, grid.area)
+        if self._threads:
+            _bond_coefficients(*args, self._nchunks, self._coef)
+        else:
+            _bond_coefficients_rows(0, grid.n_all, *args, self._coef)
         self._ua = np.zeros((grid.n_all, self.nc))
         self._th = np.zeros(grid.n_all)
         self._consts, self._fac, self._mu = consts, fac, float(mu)
@@ -80,8 +88,15 @@ class MatrixFreeOperator:
             res = out.reshape(self.n_real, self.nc)
         fam_ptr, fam_j, fam_off, o_xi, o_c, o_s = self._args
         g = self.grid
-        _internal_force(self.op, u2, self._alpha, g.n_real, g.rep, self._sgn, fam_ptr, fam_j, fam_off,
-                        o_xi, o_c, o_s, self._coef, g.img_ptr, g.img, self._ua, self._th, res)
+        if self._threads:
+            _internal_force(self.op, u2, self._alpha, g.n_real, g.rep, self._sgn, fam_ptr, fam_j, fam_off,
+                            o_xi, o_c, o_s, self._coef, g.img_ptr, g.img, self._ua, self._th, res, self._nchunks)
+        else:       # the same three passes, serially (pd_implicit.linalg.parallel)
+            _force_copy(g.rep, self._sgn, u2, self._ua)
+            _force_dilatation_rows(0, g.n_all, self.op, g.n_real, fam_ptr, fam_j, fam_off, o_c, o_s, self._coef,
+                                   self._ua, self._th)
+            _force_gradient_rows(0, g.n_real, self.op, self._alpha, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
+                                 self._coef, g.img_ptr, g.img, self._sgn, self._ua, self._th, res)
         return res.reshape(u.shape)
 
     __matmul__ = matvec

@@ -14,7 +14,8 @@ import numba as nb
 import numpy as np
 import scipy.sparse as sp
 
-from .energy import _assemble_csr, _bself, _row_sizes
+from ..linalg.parallel import n_chunks, use_threads
+from .energy import _assemble_chunk, _assemble_csr, _bself, _row_sizes, _row_sizes_chunk
 from .grid import BLOCK_COMPONENTS, Grid, block_size
 
 
@@ -36,26 +37,31 @@ def assemble(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *,
     factors and their bond-averaging weight (:func:`pd_implicit.core.correction.surface_factors`).
     ``dilatation=False`` leaves out the dilatation (a theta^2) terms: a bond-only operator with the
     one-horizon stencil (about half the nonzeros), spectrally close to K, used to build preconditioners.
+    On threads from :data:`pd_implicit.linalg.parallel.PARALLEL_MIN_POINTS` points (``nchunks`` chunks of rows).
     """
     a, b, d, cs = consts.block(block)
     op = block == "out_of_plane"
     nc = block_size(block)
     is_real = np.zeros(grid.n_all, dtype=np.bool_)
     is_real[: grid.n_real] = True
+    threads = use_threads(grid.n_real)
     if nchunks is None:
-        nchunks = max(1, min(grid.n_real, 8 * nb.get_num_threads()))
+        nchunks = n_chunks(grid.n_real)
     fac = np.ascontiguousarray(fac)
     bself = None
     if dilatation:
         bself = _bself(op, nc, d, float(mu), grid.n_all, is_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi,
                        grid.off_c, grid.off_s, grid.off_vol, fac)
-    indptr = np.cumsum(_row_sizes(op, nc, grid.n_real, grid.rep, is_real, grid.fam_ptr, grid.fam_j, grid.img_ptr,
-                                  grid.img, int(nchunks), _max_slots(grid), bool(dilatation)))
+    indptr = np.cumsum(_row_nnz(grid, op, nc, is_real, bool(dilatation), threads, nchunks))
     indices = np.empty(indptr[-1], dtype=np.int32)
     data = np.empty(indptr[-1], dtype=np.float64)
-    _assemble_csr(op, a, b, d, cs, grid.area, grid.n_real, grid.rep, block_signs(grid, block), is_real,
-                  grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol,
-                  fac, float(mu), grid.img_ptr, grid.img, int(nchunks), _max_slots(grid), bself, indptr, indices, data)
+    args = (op, nc, b, d, cs, grid.area, 2.0 * grid.area * a, grid.n_real, grid.rep, block_signs(grid, block), is_real,
+            grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol, fac, float(mu),
+            grid.img_ptr, grid.img, _max_slots(grid), bool(dilatation), bself, indptr, indices, data)
+    if threads:
+        _assemble_csr(int(nchunks), *args)
+    else:       # the kernel's one chunk, called from here: the parallel kernel is not compiled (pd_implicit.linalg.parallel)
+        _assemble_chunk(0, grid.n_real, *args)
     n = grid.n_real * nc
     if indptr[-1] < np.iinfo(np.int32).max:
         indptr = indptr.astype(np.int32)
@@ -64,12 +70,22 @@ def assemble(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *,
     return K
 
 
+def _row_nnz(grid: Grid, op: bool, nc: int, is_real, dilatation: bool, threads: bool, nchunks: int) -> np.ndarray:
+    """The assembler's first pass: stored entries per row (``indptr`` increments, leading 0)."""
+    args = (op, nc, grid.n_real, grid.rep, is_real, grid.fam_ptr, grid.fam_j, grid.img_ptr, grid.img,
+            _max_slots(grid), dilatation)
+    if threads:
+        return _row_sizes(*args[:9], int(nchunks), *args[9:])
+    row_nnz = np.zeros(grid.n_real * nc + 1, dtype=np.int64)
+    _row_sizes_chunk(0, grid.n_real, *args, row_nnz)
+    return row_nnz
+
+
 def count_nonzeros(grid: Grid, block: str, *, dilatation: bool = True) -> int:
     """The number of stored entries :func:`assemble` would produce, without computing them (its first pass):
     what a matrix-free solve reports as ``nnz`` and what the direct solver's memory estimate reads."""
     op = block == "out_of_plane"
     is_real = np.zeros(grid.n_all, dtype=np.bool_)
     is_real[: grid.n_real] = True
-    nchunks = max(1, min(grid.n_real, 8 * nb.get_num_threads()))
-    return int(_row_sizes(op, block_size(block), grid.n_real, grid.rep, is_real, grid.fam_ptr, grid.fam_j,
-                          grid.img_ptr, grid.img, int(nchunks), _max_slots(grid), bool(dilatation)).sum())
+    return int(_row_nnz(grid, op, block_size(block), is_real, bool(dilatation), use_threads(grid.n_real),
+                        n_chunks(grid.n_real)).sum())

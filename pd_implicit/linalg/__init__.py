@@ -11,4 +11,6 @@ system that offers the attributes of :class:`pd_implicit.linalg.options.LinearSy
 ``amg``          AMG engines (pd-sa, pyamg-sa) and :func:`solve_amg`
 ``adr``          adaptive dynamic relaxation
 ``solve``        :func:`choose_method` (the ``auto`` policy) and :func:`solve`
+``parallel``     when the package's Numba kernels run on threads (serially below ``PARALLEL_MIN_POINTS``)
+``sorting``      a small argsort for Numba kernels
 """

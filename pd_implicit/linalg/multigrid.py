@@ -35,7 +35,8 @@ import numba as nb
 import numpy as np
 import scipy.sparse as sp
 
-from ..core.sorting import argsort_distinct
+from .sorting import argsort_distinct
+from .parallel import n_chunks, use_threads
 from .operators import as_apply
 
 #: Jacobi weight of the prolongation smoothing (``omega / rho(D^-1 A)``, PyAMG's default 4/3)
@@ -155,12 +156,11 @@ def _csr_to_bsr_inplace(indptr, indices, data, bs, bptr, bind):
                     data[base + (q * bs + a) * bs + c] = seg[a * nbk * bs + q * bs + c]
 
 
-@nb.njit(cache=True, parallel=True)
-def _bsr_matvec(bptr, bind, bdata, x, out):
-    """``out = A x``, A in BSR arrays."""
-    npt = bptr.shape[0] - 1
+@nb.njit(cache=True)
+def _bsr_matvec_rows(lo, hi, bptr, bind, bdata, x, out):
+    """Block rows ``lo <= i < hi`` of ``out = A x``, A in BSR arrays (the serial range helper)."""
     bs = bdata.shape[1]
-    for i in nb.prange(npt):
+    for i in range(lo, hi):
         for a in range(bs):
             s = 0.0
             for k in range(bptr[i], bptr[i + 1]):
@@ -168,6 +168,24 @@ def _bsr_matvec(bptr, bind, bdata, x, out):
                 for c in range(bs):
                     s += bdata[k, a, c] * x[j + c]
             out[i * bs + a] = s
+
+
+@nb.njit(cache=True, parallel=True)
+def _bsr_matvec_parallel(bptr, bind, bdata, x, out, nchunks):
+    npt = bptr.shape[0] - 1
+    chunk = (npt + nchunks - 1) // nchunks
+    for ch in nb.prange(nchunks):
+        _bsr_matvec_rows(np.int64(ch) * chunk, min(npt, (np.int64(ch) + 1) * chunk), bptr, bind, bdata, x, out)
+
+
+def _bsr_matvec(bptr, bind, bdata, x, out):
+    """``out = A x``, A in BSR arrays; on threads from :data:`pd_implicit.linalg.parallel.PARALLEL_MIN_POINTS` block
+    rows."""
+    npt = bptr.shape[0] - 1
+    if use_threads(npt):
+        _bsr_matvec_parallel(bptr, bind, bdata, x, out, n_chunks(npt))
+    else:
+        _bsr_matvec_rows(0, npt, bptr, bind, bdata, x, out)
 
 
 @nb.njit(cache=True)
@@ -213,9 +231,16 @@ def _prolongator_count(bptr, bind, agg):
 
 
 @nb.njit(cache=True)
+def _prolongator_rows(lo, hi, bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat):
+    """Rows ``lo <= i < hi`` of :func:`_prolongator_fill`: the serial range helper, so that the parallel
+    kernel's loop only calls it (Numba's parallel compilation of the large loop body cost ~6 s of the cold
+    start)."""
+    for i in range(lo, hi):
+        _prolongator_row(i, bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat)
+
+
+@nb.njit(cache=True, inline="always")
 def _prolongator_row(i, bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat):
-    """Row ``i`` of :func:`_prolongator_fill`: a serial helper, so that the parallel kernel's loop only calls
-    it (Numba's parallel compilation of a large loop body cost ~6 s of the cold start)."""
     bs = bdata.shape[1]
     ncand = Tblk.shape[2]
     s0 = pptr[i]
@@ -277,13 +302,25 @@ def _prolongator_row(i, bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, p
 
 
 @nb.njit(cache=True, parallel=True)
+def _prolongator_parallel(bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat, nchunks):
+    npt = bptr.shape[0] - 1
+    chunk = (npt + nchunks - 1) // nchunks
+    for ch in nb.prange(nchunks):
+        _prolongator_rows(np.int64(ch) * chunk, min(npt, (np.int64(ch) + 1) * chunk), bptr, bind, bdata, agg, Tblk,
+                          Dinv, scale, pptr, pcol, pdat)
+
+
 def _prolongator_fill(bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat):
     """``P = T - scale * D^-1 A T`` in BSR (bs x ncand), A in BSR; ``T`` has one block ``Tblk[i]`` per
     point row, in column block ``agg[i]`` (``agg < 0``: a zero row).  ``pptr`` from
-    :func:`_prolongator_count`; fills ``pcol`` (sorted per row) and ``pdat``."""
-    for i in nb.prange(bptr.shape[0] - 1):
-        # np.int64: the parallel loop's index is unsigned, the serial typing's signed; one helper signature
-        _prolongator_row(np.int64(i), bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat)
+    :func:`_prolongator_count`; fills ``pcol`` (sorted per row) and ``pdat``.  On threads from
+    :data:`pd_implicit.linalg.parallel.PARALLEL_MIN_POINTS` rows."""
+    npt = bptr.shape[0] - 1
+    scale = float(scale)
+    if use_threads(npt):
+        _prolongator_parallel(bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat, n_chunks(npt))
+    else:
+        _prolongator_rows(0, npt, bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat)
 
 
 # ---------------------------------------------------------------------------------------------- helpers

@@ -1,6 +1,6 @@
 """A small argsort for Numba kernels: ``np.argsort`` inside a kernel compiles Numba's generic quicksort (eight
-helper functions, ~1 s of a cold start, for the assembler's rows and the prolongator's); this one compiles with
-its caller.
+helper functions, ~1 s of a cold start, for the assembler's rows and the prolongator's); this one is a single small
+function.  (In ``linalg`` so that both ``core`` and ``linalg`` may use it.)
 
 Keys are distinct in every use (point or aggregate indices), so the order is the unique sorted one, the same as
 ``np.argsort``'s.  Numba caches a kernel keyed on its own source file: after editing this file, clear the kernel

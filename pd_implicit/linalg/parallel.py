@@ -1,0 +1,26 @@
+"""When the Numba kernels run on threads.
+
+Each parallel kernel is a thin ``prange`` loop over chunks of rows that calls a serial range helper
+(``_..._rows(lo, hi, ...)`` or ``_..._chunk``).  Below :data:`PARALLEL_MIN_POINTS` plate points (or with one
+Numba thread) the Python wrapper calls the helper itself over all rows: the parallel kernel is then never
+compiled, and that is most of a small run's cold start (a parallel kernel costs 0.5-1.5 s to compile on top of
+its helper: Numba's parfor passes, the gufunc, and its helper's code linked in once more).  Both paths compute
+every row the same way: the results are bit for bit the same (``tests/test_parallel.py``).
+"""
+from __future__ import annotations
+
+import numba as nb
+
+#: plate points from which the kernels run on threads (the demo's quarter plate has 1,600 points, the seed's
+#: 76,800-DOF plate 25,600); below, a whole kernel takes milliseconds serially
+PARALLEL_MIN_POINTS = 10_000
+
+
+def use_threads(n_points: int) -> bool:
+    """Run the kernels of a problem with ``n_points`` points on Numba's threads?"""
+    return n_points >= PARALLEL_MIN_POINTS and nb.get_num_threads() > 1
+
+
+def n_chunks(n_rows: int) -> int:
+    """Chunks of rows for a parallel loop: 8 per thread (load balance), at most one per row."""
+    return max(1, min(int(n_rows), 8 * nb.get_num_threads()))
