@@ -34,6 +34,7 @@ import math
 import numba as nb
 import numpy as np
 
+from ..linalg.parallel import serial_twin
 from ..linalg.sorting import argsort_distinct
 
 # ------------------------------------------------------------------ bond factors
@@ -277,21 +278,17 @@ def _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, f
         xi, c, s, V = o_xi[o], o_c[o], o_s[o], o_vol[o]
         gs = 0.0
         gt = 0.0
-        # the S and T factors of each plate end (p's, then j's), written as loops so that bond_factor is
-        # inlined once, not four times (Numba's compile time grows with the inlined copies)
+        # the S and T factors of each plate end (p's, then j's): a loop over the ends, so that bond_factor is
+        # inlined twice, not four times (Numba's compile time grows with the inlined copies); the kind stays a
+        # constant at each call (a loop over the kinds too made the bond-only assembly ~40 % slower)
         for end in range(2):
             if end == 0:
                 k_, m_ = p, np.int64(j)
             else:
                 k_, m_ = np.int64(j), p
-            if not is_real[k_]:
-                continue
-            for t in range(2):
-                g = bond_factor(fac, k_, m_, 2 + 2 * t, mu, c, s)
-                if t == 0:
-                    gs += g
-                else:
-                    gt += g
+            if is_real[k_]:
+                gs += bond_factor(fac, k_, m_, 2, mu, c, s)
+                gt += bond_factor(fac, k_, m_, 4, mu, c, s)
         kap = 2.0 * area * b_ * gs * V / xi
         _stretch_vec(op, c, s, e)
         for ci in range(nc):
@@ -412,19 +409,25 @@ def _assemble_chunk(lo, hi, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is
 
 @nb.njit(cache=True, parallel=True)
 def _assemble_csr(nchunks, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
-                  o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself, indptr, indices, data):
-    """The Hessian of the energy over the plate points' DOFs as CSR, on threads: fills ``indices`` and ``data``
-    for the row pointers ``indptr`` (the cumulative sum of :func:`_row_sizes`), :func:`_assemble_chunk` over
-    ``nchunks`` chunks of block rows (the serial path calls it from Python: :mod:`pd_implicit.linalg.parallel`).
+                  o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself, row_nnz):
+    """The Hessian of the energy over the plate points' DOFs as CSR ``(indptr, indices, data)``, on threads: the
+    row pointers from the row sizes ``row_nnz`` (:func:`_row_sizes`), then :func:`_assemble_chunk` over ``nchunks``
+    chunks of block rows (the serial path calls it from Python: :mod:`pd_implicit.linalg.parallel`).  The arrays
+    are allocated here, not by NumPy: NumPy asks for huge pages for large arrays, and their first touch made the
+    first assembly of a large plate ~2x slower on this (virtual) machine.
 
     ``bself``: :func:`_bself` of the block for K, or ``None`` for the bond-only operator (no dilatation terms).
     Numba compiles the two cases separately and prunes the dilatation code from the ``None`` one, so a run that
     only needs the bond-only operator (a pd-sa solve) does not compile it."""
+    indptr = np.cumsum(row_nnz)
+    indices = np.empty(indptr[-1], dtype=np.int32)
+    data = np.empty(indptr[-1], dtype=np.float64)
     chunk = (n_real + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
         _assemble_chunk(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, nc, b_, d, cs, area, alpha,
                         n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, img_ptr,
                         img, maxs, with_dil, bself, indptr, indices, data)
+    return indptr, indices, data
 
 
 # ------------------------------------------------------------------ gradient (internal force)
@@ -451,44 +454,49 @@ def _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, 
         xi, c, s, V = o_xi[o], o_c[o], o_s[o], o_vol[o]
         gs = 0.0
         gt = 0.0
-        # the D, S, T factors of each plate end (p's, then j's), as loops: bond_factor inlined once, not six times
+        # the D, S, T factors of each plate end (p's, then j's): a loop over the ends, bond_factor inlined three
+        # times, not six (the kinds stay constants at the calls, see _bond_terms)
         for end in range(2):
             if end == 0:
                 k_, m_, real = p, np.int64(j), rp
             else:
                 k_, m_, real = np.int64(j), p, rj
-            if not real:
-                continue
-            for t in range(3):
-                g = bond_factor(fac, k_, m_, 2 * t, mu, c, s)
-                if t == 0:
-                    coef[b, end] = d * g * V / xi
-                elif t == 1:
-                    gs += g
-                else:
-                    gt += g
+            if real:
+                coef[b, end] = d * bond_factor(fac, k_, m_, 0, mu, c, s) * V / xi
+                gs += bond_factor(fac, k_, m_, 2, mu, c, s)
+                gt += bond_factor(fac, k_, m_, 4, mu, c, s)
         coef[b, 2] = 2.0 * area * b_ * gs * V
         if op:
             coef[b, 3] = 0.5 * area * cs * gt * xi * V
 
 
 @nb.njit(cache=True, parallel=True)
-def _bond_coefficients(op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area, nchunks,
-                       coef):
-    """Per bond p->j into ``coef`` (n_bonds, 4): (d G_D(p,j) V/xi [p real], d G_D(j,p) V/xi [j real],
-    2 A b (G_S sum) V, (A C_s/2) (G_T sum) xi V); the parallel loop over ``nchunks`` chunks of points."""
+def _bond_coefficients(op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area, nchunks):
+    """Per bond p->j, ``coef`` (n_bonds, 4): (d G_D(p,j) V/xi [p real], d G_D(j,p) V/xi [j real],
+    2 A b (G_S sum) V, (A C_s/2) (G_T sum) xi V); the parallel loop over ``nchunks`` chunks of points (allocated
+    here, see :func:`_assemble_csr`)."""
+    coef = np.zeros((fam_j.shape[0], 4))
     n_all = fam_ptr.shape[0] - 1
     chunk = (n_all + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
         _bond_coefficients_rows(np.int64(ch) * chunk, min(n_all, (np.int64(ch) + 1) * chunk), op, n_real, fam_ptr,
                                 fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area, coef)
+    return coef
 
 
-@nb.njit(cache=True)
-def _force_copy(rep, sgn, u, ua):
-    """Pass 1 of the internal force: ``ua[p] = sgn[p] * u[rep[p]]`` (0 for a fixed ghost), every point."""
+@nb.njit(cache=True, parallel=True)
+def _internal_force(op, u, alpha, n_real, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
+                    coef, img_ptr, img, ua, th, out):
+    """out = K u for the block (op: out of plane, 3 components; else in plane, 2).
+
+    ``u`` is (n_real, nc); ``ua`` (n_all, nc) and ``th`` (n_all,) are work arrays; ``alpha = 2 A a``.
+    On threads; below :data:`pd_implicit.linalg.parallel.PARALLEL_MIN_POINTS` points its serial twin
+    :data:`_internal_force_serial` runs (the same code, not compiled for threads).
+    """
     nc = u.shape[1]
-    for p in range(rep.shape[0]):
+    n_all = rep.shape[0]
+    # ---- pass 1: displacements of all points through the boundary map
+    for p in nb.prange(n_all):
         r = rep[p]
         if r < 0:
             for ci in range(nc):
@@ -496,12 +504,8 @@ def _force_copy(rep, sgn, u, ua):
         else:
             for ci in range(nc):
                 ua[p, ci] = sgn[p, ci] * u[r, ci]
-
-
-@nb.njit(cache=True)
-def _force_dilatation_rows(lo, hi, op, n_real, fam_ptr, fam_j, fam_off, o_c, o_s, coef, ua, th):
-    """Pass 2: the dilatation ``th`` of the points ``lo <= k < hi`` (ghosts: 0)."""
-    for k in range(lo, hi):
+    # ---- pass 2: dilatation of every plate point (ghosts: 0)
+    for k in nb.prange(n_all):
         t = 0.0
         if k < n_real:
             for b in range(fam_ptr[k], fam_ptr[k + 1]):
@@ -514,13 +518,8 @@ def _force_dilatation_rows(lo, hi, op, n_real, fam_ptr, fam_j, fam_off, o_c, o_s
                     ds = c * (ua[j, 0] - ua[k, 0]) + s * (ua[j, 1] - ua[k, 1])
                 t += coef[b, 0] * ds
         th[k] = t
-
-
-@nb.njit(cache=True)
-def _force_gradient_rows(lo, hi, op, alpha, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, coef, img_ptr, img, sgn, ua, th,
-                         out):
-    """Pass 3: the gradient at every image of the plate points ``lo <= r < hi``, folded back with ``P^T``."""
-    for r in range(lo, hi):
+    # ---- pass 3: gradient at every image of each plate point, folded back with P^T
+    for r in nb.prange(n_real):
         f0 = 0.0
         f1 = 0.0
         f2 = 0.0
@@ -561,22 +560,5 @@ def _force_gradient_rows(lo, hi, op, alpha, fam_ptr, fam_j, fam_off, o_xi, o_c, 
             out[r, 2] = f2
 
 
-@nb.njit(cache=True, parallel=True)
-def _internal_force(op, u, alpha, n_real, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
-                    coef, img_ptr, img, ua, th, out, nchunks):
-    """out = K u for the block (op: out of plane, 3 components; else in plane, 2), on threads: pass 1 serial
-    (a copy), passes 2 and 3 in parallel over ``nchunks`` chunks (the helpers above; the serial path calls them
-    from Python, :class:`pd_implicit.core.force.MatrixFreeOperator`).
-
-    ``u`` is (n_real, nc); ``ua`` (n_all, nc) and ``th`` (n_all,) are work arrays; ``alpha = 2 A a``.
-    """
-    n_all = rep.shape[0]
-    _force_copy(rep, sgn, u, ua)
-    chunk = (n_all + nchunks - 1) // nchunks
-    for ch in nb.prange(nchunks):
-        _force_dilatation_rows(np.int64(ch) * chunk, min(n_all, (np.int64(ch) + 1) * chunk), op, n_real, fam_ptr,
-                               fam_j, fam_off, o_c, o_s, coef, ua, th)
-    chunk = (n_real + nchunks - 1) // nchunks
-    for ch in nb.prange(nchunks):
-        _force_gradient_rows(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, alpha, fam_ptr,
-                             fam_j, fam_off, o_xi, o_c, o_s, coef, img_ptr, img, sgn, ua, th, out)
+#: :func:`_internal_force` without threads (:func:`pd_implicit.linalg.parallel.serial_twin`)
+_internal_force_serial = serial_twin(_internal_force, "_internal_force_serial")

@@ -7,8 +7,7 @@ bonds are absent from the families) and the same boundary map ``u_all = P u_free
     Pi_int = sum_{k plate} A [ a th_k^2 + sum_j b G_S(k,j) s_kj^2 xi V + (C_s/4) sum_j G_T(k,j) gamma_kj^2 xi V ]
     th_k   = d sum_j G_D(k,j) s_kj V
 
-Three passes that each write only their own rows (no write races), the last two ``prange`` loops (the first is
-a copy, serial):
+Three passes, each a ``prange`` loop that writes only its own rows (no write races):
 
 1. ``u_all[p] = sign[p] * u[rep[p]]`` (zero for a fixed ghost, ``rep = -1``), all points;
 2. the dilatation ``th_k`` of every plate point (ghosts carry no energy, their ``th`` is 0);
@@ -32,8 +31,7 @@ import scipy.sparse as sp
 
 from ..linalg.operators import abs_rowsum
 from ..linalg.parallel import n_chunks, use_threads
-from .energy import (_bond_coefficients, _bond_coefficients_rows, _force_copy, _force_dilatation_rows,
-                     _force_gradient_rows, _internal_force)
+from .energy import _bond_coefficients, _bond_coefficients_rows, _internal_force, _internal_force_serial
 from .grid import Grid, block_size
 from .stiffness import block_signs
 
@@ -65,12 +63,12 @@ class MatrixFreeOperator:
         self._args = (grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s)
         self._threads = use_threads(grid.n_real)
         self._nchunks = n_chunks(grid.n_all)
-        self._coef = np.zeros((grid.fam_j.shape[0], 4))
         args = (self.op, grid.n_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s,
                 grid.off_vol, fac, float(mu), d, b, cs, grid.area)
         if self._threads:
-            _bond_coefficients(*args, self._nchunks, self._coef)
+            self._coef = _bond_coefficients(*args, self._nchunks)
         else:
+            self._coef = np.zeros((grid.fam_j.shape[0], 4))
             _bond_coefficients_rows(0, grid.n_all, *args, self._coef)
         self._ua = np.zeros((grid.n_all, self.nc))
         self._th = np.zeros(grid.n_all)
@@ -88,15 +86,9 @@ class MatrixFreeOperator:
             res = out.reshape(self.n_real, self.nc)
         fam_ptr, fam_j, fam_off, o_xi, o_c, o_s = self._args
         g = self.grid
-        if self._threads:
-            _internal_force(self.op, u2, self._alpha, g.n_real, g.rep, self._sgn, fam_ptr, fam_j, fam_off,
-                            o_xi, o_c, o_s, self._coef, g.img_ptr, g.img, self._ua, self._th, res, self._nchunks)
-        else:       # the same three passes, serially (pd_implicit.linalg.parallel)
-            _force_copy(g.rep, self._sgn, u2, self._ua)
-            _force_dilatation_rows(0, g.n_all, self.op, g.n_real, fam_ptr, fam_j, fam_off, o_c, o_s, self._coef,
-                                   self._ua, self._th)
-            _force_gradient_rows(0, g.n_real, self.op, self._alpha, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
-                                 self._coef, g.img_ptr, g.img, self._sgn, self._ua, self._th, res)
+        kernel = _internal_force if self._threads else _internal_force_serial   # pd_implicit.linalg.parallel
+        kernel(self.op, u2, self._alpha, g.n_real, g.rep, self._sgn, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
+               self._coef, g.img_ptr, g.img, self._ua, self._th, res)
         return res.reshape(u.shape)
 
     __matmul__ = matvec

@@ -52,16 +52,17 @@ def assemble(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *,
     if dilatation:
         bself = _bself(op, nc, d, float(mu), grid.n_all, is_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi,
                        grid.off_c, grid.off_s, grid.off_vol, fac)
-    indptr = np.cumsum(_row_nnz(grid, op, nc, is_real, bool(dilatation), threads, nchunks))
-    indices = np.empty(indptr[-1], dtype=np.int32)
-    data = np.empty(indptr[-1], dtype=np.float64)
+    row_nnz = _row_nnz(grid, op, nc, is_real, bool(dilatation), threads, nchunks)
     args = (op, nc, b, d, cs, grid.area, 2.0 * grid.area * a, grid.n_real, grid.rep, block_signs(grid, block), is_real,
             grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol, fac, float(mu),
-            grid.img_ptr, grid.img, _max_slots(grid), bool(dilatation), bself, indptr, indices, data)
-    if threads:
-        _assemble_csr(int(nchunks), *args)
+            grid.img_ptr, grid.img, _max_slots(grid), bool(dilatation), bself)
+    if threads:     # the kernel allocates the arrays (not NumPy: huge pages, see _assemble_csr)
+        indptr, indices, data = _assemble_csr(int(nchunks), *args, row_nnz)
     else:       # the kernel's one chunk, called from here: the parallel kernel is not compiled (pd_implicit.linalg.parallel)
-        _assemble_chunk(0, grid.n_real, *args)
+        indptr = np.cumsum(row_nnz)
+        indices = np.empty(indptr[-1], dtype=np.int32)
+        data = np.empty(indptr[-1], dtype=np.float64)
+        _assemble_chunk(0, grid.n_real, *args, indptr, indices, data)
     n = grid.n_real * nc
     if indptr[-1] < np.iinfo(np.int32).max:
         indptr = indptr.astype(np.int32)
