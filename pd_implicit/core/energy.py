@@ -37,6 +37,9 @@ import math
 import numba as nb
 import numpy as np
 
+from ..linalg.parallel import serial_twin
+from ..linalg.sorting import argsort_distinct
+
 # ------------------------------------------------------------------ bond factors
 @nb.njit(cache=True, inline="always")
 def ellipse(c, s, gx, gy):
@@ -229,28 +232,36 @@ def _structural(op, lev, ci, cj):
     return (not op) or lev == 1 or (ci > 0 and cj > 0)
 
 
+@nb.njit(cache=True)
+def _row_sizes_chunk(lo, hi, op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, maxs, with_dil, row_nnz):
+    """Rows ``lo <= r < hi`` of :func:`_row_sizes` (the serial range helper: the parallel loop only calls it)."""
+    slot = -np.ones(n_real, dtype=np.int64)
+    pts = np.empty(maxs, dtype=np.int64)
+    levs = np.empty(maxs, dtype=np.int64)
+    for r in range(lo, hi):
+        ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
+        n1 = 0
+        for t in range(ns):
+            if levs[t] == 1:
+                n1 += 1
+            slot[pts[t]] = -1
+        n2 = ns - n1
+        for ci in range(nc):
+            if op:
+                row_nnz[r * nc + ci + 1] = 3 * n1 if ci == 0 else 3 * n1 + 2 * n2
+            else:
+                row_nnz[r * nc + ci + 1] = nc * ns
+
+
 @nb.njit(cache=True, parallel=True)
 def _row_sizes(op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, nchunks, maxs, with_dil):
-    """Pass 1 of the assembly: the number of stored entries of every row (CSR ``indptr`` increments)."""
+    """Pass 1 of the assembly: the number of stored entries of every row (CSR ``indptr`` increments), on
+    threads (the serial path calls :func:`_row_sizes_chunk` from Python)."""
     row_nnz = np.zeros(n_real * nc + 1, dtype=np.int64)
     chunk = (n_real + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
-        slot = -np.ones(n_real, dtype=np.int64)
-        pts = np.empty(maxs, dtype=np.int64)
-        levs = np.empty(maxs, dtype=np.int64)
-        for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
-            ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
-            n1 = 0
-            for t in range(ns):
-                if levs[t] == 1:
-                    n1 += 1
-                slot[pts[t]] = -1
-            n2 = ns - n1
-            for ci in range(nc):
-                if op:
-                    row_nnz[r * nc + ci + 1] = 3 * n1 if ci == 0 else 3 * n1 + 2 * n2
-                else:
-                    row_nnz[r * nc + ci + 1] = nc * ns
+        _row_sizes_chunk(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, nc, n_real, rep, is_real,
+                         fam_ptr, fam_j, img_ptr, img, maxs, with_dil, row_nnz)
     return row_nnz
 
 
@@ -270,12 +281,17 @@ def _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, f
         xi, c, s, V = o_xi[o], o_c[o], o_s[o], o_vol[o]
         gs = 0.0
         gt = 0.0
-        if is_real[p]:
-            gs += bond_factor(fac, p, j, 2, mu, c, s)
-            gt += bond_factor(fac, p, j, 4, mu, c, s)
-        if is_real[j]:
-            gs += bond_factor(fac, j, p, 2, mu, c, s)
-            gt += bond_factor(fac, j, p, 4, mu, c, s)
+        # the S and T factors of each plate end (p's, then j's): a loop over the ends, so that bond_factor is
+        # inlined twice, not four times (Numba's compile time grows with the inlined copies); the kind stays a
+        # constant at each call (a loop over the kinds too made the bond-only assembly ~40 % slower)
+        for end in range(2):
+            if end == 0:
+                k_, m_ = p, np.int64(j)
+            else:
+                k_, m_ = np.int64(j), p
+            if is_real[k_]:
+                gs += bond_factor(fac, k_, m_, 2, mu, c, s)
+                gt += bond_factor(fac, k_, m_, 4, mu, c, s)
         kap = 2.0 * area * b_ * gs * V / xi
         _stretch_vec(op, c, s, e)
         for ci in range(nc):
@@ -351,7 +367,8 @@ def _dilatation_terms(op, nc, p, d, alpha, rep, sgn, is_real, fam_ptr, fam_j, fa
 @nb.njit(cache=True)
 def _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data):
     """Write block row r's values into the CSR arrays, in sorted column order (structural entries only)."""
-    order = np.argsort(pts[:ns])
+    order = np.empty(ns, dtype=np.int64)
+    argsort_distinct(pts, ns, order)
     for ci in range(nc):
         w = indptr[r * nc + ci]
         for q in range(ns):
@@ -364,44 +381,55 @@ def _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data):
                     w += 1
 
 
+@nb.njit(cache=True)
+def _assemble_chunk(lo, hi, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
+                    o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself, indptr, indices, data):
+    """Block rows ``lo <= r < hi`` of :func:`_assemble_csr` (the serial range helper: the parallel loop only
+    calls it, which keeps Numba's parallel compilation small)."""
+    slot = -np.ones(n_real, dtype=np.int64)
+    pts = np.empty(maxs, dtype=np.int64)
+    levs = np.empty(maxs, dtype=np.int64)
+    vals = np.zeros((maxs, nc, nc))
+    e = np.zeros(nc)
+    ek = np.zeros(nc)
+    gk = np.zeros(3)
+    gj = np.zeros(3)
+    bkp = np.zeros(nc)
+    for r in range(lo, hi):
+        ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
+        vals[:ns] = 0.0
+        for ii in range(img_ptr[r], img_ptr[r + 1]):
+            p = img[ii]
+            _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
+                        o_s, o_vol, fac, mu, slot, vals, e, gk, gj)
+            if bself is not None:   # pruned when compiling for bself None (the bond-only operator)
+                _dilatation_terms(op, nc, p, d, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
+                                  o_c, o_s, o_vol, fac, mu, bself, slot, vals, e, ek, bkp)
+        _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data)
+        for t in range(ns):
+            slot[pts[t]] = -1
+
+
 @nb.njit(cache=True, parallel=True)
-def _assemble_csr(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
-                  o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, nchunks, maxs, with_dil):
-    """The Hessian of the energy over the plate points' DOFs as CSR (indptr, indices, data): per block row r,
-    the column points are collected (:func:`_collect`), then the bond and dilatation terms of every image
-    of r are added (``P^T K P`` on the fly) and the row is emitted."""
-    nc = 3 if op else 2
-    n_all = rep.shape[0]
-    bself = _bself(op, nc, d, mu, n_all, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac)
-    indptr = np.cumsum(_row_sizes(op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, nchunks, maxs,
-                                  with_dil))
+def _assemble_csr(nchunks, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
+                  o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself, row_nnz):
+    """The Hessian of the energy over the plate points' DOFs as CSR ``(indptr, indices, data)``, on threads: the
+    row pointers from the row sizes ``row_nnz`` (:func:`_row_sizes`), then :func:`_assemble_chunk` over ``nchunks``
+    chunks of block rows (the serial path calls it from Python: :mod:`pd_implicit.linalg.parallel`).  The arrays
+    are allocated here, not by NumPy: NumPy asks for huge pages for large arrays, and their first touch made the
+    first assembly of a large plate ~2x slower on this (virtual) machine.
+
+    ``bself``: :func:`_bself` of the block for K, or ``None`` for the bond-only operator (no dilatation terms).
+    Numba compiles the two cases separately and prunes the dilatation code from the ``None`` one, so a run that
+    only needs the bond-only operator (a pd-sa solve) does not compile it."""
+    indptr = np.cumsum(row_nnz)
     indices = np.empty(indptr[-1], dtype=np.int32)
     data = np.empty(indptr[-1], dtype=np.float64)
-    alpha = 2.0 * area * a
     chunk = (n_real + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
-        slot = -np.ones(n_real, dtype=np.int64)
-        pts = np.empty(maxs, dtype=np.int64)
-        levs = np.empty(maxs, dtype=np.int64)
-        vals = np.zeros((maxs, nc, nc))
-        e = np.zeros(nc)
-        ek = np.zeros(nc)
-        gk = np.zeros(3)
-        gj = np.zeros(3)
-        bkp = np.zeros(nc)
-        for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
-            ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
-            vals[:ns] = 0.0
-            for ii in range(img_ptr[r], img_ptr[r + 1]):
-                p = img[ii]
-                _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
-                            o_s, o_vol, fac, mu, slot, vals, e, gk, gj)
-                if with_dil:
-                    _dilatation_terms(op, nc, p, d, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
-                                      o_c, o_s, o_vol, fac, mu, bself, slot, vals, e, ek, bkp)
-            _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data)
-            for t in range(ns):
-                slot[pts[t]] = -1
+        _assemble_chunk(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, nc, b_, d, cs, area, alpha,
+                        n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, img_ptr,
+                        img, maxs, with_dil, bself, indptr, indices, data)
     return indptr, indices, data
 
 
@@ -595,35 +623,56 @@ def _pick_rows(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j
 
 
 # ------------------------------------------------------------------ gradient (internal force)
+@nb.njit(cache=True)
+def _bond_coefficients_rows(lo, hi, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs,
+                            area, coef):
+    """The rows of ``coef`` (:func:`_bond_coefficients`) of the bonds of points ``lo <= p < hi``: the serial
+    range helper (:mod:`pd_implicit.linalg.parallel`)."""
+    for p in range(lo, hi):
+        _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs,
+                                 area, coef)
+
+
+@nb.njit(cache=True, inline="always")
+def _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area,
+                             coef):
+    rp = p < n_real
+    for b in range(fam_ptr[p], fam_ptr[p + 1]):
+        j = fam_j[b]
+        rj = j < n_real
+        if not (rp or rj):
+            continue
+        o = fam_off[b]
+        xi, c, s, V = o_xi[o], o_c[o], o_s[o], o_vol[o]
+        gs = 0.0
+        gt = 0.0
+        # the D, S, T factors of each plate end (p's, then j's): a loop over the ends, bond_factor inlined three
+        # times, not six (the kinds stay constants at the calls, see _bond_terms)
+        for end in range(2):
+            if end == 0:
+                k_, m_, real = p, np.int64(j), rp
+            else:
+                k_, m_, real = np.int64(j), p, rj
+            if real:
+                coef[b, end] = d * bond_factor(fac, k_, m_, 0, mu, c, s) * V / xi
+                gs += bond_factor(fac, k_, m_, 2, mu, c, s)
+                gt += bond_factor(fac, k_, m_, 4, mu, c, s)
+        coef[b, 2] = 2.0 * area * b_ * gs * V
+        if op:
+            coef[b, 3] = 0.5 * area * cs * gt * xi * V
+
+
 @nb.njit(cache=True, parallel=True)
-def _bond_coefficients(op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area):
-    """Per bond p->j: (d G_D(p,j) V/xi [p real], d G_D(j,p) V/xi [j real], 2 A b (G_S sum) V,
-    (A C_s/2) (G_T sum) xi V)."""
-    nb_ = fam_j.shape[0]
+def _bond_coefficients(op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area, nchunks):
+    """Per bond p->j, ``coef`` (n_bonds, 4): (d G_D(p,j) V/xi [p real], d G_D(j,p) V/xi [j real],
+    2 A b (G_S sum) V, (A C_s/2) (G_T sum) xi V); the parallel loop over ``nchunks`` chunks of points (allocated
+    here, see :func:`_assemble_csr`)."""
+    coef = np.zeros((fam_j.shape[0], 4))
     n_all = fam_ptr.shape[0] - 1
-    coef = np.zeros((nb_, 4))
-    for p in nb.prange(n_all):
-        rp = p < n_real
-        for b in range(fam_ptr[p], fam_ptr[p + 1]):
-            j = fam_j[b]
-            rj = j < n_real
-            if not (rp or rj):
-                continue
-            o = fam_off[b]
-            xi, c, s, V = o_xi[o], o_c[o], o_s[o], o_vol[o]
-            gs = 0.0
-            gt = 0.0
-            if rp:
-                coef[b, 0] = d * bond_factor(fac, p, j, 0, mu, c, s) * V / xi
-                gs += bond_factor(fac, p, j, 2, mu, c, s)
-                gt += bond_factor(fac, p, j, 4, mu, c, s)
-            if rj:
-                coef[b, 1] = d * bond_factor(fac, j, p, 0, mu, c, s) * V / xi
-                gs += bond_factor(fac, j, p, 2, mu, c, s)
-                gt += bond_factor(fac, j, p, 4, mu, c, s)
-            coef[b, 2] = 2.0 * area * b_ * gs * V
-            if op:
-                coef[b, 3] = 0.5 * area * cs * gt * xi * V
+    chunk = (n_all + nchunks - 1) // nchunks
+    for ch in nb.prange(nchunks):
+        _bond_coefficients_rows(np.int64(ch) * chunk, min(n_all, (np.int64(ch) + 1) * chunk), op, n_real, fam_ptr,
+                                fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area, coef)
     return coef
 
 
@@ -633,6 +682,8 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, fam_ptr, fam_j, fam_off, o_x
     """out = K u for the block (op: out of plane, 3 components; else in plane, 2).
 
     ``u`` is (n_real, nc); ``ua`` (n_all, nc) and ``th`` (n_all,) are work arrays; ``alpha = 2 A a``.
+    On threads; below :data:`pd_implicit.linalg.parallel.PARALLEL_MIN_POINTS` points its serial twin
+    :data:`_internal_force_serial` runs (the same code, not compiled for threads).
     """
     nc = u.shape[1]
     n_all = rep.shape[0]
@@ -699,3 +750,7 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, fam_ptr, fam_j, fam_off, o_x
         out[r, 1] = f1
         if op:
             out[r, 2] = f2
+
+
+#: :func:`_internal_force` without threads (:func:`pd_implicit.linalg.parallel.serial_twin`)
+_internal_force_serial = serial_twin(_internal_force, "_internal_force_serial")

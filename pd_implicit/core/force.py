@@ -34,7 +34,9 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from .energy import _abs_rows, _bond_coefficients, _internal_force, _pick_rows
+from ..linalg.parallel import n_chunks, use_threads
+from .energy import (_abs_rows, _bond_coefficients, _bond_coefficients_rows, _internal_force,
+                     _internal_force_serial, _pick_rows)
 from .grid import Grid, block_size
 from .stiffness import _max_slots, block_signs
 
@@ -64,9 +66,15 @@ class MatrixFreeOperator:
         self._alpha = 2.0 * grid.area * a
         self._sgn = block_signs(grid, block)
         self._args = (grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s)
-        self._coef = _bond_coefficients(self.op, grid.n_real, grid.fam_ptr, grid.fam_j, grid.fam_off,
-                                        grid.off_xi, grid.off_c, grid.off_s, grid.off_vol, fac, float(mu),
-                                        d, b, cs, grid.area)
+        self._threads = use_threads(grid.n_real)
+        self._nchunks = n_chunks(grid.n_all)
+        args = (self.op, grid.n_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s,
+                grid.off_vol, fac, float(mu), d, b, cs, grid.area)
+        if self._threads:
+            self._coef = _bond_coefficients(*args, self._nchunks)
+        else:
+            self._coef = np.zeros((grid.fam_j.shape[0], 4))
+            _bond_coefficients_rows(0, grid.n_all, *args, self._coef)
         self._ua = np.zeros((grid.n_all, self.nc))
         self._th = np.zeros(grid.n_all)
         self._consts, self._fac, self._mu = consts, fac, float(mu)
@@ -83,8 +91,9 @@ class MatrixFreeOperator:
             res = out.reshape(self.n_real, self.nc)
         fam_ptr, fam_j, fam_off, o_xi, o_c, o_s = self._args
         g = self.grid
-        _internal_force(self.op, u2, self._alpha, g.n_real, g.rep, self._sgn, fam_ptr, fam_j, fam_off,
-                        o_xi, o_c, o_s, self._coef, g.img_ptr, g.img, self._ua, self._th, res)
+        kernel = _internal_force if self._threads else _internal_force_serial   # pd_implicit.linalg.parallel
+        kernel(self.op, u2, self._alpha, g.n_real, g.rep, self._sgn, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
+               self._coef, g.img_ptr, g.img, self._ua, self._th, res)
         return res.reshape(u.shape)
 
     __matmul__ = matvec

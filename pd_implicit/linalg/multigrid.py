@@ -35,6 +35,8 @@ import numba as nb
 import numpy as np
 import scipy.sparse as sp
 
+from .sorting import argsort_distinct
+from .parallel import n_chunks, use_threads
 from .operators import as_apply
 
 #: Jacobi weight of the prolongation smoothing (``omega / rho(D^-1 A)``, PyAMG's default 4/3)
@@ -72,15 +74,19 @@ def _block_diag_inv(indptr, indices, data, bs):
             while k < indptr[r + 1] and indices[k] < (i + 1) * bs:
                 blk[a, indices[k] - i * bs] = data[k]
                 k += 1
-        out[i] = np.linalg.inv(blk)
+        inv = np.linalg.inv(blk)
+        for a in range(bs):         # element by element: an array assignment compiles Numba's shape-error
+            for c in range(bs):     # formatting (~1-2 s of a cold start)
+                out[i, a, c] = inv[a, c]
     return out
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def _block_apply(Dinv, x, out):
-    """``out = blockdiag(Dinv) x``."""
+    """``out = blockdiag(Dinv) x``.  Serial: ``bs^2`` products a point, memory-bound (two threads were no
+    faster on 76,800 DOFs), and a parallel kernel costs ~0.3 s more to compile."""
     npt, bs, _ = Dinv.shape
-    for i in nb.prange(npt):
+    for i in range(npt):
         for a in range(bs):
             s = 0.0
             for c in range(bs):
@@ -93,28 +99,23 @@ def _csr_has_dense_blocks(indptr, indices, bs):
     """True if every point's ``bs`` rows store the same columns, in whole sorted ``bs``-blocks (the
     assembler's layout), so that :func:`_csr_to_bsr` applies."""
     npt = (indptr.shape[0] - 1) // bs
-    bad = np.zeros(npt, dtype=np.bool_)
-    for i in nb.prange(npt):
+    for i in range(npt):
         r0 = i * bs
         s0 = indptr[r0]
         n0 = indptr[r0 + 1] - s0
         if n0 % bs:
-            bad[i] = True
-            continue
+            return False
         for a in range(1, bs):
             if indptr[r0 + a + 1] - indptr[r0 + a] != n0:
-                bad[i] = True
-        if bad[i]:
-            continue
+                return False
         for q in range(n0):
             c0 = indices[s0 + (q // bs) * bs]
             if c0 % bs or indices[s0 + q] != c0 + q % bs or (q >= bs and c0 <= indices[s0 + q - bs]):
-                bad[i] = True
-                break
+                return False
             for a in range(1, bs):
                 if indices[indptr[r0 + a] + q] != indices[s0 + q]:
-                    bad[i] = True
-    return not np.any(bad)
+                    return False
+    return True
 
 
 @nb.njit(cache=True, parallel=True)
@@ -155,12 +156,11 @@ def _csr_to_bsr_inplace(indptr, indices, data, bs, bptr, bind):
                     data[base + (q * bs + a) * bs + c] = seg[a * nbk * bs + q * bs + c]
 
 
-@nb.njit(cache=True, parallel=True)
-def _bsr_matvec(bptr, bind, bdata, x, out):
-    """``out = A x``, A in BSR arrays."""
-    npt = bptr.shape[0] - 1
+@nb.njit(cache=True)
+def _bsr_matvec_rows(lo, hi, bptr, bind, bdata, x, out):
+    """Block rows ``lo <= i < hi`` of ``out = A x``, A in BSR arrays (the serial range helper)."""
     bs = bdata.shape[1]
-    for i in nb.prange(npt):
+    for i in range(lo, hi):
         for a in range(bs):
             s = 0.0
             for k in range(bptr[i], bptr[i + 1]):
@@ -168,6 +168,24 @@ def _bsr_matvec(bptr, bind, bdata, x, out):
                 for c in range(bs):
                     s += bdata[k, a, c] * x[j + c]
             out[i * bs + a] = s
+
+
+@nb.njit(cache=True, parallel=True)
+def _bsr_matvec_parallel(bptr, bind, bdata, x, out, nchunks):
+    npt = bptr.shape[0] - 1
+    chunk = (npt + nchunks - 1) // nchunks
+    for ch in nb.prange(nchunks):
+        _bsr_matvec_rows(np.int64(ch) * chunk, min(npt, (np.int64(ch) + 1) * chunk), bptr, bind, bdata, x, out)
+
+
+def _bsr_matvec(bptr, bind, bdata, x, out):
+    """``out = A x``, A in BSR arrays; on threads from :data:`pd_implicit.linalg.parallel.PARALLEL_MIN_POINTS` block
+    rows."""
+    npt = bptr.shape[0] - 1
+    if use_threads(npt):
+        _bsr_matvec_parallel(bptr, bind, bdata, x, out, n_chunks(npt))
+    else:
+        _bsr_matvec_rows(0, npt, bptr, bind, bdata, x, out)
 
 
 @nb.njit(cache=True)
@@ -180,7 +198,10 @@ def _bsr_diag_inv(bptr, bind, bdata):
     for i in nb.prange(npt):
         for k in range(bptr[i], bptr[i + 1]):
             if bind[k] == i:
-                out[i] = np.linalg.inv(bdata[k])
+                inv = np.linalg.inv(bdata[k])
+                for a in range(bs):     # element by element (see _block_diag_inv)
+                    for c in range(bs):
+                        out[i, a, c] = inv[a, c]
                 found[i] = 1
     return out, found
 
@@ -209,64 +230,97 @@ def _prolongator_count(bptr, bind, agg):
     return cnt
 
 
+@nb.njit(cache=True)
+def _prolongator_rows(lo, hi, bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat):
+    """Rows ``lo <= i < hi`` of :func:`_prolongator_fill`: the serial range helper, so that the parallel
+    kernel's loop only calls it (Numba's parallel compilation of the large loop body cost ~6 s of the cold
+    start)."""
+    for i in range(lo, hi):
+        _prolongator_row(i, bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat)
+
+
+@nb.njit(cache=True, inline="always")
+def _prolongator_row(i, bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat):
+    bs = bdata.shape[1]
+    ncand = Tblk.shape[2]
+    s0 = pptr[i]
+    nslot = pptr[i + 1] - s0
+    acc = np.zeros((nslot, bs, ncand))
+    cols = np.empty(nslot, dtype=np.int64)
+    m = 0
+    for k in range(bptr[i], bptr[i + 1]):
+        j = bind[k]
+        a = agg[j]
+        if a < 0:
+            continue
+        slot = -1
+        for q in range(m):
+            if cols[q] == a:
+                slot = q
+                break
+        if slot < 0:
+            slot = m
+            cols[m] = a
+            m += 1
+        for r in range(bs):
+            for t in range(ncand):
+                s = 0.0
+                for c in range(bs):
+                    s += bdata[k, r, c] * Tblk[j, c, t]
+                acc[slot, r, t] += s
+    tmp = np.empty((bs, ncand))
+    for q in range(m):
+        for r in range(bs):
+            for t in range(ncand):
+                s = 0.0
+                for c in range(bs):
+                    s += Dinv[i, r, c] * acc[q, c, t]
+                tmp[r, t] = -scale * s
+        for r in range(bs):
+            for t in range(ncand):
+                acc[q, r, t] = tmp[r, t]
+    ai = agg[i]
+    if ai >= 0:
+        slot = -1
+        for q in range(m):
+            if cols[q] == ai:
+                slot = q
+        if slot < 0:
+            slot = m
+            cols[m] = ai
+            m += 1
+        for r in range(bs):
+            for t in range(ncand):
+                acc[slot, r, t] += Tblk[i, r, t]
+    order = np.empty(m, dtype=np.int64)
+    argsort_distinct(cols, m, order)
+    for q in range(m):
+        pcol[s0 + q] = cols[order[q]]
+        for r in range(bs):
+            for t in range(ncand):
+                pdat[s0 + q, r, t] = acc[order[q], r, t]
+
+
 @nb.njit(cache=True, parallel=True)
+def _prolongator_parallel(bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat, nchunks):
+    npt = bptr.shape[0] - 1
+    chunk = (npt + nchunks - 1) // nchunks
+    for ch in nb.prange(nchunks):
+        _prolongator_rows(np.int64(ch) * chunk, min(npt, (np.int64(ch) + 1) * chunk), bptr, bind, bdata, agg, Tblk,
+                          Dinv, scale, pptr, pcol, pdat)
+
+
 def _prolongator_fill(bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat):
     """``P = T - scale * D^-1 A T`` in BSR (bs x ncand), A in BSR; ``T`` has one block ``Tblk[i]`` per
     point row, in column block ``agg[i]`` (``agg < 0``: a zero row).  ``pptr`` from
-    :func:`_prolongator_count`; fills ``pcol`` (sorted per row) and ``pdat``."""
+    :func:`_prolongator_count`; fills ``pcol`` (sorted per row) and ``pdat``.  On threads from
+    :data:`pd_implicit.linalg.parallel.PARALLEL_MIN_POINTS` rows."""
     npt = bptr.shape[0] - 1
-    bs = bdata.shape[1]
-    ncand = Tblk.shape[2]
-    for i in nb.prange(npt):
-        s0 = pptr[i]
-        nslot = pptr[i + 1] - s0
-        acc = np.zeros((nslot, bs, ncand))
-        cols = np.empty(nslot, dtype=np.int64)
-        m = 0
-        for k in range(bptr[i], bptr[i + 1]):
-            j = bind[k]
-            a = agg[j]
-            if a < 0:
-                continue
-            slot = -1
-            for q in range(m):
-                if cols[q] == a:
-                    slot = q
-                    break
-            if slot < 0:
-                slot = m
-                cols[m] = a
-                m += 1
-            for r in range(bs):
-                for t in range(ncand):
-                    s = 0.0
-                    for c in range(bs):
-                        s += bdata[k, r, c] * Tblk[j, c, t]
-                    acc[slot, r, t] += s
-        tmp = np.empty((bs, ncand))
-        for q in range(m):
-            for r in range(bs):
-                for t in range(ncand):
-                    s = 0.0
-                    for c in range(bs):
-                        s += Dinv[i, r, c] * acc[q, c, t]
-                    tmp[r, t] = -scale * s
-            acc[q] = tmp
-        ai = agg[i]
-        if ai >= 0:
-            slot = -1
-            for q in range(m):
-                if cols[q] == ai:
-                    slot = q
-            if slot < 0:
-                slot = m
-                cols[m] = ai
-                m += 1
-            acc[slot] += Tblk[i]
-        order = np.argsort(cols[:m])
-        for q in range(m):
-            pcol[s0 + q] = cols[order[q]]
-            pdat[s0 + q] = acc[order[q]]
+    scale = float(scale)
+    if use_threads(npt):
+        _prolongator_parallel(bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat, n_chunks(npt))
+    else:
+        _prolongator_rows(0, npt, bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat)
 
 
 # ---------------------------------------------------------------------------------------------- helpers
