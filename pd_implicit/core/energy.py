@@ -382,29 +382,23 @@ def _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data):
 
 
 @nb.njit(cache=True)
+def _workspace(n_real, maxs, nc):
+    """The work arrays of one block row of K (:func:`_row_entries`): ``slot`` (n_real, -1 = not in the row),
+    ``pts``, ``levs`` (maxs), ``vals`` (maxs, nc, nc) and the small vectors ``e, ek, gk, gj, bkp``."""
+    return (-np.ones(n_real, dtype=np.int64), np.empty(maxs, dtype=np.int64), np.empty(maxs, dtype=np.int64),
+            np.zeros((maxs, nc, nc)), np.zeros(nc), np.zeros(nc), np.zeros(3), np.zeros(3), np.zeros(nc))
+
+
+@nb.njit(cache=True)
 def _assemble_chunk(lo, hi, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
                     o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself, indptr, indices, data):
     """Block rows ``lo <= r < hi`` of :func:`_assemble_csr` (the serial range helper: the parallel loop only
     calls it, which keeps Numba's parallel compilation small)."""
-    slot = -np.ones(n_real, dtype=np.int64)
-    pts = np.empty(maxs, dtype=np.int64)
-    levs = np.empty(maxs, dtype=np.int64)
-    vals = np.zeros((maxs, nc, nc))
-    e = np.zeros(nc)
-    ek = np.zeros(nc)
-    gk = np.zeros(3)
-    gj = np.zeros(3)
-    bkp = np.zeros(nc)
+    slot, pts, levs, vals, e, ek, gk, gj, bkp = _workspace(n_real, maxs, nc)
     for r in range(lo, hi):
-        ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
-        vals[:ns] = 0.0
-        for ii in range(img_ptr[r], img_ptr[r + 1]):
-            p = img[ii]
-            _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
-                        o_s, o_vol, fac, mu, slot, vals, e, gk, gj)
-            if bself is not None:   # pruned when compiling for bself None (the bond-only operator)
-                _dilatation_terms(op, nc, p, d, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
-                                  o_c, o_s, o_vol, fac, mu, bself, slot, vals, e, ek, bkp)
+        ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
+                          o_s, o_vol, fac, mu, with_dil, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj,
+                          bkp)
         _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data)
         for t in range(ns):
             slot[pts[t]] = -1
@@ -435,18 +429,20 @@ def _assemble_csr(nchunks, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_
 
 @nb.njit(cache=True)
 def _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
-                 o_vol, fac, mu, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj, bkp):
-    """Block row r of K (the full stencil) in the work arrays, as :func:`_assemble_csr` builds it before
-    emitting it: the column points ``pts[:ns]`` with their levels, ``vals[:ns]`` the (nc, nc) blocks, every
-    contribution of a column summed.  Returns ns; the caller resets ``slot[pts[:ns]] = -1``."""
-    ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, True)
+                 o_vol, fac, mu, with_dil, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj, bkp):
+    """Block row r of K in the work arrays (:func:`_workspace`), as :func:`_assemble_chunk` emits it: the column
+    points ``pts[:ns]`` with their levels, ``vals[:ns]`` the (nc, nc) blocks, every contribution of a column
+    summed; the full stencil (``with_dil``, ``bself`` of :func:`_bself`) or the bond-only operator (False, None:
+    Numba prunes the dilatation code).  Returns ns; the caller resets ``slot[pts[:ns]] = -1``."""
+    ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
     vals[:ns] = 0.0
     for ii in range(img_ptr[r], img_ptr[r + 1]):
         p = img[ii]
         _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
                     o_s, o_vol, fac, mu, slot, vals, e, gk, gj)
-        _dilatation_terms(op, nc, p, d, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
-                          o_c, o_s, o_vol, fac, mu, bself, slot, vals, e, ek, bkp)
+        if bself is not None:   # pruned when compiling for bself None (the bond-only operator)
+            _dilatation_terms(op, nc, p, d, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
+                              o_c, o_s, o_vol, fac, mu, bself, slot, vals, e, ek, bkp)
     return ns
 
 
@@ -537,25 +533,18 @@ def _abs_rows(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j,
     alpha = 2.0 * area * a
     chunk = (n_real + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
-        slot = -np.ones(n_real, dtype=np.int64)
-        pts = np.empty(maxs, dtype=np.int64)
-        levs = np.empty(maxs, dtype=np.int64)
-        vals = np.zeros((maxs, nc, nc))
+        slot, pts, levs, vals, e, ek, gk, gj, bkp = _workspace(n_real, maxs, nc)
+        order = np.empty(maxs, dtype=np.int64)
         buf = np.empty(maxs * nc)
         s_lo = np.empty(64, dtype=np.int64)
         s_n = np.empty(64, dtype=np.int64)
         s_acc = np.empty(64)
         s_state = np.empty(64, dtype=np.int64)
-        e = np.zeros(nc)
-        ek = np.zeros(nc)
-        gk = np.zeros(3)
-        gj = np.zeros(3)
-        bkp = np.zeros(nc)
         for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
             ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
-                              o_c, o_s, o_vol, fac, mu, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk,
+                              o_c, o_s, o_vol, fac, mu, True, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk,
                               gj, bkp)
-            order = np.argsort(pts[:ns])
+            argsort_distinct(pts, ns, order)
             for ci in range(nc):
                 m = 0
                 for q in range(ns):
@@ -588,15 +577,8 @@ def _pick_rows(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j
     n_all = rep.shape[0]
     bself = _bself(op, nc, d, mu, n_all, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac)
     alpha = 2.0 * area * a
-    slot = -np.ones(n_real, dtype=np.int64)
-    pts = np.empty(maxs, dtype=np.int64)
-    levs = np.empty(maxs, dtype=np.int64)
-    vals = np.zeros((maxs, nc, nc))
-    e = np.zeros(nc)
-    ek = np.zeros(nc)
-    gk = np.zeros(3)
-    gj = np.zeros(3)
-    bkp = np.zeros(nc)
+    slot, pts, levs, vals, e, ek, gk, gj, bkp = _workspace(n_real, maxs, nc)
+    order = np.empty(maxs, dtype=np.int64)
     nr = dofs.shape[0]
     counts = np.zeros(nr, dtype=np.int64)
     indices = np.zeros((nr, maxs * nc), dtype=np.int64)
@@ -605,8 +587,9 @@ def _pick_rows(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j
         r = dofs[t_row] // nc
         ci = dofs[t_row] % nc
         ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
-                          o_c, o_s, o_vol, fac, mu, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj, bkp)
-        order = np.argsort(pts[:ns])
+                          o_c, o_s, o_vol, fac, mu, True, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj,
+                          bkp)
+        argsort_distinct(pts, ns, order)
         m = 0
         for q in range(ns):
             t = order[q]

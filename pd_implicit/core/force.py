@@ -107,16 +107,13 @@ class MatrixFreeOperator:
                 g.off_xi, g.off_c, g.off_s, g.off_vol, self._fac, self._mu, g.img_ptr, g.img)
 
     def _abs(self, x, drop, pairwise: bool, out=None) -> np.ndarray:
-        import numba as nb
-
         n = self.shape[0]
         x = np.ascontiguousarray(x, dtype=np.float64).ravel()
         if x.size != n:
             raise ValueError(f"x must have {n} entries, got {x.size}")
         drop = np.zeros(n, dtype=np.bool_) if drop is None else np.ascontiguousarray(drop, dtype=np.bool_)
         res = np.empty(n) if out is None else out.reshape(-1)
-        nchunks = max(1, min(self.n_real, 8 * nb.get_num_threads()))
-        _abs_rows(*self._row_args(), int(nchunks), _max_slots(self.grid), x, drop, bool(pairwise), res)
+        _abs_rows(*self._row_args(), n_chunks(self.n_real), _max_slots(self.grid), x, drop, bool(pairwise), res)
         return res if out is None else out
 
     def abs_matvec(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
