@@ -134,6 +134,7 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
         t = time.perf_counter()
         say(f"assembling the {block.replace('_', '-')} block")
         system = block_system(model, block)
+        system.keep_bond_only = False           # solved once: pd-sa frees it once its hierarchy is built
         _build_operators(system, method, options)
         timings["assemble"] += time.perf_counter() - t
         t = time.perf_counter()
@@ -193,7 +194,8 @@ def _check_scene_fits(scene: Scene, method: str, options, symmetry) -> None:
 
 def _build_operators(system: BlockSystem, method: str, options) -> None:
     """Build what ``method`` will apply (so that ``timings_s.assemble`` holds it): for the pd-sa multigrid the
-    matrix-free operator and the bond-only matrix (K itself is never assembled), for PyAMG's engine K and the
+    bond-only matrix (the matrix-free operator is built in the solve, after the hierarchy, when the bond-only
+    matrix has been freed; K itself is never assembled), for PyAMG's engine K and the
     bond-only matrix, for ADR the matrix-free operator (its Gerschgorin mass is computed from it when the solve
     starts, K is never assembled), for a direct solve K; the memory is checked first."""
     from .linalg.solve import choose_method
@@ -206,10 +208,9 @@ def _build_operators(system: BlockSystem, method: str, options) -> None:
                   _matrix_free(method, options))
     if method == "amg":
         system.bond_only()
-        if _matrix_free(method, options):
-            system.operator()
-        else:
+        if not _matrix_free(method, options):
             system.K
+        # pd-sa builds the matrix-free operator itself, after its hierarchy, once the bond-only matrix is freed
     elif method == "adr":
         system.operator()
     else:

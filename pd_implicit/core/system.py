@@ -100,6 +100,10 @@ class BlockSystem:
     nullspace: np.ndarray | None = None   # the rigid modes, for an unsupported plate
     pins: np.ndarray | None = None        # the DOFs pinned to remove them
     fixed: np.ndarray | None = None       # DOFs held at zero by point supports (already pinned in K and f)
+    #: keep the bond-only matrix after a pd-sa hierarchy is built from it (for another solve of the same system);
+    #: the pipeline, which solves each system once, sets False: the matrix is then freed before the matrix-free
+    #: operator is built (issue 17: the two are the largest arrays of a solve, 2.8 and 1.2 KB a point)
+    keep_bond_only: bool = True
     # built on first use; ``dataclasses.replace(system)`` is a copy without them (to time their building)
     _bond_only: sp.csr_matrix | None = field(default=None, init=False, repr=False)
     _operator: MatrixFreeOperator | None = field(default=None, init=False, repr=False)
@@ -166,6 +170,12 @@ class BlockSystem:
             # kept in BSR (the multigrid's format), converted without a second copy of the values
             self._bond_only = to_bsr_inplace(A, self.blocksize)
         return self._bond_only
+
+    def done_with_bond_only(self) -> None:
+        """The solver's hierarchy no longer needs :meth:`bond_only`: drop it unless :attr:`keep_bond_only`
+        (it is assembled again if asked for)."""
+        if not self.keep_bond_only:
+            self._bond_only = None
 
     def operator(self) -> MatrixFreeOperator:
         """``K u`` without K (:mod:`pd_implicit.core.force`); built on first use."""

@@ -84,32 +84,45 @@ class CGProgress:
             self.stream.flush()
 
 
-def _amg_engine(K, Ap, B, blocksize: int, h_over_dx, operator, engine: str = "auto", progress=None):
-    """The preconditioner and the CG that uses it: ``(name, cg, hierarchy bytes)`` with
-    ``cg(rhs, tol, maxiter) -> (x, absolute residual norms)``; ``K`` is a getter of the assembled matrix
-    (called only when the engine needs it: not by pd-sa with ``operator``).
+def _amg_engine(K, precond, B, blocksize: int, h_over_dx, operator, engine: str = "auto", progress=None,
+                release_precond=None):
+    """The preconditioner and the CG that uses it: ``(name, cg, hierarchy bytes, fine operator)`` with
+    ``cg(rhs, tol, maxiter) -> (x, absolute residual norms)``; ``K``, ``precond`` (the hierarchy's operator)
+    and ``operator`` (matrix-free K, or None) are getters, called only when the engine needs them (pd-sa with
+    an operator never calls ``K``).
 
     ``pd-sa`` (:mod:`pd_implicit.linalg.multigrid`, needs whole nodal blocks and B): Chebyshev smoothing with
-    K itself (matrix-free when ``operator`` is given), a Jacobi-smoothed
-    prolongator built on ``Ap``.  ``pyamg-sa``: PyAMG's hierarchy and V-cycle on ``Ap``
-    (:func:`amg_hierarchy`; thin plates: Jacobi degree 2 with candidate improvement, which they need,
-    docs/stability.md)."""
+    K itself (matrix-free when ``operator`` is given), a Jacobi-smoothed prolongator built on the bond-only
+    operator, which is dropped (and ``release_precond()`` called, so that its owner drops it too) before the
+    matrix-free operator is built: the two largest arrays of a solve are never held together.
+    ``pyamg-sa``: PyAMG's hierarchy and V-cycle on the bond-only operator (:func:`amg_hierarchy`; thin plates:
+    Jacobi degree 2 with candidate improvement, which they need, docs/stability.md)."""
     import pyamg
 
     if engine not in AMG_ENGINES:
         raise ValueError(f"unknown AMG engine {engine!r} (one of {', '.join(AMG_ENGINES)})")
-    n = Ap.shape[0]
-    whole_blocks = blocksize > 1 and n % blocksize == 0
+    n = int(np.shape(B)[0]) if B is not None else None
     if engine == "auto":
         # pd-sa at every thickness: faster than pyamg-sa from h/dx = 20 down to 0.05 on the seed's plate
         # (160 x 160), and convergent where PyAMG's V-cycle stalls there (h/dx <= 0.5; docs/stability.md)
         engine = "pd-sa"
-    if engine == "pd-sa" and B is not None and whole_blocks:
-        fine = operator if operator is not None else K()
+    if engine == "pd-sa" and B is not None and blocksize > 1 and n % blocksize == 0:
+        Ap = precond()
         # the smoother's diagonal blocks: the bond-only operator's when K is applied matrix-free (within 3.6 %
         # of K's, the same CG iterations on the seed's plate, in plane, thin and inclined: docs/performance.md)
-        M = multigrid.build(fine, Ap, B, blocksize,
-                            Dinv=multigrid.block_diag_inv(Ap if operator is not None else fine, blocksize))
+        Dinv = multigrid.block_diag_inv(Ap, blocksize)
+        P, coarse, levels = multigrid.coarse_hierarchy(Ap, B, blocksize)
+        del Ap
+        if release_precond is not None:
+            release_precond()
+        fine = operator() if operator is not None else None
+        if fine is None:                  # no matrix-free operator after all: K, and its own diagonal blocks
+            fine = K()
+            Dinv = multigrid.block_diag_inv(fine, blocksize)
+            name = "pd-sa"
+        else:
+            name = "pd-sa (matrix-free)"
+        M = multigrid.vcycle(fine, Dinv, P, coarse, levels)
         apply_K = as_apply(fine)
 
         def cg(rhs, tol, maxiter):
@@ -117,8 +130,8 @@ def _amg_engine(K, Ap, B, blocksize: int, h_over_dx, operator, engine: str = "au
             nr = float(np.linalg.norm(rhs))
             return x, [h * nr for h in hist]
 
-        return "pd-sa" + (" (matrix-free)" if operator is not None else ""), cg, M.memory_bytes()
-    ml = amg_hierarchy(Ap, B, blocksize=blocksize, smoothing=amg_smoothing_for(h_over_dx))
+        return name, cg, M.memory_bytes(), fine
+    ml = amg_hierarchy(precond(), B, blocksize=blocksize, smoothing=amg_smoothing_for(h_over_dx))
     M = ml.aspreconditioner(cycle="V")
 
     Km = K()
@@ -128,32 +141,34 @@ def _amg_engine(K, Ap, B, blocksize: int, h_over_dx, operator, engine: str = "au
         x, _info = pyamg.krylov.cg(Km, rhs, M=M, tol=tol, criteria="rr", maxiter=maxiter, residuals=res)
         return x, res
 
-    return "pyamg-sa", cg, multigrid.matrix_bytes(getattr(lv, n, None) for lv in ml.levels for n in ("A", "P", "R"))
+    nbytes = multigrid.matrix_bytes(getattr(lv, n, None) for lv in ml.levels for n in ("A", "P", "R"))
+    return "pyamg-sa", cg, nbytes, Km
 
 
 def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: int = 1,
               precond_operator=None, h_over_dx: float | None = None, operator=None,
-              engine: str = "auto", progress: bool | None = None) -> SolveResult:
+              engine: str = "auto", progress: bool | None = None, release_precond=None) -> SolveResult:
     """CG on K preconditioned by an SA V-cycle whose hierarchy is built on ``precond_operator`` (default
     K itself).  ``operator``: a matrix-free ``K u`` (or a callable returning one) used for CG's products
     and the finest level's smoothing instead of the CSR product (3-4x faster on the seed's plate).
     ``engine``: ``auto`` (= ``pd-sa``), ``pd-sa`` or ``pyamg-sa`` (see :func:`_amg_engine`);
     ``pd-sa`` falls back to ``pyamg-sa`` when B is missing or the DOFs are not whole nodal blocks of
     ``blocksize > 1`` (the pipeline's pinned free plates keep whole blocks, see
-    :func:`pd_implicit.linalg.constraints.pinned_matrix`)."""
+    :func:`pd_implicit.linalg.constraints.pinned_matrix`).  ``release_precond``: called by pd-sa once its
+    hierarchy is built (the bond-only operator is not needed after that; the pipeline's systems drop it)."""
     t0 = time.perf_counter()
     def get_K():
         return matrix_of(K)
 
-    if callable(precond_operator):
-        precond_operator = precond_operator()
-    if callable(operator) and not hasattr(operator, "matvec"):
-        operator = operator()
-    Ap = get_K() if precond_operator is None else precond_operator
+    def getter(x):
+        return x if x is None or (callable(x) and not hasattr(x, "matvec") and not sp.issparse(x)) else (lambda: x)
+
+    precond = getter(precond_operator) or get_K
     bar = CGProgress(progress, t0=t0)
-    engine, cg, nbytes = _amg_engine(get_K, Ap, B, blocksize, h_over_dx, operator, engine, progress=bar)
+    engine, cg, nbytes, fine = _amg_engine(get_K, precond, B, blocksize, h_over_dx, getter(operator), engine,
+                                           progress=bar, release_precond=release_precond)
     # K u for the residuals: the matrix-free operator with pd-sa (K itself is then never assembled)
-    Kop = operator if engine.startswith("pd-sa") and operator is not None else get_K()
+    Kop = fine if engine.startswith("pd-sa") else get_K()
     maxiter = maxiter or 1000
     u, res = cg(f, rtol, maxiter)
     rr = relative_residual(Kop, u, f)

@@ -23,10 +23,12 @@ def memory_budget() -> float:
 
 
 #: peak bytes of a pd-sa solve per stored entry of the bond-only operator: everything the solve holds (the
-#: bond-only matrix in BSR, the matrix-free operator's bond coefficients, the grid, the hierarchy, CG's
-#: vectors). Measured on the seed's plate, whole, out of plane (2026-12-16, docs/performance.md): 3.02 GB at
-#: 640 x 640 points (135.7 M entries, 22.3 B each), 6.98 GB at 1000 x 1000 (331 M, 21.1 B); with a margin.
-PD_SA_BYTES_PER_ENTRY = 24.0
+#: bond-only matrix in BSR while the hierarchy is built, then the matrix-free operator's bond coefficients, the
+#: grid, the hierarchy, CG's vectors). Measured on the seed's plate, whole, out of plane (2026-12-17,
+#: docs/performance.md): 2.17 GB at 640 x 640 points (135.7 M entries, 16.0 B each), 4.89 GB at 1000 x 1000
+#: (331 M, 14.8 B). It was 22 B before the bond-only matrix was freed ahead of the operator, the restriction
+#: applied from P's arrays and the Galerkin product formed in chunks (issue 17).
+PD_SA_BYTES_PER_ENTRY = 16.0
 #: bytes per stored entry of an assembled K (a float64 value and an int32 column index)
 MATRIX_BYTES_PER_ENTRY = 12.0
 

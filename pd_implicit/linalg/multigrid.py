@@ -56,6 +56,10 @@ COARSE_DIRECT_MAX_DOFS = 500
 #: which converges the same (15 iterations for omega 4/3 ... 1.6 at 160 x 160, h/dx = 8; 15 / 26 / 94
 #: iterations at h/dx = 8 / 2 / 0.5 with 6 steps against 15 / 26 / 91 with 10)
 RHO_STEPS = 6
+#: the Galerkin product ``P^T Kp P`` is formed over this many fine points at a time (the intermediate
+#: ``Kp P`` of the whole plate was ~2.3 KB a point, the largest allocation of a pd-sa solve: 0.95 GB of the
+#: 3.02 GB peak at 640 x 640 points); a plate up to this size is one piece (the values as before, bit for bit)
+GALERKIN_CHUNK_POINTS = 200_000
 
 
 # ---------------------------------------------------------------------------------------------- kernels
@@ -186,6 +190,26 @@ def _bsr_matvec(bptr, bind, bdata, x, out):
         _bsr_matvec_parallel(bptr, bind, bdata, x, out, n_chunks(npt))
     else:
         _bsr_matvec_rows(0, npt, bptr, bind, bdata, x, out)
+
+
+@nb.njit(cache=True)
+def _bsr_rmatvec(bptr, bind, bdata, x, out):
+    """``out = A^T x``, A in BSR arrays, without A^T: a scatter over A's blocks in row order, each product
+    added on its own, which is bit for bit SciPy's ``A.T.tobsr() @ x`` (its transpose keeps every block row's
+    blocks in A's row order, and its BSR product adds entry by entry).  Serial: rows scatter into shared
+    entries.  Saves the restriction ``R = P^T`` (as large as P) that the V-cycle held."""
+    bs = bdata.shape[1]
+    nc = bdata.shape[2]
+    for q in range(out.shape[0]):
+        out[q] = 0.0
+    for i in range(bptr.shape[0] - 1):
+        for k in range(bptr[i], bptr[i + 1]):
+            j = bind[k] * nc
+            for t in range(nc):
+                s = out[j + t]
+                for a in range(bs):
+                    s += bdata[k, a, t] * x[i * bs + a]
+                out[j + t] = s
 
 
 @nb.njit(cache=True)
@@ -455,6 +479,35 @@ def prolongator(Ap, B, bs: int):
     return P, Bc, agg
 
 
+def _rows(A, lo: int, hi: int):
+    """Block rows ``lo <= i < hi`` of a BSR matrix as a BSR matrix sharing A's arrays (no copy)."""
+    a, b = int(A.indptr[lo]), int(A.indptr[hi])
+    return sp.bsr_matrix((A.data[a:b], A.indices[a:b], A.indptr[lo:hi + 1] - a),
+                         shape=((hi - lo) * A.blocksize[0], A.shape[1]), copy=False)
+
+
+def galerkin(Ab, P, chunk_points: int = GALERKIN_CHUNK_POINTS):
+    """The coarse operator ``P^T Ab P`` in BSR (``ncand x ncand`` blocks), Ab and P in BSR with the same
+    block rows.  Formed over ``chunk_points`` fine points at a time, ``sum_c P_c^T (Ab_c P)``, the pieces
+    summed pairwise: the intermediate ``Ab_c P`` is then a chunk's, not the whole plate's."""
+    nc = P.blocksize[1]
+    npt = Ab.shape[0] // Ab.blocksize[0]
+    parts = []
+    for lo in range(0, npt, chunk_points):
+        hi = min(npt, lo + chunk_points)
+        Pc, Ac = (P, Ab) if hi - lo == npt else (_rows(P, lo, hi), _rows(Ab, lo, hi))
+        parts.append((Pc.T.tobsr() @ (Ac @ P)).tobsr(blocksize=(nc, nc)))
+    while len(parts) > 1:
+        parts = [parts[k] + parts[k + 1] if k + 1 < len(parts) else parts[k] for k in range(0, len(parts), 2)]
+    out = parts[0].tobsr(blocksize=(nc, nc))
+    # sorted block columns: SciPy's product leaves them in an order of its own, the sums sorted, and PyAMG's
+    # aggregation of the coarse levels visits neighbours in stored order (unsorted, the hierarchy, and the
+    # iterations, depended on the chunk size: 19 CG iterations at 320 x 320 either way, final residuals
+    # 6.1e-9 to 7.0e-9)
+    out.sort_indices()
+    return out
+
+
 class VCycle:
     """One V-cycle: Chebyshev smoothing with the finest operator ``apply_A`` (degree ``degree`` before and
     after the coarse correction), Galerkin coarse correction through ``P``, PyAMG below.
@@ -462,11 +515,10 @@ class VCycle:
     ``matvec(b)`` returns ``M^-1 b``; it is linear and symmetric positive definite.
     """
 
-    def __init__(self, apply_A, Dinv, lam_max: float, P, coarse, degree: int = 1, R=None):
+    def __init__(self, apply_A, Dinv, lam_max: float, P, coarse, degree: int = 1):
         self.apply_A = apply_A
         self.Dinv = Dinv
-        self.P = P
-        self.R = P.T.tobsr() if R is None else R
+        self.P = P                        # the restriction is P^T, applied from P's arrays (_bsr_rmatvec)
         self.coarse = coarse              # callable: coarse residual -> coarse correction (SPD)
         self.degree = int(degree)
         self.hi = CHEBYSHEV_SAFETY * lam_max
@@ -475,13 +527,14 @@ class VCycle:
         self.shape = (n, n)
         self._z = np.empty(n)
         self._t = np.empty(n)
+        self._rc = np.empty(P.shape[1])
         self.coarse_levels: list = []     # set by build(): the coarse operators, for memory_bytes()
 
     def memory_bytes(self) -> int:
-        """Bytes held by the hierarchy's matrices: P, R, the block-diagonal inverses and every coarse
+        """Bytes held by the hierarchy's matrices: P, the block-diagonal inverses and every coarse
         level's A, P, R (not the finest operator, which is matrix-free or the caller's, nor the coarsest
         LU factors and PyAMG's smoother work arrays)."""
-        mats = [self.P, self.R] + [getattr(lv, name, None) for lv in self.coarse_levels
+        mats = [self.P] + [getattr(lv, name, None) for lv in self.coarse_levels
                                    for name in ("A", "P", "R")]
         return int(self.Dinv.nbytes) + matrix_bytes(mats)
 
@@ -513,7 +566,8 @@ class VCycle:
         x = np.zeros(b.shape)
         r = np.array(b, dtype=np.float64, copy=True)
         self._chebyshev(x, r, update_last=True)
-        e = self.P @ self.coarse(self.R @ r)
+        _bsr_rmatvec(self.P.indptr, self.P.indices, self.P.data, r, self._rc)
+        e = self.P @ self.coarse(self._rc)
         x += e
         self.apply_A(e, self._t)
         r -= self._t
@@ -523,41 +577,52 @@ class VCycle:
     __matmul__ = matvec
 
 
+def coarse_hierarchy(Ap, B, bs: int, *, coarse_kwargs: dict | None = None):
+    """Steps 1-4 of the module docstring on the bond-only operator ``Ap``: ``(P, coarse, levels)`` with P
+    in BSR (bs x ncand), ``coarse`` the coarse solve (a callable: residual -> correction, SPD) and
+    ``levels`` the coarse operators (for :meth:`VCycle.memory_bytes`).  Nothing returned refers to Ap: the
+    caller may free it before the V-cycle runs (issue 17: at 2000 x 2000 points it is 11 GB)."""
+    import pyamg
+
+    Ab = to_bsr(Ap, bs)
+    P, Bc, _agg = prolongator(Ab, B, bs)
+    Ac = galerkin(Ab, P)
+    del Ab
+    if Ac.shape[0] <= COARSE_DIRECT_MAX_DOFS:
+        return P, sp.linalg.splu(Ac.tocsc()).solve, [type("Level", (), {"A": Ac})()]
+    kw = dict(symmetry="hermitian", strength="symmetric", max_coarse=500, coarse_solver="splu",
+              improve_candidates=None, smooth=("jacobi", {"omega": PROLONGATION_OMEGA, "degree": 1}),
+              presmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
+              postsmoother=("block_gauss_seidel", {"sweep": "symmetric"}))
+    kw.update(coarse_kwargs or {})
+    ml = pyamg.smoothed_aggregation_solver(Ac, B=Bc, **kw)
+    return P, ml.aspreconditioner(cycle="V").matvec, ml.levels
+
+
+def vcycle(A_fine, Dinv, P, coarse, levels, *, degree: int = 1, lam_max: float | None = None) -> VCycle:
+    """The V-cycle for ``A_fine`` (matrix or matrix-free operator) over a :func:`coarse_hierarchy`;
+    ``lam_max`` of ``D^-1 A_fine`` by Lanczos when not given."""
+    apply_A = as_apply(A_fine)
+    if lam_max is None:
+        lam_max = lanczos_max_eig(apply_A, Dinv, P.shape[0])
+    M = VCycle(apply_A, Dinv, lam_max, P, coarse, degree=degree)
+    M.coarse_levels = levels
+    return M
+
+
 def build(A_fine, Ap, B, bs: int, *, Dinv=None, degree: int = 1, lam_max: float | None = None,
           coarse_kwargs: dict | None = None) -> VCycle:
-    """The V-cycle for ``A_fine`` (matrix or matrix-free operator) with the hierarchy built on ``Ap``.
+    """The V-cycle for ``A_fine`` (matrix or matrix-free operator) with the hierarchy built on ``Ap``
+    (:func:`coarse_hierarchy` then :func:`vcycle`).
 
     ``Dinv``: inverses of K's diagonal blocks (required when ``A_fine`` is matrix-free; from ``A_fine``
     when it is a matrix)."""
-    import pyamg
-
-    apply_A = as_apply(A_fine)
     if Dinv is None:
         if not sp.issparse(A_fine):
             raise ValueError("Dinv (K's diagonal blocks) is needed with a matrix-free operator")
         Dinv = block_diag_inv(A_fine, bs)
-    Ab = to_bsr(Ap, bs)
-    P, Bc, _agg = prolongator(Ab, B, bs)
-    R = P.T.tobsr()
-    Ac = (R @ (Ab @ P)).tobsr(blocksize=(B.shape[1], B.shape[1]))
-    ml = None
-    if Ac.shape[0] <= COARSE_DIRECT_MAX_DOFS:
-        lu = sp.linalg.splu(Ac.tocsc())
-        coarse = lu.solve
-    else:
-        kw = dict(symmetry="hermitian", strength="symmetric", max_coarse=500, coarse_solver="splu",
-                  improve_candidates=None, smooth=("jacobi", {"omega": PROLONGATION_OMEGA, "degree": 1}),
-                  presmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
-                  postsmoother=("block_gauss_seidel", {"sweep": "symmetric"}))
-        kw.update(coarse_kwargs or {})
-        ml = pyamg.smoothed_aggregation_solver(Ac, B=Bc, **kw)
-        Mc = ml.aspreconditioner(cycle="V")
-        coarse = Mc.matvec
-    if lam_max is None:
-        lam_max = lanczos_max_eig(apply_A, Dinv, P.shape[0])
-    M = VCycle(apply_A, Dinv, lam_max, P, coarse, degree=degree, R=R)
-    M.coarse_levels = ml.levels if ml is not None else [type("Level", (), {"A": Ac})()]
-    return M
+    P, coarse, levels = coarse_hierarchy(Ap, B, bs, coarse_kwargs=coarse_kwargs)
+    return vcycle(A_fine, Dinv, P, coarse, levels, degree=degree, lam_max=lam_max)
 
 
 def pcg(apply_A, b, M, rtol: float, maxiter: int, x0=None, callback=None):

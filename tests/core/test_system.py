@@ -74,6 +74,36 @@ def test_pd_sa_solve_does_not_assemble_K():
         assert np.abs(res.u - ref.u).max() <= 1e-7 * np.abs(ref.u).max()
 
 
+def test_pd_sa_frees_the_bond_only_matrix_before_building_the_operator(monkeypatch):
+    """Issue 17's memory: a system solved once (``keep_bond_only = False``, as the pipeline's) drops its
+    bond-only matrix once pd-sa's hierarchy is built, before the matrix-free operator exists, so the two are
+    never held together; the answer is bit for bit the kept system's. By default (another solve may follow)
+    the matrix is kept."""
+    from pd_implicit.core import system as system_mod
+    from pd_implicit.linalg.options import SolveOptions
+    from pd_implicit.linalg.solve import solve
+
+    model = discretize(load_scene_text(PRESSURE_SS_CRACK), symmetry=False)
+    kept = block_system(model, "out_of_plane")
+    ref = solve(kept, "amg", SolveOptions(rtol=1e-10))
+    assert kept._bond_only is not None and ref.converged
+
+    once = block_system(model, "out_of_plane")
+    once.keep_bond_only = False
+    seen = []
+    real = system_mod.MatrixFreeOperator
+
+    def spy(*args, **kw):
+        seen.append(once._bond_only)
+        return real(*args, **kw)
+
+    monkeypatch.setattr(system_mod, "MatrixFreeOperator", spy)
+    res = solve(once, "amg", SolveOptions(rtol=1e-10))
+    assert seen == [None] and once._bond_only is None and not once.assembled
+    assert np.array_equal(res.u, ref.u) and res.iterations == ref.iterations
+    assert abs(once.bond_only() - kept.bond_only()).max() == 0.0       # rebuilt when asked for again
+
+
 def test_symmetric_scene_is_reduced_and_unsupported_one_gets_its_modes():
     model = discretize(load_scene_text(PRESSURE_SS_CRACK))
     assert model.symmetry == ("x", "y") and model.grid.n_real * 4 == model.full.n_real

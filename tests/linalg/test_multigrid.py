@@ -109,6 +109,39 @@ def test_smoothed_prolongator_matches_the_sparse_formula(p16):
     assert np.abs(P.toarray() - ref).max() <= 1e-12 * np.abs(ref).max()
 
 
+def test_restriction_without_the_transpose_is_scipys_bit_for_bit(p16):
+    """The V-cycle restricts with P's own arrays (no R = P^T kept: it was as large as P). Reference: SciPy's
+    ``P.T.tobsr() @ x``, which the kernel reproduces in its summation order, so the bits agree."""
+    g, K, Kp, op, f, B = p16
+    P, _Bc, _agg = mg.prolongator(mg.to_bsr(Kp, 3), B, 3)
+    x = np.random.default_rng(3).standard_normal(P.shape[0])
+    out = np.full(P.shape[1], np.nan)         # the kernel must overwrite, not accumulate into, out
+    mg._bsr_rmatvec(P.indptr, P.indices, P.data, x, out)
+    assert np.array_equal(out, P.T.tobsr() @ x)
+    assert np.allclose(out, P.toarray().T @ x, rtol=1e-12, atol=1e-12 * np.abs(out).max())
+
+
+@pytest.mark.parametrize("chunk", [7, 50, 10_000])
+def test_galerkin_product_in_chunks_is_the_whole_product(p16, chunk):
+    """``P^T Kp P`` formed over chunks of fine points (issue 17's memory) equals the one-piece SciPy product
+    to rounding (the sums are regrouped), with the same block pattern; reference: dense P^T A P."""
+    g, K, Kp, op, f, B = p16
+    Ab = mg.to_bsr(Kp, 3)
+    P, _Bc, _agg = mg.prolongator(Ab, B, 3)
+    whole = (P.T.tobsr() @ (Ab @ P)).tobsr(blocksize=(B.shape[1],) * 2)
+    got = mg.galerkin(Ab, P, chunk_points=chunk)
+    assert got.format == "bsr" and got.blocksize == whole.blocksize and got.shape == whole.shape
+    a, b = got.copy(), whole.copy()
+    a.sort_indices()
+    b.sort_indices()          # (SciPy's products leave the blocks of a row in no particular order)
+    assert np.array_equal(a.indptr, b.indptr) and np.array_equal(a.indices, b.indices)
+    assert abs(got - whole).max() <= 1e-14 * abs(whole).max()
+    dense = P.toarray().T @ Kp.toarray() @ P.toarray()
+    assert np.abs(got.toarray() - dense).max() <= 1e-12 * np.abs(dense).max()
+    if chunk >= g.n_real:                     # one piece: the product as before, bit for bit
+        assert (got != whole).nnz == 0
+
+
 def test_prolongator_kernels_skip_unaggregated_points(p16):
     # points with agg < 0 contribute no column and get a zero tentative row; reference: the same
     # formula with SciPy products (T's rows of those points zero)
