@@ -276,12 +276,34 @@ def test_first_run_says_why_it_is_slow(tmp_path, capsys, monkeypatch):
 
     path = tmp_path / "s.toml"
     path.write_text(PRESSURE_SS)
-    monkeypatch.setattr(solve_cmd, "kernels_cached", lambda: False)
+    monkeypatch.setattr(solve_cmd, "kernels_cached", lambda names: False)
     assert main(["solve", str(path)]) == 0
     assert "compiling kernels (first run only) ..." in capsys.readouterr().err      # issue 17's line
-    monkeypatch.setattr(solve_cmd, "kernels_cached", lambda: True)
+    monkeypatch.setattr(solve_cmd, "kernels_cached", lambda names: True)
     assert main(["solve", str(path)]) == 0
     assert "first run" not in capsys.readouterr().err
+
+
+def test_first_run_check_looks_for_the_kernels_the_run_needs(tmp_path, monkeypatch):
+    """The check reads Numba's cache index files of the kernels the path loads: a large plate after small ones
+    (its threaded kernels not compiled yet) or ADR after AMG says it compiles; with the files there it does not."""
+    from pd_implicit.commands import solve as solve_cmd
+    from pd_implicit.linalg import parallel
+    from pd_implicit.scene import load_scene_text
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    small = load_scene_text(PRESSURE_SS)
+    big = load_scene_text(PRESSURE_SS, ["discretization.spacing=0.005"])          # more than PARALLEL_MIN_POINTS
+    monkeypatch.setattr(parallel, "use_threads", lambda n: n >= parallel.PARALLEL_MIN_POINTS)
+    amg = solve_cmd.needed_kernels(small, "amg")
+    assert not solve_cmd.kernels_cached(amg)                  # an empty cache
+    sub = tmp_path / "work" / "pkg"
+    sub.mkdir(parents=True)
+    for name in amg:
+        (sub / f"{name}-12.py311.nbi").write_text("")
+    assert solve_cmd.kernels_cached(amg)
+    assert not solve_cmd.kernels_cached(solve_cmd.needed_kernels(big, "amg"))     # threaded ones missing
+    assert not solve_cmd.kernels_cached(solve_cmd.needed_kernels(small, "adr"))   # ADR's row sums missing
 
 
 def test_solve_refuses_up_front_when_the_scene_will_not_fit(tmp_path, capsys, monkeypatch):

@@ -34,17 +34,32 @@ def progress_printer(quiet: bool):
     return say
 
 
-def kernels_cached() -> bool:
-    """Has Numba already compiled the assembly's row helper (which every run compiles, on threads or not) into
-    its cache (next to ``core/energy.py``, or in ``NUMBA_CACHE_DIR``)?  Only for the first-run message: a wrong
-    guess costs nothing."""
+def needed_kernels(scene, method: str) -> tuple:
+    """Kernels whose compiled code a solve of ``scene`` by ``method`` loads, one or two per path (``module.name``
+    as Numba names its cache index files): the assembler's row helper for an assembled K (the direct solvers),
+    the V-cycle's restriction for pd-sa (also new in a package upgrade's cache), the matrix-free row sums for ADR;
+    with the threaded kernels of a plate from ``linalg.parallel.PARALLEL_MIN_POINTS`` points (a large plate run
+    after small ones compiles them then)."""
+    from ..linalg.parallel import use_threads
+
+    method = method or scene.solver.method
+    names = {"adr": ("energy._abs_rows",), "direct": ("energy._assemble_chunk",)}.get(
+        method, ("energy._assemble_chunk", "multigrid._bsr_rmatvec"))
+    if use_threads(scene.nx * scene.ny):
+        names += ("energy._bond_coefficients",) + (("multigrid._prolongator_parallel",) if method != "adr" else ())
+    return names
+
+
+def kernels_cached(names=("energy._assemble_chunk",)) -> bool:
+    """Has Numba already compiled the kernels ``names`` (``module.function``) into its cache (next to the
+    modules, or in ``NUMBA_CACHE_DIR``)?  Only for the first-run message: a wrong guess costs nothing."""
     import glob
     import os
 
-    from ..core import energy
+    import pd_implicit
 
-    where = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(os.path.dirname(energy.__file__), "__pycache__")
-    return bool(glob.glob(os.path.join(where, "**", "energy._assemble_chunk-*.nbi"), recursive=True))
+    where = os.environ.get("NUMBA_CACHE_DIR") or os.path.dirname(pd_implicit.__file__)
+    return all(glob.glob(os.path.join(where, "**", f"{name}-*.nbi"), recursive=True) for name in names)
 
 
 def check_output_path(path, field: str) -> None:
@@ -73,7 +88,7 @@ def solve_and_write(scene, args) -> int:
         from ..io.mesh import check_mesh_path
 
         check_mesh_path(args.vtu)
-    if not args.quiet and not kernels_cached():
+    if not args.quiet and not kernels_cached(needed_kernels(scene, args.solver)):
         print("... compiling kernels (first run only) ...", file=sys.stderr, flush=True)
     result = run(scene, method=args.solver, fracture=not getattr(args, "no_fracture", False),
                  progress=progress_printer(args.quiet),
