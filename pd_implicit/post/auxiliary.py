@@ -13,6 +13,14 @@ Membrane (plane stress, Williams' fields)
     elasticity exactly with traction-free faces; with force resultants ``N = h sigma`` the interaction
     integral is ``I = 2 h (K_I K_I,aux + K_II K_II,aux) / E``.
 
+Tip-position probe (membrane, :func:`shift_probe`)
+    The next Williams term, ``sigma ~ r^(1/2)`` (Westergaard's ``Z = z^(1/2)``, modes I and II).  Its
+    interaction integral with a field picks out only that field's ``z^(-3/2)`` term (path independence:
+    the pairing of ``z^p`` with ``z^(1/2)`` scales as ``r^(p + 1/2)``, and
+    ``I(z^(-3/2), z^(1/2)) = 4 pi / E``), which is what a crack-tip field shows about a point ``d``
+    behind its tip: ``K (z - d)^(-1/2) / sqrt(2 pi) = K / sqrt(2 pi) (z^(-1/2) + d/2 z^(-3/2) + ...)``.
+    ``fracture.interaction`` uses it to put the auxiliary fields on the tip of the actual field.
+
 Plate bending (modes 1, 2: the plane-stress analogue of the Reissner plate's near-tip field)
     Near the tip of a Reissner (Mindlin) plate the moments and rotations have the angular form of plane
     stress with the same ``kappa = (3 - nu)/(1 + nu)`` (Hartranft & Sih; Sosa & Eischen): ``M <-> sigma``,
@@ -95,3 +103,40 @@ def transverse_shear(x: np.ndarray, E: float, nu: float, h: float, k_s: float):
     Q = np.column_stack([-a * np.sin(th / 2), a * np.cos(th / 2)])
     # w = (2 K / mu_s) sqrt(r / 2 pi) sin(th / 2): w_,1 = -K / (mu_s sqrt(2 pi r)) sin(th / 2) = Q_1 / mu_s
     return Q, Q[:, 0] / mu_s, Q / mu_s
+
+
+def shift_probe(x: np.ndarray, mode: str, E: float, nu: float):
+    """The plane-stress Williams term with ``sigma ~ r^(1/2)``, mode ``"I"`` or ``"II"``, at ``x`` (n, 2), tip
+    frame: Westergaard's fields of ``Z = z^(1/2)`` with unit coefficient (mode I: ``sigma_11 = Re Z - x2 Im Z'``,
+    ``sigma_22 = Re Z + x2 Im Z'``, ``sigma_12 = -x2 Re Z'``, ``2 mu u = ((kappa - 1)/2 Re Zb - x2 Im Z,
+    (kappa + 1)/2 Im Zb - x2 Re Z)``; mode II: ``sigma_11 = 2 Im Z + x2 Re Z'``, ``sigma_22 = -x2 Re Z'``,
+    ``sigma_12 = Re Z - x2 Im Z'``, ``2 mu u = ((kappa + 1)/2 Im Zb + x2 Re Z, -(kappa - 1)/2 Re Zb - x2 Im Z)``,
+    ``Zb' = Z``); traction-free faces, regular at the tip.  With ``Z = z^(-1/2) K / sqrt(2 pi)`` the same
+    formulas give :func:`williams`.  Returns ``(sigma (n, 2, 2), du_dx1 (n, 2), eps (n, 2, 2))``."""
+    r, th = polar(x)
+    y = x[:, 1]
+    p = 0.5
+    Z = r**p * np.exp(1j * p * th)
+    Zp = p * r ** (p - 1.0) * np.exp(1j * (p - 1.0) * th)
+    mu = E / (2.0 * (1.0 + nu))
+    kap = (3.0 - nu) / (1.0 + nu)
+    sig = np.empty((len(r), 2, 2))
+    du = np.empty((len(r), 2))
+    if mode == "I":
+        sig[:, 0, 0] = Z.real - y * Zp.imag
+        sig[:, 1, 1] = Z.real + y * Zp.imag
+        sig[:, 0, 1] = -y * Zp.real
+        du[:, 0] = ((kap - 1) / 2 * Z.real - y * Zp.imag) / (2 * mu)
+        du[:, 1] = ((kap + 1) / 2 * Z.imag - y * Zp.real) / (2 * mu)
+    elif mode == "II":
+        sig[:, 0, 0] = 2 * Z.imag + y * Zp.real
+        sig[:, 1, 1] = -y * Zp.real
+        sig[:, 0, 1] = Z.real - y * Zp.imag
+        du[:, 0] = ((kap + 1) / 2 * Z.imag + y * Zp.real) / (2 * mu)
+        du[:, 1] = (-(kap - 1) / 2 * Z.real - y * Zp.imag) / (2 * mu)
+    else:
+        raise ValueError(f"mode must be 'I' or 'II', got {mode!r}")
+    sig[:, 1, 0] = sig[:, 0, 1]
+    tr = sig[:, 0, 0] + sig[:, 1, 1]
+    eps = ((1.0 + nu) * sig - nu * tr[:, None, None] * np.eye(2)) / E
+    return sig, du, eps

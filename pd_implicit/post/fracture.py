@@ -26,7 +26,11 @@ inside the plate and holds no other crack end; the others are computed all the s
 
 Intensity factors, separated by interaction integrals (:func:`interaction`, auxiliary fields of
 :mod:`pd_implicit.post.auxiliary`; docs/fracture.md, "Mixed mode"): ``K_I``, ``K_II`` (membrane, plane stress)
-as the integrals give them, so that ``J_membrane = h (K_I^2 + K_II^2) / E`` is a check; ``K1``, ``K2``, ``K3``
+as the integrals give them, so that ``J_membrane = h (K_I^2 + K_II^2) / E`` is a check; mode I's Williams field is
+centred on the membrane field's own tip, found from the field by the next Williams term
+(:func:`membrane_tip_shift`: the PD crack's tip lies 0.1-0.4 spacings beyond the crack end, and the interaction
+integral, unlike J, is off at first order in d / a when centred d behind it, 3 d / (8 a) for a centre crack;
+docs/fracture.md "The discrete tip"); ``K1``, ``K2``, ``K3``
 (plate bending, twisting, transverse shear) from integrals that carry the divergence of their integrand
 (the plate's auxiliary fields are near-tip terms, not Mindlin solutions), so that they do not depend on the
 domain, then scaled per domain by ``plate_scale`` so that the seed's Eq. (41)
@@ -200,14 +204,86 @@ def _crack_line_side(x: np.ndarray, e1) -> np.ndarray:
     return x2
 
 
+#: the largest membrane tip shift (in spacings) :func:`membrane_tip_shift` accepts; a larger estimate is not taken
+#: for the discrete tip's offset (measured 0.14 ... 0.41 spacings in mode I, about 0.9 in mode II,
+#: docs/fracture.md) and that mode's fields stay on the nominal tip
+MAX_TIP_SHIFT = 2.0
+
+
+def _membrane_term(kin, points, area, tip, R, weights, field, mode, E, nu, h):
+    """The membrane interaction integral with the auxiliary ``field(x, mode, E, nu)`` centred on ``tip``."""
+    idx, q, dq = weights
+    e1 = R[0]
+    x = (np.asarray(points, dtype=float)[idx] - np.asarray(tip, dtype=float)) @ R.T
+    # a point within a quarter spacing of the fields' origin: its one-point share of the singular fields would
+    # be more than twice its cell's integral (and infinite on the tip), so it is left out
+    away = np.hypot(x[:, 0], x[:, 1]) > 0.25 * math.sqrt(area)
+    if not away.all():
+        idx, dq, x = idx[away], dq[away], x[away]
+    x[:, 1] = _crack_line_side(x, e1)
+    sig, du_aux, eps = field(x, mode, E, nu)
+    S_aux, v_aux1, strain_aux = h * _to_global(R, sig), _to_global(R, du_aux), _to_global(R, eps)
+    du1 = kin.du[idx] @ e1
+    N = kin.N[idx]
+    P = (np.einsum("nab,na->nb", S_aux, du1) + np.einsum("nab,na->nb", N, v_aux1)
+         - np.einsum("nab,nab->n", N, strain_aux)[:, None] * e1[None, :])
+    return float(np.einsum("nb,nb->", P, dq)) * area
+
+
+#: which membrane modes have their Williams field centred on the field's own tip (:func:`interaction`):
+#: ``"none"``, ``"I"`` (default: the mode-I offset is the one the model's energy release rate confirms,
+#: docs/fracture.md) or ``"I+II"`` (kept to measure)
+TIP_SHIFT_MODES = ("none", "I", "I+II")
+DEFAULT_TIP_SHIFT = "I"
+
+
+def membrane_tip_shift(kin, points, area, tip, direction, weights, *, E: float, nu: float, h: float,
+                       iterations: int = 3, modes=("I", "II")):
+    """Per membrane mode (I, II): the offset ``d`` along ``direction`` (length units) of the field's own crack
+    tip from ``tip``, and the factor of the Williams field centred there (docs/fracture.md, "The discrete
+    tip").  Returns ``((d_I, d_II), (K_I, K_II))``.
+
+    About a point ``d`` behind its tip a crack-tip field of factor K carries ``K d / (2 sqrt(2 pi)) z^(-3/2)``
+    (the first term of ``K (z - d)^(-1/2) / sqrt(2 pi)`` beyond ``z^(-1/2)``), which the interaction integral
+    with :func:`pd_implicit.post.auxiliary.shift_probe` of the same mode picks out alone (``m = 4 pi h c / E``
+    for the coefficient ``c``): ``d = E m / (sqrt(2 pi) h K)``, iterated (each step re-centres the fields;
+    the remainder is second order in d).  A mode keeps ``d = 0`` when its factor is zero or the estimate is
+    not finite or exceeds :data:`MAX_TIP_SHIFT` spacings; a mode not in ``modes`` is not shifted."""
+    from . import auxiliary as aux
+
+    R = _frame(direction)
+    e1 = R[0]
+    tip = np.asarray(tip, dtype=float)
+    shifts, factors = [], []
+    for mode in ("I", "II"):
+        K0 = E * _membrane_term(kin, points, area, tip, R, weights, aux.williams, mode, E, nu, h) / (2.0 * h)
+        d, K = 0.0, K0
+        for _ in range(iterations if mode in modes else 0):
+            if K == 0.0:
+                break
+            m = _membrane_term(kin, points, area, tip + d * e1, R, weights, aux.shift_probe, mode, E, nu, h)
+            d += E * m / (math.sqrt(2.0 * math.pi) * h * K)
+            if not (math.isfinite(d) and abs(d) <= MAX_TIP_SHIFT * math.sqrt(area)):
+                d, K = 0.0, K0
+                break
+            K = E * _membrane_term(kin, points, area, tip + d * e1, R, weights, aux.williams, mode, E, nu, h) / (2.0 * h)
+        shifts.append(d)
+        factors.append(K)
+    return tuple(shifts), tuple(factors)
+
+
 def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction, weights, *, E: float,
-                nu: float, h: float, k_s: float, pressure: float = 0.0, equilibrium_term: bool = True) -> dict:
+                nu: float, h: float, k_s: float, pressure: float = 0.0, equilibrium_term: bool = True,
+                tip_shift: str = DEFAULT_TIP_SHIFT) -> dict:
     """Separated intensity factors of one tip and domain by interaction integrals with the auxiliary fields
     of :mod:`pd_implicit.post.auxiliary` (same points ``idx``, weights ``q`` and gradients ``dq`` as the
     EDI), each auxiliary field of unit intensity:
 
     * membrane: ``I = sum [N^aux_ab u_a,1 + N_ab u^aux_a,1 - N_ab eps^aux_ab delta_1b] q_,b A``,
-      ``N^aux = h sigma^aux``; ``K_I, K_II = E I / (2 h)``;
+      ``N^aux = h sigma^aux``; ``K_I, K_II = E I / (2 h)``; the modes named by ``tip_shift`` (default
+      ``"I"``, :data:`TIP_SHIFT_MODES`) have their Williams field centred on the membrane field's own tip
+      for that mode, ``tip_shift_I`` (``tip_shift_II``) ahead of ``tip`` along ``direction``
+      (:func:`membrane_tip_shift`), the others on ``tip`` (shift 0);
     * bending: ``I = sum {[M^aux_ab phi_a,1 + M_ab phi^aux_a,1 - M_ab kappa^aux_ab delta_1b] q_,b
       + Q_a phi^aux_a,1 q} A``; ``K1, K2 = E h^3 I / (24 pi)``;
     * transverse shear: ``I = sum {[Q^aux_b w_,1 + Q_b w^aux_,1 - Q_b gamma^aux_b delta_1b] q_,b
@@ -222,8 +298,8 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
     left out.
 
     ``weights``: the domain's :func:`domain_weights` (``idx, q, q_,b``); ``points`` all plate points.
-    Returns ``{"K_I", "K_II", "K1", "K2", "K3"}`` (raw: the plate's are scaled to the EDI's J by
-    :func:`fracture_parameters`)."""
+    Returns ``{"K_I", "K_II", "K1", "K2", "K3", "tip_shift_I", "tip_shift_II"}`` (raw: the plate's are scaled to
+    the EDI's J by :func:`fracture_parameters`; the shifts in length units)."""
     from . import auxiliary as aux
 
     idx, q, dq = weights
@@ -247,10 +323,12 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
              - np.einsum("nab,nab->n", S, strain_aux)[:, None] * e1[None, :])
         return float(np.einsum("nb,nb->", P, dq)) * area
 
-    for mode, key in (("I", "K_I"), ("II", "K_II")):
-        sig, du_aux, eps = aux.williams(x, mode, E, nu)
-        I = tensor_term(h * _to_global(R, sig), du1, N, _to_global(R, du_aux), _to_global(R, eps))
-        out[key] = E * I / (2.0 * h)
+    if tip_shift not in TIP_SHIFT_MODES:
+        raise ValueError(f"tip_shift must be one of {TIP_SHIFT_MODES}, got {tip_shift!r}")
+    d, K = membrane_tip_shift(kin, points, area, tip, e1, weights, E=E, nu=nu, h=h,
+                              modes={"none": (), "I": ("I",), "I+II": ("I", "II")}[tip_shift])
+    out["K_I"], out["K_II"] = float(K[0]), float(K[1])
+    out["tip_shift_I"], out["tip_shift_II"] = float(d[0]), float(d[1])
     for mode, key in ((1, "K1"), (2, "K2")):
         Ma, dphi_aux, kap = aux.bending(x, mode, E, nu, h)
         dphi_aux = _to_global(R, dphi_aux)
@@ -280,7 +358,9 @@ class TipResult(Mapping):
     """The fracture parameters of one crack tip, per domain; read as a mapping of its SUMMARY.json keys
     (``tip["K1_mean"]``), written by :meth:`to_json`.
 
-    ``J_plate``, ``J_membrane`` come from the EDI; ``K_I``, ``K_II`` from the membrane interaction integrals;
+    ``J_plate``, ``J_membrane`` come from the EDI; ``K_I``, ``K_II`` from the membrane interaction integrals
+    (each mode's Williams field centred on the membrane field's own tip for it, ``tip_shift_I``, ``tip_shift_II``
+    spacings ahead of ``tip``);
     ``K1``, ``K2``, ``K3`` from the plate interaction integrals scaled to the EDI's ``J_plate``
     (``plate_scale`` per domain, module docstring); ``kink_angle_deg`` by the maximum hoop stress from the
     means of the dominant part (membrane when ``|J_membrane| >= |J_plate|``, else plate)."""
@@ -297,6 +377,8 @@ class TipResult(Mapping):
     K3: tuple[float, ...] = ()
     K_II: tuple[float, ...] = ()
     plate_scale: tuple[float, ...] = ()
+    tip_shift_I: tuple[float, ...] = ()
+    tip_shift_II: tuple[float, ...] = ()
 
     @property
     def J(self) -> tuple[float, ...]:
@@ -324,6 +406,8 @@ class TipResult(Mapping):
             out[f"{key}_mean"] = float(np.mean(vals)) if vals else 0.0
         out["kink_angle_deg"] = self.kink_angle_deg
         out["plate_scale"] = list(self.plate_scale)
+        out["tip_shift_I"] = list(self.tip_shift_I)
+        out["tip_shift_II"] = list(self.tip_shift_II)
         out["domains_valid"] = list(self.domains_valid)
         return out
 
@@ -354,12 +438,14 @@ def plate_energy(K1: float, K2: float, K3: float, *, E: float, nu: float, h: flo
 
 def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressure_term: bool = True,
                         q_shape: str = DEFAULT_Q, q_gradient: str = DEFAULT_Q_GRADIENT,
-                        kin: Kinematics | None = None) -> list[TipResult]:
+                        kin: Kinematics | None = None, tip_shift: str = DEFAULT_TIP_SHIFT) -> list[TipResult]:
     """The fracture parameters of every tip (the ``fracture`` block of SUMMARY.json is their ``to_json()``).
 
     ``domains``: [(r_in, r_out)] in spacings (default: the scene's ``[fracture].domains``);
     ``tip_offset``: shift of every tip along its growth direction, in spacings; ``kin``: the kinematics
-    to use (default: the result's own, ``result.kinematics``).
+    to use (default: the result's own, ``result.kinematics``); ``tip_shift``: which membrane modes' Williams
+    fields are centred on the field's own tip (:data:`TIP_SHIFT_MODES`; ``"none"``: all on the nominal tip, kept
+    to measure the effect, docs/fracture.md).
     """
     scene, grid = result.scene, result.grid
     doms = [tuple(map(float, d)) for d in (domains if domains is not None else scene.fracture.domains)]
@@ -396,7 +482,7 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
             jp, jm = domain_j(kin, pts, dx * dx, x_tip, e1, r_in * dx, r_out * dx, pressure=p,
                               pressure_term=pressure_term, weights=w)
             k = interaction(kin, pts, dx * dx, x_tip, e1, w, E=mat.E, nu=mat.nu, h=h, k_s=k_s,
-                            pressure=p if pressure_term else 0.0)
+                            pressure=p if pressure_term else 0.0, tip_shift=tip_shift)
             raw = plate_energy(k["K1"], k["K2"], k["K3"], E=mat.E, nu=mat.nu, h=h, k_s=k_s)
             c = math.sqrt(jp / raw) if (raw > 0.0 and jp > 0.0) else 1.0
             scale.append(c)
@@ -412,7 +498,9 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
             domains=tuple((float(a), float(b)) for a, b in doms),
             J_plate=tuple(float(v) for v in Jp), J_membrane=tuple(float(v) for v in Jm),
             K1=col("K1"), K2=col("K2"), K3=col("K3"), K_I=col("K_I"), K_II=col("K_II"),
-            plate_scale=tuple(scale), domains_valid=tuple(valid)))
+            plate_scale=tuple(scale), tip_shift_I=tuple(float(k["tip_shift_I"]) / dx for k in ks),
+            tip_shift_II=tuple(float(k["tip_shift_II"]) / dx for k in ks),
+            domains_valid=tuple(valid)))
     return out
 
 

@@ -127,7 +127,9 @@ def test_mode_I_in_plane_crack_tada():
     # Tada): K_I = s sqrt(pi a) (1 - 0.025 l^2 + 0.06 l^4) sqrt(sec(pi l / 2)), l = a/b (0.1% accurate).
     # Strip height L = 2W here (finite-height effect on K measured 0.1% between L = 4 and L = 6 at
     # a/b = 0.25, but 1.1% between L = 3 and L = 4 at a/b = 0.4); a/b = 0.4, a = 16 dx.  Measured
-    # K_I / K_Tada = 1.013 on domains (4, 8) and (4, 9) (1.022 at dx = 0.04: first-order convergence).
+    # K_I / K_Tada = 1.014 on domains (4, 8) and (4, 9) (the interaction integral with mode I centred on the
+    # field's own tip, 0.36-0.37 spacings ahead; 1.005 on the nominal tip; 1.022 at dx = 0.04, measured before
+    # the tip finding: first-order convergence).
     s, a, b = 1.0, 0.4, 1.0
     scene = load_scene_text(f"""
 [plate]

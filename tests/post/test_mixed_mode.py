@@ -94,7 +94,8 @@ def _inclined_tension(b_deg, **kw):
 @pytest.mark.parametrize("b", [15.0, 30.0, 45.0, 60.0, 75.0])
 def test_inclined_crack_in_tension_against_the_closed_form(b):
     # a = 20 spacings, plate 24 a wide (the gallery's default), against the infinite-plate closed form.
-    # Measured: K_I +0.8 ... +2.7 %, K_II +1.6 ... +2.2 % (b = 30, 45, 75), the discretization and the finite
+    # Measured: K_I +0.9 ... +2.9 % (mode I centred on the field's own tip; +0.8 ... +2.7 % on the nominal tip),
+    # K_II +1.6 ... +2.2 % (b = 30, 45, 75), the discretization and the finite
     # plate (16 a wide: K_I +2.0 ... +3.7 %, K_II +2.9 ... +3.1 %; the band is the issue's 3 %).  Both tips:
     # by the half-turn symmetry of the scene they have the same factors (K_I and K_II equal, not opposite).
     res = run(load_scene_text(_inclined_tension(b)))
@@ -106,12 +107,10 @@ def test_inclined_crack_in_tension_against_the_closed_form(b):
         assert tip["K_II_mean"] == pytest.approx(KII, rel=0.03)
         assert abs(tip["kink_angle_deg"] - kink_angle_deg(KI, KII)) < 2.0
         # the energy identity, domain by domain (J from the EDI, K from the interaction integrals): within 1 %
-        # up to 45 degrees; at 60 and 75 degrees (mode II dominant) measured 1.5 % and 2.2 % low at this
-        # a = 20 spacings, the EDI's J being the less accurate of the two there (at a = 10 spacings, 75 deg:
-        # K_eff from J 7 % above the closed form, from the interaction integrals 4 %), so those two are held
-        # to 2.5 % here; the gap closes with the spacing (75 deg, a = 10 / 20 / 40 spacings: 5.0 / 2.2 /
-        # 0.05-0.5 %), and the validation suite's full run (a = 40 spacings) checks the issue's 1 % at every
-        # angle (docs/fracture.md)
+        # up to 45 degrees (measured 0.995-1.002); at 60 and 75 degrees (mode II dominant) measured 1.2-1.6 %
+        # and 2.0-2.2 % low at this a = 20 spacings: mode II's Williams field stays on the nominal tip (the
+        # probe's mode-II offset overshoots, docs/fracture.md "The discrete tip"), so those two are held to
+        # 2.5 % here; the gap closes as d/a (75 deg, a = 10 / 20 / 40 spacings: 5-6.5 / 2.0-2.2 / 0-0.5 %)
         band = 0.01 if b <= 45.0 else 0.025
         for j, ki, kii in zip(tip["J_membrane"], tip["K_I"], tip["K_II"]):
             assert h * (ki**2 + kii**2) / E == pytest.approx(j, rel=band)
@@ -314,3 +313,148 @@ def test_a_tip_on_a_grid_point_gives_finite_factors():
     np.testing.assert_allclose(a["K1"], b["K1"], rtol=1e-8)
     np.testing.assert_allclose(a["K2"], -np.array(b["K2"]), rtol=1e-8, atol=1e-12)
     assert a["K1_mean"] == pytest.approx(between.fracture[0]["K1_mean"], rel=0.03)
+
+
+def _westergaard_field(x, a, s):
+    """Westergaard's closed form (Westergaard 1939; Tada, Paris & Irwin's handbook, p. 5.1), written out again:
+    crack |x1| < a on x2 = 0 in an infinite plate under remote s_22 = s, plane stress, s_11 = 0 at infinity
+    (the uniform -s along x1 added to the biaxial solution).  Z = s z / sqrt(z^2 - a^2); returns N / h = sigma
+    (n, 2, 2) and the displacement gradient du[:, i, j] = u_i,j (n, 2, 2)."""
+    z = x[:, 0] + 1j * x[:, 1]
+    y = x[:, 1]
+    sq = np.sqrt(z - a) * np.sqrt(z + a)          # branch cut on the crack only
+    Z, Zp = s * z / sq, -s * a * a / sq**3
+    mu, kap = E / (2 * (1 + NU)), (3 - NU) / (1 + NU)
+    sig = np.empty((len(z), 2, 2))
+    sig[:, 0, 0] = Z.real - y * Zp.imag - s
+    sig[:, 1, 1] = Z.real + y * Zp.imag
+    sig[:, 0, 1] = sig[:, 1, 0] = -y * Zp.real
+    du = np.empty((len(z), 2, 2))                 # 2 mu u = ((kap-1)/2 Re Zb - y Im Z, (kap+1)/2 Im Zb - y Re Z)
+    du[:, 0, 0] = ((kap - 1) / 2 * Z.real - y * Zp.imag) / (2 * mu) - s / E
+    du[:, 0, 1] = (-(kap - 1) / 2 * Z.imag - Z.imag - y * Zp.real) / (2 * mu)
+    du[:, 1, 0] = ((kap + 1) / 2 * Z.imag - y * Zp.real) / (2 * mu)
+    du[:, 1, 1] = ((kap + 1) / 2 * Z.real - Z.real + y * Zp.imag) / (2 * mu) + NU * s / E
+    return sig, du
+
+
+def test_shift_probe_field():
+    # the r^(1/2) Williams term (Westergaard Z = sqrt(z)): its displacement, written out again from
+    # 2 mu u = ((kappa - 1)/2 Re Zb - y Im Z, (kappa + 1)/2 Im Zb - y Re Z) (mode I) and
+    # 2 mu u = ((kappa + 1)/2 Im Zb + y Re Z, -(kappa - 1)/2 Re Zb - y Im Z) (mode II), Zb = (2/3) z^(3/2),
+    # differentiated by central differences: du_dx1 and the strain match, the faces are traction free and the
+    # stress is divergence free (by differences of the module's own stress)
+    mu, kap = E / (2 * (1 + NU)), (3 - NU) / (1 + NU)
+
+    def u(x, mode):
+        z = x[:, 0] + 1j * x[:, 1]
+        Z, Zb, y = np.sqrt(z), 2.0 / 3.0 * z**1.5, x[:, 1]
+        if mode == "I":
+            return np.column_stack([(kap - 1) / 2 * Zb.real - y * Z.imag, (kap + 1) / 2 * Zb.imag - y * Z.real]) / (2 * mu)
+        return np.column_stack([(kap + 1) / 2 * Zb.imag + y * Z.real, -(kap - 1) / 2 * Zb.real - y * Z.imag]) / (2 * mu)
+
+    rng = np.random.default_rng(7)
+    r, th = rng.uniform(0.2, 2.0, 200), rng.uniform(-3.0, 3.0, 200)
+    x = np.column_stack([r * np.cos(th), r * np.sin(th)])
+    d = 1e-6
+    ex, ey = np.array([d, 0.0]), np.array([0.0, d])
+    for mode in ("I", "II"):
+        sig, du1, eps = aux.shift_probe(x, mode, E, NU)
+        gx = (u(x + ex, mode) - u(x - ex, mode)) / (2 * d)
+        gy = (u(x + ey, mode) - u(x - ey, mode)) / (2 * d)
+        np.testing.assert_allclose(du1, gx, rtol=1e-6, atol=1e-9 * np.abs(gx).max())
+        np.testing.assert_allclose(eps[:, 0, 0], gx[:, 0], rtol=1e-6, atol=1e-12)
+        np.testing.assert_allclose(eps[:, 1, 1], gy[:, 1], rtol=1e-6, atol=1e-12)
+        np.testing.assert_allclose(eps[:, 0, 1], 0.5 * (gy[:, 0] + gx[:, 1]), rtol=1e-6, atol=1e-12)
+        div = ((aux.shift_probe(x + ex, mode, E, NU)[0][:, :, 0] - aux.shift_probe(x - ex, mode, E, NU)[0][:, :, 0])
+               + (aux.shift_probe(x + ey, mode, E, NU)[0][:, :, 1] - aux.shift_probe(x - ey, mode, E, NU)[0][:, :, 1])) / (2 * d)
+        assert np.abs(div).max() < 1e-6 * np.abs(sig).max() / d * 1e-3 + 1e-5
+        s_f = aux.shift_probe(np.array([[-1.0, 1e-14], [-1.0, -1e-14]]), mode, E, NU)[0]
+        assert np.abs(s_f[:, 1, :]).max() < 1e-6
+
+
+def _grid_and_sums(dx, a):
+    """The grid of a centre crack 2a (a small free plate; only its grid is used) and its domain weights."""
+    from pd_implicit.core.system import discretize
+    from pd_implicit.gallery import tension_crack
+    from pd_implicit.post.fracture import domain_weights, shape_inverse
+
+    width = 0.6
+    g = discretize(load_scene_text(tension_crack(spacing=dx, crack_ratio=2 * a / width, width=width, length=width,
+                                                 E=E, nu=NU)), symmetry=False).grid
+    Kinv = shape_inverse(g)[0]
+    tip = np.array([a, 0.0])
+    return g, tip, [domain_weights(g.points, tip, i * dx, o * dx, grid=g, Kinv=Kinv, q_gradient="nonlocal")
+                    for i, o in ((4, 6), (4, 8), (4, 10))]
+
+
+def test_interaction_finds_the_tip_of_the_field():
+    # Westergaard's exact field of a crack whose tips lie 0.37 spacings beyond the grid's crack ends (a_e =
+    # a + 0.37 dx; the offset the PD solution shows, docs/fracture.md "The discrete tip"), fed into the same sums
+    # with the tip at the grid's crack end: with the Williams fields on that nominal tip the interaction
+    # integral reads K_I 1.5-1.6 % below the field's own K = s sqrt(pi a_e) (measured 0.9884 / 0.9851 / 0.9841
+    # on 4-6 / 4-8 / 4-10, a = 8 spacings), the same on every domain (the contour integral of the continuum gives
+    # 0.9833); centred on the tip the shift probe finds (measured 0.363-0.365 spacings) it is within 0.5 %
+    # (1.0043 / 1.0014 / 1.0005, the quadrature of the singular fields on 4-6 spacings).  The EDI's J does
+    # not depend on the tip (0.9998-1.0011 of h K^2 / E).
+    from pd_implicit.post.fracture import domain_j, interaction
+    from pd_implicit.post.resultants import Kinematics
+
+    dx, a, s, h = 0.0125, 0.1, 1.0, 0.1
+    g, tip, weights = _grid_and_sums(dx, a)
+    a_e = a + 0.37 * dx
+    sig, du = _westergaard_field(g.points, a_e, s)
+    n = g.n_real
+    z1, z2 = np.zeros((n, 2)), np.zeros((n, 2, 2))
+    grad = np.zeros((n, 5, 2))
+    grad[:, :2] = du
+    kin = Kinematics(grad=grad, phi=z1, dphi=z2, dw=z1, du=du, M=z2, Q=z1, N=h * sig, W_plate=np.zeros(n),
+                     W_membrane=0.5 * h * np.einsum("nab,nab->n", sig, du))
+    K = s * math.sqrt(math.pi * a_e)
+    e1 = np.array([1.0, 0.0])
+    for (r_in, r_out), w in zip(((4, 6), (4, 8), (4, 10)), weights):
+        nominal = interaction(kin, g.points, dx * dx, tip, e1, w, E=E, nu=NU, h=h, k_s=5 / 6, tip_shift="none")
+        found = interaction(kin, g.points, dx * dx, tip, e1, w, E=E, nu=NU, h=h, k_s=5 / 6)
+        assert 0.980 < nominal["K_I"] / K < 0.990
+        assert found["K_I"] / K == pytest.approx(1.0, abs=0.005)
+        assert found["tip_shift_I"] / dx == pytest.approx(0.37, abs=0.01)
+        assert found["tip_shift_II"] == 0.0 and abs(found["K_II"]) < 1e-9 * K
+        _, jm = domain_j(kin, g.points, dx * dx, tip, e1, r_in * dx, r_out * dx, weights=w)
+        assert h * K**2 / E == pytest.approx(jm, rel=0.003)
+
+
+@pytest.mark.parametrize("kind, ratio", [("centre", 0.1), ("edge", 0.6)])
+def test_membrane_energy_identity_on_the_suite_scenes(kind, ratio):
+    # pd-implicit validate's tension-centre 2a/W = 0.1 (a = 8 spacings) and tension-edge a/W = 0.6 (96 spacings) at
+    # their spacing 0.0125, the five default domains 4-6 ... 4-10: the energy identity of plane stress
+    # J_membrane = h (K_I^2 + K_II^2) / E (closed form; J from the EDI of the same solve) within issue 14's 1 %.
+    # Measured with the Williams fields on the field's own tip: 0.9986-1.0048 (centre), 1.0016-1.0066 (edge),
+    # tip shifts 0.35-0.37 / 0.38-0.41 spacings; on the nominal tip 0.9675-0.9719 and 1.0093-1.0167 (the two
+    # failures of issue 14).
+    from pd_implicit.gallery import tension_crack
+
+    res = run(load_scene_text(tension_crack(spacing=0.0125, kind=kind, crack_ratio=ratio)))
+    Em, h = res.scene.material.E, res.grid.h
+    for tip in res.fracture:
+        for j, ki, kii, d in zip(tip["J_membrane"], tip["K_I"], tip["K_II"], tip["tip_shift_I"]):
+            assert h * (ki**2 + kii**2) / Em == pytest.approx(j, rel=0.01)
+            assert 0.3 < d < 0.45
+
+
+def test_mode_I_factor_matches_the_models_energy_release_rate():
+    # The model's own energy release rate (two solves, both tips one spacing on and back: G = (f.u(a + dx) -
+    # f.u(a - dx)) / (8 dx), independent of both integrals) for the suite's 2a/W = 0.1 centre crack: K_G =
+    # sqrt(E G / h) is 2.3 % above Tada's handbook value (the discrete crack acts 0.37 spacings longer at each
+    # tip: Tada's K of a + 0.366 dx is K_G).  The interaction integral on the field's own tip is within 1 % of
+    # K_G (measured 0.993-0.994 on the five domains); on the nominal tip it was 2.2-2.4 % below it (and within
+    # 0.1 % of Tada); the EDI's K 0.991-0.994.
+    from pd_implicit.gallery import tension_crack
+    from pd_implicit.post.fracture import energy_release_rate
+
+    dx = 0.0125
+    rs = [run(load_scene_text(tension_crack(spacing=dx, crack_ratio=(8 + m) * dx))) for m in (-1, 0, 1)]
+    G = energy_release_rate(rs[0].external_work(), rs[2].external_work(), 2 * dx)
+    h = rs[1].grid.h
+    K_G = math.sqrt(rs[1].scene.material.E * G / h)
+    for tip in rs[1].fracture:
+        for k in tip["K_I"]:
+            assert k == pytest.approx(K_G, rel=0.01)
