@@ -258,8 +258,8 @@ cases one after the other; wall time per case, solves plus post-processing):
 | 4.4-conv | 0.08, 0.04, 0.02 | 12 | 57 s |
 | 4.4-J | 0.04 (the paper's) | 14 | 96 s (the inclined cracks have no mirror symmetry: 187,500 DOFs each when run; since the half-turn reduction 93,750) |
 | 4.4-modes | 0.04 | 7 (4 series each) | 49 s of solves (93,750 DOFs by the half-turn; 187,500 at 45 degrees, where the crack runs through grid points and the half-turn does not apply; 46,875 at 0 and 90, mirror planes) |
-| tension-inclined, tension-inclined-energy | 0.00625 (a = 40 spacings) | 5 (shared; 2 + 1 series) | 700 s of solves, 751 s with 4.4-modes (921,600 DOFs by the half-turn; 1,843,200 at 45 degrees), machine shared with other jobs |
-| tension-centre, tension-edge | 0.0125 | 7 + 6 | 43 s + 40 s (102,400 DOFs each: measured before free plates were symmetry-reduced) |
+| tension-inclined, tension-inclined-energy | 0.00625 (a = 40 spacings) | 5 (shared; 2 + 1 series) | 700 s of solves, 751 s with 4.4-modes (921,600 DOFs by the half-turn; 1,843,200 at 45 degrees), machine shared with other jobs; 2026-12-17 with the four tension cases: 445 s |
+| tension-centre, tension-edge | 0.0125 | 7 + 6 | 8 s + 9 s of solves and post-processing (25,600 / 51,200 DOFs, symmetry-reduced free plates; 43 s + 40 s when they were solved whole, 102,400 DOFs) |
 | thin-navier, thin-navier-patch | 1/41, 1/101 (W = 1) | 8 + 8 | 14 s + 12 s (30,603 DOFs at 101 points: whole plates, odd point counts) |
 | thin-crack, thin-crack-G | 0.05 ... 0.005 | 11 + 22 x 2 | 40 s + 128 s (two solves a G point) |
 | kirsch, navier-point | R/20 ... R/5; 1/21 ... 1/81 | 3 (2 series) + 9 | 122 s (1,277,472 DOFs at R/dx = 20: measured on the whole plate, now solved on the quarter) + 5 s |

@@ -826,8 +826,8 @@ CASES = {c.name: c for c in [
          scenes.inclined_tension_crack, _pts_ti, _sp(0.025, 0.00625), "F", _f_mixed, "crack angle b (deg)",
          reference=_ref_ti, band=0.03,
          band_reason="the issue's band; measured +0.9 ... +2.9 % at a = 20 spacings in a plate 24 a wide (the largest: "
-                     "K_I at 75 deg, where K_I is small; tests/post/test_mixed_mode.py), +0.8 ... +2.5 % at 75 deg and "
-                     "a = 40 spacings (the full run, before the mode-I tip finding)",
+                     "K_I at 75 deg, where K_I is small; tests/post/test_mixed_mode.py); the full run (a = 40 spacings, mode I "
+                     "centred on the field's own tip, 2026-12-17): K_I +1.0 ... +1.9 %, K_II +1.7 ... +2.3 %",
          figure_style="(closed form)", domains=((4, 8), (4, 10)),
          notes="Free plate 6 x 6, a = 0.25, interaction integrals (docs/fracture.md, mixed mode); the full run at a = 40 "
                "spacings (its solves are shared with tension-inclined-energy), the quick run (a = 10 spacings) is "
@@ -837,8 +837,8 @@ CASES = {c.name: c for c in [
          "crack angle b (deg)", reference=_ref_identity, band=0.01,
          band_reason="issue 14's 1 %, domain by domain (the worst valid domain of either tip is the value); measured at "
                      "a = 20 spacings: within 0.6 % up to 45 deg, 1.6 / 2.2 % at 60 / 75 deg (mode I centred on the "
-                     "field's own tip, mode II on the nominal one); at a = 40 spacings within 0.6 % before the tip "
-                     "finding, 0.7 % after it (a 12 a wide plate at dx = 0.0125; the full run not repeated)",
+                     "field's own tip, mode II on the nominal one); the full run (a = 40 spacings, 24 a wide, dx = "
+                     "0.00625, 2026-12-17): within 0.64 % at every angle (0.6 % before the tip finding)",
          figure_style="(closed form)", domains=((4, 8), (4, 10)),
          notes="The same scenes as tension-inclined (shared solves when both run); the full run at a = 40 spacings, the "
                "quick one at 45 deg and a = 20 spacings. docs/fracture.md, \"The discrete tip\": the gap is the Williams "
