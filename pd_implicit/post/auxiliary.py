@@ -32,6 +32,10 @@ Plate bending (modes 1, 2: the plane-stress analogue of the Reissner plate's nea
     therefore carries the divergence of its integrand, ``Q_a phi^aux_a,1`` (``fracture.interaction``), which
     makes it the crack-tip limit whatever the domain.
 
+Tip-position probe (plate bending, :func:`bending_probe`)
+    :func:`shift_probe` mapped by the same analogue; ``fracture.interaction`` uses it to centre the mode-1 bending
+    field on the plate field's own tip (docs/fracture.md, "The discrete tip").
+
 Plate transverse shear (mode 3: the anti-plane analogue)
     ``w = 2 K_III / mu_s sqrt(r / (2 pi)) sin(theta / 2)``, ``Q = K_III / sqrt(2 pi r) (-sin(theta/2),
     cos(theta/2))``, ``mu_s = k_s G h``, ``K_III = sqrt(pi) K3``, so that ``J_shear = pi K3^2 / (2 k_s G h)``
@@ -140,3 +144,13 @@ def shift_probe(x: np.ndarray, mode: str, E: float, nu: float):
     tr = sig[:, 0, 0] + sig[:, 1, 1]
     eps = ((1.0 + nu) * sig - nu * tr[:, None, None] * np.eye(2)) / E
     return sig, du, eps
+
+
+def bending_probe(x: np.ndarray, mode: int, E: float, nu: float, h: float):
+    """The plate analogue of :func:`shift_probe` (``mode`` 1 or 2: the ``r^(1/2)`` term of the plane-stress analogue,
+    ``M <-> sigma``, ``phi <-> u``, ``E -> E h^3 / 12``, unit coefficient of ``Z = z^(1/2)`` in moment units).
+    Its bending interaction integral (with the equilibrium term ``Q_a phi^probe_a,1 q``, like :func:`bending`) picks
+    out the ``z^(-3/2)`` term of the actual moments: ``I = 4 pi c / (E h^3 / 12)`` for the coefficient ``c``, which
+    a field of moment intensity K1 centred ``d`` ahead carries as ``c = sqrt(pi) K1 d / (2 sqrt(2 pi))``
+    (:func:`pd_implicit.post.fracture.plate_tip_shift`).  Returns ``(M (n, 2, 2), dphi_dx1 (n, 2), kappa (n, 2, 2))``."""
+    return shift_probe(x, {1: "I", 2: "II"}[mode], E * h**3 / 12.0, nu)

@@ -36,7 +36,9 @@ docs/fracture.md "The discrete tip"); ``K1``, ``K2``, ``K3``
 domain, then scaled per domain by ``plate_scale`` so that the seed's Eq. (41)
 ``J_plate = 12 pi (K1^2 + K2^2) / (E h^3) + pi K3^2 / (2 k_s G h)`` holds with the EDI's J_plate: the
 integrals give the mode split, the EDI the magnitude (``plate_scale - 1`` is the integrals' own distance from
-Eq. (41): 2.7 / 1.3 / 0.6 % on Table 1's plate at 12 / 24 / 48 spacings a crack half-length, docs/fracture.md).
+Eq. (41): with the mode-1 bending field centred on the plate field's own tip (:func:`plate_tip_shift`, the
+membrane's tip finding by the analogue) 0.4-0.7 / 0.0-0.2 / 0.0-0.2 % on Table 1's plate at 12 / 24 / 48 spacings a
+crack half-length, 2.7 / 1.3 / 0.6 % on the nominal tip, docs/fracture.md).
 In pure mode 1 this is ``K1 = sqrt(E h^3 J_plate / (12 pi))``.  Signs come from the integrals (negative: faces
 pushed together); never NaN.  :func:`k_from_j` is the pure-mode relation ``sign(J) sqrt(factor |J|)``.
 """
@@ -272,9 +274,71 @@ def membrane_tip_shift(kin, points, area, tip, direction, weights, *, E: float, 
     return tuple(shifts), tuple(factors)
 
 
+def _bending_term(kin, points, area, tip, R, weights, field, mode, E, nu, h, equilibrium_term=True):
+    """The bending interaction integral with the auxiliary ``field(x, mode, E, nu, h)`` centred on ``tip``, with
+    the equilibrium term ``Q_a phi^aux_a,1 q`` (:func:`interaction`)."""
+    idx, q, dq = weights
+    e1 = R[0]
+    x = (np.asarray(points, dtype=float)[idx] - np.asarray(tip, dtype=float)) @ R.T
+    away = np.hypot(x[:, 0], x[:, 1]) > 0.25 * math.sqrt(area)    # as in interaction
+    if not away.all():
+        idx, q, dq, x = idx[away], q[away], dq[away], x[away]
+    x[:, 1] = _crack_line_side(x, e1)
+    Ma, dphi_aux, kap = field(x, mode, E, nu, h)
+    Ma, dphi_aux, kap = _to_global(R, Ma), _to_global(R, dphi_aux), _to_global(R, kap)
+    dphi1 = kin.dphi[idx] @ e1
+    M = kin.M[idx]
+    P = (np.einsum("nab,na->nb", Ma, dphi1) + np.einsum("nab,na->nb", M, dphi_aux)
+         - np.einsum("nab,nab->n", M, kap)[:, None] * e1[None, :])
+    I = float(np.einsum("nb,nb->", P, dq)) * area
+    if equilibrium_term:
+        I += float(np.sum(np.einsum("na,na->n", kin.Q[idx], dphi_aux) * q)) * area
+    return I
+
+
+#: whether the plate's mode-1 bending field is centred on the plate field's own tip (:func:`interaction`,
+#: :func:`plate_tip_shift`; docs/fracture.md "The discrete tip"); K2, K3 stay on the nominal tip
+DEFAULT_PLATE_TIP_SHIFT = True
+
+
+def plate_tip_shift(kin, points, area, tip, direction, weights, *, E: float, nu: float, h: float,
+                    iterations: int = 3, equilibrium_term: bool = True):
+    """The offset ``d`` along ``direction`` (length units) of the plate bending field's own mode-1 tip from ``tip``
+    and the raw K1 of the bending field centred there: ``(d, K1)``.
+
+    :func:`membrane_tip_shift` by the plane-stress analogue: the bending interaction integral ``m`` with
+    :func:`pd_implicit.post.auxiliary.bending_probe` (equilibrium term included) gives
+    ``d = (E h^3 / 12) m / (sqrt(2 pi) sqrt(pi) K1)`` (``sqrt(pi) K1`` is the analogue's plane-stress factor),
+    iterated.  ``d = 0`` (nominal K1) when K1 is zero or the estimate is not finite or exceeds
+    :data:`MAX_TIP_SHIFT` spacings."""
+    from . import auxiliary as aux
+
+    R = _frame(direction)
+    e1 = R[0]
+    tip = np.asarray(tip, dtype=float)
+    Ep = E * h**3 / 12.0
+    c = E * h**3 / (24.0 * math.pi)
+
+    def k1(at):
+        return c * _bending_term(kin, points, area, at, R, weights, aux.bending, 1, E, nu, h, equilibrium_term)
+
+    K0 = k1(tip)
+    d, K = 0.0, K0
+    for _ in range(iterations):
+        if K == 0.0:
+            break
+        m = _bending_term(kin, points, area, tip + d * e1, R, weights, aux.bending_probe, 1, E, nu, h,
+                          equilibrium_term)
+        d += Ep * m / (math.sqrt(2.0 * math.pi) * math.sqrt(math.pi) * K)
+        if not (math.isfinite(d) and abs(d) <= MAX_TIP_SHIFT * math.sqrt(area)):
+            return 0.0, K0
+        K = k1(tip + d * e1)
+    return d, K
+
+
 def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction, weights, *, E: float,
                 nu: float, h: float, k_s: float, pressure: float = 0.0, equilibrium_term: bool = True,
-                tip_shift: str = DEFAULT_TIP_SHIFT) -> dict:
+                tip_shift: str = DEFAULT_TIP_SHIFT, plate_shift: bool = DEFAULT_PLATE_TIP_SHIFT) -> dict:
     """Separated intensity factors of one tip and domain by interaction integrals with the auxiliary fields
     of :mod:`pd_implicit.post.auxiliary` (same points ``idx``, weights ``q`` and gradients ``dq`` as the
     EDI), each auxiliary field of unit intensity:
@@ -285,7 +349,9 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
       for that mode, ``tip_shift_I`` (``tip_shift_II``) ahead of ``tip`` along ``direction``
       (:func:`membrane_tip_shift`), the others on ``tip`` (shift 0);
     * bending: ``I = sum {[M^aux_ab phi_a,1 + M_ab phi^aux_a,1 - M_ab kappa^aux_ab delta_1b] q_,b
-      + Q_a phi^aux_a,1 q} A``; ``K1, K2 = E h^3 I / (24 pi)``;
+      + Q_a phi^aux_a,1 q} A``; ``K1, K2 = E h^3 I / (24 pi)``; with ``plate_shift`` (default) the mode-1 field
+      is centred on the plate field's own mode-1 tip, ``tip_shift_1`` ahead of ``tip`` (:func:`plate_tip_shift`),
+      mode 2 on ``tip``;
     * transverse shear: ``I = sum {[Q^aux_b w_,1 + Q_b w^aux_,1 - Q_b gamma^aux_b delta_1b] q_,b
       - p w^aux_,1 q - Q^aux_a phi_a,1 q} A``; ``K3 = k_s G h I / pi``.
 
@@ -298,7 +364,7 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
     left out.
 
     ``weights``: the domain's :func:`domain_weights` (``idx, q, q_,b``); ``points`` all plate points.
-    Returns ``{"K_I", "K_II", "K1", "K2", "K3", "tip_shift_I", "tip_shift_II"}`` (raw: the plate's are scaled to
+    Returns ``{"K_I", "K_II", "K1", "K2", "K3", "tip_shift_I", "tip_shift_II", "tip_shift_1"}`` (raw: the plate's are scaled to
     the EDI's J by :func:`fracture_parameters`; the shifts in length units)."""
     from . import auxiliary as aux
 
@@ -336,6 +402,11 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
         if equilibrium_term:      # the divergence of the integrand: Q_a phi^aux_a,1 (docs/fracture.md)
             I += float(np.sum(np.einsum("na,na->n", Q, dphi_aux) * q)) * area
         out[key] = E * h**3 * I / (24.0 * math.pi)
+    out["tip_shift_1"] = 0.0
+    if plate_shift:
+        d1, K1 = plate_tip_shift(kin, points, area, tip, e1, weights, E=E, nu=nu, h=h,
+                                 equilibrium_term=equilibrium_term)
+        out["K1"], out["tip_shift_1"] = float(K1), float(d1)
     Qa, dw_aux, gam = aux.transverse_shear(x, E, nu, h, k_s)
     Qa, gam = _to_global(R, Qa), _to_global(R, gam)
     P = Qa * dw1[:, None] + Q * dw_aux[:, None] - np.einsum("nb,nb->n", Q, gam)[:, None] * e1[None, :]
@@ -379,6 +450,7 @@ class TipResult(Mapping):
     plate_scale: tuple[float, ...] = ()
     tip_shift_I: tuple[float, ...] = ()
     tip_shift_II: tuple[float, ...] = ()
+    tip_shift_1: tuple[float, ...] = ()
 
     @property
     def J(self) -> tuple[float, ...]:
@@ -408,6 +480,7 @@ class TipResult(Mapping):
         out["plate_scale"] = list(self.plate_scale)
         out["tip_shift_I"] = list(self.tip_shift_I)
         out["tip_shift_II"] = list(self.tip_shift_II)
+        out["tip_shift_1"] = list(self.tip_shift_1)
         out["domains_valid"] = list(self.domains_valid)
         return out
 
@@ -438,14 +511,16 @@ def plate_energy(K1: float, K2: float, K3: float, *, E: float, nu: float, h: flo
 
 def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressure_term: bool = True,
                         q_shape: str = DEFAULT_Q, q_gradient: str = DEFAULT_Q_GRADIENT,
-                        kin: Kinematics | None = None, tip_shift: str = DEFAULT_TIP_SHIFT) -> list[TipResult]:
+                        kin: Kinematics | None = None, tip_shift: str = DEFAULT_TIP_SHIFT,
+                        plate_shift: bool = DEFAULT_PLATE_TIP_SHIFT) -> list[TipResult]:
     """The fracture parameters of every tip (the ``fracture`` block of SUMMARY.json is their ``to_json()``).
 
     ``domains``: [(r_in, r_out)] in spacings (default: the scene's ``[fracture].domains``);
     ``tip_offset``: shift of every tip along its growth direction, in spacings; ``kin``: the kinematics
     to use (default: the result's own, ``result.kinematics``); ``tip_shift``: which membrane modes' Williams
     fields are centred on the field's own tip (:data:`TIP_SHIFT_MODES`; ``"none"``: all on the nominal tip, kept
-    to measure the effect, docs/fracture.md).
+    to measure the effect, docs/fracture.md); ``plate_shift``: whether the mode-1 bending field is centred on the
+    plate field's own tip (:func:`plate_tip_shift`; False: on the nominal tip, kept to measure).
     """
     scene, grid = result.scene, result.grid
     doms = [tuple(map(float, d)) for d in (domains if domains is not None else scene.fracture.domains)]
@@ -482,7 +557,7 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
             jp, jm = domain_j(kin, pts, dx * dx, x_tip, e1, r_in * dx, r_out * dx, pressure=p,
                               pressure_term=pressure_term, weights=w)
             k = interaction(kin, pts, dx * dx, x_tip, e1, w, E=mat.E, nu=mat.nu, h=h, k_s=k_s,
-                            pressure=p if pressure_term else 0.0, tip_shift=tip_shift)
+                            pressure=p if pressure_term else 0.0, tip_shift=tip_shift, plate_shift=plate_shift)
             raw = plate_energy(k["K1"], k["K2"], k["K3"], E=mat.E, nu=mat.nu, h=h, k_s=k_s)
             c = math.sqrt(jp / raw) if (raw > 0.0 and jp > 0.0) else 1.0
             scale.append(c)
@@ -500,6 +575,7 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
             K1=col("K1"), K2=col("K2"), K3=col("K3"), K_I=col("K_I"), K_II=col("K_II"),
             plate_scale=tuple(scale), tip_shift_I=tuple(float(k["tip_shift_I"]) / dx for k in ks),
             tip_shift_II=tuple(float(k["tip_shift_II"]) / dx for k in ks),
+            tip_shift_1=tuple(float(k["tip_shift_1"]) / dx for k in ks),
             domains_valid=tuple(valid)))
     return out
 

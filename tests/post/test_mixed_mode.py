@@ -134,8 +134,9 @@ def test_rotating_the_scene_leaves_every_factor_unchanged():
 def test_pure_modes_stay_pure_and_plate_interaction_converges_to_J():
     # the seed's central crack under pressure (pure mode 1, W/2h = 2, h/dx = 20 and 40): K2, K3 vanish; the
     # plate interaction integral (with its equilibrium term) tends to the EDI's J as the spacing falls, at
-    # first order: measured plate_scale - 1 = 2.7 % / 1.3 % / 0.6 % at dx = 0.025 / 0.0125 / 0.00625
-    # (a = 12 / 24 / 48 spacings; docs/fracture.md), so the log-log slope over the first two is 1.05
+    # at least first order: measured plate_scale - 1 = 2.7 % / 1.3 % / 0.6 % at dx = 0.025 / 0.0125 / 0.00625
+    # (a = 12 / 24 / 48 spacings) on the nominal tip (log-log slope 1.05 over the first two); with the mode-1 tip
+    # found (the default) at most 0.65 % / 0.2 % / 0.2 % (slope about 1.7 over the first two; docs/fracture.md)
     dev = []
     for dx in (0.025, 0.0125):
         res = run(load_scene_text(central_crack(spacing=dx, domains=[(4, 6), (4, 8), (4, 10)])))
@@ -148,7 +149,7 @@ def test_pure_modes_stay_pure_and_plate_interaction_converges_to_J():
                 assert plate_energy(k1, k2, k3, E=1e6, nu=0.3, h=0.5, k_s=5 / 6) == pytest.approx(j, rel=1e-9)
         dev.append(max(abs(c - 1.0) for c in res.fracture[0]["plate_scale"]))
     assert dev[1] < 0.02
-    assert math.log(dev[0] / dev[1]) / math.log(2.0) > 0.7      # first order (measured 1.05)
+    assert math.log(dev[0] / dev[1]) / math.log(2.0) > 0.7      # first order or better (measured 1.7)
     # a straight crack in tension: K_II vanishes
     t = run(load_scene_text(_inclined_tension(0.0, width=1.0, half_crack=0.2, dx=0.025)))
     for tip in t.fracture:
@@ -458,3 +459,54 @@ def test_mode_I_factor_matches_the_models_energy_release_rate():
     for tip in rs[1].fracture:
         for k in tip["K_I"]:
             assert k == pytest.approx(K_G, rel=0.01)
+
+
+def test_interaction_finds_the_plate_tip_of_a_bending_field():
+    # The plate analogue of test_interaction_finds_the_tip_of_the_field: Westergaard's closed form (crack tips
+    # 0.37 spacings beyond the grid's crack ends) read as a bending field by the plane-stress analogue (M = sigma,
+    # phi_a,b = u_a,b with E h^3 / 12 = E, Q = 0, so the equilibrium term vanishes), moment intensity
+    # K1 = K / sqrt(pi) = s sqrt(a_e).  The bending sums are the membrane ones under the analogue, so the expected
+    # values are the membrane test's (measured, on 4-6 / 4-8 / 4-10): nominal tip 0.9884 / 0.9851 / 0.9841, centred on
+    # the tip the bending probe finds (0.363 / 0.364 / 0.365 spacings) 1.0043 / 1.0014 / 1.0005.
+    from pd_implicit.post.fracture import interaction
+    from pd_implicit.post.resultants import Kinematics
+
+    dx, a, s = 0.0125, 0.1, 1.0
+    h = 12.0 ** (1.0 / 3.0)                        # E h^3 / 12 = E
+    g, tip, weights = _grid_and_sums(dx, a)
+    a_e = a + 0.37 * dx
+    sig, du = _westergaard_field(g.points, a_e, s)
+    n = g.n_real
+    z1, z2 = np.zeros((n, 2)), np.zeros((n, 2, 2))
+    grad = np.zeros((n, 5, 2))
+    grad[:, 3:] = du
+    kin = Kinematics(grad=grad, phi=z1, dphi=du, dw=z1, du=z2, M=sig, Q=z1, N=z2,
+                     W_plate=0.5 * np.einsum("nab,nab->n", sig, du), W_membrane=np.zeros(n))
+    K1 = s * math.sqrt(a_e)
+    e1 = np.array([1.0, 0.0])
+    for w in weights:
+        nominal = interaction(kin, g.points, dx * dx, tip, e1, w, E=E, nu=NU, h=h, k_s=5 / 6, plate_shift=False)
+        found = interaction(kin, g.points, dx * dx, tip, e1, w, E=E, nu=NU, h=h, k_s=5 / 6)
+        assert 0.980 < nominal["K1"] / K1 < 0.990
+        assert nominal["tip_shift_1"] == 0.0
+        assert found["K1"] / K1 == pytest.approx(1.0, abs=0.005)
+        assert found["tip_shift_1"] / dx == pytest.approx(0.37, abs=0.01)
+        assert abs(found["K2"]) < 1e-9 * K1 and found["K2"] == nominal["K2"]
+
+
+def test_plate_energy_identity_on_table_1s_plate_with_the_tip_found():
+    # Table 1's plate (central crack under pressure, 2a/W = 0.3, W/2h = 2) at dx = 0.0125 (a = 24 spacings), domains
+    # 4-6 ... 4-10: the seed's Eq. (41) of the RAW plate factors against the EDI's J_plate (1 / plate_scale^2) within
+    # 1 % once the mode-1 bending field is centred on the plate field's own tip (measured 0.996-1.001, tip 0.33-0.37
+    # spacings ahead); on the nominal tip (plate_shift=False) 0.974-0.978 (docs/fracture.md "The discrete tip").
+    from pd_implicit.post.fracture import fracture_parameters
+
+    res = run(load_scene_text(central_crack(spacing=0.0125, domains=[(4, 6), (4, 7), (4, 8), (4, 9), (4, 10)])))
+    for tip in res.fracture:
+        ratio = 1.0 / np.array(tip["plate_scale"]) ** 2
+        assert np.all(np.abs(ratio - 1.0) < 0.01)
+        assert all(0.3 < d < 0.4 for d in tip["tip_shift_1"])
+    for tip in fracture_parameters(res, plate_shift=False):
+        ratio = 1.0 / np.array(tip["plate_scale"]) ** 2
+        assert np.all(ratio < 0.98) and np.all(ratio > 0.97)
+        assert all(d == 0.0 for d in tip["tip_shift_1"])
