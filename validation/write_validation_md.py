@@ -109,10 +109,11 @@ plate factors K1, K2, K3 / (M sqrt(a)) against the angle (h/a = 2, nu = 0.3) by 
 (docs/fracture.md, "Mixed mode": the integrals carry their equilibrium terms, so they do not depend on the
 domain; the plate factors are then scaled to the EDI's J); **no published numbers at hand: trend only** -- pure
 mode 1 at phi = 0, K1 falling with the angle, a twisting mode at 45 degrees. The series plate_scale is that
-scale for the worst valid domain, sqrt(J_plate / Eq. (41) of the raw factors): 1.015-1.033 here, the raw
-integrals' own distance from the seed's Eq. (41), which falls at first order with the spacing (docs/fracture.md);
+scale for the worst valid domain, sqrt(J_plate / Eq. (41) of the raw factors): 1.008-1.022 here with the mode-1
+bending field centred on the plate field's own tip (1.015-1.033 on the nominal tip, 2026-12-16), the raw
+integrals' own distance from the seed's Eq. (41), which falls with the spacing (docs/fracture.md);
 Eq. (41) with the EDI's J is therefore not a check of the plate factors. K3 is small and negative at every
-angle (-0.017 ... -0.053 M sqrt(a)); its share of J is below 1 %.
+angle (-0.017 ... -0.052 M sqrt(a)); its share of J is below 1 %.
 """),
     ("Thin plates (issue 16): spacing larger than the thickness", ["thin-navier", "thin-navier-patch", "thin-crack",
                                                                     "thin-crack-G"], """
