@@ -238,8 +238,20 @@ def _pinned_system(system, pins, rhs) -> MatrixSystem:
 
     return MatrixSystem(_LazyPinned(system, pins), rhs, blocksize=system.blocksize,
                         near_nullspace=system.near_nullspace, thin=system.thin, h_over_dx=system.h_over_dx,
-                        bond_only_matrix=once("bond_only", lambda: pinned_matrix(system.bond_only(), pins)),
+                        bond_only_matrix=once("bond_only", lambda: _pinned_bond_only(system, pins)),
                         matrix_free=once("operator", lambda: _pinned_operator(system, pins)))
+
+
+def _pinned_bond_only(system, pins):
+    """The pinned bond-only matrix in BSR (converted in place: one copy of the values, not two); the system's own
+    is dropped once it is made when the system is solved once (``done_with_bond_only``: a free plate held both)."""
+    from .multigrid import to_bsr_inplace
+
+    A = to_bsr_inplace(pinned_matrix(system.bond_only(), pins), system.blocksize)
+    release = getattr(system, "done_with_bond_only", None)
+    if release is not None:
+        release()
+    return A
 
 
 class _LazyPinned:

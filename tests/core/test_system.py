@@ -104,6 +104,23 @@ def test_pd_sa_frees_the_bond_only_matrix_before_building_the_operator(monkeypat
     assert abs(once.bond_only() - kept.bond_only()).max() == 0.0       # rebuilt when asked for again
 
 
+def test_free_plate_keeps_one_bond_only_matrix_when_solved_once():
+    """A free plate is solved pinned: its pinned bond-only copy is made once, in BSR, and the system's own matrix is
+    dropped then when the system is solved once (it held both); the answer is bit for bit the kept system's."""
+    from pd_implicit.linalg.options import SolveOptions
+    from pd_implicit.linalg.solve import solve
+
+    model = discretize(load_scene_text(TENSION_FREE), symmetry=False)
+    kept = block_system(model, "in_plane")
+    ref = solve(kept, "amg", SolveOptions(rtol=1e-10))
+    assert kept._bond_only is not None and ref.converged and kept.pins is not None
+    once = block_system(model, "in_plane")
+    once.keep_bond_only = False
+    res = solve(once, "amg", SolveOptions(rtol=1e-10))
+    assert once._bond_only is None and not once.assembled
+    assert np.array_equal(res.u, ref.u) and res.iterations == ref.iterations
+
+
 def test_symmetric_scene_is_reduced_and_unsupported_one_gets_its_modes():
     model = discretize(load_scene_text(PRESSURE_SS_CRACK))
     assert model.symmetry == ("x", "y") and model.grid.n_real * 4 == model.full.n_real
