@@ -264,6 +264,16 @@ def _prolongator_rows(lo, hi, bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, p
 
 
 @nb.njit(cache=True, inline="always")
+def _slot(cols, m, a):
+    """The slot of column block ``a`` among ``cols[:m]`` (distinct), appended if absent: ``(slot, m)``."""
+    for q in range(m):
+        if cols[q] == a:
+            return q, m
+    cols[m] = a
+    return m, m + 1
+
+
+@nb.njit(cache=True, inline="always")
 def _prolongator_row(i, bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, pdat):
     bs = bdata.shape[1]
     ncand = Tblk.shape[2]
@@ -277,15 +287,7 @@ def _prolongator_row(i, bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, p
         a = agg[j]
         if a < 0:
             continue
-        slot = -1
-        for q in range(m):
-            if cols[q] == a:
-                slot = q
-                break
-        if slot < 0:
-            slot = m
-            cols[m] = a
-            m += 1
+        slot, m = _slot(cols, m, a)
         for r in range(bs):
             for t in range(ncand):
                 s = 0.0
@@ -305,14 +307,7 @@ def _prolongator_row(i, bptr, bind, bdata, agg, Tblk, Dinv, scale, pptr, pcol, p
                 acc[q, r, t] = tmp[r, t]
     ai = agg[i]
     if ai >= 0:
-        slot = -1
-        for q in range(m):
-            if cols[q] == ai:
-                slot = q
-        if slot < 0:
-            slot = m
-            cols[m] = ai
-            m += 1
+        slot, m = _slot(cols, m, ai)
         for r in range(bs):
             for t in range(ncand):
                 acc[slot, r, t] += Tblk[i, r, t]

@@ -212,24 +212,33 @@ def _crack_line_side(x: np.ndarray, e1) -> np.ndarray:
 MAX_TIP_SHIFT = 2.0
 
 
-def _membrane_term(kin, points, area, tip, R, weights, field, mode, E, nu, h):
-    """The membrane interaction integral with the auxiliary ``field(x, mode, E, nu)`` centred on ``tip``."""
+def _tip_points(points, weights, tip, R, area):
+    """The domain's points in the frame of fields centred on ``tip``: ``(idx, q, q_,b, x)`` without the points
+    within a quarter spacing of ``tip`` (their one-point share of the singular fields would be more than twice
+    their cell's integral, and infinite on the tip), ``x[:, 1]`` on the side of the crack line the point is."""
     idx, q, dq = weights
-    e1 = R[0]
     x = (np.asarray(points, dtype=float)[idx] - np.asarray(tip, dtype=float)) @ R.T
-    # a point within a quarter spacing of the fields' origin: its one-point share of the singular fields would
-    # be more than twice its cell's integral (and infinite on the tip), so it is left out
     away = np.hypot(x[:, 0], x[:, 1]) > 0.25 * math.sqrt(area)
     if not away.all():
-        idx, dq, x = idx[away], dq[away], x[away]
-    x[:, 1] = _crack_line_side(x, e1)
-    sig, du_aux, eps = field(x, mode, E, nu)
-    S_aux, v_aux1, strain_aux = h * _to_global(R, sig), _to_global(R, du_aux), _to_global(R, eps)
-    du1 = kin.du[idx] @ e1
-    N = kin.N[idx]
-    P = (np.einsum("nab,na->nb", S_aux, du1) + np.einsum("nab,na->nb", N, v_aux1)
-         - np.einsum("nab,nab->n", N, strain_aux)[:, None] * e1[None, :])
+        idx, q, dq, x = idx[away], q[away], dq[away], x[away]
+    x[:, 1] = _crack_line_side(x, R[0])
+    return idx, q, dq, x
+
+
+def _tensor_term(S_aux, v1, S, v_aux1, strain_aux, e1, dq, area) -> float:
+    """``sum [S^aux_ab v_a,1 + S_ab v^aux_a,1 - S_ab strain^aux_ab delta_1b] q_,b A``: the interaction integrand of
+    a tensor resultant (N or M) with its auxiliary field."""
+    P = (np.einsum("nab,na->nb", S_aux, v1) + np.einsum("nab,na->nb", S, v_aux1)
+         - np.einsum("nab,nab->n", S, strain_aux)[:, None] * e1[None, :])
     return float(np.einsum("nb,nb->", P, dq)) * area
+
+
+def _membrane_term(kin, points, area, tip, R, weights, field, mode, E, nu, h):
+    """The membrane interaction integral with the auxiliary ``field(x, mode, E, nu)`` centred on ``tip``."""
+    idx, _q, dq, x = _tip_points(points, weights, tip, R, area)
+    sig, du_aux, eps = field(x, mode, E, nu)
+    return _tensor_term(h * _to_global(R, sig), kin.du[idx] @ R[0], kin.N[idx], _to_global(R, du_aux),
+                        _to_global(R, eps), R[0], dq, area)
 
 
 #: which membrane modes have their Williams field centred on the field's own tip (:func:`interaction`):
@@ -276,21 +285,12 @@ def membrane_tip_shift(kin, points, area, tip, direction, weights, *, E: float, 
 
 def _bending_term(kin, points, area, tip, R, weights, field, mode, E, nu, h, equilibrium_term=True):
     """The bending interaction integral with the auxiliary ``field(x, mode, E, nu, h)`` centred on ``tip``, with
-    the equilibrium term ``Q_a phi^aux_a,1 q`` (:func:`interaction`)."""
-    idx, q, dq = weights
-    e1 = R[0]
-    x = (np.asarray(points, dtype=float)[idx] - np.asarray(tip, dtype=float)) @ R.T
-    away = np.hypot(x[:, 0], x[:, 1]) > 0.25 * math.sqrt(area)    # as in interaction
-    if not away.all():
-        idx, q, dq, x = idx[away], q[away], dq[away], x[away]
-    x[:, 1] = _crack_line_side(x, e1)
+    the equilibrium term ``Q_a phi^aux_a,1 q`` (the divergence of the integrand, docs/fracture.md)."""
+    idx, q, dq, x = _tip_points(points, weights, tip, R, area)
     Ma, dphi_aux, kap = field(x, mode, E, nu, h)
-    Ma, dphi_aux, kap = _to_global(R, Ma), _to_global(R, dphi_aux), _to_global(R, kap)
-    dphi1 = kin.dphi[idx] @ e1
-    M = kin.M[idx]
-    P = (np.einsum("nab,na->nb", Ma, dphi1) + np.einsum("nab,na->nb", M, dphi_aux)
-         - np.einsum("nab,nab->n", M, kap)[:, None] * e1[None, :])
-    I = float(np.einsum("nb,nb->", P, dq)) * area
+    dphi_aux = _to_global(R, dphi_aux)
+    I = _tensor_term(_to_global(R, Ma), kin.dphi[idx] @ R[0], kin.M[idx], dphi_aux, _to_global(R, kap), R[0], dq,
+                     area)
     if equilibrium_term:
         I += float(np.sum(np.einsum("na,na->n", kin.Q[idx], dphi_aux) * q)) * area
     return I
@@ -368,45 +368,31 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
     the EDI's J by :func:`fracture_parameters`; the shifts in length units)."""
     from . import auxiliary as aux
 
-    idx, q, dq = weights
     R = _frame(direction)
     e1 = R[0]
-    x = (np.asarray(points, dtype=float)[idx] - np.asarray(tip, dtype=float)) @ R.T
-    # a point within a quarter spacing of the tip: its one-point share of the singular fields would be
-    # more than twice its cell's integral (and infinite on the tip), so it is left out
-    away = np.hypot(x[:, 0], x[:, 1]) > 0.25 * math.sqrt(area)
-    if not away.all():
-        idx, q, dq, x = idx[away], q[away], dq[away], x[away]
-    x[:, 1] = _crack_line_side(x, e1)
-    du1 = kin.du[idx] @ e1            # u_a,1   (n, 2)
+    idx, q, dq, x = _tip_points(points, weights, tip, R, area)
     dphi1 = kin.dphi[idx] @ e1        # phi_a,1 (n, 2)
     dw1 = kin.dw[idx] @ e1            # w_,1    (n,)
-    N, M, Q = kin.N[idx], kin.M[idx], kin.Q[idx]
+    Q = kin.Q[idx]
     out = {}
-
-    def tensor_term(S_aux, v1, S, v_aux1, strain_aux):
-        P = (np.einsum("nab,na->nb", S_aux, v1) + np.einsum("nab,na->nb", S, v_aux1)
-             - np.einsum("nab,nab->n", S, strain_aux)[:, None] * e1[None, :])
-        return float(np.einsum("nb,nb->", P, dq)) * area
-
     if tip_shift not in TIP_SHIFT_MODES:
         raise ValueError(f"tip_shift must be one of {TIP_SHIFT_MODES}, got {tip_shift!r}")
     d, K = membrane_tip_shift(kin, points, area, tip, e1, weights, E=E, nu=nu, h=h,
                               modes={"none": (), "I": ("I",), "I+II": ("I", "II")}[tip_shift])
     out["K_I"], out["K_II"] = float(K[0]), float(K[1])
     out["tip_shift_I"], out["tip_shift_II"] = float(d[0]), float(d[1])
-    for mode, key in ((1, "K1"), (2, "K2")):
-        Ma, dphi_aux, kap = aux.bending(x, mode, E, nu, h)
-        dphi_aux = _to_global(R, dphi_aux)
-        I = tensor_term(_to_global(R, Ma), dphi1, M, dphi_aux, _to_global(R, kap))
-        if equilibrium_term:      # the divergence of the integrand: Q_a phi^aux_a,1 (docs/fracture.md)
-            I += float(np.sum(np.einsum("na,na->n", Q, dphi_aux) * q)) * area
-        out[key] = E * h**3 * I / (24.0 * math.pi)
-    out["tip_shift_1"] = 0.0
-    if plate_shift:
+    def k_plate(I):
+        return E * h**3 * I / (24.0 * math.pi)
+
+    if plate_shift:       # mode 1 on the plate field's own tip (its nominal K1 is computed there too)
         d1, K1 = plate_tip_shift(kin, points, area, tip, e1, weights, E=E, nu=nu, h=h,
                                  equilibrium_term=equilibrium_term)
         out["K1"], out["tip_shift_1"] = float(K1), float(d1)
+    else:
+        out["K1"] = k_plate(_bending_term(kin, points, area, tip, R, weights, aux.bending, 1, E, nu, h,
+                                          equilibrium_term))
+        out["tip_shift_1"] = 0.0
+    out["K2"] = k_plate(_bending_term(kin, points, area, tip, R, weights, aux.bending, 2, E, nu, h, equilibrium_term))
     Qa, dw_aux, gam = aux.transverse_shear(x, E, nu, h, k_s)
     Qa, gam = _to_global(R, Qa), _to_global(R, gam)
     P = Qa * dw1[:, None] + Q * dw_aux[:, None] - np.einsum("nb,nb->n", Q, gam)[:, None] * e1[None, :]

@@ -373,6 +373,26 @@ def test_shift_probe_field():
         assert np.abs(s_f[:, 1, :]).max() < 1e-6
 
 
+def _westergaard_kinematics(g, a_e, s, h, *, bending: bool):
+    """Kinematics whose only field is Westergaard's exact centre-crack field (half-length ``a_e``, stress ``s``) at
+    the grid's points: as the membrane field (N = h sigma, u_a,b = du), or, ``bending``, read as a bending field by
+    the plane-stress analogue (M = sigma, phi_a,b = du, Q = 0)."""
+    from pd_implicit.post.resultants import Kinematics
+
+    sig, du = _westergaard_field(g.points, a_e, s)
+    n = g.n_real
+    z1, z2 = np.zeros((n, 2)), np.zeros((n, 2, 2))
+    grad = np.zeros((n, 5, 2))
+    energy = 0.5 * np.einsum("nab,nab->n", sig, du)
+    if bending:
+        grad[:, 3:] = du
+        return Kinematics(grad=grad, phi=z1, dphi=du, dw=z1, du=z2, M=sig, Q=z1, N=z2, W_plate=energy,
+                          W_membrane=np.zeros(n))
+    grad[:, :2] = du
+    return Kinematics(grad=grad, phi=z1, dphi=z2, dw=z1, du=du, M=z2, Q=z1, N=h * sig, W_plate=np.zeros(n),
+                      W_membrane=h * energy)
+
+
 def _grid_and_sums(dx, a):
     """The grid of a centre crack 2a (a small free plate; only its grid is used) and its domain weights."""
     from pd_implicit.core.system import discretize
@@ -398,18 +418,11 @@ def test_interaction_finds_the_tip_of_the_field():
     # (1.0043 / 1.0014 / 1.0005, the quadrature of the singular fields on 4-6 spacings).  The EDI's J does
     # not depend on the tip (0.9998-1.0011 of h K^2 / E).
     from pd_implicit.post.fracture import domain_j, interaction
-    from pd_implicit.post.resultants import Kinematics
 
     dx, a, s, h = 0.0125, 0.1, 1.0, 0.1
     g, tip, weights = _grid_and_sums(dx, a)
     a_e = a + 0.37 * dx
-    sig, du = _westergaard_field(g.points, a_e, s)
-    n = g.n_real
-    z1, z2 = np.zeros((n, 2)), np.zeros((n, 2, 2))
-    grad = np.zeros((n, 5, 2))
-    grad[:, :2] = du
-    kin = Kinematics(grad=grad, phi=z1, dphi=z2, dw=z1, du=du, M=z2, Q=z1, N=h * sig, W_plate=np.zeros(n),
-                     W_membrane=0.5 * h * np.einsum("nab,nab->n", sig, du))
+    kin = _westergaard_kinematics(g, a_e, s, h, bending=False)
     K = s * math.sqrt(math.pi * a_e)
     e1 = np.array([1.0, 0.0])
     for (r_in, r_out), w in zip(((4, 6), (4, 8), (4, 10)), weights):
@@ -469,19 +482,12 @@ def test_interaction_finds_the_plate_tip_of_a_bending_field():
     # values are the membrane test's (measured, on 4-6 / 4-8 / 4-10): nominal tip 0.9884 / 0.9851 / 0.9841, centred on
     # the tip the bending probe finds (0.363 / 0.364 / 0.365 spacings) 1.0043 / 1.0014 / 1.0005.
     from pd_implicit.post.fracture import interaction
-    from pd_implicit.post.resultants import Kinematics
 
     dx, a, s = 0.0125, 0.1, 1.0
     h = 12.0 ** (1.0 / 3.0)                        # E h^3 / 12 = E
     g, tip, weights = _grid_and_sums(dx, a)
     a_e = a + 0.37 * dx
-    sig, du = _westergaard_field(g.points, a_e, s)
-    n = g.n_real
-    z1, z2 = np.zeros((n, 2)), np.zeros((n, 2, 2))
-    grad = np.zeros((n, 5, 2))
-    grad[:, 3:] = du
-    kin = Kinematics(grad=grad, phi=z1, dphi=du, dw=z1, du=z2, M=sig, Q=z1, N=z2,
-                     W_plate=0.5 * np.einsum("nab,nab->n", sig, du), W_membrane=np.zeros(n))
+    kin = _westergaard_kinematics(g, a_e, s, h, bending=True)
     K1 = s * math.sqrt(a_e)
     e1 = np.array([1.0, 0.0])
     for w in weights:
