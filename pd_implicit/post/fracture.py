@@ -495,6 +495,8 @@ class TipResult(Mapping):
     tip_shift_II: tuple[float, ...] = ()
     tip_shift_1: tuple[float, ...] = ()
     tip_shift_2: tuple[float, ...] = ()
+    T_plate: tuple[float, ...] = ()
+    T_membrane: tuple[float, ...] = ()
 
     @property
     def J(self) -> tuple[float, ...]:
@@ -526,6 +528,8 @@ class TipResult(Mapping):
         out["tip_shift_II"] = list(self.tip_shift_II)
         out["tip_shift_1"] = list(self.tip_shift_1)
         out["tip_shift_2"] = list(self.tip_shift_2)
+        out["T_plate"] = list(self.T_plate)
+        out["T_membrane"] = list(self.T_membrane)
         out["domains_valid"] = list(self.domains_valid)
         return out
 
@@ -557,7 +561,7 @@ def plate_energy(K1: float, K2: float, K3: float, *, E: float, nu: float, h: flo
 def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressure_term: bool = True,
                         q_shape: str = DEFAULT_Q, q_gradient: str = DEFAULT_Q_GRADIENT,
                         kin: Kinematics | None = None, tip_shift: str = DEFAULT_TIP_SHIFT,
-                        plate_shift: str = DEFAULT_PLATE_TIP_SHIFT) -> list[TipResult]:
+                        plate_shift: str = DEFAULT_PLATE_TIP_SHIFT, remove_uniform: bool = True) -> list[TipResult]:
     """The fracture parameters of every tip (the ``fracture`` block of SUMMARY.json is their ``to_json()``).
 
     ``domains``: [(r_in, r_out)] in spacings (default: the scene's ``[fracture].domains``);
@@ -566,7 +570,9 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
     fields are centred on the field's own tip (:data:`TIP_SHIFT_MODES`; ``"none"``: all on the nominal tip, kept
     to measure the effect, docs/fracture.md); ``plate_shift``: which plate bending modes' fields are centred on the
     plate field's own tip for that mode (:data:`PLATE_SHIFT_MODES`, :func:`plate_tip_shift`; ``"none"`` and ``"1"``
-    kept to measure).
+    kept to measure); ``remove_uniform``: fit the uniform stress and moment along the crack on each domain and
+    integrate the field without them (:mod:`pd_implicit.post.uniform`: exact in the continuum, it removes the
+    residue of the uniform part; ``False`` integrates the field as it is, kept to measure).
     """
     scene, grid = result.scene, result.grid
     doms = [tuple(map(float, d)) for d in (domains if domains is not None else scene.fracture.domains)]
@@ -596,14 +602,20 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
         other = dist[dist > 1e-9 * dx]
         near = float(other.min()) if other.size else math.inf
         valid = [bool(r_out * dx < min(room, near)) for _, r_out in doms]
-        Jp, Jm, ks, scale = [], [], [], []
+        Jp, Jm, ks, scale, Tp, Tm = [], [], [], [], [], []
         for r_in, r_out in doms:
             w = tip_weights(grid, x_tip, e1, crack, r_in, r_out, q_shape=q_shape, q_gradient=q_gradient, Kinv=Kinv,
                             mask=finite)
-            jp, jm = domain_j(kin, pts, dx * dx, x_tip, e1, r_in * dx, r_out * dx, pressure=p,
-                              pressure_term=pressure_term, weights=w)
-            k = interaction(kin, pts, dx * dx, x_tip, e1, w, E=mat.E, nu=mat.nu, h=h, k_s=k_s,
-                            pressure=p if pressure_term else 0.0, tip_shift=tip_shift, plate_shift=plate_shift)
+            kd, pd, wd, loadd, T = kin, pts, w, p, (0.0, 0.0)
+            if remove_uniform:
+                kd, pd, wd, loadd, T = _uniform_removed(kin, pts, dx * dx, x_tip, e1, w, p, E=mat.E, nu=mat.nu, h=h,
+                                                        plate=h >= UNIFORM_PLATE_MIN_H * dx)
+            jp, jm = domain_j(kd, pd, dx * dx, x_tip, e1, r_in * dx, r_out * dx, pressure=loadd,
+                              pressure_term=pressure_term, weights=wd)
+            k = interaction(kd, pd, dx * dx, x_tip, e1, wd, E=mat.E, nu=mat.nu, h=h, k_s=k_s,
+                            pressure=loadd if pressure_term else 0.0, tip_shift=tip_shift, plate_shift=plate_shift)
+            Tp.append(T[0])
+            Tm.append(T[1])
             raw = plate_energy(k["K1"], k["K2"], k["K3"], E=mat.E, nu=mat.nu, h=h, k_s=k_s)
             c = math.sqrt(jp / raw) if (raw > 0.0 and jp > 0.0) else 1.0
             scale.append(c)
@@ -623,8 +635,34 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
             tip_shift_II=tuple(float(k["tip_shift_II"]) / dx for k in ks),
             tip_shift_1=tuple(float(k["tip_shift_1"]) / dx for k in ks),
             tip_shift_2=tuple(float(k["tip_shift_2"]) / dx for k in ks),
-            domains_valid=tuple(valid)))
+            T_plate=tuple(Tp), T_membrane=tuple(Tm), domains_valid=tuple(valid)))
     return out
+
+
+#: the plate's uniform moment along the crack is removed only for plates at least this many spacings thick: below,
+#: the discrete fields do not carry it as the continuum does (the seed's central crack at h/dx = 2: EDI / G on 4-10
+#: 1.0021 as it is, 1.0072 without it; at h/dx <= 1 +2.5 ... 5.8 %; at h/dx = 4 and 8 it brings EDI / G closer to 1,
+#: docs/fracture.md "The uniform field along the crack")
+UNIFORM_PLATE_MIN_H = 4.0
+
+
+def _uniform_removed(kin, points, area, tip, direction, weights, pressure, *, E: float, nu: float, h: float,
+                     plate: bool = True):
+    """One domain's kinematics, points, weights and load per area restricted to the domain's points, with the
+    uniform stress along the crack (and the uniform moment, when ``plate``) fitted there and removed
+    (:mod:`pd_implicit.post.uniform`).  Returns ``(kin, points, weights, pressure, (T_plate, T_membrane))``."""
+    from . import uniform
+
+    R = _frame(direction)
+    idx = weights[0]
+    i_fit, _q, _dq, x = _tip_points(points, weights, tip, R, area)
+    local = lambda S: np.einsum("ia,nab,jb->nij", R, S[i_fit], R)  # noqa: E731
+    T = (uniform.plate_uniform(x, local(kin.M), E, nu, h) if plate else 0.0,
+         uniform.membrane_uniform(x, local(kin.N) / h, E, nu))
+    pts = np.asarray(points, dtype=float)[idx]
+    sub = uniform.without_uniform(uniform.subset(kin, idx), pts, tip, R, *T, E=E, nu=nu, h=h)
+    w = (np.arange(len(idx)), *weights[1:])
+    return sub, pts, w, (_at(pressure, idx) if np.ndim(pressure) else pressure), T
 
 
 def slender_edi_bias(scene, tip, r_in: float, r_out: float, h: float, dx: float):

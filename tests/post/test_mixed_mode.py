@@ -94,11 +94,12 @@ def _inclined_tension(b_deg, **kw):
 @pytest.mark.parametrize("b", [15.0, 30.0, 45.0, 60.0, 75.0])
 def test_inclined_crack_in_tension_against_the_closed_form(b):
     # a = 20 spacings, plate 24 a wide (the gallery's default), against the infinite-plate closed form.
-    # Measured: K_I +0.8 ... +2.9 % (mode I centred on the field's own tip; +0.8 ... +2.7 % on the nominal tip,
-    # before the side rule of 2026-12-17 for points on an inclined crack's line, which moved b = 45: K_I +1.0 -> +0.8 %),
-    # K_II +1.6 ... +2.1 % (b = 15 ... 75), the discretization and the finite
-    # plate (16 a wide: K_I +2.0 ... +3.7 %, K_II +2.9 ... +3.1 %; the band is the issue's 3 %).  Both tips:
-    # by the half-turn symmetry of the scene they have the same factors (K_I and K_II equal, not opposite).
+    # Measured (2026-12-17, the uniform field along the crack removed, the default): K_I +0.8 ... +2.3 %, K_II +1.8 ...
+    # +2.6 % (b = 15 ... 75; as the field is K_I +0.8 ... +2.9 %, K_II +1.6 ... +2.1 %; mode I centred on the field's own
+    # tip), the discretization and the finite plate (16 a wide, before the removal: K_I +2.0 ... +3.7 %, K_II +2.9 ...
+    # +3.1 %; the band is the issue's 3 %).  Both tips: by the half-turn symmetry of the scene they have the same
+    # factors (K_I and K_II equal, not opposite).  The fitted T-stress within 0.03 s of the closed form -s cos 2b
+    # (measured within 0.025 s, at 45 degrees; 0.005 s at 75).
     res = run(load_scene_text(_inclined_tension(b)))
     k0 = math.sqrt(math.pi * 0.25)
     KI, KII = k0 * math.cos(math.radians(b)) ** 2, k0 * math.sin(math.radians(b)) * math.cos(math.radians(b))
@@ -108,14 +109,16 @@ def test_inclined_crack_in_tension_against_the_closed_form(b):
         assert tip["K_II_mean"] == pytest.approx(KII, rel=0.03)
         assert abs(tip["kink_angle_deg"] - kink_angle_deg(KI, KII)) < 2.0
         # the energy identity, domain by domain (J from the EDI, K from the interaction integrals): within 1 %
-        # up to 45 degrees (measured 0.995-1.002); at 60 and 75 degrees (mode II dominant) measured 1.2-1.6 %
-        # and 2.0-2.2 % low at this a = 20 spacings: mode II's Williams field stays on the nominal tip (the
-        # probe's mode-II offset overshoots, docs/fracture.md "The discrete tip"), so those two are held to
-        # 2.5 % here; the gap closes as d/a (75 deg, a = 10 / 20 / 40 spacings: 5-6.5 / 2.0-2.2 / 0-0.5 %)
+        # up to 45 degrees (measured 0.995-1.003); at 60 and 75 degrees (mode II dominant) measured 1.1-1.6 %
+        # and 0.9-1.1 % low at this a = 20 spacings (as the field is, 1.2-1.6 % and 2.0-2.2 %): mode II's Williams
+        # field stays on the nominal tip (the probe's mode-II offset overshoots, docs/fracture.md "The discrete
+        # tip"), so those two are held to 2.5 % here; the gap closes as d/a (75 deg before the removal, a = 10 / 20
+        # / 40 spacings: 5-6.5 / 2.0-2.2 / 0-0.5 %)
         band = 0.01 if b <= 45.0 else 0.025
         for j, ki, kii in zip(tip["J_membrane"], tip["K_I"], tip["K_II"]):
             assert h * (ki**2 + kii**2) / E == pytest.approx(j, rel=band)
         assert all(k == 0.0 for k in tip["K1"] + tip["K2"] + tip["K3"])
+        assert all(T == pytest.approx(-math.cos(2 * math.radians(b)), abs=0.03) for T in tip["T_membrane"])
     a, c = res.fracture
     assert a["K_I_mean"] == pytest.approx(c["K_I_mean"], rel=0.01)
     assert a["K_II_mean"] == pytest.approx(c["K_II_mean"], rel=0.01)
@@ -521,13 +524,14 @@ def test_plate_energy_identity_on_table_1s_plate_with_the_tip_found():
         assert all(d == 0.0 for d in tip["tip_shift_1"])
 
 
-@pytest.mark.parametrize("b, own, mode1_only", [(30.0, (0.9960, 1.0018), (0.9840, 0.9910)),
-                                                 (60.0, (0.9905, 0.9972), (0.9721, 0.9799))])
+@pytest.mark.parametrize("b, own, mode1_only", [(30.0, (0.9967, 1.0018), (0.9851, 0.9912)),
+                                                 (60.0, (0.9932, 0.9969), (0.9760, 0.9810))])
 def test_plate_energy_identity_with_both_bending_modes_on_their_own_tips(b, own, mode1_only):
     # The suite's 4.4-modes scene (seed section 4.4: h/a = 2, dx = 0.04, a = 12.5 spacings) with the crack at 30 and
     # 60 degrees, the default domains 4-6 ... 4-10, both tips: the seed's Eq. (41) of the RAW plate factors against
     # the EDI's J_plate (1 / plate_scale^2) within issue 14's 1 % when the mode-2 bending field is centred on its own
-    # tip as well (the default plate_shift="1+2"); measured min-max `own` (2026-12-17). With mode 1 alone centred
+    # tip as well (the default plate_shift="1+2"); measured min-max `own` (2026-12-17, with the uniform field along the
+    # crack removed, the default since then; as the field is: 0.9960-1.0018 / 0.9905-0.9972). With mode 1 alone centred
     # (plate_shift="1", the previous default) the measured `mode1_only` is 1-3 % low: the mode-2 field's offset,
     # 0.4-0.9 spacings, is larger than mode 1's (docs/fracture.md "The discrete tip", the plate's mode 2).
     from pd_implicit.gallery import inclined_crack_bending
