@@ -8,8 +8,9 @@ where the membrane integrals also find the field's own tip, docs/fracture.md; ``
 with the crack at 45 degrees, where both plate bending modes find their own tips; its ``--spacing`` in mm, e.g. 0.04) once,
 then times, in one process: the kinematics
 (gradients and resultants, shared by both), the EDI alone (J of every tip and domain: ``domain_weights`` +
-``domain_j``) and the whole ``fracture_parameters`` (EDI + five interaction integrals per tip and domain).
-Prints the medians and the ratio (interaction time / EDI time).
+``domain_j``), the whole ``fracture_parameters`` (EDI + five interaction integrals per tip and domain, each domain's
+uniform field along the crack fitted and removed first) and the same without that removal (``remove_uniform=False``).
+Prints the medians and the ratios (interaction time / EDI time, removal time / EDI time).
 """
 from __future__ import annotations
 
@@ -52,7 +53,7 @@ def main(argv=None) -> int:
             "inclined": lambda spacing: inclined_crack_bending(spacing=spacing, angle_deg=45.0)}[args.scene](spacing=args.spacing)
     res = run(load_scene_text(text), fracture=False)
     fracture_parameters(res)                       # warm up (Numba kernels, caches)
-    t_kin, t_edi, t_all = [], [], []
+    t_kin, t_edi, t_all, t_keep = [], [], [], []
     for _ in range(args.repeats):
         t = time.perf_counter()
         result_kinematics(res)
@@ -63,10 +64,15 @@ def main(argv=None) -> int:
         t = time.perf_counter()
         fracture_parameters(res)
         t_all.append(time.perf_counter() - t)
-    kin, edi, both = (statistics.median(v) for v in (t_kin, t_edi, t_all))
+        t = time.perf_counter()
+        fracture_parameters(res, remove_uniform=False)
+        t_keep.append(time.perf_counter() - t)
+    kin, edi, both, keep = (statistics.median(v) for v in (t_kin, t_edi, t_all, t_keep))
     print(f"{args.scene}: {res.grid.n_real:,} points, 2 tips x {len(res.scene.fracture.domains)} domains")
     print(f"kinematics {kin:.3f} s; EDI alone {edi:.3f} s; EDI + interaction integrals {both:.3f} s; "
           f"interaction integrals {both - edi:.3f} s = {(both - edi) / edi:.2f} x the EDI")
+    print(f"without removing the uniform field {keep:.3f} s: the removal (fit and subtraction) {both - keep:.3f} s = "
+          f"{(both - keep) / edi:.2f} x the EDI")
     return 0
 
 

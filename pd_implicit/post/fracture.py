@@ -21,6 +21,11 @@ the domain term of a transverse pressure p (``d_b P_b = -p w_,1`` by equilibrium
 seed's Eq. 38 leaves it out (``pressure_term=False`` reproduces that).  Gradients and resultants come from
 :mod:`pd_implicit.post.resultants` (nonlocal gradient, intact bonds only).
 
+Before the sums, each domain's uniform stress and moment along the crack (T-stress and its plate analogue) are fitted
+on its points and taken out of the field (:mod:`pd_implicit.post.uniform`; exact in the continuum, it removes the
+discrete residue of a large uniform part; the plate's only for ``h >= UNIFORM_PLATE_MIN_H dx``), reported per domain
+as ``T_membrane`` and ``T_plate``; ``remove_uniform=False`` integrates the field as it is.
+
 ``domains_valid`` (an addition to the interface's keys) flags the domains whose disc of radius r_out stays
 inside the plate and holds no other crack end; the others are computed all the same but mean little.
 
