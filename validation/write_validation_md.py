@@ -109,11 +109,14 @@ plate factors K1, K2, K3 / (M sqrt(a)) against the angle (h/a = 2, nu = 0.3) by 
 (docs/fracture.md, "Mixed mode": the integrals carry their equilibrium terms, so they do not depend on the
 domain; the plate factors are then scaled to the EDI's J); **no published numbers for this finite plate: trend
 only** -- pure mode 1 at phi = 0, K1 falling with the angle, a twisting mode at 45 degrees. The series plate_scale
-is that scale for the worst valid domain, sqrt(J_plate / Eq. (41) of the raw factors): 0.994-1.008 at 0-75 degrees
-here with both bending modes' fields centred on the plate field's own tips (the default since 2026-12-17; 1.008-1.017
-with mode 1 alone, 1.015-1.033 on the nominal tip), 1.022 at 90 degrees, where the EDI itself varies by 10 % over the
-domains (the crack runs along the bending stress); the raw integrals' own distance from the seed's Eq. (41), which
-falls with the spacing (docs/fracture.md); Eq. (41) with the EDI's J is therefore not a check of the plate factors.
+is that scale for the worst valid domain, sqrt(J_plate / Eq. (41) of the raw factors): 0.991-1.007 at 0-90 degrees
+here with both bending modes' fields centred on the plate field's own tips and the uniform moment along the crack
+fitted and removed before the integrals (both the default since 2026-12-17; before the removal 0.994-1.008 at 0-75
+degrees and 1.022 at 90, where the EDI varied by 10 % over the domains: the crack runs along the bending stress, and
+the removal takes that residue out, docs/fracture.md "The uniform field along the crack"); the raw integrals' own
+distance from the seed's Eq. (41), which falls with the spacing (docs/fracture.md); Eq. (41) with the EDI's J is
+therefore not a check of the plate factors. With nu = 0 the EDI's J at 90 degrees (exactly 0 in the continuum) is
+now -1.5e-4 of J(0) (+4e-3 before the removal).
 K3 is small and negative at every angle; its share of J is below 1 %, and it is not reliable at this spacing: against the infinite plate's computed
 factors (`reissner_twist_fe.csv`, independent FE; `validation/plate_modes_fe.py` on a plate 40 a wide with nu = 0) K3
 is 10-37 % off at dx = 0.04 and 0.02, while K1 and K2 are within 0.5 % at 45 degrees (docs/fracture.md, "Against
@@ -281,6 +284,8 @@ cases one after the other; wall time per case, solves plus post-processing):
 | kirsch, navier-point | R/20 ... R/5; 1/21 ... 1/81 | 3 (2 series) + 9 | 122 s (1,277,472 DOFs at R/dx = 20: measured on the whole plate, now solved on the quarter) + 5 s |
 | bowie, bending-hole | R/40, R/20; R/10 ... R/40 | 11 x 2 + 6 | 468 s + 125 s (quarter plates; the one-crack ones half) |
 The first eleven cases took 747 s in one process and 495 s with `--workers 2` (docs/scaling.md: the same values);
+the whole suite (21 cases), re-run on 2026-12-17 after the removal of the uniform field along the crack, 938 s with
+`--workers 2` (the tables below are that run's; the wall times above are the earlier single-process ones);
 `pd-implicit validate --quick` takes about 30 s. The per-solve times are in each table (column s: solve plus
 fracture post-processing).
 """

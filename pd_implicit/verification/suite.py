@@ -880,9 +880,11 @@ CASES = {c.name: c for c in [
          scenes.inclined_tension_crack, _pts_tie, _sp(0.0125, 0.00625), "ratio", _identity_membrane,
          "crack angle b (deg)", reference=_ref_identity, band=0.01,
          band_reason="issue 14's 1 %, domain by domain (the worst valid domain of either tip is the value); measured at "
-                     "a = 20 spacings: within 0.6 % up to 45 deg, 1.6 / 2.2 % at 60 / 75 deg (mode I centred on the "
-                     "field's own tip, mode II on the nominal one); the full run (a = 40 spacings, 24 a wide, dx = "
-                     "0.00625, 2026-12-17): within 0.46 % at every angle (0.64 % before the side rule for points on an inclined crack's line, 0.6 % before the tip finding)",
+                     "a = 20 spacings: within 0.6 % up to 45 deg, 1.6 / 1.1 % at 60 / 75 deg (mode I centred on the "
+                     "field's own tip, mode II on the nominal one; 1.6 / 2.2 % before the removal of the uniform "
+                     "field along the crack); the full run (a = 40 spacings, 24 a wide, dx = 0.00625, 2026-12-17): "
+                     "within 0.54 % at every angle (0.46 % before that removal, 0.64 % before the side rule for points "
+                     "on an inclined crack's line, 0.6 % before the tip finding)",
          figure_style="(closed form)", domains=((4, 8), (4, 10)),
          notes="The same scenes as tension-inclined (shared solves when both run); the full run at a = 40 spacings, the "
                "quick one at 45 deg and a = 20 spacings. docs/fracture.md, \"The discrete tip\": the gap is the Williams "
@@ -894,8 +896,9 @@ CASES = {c.name: c for c in [
          notes="K1, K2, K3 of Refs. [17], [35] (Fig. 15): " + NO_REFERENCE + ". The plate factors come from the "
                "interaction integrals with their equilibrium terms (domain independent), scaled to the EDI's J; the "
                "series plate_scale is that scale (the worst valid domain): sqrt(J_plate / Eq. 41 of the raw factors), "
-               "within 1 % of 1 at 0-75 degrees at this spacing with both bending modes on their own tips, 1.02 at 90 "
-               "degrees (the EDI's noise there), falling with the spacing (docs/fracture.md)."),
+               "within 1 % of 1 at 0-90 degrees at this spacing with both bending modes on their own tips and the "
+               "uniform moment along the crack removed (1.02 at 90 degrees before that removal: the EDI's noise), "
+               "falling with the spacing (docs/fracture.md)."),
     Case("plate-modes-fe", "4.4", "Inclined crack, 40 a wide, nu = 0: K1, K2, K3 / (M sqrt(a)) vs the "
          "infinite plate (h/a = 2)",
          _scene_pmfe, _pts_pmfe, _sp(0.08, 0.04), "F", _f_plate_modes, "crack angle b (deg)", reference=_ref_pmfe,
