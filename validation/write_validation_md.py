@@ -119,7 +119,7 @@ therefore not a check of the plate factors. With nu = 0 the EDI's J at 90 degree
 now -1.5e-4 of J(0) (+4e-3 before the removal).
 K3 is small and negative at every angle; its share of J is below 1 %, and it is not reliable at this spacing: against the infinite plate's computed
 factors (`reissner_twist_fe.csv`, independent FE; `validation/plate_modes_fe.py` on a plate 40 a wide with nu = 0) K3
-is 10-37 % off at dx = 0.04 and 0.02, while K1 and K2 are within 0.5 % at 45 degrees (docs/fracture.md, "Against
+is 6-34 % off at dx = 0.04 and 0.02, while K1 and K2 are within 0.5 % at 45 degrees (docs/fracture.md, "Against
 independent finite elements"). At 45 degrees the crack runs through grid points; since the side rule of 2026-12-17
 for points on an inclined crack's line both tips see the same discrete crack and the half-turn reduction applies.
 plate-modes-fe (added 2026-12-17): the same crack (h/a = 2) in a plate 40 a wide with nu = 0 (the supports then
@@ -127,9 +127,10 @@ cause no anticlastic moment), crack angles 15, 45, 75 degrees, against the infin
 two **computed** references (not published): F1 of `reissner_through_crack_bending.csv` and F2, F3 of
 `reissner_twist_fe.csv` (independent MITC4 FE under remote twist, with interaction integrals that reproduce the F1
 table to 1.2e-4). Checked where K1 is the larger factor or of the size of K2: K1 within 1 %, K2 within 5 %; measured
-K1 +0.5 / -0.4 %, K2 +4.2 / +0.5 % at 15 / 45 degrees (at 15 degrees K2, a fifth of K1, takes about 1 % of K1 from the
-other mode; at 45 degrees and dx = 0.02 K1 -0.3 %, K2 +0.6 %, `validation/plate_modes_fe.py`). Not checked: 75
-degrees, where the small K1 (+6.8 %) takes about 1 % of K2 from the other mode, and K3, which is 10-37 % off at this
+K1 +0.8 / -0.4 %, K2 +2.7 / +0.5 % at 15 / 45 degrees with the uniform field along the crack removed (+0.5 / -0.4 %
+and +4.2 / +0.5 % before it; at 15 degrees K2, a fifth of K1, takes about 1 % of K1 from the other mode; at 45 degrees
+and dx = 0.02 K1 -0.3 %, K2 +0.4 %, `validation/plate_modes_fe.py`). Not checked: 75 degrees, where the small K1
+(+1.9 %, +6.8 % before the removal) takes about 1 % of K2 from the other mode, and K3, which is 6-34 % off at this
 spacing. The plate's own size is not removed (a few tenths of a per cent).
 """),
     ("Thin plates (issue 16): spacing larger than the thickness", ["thin-navier", "thin-navier-patch", "thin-crack",

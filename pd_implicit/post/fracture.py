@@ -43,8 +43,8 @@ domain, then scaled per domain by ``plate_scale`` so that the seed's Eq. (41)
 integrals give the mode split, the EDI the magnitude (``plate_scale - 1`` is the integrals' own distance from
 Eq. (41): with the bending fields centred on the plate field's own tips, one for each mode (:func:`plate_tip_shift`,
 the membrane's tip finding by the analogue), 0.4-0.7 / 0.0-0.2 / 0.0-0.2 % on Table 1's plate (pure mode 1) at
-12 / 24 / 48 spacings a crack half-length, 2.7 / 1.3 / 0.6 % on the nominal tip; 0-0.5 % on the seed's 4.4 plate at
-30 and 60 degrees and 0.6-0.9 % at 0 degrees, dx = 0.04; docs/fracture.md).
+12 / 24 / 48 spacings a crack half-length, 2.7 / 1.3 / 0.6 % on the nominal tip; 0-0.4 % on the seed's 4.4 plate at
+30 and 60 degrees and 0.5-0.7 % at 0 degrees, dx = 0.04, with the uniform field along the crack removed; docs/fracture.md).
 In pure mode 1 this is ``K1 = sqrt(E h^3 J_plate / (12 pi))``.  Signs come from the integrals (negative: faces
 pushed together); never NaN.  :func:`k_from_j` is the pure-mode relation ``sign(J) sqrt(factor |J|)``.
 """
@@ -357,8 +357,8 @@ def _bending_term(kin, points, area, tip, R, weights, field, mode, E, nu, h, equ
 
 
 #: which plate bending modes have their auxiliary field centred on the plate field's own tip for that mode
-#: (:func:`interaction`, :func:`plate_tip_shift`; docs/fracture.md "The discrete tip"): ``"none"``, ``"1"`` (default)
-#: or ``"1+2"`` (kept to measure); ``True`` / ``False`` are read as ``"1"`` / ``"none"``.  K3 stays on the nominal tip
+#: (:func:`interaction`, :func:`plate_tip_shift`; docs/fracture.md "The discrete tip"): ``"none"`` or ``"1"`` (kept to
+#: measure) or ``"1+2"`` (default); ``True`` / ``False`` are read as ``"1"`` / ``"none"``.  K3 stays on the nominal tip
 PLATE_SHIFT_MODES = ("none", "1", "1+2")
 DEFAULT_PLATE_TIP_SHIFT = "1+2"
 

@@ -433,10 +433,12 @@ def _ref_pmfe(p):
 
 def _checks_pmfe(rows, quick):
     """K1 within 1 % and K2 within 5 % of the infinite plate where K1 is the larger factor (15 and 45 degrees);
-    measured at dx = 0.04 (2026-12-17): K1 +0.5 / -0.4 %, K2 +4.2 / +0.5 % (at 15 degrees K2, a fifth of K1, takes
-    about 1 % of K1 from the other mode; at 45 degrees and dx = 0.02 K1 -0.3 %, K2 +0.6 %); quick (dx = 0.08, 45 degrees):
-    measured K1 -2.7 %, K2 +0.7 % (a = 6.25 spacings), held to 4 % both. Not checked: 75 degrees (K1 a fifteenth of K2 there, +6.8 %: the modes leak into
-    each other by about 1 % of the larger one) and K3 (10-37 % low at this spacing; docs/fracture.md)."""
+    measured at dx = 0.04 (2026-12-17, the uniform field along the crack removed): K1 +0.8 / -0.4 %, K2 +2.7 / +0.5 %
+    (before that removal +0.5 / -0.4 % and +4.2 / +0.5 %; at 15 degrees K2, a fifth of K1, takes about 1 % of K1 from
+    the other mode; at 45 degrees and dx = 0.02 K1 -0.3 %, K2 +0.4 %); quick (dx = 0.08, 45 degrees): measured K1
+    -2.8 %, K2 +0.6 % (a = 6.25 spacings), held to 4 % both. Not checked: 75 degrees (K1 a third of K2 there, +1.9 %,
+    +6.8 % before the removal: the modes leak into each other by about 1 % of the larger one) and K3 (6-34 % off at
+    dx = 0.04 and 0.02; docs/fracture.md)."""
     band = {"K1": 0.04 if quick else 0.01, "K2": 0.04 if quick else 0.05}
     out = []
     for r in rows:
@@ -869,9 +871,10 @@ CASES = {c.name: c for c in [
     Case("tension-inclined", "in-plane", "Inclined centre crack in tension: K_I, K_II / (s sqrt(pi a)) (mixed mode)",
          scenes.inclined_tension_crack, _pts_ti, _sp(0.025, 0.00625), "F", _f_mixed, "crack angle b (deg)",
          reference=_ref_ti, band=0.03,
-         band_reason="the issue's band; measured +0.9 ... +2.9 % at a = 20 spacings in a plate 24 a wide (the largest: "
-                     "K_I at 75 deg, where K_I is small; tests/post/test_mixed_mode.py); the full run (a = 40 spacings, mode I "
-                     "centred on the field's own tip, 2026-12-17): K_I +0.7 ... +1.9 %, K_II +1.5 ... +2.3 %",
+         band_reason="the issue's band; measured +0.8 ... +2.6 % at a = 20 spacings in a plate 24 a wide (the largest: "
+                     "K_II at 15 deg; tests/post/test_mixed_mode.py); the full run (a = 40 spacings, mode I centred on "
+                     "the field's own tip, the uniform field along the crack removed, 2026-12-17): K_I +0.7 ... +1.3 %, "
+                     "K_II +1.6 ... +1.8 % (before that removal K_I +0.7 ... +1.9 %, K_II +1.5 ... +2.3 %)",
          figure_style="(closed form)", domains=((4, 8), (4, 10)),
          notes="Free plate 6 x 6, a = 0.25, interaction integrals (docs/fracture.md, mixed mode); the full run at a = 40 "
                "spacings (its solves are shared with tension-inclined-energy), the quick run (a = 10 spacings) is "

@@ -186,8 +186,9 @@ def test_quick_plate_modes_against_the_infinite_plate(tmp_path, capsys):
     # infinite plate's computed factors, superposed here again from the two reference files (h/a = 2, nu = 0:
     # F1 = 0.78039 from reissner_through_crack_bending.csv, F2 = 0.65296, F3 = -0.16879 from reissner_twist_fe.csv;
     # K = F M sin b cos b sqrt(a) for the twisting modes, F1 M cos^2 b sqrt(a) for mode 1, both 1/2 at 45 degrees).
-    # Measured 2026-12-17 (a = 6.25 spacings): K1 -2.7 %, K2 +0.7 % (the suite's quick bands: 4 % both), K3 -2.6 %
-    # (not checked: 10-37 % off at finer spacings, docs/fracture.md "Against independent finite elements").
+    # Measured 2026-12-17 (a = 6.25 spacings, the uniform field along the crack removed): K1 -2.8 %, K2 +0.6 % (the
+    # suite's quick bands: 4 % both), K3 -21 % (not checked: 6-34 % off at finer spacings, docs/fracture.md "Against
+    # independent finite elements").
     rc = main(["validate", "--quick", "--out", str(tmp_path), "plate-modes-fe"])
     out = capsys.readouterr().out
     assert rc == 0, out
