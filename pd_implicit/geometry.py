@@ -121,6 +121,41 @@ class Region:
             d = _np.minimum(d, segment_distance(x, y, v[k], v[(k + 1) % len(v)]))
         return d
 
+    def rim_point(self, x, y):
+        """A point of the outline near each (x, y) and the outline's unit tangent there (counter-clockwise
+        about the region): arrays ``xb, yb, tx, ty``.  Circles and polygons: the nearest outline point
+        (a polygon's nearest side; at a vertex the tangent of the side found first).  Ellipses: the radial
+        projection in the ellipse's own unit-circle coordinates (the nearest point for a circle, within
+        O(d^2) of it for a point at distance d from the outline)."""
+        x, y = _np.asarray(x, float), _np.asarray(y, float)
+        if self.is_ellipse:
+            u, v = self._local(x, y)
+            t = _np.arctan2(v, u)
+            c, s = _math.cos(_math.radians(self.angle)), _math.sin(_math.radians(self.angle))
+            a, b = self.axes
+            lx, ly = a * _np.cos(t), b * _np.sin(t)
+            gx, gy = -a * _np.sin(t), b * _np.cos(t)
+            n = _np.hypot(gx, gy)
+            return (self.center[0] + lx * c - ly * s, self.center[1] + lx * s + ly * c,
+                    (gx * c - gy * s) / n, (gx * s + gy * c) / n)
+        v = self.vertices
+        if float(_np.dot(v[:, 0], _np.roll(v[:, 1], -1)) - _np.dot(v[:, 1], _np.roll(v[:, 0], -1))) < 0:
+            v = v[::-1]                                    # counter-clockwise
+        best = _np.full(x.shape, _np.inf)
+        out = [_np.zeros(x.shape) for _ in range(4)]
+        for k in range(len(v)):
+            a, b = v[k], v[(k + 1) % len(v)]
+            ex, ey = b[0] - a[0], b[1] - a[1]
+            L = _math.hypot(ex, ey)
+            t = _np.clip(((x - a[0]) * ex + (y - a[1]) * ey) / (L * L), 0.0, 1.0)
+            px, py = a[0] + t * ex, a[1] + t * ey
+            d = _np.hypot(x - px, y - py)
+            sel = d < best
+            best = _np.where(sel, d, best)
+            for arr, val in zip(out, (px, py, ex / L + 0 * px, ey / L + 0 * px)):
+                arr[sel] = val[sel]
+        return tuple(out)
+
     def bounds(self):
         """(xmin, xmax, ymin, ymax) of the region."""
         if self.is_ellipse:

@@ -54,6 +54,7 @@ class Result:
     mu: float = 0.0
     correction_report: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
+    holes: list = field(default_factory=list)        # per hole: the rim values (pd_implicit.post.rim.rim_values)
     solve_grid: Grid | None = None    # the grid that was solved (a half/quarter under symmetry)
     symmetry: tuple = ()              # mirror planes used ("x": x = 0, "y": y = 0), or ("point",): the half-turn
     _kinematics: object = field(default=None, init=False, repr=False, compare=False)
@@ -151,6 +152,13 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
         result.fracture = fracture_parameters(result)
         result.notes += _slender_notes(scene, result.fracture)
     timings["fracture"] = time.perf_counter() - t
+    if scene.holes:
+        t = time.perf_counter()
+        say("computing the rim values of the holes")
+        from .post.rim import rim_values
+
+        result.holes = rim_values(result)
+        timings["rim"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t_all
     return result
 

@@ -17,7 +17,9 @@ What is written
 
     ``<stem>_holes<ext>`` (only when the scene has holes) -- the holes' rims inside the plate as ``line``
     cells (an ellipse as a 96-sided polygon), cell data ``hole_id``; the plate file leaves the holes out
-    (no quad with a corner in a hole).
+    (no quad with a corner in a hole).  Point data: the hoop resultants on the rim itself, ``N_tt`` (in-plane
+    block) and ``M_tt`` (out-of-plane block), as in SUMMARY.json's ``holes`` (:mod:`pd_implicit.post.rim`), and
+    ``rim_valid`` (0 where no rim sample lies within two spacings: next to a crack, value 0 there).
 
     ``<stem>_history.xdmf`` (only when an ADR solve kept snapshots, ``adr_info["snapshots"]``) -- a
     time series of ``u, v, w, theta_x, theta_y`` on the plate mesh; time ``t = -log10(relative
@@ -219,7 +221,39 @@ def hole_mesh(result):
         return None
     pts = _points3(seg.reshape(-1, 2))
     lines = np.arange(len(pts), dtype=np.int64).reshape(-1, 2)
-    return meshio.Mesh(pts, [meshio.CellBlock("line", lines)], cell_data={"hole_id": [idx]})
+    return meshio.Mesh(pts, [meshio.CellBlock("line", lines)], cell_data={"hole_id": [idx]},
+                       point_data=_rim_point_data(result, pts[:, :2], np.repeat(idx, 2)))
+
+
+def _rim_point_data(result, xy, hole_of) -> dict:
+    """``N_tt`` / ``M_tt`` (the hoop resultants on the rim, :mod:`pd_implicit.post.rim`) at the rim file's
+    vertices, each the value of the nearest rim sample of its hole within two spacings, and ``rim_valid``
+    (1 where such a sample exists; 0 with the value 0 where none does: next to a crack, or where no plate
+    point lies next to the rim)."""
+    from ..post.rim import rim_samples
+
+    out = {}
+    valid = np.zeros(len(xy))
+    for block, key in (("in_plane", "N_tt"), ("out_of_plane", "M_tt")):
+        if block not in result.blocks:
+            continue
+        vals = np.zeros(len(xy))
+        for i in range(len(result.scene.holes)):
+            sel = np.flatnonzero(hole_of == i)
+            xb, yb, v, _ = rim_samples(result, i, block)
+            ok = np.isfinite(v)
+            if not sel.size or not ok.any():
+                continue
+            xb, yb, v = xb[ok], yb[ok], v[ok]
+            d = np.hypot(xy[sel, 0, None] - xb[None, :], xy[sel, 1, None] - yb[None, :])
+            near = d.argmin(axis=1)
+            hit = d[np.arange(sel.size), near] <= 2.0 * result.grid.dx
+            vals[sel[hit]] = v[near[hit]]
+            valid[sel[hit]] = 1.0
+        out[key] = vals
+    if out:
+        out["rim_valid"] = valid
+    return out
 
 
 def adr_frames(result) -> list:

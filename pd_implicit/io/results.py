@@ -47,6 +47,7 @@ def summary_dict(result: Result) -> dict:
         "timings_s": {k: round(float(v), 6) for k, v in result.timings.items()},
         "peak_memory_mb": round(peak_memory_mb(), 1),
         "fracture": [t.to_json() for t in result.fracture],
+        "holes": result.holes,
         "rigid_modes_removed": any(b.rigid_modes_removed for b in sols.values()),
         "symmetry": {"planes": [f"{a} = 0" for a in result.symmetry if a in ("x", "y")],
                      "half_turn": HALF_TURN in result.symmetry,
@@ -128,7 +129,29 @@ def format_summary(result: Result, summary: dict | None = None) -> str:
         lines.append(f"note: {note}")
     if s.get("fracture"):
         lines.append(format_fracture(s["fracture"]))
+    if s.get("holes"):
+        lines.append(format_holes(s["holes"]))
     return "\n".join(lines)
+
+
+def format_holes(holes: list) -> str:
+    """Readable table of the ``holes`` block: per hole and loaded block the largest hoop resultant on the rim,
+    its angle and the stress concentration factor (when the scene has a uniform far field)."""
+    rows = ["hole rims (largest hoop resultant on the rim; angle at the hole's centre from +x; SCF = value / "
+            "nominal far field):",
+            f"{'hole':>4}  {'center':>18}  {'resultant':>9}  {'max':>12}  {'angle deg':>9}  {'SCF':>7}"]
+    for i, h in enumerate(holes):
+        c = f"({h['center'][0]:.4g}, {h['center'][1]:.4g})"
+        for key, scf in (("N_tt", "scf_membrane"), ("M_tt", "scf_bending")):
+            if f"{key}_max" not in h:
+                continue
+            v, a, k = h[f"{key}_max"], h[f"{key}_angle_deg"], h.get(scf)
+            rows.append(f"{i:>4}  {c:>18}  {key:>9}  " + (f"{v:>12.5e}  {a:>9.1f}  " if v is not None else
+                                                           f"{'n/a':>12}  {'':>9}  ")
+                        + (f"{k:>7.4f}" if k is not None else f"{'-':>7}"))
+        for note in h.get("notes", []):
+            rows.append(f"      note: {note}")
+    return "\n".join(rows)
 
 
 def format_fracture(tips: list) -> str:

@@ -14,14 +14,36 @@ edge points, points whose family a crack truncates).
 Neighbours in the fictitious layers lend the values the boundary map gives them
 (``f_ghost = sign * f[rep]``, zero for a fixed ghost), exactly as in the energy.
 
+**Second order where the family is one-sided (default, ``order=2``).**  Eq. 33 is the weighted
+least-squares fit of a *linear* field to the differences ``f_j - f_k``.  Where the family is centrally
+symmetric (the interior) its third moments vanish, so a fit that adds the three quadratic terms gives the
+same gradient (the normal equations of the linear and quadratic parts decouple).  Where the family is
+one-sided (free edges, hole rims, crack faces, corners) they do not, and the linear fit returns roughly the
+gradient at the family's weighted centroid instead of at the point, an error of order ``delta |H|`` (H the
+field's second derivatives).  At a hole's rim, where Kirsch's stress falls by a third within a radius, that
+is the -9.4 / -5.7 % first-row bias measured on Kirsch's exact field at R/dx = 10 / 20
+(``shared/probes/kirsch_recovery.py``).  With ``order=2`` the points whose family has non-vanishing third
+moments get the gradient of the weighted quadratic fit ``f_j - f_k = g . xi + xi^T H xi / 2`` (exact for
+quadratic fields, error of order ``delta^2`` times the third derivatives); every other point keeps Eq. 33
+bit for bit.  Where the quadratic fit is ill-conditioned (a point with too few bond directions) the point
+keeps Eq. 33.  So do the points within a horizon and a spacing of a crack: there the quadratic fit moved the
+domain integral away from the model's own energy release rate (measured: the thin-plate test of
+``tests/post/test_fracture.py`` went from within 1 % to 2.7 %, the two tips of a symmetric crack 17 % apart;
+the fit of a one-sided family next to the r^(1/2) field of a tip is no better than the linear one, and the
+EDI's consistency with the energy rests on Eq. 33 there).  :func:`quadratic_fit` returns the fit's gradient and Hessian at given points, for evaluating
+a field on a boundary itself (the hole rim values).
+
 Public functions validate their inputs and call private Numba kernels.
 """
 from __future__ import annotations
+
+import math
 
 import numba as nb
 import numpy as np
 
 from ..core.grid import Grid
+from ..geometry import segment_distance
 
 
 @nb.njit(cache=True)
@@ -82,6 +104,188 @@ def _gradient(f, n_real, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, delt
     return out
 
 
+#: the quadratic fit is used at points whose family's scaled third moments exceed this fraction of sum w
+ASYMMETRY_TOL = 1e-9
+#: a quadratic fit whose normal matrix has a Cholesky pivot below this fraction of its diagonal falls back
+QUADRATIC_PIVOT_TOL = 1e-8
+#: the gradient orders the public functions accept
+ORDERS = (1, 2)
+
+
+@nb.njit(cache=True)
+def _one_sided(n_real, x, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, tol):
+    """Points whose family's weighted third moments do not vanish (one-sided families)."""
+    flag = np.zeros(n_real, dtype=np.bool_)
+    m = np.zeros(4)
+    for k in range(n_real):
+        m0 = 0.0
+        m[:] = 0.0
+        for t in range(fam_ptr[k], fam_ptr[k + 1]):
+            j = fam_j[t]
+            o = fam_off[t]
+            w = (delta / o_xi[o]) ** 2 * o_vol[o]
+            ex = (x[j, 0] - x[k, 0]) / delta
+            ey = (x[j, 1] - x[k, 1]) / delta
+            m0 += w
+            m[0] += w * ex * ex * ex
+            m[1] += w * ex * ex * ey
+            m[2] += w * ex * ey * ey
+            m[3] += w * ey * ey * ey
+        for i in range(4):
+            if abs(m[i]) > tol * m0:
+                flag[k] = True
+                break
+    return flag
+
+
+@nb.njit(cache=True)
+def _cholesky_solve(A, b, n, tol):
+    """Solve the SPD system A y = b (n x n, several right-hand sides) into b; False if a pivot falls below
+    tol times its diagonal entry.  A is overwritten by its Cholesky factor (lower triangle)."""
+    for i in range(n):
+        d0 = A[i, i]
+        for p in range(i):
+            A[i, i] -= A[i, p] * A[i, p]
+        if not A[i, i] > tol * d0:
+            return False
+        A[i, i] = math.sqrt(A[i, i])
+        for r in range(i + 1, n):
+            for p in range(i):
+                A[r, i] -= A[r, p] * A[i, p]
+            A[r, i] /= A[i, i]
+    for c in range(b.shape[1]):
+        for i in range(n):
+            for p in range(i):
+                b[i, c] -= A[i, p] * b[p, c]
+            b[i, c] /= A[i, i]
+        for i in range(n - 1, -1, -1):
+            for p in range(i + 1, n):
+                b[i, c] -= A[p, i] * b[p, c]
+            b[i, c] /= A[i, i]
+    return True
+
+
+@nb.njit(cache=True)
+def _quadratic(idx, f, mode, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, tol):
+    """Weighted quadratic fits at the plate points idx: grad (n, nf, 2), Hessian (n, nf, 3: xx, xy, yy), ok (n,).
+
+    mode 0: fit the differences f_j - f_k of the nf fields f (n_real, nf) (a ghost lends sgn * f[rep]);
+    mode 1: fit the bond quantity xi gamma_kj = (w_j - w_k) + xi . (phi_k + phi_j) / 2 of the solution
+    f (n_real, 5) (one field; its fitted gradient is the shear strain)."""
+    nf = f.shape[1] if mode == 0 else 1
+    n = idx.size
+    grad = np.zeros((n, nf, 2))
+    hess = np.zeros((n, nf, 3))
+    ok = np.zeros(n, dtype=np.bool_)
+    A = np.zeros((5, 5))
+    b = np.zeros((5, nf))
+    bas = np.zeros(5)
+    df = np.zeros(nf)
+    for q in range(n):
+        k = idx[q]
+        A[:, :] = 0.0
+        b[:, :] = 0.0
+        for t in range(fam_ptr[k], fam_ptr[k + 1]):
+            j = fam_j[t]
+            o = fam_off[t]
+            w = (delta / o_xi[o]) ** 2 * o_vol[o]
+            ex = x[j, 0] - x[k, 0]
+            ey = x[j, 1] - x[k, 1]
+            r = rep[j]
+            if mode == 0:
+                for i in range(nf):
+                    fj = sgn[j, i] * f[r, i] if r >= 0 else 0.0
+                    df[i] = fj - f[k, i]
+            else:
+                if r >= 0:
+                    wj = sgn[j, 2] * f[r, 2]
+                    pxj = sgn[j, 4] * f[r, 4]
+                    pyj = -sgn[j, 3] * f[r, 3]
+                else:
+                    wj = 0.0
+                    pxj = 0.0
+                    pyj = 0.0
+                df[0] = (wj - f[k, 2]) + 0.5 * (ex * (f[k, 4] + pxj) + ey * (-f[k, 3] + pyj))
+            sx = ex / delta
+            sy = ey / delta
+            bas[0] = sx
+            bas[1] = sy
+            bas[2] = 0.5 * sx * sx
+            bas[3] = sx * sy
+            bas[4] = 0.5 * sy * sy
+            for a in range(5):
+                for c in range(a + 1):
+                    A[a, c] += w * bas[a] * bas[c]
+                for i in range(nf):
+                    b[a, i] += w * bas[a] * df[i]
+        if not _cholesky_solve(A, b, 5, tol):
+            continue
+        ok[q] = True
+        for i in range(nf):
+            grad[q, i, 0] = b[0, i] / delta
+            grad[q, i, 1] = b[1, i] / delta
+            hess[q, i, 0] = b[2, i] / delta ** 2
+            hess[q, i, 1] = b[3, i] / delta ** 2
+            hess[q, i, 2] = b[4, i] / delta ** 2
+    return grad, hess, ok
+
+
+def one_sided_points(grid: Grid) -> np.ndarray:
+    """Indices of the plate points whose family is not centrally symmetric (its third moments do not vanish)
+    and that lie farther than a horizon and a spacing from every crack: the points where ``order=2`` changes
+    the gradient (module docstring: crack faces keep Eq. 33)."""
+    idx = np.flatnonzero(_one_sided(grid.n_real, np.ascontiguousarray(grid.x), grid.fam_ptr, grid.fam_j,
+                                    grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), ASYMMETRY_TOL))
+    if idx.size and len(grid.cracks):
+        x, y = grid.x[idx, 0], grid.x[idx, 1]
+        d = np.full(idx.size, np.inf)
+        for c in np.asarray(grid.cracks)[:, :4]:
+            d = np.minimum(d, segment_distance(x, y, c[0:2], c[2:4]))
+        idx = idx[d >= grid.delta + grid.dx]
+    return idx
+
+
+def _fit(grid: Grid, idx, f, signs, mode: int):
+    return _quadratic(np.ascontiguousarray(idx, dtype=np.int64), np.ascontiguousarray(f), mode,
+                      np.ascontiguousarray(grid.x), grid.rep, signs, grid.fam_ptr, grid.fam_j, grid.fam_off,
+                      grid.off_xi, grid.off_vol, float(grid.delta), QUADRATIC_PIVOT_TOL)
+
+
+def _signs(grid: Grid, signs, nf: int) -> np.ndarray:
+    if signs is None:
+        signs = grid.sign if nf == 5 else np.ones((grid.n_all, nf))
+    signs = np.ascontiguousarray(signs, dtype=float)
+    if signs.shape != (grid.n_all, nf):
+        raise ValueError(f"signs must have shape ({grid.n_all}, {nf}), got {signs.shape}")
+    return signs
+
+
+def _check_order(order) -> None:
+    if order not in ORDERS:
+        raise ValueError(f"order must be one of {ORDERS}, got {order!r}")
+
+
+def _second_order(grid: Grid, out, f, signs, mode: int) -> None:
+    """Overwrite ``out`` (n_real, nf, 2) at the one-sided points by the quadratic fit's gradient."""
+    idx = one_sided_points(grid)
+    if idx.size:
+        g, _, ok = _fit(grid, idx, f, signs, mode)
+        out[idx[ok]] = g[ok]
+
+
+def quadratic_fit(grid: Grid, fields: np.ndarray, points, signs: np.ndarray | None = None):
+    """Gradient and Hessian of point fields at the plate points ``points`` from the weighted quadratic fit
+    over each point's family (module docstring).  ``fields`` and ``signs`` as in :func:`nonlocal_gradient`.
+    Returns ``grad`` (n, nf, 2), ``hess`` (n, nf, 3) with columns ``f_xx, f_xy, f_yy``, and ``ok`` (n,): False
+    where the fit is ill-conditioned (grad and hess zero there)."""
+    f, _ = _as_fields(fields, grid.n_real, "n_real")
+    signs = _signs(grid, signs, f.shape[1])
+    idx = np.asarray(points, dtype=np.int64).ravel()
+    if idx.size and (idx.min() < 0 or idx.max() >= grid.n_real):
+        raise ValueError(f"points must be plate point indices in [0, {grid.n_real})")
+    return _fit(grid, idx, f, signs, 0)
+
+
 def _as_fields(fields, n: int, name: str):
     """Validated (n, nf) float array and whether a single (n,) field was given."""
     f = np.asarray(fields, dtype=float)
@@ -102,28 +306,29 @@ def shape_inverse(grid: Grid):
 
 
 def nonlocal_gradient(grid: Grid, fields: np.ndarray, signs: np.ndarray | None = None, *,
-                      Kinv: np.ndarray | None = None) -> np.ndarray:
+                      Kinv: np.ndarray | None = None, order: int = 2) -> np.ndarray:
     """Nonlocal gradient of point fields.
 
     ``fields``: (n_real,) or (n_real, nf) values at the plate points.  ``signs``: (n_all, nf) boundary-map
     signs of the fields in the fictitious layers (default: the grid's signs when nf == 5, i.e. the
     five DOF components ``u, v, w, theta_x, theta_y``; otherwise +1, an even extension).
+    ``order``: 2 (default) the quadratic fit at the points with one-sided families, 1 Eq. 33 everywhere
+    (module docstring).
     Returns (n_real, 2) or (n_real, nf, 2): ``out[k, i, b] = d f_i / d x_b`` at point k.
     Points whose shape tensor is singular (fewer than two independent bond directions) get NaN.
     """
+    _check_order(order)
     f, single = _as_fields(fields, grid.n_real, "n_real")
-    nf = f.shape[1]
-    if signs is None:
-        signs = grid.sign if nf == 5 else np.ones((grid.n_all, nf))
-    signs = np.ascontiguousarray(signs, dtype=float)
-    if signs.shape != (grid.n_all, nf):
-        raise ValueError(f"signs must have shape ({grid.n_all}, {nf}), got {signs.shape}")
+    signs = _signs(grid, signs, f.shape[1])
     if Kinv is None:
         Kinv, ok = shape_inverse(grid)
     else:
         ok = np.ones(grid.n_real, dtype=bool)
-    out = _gradient(np.ascontiguousarray(f), grid.n_real, np.ascontiguousarray(grid.x), grid.rep, signs,
+    f = np.ascontiguousarray(f)
+    out = _gradient(f, grid.n_real, np.ascontiguousarray(grid.x), grid.rep, signs,
                     grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), Kinv)
+    if order == 2:
+        _second_order(grid, out, f, signs, 0)
     out[~ok] = np.nan
     return out[:, 0, :] if single else out
 
@@ -179,7 +384,7 @@ def _bond_shear(u, n_real, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, de
     return out
 
 
-def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = None) -> np.ndarray:
+def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = None, order: int = 2) -> np.ndarray:
     """Transverse shear strain ``gamma_b`` (n_real, 2) reconstructed from the bonds' own shear strains.
 
     The model's shear energy sees, per intact bond, ``gamma_kj = (w_j - w_k)/xi + (phi_k + phi_j) . e / 2``
@@ -188,7 +393,10 @@ def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = No
     quantity ``xi gamma_kj`` (exact for any uniform shear).  It differs from ``grad w + phi_k`` by the
     neighbour average of phi, a term of order ``delta^2 lap(phi)`` that the shear stiffness magnifies by
     ``(delta/h)^2`` in thin plates; the shear force built from it is the one the discrete model carries.
-    ``u``: (n_real, 5) point solution.  Points with a singular shape tensor get NaN."""
+    ``u``: (n_real, 5) point solution.  ``order`` as in :func:`nonlocal_gradient`: with 2, the one-sided
+    points fit ``xi gamma_kj`` by a quadratic form in the bond vector, whose linear part is the shear strain
+    at the point exactly for quadratic fields.  Points with a singular shape tensor get NaN."""
+    _check_order(order)
     u = np.asarray(u, dtype=float)
     if u.shape != (grid.n_real, 5):
         raise ValueError(f"u must have shape ({grid.n_real}, 5), got {u.shape}")
@@ -196,8 +404,11 @@ def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = No
         Kinv, ok = shape_inverse(grid)
     else:
         ok = np.ones(grid.n_real, dtype=bool)
-    out = _bond_shear(np.ascontiguousarray(u), grid.n_real, np.ascontiguousarray(grid.x), grid.rep,
-                      np.ascontiguousarray(grid.sign, dtype=float), grid.fam_ptr, grid.fam_j, grid.fam_off,
-                      grid.off_xi, grid.off_vol, float(grid.delta), Kinv)
+    u = np.ascontiguousarray(u)
+    sgn = np.ascontiguousarray(grid.sign, dtype=float)
+    out = _bond_shear(u, grid.n_real, np.ascontiguousarray(grid.x), grid.rep, sgn, grid.fam_ptr, grid.fam_j,
+                      grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), Kinv)
+    if order == 2:
+        _second_order(grid, out[:, None, :], u, sgn, 1)
     out[~ok] = np.nan
     return out

@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from pd_implicit.core.grid import build_grid
-from pd_implicit.post.gradient import bond_shear_strain, nonlocal_gradient, shape_inverse
+from pd_implicit.post.gradient import (bond_shear_strain, nonlocal_gradient, one_sided_points, quadratic_fit,
+                                      shape_inverse)
 from pd_implicit.scene import load_scene_text
 
 # a free plate (no fictitious layers) with a straight and an inclined crack; tiny so Numba compile dominates
@@ -121,7 +122,7 @@ def test_bond_shear_strain_matches_naive_reference_with_supports_and_cracks():
     assert g.n_all > g.n_real                   # the test really covers ghost neighbours
     u = np.random.default_rng(3).normal(size=(g.n_real, 5))
     ref = _naive_bond_shear(g, u)
-    assert np.abs(bond_shear_strain(g, u) - ref).max() < 1e-12 * np.abs(ref).max()
+    assert np.abs(bond_shear_strain(g, u, order=1) - ref).max() < 1e-12 * np.abs(ref).max()
 
 
 def test_bond_shear_strain_exact_for_uniform_shear_and_zero_for_kirchhoff_modes(grid):
@@ -141,5 +142,79 @@ def test_bond_shear_strain_exact_for_uniform_shear_and_zero_for_kirchhoff_modes(
         u[:, 2], u[:, 3], u[:, 4] = w, wy, -wx         # theta_x = w_,y, theta_y = -w_,x  (phi = -grad w)
         gam = bond_shear_strain(grid, u)
         assert np.abs(gam).max() < 1e-12
-        pointwise = nonlocal_gradient(grid, w) + np.column_stack([u[:, 4], -u[:, 3]])
-        assert np.abs(pointwise[cut]).max() > 1e-3    # the pointwise measure is not exact there
+        pointwise = nonlocal_gradient(grid, w, order=1) + np.column_stack([u[:, 4], -u[:, 3]])
+        assert np.abs(pointwise[cut]).max() > 1e-3    # the pointwise measure of Eq. 33 is not exact there
+
+
+# ------------------------------------------------------------------ second order at one-sided families
+def _naive_quadratic_gradient(grid, f, k):
+    """Reference: the weighted least-squares quadratic fit at point k by numpy's lstsq (weights (delta/xi)^2 V)."""
+    rows, rhs, wts = [], [], []
+    for t in range(grid.fam_ptr[k], grid.fam_ptr[k + 1]):
+        j, o = grid.fam_j[t], grid.fam_off[t]
+        ex, ey = grid.x[j] - grid.x[k]
+        rows.append([ex, ey, ex * ex / 2, ex * ey, ey * ey / 2])
+        rhs.append(f[grid.rep[j]] * 1.0 - f[k])
+        wts.append((grid.delta / grid.off_xi[o]) ** 2 * grid.off_vol[o])
+    sw = np.sqrt(np.array(wts))
+    sol = np.linalg.lstsq(np.array(rows) * sw[:, None], np.array(rhs) * sw, rcond=None)[0]
+    return sol[:2]
+
+
+def test_quadratic_fields_exact_at_one_sided_points_and_interior_unchanged(grid):
+    # Expected (closed form): f = x^2 - 2 x y + 3 y^2 + x has gradient (2 x - 2 y + 1, -2 x + 6 y).  Order 2 fits
+    # a quadratic at the one-sided points (edges, corners), so it is exact (round-off) there; at the centrally
+    # symmetric families the quadratic part drops out of Eq. 33, so order 1 is exact there and order 2 returns
+    # the very same numbers; next to the cracks order 2 keeps Eq. 33 (module docstring), the same numbers too.
+    x, y = grid.points[:, 0], grid.points[:, 1]
+    f = x * x - 2 * x * y + 3 * y * y + x
+    exact = np.column_stack([2 * x - 2 * y + 1, -2 * x + 6 * y])
+    g2 = nonlocal_gradient(grid, f, np.ones((grid.n_all, 1)))
+    g1 = nonlocal_gradient(grid, f, np.ones((grid.n_all, 1)), order=1)
+    side = np.zeros(grid.n_real, dtype=bool)
+    side[one_sided_points(grid)] = True
+    cut = grid.n_broken[: grid.n_real] > 0
+    assert side.sum() > 100 and (~side).sum() > 20 and (cut & ~side).sum() > 20    # every kind of point is present
+    assert not (side & cut).any()
+    assert np.abs(g2[side] - exact[side]).max() < 1e-10
+    assert np.array_equal(g1[~side], g2[~side])
+    sym = ~side & ~cut & (np.abs(g1 - exact).max(axis=1) < 1e-10)
+    assert sym.sum() > 20                                 # Eq. 33 is exact at the symmetric families
+    assert np.abs(g1[side] - exact[side]).max() > 1e-2    # and not where the family is one-sided
+
+
+def test_quadratic_fit_matches_naive_lstsq_and_gives_the_hessian(grid):
+    # Independent computation: numpy lstsq of the same weighted fit, at every one-sided point, for a random
+    # field; and the Hessian of the quadratic above (closed form: f_xx = 2, f_xy = -2, f_yy = 6).
+    rng = np.random.default_rng(5)
+    f = rng.normal(size=grid.n_real)
+    idx = one_sided_points(grid)
+    g, hess, ok = quadratic_fit(grid, f, idx, np.ones((grid.n_all, 1)))
+    assert ok.all()
+    ref = np.array([_naive_quadratic_gradient(grid, f, k) for k in idx])
+    assert np.abs(g[:, 0, :] - ref).max() < 1e-9 * np.abs(ref).max()
+    x, y = grid.points[:, 0], grid.points[:, 1]
+    _, hess, _ = quadratic_fit(grid, x * x - 2 * x * y + 3 * y * y, idx, np.ones((grid.n_all, 1)))
+    assert np.abs(hess[:, 0, :] - [2.0, -2.0, 6.0]).max() < 1e-9
+    with pytest.raises(ValueError):
+        quadratic_fit(grid, f, [grid.n_real])
+    with pytest.raises(ValueError):
+        nonlocal_gradient(grid, f, order=3)
+
+
+def test_bond_shear_strain_second_order_exact_for_quadratic_fields(grid):
+    # Closed form: for w quadratic and phi linear, xi gamma_kj is exactly gamma_k . xi plus a quadratic form in
+    # xi (module docstring of pd_implicit.post.gradient), so order 2 returns gamma = grad w + phi at every
+    # one-sided point (Eq. 33's reconstruction misses it there); the other points keep Eq. 33's numbers.
+    x, y = grid.points[:, 0], grid.points[:, 1]
+    u = np.zeros((grid.n_real, 5))
+    u[:, 2] = 0.5 * x * x + x * y - 0.25 * y * y
+    u[:, 4] = 0.3 * x - 0.2 * y + 0.1                     # phi_x = theta_y
+    u[:, 3] = -(0.1 * x + 0.4 * y - 0.2)                  # phi_y = -theta_x
+    gam_exact = np.column_stack([x + y + u[:, 4], x - 0.5 * y - u[:, 3]])
+    side = one_sided_points(grid)
+    g2, g1 = bond_shear_strain(grid, u), bond_shear_strain(grid, u, order=1)
+    assert np.abs(g2[side] - gam_exact[side]).max() < 1e-10
+    assert np.abs(g1[side] - gam_exact[side]).max() > 1e-3
+    rest = np.setdiff1d(np.arange(grid.n_real), side)
+    assert np.array_equal(g1[rest], g2[rest])

@@ -1,0 +1,150 @@
+"""The hoop resultants on the rim of each hole (the stress concentration), evaluated on the rim itself.
+
+For every plate point within ``RIM_BAND`` spacings of a hole's outline, the weighted quadratic fit of the
+displacements over its family (:func:`pd_implicit.post.gradient.quadratic_fit`) gives the displacement gradient
+at the point and its rate of change, so the gradient at the rim point ``x_b`` next to it
+(:meth:`pd_implicit.geometry.Region.rim_point`) is ``G(x_b) = G_k + H_k (x_b - x_k)``.  On a traction-free rim
+the normal and shear resultants vanish, so the hoop resultant follows from the hoop (tangential) strain alone,
+which the fit determines from the displacements along the rim and does not need the one-sided normal
+derivative:
+
+    membrane:  N_tt = E h eps_tt,        eps_tt   = t . grad(u) . t         (sigma_nn = sigma_nt = 0)
+    bending:   M_tt = E h^3 / 12 k_tt,   kappa_tt = t . grad(phi) . t       (M_nn = M_nt = 0),
+
+``t`` the rim's unit tangent, ``phi = (theta_y, -theta_x)`` (:mod:`pd_implicit.post.resultants`).  Each plate
+point next to the rim gives one rim sample.  The samples scatter by the staircase of the points along the rim, so
+each is replaced by a local quadratic regression in the arc coordinate over the samples within a horizon of it
+(unbiased for a value that varies quadratically along the rim, as a moving mean is not: that one would lower
+Kirsch's peak by 4 % at R/dx = 10); the reported value of a block is the smoothed sample of largest magnitude
+(with its sign) and its angle, measured at the hole's centre (a polygon's vertex centroid) from +x,
+counter-clockwise.  Where the scene has one uniform far-field load of the block (the same ``edge_traction``, or
+the same ``edge_moment``, on two opposite whole edges and no other load of that block) the ratio to its nominal
+value (``s h``, resp. ``M``) is the stress concentration factor.  Rim samples within a horizon and a spacing of a
+crack are left out (the crack tip's field is singular there, and a crack from the rim has its own fracture
+parameters); a note says so.  A polygon's corners are singular in the continuum: the value there depends on the
+spacing (a note says so).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..geometry import segment_distance
+from .gradient import quadratic_fit
+
+#: plate points within this many spacings of a rim give rim samples
+RIM_BAND = 1.0
+#: the window of the derivative along the rim, in horizons
+RIM_WINDOW = 2.0
+#: the membrane and bending loads (what makes a block's far field)
+_MEMBRANE, _BENDING = "in_plane", "out_of_plane"
+_OPPOSITE = {"top": "bottom", "bottom": "top", "left": "right", "right": "left"}
+
+
+def nominal(scene, block: str) -> float | None:
+    """The nominal far-field resultant of ``block`` (``s h`` of an edge traction, ``M`` of an edge moment) when
+    the block's only loads are one such load on two opposite whole edges with the same value; else None."""
+    kind = "edge_traction" if block == _MEMBRANE else "edge_moment"
+    loads = [ld for ld in scene.loads if _block_of(ld.kind) == block]
+    if len(loads) != 2 or any(ld.kind != kind or ld.span is not None for ld in loads):
+        return None
+    a, b = loads
+    if _OPPOSITE.get(a.edge) != b.edge or a.value != b.value or a.value == 0.0:
+        return None
+    return a.value * scene.plate.thickness if block == _MEMBRANE else a.value
+
+
+def _block_of(kind: str) -> str:
+    return _MEMBRANE if kind in ("edge_traction", "edge_shear") else _BENDING
+
+
+def rim_samples(result, hole_index: int, block: str):
+    """Rim samples of one hole: ``xb, yb, value`` arrays of the hoop resultant (N_tt or M_tt) on the rim, the
+    number of samples left out next to cracks, and the smoothed values (module docstring)."""
+    grid, scene = result.grid, result.scene
+    region = scene.holes[hole_index].region
+    pts = grid.points
+    near = np.flatnonzero(region.distance_to_outline(pts[:, 0], pts[:, 1]) < RIM_BAND * grid.dx)
+    dropped = 0
+    if scene.cracks and near.size:
+        reach = grid.delta + grid.dx
+        d = np.full(near.size, np.inf)
+        for c in scene.cracks:
+            d = np.minimum(d, segment_distance(pts[near, 0], pts[near, 1], c.start, c.end))
+        dropped = int((d < reach).sum())
+        near = near[d >= reach]
+    if near.size == 0:
+        return np.zeros(0), np.zeros(0), np.zeros(0), dropped
+    u = result.u
+    if block == _MEMBRANE:
+        fields, signs = u[:, [0, 1]], grid.sign[:, [0, 1]]
+    else:   # phi = (theta_y, -theta_x): the signs of the boundary map carry over to phi's components
+        fields, signs = np.column_stack([u[:, 4], -u[:, 3]]), grid.sign[:, [4, 3]]
+    g, hess, ok = quadratic_fit(grid, fields, near, signs)
+    near, f0, g, hess = near[ok], fields[near[ok]], g[ok], hess[ok]
+    xb, yb, tx, ty = region.rim_point(pts[near, 0], pts[near, 1])
+    dx_, dy_ = xb - pts[near, 0], yb - pts[near, 1]
+    # the field on the rim from each point's quadratic fit (error of order dx^3 times the third derivatives),
+    # then its derivative along the rim
+    fb = (f0 + g[:, :, 0] * dx_[:, None] + g[:, :, 1] * dy_[:, None]
+          + 0.5 * hess[:, :, 0] * (dx_ * dx_)[:, None] + hess[:, :, 1] * (dx_ * dy_)[:, None]
+          + 0.5 * hess[:, :, 2] * (dy_ * dy_)[:, None])
+    dfds = along(xb, yb, tx, ty, fb, RIM_WINDOW * grid.delta)
+    strain = tx * dfds[:, 0] + ty * dfds[:, 1]
+    mat = scene.material
+    h = scene.plate.thickness
+    value = mat.E * h * strain if block == _MEMBRANE else mat.E * h**3 / 12.0 * strain
+    return xb, yb, value, dropped
+
+
+def along(xb, yb, tx, ty, fb, window: float) -> np.ndarray:
+    """d fb / ds at each rim sample (n, nf): the slope of a least-squares parabola in the arc coordinate
+    ``s = (x_b' - x_b) . t`` through the samples within ``window`` of it (NaN where fewer than four)."""
+    out = np.full(fb.shape, np.nan)
+    for i in range(fb.shape[0]):
+        dxs, dys = xb - xb[i], yb - yb[i]
+        sel = np.flatnonzero(dxs * dxs + dys * dys <= window * window)
+        if sel.size < 4:
+            continue
+        s = (dxs[sel] * tx[i] + dys[sel] * ty[i]) / window
+        A = np.column_stack([np.ones(sel.size), s, s * s])
+        coef, _, rank, _ = np.linalg.lstsq(A, fb[sel], rcond=None)
+        if rank == 3:
+            out[i] = coef[1] / window
+    return out
+
+
+def rim_values(result) -> list[dict]:
+    """One entry per hole (scene order) for SUMMARY.json's ``holes`` (``shared/interface.md``, third round):
+    ``center``, per loaded block the largest hoop resultant on the rim with its angle (``N_tt_max``,
+    ``N_tt_angle_deg``; ``M_tt_max``, ``M_tt_angle_deg``) and, with a uniform far-field load, its ratio to the
+    nominal value (``scf_membrane``, ``scf_bending``); ``rim_samples`` per block and ``notes``."""
+    out = []
+    for i, hole in enumerate(result.scene.holes):
+        reg = hole.region
+        entry = {"center": [float(reg.center[0]), float(reg.center[1])], "shape": reg.shape, "notes": []}
+        for block, key, scf in ((_MEMBRANE, "N_tt", "scf_membrane"), (_BENDING, "M_tt", "scf_bending")):
+            if block not in result.blocks:
+                continue
+            xb, yb, val, dropped = rim_samples(result, i, block)
+            keep = np.isfinite(val)
+            xb, yb, val = xb[keep], yb[keep], val[keep]
+            entry[f"{key}_rim_samples"] = int(val.size)
+            if dropped:
+                entry["notes"].append(f"{key}: {dropped} rim samples within a horizon of a crack left out")
+            if val.size == 0:
+                entry[f"{key}_max"] = None
+                entry[f"{key}_angle_deg"] = None
+                entry[scf] = None
+                entry["notes"].append(f"{key}: no rim sample (the rim lies outside the plate or next to cracks)")
+                continue
+            k = int(np.argmax(np.abs(val)))
+            entry[f"{key}_max"] = float(val[k])
+            entry[f"{key}_angle_deg"] = float(math.degrees(math.atan2(yb[k] - reg.center[1], xb[k] - reg.center[0])))
+            nom = nominal(result.scene, block)
+            entry[scf] = float(val[k] / nom) if nom is not None else None
+        if not reg.is_ellipse:
+            entry["notes"].append("a polygon's corners are singular: the rim value there depends on the spacing")
+        out.append(entry)
+    return out
