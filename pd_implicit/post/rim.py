@@ -37,6 +37,15 @@ from .gradient import quadratic_fit
 RIM_BAND = 1.0
 #: the window of the derivative along the rim, in horizons
 RIM_WINDOW = 2.0
+#: what the rim values are worth (measured 2026-12-24, docs/boundaries.md); every entry carries it
+ACCURACY_NOTE = {
+    "N_tt": ("N_tt on the rim is NOT converged: the recovery is right (within 1.1 % of Kirsch on the exact field at "
+             "R/dx = 10, 0.2 % at 20), but the model's field next to a free surface carries a layer that does not "
+             "shrink with the spacing: Kirsch's concentration comes out +6.9 / +4.0 % high at R/dx = 10 / 20 "
+             "(docs/boundaries.md)"),
+    "M_tt": ("M_tt on the rim is NOT converged: against an independent FE of the bending hole (R/h = 10) +0.3 / +1.2 / "
+             "+4.5 % at R/dx = 10 / 20 / 40, the model's free-surface layer (docs/boundaries.md)"),
+}
 #: the membrane and bending loads (what makes a block's far field)
 _MEMBRANE, _BENDING = "in_plane", "out_of_plane"
 _OPPOSITE = {"top": "bottom", "bottom": "top", "left": "right", "right": "left"}
@@ -131,6 +140,7 @@ def rim_values(result) -> list[dict]:
             keep = np.isfinite(val)
             xb, yb, val = xb[keep], yb[keep], val[keep]
             entry[f"{key}_rim_samples"] = int(val.size)
+            entry["notes"].append(ACCURACY_NOTE[key])
             if dropped:
                 entry["notes"].append(f"{key}: {dropped} rim samples within a horizon of a crack left out")
             if val.size == 0:

@@ -641,6 +641,21 @@ def _checks_error_falls(label: str):
     return chk
 
 
+def _scf(key):
+    """The hole's stress concentration factor ``key`` (``scf_membrane`` / ``scf_bending``) from the summary's
+    ``holes`` entry (:mod:`pd_implicit.post.rim`: the hoop resultant on the rim itself over the nominal one)."""
+    return lambda p, recs, scene: float(recs[0]["holes"][0][key])
+
+
+def _ref_kirsch_scf(p):
+    return 3.0, ("Kirsch 1898 (closed form, infinite plate): sigma_tt(R, 0) = 3 s; the 40 R x 40 R plate's own effect "
+                 "is not removed (not measured here)")
+
+
+def _pts_kirsch_rim(quick):
+    return [Point("SCF", r, {}) for r in ((5.0,) if quick else (5.0, 10.0, 20.0))]
+
+
 # ------------------------------------------------------------------ Bowie: cracks from a circular hole (issue 15)
 BOWIE_W = 20.0          # plate width / R (the computed reference's W/R = 20 rows)
 BOWIE_S = (0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5, 2.0)     # s/R, the issue's range
@@ -722,6 +737,29 @@ def _ref_bend_hole(p):
     xs, ms = _bend_hole_profile()[round(p.params["r_over_h"], 6)]
     return (float(np.interp(BEND_HOLE_X, xs, ms)), "computed: M_yy(1.25 R, 0) of the same plate (W = 20 R) by an "
                                                     "independent Mindlin FE (MITC4, polar-graded; validation/bending_hole_fe.py)")
+
+@functools.lru_cache(maxsize=None)
+def _bend_hole_scf() -> dict:
+    return {round(float(r["R_over_h"]), 6): float(r["SCF"]) for r in reference_rows("bending_hole_fe.csv")
+            if round(float(r["W_over_R"]), 6) == BEND_HOLE_W}
+
+
+def _checks_bend_hole_rim(rows, quick):
+    """Issue 28's 3 % at R/dx = 20 (measured +1.2 % at R/h = 10, +2.8 % at R/h = 2). The error does not fall
+    with the spacing (+4.5 / +5.5 % at R/dx = 40: the model's free-surface layer, docs/boundaries.md); the rows
+    show it, no check claims convergence."""
+    at20 = [r for r in rows if r["x"] == 20.0]
+    if not at20:
+        return []
+    worst = max(abs(r["rel_err"]) for r in at20)
+    return [(f"bending-hole-rim: |rel err| {worst:.2%} <= 3 % at R/dx = 20 (issue 28)", worst <= 0.03)]
+
+
+def _ref_bend_hole_scf(p):
+    return (_bend_hole_scf()[round(p.params["r_over_h"], 6)],
+            "computed: M_tt(R, 0) / M of the same plate (W = 20 R) by an independent Mindlin FE (MITC4, polar-graded, "
+            "tangential-strain recovery at the rim; validation/bending_hole_fe.py, references/bending_hole_fe.csv)")
+
 
 
 #: the thin cracked plate: W/2h and h/dx of each coarse grid (whole plate n = 2 (h/dx) / h points a side,
@@ -938,6 +976,13 @@ CASES = {c.name: c for c in [
                      "finite plate (W = 40 R) adds about 0.5 %", figure_style="(closed form)",
          notes="Free plate 40 R x 40 R, uniform stress s on top and bottom, R = 1; points strictly inside the hole "
                "removed, bonds through it cut. The hoop stress at the rim is in validation/kirsch.py (docs)."),
+    Case("kirsch-rim", "holes", "Circular hole in a plate under tension (Kirsch): the stress concentration on the rim",
+         _kirsch, _pts_kirsch_rim, lambda quick, p: 1.0 / p.x, "SCF", _scf("scf_membrane"), "R/dx",
+         reference=_ref_kirsch_scf, figure_style="(closed form)",
+         notes="The same solves as kirsch. SCF = the largest hoop resultant N_tt on the rim itself over s h "
+               "(SUMMARY.json holes, post/rim.py). No band: the model's near-rim field is not converged "
+               "(+5.0 / +6.9 / +4.0 % at R/dx = 5 / 10 / 20, measured 2026-12-24), although the rim recovery is: on "
+               "Kirsch's exact displacements it gives 2.966 / 2.994 at R/dx = 10 / 20 (docs/boundaries.md)."),
     Case("bowie", "holes", "Cracks from a circular hole in tension (Bowie's problem): K_I / (s sqrt(pi s))",
          _bowie, _pts_bowie, _sp_bowie, "F", _f_bowie, "s/R", reference=_ref_bowie, band=0.03,
          band_reason="the issue's band; measured +0.5 ... +2.7 % (the largest at s/R = 0.1, s = 4 spacings), "
@@ -957,7 +1002,13 @@ CASES = {c.name: c for c in [
          notes="Free square plate W = 20 R bent by M on top and bottom (M_yy = M far away), R/h = 2 and 10; M_yy at the "
                "row of points next to the x axis (y = -dx/2) at x = 1.25 R (linear between points), against the FE's M_yy(1.25 R, 0). "
                "The concentration at the rim itself (FE: 1.952 at R/h = 2, 1.835 at R/h = 10; Kirchhoff's (5 + 3 nu)/"
-               "(3 + nu) = 1.788 for a thin infinite plate) is not recovered by the PD resultants (docs/validation.md)."),
+               "(3 + nu) = 1.788 for a thin infinite plate) is the case bending-hole-rim."),
+    Case("bending-hole-rim", "holes", "Circular hole in a plate under bending: the moment concentration on the rim",
+         _bend_hole, _pts_bend_hole, lambda quick, p: 1.0 / p.x, "SCF", _scf("scf_bending"), "R/dx",
+         reference=_ref_bend_hole_scf, checks=_checks_bend_hole_rim, figure_style="(computed)",
+         notes="The same solves as bending-hole. SCF = the largest hoop moment M_tt on the rim itself over M "
+               "(SUMMARY.json holes, post/rim.py). Not converged: +0.3 / +1.2 / +4.5 % at R/dx = 10 / 20 / 40 "
+               "(R/h = 10), the model's free-surface layer (docs/boundaries.md)."),
     Case("thin-crack", "thin", "Central crack under pressure on coarse grids (h < dx): F1 against the fine grid",
          _thin_crack, _pts_thin_crack(False), _sp_thin, "F1", _f1_thin, "h/dx", reference=_ref_thin_crack,
          checks=_checks_thin_crack, figure_style="(computed)", domains=((4, 10),),
@@ -1004,6 +1055,7 @@ def solve_record(text: str) -> dict:
             "row": [[float(pts[i, 0]), float(pts[i, 1]), *map(float, res.u[i, :3])] for i in row],
             # the moments and membrane forces along that row, for the hole cases (computed only there)
             "row_resultants": _row_resultants(res, row) if res.scene.holes else None,
+            "holes": res.holes,
             "column": [[float(pts[i, 0]), float(pts[i, 1]), *map(float, res.u[i, :3])] for i in col]}
 
 

@@ -248,3 +248,19 @@ def test_cli_adr_history_flag_writes_time_series(tmp_path):
         assert r.num_steps == 4          # thresholds 1e-1, 1e-2, 1e-3, 1e-4
         t = [r.read_data(k)[0] for k in range(r.num_steps)]
     assert t == pytest.approx([1.0, 2.0, 3.0, 4.0])
+
+
+def test_holes_file_carries_the_rim_hoop_resultants(tmp_path):
+    # The rim file's N_tt is the nearest rim sample of pd_implicit.post.rim (the same numbers as SUMMARY.json's
+    # holes): its largest value is the reported N_tt_max, and every vertex has a sample within two spacings.
+    import meshio
+
+    from pd_implicit.gallery import kirsch_plate
+    from pd_implicit.pipeline import run
+
+    res = run(load_scene_text(kirsch_plate(spacing=0.25, width=4.0, method="direct")), fracture=False)
+    paths = export.write_mesh(res, tmp_path / "r.vtu")
+    holes = meshio.read([p for p in paths if p.endswith("_holes.vtu")][0])
+    assert set(holes.point_data) == {"N_tt", "rim_valid"}            # only the in-plane block is loaded
+    assert holes.point_data["rim_valid"].min() == 1.0
+    assert holes.point_data["N_tt"].max() == pytest.approx(res.holes[0]["N_tt_max"], rel=1e-12)
