@@ -3,7 +3,9 @@
 ``pd-implicit crosscheck SCENE.toml [--json OUT] [--set key=value ...] [--implicit METHOD]``
 
 The comparison and its tolerances are :mod:`pd_implicit.verification.crosscheck`.  Exit status: 0 they
-agree, 1 they disagree, 2 invalid input, 3 one of the solves did not converge.
+agree, 1 they disagree (beyond the bound their residuals imply, or a residual in the assembled K beyond rtol and
+the rounding floor), 2 invalid input, 3 one of the solves did not converge, 4 cannot tell (no bound could be
+measured, or the residuals allow differences above 1 %: the reason is printed).
 """
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ import sys
 from ..scene import SOLVER_METHODS, load_scene
 
 EXIT_DISAGREE = 1
+EXIT_CANNOT_TELL = 4
 
 
 def add_args(p):
@@ -37,7 +40,11 @@ def run(args) -> int:
     if not rep["converged"]:
         print("error: solver: a solve did not reach rtol (see the notes)", file=sys.stderr)
         return 3
-    if not rep["agree"]:
+    if rep["verdict"] == "disagree":
         print("error: crosscheck: the implicit and ADR solutions disagree: " + rep["failures"][0], file=sys.stderr)
         return EXIT_DISAGREE
+    if rep["verdict"] == "cannot tell":
+        print("error: crosscheck: cannot tell whether the implicit and ADR solutions agree: " + rep["cannot_tell"][0],
+              file=sys.stderr)
+        return EXIT_CANNOT_TELL
     return 0

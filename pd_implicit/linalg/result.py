@@ -45,9 +45,15 @@ def rounding_floor(K, u, f) -> float:
     or an operator with ``abs_matvec`` (``|K| x`` without K: :class:`pd_implicit.core.force.MatrixFreeOperator`,
     pinned or reduced)."""
     nf = np.linalg.norm(f) or 1.0
+    return float(np.linalg.norm(rounding_error(K, u)) / nf)
+
+
+def rounding_error(K, u) -> np.ndarray:
+    """Per row, the rounding error :func:`rounding_floor` allows in a computed ``f - K u``:
+    ``4 eps (|K| |u|)_i`` (``K`` as there)."""
     au = np.abs(u)
     Kau = K.abs_matvec(au) if hasattr(K, "abs_matvec") else abs(K) @ au
-    return float(4.0 * np.finfo(float).eps * np.linalg.norm(Kau) / nf)
+    return 4.0 * np.finfo(float).eps * np.asarray(Kau)
 
 
 def matrix_of(K):

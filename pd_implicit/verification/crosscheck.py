@@ -1,34 +1,54 @@
 """The implicit-vs-ADR cross-check behind ``pd-implicit crosscheck``: solve a scene both ways and report
 how far the two solutions differ, against the bound their residuals imply.
 
-Both paths solve the same discrete system (the implicit one with the assembled K, ADR with the
+Both paths solve the same discrete system (the implicit one with the assembled K or matrix-free, ADR with the
 matrix-free internal force of :mod:`pd_implicit.core.force`), each to the scene's ``[solver] rtol``.
 Reported: the relative field differences (max and L2, per component u, v, w, theta_x, theta_y, relative
 to the implicit field's max and L2 norm), the J/K differences per tip and domain, wall time and
-iterations of each path and the speed ratio (ADR time / implicit time).
+iterations of each path and the speed ratio (ADR time / implicit time), ``omega_min^2`` with its method.
 
 When do they "disagree by more than rtol implies"?  Both stop on a relative residual
 ``||f - K u|| / ||f|| <= rtol``; the error that leaves is set by the conditioning, not by rtol alone.
-With the Gerschgorin mass ``Lam`` of ADR and ``omega_min^2`` the lowest eigenvalue of ``Lam^-1 K``,
-the error of any approximate solution with residual r obeys, exactly,
-``||e||_Lam <= ||Lam^-1/2 r|| / omega_min^2``.  ADR's adaptive damping measures ``omega_min``
-(``c -> 2 omega_min``), so the bound on the difference of the two solutions is::
+With the Gerschgorin mass ``Lam`` of ADR and ``omega_min^2`` the lowest eigenvalue of the pencil
+``K x = omega^2 Lam x``, the error of any approximate solution with residual r obeys, exactly,
+``||e||_Lam <= ||Lam^-1/2 r|| / omega_min^2``.  ``omega_min^2`` is *measured*
+(:func:`pd_implicit.linalg.spectrum.lowest_eigenvalue`: LOBPCG preconditioned by the pd-sa V-cycle, or ARPACK
+shift-invert on small systems), not taken from ADR's damping: at the end of a run on a thin plate the
+residual sits near its rounding floor and the damping measures noise (seed's plate, dx = 0.0125, h/dx = 0.2:
+1.7e-2 from the damping against 6.9e-8 measured; reported as ``omega_min2_adr_damping``).  A computed
+residual carries a rounding error of up to ``a = 4 eps |K| |u|`` per row (the rounding floor of
+:func:`pd_implicit.linalg.result.rounding_floor`, which thin plates raise to 1e-9 ... 1e-7), so the bound on
+the difference of the two solutions is::
 
-    bound = (||Lam^-1/2 r_adr|| + ||Lam^-1/2 r_implicit||) / (omega_min^2 ||u_implicit||_Lam)
+    bound = (||Lam^-1/2 r_adr|| + ||Lam^-1/2 r_impl|| + ||Lam^-1/2 a_adr|| + ||Lam^-1/2 a_impl||)
+            / (omega_min^2 ||u_implicit||_Lam)
 
-and the check passes when
+with ``omega_min^2`` the lower end ``theta - eta`` of the eigenvalue's enclosure.  Verdicts:
 
-1. each solution's residual in the *assembled* K is at most rtol (ADR's was measured with the
-   matrix-free force; they agree to ~1e-15, so this catches a kernel that solves another system);
-2. the Lam-weighted relative difference ``||u_adr - u_impl||_Lam / ||u_impl||_Lam`` is at most
-   ``SAFETY * bound`` (SAFETY = 2 covers the damping's estimate of omega_min, which fluctuates);
+**disagree** (exit 1) when one of
+
+1. a solution's residual in the *assembled* K exceeds ``max(rtol, its solver's accepted tolerance) +
+   2 x its rounding floor`` (the residual the solver stopped on and this one are two evaluations, each
+   uncertain by up to the floor; an excess beyond that means ADR's force, or the implicit operator, solved
+   another system);
+2. the Lam-weighted relative difference ``||u_adr - u_impl||_Lam / ||u_impl||_Lam`` (on an unsupported plate
+   with the rigid modes projected out, Lam-orthogonally) exceeds ``SAFETY * bound`` (SAFETY = 2: the bound is
+   exact, the factor leaves room for the rounding of the difference and of the eigenvalue);
 3. K1 and K_I (linear in u, but local: sampled near a tip, where the relative error can exceed the
-   global one) differ by at most ``FRACTURE_FACTOR * SAFETY * bound`` of the largest value of their kind,
-   and J by twice that (J is quadratic in u).
+   global one) differ by more than ``FRACTURE_FACTOR * SAFETY * bound`` of the largest value of their kind,
+   or J by more than twice that (J is quadratic in u);
 
-For a thick plate at rtol = 1e-8 the bound is ~1e-8; for a thin plate on a fine grid it is orders of
-magnitude larger (omega_min^2 falls like (dx/L)^4 (h/dx)^2): a loose rtol then honestly implies a loose
-agreement, and the report says so instead of failing.
+**cannot tell** (exit 4), with the reason, when none of those failed but the check cannot certify agreement:
+``omega_min^2`` could not be measured (no bound), or the tolerance exceeds :data:`CANNOT_TELL_ABOVE`
+(the residuals, at rtol or at the rounding floor, let the two solutions differ by more than 1 %: such a check
+cannot see a disagreement of that size; tighten rtol if the floor allows);
+
+**agree** (exit 0) otherwise.
+
+For a thick plate at rtol = 1e-8 the bound is ~1e-8; for a thin plate on a fine grid omega_min^2 is smaller
+(like (dx/L)^4 at h <= dx with the capped shear stiffness, for which Lam^-1 K does not depend on h below dx)
+and the bound larger: the seed's quarter plate at dx = 0.0125, h/dx = 0.2 has omega_min^2 = 6.9e-8 and a
+bound of ~2e-8 at rtol 1e-8 (docs/adr.md).
 """
 from __future__ import annotations
 
@@ -38,10 +58,16 @@ import numpy as np
 
 from ..core.grid import COMPONENTS
 from ..linalg.operators import abs_rowsum
+from ..linalg.result import rounding_error
+from ..linalg.spectrum import lowest_eigenvalue
 from ..pipeline import run
 
 SAFETY = 2.0
 FRACTURE_FACTOR = 10.0
+#: a tolerance (relative, Lam-weighted) above this cannot tell a disagreement of the size of a
+#: discretization error from agreement: the verdict is "cannot tell"
+CANNOT_TELL_ABOVE = 1e-2
+VERDICTS = ("agree", "disagree", "cannot tell")
 
 
 def _rel(d, ref, kind):
@@ -61,21 +87,45 @@ def field_differences(u_impl: np.ndarray, u_adr: np.ndarray) -> dict:
     return out
 
 
-def block_check(K, f, u_impl, u_adr, omega_min2) -> dict:
-    """Residuals of both solutions in the assembled K and the Lam-weighted bound (module docstring)."""
+def _lam_project(d, lam, R):
+    """``d`` minus its Lam-orthogonal projection on the columns of R (the rigid modes)."""
+    return d - R @ np.linalg.solve(R.T @ (lam[:, None] * R), R.T @ (lam * d))
+
+
+def block_check(K, f, u_impl, u_adr, eig: dict | None, *, rtol: float, tolerances=(None, None),
+                nullspace=None) -> dict:
+    """Residuals of both solutions in the assembled K, their limits and the Lam-weighted bound (module
+    docstring).  ``eig``: :func:`pd_implicit.linalg.spectrum.lowest_eigenvalue`'s result (None or not
+    converged: no bound); ``tolerances``: the tolerances the implicit and ADR solvers accepted (None: rtol)."""
     lam = 0.25 * abs_rowsum(K)
-    nf = float(np.linalg.norm(f)) or 1.0
-    r_i = f - K @ u_impl
-    r_a = f - K @ u_adr
     sl = np.sqrt(lam)
+    nf = float(np.linalg.norm(f)) or 1.0
+    out = {}
+    wsum = 0.0
+    for key, u, tol in (("implicit", u_impl, tolerances[0]), ("adr", u_adr, tolerances[1])):
+        r = f - K @ u
+        a = rounding_error(K, u)
+        floor = float(np.linalg.norm(a)) / nf
+        out[f"residual_{key}"] = float(np.linalg.norm(r)) / nf
+        out[f"rounding_floor_{key}"] = floor
+        out[f"residual_limit_{key}"] = max(rtol, tol or 0.0) * (1 + 1e-6) + 2.0 * floor
+        wsum += float(np.linalg.norm(r / sl)) + float(np.linalg.norm(a / sl))
+    d = u_adr - u_impl
+    if nullspace is not None:
+        d = _lam_project(d, lam, nullspace)
     nu = float(np.linalg.norm(sl * u_impl))
-    diff = float(np.linalg.norm(sl * (u_adr - u_impl))) / nu if nu > 0 else 0.0
-    if omega_min2 is not None and math.isfinite(omega_min2) and omega_min2 > 0 and nu > 0:
-        bound = (float(np.linalg.norm(r_a / sl)) + float(np.linalg.norm(r_i / sl))) / (omega_min2 * nu)
-    else:
-        bound = None
-    return {"residual_implicit": float(np.linalg.norm(r_i)) / nf, "residual_adr": float(np.linalg.norm(r_a)) / nf,
-            "omega_min2": omega_min2, "lam_weighted_difference": diff, "bound": bound}
+    out["lam_weighted_difference"] = float(np.linalg.norm(sl * d)) / nu if nu > 0 else 0.0
+    ok = eig is not None and eig.get("converged") and eig["lower"] > 0
+    out.update({"omega_min2": None if eig is None else eig["omega_min2"],
+                "omega_min2_lower": None if eig is None else eig["lower"],
+                "omega_min2_method": None if eig is None else eig["method"],
+                "omega_min2_eta": None if eig is None else eig["eta"],
+                "omega_min2_iterations": None if eig is None else eig["iterations"],
+                "omega_min2_seconds": None if eig is None else eig["seconds"],
+                "omega_min2_converged": bool(ok),
+                "omega_min2_note": None if eig is None else eig.get("note")})
+    out["bound"] = wsum / (eig["lower"] * nu) if ok and nu > 0 else (0.0 if ok else None)
+    return out
 
 
 def fracture_differences(fr_impl: list, fr_adr: list) -> list:
@@ -98,8 +148,20 @@ def fracture_differences(fr_impl: list, fr_adr: list) -> list:
     return out
 
 
+def _omega_min2(system) -> dict:
+    """``omega_min^2`` of a block system's pencil (module docstring); a failure is reported, not raised."""
+    try:
+        return lowest_eigenvalue(system.K, B=system.near_nullspace, blocksize=system.blocksize,
+                                 precond_operator=system.bond_only(), nullspace=system.nullspace, pins=system.pins)
+    except (ArithmeticError, ValueError, RuntimeError, np.linalg.LinAlgError) as exc:   # ARPACK, LU, LOBPCG
+        return {"omega_min2": None, "lower": None, "eta": None, "method": "none", "iterations": 0,
+                "converged": False, "seconds": 0.0, "note": f"eigenvalue solve failed: {exc}"}
+
+
 def compare(scene, implicit_method: str | None = None) -> dict:
-    """Solve both ways and build the report dict (``report["agree"]`` is the verdict)."""
+    """Solve both ways and build the report dict: ``report["verdict"]`` is one of :data:`VERDICTS`
+    (``report["agree"]`` is True for "agree" only), with the reasons in ``failures`` (disagree) and
+    ``cannot_tell``."""
     m_impl = implicit_method or (scene.solver.method if scene.solver.method != "adr" else "auto")
     r_i = run(scene, method=m_impl)
     r_a = run(scene, method="adr")
@@ -110,8 +172,12 @@ def compare(scene, implicit_method: str | None = None) -> dict:
     for name, bi in r_i.blocks.items():
         ba = r_a.blocks[name]
         info = getattr(ba.result, "adr_info", {}) or {}
-        blocks[name] = block_check(bi.K, bi.f, bi.result.u, ba.result.u, info.get("omega_min2"))
-        blocks[name]["adr_error_estimate"] = info.get("error_estimate")
+        b = block_check(bi.K, bi.f, bi.result.u, ba.result.u, _omega_min2(bi.system), rtol=rtol,
+                        tolerances=(bi.result.tolerance, ba.result.tolerance), nullspace=bi.system.nullspace)
+        om2_adr = info.get("omega_min2")
+        b["omega_min2_adr_damping"] = om2_adr if om2_adr is not None and math.isfinite(om2_adr) else None
+        b["adr_error_estimate"] = info.get("error_estimate")
+        blocks[name] = b
     rep["blocks_check"] = blocks
 
     def _path(r, method):
@@ -129,40 +195,57 @@ def compare(scene, implicit_method: str | None = None) -> dict:
     rep["speed_ratio_solve"] = ta / ti if ti > 0 else None
     tti, tta = rep["implicit"]["total_s"], rep["adr"]["total_s"]
     rep["speed_ratio_total"] = tta / tti if tti > 0 else None
+    rep["eigenvalue_s"] = float(sum(b["omega_min2_seconds"] or 0.0 for b in blocks.values()))
     rep["fracture"] = fracture_differences(r_i.fracture, r_a.fracture) if r_i.fracture and r_a.fracture else []
+    rep["converged"] = bool(r_i.converged and r_a.converged)
+    _verdict(rep, rtol)
+    rep["notes"] = [n for b in r_a.blocks.values() for n in b.result.notes] + \
+                   [n for b in r_i.blocks.values() for n in b.result.notes]
+    return rep
 
-    # ---- verdict
-    fails = []
+
+def _verdict(rep: dict, rtol: float) -> None:
+    """``verdict``, ``agree``, ``failures``, ``cannot_tell``, the tolerances (module docstring)."""
+    fails, unsure = [], []
     field_tol = 0.0
-    for name, b in blocks.items():
-        lim = rtol * (1 + 1e-6) + 1e-13
-        if b["residual_implicit"] > lim:
-            fails.append(f"{name}: implicit residual {b['residual_implicit']:.2e} in K exceeds rtol {rtol:.1e}")
-        if b["residual_adr"] > lim:
-            fails.append(f"{name}: ADR residual {b['residual_adr']:.2e} in the assembled K exceeds rtol "
-                         f"{rtol:.1e} (the matrix-free force solves another system)")
-        bound = b["bound"] if b["bound"] is not None else 100.0 * rtol
-        tol = SAFETY * bound
+    for name, b in rep["blocks_check"].items():
+        for key, label in (("implicit", "implicit"), ("adr", "ADR")):
+            res, lim = b[f"residual_{key}"], b[f"residual_limit_{key}"]
+            if res > lim:
+                fails.append(f"{name}: {label} residual {res:.2e} in the assembled K exceeds rtol {rtol:.1e} + "
+                             f"2 x its rounding floor {b[f'rounding_floor_{key}']:.1e} = {lim:.2e}"
+                             + (" (the matrix-free force solves another system)" if key == "adr" else ""))
+        if b["bound"] is None:
+            b["tolerance"] = None
+            unsure.append(f"{name}: omega_min^2 was not measured ({b['omega_min2_note'] or 'eigenvalue solve did not converge'}): "
+                          "no bound on the difference")
+            continue
+        tol = SAFETY * b["bound"]
         b["tolerance"] = tol
         field_tol = max(field_tol, tol)
         if b["lam_weighted_difference"] > tol:
             fails.append(f"{name}: solutions differ by {b['lam_weighted_difference']:.2e} (Lam-weighted), "
                          f"more than {tol:.2e} = {SAFETY:g} x the residual bound")
-    rep["field_tolerance"] = field_tol
-    kt = FRACTURE_FACTOR * field_tol
-    rep["fracture_tolerance"] = {"K1": kt, "K_I": kt, "J": 2 * kt, "J_plate": 2 * kt, "J_membrane": 2 * kt}
-    for row in rep["fracture"]:
-        for k, tol in rep["fracture_tolerance"].items():
-            worst = max((v for v in row[k] if v is not None), default=0.0)
-            if worst > tol:
-                fails.append(f"tip ({row['tip'][0]:.4g}, {row['tip'][1]:.4g}): {k} differs by {worst:.2e} "
-                             f"> {tol:.2e}")
-    rep["converged"] = bool(r_i.converged and r_a.converged)
-    rep["agree"] = not fails
+        elif tol > CANNOT_TELL_ABOVE:
+            floor = max(b["rounding_floor_implicit"], b["rounding_floor_adr"])
+            unsure.append(f"{name}: the residuals (rtol {rtol:.1e}, rounding floor {floor:.1e}) allow the solutions "
+                          f"to differ by {tol:.2e} > {CANNOT_TELL_ABOVE:g} (omega_min^2 {b['omega_min2']:.2e}): "
+                          + ("tighten [solver] rtol" if rtol > 10 * floor else "the rounding floor limits the check"))
+    rep["field_tolerance"] = field_tol if field_tol > 0 else None
+    rep["fracture_tolerance"] = None
+    if field_tol > 0:
+        kt = FRACTURE_FACTOR * field_tol
+        rep["fracture_tolerance"] = {"K1": kt, "K_I": kt, "J": 2 * kt, "J_plate": 2 * kt, "J_membrane": 2 * kt}
+        for row in rep["fracture"]:
+            for k, tol in rep["fracture_tolerance"].items():
+                worst = max((v for v in row[k] if v is not None), default=0.0)
+                if worst > tol:
+                    fails.append(f"tip ({row['tip'][0]:.4g}, {row['tip'][1]:.4g}): {k} differs by {worst:.2e} "
+                                 f"> {tol:.2e}")
+    rep["verdict"] = "disagree" if fails else ("cannot tell" if unsure else "agree")
+    rep["agree"] = rep["verdict"] == "agree"
     rep["failures"] = fails
-    rep["notes"] = [n for b in r_a.blocks.values() for n in b.result.notes] + \
-                   [n for b in r_i.blocks.values() for n in b.result.notes]
-    return rep
+    rep["cannot_tell"] = unsure
 
 
 def _f(x, fmt=".2e"):
@@ -183,9 +266,13 @@ def format_report(rep: dict) -> str:
     for name, d in rep["fields"].items():
         L.append(f"    {name:8s} {_f(d['max'])} | {_f(d['l2'])}")
     for name, b in rep["blocks_check"].items():
-        L.append(f"  {name}: residual in K implicit {b['residual_implicit']:.2e}, ADR {b['residual_adr']:.2e}; "
-                 f"Lam-weighted difference {b['lam_weighted_difference']:.2e} <= tolerance "
-                 f"{b['tolerance']:.2e}? (bound {_f(b['bound'])}, omega_min^2 {_f(b['omega_min2'])})")
+        L.append(f"  {name}: residual in K implicit {b['residual_implicit']:.2e}, ADR {b['residual_adr']:.2e} "
+                 f"(limits {b['residual_limit_implicit']:.2e}, {b['residual_limit_adr']:.2e}: rtol + 2 x rounding "
+                 f"floor {b['rounding_floor_implicit']:.1e}, {b['rounding_floor_adr']:.1e})")
+        L.append(f"    omega_min^2 {_f(b['omega_min2'])} ({b['omega_min2_method']}, {b['omega_min2_iterations']} "
+                 f"iterations, {_f(b['omega_min2_seconds'], '.2f')} s; ADR's damping gave "
+                 f"{_f(b['omega_min2_adr_damping'])}); Lam-weighted difference {b['lam_weighted_difference']:.2e} "
+                 f"<= tolerance {_f(b['tolerance'])}? (bound {_f(b['bound'])})")
     if rep["fracture"]:
         L.append("  fracture differences (relative to the largest |value| of each kind)")
         for row in rep["fracture"]:
@@ -195,5 +282,10 @@ def format_report(rep: dict) -> str:
                          f"J {_f(row['J'][i])}  K_I {_f(row['K_I'][i])}")
     for n in rep["notes"]:
         L.append(f"  note: {n}")
-    L.append("  AGREE" if rep["agree"] else "  DISAGREE: " + "; ".join(rep["failures"]))
+    if rep["verdict"] == "agree":
+        L.append("  AGREE")
+    elif rep["verdict"] == "disagree":
+        L.append("  DISAGREE: " + "; ".join(rep["failures"]))
+    else:
+        L.append("  CANNOT TELL: " + "; ".join(rep["cannot_tell"]))
     return "\n".join(L)
