@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
 from conftest import PRESSURE_SS_CRACK, write_scene
 from pd_implicit.cli import main
@@ -70,3 +71,96 @@ def test_crosscheck_not_converged_and_bad_input(tmp_path, capsys):
     code = main(["crosscheck", str(tmp_path / "missing.toml")])
     cap = capsys.readouterr()
     assert code == 2 and "Traceback" not in cap.err and len(cap.err.strip().splitlines()) == 1
+
+
+# ---- thin plates (issue 33): the cross-check must not cry wolf where omega_min^2 is small and the rounding floor
+# high, and must still catch a different system there.  The seed's scene (section 4.1) at dx = 0.05 (quarter plate,
+# 1,200 DOFs), h/dx = 0.5, 0.2, 0.05 as in docs/stability.md.
+
+def _thin(h_over_dx, *overrides):
+    from pd_implicit.gallery import central_crack
+    from pd_implicit.scene import load_scene_text
+
+    return load_scene_text(central_crack(spacing=0.05, thickness=0.05 * h_over_dx), list(overrides))
+
+
+def _dense_omega_min2(K):
+    """The lowest eigenvalue of K x = omega^2 Lam x by a dense generalized eigen-solve (LAPACK): independent of
+    the ARPACK / LOBPCG solves the cross-check uses."""
+    import scipy.linalg as sla
+
+    Kd = K.toarray()
+    lam = 0.25 * np.abs(Kd).sum(axis=1)
+    return sla.eigh(Kd, np.diag(lam), eigvals_only=True, subset_by_index=[0, 0])[0]
+
+
+@pytest.mark.parametrize("h_over_dx", [0.5, 0.2, 0.05])
+def test_crosscheck_agrees_on_thin_plates(h_over_dx):
+    from pd_implicit.verification.crosscheck import SAFETY, compare
+
+    scene = _thin(h_over_dx)
+    rep = compare(scene)
+    assert rep["verdict"] == "agree" and rep["agree"] and not rep["failures"] and not rep["cannot_tell"], rep["failures"]
+    b = rep["blocks_check"]["out_of_plane"]
+    # omega_min^2 measured, and right: against a dense eigen-solve of the same pencil (rel. 1e-6: both converged
+    # to eta / theta <= 1e-3, whose eigenvalue error is second order in eta)
+    from pd_implicit.core.system import block_system, discretize
+
+    K = block_system(discretize(scene), "out_of_plane").K
+    exact = _dense_omega_min2(K)
+    assert b["omega_min2_converged"] and b["omega_min2"] == pytest.approx(exact, rel=1e-6)
+    assert b["omega_min2_lower"] <= b["omega_min2"]
+    # the difference is of the size rtol implies (not 0: a real comparison), and within the exact bound
+    assert 1e-10 < b["lam_weighted_difference"] <= b["bound"] <= 0.5 * b["tolerance"]
+    assert b["tolerance"] == pytest.approx(SAFETY * b["bound"])
+    assert b["tolerance"] < 1e-7                  # rtol 1e-8 still certifies a 1e-7 agreement here
+    assert rep["speed_ratio_solve"] > 0 and rep["adr"]["iterations"] > 1000
+
+
+def test_crosscheck_catches_a_perturbed_load_on_a_thin_plate(monkeypatch):
+    # ADR given the load scaled by 1 + 1e-6: its solution differs by 1e-6 (linear: K u = (1 + 1e-6) f), and its
+    # residual in the assembled K is ~1e-6, far above rtol 1e-8 + 2 x the rounding floor (~2e-10 here)
+    import pd_implicit.linalg.solve as solve_mod
+    from pd_implicit.verification.crosscheck import compare
+
+    orig = solve_mod.solve_adr
+
+    def perturbed(K, f, *a, **k):
+        return orig(K, f * (1 + 1e-6), *a, **k)
+
+    monkeypatch.setattr(solve_mod, "solve_adr", perturbed)
+    rep = compare(_thin(0.2))
+    assert rep["verdict"] == "disagree" and not rep["agree"]
+    assert any("ADR residual" in m for m in rep["failures"])
+    assert rep["fields"]["w"]["l2"] == pytest.approx(1e-6, rel=0.05)
+    # (the bound itself grows with ADR's residual, so it does not flag this difference: with both residuals within
+    # their limits the difference is within the bound by construction; it is the residual check that catches it)
+
+
+def test_crosscheck_cannot_tell_exit_4(tmp_path, capsys, monkeypatch):
+    from pd_implicit.gallery import central_crack
+    import pd_implicit.verification.crosscheck as cc
+
+    # rtol 1e-2 on the thin plate: the residuals then allow differences of ~2e-2 (bound ~1e-2, scaling like rtol
+    # from 1.2e-8 at 1e-8): more than CANNOT_TELL_ABOVE, so no verdict either way
+    path = tmp_path / "thin.toml"
+    path.write_text(central_crack(spacing=0.05, thickness=0.01, rtol=1e-2))
+    js = tmp_path / "cc.json"
+    code = main(["crosscheck", str(path), "--json", str(js)])
+    cap = capsys.readouterr()
+    assert code == 4, cap.err
+    rep = json.loads(js.read_text())
+    assert rep["verdict"] == "cannot tell" and rep["cannot_tell"] and not rep["failures"]
+    assert "tighten [solver] rtol" in rep["cannot_tell"][0] and "CANNOT TELL" in cap.out
+    assert rep["blocks_check"]["out_of_plane"]["tolerance"] > cc.CANNOT_TELL_ABOVE
+    assert len(cap.err.strip().splitlines()) == 1 and "cannot tell" in cap.err
+    # no eigenvalue: no bound, cannot tell (with why)
+    monkeypatch.setattr(cc, "lowest_eigenvalue", lambda *a, **k: {
+        "omega_min2": 1.0, "lower": 1.0, "eta": 1.0, "method": "lobpcg", "iterations": 200, "converged": False,
+        "seconds": 0.0, "note": "lobpcg: eta / theta 1.0e+00 > 0.001 after 200 iterations"})
+    code = main(["crosscheck", str(path), "--json", str(js), "--set", "solver.rtol=1e-8"])
+    cap = capsys.readouterr()
+    rep = json.loads(js.read_text())
+    assert code == 4 and rep["verdict"] == "cannot tell"
+    assert "omega_min^2 was not measured" in rep["cannot_tell"][0] and "lobpcg" in rep["cannot_tell"][0]
+    assert rep["blocks_check"]["out_of_plane"]["bound"] is None and rep["field_tolerance"] is None
