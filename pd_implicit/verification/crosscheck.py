@@ -34,9 +34,10 @@ with ``omega_min^2`` the lower end ``theta - eta`` of the eigenvalue's enclosure
 2. the Lam-weighted relative difference ``||u_adr - u_impl||_Lam / ||u_impl||_Lam`` (on an unsupported plate
    with the rigid modes projected out, Lam-orthogonally) exceeds ``SAFETY * bound`` (SAFETY = 2: the bound is
    exact, the factor leaves room for the rounding of the difference and of the eigenvalue);
-3. K1 and K_I (linear in u, but local: sampled near a tip, where the relative error can exceed the
-   global one) differ by more than ``FRACTURE_FACTOR * SAFETY * bound`` of the largest value of their kind,
-   or J by more than twice that (J is quadratic in u);
+3. K1, K2, K_I, K_II (linear in u, but local: sampled near a tip, where the relative error can exceed the
+   global one) differ by more than ``FRACTURE_FACTOR * SAFETY * bound`` of the largest value of their pair
+   (K1 and K2, K_I and K_II: :data:`FRACTURE_SCALES`), or J by more than twice that of its largest value (J is
+   quadratic in u);
 
 **cannot tell** (exit 4), with the reason, when none of those failed but the check cannot certify agreement:
 ``omega_min^2`` could not be measured (no bound), or the tolerance exceeds :data:`CANNOT_TELL_ABOVE`
@@ -128,19 +129,26 @@ def block_check(K, f, u_impl, u_adr, eig: dict | None, *, rtol: float, tolerance
     return out
 
 
+#: the fracture parameters compared, and the kinds whose largest |value| is each one's scale: a stress intensity
+#: relative to the tip's largest of its pair (K1 with K2, K_I with K_II: a mode near zero, e.g. K_I of a crack
+#: along the tension, is measured against the intensity the tip has, not against its own noise), J alone
+FRACTURE_SCALES = {"J": ("J",), "J_plate": ("J_plate",), "J_membrane": ("J_membrane",), "K1": ("K1", "K2"),
+                   "K2": ("K1", "K2"), "K_I": ("K_I", "K_II"), "K_II": ("K_I", "K_II")}
+
+
 def fracture_differences(fr_impl: list, fr_adr: list) -> list:
-    """Per tip and domain: relative differences of J, J_plate, J_membrane, K1, K_I (relative to the
-    largest |value| of that quantity over all tips and domains of the implicit result; None if 0)."""
-    keys = ("J", "J_plate", "J_membrane", "K1", "K_I")
-    scale = {}
-    for k in keys:
-        vals = [abs(v) for t in fr_impl for v in t.get(k, [])]
-        scale[k] = max(vals) if vals else 0.0
+    """Per tip and domain: differences of J, J_plate, J_membrane, K1, K2, K_I, K_II relative to the largest |value|
+    over all tips and domains of the implicit result of the kinds in :data:`FRACTURE_SCALES` (None if 0)."""
+    def largest(k):
+        return max((abs(v) for t in fr_impl for v in (t.get(k) or [])), default=0.0)
+
+    scale = {k: max(largest(q) for q in kinds) for k, kinds in FRACTURE_SCALES.items()}
     out = []
     for ti, ta in zip(fr_impl, fr_adr):
         row = {"tip": list(ti["tip"]), "domains": [list(d) for d in ti["domains"]]}
-        for k in keys:
-            a, b = np.asarray(ti[k], dtype=float), np.asarray(ta[k], dtype=float)
+        for k in FRACTURE_SCALES:
+            a = np.asarray(ti.get(k) or [], dtype=float)
+            b = np.asarray(ta.get(k) or [], dtype=float)
             row[k] = (np.abs(b - a) / scale[k]).tolist() if scale[k] > 0 else [None] * len(a)
             row[k + "_implicit"] = a.tolist()
             row[k + "_adr"] = b.tolist()
@@ -235,7 +243,7 @@ def _verdict(rep: dict, rtol: float) -> None:
     rep["fracture_tolerance"] = None
     if field_tol > 0:
         kt = FRACTURE_FACTOR * field_tol
-        rep["fracture_tolerance"] = {"K1": kt, "K_I": kt, "J": 2 * kt, "J_plate": 2 * kt, "J_membrane": 2 * kt}
+        rep["fracture_tolerance"] = {k: (2 * kt if k.startswith("J") else kt) for k in FRACTURE_SCALES}
         for row in rep["fracture"]:
             for k, tol in rep["fracture_tolerance"].items():
                 worst = max((v for v in row[k] if v is not None), default=0.0)
