@@ -117,14 +117,11 @@ def block_check(K, f, u_impl, u_adr, eig: dict | None, *, rtol: float, tolerance
     nu = float(np.linalg.norm(sl * u_impl))
     out["lam_weighted_difference"] = float(np.linalg.norm(sl * d)) / nu if nu > 0 else 0.0
     ok = eig is not None and eig.get("converged") and eig["lower"] > 0
-    out.update({"omega_min2": None if eig is None else eig["omega_min2"],
-                "omega_min2_lower": None if eig is None else eig["lower"],
-                "omega_min2_method": None if eig is None else eig["method"],
-                "omega_min2_eta": None if eig is None else eig["eta"],
-                "omega_min2_iterations": None if eig is None else eig["iterations"],
-                "omega_min2_seconds": None if eig is None else eig["seconds"],
-                "omega_min2_converged": bool(ok),
-                "omega_min2_note": None if eig is None else eig.get("note")})
+    e = eig or {}
+    out.update({f"omega_min2{suffix}": e.get(key) for suffix, key in (
+        ("", "omega_min2"), ("_lower", "lower"), ("_method", "method"), ("_eta", "eta"),
+        ("_iterations", "iterations"), ("_seconds", "seconds"), ("_note", "note"))})
+    out["omega_min2_converged"] = bool(ok)
     out["bound"] = wsum / (eig["lower"] * nu) if ok and nu > 0 else (0.0 if ok else None)
     return out
 
