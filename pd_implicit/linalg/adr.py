@@ -33,7 +33,9 @@ adaptive damping tracks exactly that mode (``c -> 2 omega_min``), so the result 
 ``result.adr_info["error_estimate"] = ||Lam^-1/2 F|| / (omega_min^2 ||u||_Lam)`` with ``omega_min = c/2``
 (c: the median of the positive dampings of the last 64 steps): the bound with an estimated
 omega_min, so an estimate, not a guarantee; it is tight when the slowest mode dominates and
-pessimistic when the residual still holds faster modes.  The condition number of ``Lam^-1 K`` is
+pessimistic when the residual still holds faster modes, and meaningless when the residual ends at the system's
+rounding floor (thin plates on fine grids: 0.28 against 6.9e-8 at 19,200 DOFs, h/dx = 0.2), which is why
+``pd-implicit crosscheck`` measures omega_min^2 instead (:mod:`pd_implicit.linalg.spectrum`).  The condition number of ``Lam^-1 K`` is
 about ``4 / omega_min^2`` and grows like (L/dx)^4 (dx/h)^2 for thin plates, which is why ADR needs many more
 steps on fine grids and thin plates (see docs/adr.md).
 """
