@@ -164,3 +164,34 @@ def test_crosscheck_cannot_tell_exit_4(tmp_path, capsys, monkeypatch):
     assert code == 4 and rep["verdict"] == "cannot tell"
     assert "omega_min^2 was not measured" in rep["cannot_tell"][0] and "lobpcg" in rep["cannot_tell"][0]
     assert rep["blocks_check"]["out_of_plane"]["bound"] is None and rep["field_tolerance"] is None
+
+
+@pytest.mark.parametrize("symmetry", [False, True], ids=["free_whole", "half"])
+def test_crosscheck_agrees_on_a_free_plate_pulled_along_its_crack(symmetry):
+    # TENSION_FREE (in plane, self-equilibrated tractions) with a crack along the tension: no singularity, K_I and
+    # K_II are noise (K_I ~ 3e-3 beside K_II ~ 1e-2). Whole plate: three rigid modes, omega_min^2 is the lowest
+    # eigenvalue on their Lam-orthogonal complement (checked against a dense solve skipping the three zeros).
+    # Half plate (the mirror holds two of the modes): K_I's difference against its own largest value was 1.7e-6 > the
+    # 1.3e-6 allowed, with the fields agreeing to 8e-9; against the largest of K_I, K_II it is within.
+    import scipy.linalg as sla
+
+    from conftest import TENSION_FREE
+    from pd_implicit.core.system import block_system, discretize
+    from pd_implicit.scene import load_scene_text
+    from pd_implicit.verification.crosscheck import compare
+
+    text = TENSION_FREE + '\n[[crack]]\nstart = [-0.3, 0.05]\nend = [0.3, 0.05]\n'
+    scene = load_scene_text(text, ["solver.rtol=1e-8", f"discretization.symmetry={str(symmetry).lower()}"])
+    rep = compare(scene)
+    assert rep["verdict"] == "agree", rep["failures"]
+    b = rep["blocks_check"]["in_plane"]
+    s = block_system(discretize(scene), "in_plane")
+    skip = s.nullspace.shape[1]
+    assert skip == (1 if symmetry else 3)        # the mirror x = 0 holds u and the rotation; v is free
+    Kd = s.K.toarray()
+    lam = 0.25 * np.abs(Kd).sum(axis=1)
+    exact = sla.eigh(Kd, np.diag(lam), eigvals_only=True, subset_by_index=[skip, skip])[0]
+    assert b["omega_min2"] == pytest.approx(exact, rel=1e-6)
+    assert 0 < b["lam_weighted_difference"] <= b["bound"]
+    worst = max(v for row in rep["fracture"] for v in row["K_I"])
+    assert worst <= rep["fracture_tolerance"]["K_I"]
