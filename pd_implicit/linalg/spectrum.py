@@ -36,8 +36,9 @@ import scipy.sparse.linalg as sla
 
 #: relative eigen-residual eta / theta at which an estimate counts as converged
 EIG_RTOL = 1e-3
-#: LOBPCG block size: 2 vectors (1 converged in 6-14 iterations on the seed's plate, 3 in 10-22; a second
-#: vector guards against a near-double lowest eigenvalue)
+#: LOBPCG block size: 2 vectors (a second vector guards against a near-double lowest eigenvalue; in a probe on
+#: the seed's plate 1 vector converged in 6-14 iterations and 3 in 10-22; with 2, one chunk of
+#: :data:`LOBPCG_CHUNK` sufficed at 4,800 and 19,200 DOFs, h/dx = 20 and 0.2)
 LOBPCG_BLOCK = 2
 #: LOBPCG iterations per call and at most in all (calls resume from the last block)
 LOBPCG_CHUNK = 10
