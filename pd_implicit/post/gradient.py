@@ -112,6 +112,21 @@ QUADRATIC_PIVOT_TOL = 1e-8
 ORDERS = (1, 2)
 
 
+@nb.njit(cache=True, inline="always")
+def _xi_gamma(u, k, j, r, sgn, ex, ey):
+    """The bond quantity ``xi gamma_kj = (w_j - w_k) + xi . (phi_k + phi_j) / 2`` of the solution u (n_real, 5),
+    ``phi = (theta_y, -theta_x)``; neighbour j lends ``sgn[j] * u[r]`` (r = rep[j], zero for a fixed ghost)."""
+    if r >= 0:
+        wj = sgn[j, 2] * u[r, 2]
+        pxj = sgn[j, 4] * u[r, 4]
+        pyj = -sgn[j, 3] * u[r, 3]
+    else:
+        wj = 0.0
+        pxj = 0.0
+        pyj = 0.0
+    return (wj - u[k, 2]) + 0.5 * (ex * (u[k, 4] + pxj) + ey * (-u[k, 3] + pyj))
+
+
 @nb.njit(cache=True)
 def _one_sided(n_real, x, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, tol):
     """Points whose family's weighted third moments do not vanish (one-sided families)."""
@@ -197,15 +212,7 @@ def _quadratic(idx, f, mode, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, 
                     fj = sgn[j, i] * f[r, i] if r >= 0 else 0.0
                     df[i] = fj - f[k, i]
             else:
-                if r >= 0:
-                    wj = sgn[j, 2] * f[r, 2]
-                    pxj = sgn[j, 4] * f[r, 4]
-                    pyj = -sgn[j, 3] * f[r, 3]
-                else:
-                    wj = 0.0
-                    pxj = 0.0
-                    pyj = 0.0
-                df[0] = (wj - f[k, 2]) + 0.5 * (ex * (f[k, 4] + pxj) + ey * (-f[k, 3] + pyj))
+                df[0] = _xi_gamma(f, k, j, r, sgn, ex, ey)
             sx = ex / delta
             sy = ey / delta
             bas[0] = sx
@@ -357,26 +364,13 @@ def _bond_shear(u, n_real, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, de
     for k in range(n_real):
         ax = 0.0
         ay = 0.0
-        wk = u[k, 2]
-        pxk = u[k, 4]        # phi_x = theta_y
-        pyk = -u[k, 3]       # phi_y = -theta_x
         for t in range(fam_ptr[k], fam_ptr[k + 1]):
             j = fam_j[t]
             o = fam_off[t]
             wgt = (delta / o_xi[o]) ** 2 * o_vol[o]
             ex = x[j, 0] - x[k, 0]
             ey = x[j, 1] - x[k, 1]
-            r = rep[j]
-            if r >= 0:
-                wj = sgn[j, 2] * u[r, 2]
-                pxj = sgn[j, 4] * u[r, 4]
-                pyj = -sgn[j, 3] * u[r, 3]
-            else:
-                wj = 0.0
-                pxj = 0.0
-                pyj = 0.0
-            # xi * gamma_kj = (w_j - w_k) + xi . (phi_k + phi_j) / 2
-            g = wgt * ((wj - wk) + 0.5 * (ex * (pxk + pxj) + ey * (pyk + pyj)))
+            g = wgt * _xi_gamma(u, k, j, rep[j], sgn, ex, ey)
             ax += g * ex
             ay += g * ey
         out[k, 0] = ax * Kinv[k, 0, 0] + ay * Kinv[k, 1, 0]
