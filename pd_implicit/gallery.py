@@ -81,6 +81,17 @@ def kirsch_plate(*, spacing: float, radius: float = 1.0, width: float = 40.0, th
     return text + _central_hole(radius)
 
 
+def free_edge_strip(*, spacing: float, load: str = "edge_traction", width: float = 1.0, length: float = 4.0,
+                    thickness: float = 0.1, E: float = 1000.0, nu: float = 0.3, value: float = 1.0,
+                    horizon: float = 3.015, method: str = "amg", rtol: float = 1e-8, domains=None) -> str:
+    """A free strip ``width`` x ``length`` pulled (``load = "edge_traction"``) or bent (``"edge_moment"``) by a
+    uniform load on its top and bottom edges: the exact solution is the uniform stress (or moment) along y with
+    the long sides traction free (issue 28's free-edge patch test, docs/boundaries.md)."""
+    return scene_text(width=width, length=length, thickness=thickness, E=E, nu=nu, spacing=spacing, horizon=horizon,
+                      cracks=[], supports=[], loads=[(load, "top", value), (load, "bottom", value)], method=method,
+                      rtol=rtol, domains=domains)
+
+
 def bowie_plate(*, spacing: float, crack_length: float, radius: float = 1.0, width: float = 20.0, cracks: int = 2,
                 thickness: float = 0.1, E: float = 1000.0, nu: float = 0.3, stress: float = 1.0,
                 horizon: float = 3.015, method: str = "amg", rtol: float = 1e-8, domains=None) -> str:

@@ -656,6 +656,28 @@ def _pts_kirsch_rim(quick):
     return [Point("SCF", r, {}) for r in ((5.0,) if quick else (5.0, 10.0, 20.0))]
 
 
+# ------------------------------------------------------------------ the free-edge patch test (issue 28)
+def _free_edge(*, spacing, domains, load):
+    return scenes.free_edge_strip(spacing=spacing, load=load, domains=domains)
+
+
+def _pts_free_edge(quick):
+    loads = (("sigma_yy / s (pulled)", "edge_traction"), ("M_yy / M (bent)", "edge_moment"))
+    return [Point(name, q, dict(load=ld)) for name, ld in loads for q in ((20.0,) if quick else (20.0, 40.0, 80.0))]
+
+
+def _v_free_edge(p, recs, scene):
+    """N_yy / (s h) or M_yy / M at the first point of the row next to the strip's middle (x = -W/2 + dx/2)."""
+    row = sorted(zip((r[0] for r in recs[0]["row"]), recs[0]["row_resultants"]))
+    m_xx, m_yy, n_xx, n_yy = row[0][1]
+    return float(n_yy / scene.plate.thickness if p.params["load"] == "edge_traction" else m_yy)
+
+
+def _ref_free_edge(p):
+    return 1.0, ("closed form: the uniform stress (moment) along a strip with traction-free long sides, "
+                 "plane stress (Kirchhoff and Mindlin alike: uniform curvature, no shear)")
+
+
 # ------------------------------------------------------------------ Bowie: cracks from a circular hole (issue 15)
 BOWIE_W = 20.0          # plate width / R (the computed reference's W/R = 20 rows)
 BOWIE_S = (0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5, 2.0)     # s/R, the issue's range
@@ -983,6 +1005,13 @@ CASES = {c.name: c for c in [
                "(SUMMARY.json holes, post/rim.py). No band: the model's near-rim field is not converged "
                "(+5.0 / +6.9 / +4.0 % at R/dx = 5 / 10 / 20, measured 2026-12-24), although the rim recovery is: on "
                "Kirsch's exact displacements it gives 2.966 / 2.994 at R/dx = 10 / 20 (docs/boundaries.md)."),
+    Case("free-edge", "holes", "Free edge: the stress (moment) along a free strip on its first row of points",
+         _free_edge, _pts_free_edge, lambda quick, p: 1.0 / p.x, "ratio", _v_free_edge, "W/dx",
+         reference=_ref_free_edge, figure_style="(closed form)",
+         notes="Free strip 1 x 4 (h = 0.1, E = 1000, nu = 0.3) pulled or bent uniformly on its short edges; the value "
+               "at the first point of the middle row (dx/2 from the long free side). No band: the model's "
+               "free-surface layer does not shrink with the spacing (measured 0.92 for the pulled strip at every "
+               "spacing, docs/boundaries.md section 3); this case shows it."),
     Case("bowie", "holes", "Cracks from a circular hole in tension (Bowie's problem): K_I / (s sqrt(pi s))",
          _bowie, _pts_bowie, _sp_bowie, "F", _f_bowie, "s/R", reference=_ref_bowie, band=0.03,
          band_reason="the issue's band; measured +0.5 ... +2.7 % (the largest at s/R = 0.1, s = 4 spacings), "
@@ -1054,7 +1083,7 @@ def solve_record(text: str) -> dict:
             "work": res.external_work(), "centre": [float(pts[k, 0]), float(pts[k, 1]), float(res.u[k, 2])],
             "row": [[float(pts[i, 0]), float(pts[i, 1]), *map(float, res.u[i, :3])] for i in row],
             # the moments and membrane forces along that row, for the hole cases (computed only there)
-            "row_resultants": _row_resultants(res, row) if res.scene.holes else None,
+            "row_resultants": _row_resultants(res, row) if res.scene.holes or not res.scene.cracks else None,
             "holes": res.holes,
             "column": [[float(pts[i, 0]), float(pts[i, 1]), *map(float, res.u[i, :3])] for i in col]}
 

@@ -217,3 +217,16 @@ def test_quick_hole_rim_concentrations(tmp_path, capsys):
     (b,) = _rows(tmp_path / "bending-hole-rim_quick.csv")
     assert float(b["reference"]) == pytest.approx(1.83545, rel=1e-6) and "FE" in b["source"]
     assert abs(float(b["rel_err"])) < 0.01
+
+
+def test_quick_free_edge_patch_test_shows_the_surface_layer(tmp_path, capsys):
+    # issue 28: a free strip pulled (bent) uniformly has sigma_yy = s (M_yy = M) everywhere (closed form); on the
+    # first row of points the model gives 0.9203 (0.9306) at W/dx = 20, 0.9189 (0.9197) at W/dx = 80
+    # (validate free-edge, docs/boundaries.md): the layer does not shrink.  These are measurements of today's model
+    # (regression bounds), to move when the free-surface layer is fixed.
+    rc = main(["validate", "--quick", "--out", str(tmp_path), "free-edge"])
+    assert rc == 0, capsys.readouterr().out
+    rows = {r["series"]: r for r in _rows(tmp_path / "free-edge_quick.csv")}
+    assert float(rows["sigma_yy / s (pulled)"]["reference"]) == 1.0
+    assert float(rows["sigma_yy / s (pulled)"]["value"]) == pytest.approx(0.9203, abs=2e-4)
+    assert float(rows["M_yy / M (bent)"]["value"]) == pytest.approx(0.9306, abs=2e-4)
