@@ -26,6 +26,7 @@ import scipy.sparse as sp
 from ..linalg.constraints import PinnedOperator, pinned_matrix
 from ..linalg.multigrid import to_bsr_inplace
 from ..scene import Scene, SceneError
+from . import free_edge
 from . import symmetry as sym
 from .constants import PDConstants
 from .correction import surface_factors
@@ -84,6 +85,9 @@ def discretize(scene: Scene, *, symmetry: bool | None = None, grid: Grid | None 
         grid = build_grid(scene, symmetry=planes) if planes else full
         lap("symmetry")
     fac, mu, report = surface_factors(grid, enabled=scene.discretization.surface_correction)
+    if report.get("scheme") == "moments":
+        fac, edge_report = free_edge.apply(scene, grid, fac)
+        report.update(edge_report)
     lap("correction")
     return DiscreteModel(scene=scene, full=full, grid=grid, symmetry=planes, factors=fac, mu=mu,
                          correction_report=report, consts=PDConstants.of_scene(scene), phases=phases)
