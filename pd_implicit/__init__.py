@@ -22,9 +22,9 @@ __version__ = "0.1.0"
 
 from .errors import InputError, SceneError, SolverError  # noqa: E402
 from .pipeline import Result  # noqa: E402
-from .scene import Scene, load_scene, load_scene_text  # noqa: E402
+from .scene import Scene, load_scene, load_scene_text, make_scene  # noqa: E402
 
-__all__ = ["load_scene", "load_scene_text", "solve_scene", "sweep", "Scene", "Result", "InputError", "SceneError",
+__all__ = ["load_scene", "load_scene_text", "make_scene", "solve_scene", "sweep", "Scene", "Result", "InputError", "SceneError",
            "SolverError", "__version__"]
 
 

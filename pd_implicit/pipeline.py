@@ -5,7 +5,6 @@ systems, ``linalg`` solves them, ``post`` computes the fracture parameters) and 
 """
 from __future__ import annotations
 
-import resource
 import time
 from dataclasses import dataclass, field
 
@@ -14,6 +13,7 @@ import numpy as np
 from .core import symmetry as sym
 from .core.grid import BLOCK_COMPONENTS, Grid, block_size
 from .core.system import BlockSystem, DiscreteModel, block_system, discretize
+from .linalg.memory import peak_memory_mb  # noqa: F401  (re-exported: it lived here)
 from .linalg.options import SolveOptions
 from .linalg.result import SolveResult
 from .linalg.solve import solve
@@ -80,6 +80,77 @@ class Result:
             self._kinematics = result_kinematics(self)
         return self._kinematics
 
+    # ------------------------------------------------- for users: pictures, files, tables (io does the work)
+    def plot(self, field: str = "w", output=None, *, levels: int = 20, dpi: int = 150):
+        """Filled contours of ``field`` (``u, v, w, theta_x, theta_y``, ``M_xx`` ... ``N_xy``, the strain energy
+        densities, ``broken_bond_fraction``) with the cracks and holes drawn, as ``pd-implicit plot`` draws it.
+        With ``output`` (a .png, .pdf or .svg path) the picture is written and its path returned; without, the
+        matplotlib figure is returned (shown by a notebook, or ``plt.show()``)."""
+        from .errors import InputError
+        from .io.figures import available_fields, figure, render
+        from .io.results import npz_arrays
+
+        data = npz_arrays(self)
+        names = available_fields(data)
+        if field not in names:
+            raise InputError("field", f"unknown field {field!r}; available: {', '.join(names)}")
+        if output is None:
+            return figure(data, field, levels=levels)
+        render(data, field, output, levels=levels, dpi=dpi)
+        return str(output)
+
+    def write_npz(self, path) -> str:
+        """Write RESULT.npz (:func:`pd_implicit.io.results.write_npz`); returns its path."""
+        from .io.results import write_npz
+
+        write_npz(self, path)
+        return str(path)
+
+    def write_vtu(self, path, *, history: bool = True) -> list[str]:
+        """Write the ParaView files (:func:`pd_implicit.io.mesh.write_mesh`: ``path`` as .vtu or .xdmf, with
+        its crack and hole siblings and, after an ADR solve with snapshots, a time series); returns the
+        paths written."""
+        from .io.mesh import check_mesh_path, write_mesh
+
+        check_mesh_path(path)
+        return write_mesh(self, path, history=history)
+
+    def write_json(self, path) -> str:
+        """Write SUMMARY.json (:func:`pd_implicit.io.results.summary_dict`); returns its path."""
+        from .io.results import summary_dict, write_json
+
+        write_json(summary_dict(self), path)
+        return str(path)
+
+    def fracture_table(self):
+        """One row per crack tip (:func:`pd_implicit.io.results.tip_rows`: place, direction, the means over
+        the domains of K1, K2, K3, K_I, K_II and J, the kink angle, the spread of K1 and K_I over the domains):
+        a pandas DataFrame when pandas is installed, else a list of dicts."""
+        from .io.results import as_table, tip_rows
+
+        return as_table(tip_rows(self))
+
+    def __repr__(self) -> str:
+        """What was solved: the plate, its grid, each block's solver and outcome, the tips' K."""
+        sc, p = self.scene, self.scene.plate
+        what = [f"{len(sc.cracks)} crack(s)" if sc.cracks else "", f"{len(sc.holes)} hole(s)" if sc.holes else "",
+                "loads " + ", ".join(sorted({ld.kind for ld in sc.loads}))]
+        lines = [f"Result: plate {p.width:g} x {p.length:g} x {p.thickness:g}, E = {sc.material.E:g}, "
+                 f"nu = {sc.material.nu:g}; " + "; ".join(w for w in what if w),
+                 f"  grid: spacing {sc.discretization.spacing:g}, {self.grid.n_real:,} points"
+                 + (f" ({sym.describe(self.symmetry)} solved)" if self.symmetry else "")]
+        for name, b in self.blocks.items():
+            r = b.result
+            lines.append(f"  {name}: {b.system.n:,} DOFs by {r.method}" + (f" ({r.backend})" if r.backend else "")
+                         + f", {'converged' if r.converged else 'NOT converged'}, {r.iterations} iterations, "
+                         f"relative residual {r.relative_residual:.2e}")
+        if "total" in self.timings:
+            lines.append(f"  time {self.timings['total']:.2f} s")
+        for i, tip in enumerate(self.fracture):
+            lines.append(f"  tip {i} at ({tip['tip'][0]:.4g}, {tip['tip'][1]:.4g}): K1 {tip['K1_mean']:.4g}, "
+                         f"K_I {tip['K_I_mean']:.4g}, J {tip['J_mean']:.4g}")
+        return "\n".join(lines)
+
     def external_work(self) -> float:
         """``f . u`` of the whole plate: the work of the loads, twice the strain energy at equilibrium (the
         potential energy is ``-f . u / 2``). Energy release rates by crack extension are differences of it."""
@@ -91,10 +162,6 @@ class Result:
 
 #: below this h/dx an out-of-plane result carries a warning note (docs/stability.md)
 THIN_WARNING = 0.5
-
-
-def peak_memory_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
 def solve_options(scene: Scene, *, amg_engine: str = "auto", adr_snapshots=()) -> SolveOptions:

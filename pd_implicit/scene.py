@@ -25,7 +25,7 @@ from .geometry import Region, clip_params
 from .linalg.direct import pardiso_available
 from .linalg.options import DIRECT_BACKENDS, METHODS
 
-__all__ = ["Scene", "SceneError", "load_scene", "load_scene_text", "scene_from_dict", "parse_override",
+__all__ = ["Scene", "SceneError", "load_scene", "load_scene_text", "make_scene", "scene_from_dict", "parse_override",
            "apply_overrides", "holds", "layer_depth", "support_constraints"]
 
 EDGES = ("left", "right", "bottom", "top")
@@ -263,17 +263,82 @@ class Scene:
 
 
 # --------------------------------------------------------------------- parsing
+class Key(str):
+    """A key of a scene table: its name (it compares and hashes as the name, so the parser checks keys
+    against these) with what the scene reference documents (:mod:`pd_implicit.docgen`): ``kind`` (the
+    type), ``default`` (:data:`REQUIRED` when the key must be given; None when its absence means "none"),
+    ``lo``/``hi`` the bounds of a number (``open_lo``/``open_hi``: excluded), ``choices``, ``doc``.
+    ``dimensional`` numbers (lengths, moduli, loads) are also held to :data:`MAGNITUDE`."""
+
+    def __new__(cls, name, kind, doc, *, default=None, lo=None, hi=None, open_lo=False, open_hi=False,
+                choices=(), dimensional=False):
+        self = super().__new__(cls, name)
+        self.kind, self.doc, self.default, self.choices = kind, doc, default, tuple(choices)
+        self.lo, self.hi, self.open_lo, self.open_hi, self.dimensional = lo, hi, open_lo, open_hi, dimensional
+        return self
+
+
+#: the ``default`` of a key that must be given
+REQUIRED = "(required)"
+_POS = dict(lo=0.0, open_lo=True)
+_XY = "[x, y]"
+_SPAN = ("from", "number", "start of the part of the edge (x on bottom/top, y on left/right; default: the whole edge)")
+_SPAN_TO = ("to", "number", "end of the part of the edge (default: the whole edge)")
 _SCHEMA: dict[str, tuple[str, ...]] = {
-    "plate": ("width", "length", "thickness"),
-    "material": ("E", "nu", "shear_correction"),
-    "discretization": ("spacing", "horizon", "surface_correction", "symmetry", "shear_stabilization"),
-    "crack": ("start", "end"),
-    "hole": ("shape", "center", "radius", "semi_axes", "angle", "vertices"),
-    "support": ("edge", "kind", "from", "to", "at"),
-    "load": ("kind", "value", "edge", "from", "to", "region", "at"),
-    "solver": ("method", "rtol", "max_iterations", "direct_backend"),
-    "fracture": ("domains",),
+    "plate": (Key("width", "number", "extent along x", default=REQUIRED, dimensional=True, **_POS),
+              Key("length", "number", "extent along y", default=REQUIRED, dimensional=True, **_POS),
+              Key("thickness", "number", "plate thickness h", default=REQUIRED, dimensional=True, **_POS)),
+    "material": (Key("E", "number", "Young's modulus", default=REQUIRED, dimensional=True, **_POS),
+                 Key("nu", "number", f"Poisson's ratio (below {NU_MIN} the corrected PD energy is not positive "
+                                     "definite at free corners, measured)", default=REQUIRED, lo=NU_MIN, hi=0.5,
+                     open_hi=True),
+                 Key("shear_correction", "number", "shear correction factor k_s", default=5.0 / 6.0,
+                     dimensional=True, **_POS)),
+    "discretization": (
+        Key("spacing", "number", "grid spacing dx; width / spacing and length / spacing must be whole numbers, at "
+                                 f"least one horizon and at most {MAX_CELLS_PER_SIDE:,} ({MAX_POINTS:,} points in all)",
+            default=REQUIRED, dimensional=True, **_POS),
+        Key("horizon", "number", "horizon delta in units of spacing", default=3.015, lo=1.0, hi=10.0),
+        Key("surface_correction", "boolean", "energy-method surface correction", default=True),
+        Key("symmetry", "boolean", "solve a half or quarter plate where the scene is symmetric", default=True),
+        Key("shear_stabilization", "number", "alpha of the capped shear stiffness k_s G h min(1, h^2 / (alpha dx^2));"
+                                             f" 0 (the unscaled model) or in [{MIN_SHEAR_STABILIZATION:g}, "
+                                             f"{MAX_SHEAR_STABILIZATION:g}]", default=SHEAR_STABILIZATION, lo=0.0,
+            hi=MAX_SHEAR_STABILIZATION)),
+    "crack": (Key("start", _XY, "one end of the straight crack", default=REQUIRED),
+              Key("end", _XY, "the other end (outside the plate: an edge crack)", default=REQUIRED)),
+    "hole": (Key("shape", "string", "the cut-out's shape", default=REQUIRED, choices=HOLE_SHAPES),
+             Key("center", _XY, "centre (circle, ellipse)"),
+             Key("radius", "number", "radius (circle)", dimensional=True, **_POS),
+             Key("semi_axes", "[a, b]", "semi-axes, both positive (ellipse)"),
+             Key("angle", "number", "rotation of the first semi-axis from +x, counter-clockwise, degrees (ellipse)",
+                 default=0.0, lo=-360.0, hi=360.0),
+             Key("vertices", "list of [x, y]", "3 to 10,000 vertices, either orientation, not crossing itself "
+                                               "(polygon)")),
+    "support": (Key("edge", "string", "the supported edge (not for a point support)", choices=EDGES),
+                Key("kind", "string", "support kind", default=REQUIRED, choices=SUPPORT_KINDS),
+                Key(*_SPAN), Key(*_SPAN_TO),
+                Key("at", _XY, "w = 0 at the plate point nearest to it (kind = \"point\" only)")),
+    "load": (Key("kind", "string", "load kind", default=REQUIRED, choices=LOAD_KINDS),
+             Key("value", "number", "pressure, moment or force per length, traction, or total force (point_force)",
+                 default=REQUIRED, dimensional=True),
+             Key("edge", "string", "the loaded edge (edge loads)", choices=EDGES),
+             Key(*_SPAN), Key(*_SPAN_TO),
+             Key("region", "table", "the patch (patch_pressure): a region table, shapes below"),
+             Key("at", _XY, "where a point_force acts")),
+    "solver": (Key("method", "string", "linear solver", default="auto", choices=SOLVER_METHODS),
+               Key("rtol", "number", "relative residual ||f - K u|| / ||f|| to reach", default=1e-8, lo=RTOL_MIN,
+                   hi=1.0, open_hi=True),
+               Key("max_iterations", "integer", "iteration cap (default: CG 1000, ADR max(200000, 4 x DOFs))",
+                   lo=1, hi=MAX_ITERATIONS),
+               Key("direct_backend", "string", "direct solver backend (auto: PARDISO when installed, else SuperLU)",
+                   default="auto", choices=DIRECT_BACKENDS)),
+    "fracture": (Key("domains", "list of [r_in, r_out]", "EDI domains in spacings, 0 <= r_in < r_out <= "
+                                                        f"{MAX_DOMAIN_RADIUS:g}", default=list(map(list, Fracture().domains))),),
 }
+#: the keys of a region table (``[[hole]]``, a patch load's ``region``) for each shape
+REGION_SHAPE_KEYS = {"circle": ("shape", "center", "radius"), "ellipse": ("shape", "center", "semi_axes", "angle"),
+                     "polygon": ("shape", "vertices"), "rectangle": ("shape", "min", "max")}
 _ARRAY_TABLES = ("crack", "hole", "support", "load")
 
 
@@ -454,8 +519,7 @@ def _region(tbl, where: str, shapes, plate: Plate) -> Region:
     if not isinstance(tbl, dict):
         raise SceneError(where, "must be a table, e.g. { shape = \"circle\", center = [0, 0], radius = 0.1 }")
     shape = _choice(tbl, "shape", where, shapes)
-    allowed = {"circle": ("shape", "center", "radius"), "ellipse": ("shape", "center", "semi_axes", "angle"),
-               "polygon": ("shape", "vertices"), "rectangle": ("shape", "min", "max")}[shape]
+    allowed = REGION_SHAPE_KEYS[shape]
     for key in tbl:
         if key not in allowed:
             raise SceneError(f"{where}.{key}", f"not a key of a {shape} (its keys: {', '.join(allowed[1:])})")
@@ -812,3 +876,27 @@ def load_scene(path, overrides: list[str] | None = None) -> Scene:
     except UnicodeDecodeError:
         raise InputError("scene", f"{path} is not UTF-8 text") from None
     return load_scene_text(text, overrides)
+
+
+def make_scene(data: dict[str, Any] | None = None, /, *, overrides: list[str] | None = None, **tables) -> Scene:
+    """A :class:`Scene` from Python: a dict shaped like the scene file, and/or its tables as keywords
+    (``make_scene(plate=dict(width=2, length=2, thickness=0.5), ..., load=[dict(kind="pressure", value=1)])``;
+    a keyword replaces the dict's table of that name). Tuples and NumPy numbers and arrays are read as the
+    TOML lists and numbers they stand for; the document then goes through the parser of the scene file
+    (:func:`scene_from_dict`, ``overrides`` as ``--set`` applies them), so the checks and the errors
+    (:class:`SceneError` naming the field) are those of the file."""
+    doc = dict(data or {})
+    doc.update(tables)
+    return scene_from_dict(apply_overrides(_as_document(doc), overrides or []))
+
+
+def _as_document(value):
+    """Python data as the parsed TOML it stands for: tuples and arrays as lists, NumPy scalars as numbers
+    (anything else is left for the parser to judge)."""
+    if isinstance(value, dict):
+        return {k: _as_document(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_as_document(v) for v in value]
+    if hasattr(value, "tolist") and hasattr(value, "dtype"):     # a NumPy array or scalar
+        return _as_document(value.tolist())
+    return value

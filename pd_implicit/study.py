@@ -33,6 +33,7 @@ import time
 from dataclasses import dataclass
 
 from .errors import InputError, SceneError
+from .io.results import TIP_KEYS, as_table  # TIP_KEYS: the fracture columns of results.csv, per tip (tip0_K1_mean)
 from .scene import assign, parse_key, parse_text, scene_from_dict
 
 try:  # Python >= 3.11
@@ -41,9 +42,6 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 __all__ = ["Study", "load_study", "run_tasks", "sweep"]
-
-#: fracture columns of results.csv, per tip (tip0_K1_mean, ...)
-TIP_KEYS = ("K1_mean", "K2_mean", "K3_mean", "K_I_mean", "K_II_mean", "J_mean")
 
 
 @dataclass(frozen=True)
@@ -248,11 +246,7 @@ def sweep(study, client=None, *, out: str = "pd-implicit-sweep", workers: int | 
                                  progress))
     table = [rows[n] for n in sorted(rows)]
     _write_table(out, table)
-    try:
-        import pandas as pd
-    except ImportError:
-        return table
-    return pd.DataFrame(table)
+    return as_table(table)
 
 
 @contextlib.contextmanager

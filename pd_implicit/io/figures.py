@@ -106,9 +106,29 @@ def triangles(points: np.ndarray, i, j, cracks: np.ndarray, tol: float):
 
 # ------------------------------------------------------------------ drawing
 def render(data: dict, name: str, output, *, levels: int = 20, dpi: int = 150, source: str = "") -> None:
+    """Draw ``name`` (:func:`figure`) into the picture file ``output`` (its format from the extension),
+    off screen."""
     import matplotlib
 
     matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = figure(data, name, levels=levels, source=source)
+    try:
+        d = os.path.dirname(os.path.abspath(str(output)))
+        os.makedirs(d, exist_ok=True)
+        fig.savefig(str(output), dpi=dpi)
+    except OSError as exc:
+        raise InputError("--output", f"cannot write {output}: {exc.strerror or exc}") from None
+    except ValueError as exc:  # unknown picture format
+        raise InputError("--output", str(exc).splitlines()[0]) from None
+    finally:
+        plt.close(fig)
+
+
+def figure(data: dict, name: str, *, levels: int = 20, source: str = ""):
+    """A matplotlib figure of the field ``name`` of RESULT.npz's arrays ``data``: filled contours on the
+    plate, the cracks and the holes' rims drawn, a labelled colour bar (the current backend; not closed)."""
     import matplotlib.pyplot as plt
     from matplotlib.tri import Triangulation
     from matplotlib.ticker import MaxNLocator
@@ -178,15 +198,6 @@ def render(data: dict, name: str, output, *, levels: int = 20, dpi: int = 150, s
     if source:
         note = f"{source}: {note}"
     fig.supxlabel(note, fontsize=7, color="0.35", x=0.01, ha="left")  # constrained layout makes room
-    try:
-        d = os.path.dirname(os.path.abspath(str(output)))
-        os.makedirs(d, exist_ok=True)
-        fig.savefig(str(output), dpi=dpi)
-    except OSError as exc:
-        raise InputError("--output", f"cannot write {output}: {exc.strerror or exc}") from None
-    except ValueError as exc:  # unknown picture format
-        raise InputError("--output", str(exc).splitlines()[0]) from None
-    finally:
-        plt.close(fig)
+    return fig
 
 

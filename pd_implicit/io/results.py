@@ -16,7 +16,10 @@ import numpy as np
 
 from ..core.grid import HALF_TURN
 from ..errors import InputError
-from ..pipeline import Result, peak_memory_mb
+from ..linalg.memory import peak_memory_mb
+
+#: the fracture columns of a table of tips (``Result.fracture_table``; per tip in results.csv: tip0_K1_mean, ...)
+TIP_KEYS = ("K1_mean", "K2_mean", "K3_mean", "K_I_mean", "K_II_mean", "J_mean")
 
 
 def summary_dict(result: Result) -> dict:
@@ -76,20 +79,51 @@ def _ensure_dir(path) -> None:
     os.makedirs(d, exist_ok=True)
 
 
+def npz_arrays(result: Result) -> dict:
+    """The arrays of RESULT.npz, as :func:`read_npz` returns them (what ``pd-implicit plot`` draws)."""
+    from .mesh import FIELDS, point_fields
+
+    out = dict(points=result.grid.points.copy(), u=result.u, converged=np.bool_(result.converged),
+               cracks=result.grid.cracks, spacing=result.grid.dx, thickness=result.grid.h,
+               hole_rims=_hole_rims(result))
+    out.update({f"residual_history_{name}": np.asarray(b.result.residual_history, dtype=float)
+                for name, b in result.blocks.items() if b.result.residual_history})
+    out.update({k: np.asarray(v, dtype=float) for k, v in point_fields(result).items() if k in FIELDS[5:]})
+    return {k: np.asarray(v) for k, v in out.items()}
+
+
 def write_npz(result: Result, path) -> None:
     """RESULT.npz: ``points``, ``u`` (the interface), plus the resultant fields of :mod:`.mesh`
     (M_xx ... N_xy, strain energy densities, broken_bond_fraction), each (N,) at the PD points."""
-    from .mesh import FIELDS, point_fields
-
     _ensure_dir(path)
-    extra = {f"residual_history_{name}": np.asarray(b.result.residual_history, dtype=float)
-             for name, b in result.blocks.items() if b.result.residual_history}
-    fields = point_fields(result)
-    extra.update({k: np.asarray(v, dtype=float) for k, v in fields.items() if k in FIELDS[5:]})
+    arrays = npz_arrays(result)
     with open(path, "wb") as fh:  # a file handle: numpy would append ".npz" to a bare path
-        np.savez_compressed(fh, points=result.grid.points.copy(), u=result.u, converged=np.bool_(result.converged),
-                            cracks=result.grid.cracks, spacing=result.grid.dx, thickness=result.grid.h,
-                            hole_rims=_hole_rims(result), **extra)
+        np.savez_compressed(fh, **arrays)
+
+
+def as_table(rows: list[dict]):
+    """Rows (dicts) as a pandas DataFrame when pandas is installed, else the list itself."""
+    try:
+        import pandas as pd
+    except ImportError:
+        return rows
+    return pd.DataFrame(rows)
+
+
+def tip_rows(result: Result) -> list[dict]:
+    """One row per crack tip: its place and direction, the means over the domains (:data:`TIP_KEYS`), the
+    kink angle and the spread of K1 and K_I over the domains ((max - min) / |mean|, as the terminal table)."""
+    rows = []
+    for i, tip in enumerate(result.fracture):
+        row = {"tip": i, "x": float(tip["tip"][0]), "y": float(tip["tip"][1]),
+               "dir_x": float(tip["direction"][0]), "dir_y": float(tip["direction"][1])}
+        row.update({k: float(tip[k]) for k in TIP_KEYS})
+        row["kink_angle_deg"] = float(tip["kink_angle_deg"])
+        for key in ("K1", "K_I"):
+            m = tip[f"{key}_mean"]
+            row[f"{key}_spread"] = float((max(tip[key]) - min(tip[key])) / abs(m)) if m else None   # no K: none
+        rows.append(row)
+    return rows
 
 
 def _hole_rims(result) -> np.ndarray:

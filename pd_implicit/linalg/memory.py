@@ -5,6 +5,13 @@ from __future__ import annotations
 MEMORY_FRACTION = 0.7
 
 
+def peak_memory_mb() -> float:
+    """This process's peak resident memory so far (``ru_maxrss``), in MB."""
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
 def available_memory_bytes() -> int:
     """``MemAvailable`` of ``/proc/meminfo`` (Linux); unbounded where it cannot be read."""
     try:
