@@ -339,6 +339,10 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
 #: the keys of a region table (``[[hole]]``, a patch load's ``region``) for each shape
 REGION_SHAPE_KEYS = {"circle": ("shape", "center", "radius"), "ellipse": ("shape", "center", "semi_axes", "angle"),
                      "polygon": ("shape", "vertices"), "rectangle": ("shape", "min", "max")}
+#: every key of a region table, documented: those of ``[[hole]]`` and a rectangle's corners
+REGION_KEYS = (Key("shape", "string", "the region's shape (a hole: no rectangle)", default=REQUIRED,
+                   choices=REGION_SHAPES),) + _SCHEMA["hole"][1:] + (
+    Key("min", _XY, "lower-left corner (rectangle)"), Key("max", _XY, "upper-right corner (rectangle)"))
 _ARRAY_TABLES = ("crack", "hole", "support", "load")
 
 
