@@ -112,7 +112,7 @@ def as_table(rows: list[dict]):
 
 def tip_rows(result: Result) -> list[dict]:
     """One row per crack tip: its place and direction, the means over the domains (:data:`TIP_KEYS`), the
-    kink angle and the spread of K1 and K_I over the domains ((max - min) / |mean|, as the terminal table)."""
+    kink angle and the spread of K1 and K_I over the domains ((max - min) / abs(mean), as the terminal table)."""
     rows = []
     for i, tip in enumerate(result.fracture):
         row = {"tip": i, "x": float(tip["tip"][0]), "y": float(tip["tip"][1]),
