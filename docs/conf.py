@@ -14,6 +14,7 @@ import sys
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))          # the checkout's package, even without an install
 os.environ.setdefault("MPLBACKEND", "Agg")
+os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "warning")     # the study tutorial's cluster: no INFO lines
 
 import pd_implicit  # noqa: E402
 from pd_implicit import docgen  # noqa: E402
@@ -55,6 +56,7 @@ sphinx_gallery_conf = {
     "remove_config_comments": True,
     "matplotlib_animations": False,
     "image_scrapers": ("matplotlib",),
+    "capture_repr": ("_repr_html_",),          # a block's last value is shown only when it is a table
     "reset_modules": ("matplotlib",),
 }
 

@@ -86,18 +86,31 @@ class Result:
         densities, ``broken_bond_fraction``) with the cracks and holes drawn, as ``pd-implicit plot`` draws it.
         With ``output`` (a .png, .pdf or .svg path) the picture is written and its path returned; without, the
         matplotlib figure is returned (shown by a notebook, or ``plt.show()``)."""
-        from .errors import InputError
-        from .io.figures import available_fields, figure, render
-        from .io.results import npz_arrays
+        from .io.figures import figure, render
 
-        data = npz_arrays(self)
-        names = available_fields(data)
-        if field not in names:
-            raise InputError("field", f"unknown field {field!r}; available: {', '.join(names)}")
+        data = self._fields(field)
         if output is None:
             return figure(data, field, levels=levels)
         render(data, field, output, levels=levels, dpi=dpi)
         return str(output)
+
+    def field(self, name: str):
+        """The values of the field ``name`` (as :meth:`plot` names them) at ``grid.points``, an (N,) array."""
+        from .io.figures import field_values
+
+        return field_values(self._fields(name), name)
+
+    def _fields(self, name: str) -> dict:
+        """RESULT.npz's arrays (:func:`pd_implicit.io.results.npz_arrays`), once ``name`` is known to be one."""
+        from .errors import InputError
+        from .io.figures import available_fields
+        from .io.results import npz_arrays
+
+        data = npz_arrays(self)
+        names = available_fields(data)
+        if name not in names:
+            raise InputError("field", f"unknown field {name!r}; available: {', '.join(names)}")
+        return data
 
     def write_npz(self, path) -> str:
         """Write RESULT.npz (:func:`pd_implicit.io.results.write_npz`); returns its path."""

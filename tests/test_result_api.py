@@ -60,6 +60,14 @@ def test_plot_writes_a_picture_or_returns_the_figure(result, tmp_path):
     assert exc.value.field == "field" and "available: u, v, w" in str(exc.value)
 
 
+def test_field_is_the_npz_column(result, tmp_path):
+    data = read_npz(result.write_npz(tmp_path / "r.npz"))
+    np.testing.assert_array_equal(result.field("w"), result.u[:, 2])
+    np.testing.assert_array_equal(result.field("M_yy"), data["M_yy"])
+    with pytest.raises(InputError):
+        result.field("nope")
+
+
 def test_fracture_table_has_a_row_per_tip_with_the_summary_means(result, monkeypatch):
     rows = tip_rows(result)
     assert len(rows) == len(result.fracture) == 2
