@@ -107,6 +107,9 @@ ALLOWED = {
     "pd_implicit.scene": {"pd_implicit.errors", "pd_implicit.geometry", "pd_implicit.linalg"},
     "pd_implicit.core": {"pd_implicit.errors", "pd_implicit.geometry", "pd_implicit.linalg", "pd_implicit.scene"},
     "pd_implicit.post": {"pd_implicit.core", "pd_implicit.geometry"},   # geometry: a leaf (crack lengths)
+    # io reads a Result by its attributes: no pipeline import, so that Result.plot / write_* can call io
+    "pd_implicit.io": {"pd_implicit.core", "pd_implicit.post", "pd_implicit.errors", "pd_implicit.geometry",
+                       "pd_implicit.linalg"},
 }
 
 

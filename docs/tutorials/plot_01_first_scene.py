@@ -40,8 +40,7 @@ except pdi.SceneError as err:
 # The means over the EDI domains; ``K1_spread`` is (max - min) / abs(mean) over the domains, a check that
 # the result does not depend on the domain.
 
-table = res.fracture_table()
-print(table)
+res.fracture_table()
 
 # %%
 # Per domain, every value is in the tip's ``TipResult`` (the ``fracture`` block of SUMMARY.json):

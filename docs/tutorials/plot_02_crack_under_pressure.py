@@ -32,7 +32,7 @@ for dx in (0.05, 0.025, 0.0125):
 # The last solve's summary and its tips:
 
 print(res)
-print(res.fracture_table())
+res.fracture_table()
 
 # %%
 # F1 against the spacing. The error falls with dx; the converged values and their rate over five

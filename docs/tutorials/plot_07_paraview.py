@@ -12,6 +12,7 @@ import tempfile
 
 import matplotlib.pyplot as plt
 import meshio
+import numpy as np
 from matplotlib.tri import Triangulation
 
 import pd_implicit as pdi
@@ -42,16 +43,14 @@ print(sorted(mesh.point_data))
 
 tri = [c.data for c in mesh.cells if c.type == "triangle"]
 quad = [c.data for c in mesh.cells if c.type == "quad"]
-import numpy as np  # noqa: E402
-
 cells = np.vstack(tri + [q[:, [0, 1, 2]] for q in quad] + [q[:, [0, 2, 3]] for q in quad])
 T = Triangulation(mesh.points[:, 0], mesh.points[:, 1], cells)
 fig, ax = plt.subplots(figsize=(7, 3.8), constrained_layout=True)
 pc = ax.tripcolor(T, mesh.point_data["w"], shading="gouraud", cmap="viridis")
-for c in meshio.read(out / "panel_cracks.vtu").cells:
+cracks = meshio.read(out / "panel_cracks.vtu")          # the crack segments, a file of their own
+for c in cracks.cells:
     for a, b in c.data:
-        cm = meshio.read(out / "panel_cracks.vtu").points
-        ax.plot(cm[[a, b], 0], cm[[a, b], 1], "k-", lw=2)
+        ax.plot(cracks.points[[a, b], 0], cracks.points[[a, b], 1], "k-", lw=2)
 fig.colorbar(pc, ax=ax, label="w")
 ax.set_aspect("equal")
 ax.set_title("panel.vtu: w on its cells (crack in black)")
