@@ -44,6 +44,15 @@ class BlockSolution:
 
 @dataclass
 class Result:
+    """A solved scene (:func:`run`, :func:`pd_implicit.solve_scene`), always for the whole plate.
+
+    ``u`` (N, 5): u, v, w, theta_x, theta_y at ``grid.points`` (N, 2); ``fracture``: one
+    :class:`~pd_implicit.post.fracture.TipResult` per crack tip; ``blocks``: each DOF block's system and
+    solve (method, iterations, residual); ``timings`` in seconds; ``notes`` what the user should know;
+    ``symmetry`` the mirror planes or half-turn used. ``print(result)`` says what was solved; :meth:`plot`,
+    :meth:`field`, :meth:`write_npz`, :meth:`write_vtu`, :meth:`write_json` and :meth:`fracture_table` give
+    its pictures, fields, files and the table of tips."""
+
     scene: Scene
     grid: Grid                        # the whole plate
     u: np.ndarray                     # (n_real, 5)

@@ -864,6 +864,7 @@ def parse_text(text: str) -> dict:
 
 
 def load_scene_text(text: str, overrides: list[str] | None = None) -> Scene:
+    """A :class:`Scene` from the TOML text of a scene file, with ``--set`` style ``overrides``."""
     return scene_from_dict(apply_overrides(parse_text(text), overrides or []))
 
 
