@@ -143,7 +143,9 @@ def test_a_key_not_listed_is_refused(table):
     assert "unknown key" in str(exc.value) and exc.value.field.endswith("not_a_key")
 
 
-DEFAULTED = sorted(f"{t}.{k}" for t, ks in sc._SCHEMA.items() for k in ks if k.default not in (None, REQUIRED))
+# (getattr: a plain name in the schema fails the spec test above, not the collection of this module)
+DEFAULTED = sorted(f"{t}.{k}" for t, ks in sc._SCHEMA.items() for k in ks
+                   if getattr(k, "default", None) not in (None, REQUIRED))
 
 
 @pytest.mark.parametrize("dotted", DEFAULTED)
@@ -167,7 +169,8 @@ def _comparable(scene):
         ld.__class__(**{**vars(ld), "region": None}) for ld in scene.loads)}), repr(regions)
 
 
-BOUNDED = sorted(f"{t}.{k}" for t, ks in sc._SCHEMA.items() for k in ks if k.lo is not None or k.hi is not None)
+BOUNDED = sorted(f"{t}.{k}" for t, ks in sc._SCHEMA.items() for k in ks
+                 if getattr(k, "lo", None) is not None or getattr(k, "hi", None) is not None)
 
 
 @pytest.mark.parametrize("dotted", BOUNDED)
