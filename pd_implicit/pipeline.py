@@ -172,6 +172,13 @@ class Result:
         for i, tip in enumerate(self.fracture):
             lines.append(f"  tip {i} at ({tip['tip'][0]:.4g}, {tip['tip'][1]:.4g}): K1 {tip['K1_mean']:.4g}, "
                          f"K_I {tip['K_I_mean']:.4g}, J {tip['J_mean']:.4g}")
+        for i, hole in enumerate(self.holes):
+            rim = [f"{key} max {hole[key + '_max']:.4g} at {hole[key + '_angle_deg']:.1f} deg"
+                   + (f" (SCF {hole[scf]:.4g})" if hole.get(scf) is not None else "")
+                   for key, scf in (("N_tt", "scf_membrane"), ("M_tt", "scf_bending"))
+                   if hole.get(key + "_max") is not None]
+            if rim:
+                lines.append(f"  hole {i} at ({hole['center'][0]:.4g}, {hole['center'][1]:.4g}): " + "; ".join(rim))
         return "\n".join(lines)
 
     def external_work(self) -> float:
