@@ -94,3 +94,16 @@ def test_repr_says_what_was_solved(result):
     assert f"out_of_plane: {b.system.n:,} DOFs by {b.result.method}" in text
     assert "converged" in text and "quarter" in text and "1 crack(s)" in text
     assert f"K1 {result.fracture[0]['K1_mean']:.4g}" in text
+
+
+def test_repr_lists_the_holes_rim_values():
+    from pd_implicit.scene import make_scene
+
+    scene = make_scene(plate=dict(width=2.0, length=2.0, thickness=0.1), material=dict(E=1.0e3, nu=0.3),
+                       discretization=dict(spacing=0.1), hole=[dict(shape="circle", center=(0, 0), radius=0.3)],
+                       load=[dict(kind="edge_traction", edge=e, value=1.0) for e in ("top", "bottom")],
+                       solver=dict(method="direct"))
+    res = run(scene)
+    hole = res.holes[0]
+    assert f"hole 0 at (0, 0): N_tt max {hole['N_tt_max']:.4g} at {hole['N_tt_angle_deg']:.1f} deg" in repr(res)
+    assert f"(SCF {hole['scf_membrane']:.4g})" in repr(res)
