@@ -277,6 +277,14 @@ class Key(str):
         self.lo, self.hi, self.open_lo, self.open_hi, self.dimensional = lo, hi, open_lo, open_hi, dimensional
         return self
 
+    def __reduce__(self):          # pickle and copy (str's own reduction would call __new__ with the name alone)
+        kw = {k: getattr(self, k) for k in ("default", "lo", "hi", "open_lo", "open_hi", "choices", "dimensional")}
+        return (_key, (str(self), self.kind, self.doc, kw))
+
+
+def _key(name, kind, doc, kw) -> Key:
+    return Key(name, kind, doc, **kw)
+
 
 #: the ``default`` of a key that must be given
 REQUIRED = "(required)"

@@ -199,3 +199,13 @@ def test_the_cli_reference_lists_every_command_and_option():
             for opt in action.option_strings:
                 if opt not in ("-h", "--help"):
                     assert f"`{opt}`" in text, (name, opt)
+
+
+def test_a_key_pickles_and_copies_with_its_spec():
+    import pickle
+
+    k = next(k for k in sc._SCHEMA["material"] if k == "nu")
+    for twin in (pickle.loads(pickle.dumps(k)), copy.deepcopy(k)):
+        assert twin == "nu" and isinstance(twin, sc.Key)
+        assert (twin.kind, twin.doc, twin.default, twin.lo, twin.hi, twin.open_hi) == \
+            (k.kind, k.doc, k.default, k.lo, k.hi, k.open_hi)
