@@ -15,7 +15,9 @@ import subprocess
 import sys
 
 HERE = pathlib.Path(__file__).resolve().parent
-PAGES = {"index": "index.html", "tutorial": "auto_tutorials/plot_02_crack_under_pressure.html"}
+#: name -> (page, window size: tall enough for the tutorial's first figure)
+PAGES = {"index": ("index.html", (1280, 1600)),
+         "tutorial": ("auto_tutorials/plot_02_crack_under_pressure.html", (1280, 2600))}
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
          "--disable-component-update", "--disable-sync", "--no-first-run", "--hide-scrollbars"]
 
@@ -40,15 +42,15 @@ def main(argv=None) -> int:
     if browser is None:
         print(f"error: --browser: {args.browser} not found (Debian: apt-get install chromium)", file=sys.stderr)
         return 2
-    missing = [p for p in PAGES.values() if not (site / p).exists()]
+    missing = [p for p, _ in PAGES.values() if not (site / p).exists()]
     if missing:
         print(f"error: --site: {site} lacks {', '.join(missing)} (build the site first)", file=sys.stderr)
         return 2
     out.mkdir(parents=True, exist_ok=True)
     ok = True
-    for name, rel in PAGES.items():
+    for name, (rel, size) in PAGES.items():
         png = out / f"{name}.png"
-        if shoot(browser, site / rel, png):
+        if shoot(browser, site / rel, png, size):
             print(png)
         else:
             print(f"error: {rel}: no screenshot written", file=sys.stderr)
