@@ -898,6 +898,9 @@ def make_scene(data: dict[str, Any] | None = None, /, *, overrides: list[str] | 
     TOML lists and numbers they stand for; the document then goes through the parser of the scene file
     (:func:`scene_from_dict`, ``overrides`` as ``--set`` applies them), so the checks and the errors
     (:class:`SceneError` naming the field) are those of the file."""
+    if data is not None and not isinstance(data, dict):
+        raise SceneError("scene", f"must be a dict shaped like the scene file, got {type(data).__name__} "
+                                  "(a file: load_scene(path); TOML text: load_scene_text(text))")
     doc = dict(data or {})
     doc.update(tables)
     return scene_from_dict(apply_overrides(_as_document(doc), overrides or []))

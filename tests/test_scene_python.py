@@ -70,9 +70,16 @@ def test_the_errors_are_the_files_errors(case, text, field):
     (dict(crack=dict(start=(0, 0), end=(0.3, 0))), "crack", "must be an array of tables"),
     (dict(load=[dict(kind="pressure", value=float("nan"))]), "load[0].value", "must be finite"),
     (dict(crack=[dict(start=(0, 0, 0), end=(0.3, 0))]), "crack[0].start", "must be a pair"),
+    (dict(holes=[dict(shape="circle", center=(0, 0), radius=0.1)]), "holes", "did you mean 'hole'"),
 ])
 def test_python_values_get_the_files_messages(change, field, words):
     kw = {**KWARGS, **change}
     with pytest.raises(SceneError) as exc:
         make_scene(**kw)
     assert exc.value.field == field and words in str(exc.value)
+
+
+def test_a_path_or_text_instead_of_a_dict_is_an_input_error():
+    with pytest.raises(SceneError) as exc:
+        make_scene("scene.toml")
+    assert exc.value.field == "scene" and "load_scene(path)" in str(exc.value)
