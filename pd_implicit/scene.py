@@ -202,6 +202,38 @@ class Fracture:
     domains: tuple[tuple[float, float], ...] = ((4.0, 6.0), (4.0, 7.0), (4.0, 8.0), (4.0, 9.0), (4.0, 10.0))
 
 
+#: direction rules of crack growth (``[growth].criterion``)
+GROWTH_CRITERIA = ("max_hoop",)
+#: equivalent intensity factors of ``[growth].k_eq`` (:mod:`pd_implicit.growth`)
+K_EQ_KINDS = ("hoop", "energy", "opening")
+#: keys of ``[growth].paris``
+PARIS_KEYS = ("C", "m", "delta", "R")
+#: most growth steps of one run
+MAX_GROWTH_STEPS = 100_000
+
+
+@dataclass(frozen=True)
+class Paris:
+    """Paris law ``da/dN = C dK_eq^m``; ``delta`` = load range / load (``1 - R``)."""
+    C: float
+    m: float
+    delta: float = 1.0
+
+
+@dataclass(frozen=True)
+class Growth:
+    """The ``[growth]`` table (``pd-implicit grow``): ``increment`` per step and tip (a length), ``steps`` or
+    ``final_length`` (the crack's total length at which to stop), the direction ``criterion``, the toughness
+    ``k_c`` (None: none), ``paris`` (None: no fatigue) and which ``k_eq``."""
+    increment: float
+    steps: int | None = None
+    final_length: float | None = None
+    criterion: str = "max_hoop"
+    k_c: float | None = None
+    paris: Paris | None = None
+    k_eq: str = "hoop"
+
+
 @dataclass(frozen=True)
 class Scene:
     plate: Plate
@@ -213,6 +245,7 @@ class Scene:
     solver: Solver = field(default_factory=Solver)
     holes: tuple[Hole, ...] = ()
     fracture: Fracture = field(default_factory=Fracture)
+    growth: Growth | None = None
 
     # ----------------------------------------------------------------- derived
     @property
@@ -273,6 +306,7 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
     "load": ("kind", "value", "edge", "from", "to", "region", "at"),
     "solver": ("method", "rtol", "max_iterations", "direct_backend"),
     "fracture": ("domains",),
+    "growth": ("increment", "steps", "final_length", "criterion", "k_c", "paris", "k_eq"),
 }
 _ARRAY_TABLES = ("crack", "hole", "support", "load")
 
@@ -645,6 +679,54 @@ def _fracture(fr: dict) -> Fracture:
     return Fracture(domains=tuple(out))
 
 
+def _growth(g: dict, plate: Plate) -> Growth:
+    """The ``[growth]`` table, every key checked (``shared/interface.md``, "Crack growth")."""
+    where = "growth"
+    inc = _number(g, "increment", where, positive=True)
+    if inc >= max(plate.width, plate.length):
+        raise SceneError("growth.increment", f"{inc!r} is not smaller than the plate ({plate.width:g} x {plate.length:g})")
+    if ("steps" in g) == ("final_length" in g):
+        raise SceneError("growth.steps", "give either steps (the number of steps) or final_length (the crack's "
+                                         "total length at which to stop), not " + ("both" if "steps" in g else "neither"))
+    steps = final = None
+    if "steps" in g:
+        steps = int(_number(g, "steps", where, positive=True, integer=True, dimensional=False))
+        if steps > MAX_GROWTH_STEPS:
+            raise SceneError("growth.steps", f"{steps:,} is above {MAX_GROWTH_STEPS:,}")
+    else:
+        final = _number(g, "final_length", where, positive=True)
+    criterion = _choice(g, "criterion", where, GROWTH_CRITERIA, default="max_hoop")
+    k_c = _number(g, "k_c", where, positive=True) if "k_c" in g else None
+    k_eq = _choice(g, "k_eq", where, K_EQ_KINDS, default="hoop")
+    paris = None
+    if "paris" in g:
+        pt = g["paris"]
+        if not isinstance(pt, dict):
+            raise SceneError("growth.paris", "must be a table, e.g. { C = 1e-12, m = 3.0, delta = 1.0 }")
+        for key in pt:
+            if key not in PARIS_KEYS:
+                raise _unknown(key, PARIS_KEYS, "growth.paris.")
+        pw = "growth.paris"
+        C = _number(pt, "C", pw, positive=True)
+        m = _number(pt, "m", pw, positive=True, dimensional=False)
+        if m > 20.0:
+            raise SceneError("growth.paris.m", f"must lie in (0, 20], got {m!r}")
+        if "delta" in pt and "R" in pt:
+            raise SceneError("growth.paris.R", "give delta (load range / load) or R (min / max load), not both")
+        if "R" in pt:
+            R = _number(pt, "R", pw, dimensional=False)
+            if not -10.0 <= R < 1.0:
+                raise SceneError("growth.paris.R", f"must lie in [-10, 1), got {R!r}")
+            delta = 1.0 - R
+        else:
+            delta = _number(pt, "delta", pw, default=1.0, positive=True, dimensional=False)
+            if delta > 11.0:
+                raise SceneError("growth.paris.delta", f"must lie in (0, 11], got {delta!r}")
+        paris = Paris(C=C, m=m, delta=delta)
+    return Growth(increment=inc, steps=steps, final_length=final, criterion=criterion, k_c=k_c, paris=paris,
+                  k_eq=k_eq)
+
+
 def scene_from_dict(data: dict[str, Any]) -> Scene:
     """Validate a parsed TOML document and build a :class:`Scene`."""
     _check_keys(data)
@@ -653,9 +735,12 @@ def scene_from_dict(data: dict[str, Any]) -> Scene:
                   discretization=_discretization(data["discretization"], plate),
                   cracks=_cracks(data.get("crack", []), plate), supports=_supports(data.get("support", []), plate),
                   loads=_loads(data.get("load", []), plate), solver=_solver(data.get("solver", {})),
-                  fracture=_fracture(data.get("fracture", {})), holes=_holes(data.get("hole", []), plate))
+                  fracture=_fracture(data.get("fracture", {})), holes=_holes(data.get("hole", []), plate),
+                  growth=_growth(data["growth"], plate) if "growth" in data else None)
     _check_places(scene)
     _check_supports(scene)
+    if scene.growth is not None and not scene.cracks:
+        raise SceneError("growth", "the scene has no [[crack]] to grow")
     return scene
 
 

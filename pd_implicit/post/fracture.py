@@ -54,7 +54,7 @@ import math
 
 import numpy as np
 
-from ..geometry import clip_params
+from ..geometry import clip_params, segment_distance
 
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -72,13 +72,37 @@ def crack_tips(cracks: np.ndarray, width: float, length: float, holes=()) -> lis
     return [(tip, e1) for tip, e1, _ in _tips_with_cracks(cracks, width, length, holes)]
 
 
+def joined_ends(cracks, scale: float) -> np.ndarray:
+    """(n_cracks, 2) bool: does each end (start, end) of each segment lie on another segment (to 1e-9 ``scale``)?
+    Such an end is a joint, not a tip: the vertex between two segments of a polyline crack (a grown crack,
+    :mod:`pd_implicit.growth`) or the place where a crack ran into another one."""
+    c = np.asarray(cracks, dtype=float).reshape(-1, 4)
+    out = np.zeros((c.shape[0], 2), dtype=bool)
+    if c.shape[0] < 2:
+        return out
+    tol = 1e-9 * scale
+    for k in range(c.shape[0]):
+        for e in (0, 1):
+            p = c[k, 2 * e: 2 * e + 2]
+            for m in range(c.shape[0]):
+                if m != k and float(segment_distance(np.array([p[0]]), np.array([p[1]]), c[m, :2], c[m, 2:])[0]) <= tol:
+                    out[k, e] = True
+                    break
+    return out
+
+
 def _tips_with_cracks(cracks, width: float, length: float, holes=()) -> list:
-    """:func:`crack_tips` with each tip's own crack (its row of ``cracks``): ``[(tip, direction, crack)]``."""
+    """:func:`crack_tips` with each tip's own crack (its row of ``cracks``): ``[(tip, direction, crack)]``.  An end
+    that lies on another segment (:func:`joined_ends`) is not a tip."""
     tol = 1e-12 * max(width, length)
     out = []
-    for c in np.asarray(cracks, dtype=float).reshape(-1, 4):
+    cr = np.asarray(cracks, dtype=float).reshape(-1, 4)
+    joined = joined_ends(cr, max(width, length))
+    for k, c in enumerate(cr):
         a, b = c[:2].copy(), c[2:].copy()
-        for end, other in ((a, b), (b, a)):
+        for e, (end, other) in enumerate(((a, b), (b, a))):
+            if joined[k, e]:
+                continue
             in_hole = any(bool(h.contains(end[0], end[1], closed=True)) for h in holes)
             if abs(end[0]) < width / 2 - tol and abs(end[1]) < length / 2 - tol and not in_hole:
                 d = end - other
@@ -597,7 +621,9 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
     # points whose gradient is undefined (isolated by cracks) never enter a sum
     finite = np.all(np.isfinite(kin.grad.reshape(grid.n_real, -1)), axis=1)
     Kinv = shape_inverse(grid)[0] if q_gradient == "nonlocal" else None
-    ends = np.asarray(grid.cracks, dtype=float).reshape(-1, 2)
+    # the crack ends another domain must not hold: not the joints of a polyline (a grown crack's kinks)
+    ends = np.asarray(grid.cracks, dtype=float).reshape(-1, 2)[
+        ~joined_ends(grid.cracks, max(scene.plate.width, scene.plate.length)).ravel()]
     out = []
     for tip, e1, crack in tips:
         x_tip = tip + tip_offset * dx * e1
