@@ -21,6 +21,7 @@ COMMANDS = [
     ("plot", "plot", "plot a field of RESULT.npz (contours, cracks, colour bar) to a PNG"),
     ("validate", "validate", "run the validation suite (seed section 4, in-plane cracks) against references"),
     ("sweep", "sweep", "run a study (many solves of one scene) on Dask, one results table"),
+    ("grow", "grow", "grow the cracks of a scene ([growth] table), one implicit solve per step"),
 ]
 
 EXIT_OK, EXIT_INPUT, EXIT_NOT_CONVERGED = 0, 2, 3

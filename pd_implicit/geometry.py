@@ -66,6 +66,11 @@ class Region:
             self.axes = None
             self.angle = 0.0
 
+    def __repr__(self) -> str:
+        if self.is_ellipse:
+            return f"Region({self.shape!r}, center={self.center}, axes={self.axes}, angle={self.angle})"
+        return f"Region({self.shape!r}, vertices={self.vertices.tolist()})"
+
     # -------------------------------------------------------------- queries
     @property
     def is_ellipse(self) -> bool:

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import resource
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -105,7 +105,8 @@ def solve_options(scene: Scene, *, amg_engine: str = "auto", adr_snapshots=()) -
 
 
 def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progress=None,
-        symmetry: bool | None = None, adr_snapshots=(), amg_engine: str = "auto") -> Result:
+        symmetry: bool | None = None, adr_snapshots=(), amg_engine: str = "auto", x0: np.ndarray | None = None,
+        amg_cache: dict | None = None) -> Result:
     """Solve a scene end to end. ``progress(msg)`` is called at each stage if given.
 
     ``symmetry`` (default: the scene's ``discretization.symmetry``) solves the half or quarter plate
@@ -113,10 +114,16 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
     (:mod:`pd_implicit.core.symmetry`); everything returned is for the whole plate.  ``adr_snapshots`` (relative residuals) keeps copies of an ADR run's state for
     the ParaView time series (:func:`pd_implicit.io.mesh.write_mesh`).  ``amg_engine`` (``auto``,
     ``pd-sa``, ``pyamg-sa``) is passed to :func:`pd_implicit.linalg.amg.solve_amg` (for studies).
+    ``x0``: a whole-plate solution (n_real, 5) on the same plate points (a previous step of a crack growth run):
+    the iterative methods then solve for the correction ``K du = f - K x0`` (:func:`warm_solve`); the direct one
+    ignores it.  ``amg_cache``: a dict that keeps each block's pd-sa hierarchy for the next run of the same grid
+    (:func:`pd_implicit.linalg.amg.solve_amg`); the caller owns it.
     """
     say = progress or (lambda msg: None)
     method = method or scene.solver.method
     options = solve_options(scene, amg_engine=amg_engine, adr_snapshots=adr_snapshots)
+    if amg_cache is not None:
+        options = replace(options, amg_cache=amg_cache)
     t_all = time.perf_counter()
     timings = {}
 
@@ -139,7 +146,8 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
         timings["assemble"] += time.perf_counter() - t
         t = time.perf_counter()
         say(f"solving {system.n} DOFs ({method})")
-        sols[block] = BlockSolution(system, solve(system, method, options))
+        start = None if x0 is None else _restricted(x0, model, block)
+        sols[block] = BlockSolution(system, warm_solve(system, method, options, start))
         timings["solve"] += time.perf_counter() - t
 
     result = make_result(model, sols, timings=timings)
@@ -153,6 +161,49 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
     timings["fracture"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t_all
     return result
+
+
+def _restricted(x0: np.ndarray, model: DiscreteModel, block: str) -> np.ndarray:
+    """A whole-plate solution's DOFs of ``block`` on the model's solve grid (its plate points are cells of the
+    whole plate, offset by i0, j0 under a symmetry reduction)."""
+    g = model.grid
+    ij = g.ij[: g.n_real]
+    k = model.full.point_of_cell(ij[:, 0] + g.i0, ij[:, 1] + g.j0)
+    return np.ascontiguousarray(x0[k][:, list(BLOCK_COMPONENTS[block])]).ravel()
+
+
+def warm_solve(system: BlockSystem, method: str, options, x0: np.ndarray | None) -> SolveResult:
+    """:func:`pd_implicit.linalg.solve.solve` started from ``x0`` (None: cold): the iterative methods solve the
+    correction ``K du = f - K x0`` to ``rtol ||f|| / ||f - K x0||`` and return ``x0 + du`` with the whole
+    system's true residual; a direct solve (``method`` direct, or ``auto`` choosing it) ignores ``x0``."""
+    from .linalg.solve import choose_method
+
+    chosen = choose_method(system, options)[0] if method == "auto" else method
+    if x0 is None or chosen == "direct" or not np.any(x0):
+        return solve(system, method, options)
+    from .linalg.result import relative_residual
+
+    f = system.f
+    op = system.operator()
+    if system.nullspace is not None:
+        from .linalg.constraints import remove_modes
+
+        x0 = remove_modes(x0, system.nullspace)
+    r = f - op @ x0
+    nf, nr = float(np.linalg.norm(f)), float(np.linalg.norm(r))
+    if nr <= options.rtol * nf:
+        return SolveResult(u=x0, method=chosen, converged=True, iterations=0, relative_residual=nr / nf,
+                           notes=["warm start: the previous solution already meets rtol"])
+    system.f = r
+    try:
+        res = solve(system, method, replace(options, rtol=min(0.5, options.rtol * nf / nr)))
+    finally:
+        system.f = f
+    res.u = x0 + res.u
+    res.relative_residual = relative_residual(op, res.u, f)
+    res.converged = bool(np.all(np.isfinite(res.u)) and res.relative_residual <= options.rtol * (1 + 1e-6))
+    res.notes.append(f"warm start from the previous step (initial relative residual {nr / nf:.3g})")
+    return res
 
 
 #: stored entries of K per entry of the bond-only operator (its stencil is two horizons wide, the bond-only
@@ -206,7 +257,14 @@ def _build_operators(system: BlockSystem, method: str, options) -> None:
     bond_entries = (int(g.fam_ptr[g.n_real]) + g.n_real) * system.blocksize ** 2     # within 0.3 % (measured)
     _check_memory(f"the {method} solve of {system.n:,} DOFs ({system.block.replace('_', '-')})", bond_entries,
                   _matrix_free(method, options))
-    if method == "amg":
+    reused = False
+    if options.amg_cache is not None:
+        from .linalg.amg import hierarchy_key
+
+        reused = hierarchy_key(system.n, system.blocksize) in options.amg_cache
+    if method == "amg" and reused:
+        pass                                    # the hierarchy of a previous step is reused: no bond-only matrix
+    elif method == "amg":
         system.bond_only()
         if not _matrix_free(method, options):
             system.K

@@ -84,8 +84,13 @@ class CGProgress:
             self.stream.flush()
 
 
+def hierarchy_key(n: int, blocksize: int) -> str:
+    """The key of a system's pd-sa hierarchy in ``SolveOptions.amg_cache``."""
+    return f"pd-sa:{n}:{blocksize}"
+
+
 def _amg_engine(K, precond, B, blocksize: int, h_over_dx, operator, engine: str = "auto", progress=None,
-                release_precond=None):
+                release_precond=None, cache=None):
     """The preconditioner and the CG that uses it: ``(name, cg, hierarchy bytes, fine operator)`` with
     ``cg(rhs, tol, maxiter) -> (x, absolute residual norms)``; ``K``, ``precond`` (the hierarchy's operator)
     and ``operator`` (matrix-free K, or None) are getters, called only when the engine needs them (pd-sa with
@@ -107,12 +112,18 @@ def _amg_engine(K, precond, B, blocksize: int, h_over_dx, operator, engine: str 
         # (160 x 160), and convergent where PyAMG's V-cycle stalls there (h/dx <= 0.5; docs/stability.md)
         engine = "pd-sa"
     if engine == "pd-sa" and B is not None and blocksize > 1 and n % blocksize == 0:
-        Ap = precond()
-        # the smoother's diagonal blocks: the bond-only operator's when K is applied matrix-free (within 3.6 %
-        # of K's, the same CG iterations on the seed's plate, in plane, thin and inclined: docs/performance.md)
-        Dinv = multigrid.block_diag_inv(Ap, blocksize)
-        P, coarse, levels = multigrid.coarse_hierarchy(Ap, B, blocksize)
-        del Ap
+        key = hierarchy_key(n, blocksize)
+        if cache is not None and key in cache:
+            Dinv, P, coarse, levels = cache[key]          # a previous solve's hierarchy (crack growth)
+        else:
+            Ap = precond()
+            # the smoother's diagonal blocks: the bond-only operator's when K is applied matrix-free (within 3.6 %
+            # of K's, the same CG iterations on the seed's plate, in plane, thin and inclined: docs/performance.md)
+            Dinv = multigrid.block_diag_inv(Ap, blocksize)
+            P, coarse, levels = multigrid.coarse_hierarchy(Ap, B, blocksize)
+            del Ap
+            if cache is not None:
+                cache[key] = (Dinv, P, coarse, levels)
         if release_precond is not None:
             release_precond()
         fine = operator() if operator is not None else None
@@ -147,7 +158,7 @@ def _amg_engine(K, precond, B, blocksize: int, h_over_dx, operator, engine: str 
 
 def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: int = 1,
               precond_operator=None, h_over_dx: float | None = None, operator=None,
-              engine: str = "auto", progress: bool | None = None, release_precond=None) -> SolveResult:
+              engine: str = "auto", progress: bool | None = None, release_precond=None, cache=None) -> SolveResult:
     """CG on K preconditioned by an SA V-cycle whose hierarchy is built on ``precond_operator`` (default
     K itself).  ``operator``: a matrix-free ``K u`` (or a callable returning one) used for CG's products
     and the finest level's smoothing instead of the CSR product (3-4x faster on the seed's plate).
@@ -155,7 +166,9 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
     ``pd-sa`` falls back to ``pyamg-sa`` when B is missing or the DOFs are not whole nodal blocks of
     ``blocksize > 1`` (the pipeline's pinned free plates keep whole blocks, see
     :func:`pd_implicit.linalg.constraints.pinned_matrix`).  ``release_precond``: called by pd-sa once its
-    hierarchy is built (the bond-only operator is not needed after that; the pipeline's systems drop it)."""
+    hierarchy is built (the bond-only operator is not needed after that; the pipeline's systems drop it).
+    ``cache``: a dict keeping the pd-sa hierarchy (:func:`hierarchy_key`): one found there for a system of the same
+    size is used instead of building one (the bond-only operator is then never asked for)."""
     t0 = time.perf_counter()
     def get_K():
         return matrix_of(K)
@@ -166,7 +179,7 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
     precond = getter(precond_operator) or get_K
     bar = CGProgress(progress, t0=t0)
     engine, cg, nbytes, fine = _amg_engine(get_K, precond, B, blocksize, h_over_dx, getter(operator), engine,
-                                           progress=bar, release_precond=release_precond)
+                                           progress=bar, release_precond=release_precond, cache=cache)
     # K u for the residuals: the matrix-free operator with pd-sa (K itself is then never assembled)
     Kop = fine if engine.startswith("pd-sa") else get_K()
     maxiter = maxiter or 1000

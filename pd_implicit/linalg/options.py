@@ -23,7 +23,7 @@ class SolveOptions:
     above; ``adr_snapshots``: relative residuals at which ADR keeps a copy of its state; ``adr_progress``:
     ADR's progress bar (None: when stderr is a terminal); ``adr_time_limit``: wall seconds after which ADR
     stops (benchmarks only); ``cg_progress``: the pd-sa CG's progress line after a few seconds (None: when
-    stderr is a terminal)."""
+    stderr is a terminal); ``amg_cache``: see the field."""
 
     rtol: float = 1e-8
     max_iterations: int | None = None
@@ -33,6 +33,9 @@ class SolveOptions:
     adr_progress: bool | None = None
     adr_time_limit: float | None = None
     cg_progress: bool | None = None
+    #: a dict that keeps the pd-sa hierarchy of a solve (``amg.hierarchy_key``) for the next solve of a system of
+    #: the same size, which reuses it (crack growth: the next step's K differs near the crack only); None: none
+    amg_cache: Any = None
 
     def __post_init__(self):
         if not 0.0 < self.rtol < 1.0:

@@ -129,7 +129,8 @@ def _run(system: LinearSystem, method: str, options: SolveOptions, *, rtol: floa
         return solve_amg(_lazy_K(system), system.f, rtol, B=system.near_nullspace, maxiter=options.max_iterations,
                          blocksize=system.blocksize, precond_operator=system.bond_only,
                          h_over_dx=system.h_over_dx, operator=system.operator, engine=options.amg_engine,
-                         progress=options.cg_progress, release_precond=getattr(system, "done_with_bond_only", None))
+                         progress=options.cg_progress, release_precond=getattr(system, "done_with_bond_only", None),
+                         cache=options.amg_cache)
     # ADR matrix-free when the operator also gives |K| x (its Gerschgorin mass): K is then never assembled
     op = system.operator()
     K = None if has_abs_matvec(op) else _matrix(system)

@@ -44,14 +44,41 @@ Plate transverse shear (mode 3: the anti-plane analogue)
 """
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import math
 
 import numpy as np
 
 
+#: the crack behind the tip in the tip frame as ``(radii, angles)``: the angle (in (0, 2 pi)) at which the crack
+#: crosses each circle about the tip, for a kinked (grown) crack (:func:`crack_cut`); None: the straight crack
+#: along theta = pi
+_CUT: contextvars.ContextVar = contextvars.ContextVar("crack_cut", default=None)
+
+
+@contextlib.contextmanager
+def crack_cut(radii: np.ndarray | None, angles: np.ndarray | None):
+    """Within the block, :func:`polar` puts the branch cut of theta on the actual crack behind the tip (a polyline
+    crack that kinks inside the domain, :mod:`pd_implicit.growth`): theta lies in ``(phi(r) - 2 pi, phi(r)]`` with
+    ``phi(r)`` interpolated in ``angles`` over ``radii`` (increasing), so that the auxiliary fields jump across the
+    crack and nowhere else.  ``None``: the straight crack (theta in (-pi, pi])."""
+    token = _CUT.set(None if radii is None else (np.asarray(radii, float), np.asarray(angles, float)))
+    try:
+        yield
+    finally:
+        _CUT.reset(token)
+
+
 def polar(x: np.ndarray):
-    """``r``, ``theta`` (in (-pi, pi]) of points ``x`` (n, 2) of the tip frame."""
-    return np.hypot(x[:, 0], x[:, 1]), np.arctan2(x[:, 1], x[:, 0])
+    """``r``, ``theta`` (in (-pi, pi]; along a kinked crack's own cut inside :func:`crack_cut`) of points ``x``
+    (n, 2) of the tip frame."""
+    r, th = np.hypot(x[:, 0], x[:, 1]), np.arctan2(x[:, 1], x[:, 0])
+    cut = _CUT.get()
+    if cut is not None:
+        phi = np.interp(r, cut[0], cut[1])
+        th = phi - np.mod(phi - th, 2.0 * math.pi)
+    return r, th
 
 
 def williams(x: np.ndarray, mode: str, E: float, nu: float):

@@ -61,6 +61,7 @@ from dataclasses import dataclass
 
 from ..core.constants import effective_shear_correction
 from .gradient import nonlocal_gradient_of_positions, shape_inverse
+from .auxiliary import crack_cut
 from .resultants import Kinematics
 
 __all__ = ["TipResult", "crack_tips", "domain_j", "fracture_parameters", "k_from_j"]
@@ -108,6 +109,55 @@ def _tips_with_cracks(cracks, width: float, length: float, holes=()) -> list:
                 d = end - other
                 out.append((end.copy(), d / np.linalg.norm(d), c))
     return out
+
+
+def kinked_cut(cracks, tip, direction, crack, r_max: float, dx: float):
+    """The crack behind ``tip`` as :func:`pd_implicit.post.auxiliary.crack_cut` takes it: ``(radii, angles)`` of the
+    polyline (the tip's own segment ``crack``, then the segments joined end to end behind it) sampled every eighth
+    of a spacing up to ``r_max`` from the tip, the angles in the tip frame in (0, 2 pi); ``(None, None)`` when the
+    crack is straight within ``r_max`` (the ordinary cut theta = +-pi is then exact)."""
+    c = np.asarray(cracks, dtype=float).reshape(-1, 4)
+    tip = np.asarray(tip, dtype=float)
+    scale = max(float(np.abs(c).max()), 1.0)
+    tol = 1e-9 * scale
+    own = np.asarray(crack, dtype=float)
+    path = [tip, own[2:] if np.hypot(*(own[:2] - tip)) <= tol else own[:2]]
+    used = {int(np.argmin(np.abs(c - own).sum(axis=1)))}
+    while np.hypot(*(path[-1] - tip)) < r_max and len(path) < 10_000:
+        nxt = None
+        for k in range(c.shape[0]):
+            if k in used:
+                continue
+            for a, b in ((c[k, :2], c[k, 2:]), (c[k, 2:], c[k, :2])):
+                if np.hypot(*(a - path[-1])) <= tol:
+                    nxt = (k, b)
+                    break
+            if nxt:
+                break
+        if nxt is None:
+            break
+        used.add(nxt[0])
+        path.append(nxt[1])
+    if len(path) <= 2:
+        return None, None
+    R = _frame(direction)
+    pts = [path[0]]
+    for a, b in zip(path[:-1], path[1:]):
+        n = max(int(math.ceil(8 * np.hypot(*(b - a)) / dx)), 1)
+        pts.extend(a + (b - a) * t for t in np.linspace(0.0, 1.0, n + 1)[1:])
+    x = (np.array(pts) - tip) @ R.T
+    r = np.hypot(x[:, 0], x[:, 1])
+    ang = np.mod(np.arctan2(x[:, 1], x[:, 0]), 2.0 * math.pi)
+    keep = [1]
+    for k in range(2, len(r)):                 # the radii must increase (np.interp)
+        if r[k] > r[keep[-1]] + 1e-12 * scale:
+            keep.append(k)
+        if r[k] > r_max:
+            break
+    rr, aa = r[keep], ang[keep]
+    if np.all(np.abs(aa - math.pi) < 1e-9):
+        return None, None
+    return np.concatenate([[0.0], rr]), np.concatenate([[math.pi], aa])
 
 
 Q_SHAPES = ("linear", "smooth")
@@ -590,7 +640,8 @@ def plate_energy(K1: float, K2: float, K3: float, *, E: float, nu: float, h: flo
 def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressure_term: bool = True,
                         q_shape: str = DEFAULT_Q, q_gradient: str = DEFAULT_Q_GRADIENT,
                         kin: Kinematics | None = None, tip_shift: str = DEFAULT_TIP_SHIFT,
-                        plate_shift: str = DEFAULT_PLATE_TIP_SHIFT, remove_uniform: bool = True) -> list[TipResult]:
+                        plate_shift: str = DEFAULT_PLATE_TIP_SHIFT, remove_uniform: bool = True,
+                        follow_kinks: bool = False) -> list[TipResult]:
     """The fracture parameters of every tip (the ``fracture`` block of SUMMARY.json is their ``to_json()``).
 
     ``domains``: [(r_in, r_out)] in spacings (default: the scene's ``[fracture].domains``);
@@ -601,7 +652,10 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
     plate field's own tip for that mode (:data:`PLATE_SHIFT_MODES`, :func:`plate_tip_shift`; ``"none"`` and ``"1"``
     kept to measure); ``remove_uniform``: fit the uniform stress and moment along the crack on each domain and
     integrate the field without them (:mod:`pd_implicit.post.uniform`: exact in the continuum, it removes the
-    residue of the uniform part; ``False`` integrates the field as it is, kept to measure).
+    residue of the uniform part; ``False`` integrates the field as it is, kept to measure); ``follow_kinks``: for
+    a polyline crack that kinks inside a domain, put the auxiliary fields' branch cut on the crack itself
+    (:func:`kinked_cut`; off by default: measured in docs/growth.md, it does not make the factors of a domain that
+    holds a kink trustworthy -- growth uses domains inside the newest segment instead).
     """
     scene, grid = result.scene, result.grid
     doms = [tuple(map(float, d)) for d in (domains if domains is not None else scene.fracture.domains)]
@@ -634,25 +688,29 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
         near = float(other.min()) if other.size else math.inf
         valid = [bool(r_out * dx < min(room, near)) for _, r_out in doms]
         Jp, Jm, ks, scale, Tp, Tm = [], [], [], [], [], []
-        for r_in, r_out in doms:
-            w = tip_weights(grid, x_tip, e1, crack, r_in, r_out, q_shape=q_shape, q_gradient=q_gradient, Kinv=Kinv,
-                            mask=finite)
-            kd, pd, wd, loadd, T = kin, pts, w, p, (0.0, 0.0)
-            if remove_uniform:
-                kd, pd, wd, loadd, T = _uniform_removed(kin, pts, dx * dx, x_tip, e1, w, p, E=mat.E, nu=mat.nu, h=h,
-                                                        plate=h >= UNIFORM_PLATE_MIN_H * dx)
-            jp, jm = domain_j(kd, pd, dx * dx, x_tip, e1, r_in * dx, r_out * dx, pressure=loadd,
-                              pressure_term=pressure_term, weights=wd)
-            k = interaction(kd, pd, dx * dx, x_tip, e1, wd, E=mat.E, nu=mat.nu, h=h, k_s=k_s,
-                            pressure=loadd if pressure_term else 0.0, tip_shift=tip_shift, plate_shift=plate_shift)
-            Tp.append(T[0])
-            Tm.append(T[1])
-            raw = plate_energy(k["K1"], k["K2"], k["K3"], E=mat.E, nu=mat.nu, h=h, k_s=k_s)
-            c = math.sqrt(jp / raw) if (raw > 0.0 and jp > 0.0) else 1.0
-            scale.append(c)
-            ks.append({key: (c * v if key in ("K1", "K2", "K3") else v) for key, v in k.items()})
-            Jp.append(jp)
-            Jm.append(jm)
+        # a grown (kinked) crack: the auxiliary fields' branch cut follows it behind the tip
+        cut = (kinked_cut(grid.cracks, tip, e1, crack, 1.5 * max(d[1] for d in doms) * dx, dx) if follow_kinks
+               else (None, None))
+        with crack_cut(*cut):
+            for r_in, r_out in doms:
+                w = tip_weights(grid, x_tip, e1, crack, r_in, r_out, q_shape=q_shape, q_gradient=q_gradient, Kinv=Kinv,
+                                mask=finite)
+                kd, pd, wd, loadd, T = kin, pts, w, p, (0.0, 0.0)
+                if remove_uniform:
+                    kd, pd, wd, loadd, T = _uniform_removed(kin, pts, dx * dx, x_tip, e1, w, p, E=mat.E, nu=mat.nu, h=h,
+                                                            plate=h >= UNIFORM_PLATE_MIN_H * dx)
+                jp, jm = domain_j(kd, pd, dx * dx, x_tip, e1, r_in * dx, r_out * dx, pressure=loadd,
+                                  pressure_term=pressure_term, weights=wd)
+                k = interaction(kd, pd, dx * dx, x_tip, e1, wd, E=mat.E, nu=mat.nu, h=h, k_s=k_s,
+                                pressure=loadd if pressure_term else 0.0, tip_shift=tip_shift, plate_shift=plate_shift)
+                Tp.append(T[0])
+                Tm.append(T[1])
+                raw = plate_energy(k["K1"], k["K2"], k["K3"], E=mat.E, nu=mat.nu, h=h, k_s=k_s)
+                c = math.sqrt(jp / raw) if (raw > 0.0 and jp > 0.0) else 1.0
+                scale.append(c)
+                ks.append({key: (c * v if key in ("K1", "K2", "K3") else v) for key, v in k.items()})
+                Jp.append(jp)
+                Jm.append(jm)
 
         def col(key):
             return tuple(float(k[key]) for k in ks)
