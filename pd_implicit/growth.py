@@ -392,6 +392,7 @@ def grow(scene: Scene, out: str, *, resume: bool = False, method: str | None = N
         if saved.get("scene") != digest:
             raise InputError("--resume", f"{out} holds a run of another scene (or other growth settings)")
         run = GrowthRun.from_json(saved["run"])
+        run.stopped = ""                 # the loop finds again whether (and why) the run is over
         say(f"resuming after step {run.step}")
         gout.truncate_csv(out, run.step)
     else:
@@ -426,8 +427,9 @@ def grow(scene: Scene, out: str, *, resume: bool = False, method: str | None = N
                 if exc.field not in ("crack", "support") and not exc.field.startswith("hole"):
                     raise
                 for i in moves:
-                    run.tips[i].status = "separated"
-                    run.tips[i].note = f"not solved: {exc.message}"
+                    t = run.tips[i]
+                    t.note = (f"{t.note}; " if t.status != "ok" and t.note else "") + f"not solved: {exc.message}"
+                    t.status = "separated"
                 run.stopped = f"step {n} not solved: the crack leaves a piece unheld ({exc.message})"
                 run.step = n
                 gout.append_rows(out, n, run, scene, was_ok, before, run.cycles)

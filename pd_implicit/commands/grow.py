@@ -40,7 +40,8 @@ def run(args) -> int:
                  path_picture=args.path, say=say)
     if not args.quiet:
         g = scene.growth
-        print(f"growth: {state.step} step(s) solved, criterion {g.criterion}"
+        solved = max((h["step"] for h in state.history), default=0)
+        print(f"growth: {solved} step(s) solved after the initial solve, criterion {g.criterion}"
               + (f", {state.cycles:.6g} cycles" if g.paris is not None else "") + f"; {state.stopped}")
         for i, t in enumerate(state.tips):
             x = state.vertex(t)

@@ -1,0 +1,197 @@
+"""Crack growth (pd_implicit/growth.py, io/growth_output.py, ``pd-implicit grow``): the [growth] table's checks, polyline
+cracks in the tip enumeration, the step rules, and small end-to-end runs (tiny grids; the refined measurements are in
+docs/growth.md and validation/growth_cases.py)."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+from pd_implicit import gallery
+from pd_implicit.cli import main
+from pd_implicit.growth import CSV_COLUMNS, GrowthRun, Tip, _paris_cycles, k_eq, plan_step
+from pd_implicit.post.fracture import crack_tips, joined_ends
+from pd_implicit.scene import load_scene_text
+
+GROWTH = """
+[growth]
+increment = 0.05
+steps = 2
+criterion = "max_hoop"
+"""
+
+#: the 45-degree centre crack in tension, a = 6 spacings, a plate 10 a wide (coarse: the unit tests' size)
+INCLINED = gallery.inclined_tension_crack(spacing=0.25 / 6, half_crack=0.25, width=2.5, domains=[(2, 4), (3, 5)])
+
+
+def _bad(tmp_path, capsys, text):
+    p = tmp_path / "s.toml"
+    p.write_text(text)
+    code = main(["grow", str(p), "--out", str(tmp_path / "o"), "-q"])
+    err = capsys.readouterr().err.strip()
+    return code, err
+
+
+@pytest.mark.parametrize("growth, field", [
+    ("increment = -0.05\nsteps = 2\n", "growth.increment"),
+    ("increment = 0.05\nsteps = 2\ncriterion = \"max_energy\"\n", "growth.criterion"),
+    ("increment = 0.05\nsteps = 2\nparis = { m = 3.0 }\n", "growth.paris.C"),
+    ("increment = 0.05\nsteps = 2\nparis = { C = 1e-12 }\n", "growth.paris.m"),
+    ("increment = 0.05\nsteps = 2\nparis = { C = 1e-12, m = 3.0, delta = 1.0, R = 0.1 }\n", "growth.paris.R"),
+    ("increment = 0.05\nsteps = 2\nparis = { C = 1e-12, n = 3.0 }\n", "growth.paris.n"),
+    ("increment = 0.05\n", "growth.steps"),
+    ("increment = 0.05\nsteps = 2\nfinal_length = 1.0\n", "growth.steps"),
+    ("increment = 0.05\nsteps = 2.5\n", "growth.steps"),
+    ("increment = 0.05\nsteps = 2\nk_c = 0.0\n", "growth.k_c"),
+    ("increment = 0.05\nsteps = 2\nk_eq = \"max\"\n", "growth.k_eq"),
+    ("incremnt = 0.05\nsteps = 2\n", "growth.incremnt"),
+])
+def test_bad_growth_input_is_one_line_exit_2(tmp_path, capsys, growth, field):
+    code, err = _bad(tmp_path, capsys, INCLINED + "\n[growth]\n" + growth)
+    assert code == 2
+    assert err.startswith(f"error: {field}:"), err
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+
+
+def test_scene_without_cracks_or_growth_table_is_exit_2(tmp_path, capsys):
+    no_crack = "\n".join(l for l in INCLINED.splitlines() if not l.startswith(("[[crack]]", "start", "end")))
+    code, err = _bad(tmp_path, capsys, no_crack + GROWTH)
+    assert code == 2 and err.startswith("error: growth: the scene has no [[crack]]"), err
+    code, err = _bad(tmp_path, capsys, INCLINED)
+    assert code == 2 and err.startswith("error: growth: missing section"), err
+
+
+def test_growth_table_parsed():
+    s = load_scene_text(INCLINED + "\n[growth]\nincrement = 0.02\nfinal_length = 1.0\nk_c = 3.0\n"
+                                   "paris = { C = 1e-10, m = 3.5, R = 0.25 }\n")
+    g = s.growth
+    assert (g.increment, g.steps, g.final_length, g.k_c, g.criterion, g.k_eq) == (0.02, None, 1.0, 3.0, "max_hoop", "hoop")
+    assert (g.paris.C, g.paris.m, g.paris.delta) == (1e-10, 3.5, 0.75)     # delta = 1 - R
+
+
+def test_polyline_joints_are_not_tips():
+    # a crack of three segments (a grown crack) has two tips, at its two free ends; a crack that ran into another one
+    # (its end on the other's interior) has none there
+    poly = np.array([[-0.2, 0.0, 0.2, 0.0], [0.2, 0.0, 0.3, 0.05], [-0.2, 0.0, -0.3, -0.05]])
+    tips = crack_tips(poly, 2.0, 2.0)
+    assert sorted(tuple(np.round(t, 12)) for t, _ in tips) == [(-0.3, -0.05), (0.3, 0.05)]
+    d = dict((tuple(np.round(t, 12)), e) for t, e in tips)[(0.3, 0.05)]
+    assert np.allclose(d, np.array([0.1, 0.05]) / math.hypot(0.1, 0.05))    # along the newest segment
+    t_join = np.array([[-0.2, 0.0, 0.2, 0.0], [0.0, 0.5, 0.0, 0.0]])
+    assert joined_ends(t_join, 2.0).tolist() == [[False, False], [False, True]]
+    assert len(crack_tips(t_join, 2.0, 2.0)) == 3
+
+
+def test_k_eq_hoop_is_k_i_in_mode_one_and_positive_at_the_kink():
+    # sigma_tt sqrt(2 pi r) = cos(t/2) [K_I cos^2(t/2) - 1.5 K_II sin t] (Erdogan & Sih 1963): K_I at t = 0; at the
+    # 45-degree crack's kink (K_II = K_I = 1, t = -53.13 deg) 1.5 ... closed form: cos(26.57)^3 + 1.5 cos(26.57) sin(53.13)
+    assert k_eq("hoop", 2.0, 0.0, 0.0, 0.0, 1.0) == 2.0
+    t = math.radians(-53.130102354)
+    ref = math.cos(t / 2) ** 3 - 1.5 * math.cos(t / 2) * math.sin(t)
+    assert k_eq("hoop", 1.0, 1.0, math.degrees(t), 0.0, 1.0) == pytest.approx(ref, rel=1e-12)
+    assert k_eq("energy", 1.0, 1.0, 0.0, 4.0, 2.0) == pytest.approx(math.sqrt(8.0))
+    assert k_eq("opening", 1.5, 1.0, 10.0, 4.0, 2.0) == 1.5
+
+
+def test_paris_cycles_trapezoid():
+    # da / (C dK^m) by the trapezoid over one step: (da / 2) (1 / (C K0^m) + 1 / (C K1^m)), by hand
+    s = load_scene_text(INCLINED + "\n[growth]\nincrement = 0.05\nsteps = 2\nparis = { C = 1e-3, m = 2.0 }\n")
+    assert _paris_cycles(s.growth, 2.0, 4.0, 0.1) == pytest.approx(0.05 * (1 / 4e-3 + 1 / 16e-3))
+    assert _paris_cycles(s.growth, 2.0, None, 0.1) == pytest.approx(0.1 / 4e-3)
+
+
+def test_fatigue_scales_the_slower_tip_and_k_c_stops():
+    # Paris: the leading tip moves one increment, another by increment (dK_i / dK_max)^m (the same cycles)
+    s = load_scene_text(INCLINED + "\n[growth]\nincrement = 0.05\nsteps = 2\nk_c = 10.0\n"
+                                   "paris = { C = 1e-3, m = 3.0 }\n")
+    run = GrowthRun(polylines=[[[-0.2, 0.0], [0.2, 0.0]]], tips=[Tip(0, 0), Tip(0, 1)])
+    for t, k in zip(run.tips, (1.0, 2.0)):
+        t.last = {"K_eq": k, "kink_angle_deg": 0.0, "direction": [-1.0, 0.0] if t.end == 0 else [1.0, 0.0]}
+    moves, info = plan_step(run, s)
+    assert info["lead"] == 1 and info["critical_load_factor"] == pytest.approx(5.0)
+    assert np.allclose(moves[1][0], [0.25, 0.0]) and np.allclose(moves[0][0], [-0.2 - 0.05 / 8, 0.0])
+    run.tips[1].last["K_eq"] = 12.0
+    moves, info = plan_step(run, s)
+    assert moves == {} and {t.status for t in run.tips} == {"k_c"}
+
+
+@pytest.fixture(scope="module")
+def inclined_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("grow")
+    p = d / "s.toml"
+    p.write_text(INCLINED + GROWTH)
+    code = main(["grow", str(p), "--out", str(d / "o"), "-q", "--path", str(d / "path.png")])
+    return code, d
+
+
+def test_inclined_crack_first_kink_and_half_turn_paths(inclined_run):
+    code, d = inclined_run
+    assert code == 0
+    with open(d / "o" / "growth.csv", newline="") as fh:
+        rd = csv.reader(fh)
+        assert tuple(next(rd)) == CSV_COLUMNS                     # the fixed columns (shared/interface.md)
+        rows = [dict(zip(CSV_COLUMNS, r)) for r in rd]
+    assert [(r["step"], r["tip"]) for r in rows] == [("1", "0"), ("1", "1"), ("2", "0"), ("2", "1")]
+    # the first kink: maximum hoop stress with K_II / K_I = 1 (45 degrees, infinite plate): 2 atan((1 - 3) / 4)
+    # = -53.13 degrees (Erdogan & Sih 1963); within 2 degrees at a = 6 spacings (measured -53.3)
+    ref = math.degrees(2 * math.atan((1 - math.sqrt(1 + 8)) / 4))
+    for r in rows[:2]:
+        assert float(r["kink_angle_deg"]) == pytest.approx(ref, abs=2.0)
+        assert r["status"] == "ok" and r["cycles"] == ""
+    # the two paths are each other's half-turn image (the scene is; it is solved on the half-turn half)
+    dx = 0.25 / 6
+    for a, b in ((rows[0], rows[1]), (rows[2], rows[3])):
+        assert math.hypot(float(a["x"]) + float(b["x"]), float(a["y"]) + float(b["y"])) < dx
+    # each step's summary, the crack's length (2a + 2 x 2 increments), the time series
+    assert float(rows[-1]["length"]) == pytest.approx(0.5 + 4 * 0.05)
+    for n in range(3):
+        s = json.load(open(d / "o" / "steps" / str(n) / "SUMMARY.json"))
+        assert s["growth"]["criterion"] == "max_hoop" and s["growth"]["step"] == n
+        assert s["symmetry"]["half_turn"] is True
+    assert not (d / "o" / "steps" / "3").exists()                  # no more steps than were solved
+    pvd = open(d / "o" / "growth.pvd").read()
+    assert pvd.count("<DataSet") == 3 and os.path.exists(d / "o" / "steps" / "2" / "RESULT_cracks.vtu")
+    g = json.load(open(d / "o" / "growth.json"))
+    assert g["steps_solved"] == 2 and g["steps_facts"][2]["warm_start"] in (True, False)
+    assert os.path.getsize(d / "path.png") > 1000
+
+
+def test_resume_continues_and_refuses_another_scene(inclined_run, capsys):
+    code, d = inclined_run
+    p = d / "s.toml"
+    assert main(["grow", str(p), "--out", str(d / "o"), "-q"]) == 2          # a run is there: --resume or another DIR
+    assert "use --resume" in capsys.readouterr().err
+    assert main(["grow", str(p), "--out", str(d / "o"), "-q", "--resume", "--set", "growth.increment=0.04"]) == 2
+    assert "another scene" in capsys.readouterr().err
+    assert main(["grow", str(p), "--out", str(d / "o"), "-q", "--resume", "--set", "growth.steps=3"]) == 0
+    with open(d / "o" / "growth.csv", newline="") as fh:
+        steps = [r["step"] for r in csv.DictReader(fh)]
+    assert steps == ["1", "1", "2", "2", "3", "3"]
+
+
+def test_edge_crack_reaching_the_free_edge_stops(tmp_path, capsys):
+    # an edge crack in mode I grows straight; its second segment reaches the opposite free edge (cut there), which
+    # splits the free plate in two: that geometry is not solved, its row says so, no step 2 is written
+    text = gallery.tension_crack(spacing=0.1, kind="edge", crack_ratio=0.5, width=2.0, domains=[(2, 4)])
+    code, err = _run_text(tmp_path, capsys, text + "\n[growth]\nincrement = 0.55\nsteps = 5\n")
+    assert code == 0, err
+    with open(tmp_path / "o" / "growth.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [(r["step"], r["status"]) for r in rows] == [("1", "ok"), ("2", "separated")]
+    assert float(rows[0]["x"]) == pytest.approx(0.55) and float(rows[1]["x"]) == pytest.approx(1.0)   # cut at the edge
+    for r in rows:
+        assert float(r["y"]) == 0.0 and float(r["kink_angle_deg"]) == 0.0     # mode I: straight along the crack
+    g = json.load(open(tmp_path / "o" / "growth.json"))
+    assert g["steps_solved"] == 1 and "reached the plate's edge" in g["tips"][0]["note"]
+    assert not (tmp_path / "o" / "steps" / "2").exists()
+
+
+def _run_text(tmp_path, capsys, text):
+    p = tmp_path / "s.toml"
+    p.write_text(text)
+    code = main(["grow", str(p), "--out", str(tmp_path / "o"), "-q"])
+    return code, capsys.readouterr().err
