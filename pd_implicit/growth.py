@@ -6,8 +6,9 @@ A run (``pd-implicit grow``, the scene's ``[growth]`` table, ``shared/interface.
 2. each step, every growing tip gets a straight segment of length ``increment`` (fatigue: scaled, below) along
    its kink direction -- the maximum hoop stress criterion (Erdogan & Sih 1963, :func:`kink_angle_deg`) from
    ``K_I, K_II`` when the membrane part of J dominates the tip (``|J_membrane| >= |J_plate|``), from its bending
-   analogue with ``K1, K2`` otherwise -- so that each crack becomes a polyline of straight segments.  Its interior
-   vertices lie on another segment and are not tips (:func:`pd_implicit.post.fracture.joined_ends`);
+   analogue with ``K1, K2`` otherwise -- so that each crack becomes a polyline of straight segments (a segment
+   straight on, within :data:`COLLINEAR`, extends the newest one instead).  Its interior vertices lie on another
+   segment and are not tips (:func:`pd_implicit.post.fracture.joined_ends`);
 3. solve again (warm-started from the previous step, the pd-sa hierarchy of the previous step reused while it
    keeps CG within :data:`REBUILD_FACTOR` times the iterations it took when built) and compute the parameters at
    the new tips.
@@ -265,12 +266,29 @@ def _advance(run: GrowthRun, scene: Scene, moves: dict) -> None:
     for i, (e, (status, note)) in ends.items():
         tip = run.tips[i]
         pl = run.polylines[tip.crack]
-        if tip.end:
-            pl.append([float(e[0]), float(e[1])])
+        new = [float(e[0]), float(e[1])]
+        if _collinear(run, tip, e):          # straight on: the newest segment is extended (no joint)
+            pl[-1 if tip.end else 0] = new
+        elif tip.end:
+            pl.append(new)
         else:
-            pl.insert(0, [float(e[0]), float(e[1])])
+            pl.insert(0, new)
         if status != "ok":
             tip.status, tip.note = status, note
+
+
+#: a new segment whose direction differs from the newest one's by less than this (radians) extends it
+COLLINEAR = 1e-9
+
+
+def _collinear(run: GrowthRun, tip: Tip, e) -> bool:
+    p = run.vertex(tip)
+    step = np.asarray(e, dtype=float) - p
+    n = float(np.linalg.norm(step))
+    if n == 0.0:
+        return True
+    d = run.direction(tip)
+    return float(d @ step) > 0.0 and abs(float(d[0] * step[1] - d[1] * step[0])) <= COLLINEAR * n
 
 
 def _hole_hit(region, p, q):
@@ -402,6 +420,7 @@ def grow(scene: Scene, out: str, *, resume: bool = False, method: str | None = N
         _tip_params(result, run, scene)
         run.history.append(_step_facts(result, 0, cache, set()))
         x0 = result.u
+        method = _resolved(result, method, scene)
         gout.write_step(out, 0, result, run, scene, {})
         _save(state_path, run, digest)
     total = g.steps if g.steps is not None else None
@@ -471,6 +490,15 @@ def grow(scene: Scene, out: str, *, resume: bool = False, method: str | None = N
     if path_picture:
         gout.path_picture(out, run, path_picture)
     return run
+
+
+def _resolved(result, method, scene):
+    """The method step 0 used when ``auto`` chose one for every block (the later steps skip the choice, which counts
+    K's nonzeros); else ``method`` as given."""
+    if (method or scene.solver.method) != "auto":
+        return method
+    used = {s.result.method for s in result.blocks.values()}
+    return used.pop() if len(used) == 1 and used <= {"amg", "direct"} else method
 
 
 def _why_stopped(run: GrowthRun) -> str:

@@ -113,8 +113,11 @@ def _amg_engine(K, precond, B, blocksize: int, h_over_dx, operator, engine: str 
         engine = "pd-sa"
     if engine == "pd-sa" and B is not None and blocksize > 1 and n % blocksize == 0:
         key = hierarchy_key(n, blocksize)
+        lam = None
         if cache is not None and key in cache:
-            Dinv, P, coarse, levels = cache[key]          # a previous solve's hierarchy (crack growth)
+            # a previous solve's hierarchy, smoother diagonal and largest eigenvalue of D^-1 K (crack growth: cutting
+            # bonds lowers K near the crack only; CG stays exact with any SPD preconditioner, docs/growth.md)
+            Dinv, P, coarse, levels, lam = cache[key]
         else:
             Ap = precond()
             # the smoother's diagonal blocks: the bond-only operator's when K is applied matrix-free (within 3.6 %
@@ -122,8 +125,7 @@ def _amg_engine(K, precond, B, blocksize: int, h_over_dx, operator, engine: str 
             Dinv = multigrid.block_diag_inv(Ap, blocksize)
             P, coarse, levels = multigrid.coarse_hierarchy(Ap, B, blocksize)
             del Ap
-            if cache is not None:
-                cache[key] = (Dinv, P, coarse, levels)
+
         if release_precond is not None:
             release_precond()
         fine = operator() if operator is not None else None
@@ -133,7 +135,9 @@ def _amg_engine(K, precond, B, blocksize: int, h_over_dx, operator, engine: str 
             name = "pd-sa"
         else:
             name = "pd-sa (matrix-free)"
-        M = multigrid.vcycle(fine, Dinv, P, coarse, levels)
+        M = multigrid.vcycle(fine, Dinv, P, coarse, levels, lam_max=lam)
+        if cache is not None and key not in cache:
+            cache[key] = (Dinv, P, coarse, levels, M.hi / multigrid.CHEBYSHEV_SAFETY)
         apply_K = as_apply(fine)
 
         def cg(rhs, tol, maxiter):

@@ -1,0 +1,73 @@
+"""Cost of a crack growth step against a cold solve of the same plate (docs/performance.md, "Crack growth").
+
+The seed's plate (section 4.1: 2 x 2 mm, h = 0.5 mm, central crack 2a/W = 0.3 under pressure, simply supported top and
+bottom) at N x N points: a cold solve (``pipeline.run`` of the grown crack, nothing reused) against the growth step
+that reaches the same geometry from the previous one (``pipeline.run`` with ``x0`` = the previous solution and the
+previous step's pd-sa hierarchy in ``amg_cache``), both with the fracture parameters; each timed ``--repeat`` times
+alternately, the fastest kept.  Prints the phases and the ratio.
+
+    python3 validation/bench_growth.py [--sizes 160 320] [--repeat 2]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from dataclasses import replace
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+
+from pd_implicit import gallery  # noqa: E402
+from pd_implicit.pipeline import run  # noqa: E402
+from pd_implicit.scene import Crack, load_scene_text  # noqa: E402
+
+PHASES = ("discretize", "assemble", "solve", "fracture", "total")
+
+
+def _grown(scene, da):
+    c = scene.cracks[0]
+    return replace(scene, cracks=(Crack(start=(c.start[0] - da, c.start[1]), end=(c.end[0] + da, c.end[1])),))
+
+
+def bench(n: int, repeat: int) -> dict:
+    dx = 2.0 / n
+    scene0 = load_scene_text(gallery.central_crack(spacing=dx, domains=[(4, 6), (4, 8), (4, 10)]))
+    scene1 = _grown(scene0, 2 * dx)                    # one step of two spacings per tip
+    cold, step, its = [], [], {}
+    for _ in range(repeat):
+        t = time.perf_counter()
+        r = run(scene1)
+        cold.append((time.perf_counter() - t, r.timings))
+        its["cold"] = {b: s.result.iterations for b, s in r.blocks.items()}
+        cache: dict = {}
+        prev = run(scene0, amg_cache=cache)            # the previous step: builds and keeps its hierarchy
+        t = time.perf_counter()
+        used = {b.result.method for b in prev.blocks.values()}
+        r = run(scene1, x0=prev.u, amg_cache=cache, method=used.pop() if len(used) == 1 else None)   # as grow does
+        step.append((time.perf_counter() - t, r.timings))
+        its["step"] = {b: s.result.iterations for b, s in r.blocks.items()}
+    c = min(cold, key=lambda x: x[0])
+    s = min(step, key=lambda x: x[0])
+    return {"n": n, "cold": c, "step": s, "iterations": its, "dofs": r.dofs}
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--sizes", type=int, nargs="+", default=[160, 320])
+    p.add_argument("--repeat", type=int, default=2)
+    args = p.parse_args()
+    run(load_scene_text(gallery.central_crack(spacing=2.0 / 40)))          # compile the kernels
+    for n in args.sizes:
+        b = bench(n, args.repeat)
+        print(f"{n} x {n} points ({b['dofs']:,} DOFs solved): CG iterations cold {b['iterations']['cold']}, "
+              f"growth step {b['iterations']['step']}")
+        for name, (wall, tm) in (("cold solve", b["cold"]), ("growth step", b["step"])):
+            print(f"  {name:12s} wall {wall:7.2f} s  " + "  ".join(f"{k} {tm.get(k, 0.0):6.2f}" for k in PHASES))
+        print(f"  growth step / cold solve = {b['step'][0] / b['cold'][0]:.2f} (wall), solve phase "
+              f"{b['step'][1]['solve'] / b['cold'][1]['solve']:.2f}, assemble phase "
+              f"{b['step'][1]['assemble'] / max(b['cold'][1]['assemble'], 1e-9):.2f}")
+
+
+if __name__ == "__main__":
+    main()
