@@ -195,3 +195,30 @@ def _run_text(tmp_path, capsys, text):
     p.write_text(text)
     code = main(["grow", str(p), "--out", str(tmp_path / "o"), "-q"])
     return code, capsys.readouterr().err
+
+
+def _scene_with_hole():
+    return load_scene_text(INCLINED + "\n[[hole]]\nshape = \"circle\"\ncenter = [0.6, 0.0]\nradius = 0.1\n"
+                           + GROWTH)
+
+
+def test_advance_cuts_at_a_hole_rim_and_joins_meeting_tips():
+    from pd_implicit.growth import _advance
+
+    s = _scene_with_hole()
+    # a tip heading into the hole stops on its rim (x = 0.5 on the line y = 0: the circle about (0.6, 0), R = 0.1)
+    run = GrowthRun(polylines=[[[0.0, 0.0], [0.4, 0.0]]], tips=[Tip(0, 1)])
+    _advance(run, s, {0: (np.array([0.7, 0.0]), "ok", "")})
+    assert run.polylines[0][-1] == pytest.approx([0.5, 0.0], abs=1e-9)     # straight on: the segment is extended
+    assert len(run.polylines[0]) == 2 and run.tips[0].status == "hole"
+    # two tips whose new ends come within half an increment meet at the midpoint; both stop, joined
+    run = GrowthRun(polylines=[[[-0.5, 0.0], [-0.1, 0.01]], [[0.1, -0.01], [0.5, 0.0]]], tips=[Tip(0, 1), Tip(1, 0)])
+    _advance(run, s, {0: (np.array([-0.09, 0.0]), "ok", ""), 1: (np.array([-0.07, 0.0]), "ok", "")})
+    assert run.polylines[0][-1] == pytest.approx([-0.08, 0.0]) and run.polylines[1][0] == pytest.approx([-0.08, 0.0])
+    assert [t.status for t in run.tips] == ["joined", "joined"]
+    # a tip whose segment crosses another crack stops on it
+    run = GrowthRun(polylines=[[[-0.3, -0.2], [-0.3, -0.1]], [[-0.5, 0.0], [0.3, 0.0]]], tips=[Tip(0, 1)])
+    _advance(run, s, {0: (np.array([-0.3, 0.05]), "ok", "")})
+    assert run.polylines[0][-1] == pytest.approx([-0.3, 0.0]) and run.tips[0].status == "joined"
+    tips = crack_tips(np.array([[*a, *b] for pl in run.polylines for a, b in zip(pl[:-1], pl[1:])]), 2.5, 2.5)
+    assert len(tips) == 3                     # the joined end is no tip; the other crack keeps its two
