@@ -158,6 +158,8 @@ def test_inclined_crack_first_kink_and_half_turn_paths(inclined_run):
     g = json.load(open(d / "o" / "growth.json"))
     assert g["steps_solved"] == 2 and g["steps_facts"][2]["warm_start"] in (True, False)
     assert os.path.getsize(d / "path.png") > 1000
+    assert main(["plot", str(d / "o"), "--output", str(d / "last.png"), "--field", "v"]) == 0   # a growth folder
+    assert os.path.getsize(d / "last.png") > 1000
 
 
 def test_resume_continues_and_refuses_another_scene(inclined_run, capsys):

@@ -21,7 +21,8 @@ _ARG = "RESULT.npz"
 
 
 def add_args(p):
-    p.add_argument("result", metavar=_ARG, help="result file written by solve/demo --out")
+    p.add_argument("result", metavar=_ARG, help="result file written by solve/demo --out, or a growth run's folder "
+                                                "(pd-implicit grow --out DIR: its last step, with the crack paths)")
     p.add_argument("--output", "-o", required=True, metavar="PNG", help="picture to write (.png, .pdf, .svg)")
     p.add_argument("--field", default="w", help="field to plot (default w)")
     p.add_argument("--levels", type=int, default=20, help="number of contour levels (default 20)")
@@ -33,10 +34,18 @@ def run(args) -> int:
         raise InputError("--levels", f"must be at least 2, got {args.levels}")
     if args.dpi < 10:
         raise InputError("--dpi", f"must be at least 10, got {args.dpi}")
-    data = read_npz(args.result)
+    src = args.result
+    if os.path.isdir(src):                 # a growth run's folder: its last step, the crack paths drawn
+        from ..io.growth_output import last_step
+
+        n = last_step(src)
+        if n < 0:
+            raise InputError(_ARG, f"{src} is a folder without steps/<n>/RESULT.npz (not a growth run)")
+        src = os.path.join(src, "steps", str(n), "RESULT.npz")
+    data = read_npz(src)
     names = available_fields(data)
     if args.field not in names:
         raise InputError("--field", f"unknown field {args.field!r}; available: {', '.join(names)}")
     render(data, args.field, args.output, levels=args.levels, dpi=args.dpi,
-           source=os.path.basename(str(args.result)))
+           source=os.path.basename(str(src)))
     return 0
