@@ -61,7 +61,8 @@ def inclined(args):
     dx = a / args.spacing_per_a
     inc = a / args.steps_per_a
     r_out = min(4.0, 0.999 * inc / dx)
-    text = gallery.inclined_tension_crack(spacing=dx, half_crack=a, width=10 * a, domains=[(2, r_out), (2.5, r_out)])
+    doms = [(2, r_out), (2.5, r_out)] if r_out > 3.0 else [(1.0, r_out), (1.5, r_out)]      # inside the increment
+    text = gallery.inclined_tension_crack(spacing=dx, half_crack=a, width=10 * a, domains=doms)
     run, rows, out = _run(f"inclined_a{args.spacing_per_a}_n{args.steps_per_a}", text + _growth(inc, args.steps_per_a))
     ref = math.degrees(2 * math.atan((1 - 3) / 4))
     for r in rows:
