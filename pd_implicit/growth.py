@@ -36,13 +36,11 @@ block's factors: ``K_I`` (stress sqrt(length)) for a membrane tip, ``K1`` (momen
 """
 from __future__ import annotations
 
-import csv
 import hashlib
 import json
 import math
 import os
 import sys
-import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -391,7 +389,6 @@ def grow(scene: Scene, out: str, *, resume: bool = False, method: str | None = N
     """Run the growth of ``scene`` (its ``[growth]`` table) into the folder ``out`` (module docstring); returns
     the final state.  ``reuse``/``warm``: reuse the pd-sa hierarchy / start from the previous solution (both on;
     off to measure).  ``say(msg)`` for messages."""
-    from .errors import SolverError
     from .io import growth_output as gout
     from .pipeline import run as solve_scene
 
@@ -480,13 +477,11 @@ def grow(scene: Scene, out: str, *, resume: bool = False, method: str | None = N
                 cache.clear()
             if all(t.status != "ok" for t in run.tips):
                 run.stopped = _why_stopped(run)
-    except SolverError:
-        raise
-    finally:
+    finally:                             # whatever stopped the run, what was solved is on disk
         if bar is not None:
             bar.close()
-    _save(state_path, run, digest)
-    gout.write_growth_json(out, run, scene)
+        _save(state_path, run, digest)
+        gout.write_growth_json(out, run, scene)
     if path_picture:
         gout.path_picture(out, run, path_picture)
     return run

@@ -19,8 +19,6 @@
 from __future__ import annotations
 
 import csv
-import json
-import math
 import os
 
 from .results import json_safe, summary_dict, write_json, write_npz
