@@ -336,7 +336,9 @@ def plan_step(run: GrowthRun, scene: Scene) -> tuple[dict, dict]:
     da = {i: g.increment for i in active}
     if g.paris is not None:
         lead = max(active, key=lambda i: keq[i])
-        da = {i: g.increment * (keq[i] / kmax) ** g.paris.m for i in active}
+        # factors equal to round-off (a symmetric pair of tips) advance alike: the symmetry is kept exactly
+        ratio = {i: 1.0 if abs(keq[i] / kmax - 1.0) <= 1e-9 else keq[i] / kmax for i in active}
+        da = {i: g.increment * ratio[i] ** g.paris.m for i in active}
         info.update(lead=lead, dK_lead=g.paris.delta * kmax)
     if g.final_length is not None:
         for k in {run.tips[i].crack for i in active}:

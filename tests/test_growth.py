@@ -224,3 +224,46 @@ def test_advance_cuts_at_a_hole_rim_and_joins_meeting_tips():
     assert run.polylines[0][-1] == pytest.approx([-0.3, 0.0]) and run.tips[0].status == "joined"
     tips = crack_tips(np.array([[*a, *b] for pl in run.polylines for a, b in zip(pl[:-1], pl[1:])]), 2.5, 2.5)
     assert len(tips) == 3                     # the joined end is no tip; the other crack keeps its two
+
+
+def test_paris_cycles_are_the_trapezoid_of_the_runs_own_factors(tmp_path, capsys):
+    # a mode-I centre crack with Paris' law: the cumulative cycles in growth.csv equal the trapezoid of
+    # da / (C (delta K_I)^m) over the K_I the run itself reports (each row's K_I is the factor before its step, the
+    # last step's factor after it is in its SUMMARY.json), recomputed here independently of the loop. (The comparison
+    # with Feddersen's closed form needs finer spacings: validation/growth_cases.py paris, docs/growth.md.)
+    text = gallery.tension_crack(spacing=0.1, kind="centre", crack_ratio=0.4, width=2.0, length=2.0, domains=[(2, 3)])
+    C, m, delta, inc = 1e-3, 3.0, 0.5, 0.1
+    code, err = _run_text(tmp_path, capsys, text + f"\n[growth]\nincrement = {inc}\nsteps = 2\n"
+                                                   f"paris = {{ C = {C}, m = {m}, delta = {delta} }}\n")
+    assert code == 0, err
+    with open(tmp_path / "o" / "growth.csv", newline="") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["tip"] == "1"]
+    K = [float(r["K_I"]) for r in rows]
+    last = json.load(open(tmp_path / "o" / "steps" / "2" / "SUMMARY.json"))["growth"]["tips"][1]["K_eq"]
+    K.append(last)
+    f = [1.0 / (C * (delta * k) ** m) for k in K]
+    expect = np.cumsum([0.5 * inc * (a + b) for a, b in zip(f[:-1], f[1:])])
+    assert [float(r["cycles"]) for r in rows] == pytest.approx(expect, rel=1e-12)
+    assert [float(r["length"]) for r in rows] == pytest.approx([0.8 + 2 * inc * k for k in (1, 2)])
+    assert all(float(r["y"]) == 0.0 for r in rows)                                      # mode I: straight on
+
+
+def test_bending_crack_turns_by_the_plate_criterion(tmp_path, capsys):
+    # the seed's 4.4 plate with the crack at 45 degrees under edge moments (coarse): the plate part of J dominates,
+    # the kink is the maximum hoop stress angle of K1, K2 (the bending analogue), both tips alike (half-turn)
+    from pd_implicit.post.fracture import kink_angle_deg
+
+    text = gallery.inclined_crack_bending(spacing=0.25, thickness=1.0, angle_deg=45.0, half_crack=1.0, width=10.0,
+                                          domains=[(2, 3)])
+    code, err = _run_text(tmp_path, capsys, text + "\n[growth]\nincrement = 0.75\nsteps = 1\n")
+    assert code == 0, err
+    s = json.load(open(tmp_path / "o" / "steps" / "0" / "SUMMARY.json"))
+    assert {t["basis"] for t in s["growth"]["tips"]} == {"plate"}
+    with open(tmp_path / "o" / "growth.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        assert float(r["K_I"]) == 0.0 and float(r["K1"]) > 0.0 and float(r["K2"]) != 0.0
+        assert float(r["kink_angle_deg"]) == pytest.approx(kink_angle_deg(float(r["K1"]), float(r["K2"])), rel=1e-12)
+        assert -70.6 < float(r["kink_angle_deg"]) < -20.0         # turned toward perpendicular to the bending stress
+    assert float(rows[0]["x"]) == pytest.approx(-float(rows[1]["x"])) and \
+        float(rows[0]["y"]) == pytest.approx(-float(rows[1]["y"]))
