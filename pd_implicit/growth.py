@@ -47,13 +47,11 @@ import numpy as np
 
 from .errors import InputError, SceneError
 from .geometry import clip_params
+from .io.growth_output import CSV_COLUMNS  # noqa: F401  (re-exported: the columns of growth.csv)
 from .scene import Crack, Scene
 
 __all__ = ["CSV_COLUMNS", "GrowthRun", "grow", "kink_angle_deg", "k_eq"]
 
-#: the columns of growth.csv (``shared/interface.md``)
-CSV_COLUMNS = ("step", "tip", "x", "y", "dir_x", "dir_y", "kink_angle_deg", "K_I", "K_II", "K1", "K2", "K3",
-               "length", "cycles", "status")
 #: a reused pd-sa hierarchy is rebuilt at the next step once CG needs more than this times the iterations it took
 #: on the step it was built for
 REBUILD_FACTOR = 1.5

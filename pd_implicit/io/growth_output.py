@@ -1,7 +1,7 @@
 """The files of a crack growth run (:mod:`pd_implicit.growth`) in its folder DIR.
 
 ``growth.csv``
-    One row per step and tip (``pd_implicit.growth.CSV_COLUMNS``, ``shared/interface.md``): the tip after the
+    One row per step and tip (:data:`CSV_COLUMNS`, ``shared/interface.md``): the tip after the
     step, the direction of its newest segment, the kink angle and factors of the solve before the step that moved
     it, the crack's total length, the cumulative cycles (empty without ``paris``), the status.  Rows are
     appended only after the step's solve (a step whose geometry cuts a piece loose is written with status
@@ -24,6 +24,9 @@ import os
 from .results import json_safe, summary_dict, write_json, write_npz
 
 CSV_NAME = "growth.csv"
+#: the columns of growth.csv (``shared/interface.md``)
+CSV_COLUMNS = ("step", "tip", "x", "y", "dir_x", "dir_y", "kink_angle_deg", "K_I", "K_II", "K1", "K2", "K3",
+               "length", "cycles", "status")
 
 
 def _csv(out: str) -> str:
@@ -31,8 +34,6 @@ def _csv(out: str) -> str:
 
 
 def start_csv(out: str) -> None:
-    from ..growth import CSV_COLUMNS
-
     with open(_csv(out), "w", newline="") as fh:
         csv.writer(fh).writerow(CSV_COLUMNS)
 
