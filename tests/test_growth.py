@@ -63,6 +63,10 @@ def test_scene_without_cracks_or_growth_table_is_exit_2(tmp_path, capsys):
     assert code == 2 and err.startswith("error: growth: the scene has no [[crack]]"), err
     code, err = _bad(tmp_path, capsys, INCLINED)
     assert code == 2 and err.startswith("error: growth: missing section"), err
+    p = tmp_path / "g.toml"
+    p.write_text(INCLINED + GROWTH)
+    assert main(["grow", str(p), "--out", str(tmp_path / "o2"), "-q", "--path", str(tmp_path / "x.xyz")]) == 2
+    assert capsys.readouterr().err.startswith("error: --path:")
 
 
 def test_growth_table_parsed():

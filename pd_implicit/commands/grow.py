@@ -13,6 +13,9 @@ import sys
 from ..errors import InputError
 from ..scene import SOLVER_METHODS, load_scene
 
+#: picture types of --path (matplotlib's common ones)
+PICTURE_TYPES = (".png", ".pdf", ".svg", ".jpg", ".jpeg")
+
 
 def add_args(p):
     p.add_argument("scene", help="scene file (TOML) with a [growth] table")
@@ -35,6 +38,8 @@ def run(args) -> int:
         raise InputError("--out", f"{args.out} is a file, not a folder")
     if not args.resume and os.path.exists(os.path.join(args.out, "state.json")):
         raise InputError("--out", f"{args.out} already holds a growth run: use --resume to continue it, or another --out")
+    if args.path and os.path.splitext(args.path)[1].lower() not in PICTURE_TYPES:
+        raise InputError("--path", f"{args.path}: the picture must end in {', '.join(PICTURE_TYPES)}")
     say = None if args.quiet else (lambda msg: print(f"... {msg}", file=sys.stderr, flush=True))
     state = grow(scene, args.out, resume=args.resume, method=args.solver, progress=None if not args.quiet else False,
                  path_picture=args.path, say=say)
