@@ -100,3 +100,28 @@ def test_holes_point_support_and_patch_solve_alike_by_every_method():
         r = run(load_scene_text(t, [f'solver.method="{method}"', f"solver.rtol={rtol}"]), fracture=False)
         assert r.converged
         assert np.abs(r.u - ref.u).max() <= tol * np.abs(ref.u).max()
+
+
+@pytest.mark.parametrize("text", ["pressure", "tension"])
+def test_warm_start_and_reused_hierarchy_give_the_cold_solution(text):
+    # a crack growth step (issue 29): the grown plate solved from the previous solution with the previous step's pd-sa
+    # hierarchy must be the grown plate's own solution -- the expected value is its cold solve (same discrete problem;
+    # both to rtol 1e-10, so they agree to ~1e-9 of the field); a supported plate (out of plane) and a free one under
+    # self-equilibrated tension (in plane: rigid modes pinned and removed)
+    from dataclasses import replace
+
+    from conftest import TENSION_FREE
+    from pd_implicit.scene import Crack
+
+    base = PRESSURE_SS_CRACK if text == "pressure" else TENSION_FREE + "\n[[crack]]\nstart = [-0.3, 0.0]\nend = [0.3, 0.0]\n"
+    s0 = load_scene_text(base, ["discretization.spacing=0.05", "solver.rtol=1e-10"])
+    s1 = replace(s0, cracks=(Crack(start=(-0.4, 0.0), end=(0.4, 0.0)),))
+    cache: dict = {}
+    prev = run(s0, method="amg", amg_cache=cache, fracture=False)
+    assert len(cache) == 1                                       # the hierarchy kept
+    warm = run(s1, method="amg", x0=prev.u, amg_cache=cache, fracture=False)
+    cold = run(s1, method="amg", fracture=False)
+    blk = next(iter(warm.blocks.values())).result
+    assert warm.converged and blk.relative_residual <= 1e-10 * (1 + 1e-6)
+    assert any("warm start" in n for n in blk.notes) and blk.backend.startswith("pd-sa")
+    np.testing.assert_allclose(warm.u, cold.u, rtol=0, atol=1e-8 * np.abs(cold.u).max())

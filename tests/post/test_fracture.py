@@ -286,3 +286,31 @@ def test_patch_load_enters_the_pressure_domain_term():
     uniform = run(load_scene_text(central_crack(spacing=0.025, thickness=0.5, crack_ratio=0.3, method="direct",
                                                 domains=[(4, 10)])))
     assert whole.fracture[1]["K1"][0] == pytest.approx(uniform.fracture[1]["K1"][0], rel=1e-12)
+
+
+def test_kinked_cut_puts_the_branch_cut_on_the_crack():
+    # a polyline crack (issue 29): along its own segment behind the tip the angle is pi (the straight cut); past the
+    # kink it follows the older segment, so a point just above that segment has theta near its angle and one just below
+    # it theta near that angle - 2 pi (the auxiliary fields jump across the crack, not across the tip's x1 < 0 axis)
+    import math
+
+    from pd_implicit.post import auxiliary as aux
+    from pd_implicit.post.fracture import kinked_cut
+
+    cracks = np.array([[0.0, 0.0, 1.0, 0.0], [1.0, 0.0, 1.0 + 0.3 / math.sqrt(2), 0.3 / math.sqrt(2)]])
+    tip = np.array([1.0 + 0.3 / math.sqrt(2), 0.3 / math.sqrt(2)])
+    e1 = np.array([1.0, 1.0]) / math.sqrt(2)
+    r, ang = kinked_cut(cracks, tip, e1, cracks[1], 1.0, 0.01)
+    assert r[0] == 0.0 and np.all(np.diff(r) > 0)
+    assert np.allclose(ang[r < 0.29], math.pi)                       # the newest segment: straight behind the tip
+    # a point on the old segment's line, 0.8 from the tip: x = 1 - d with d from |tip - (x, 0)| = 0.8
+    x = 1.0 - (math.sqrt(0.8**2 - tip[1] ** 2) - (tip[0] - 1.0))
+    R = np.array([e1, [-e1[1], e1[0]]])
+    above, below = (np.array([[x, 1e-3]]) - tip) @ R.T, (np.array([[x, -1e-3]]) - tip) @ R.T
+    phi = float(np.interp(0.8, r, ang))                              # 3 pi / 4 + a little: the old crack's angle
+    assert 0.5 * math.pi < phi < math.pi
+    with aux.crack_cut(r, ang):
+        t_above, t_below = aux.polar(above)[1][0], aux.polar(below)[1][0]
+    assert t_above == pytest.approx(phi, abs=0.01) and t_below == pytest.approx(phi - 2 * math.pi, abs=0.01)
+    assert aux.polar(below)[1][0] == pytest.approx(phi, abs=0.01)    # outside the block: the ordinary cut
+    assert kinked_cut(cracks[:1], np.array([1.0, 0.0]), np.array([1.0, 0.0]), cracks[0], 1.0, 0.01) == (None, None)
