@@ -240,8 +240,9 @@ def _advance(run: GrowthRun, scene: Scene, moves: dict) -> None:
             s = _hole_hit(hole.region, p, q)
             if s is not None and s < s_hit:
                 s_hit, why = s, ("hole", f"the tip reached the rim of hole[{k}]")
+        tol = 1e-9 * max(W, L)
         others = [(a, b) for m, pl in enumerate(run.polylines) for a, b in zip(pl[:-1], pl[1:])
-                  if not (m == tip.crack and (np.allclose(b, p) or np.allclose(a, p)))]
+                  if not (m == tip.crack and min(math.dist(b, p), math.dist(a, p)) <= tol)]
         others += [(run.vertex(run.tips[j]), e) for j, (e, _) in ends.items()]
         for a, b in others:
             s = _segment_hit(p, q, a, b)
