@@ -271,3 +271,22 @@ def test_bending_crack_turns_by_the_plate_criterion(tmp_path, capsys):
         assert -70.6 < float(r["kink_angle_deg"]) < -20.0         # turned toward perpendicular to the bending stress
     assert float(rows[0]["x"]) == pytest.approx(-float(rows[1]["x"])) and \
         float(rows[0]["y"]) == pytest.approx(-float(rows[1]["y"]))
+
+
+def test_whole_plate_run_gives_the_same_half_turn_paths(inclined_run, tmp_path):
+    # the same growth solved on the whole plate (no reduction): the paths are each other's half-turn image without the
+    # symmetry being imposed, and they are the half-turn run's (the reduced problem is the same discrete problem)
+    code, d = inclined_run
+    p = tmp_path / "s.toml"
+    p.write_text(INCLINED + GROWTH)
+    assert main(["grow", str(p), "--out", str(tmp_path / "w"), "-q", "--set", "discretization.symmetry=false"]) == 0
+    read = lambda f: [r for r in csv.DictReader(open(f, newline=""))]  # noqa: E731
+    whole, half = read(tmp_path / "w" / "growth.csv"), read(d / "o" / "growth.csv")
+    assert json.load(open(tmp_path / "w" / "steps" / "1" / "SUMMARY.json"))["symmetry"]["reduction"] == "none"
+    dx = 0.25 / 6
+    for a, b in zip(whole[::2], whole[1::2]):
+        assert math.hypot(float(a["x"]) + float(b["x"]), float(a["y"]) + float(b["y"])) < 1e-6 * dx
+    for w, h in zip(whole, half[: len(whole)]):
+        assert (w["step"], w["tip"]) == (h["step"], h["tip"])
+        assert math.hypot(float(w["x"]) - float(h["x"]), float(w["y"]) - float(h["y"])) < 1e-6 * dx
+        assert float(w["kink_angle_deg"]) == pytest.approx(float(h["kink_angle_deg"]), abs=1e-6)
