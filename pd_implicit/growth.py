@@ -10,7 +10,8 @@ A run (``pd-implicit grow``, the scene's ``[growth]`` table, ``shared/interface.
    straight on, within :data:`COLLINEAR`, extends the newest one instead).  Its interior vertices lie on another
    segment and are not tips (:func:`pd_implicit.post.fracture.joined_ends`);
 3. solve again (warm-started from the previous step, the pd-sa hierarchy of the previous step reused while it
-   keeps CG within :data:`REBUILD_FACTOR` times the iterations it took when built) and compute the parameters at
+   keeps CG within :data:`REBUILD_FACTOR` times the iterations it took when built; the held check only when a new
+   segment comes near the outline, a hole or another crack, :func:`needs_held_check`) and compute the parameters at
    the new tips.
 
 Means are over the tip's valid domains (``domains_valid``: the disc inside the plate, no other crack end in
@@ -435,11 +436,14 @@ def grow(scene: Scene, out: str, *, resume: bool = False, method: str | None = N
             if not moves:               # nothing moves: no step n (the statuses are in growth.json)
                 run.stopped = _why_stopped(run)
                 break
+            prev_segments = run.segments()
             _advance(run, scene, moves)
+            prev_scene = replace(scene, cracks=prev_segments)
             trial = replace(scene, cracks=run.segments())
             had = set(cache) if cache is not None else set()
             try:
-                result = _solve(solve_scene, trial, method, x0 if warm else None, cache)
+                result = _solve(solve_scene, trial, method, x0 if warm else None, cache,
+                                held=needs_held_check(prev_scene, trial))
             except SceneError as exc:
                 if exc.field not in ("crack", "support") and not exc.field.startswith("hole"):
                     raise
@@ -497,13 +501,49 @@ def _resolved(result, method, scene):
     return used.pop() if len(used) == 1 and used <= {"amg", "direct"} else method
 
 
+def needs_held_check(before: Scene, after: Scene) -> bool:
+    """Can the segments ``after`` has and ``before`` had not change which pieces the plate falls into?  Not when every
+    new segment stays more than a horizon and a spacing away from the plate's outline, every hole's rim and every
+    segment it does not share an end with: a cut that ends inside the material, away from every other cut, leaves
+    the material around its free end connected, so the pieces (and what holds them, already checked for ``before``)
+    are those of ``before``.  True (check) otherwise."""
+    from .geometry import segment_distance
+
+    old = {(c.start, c.end) for c in before.cracks}
+    new = [c for c in after.cracks if (c.start, c.end) not in old]
+    if not new:
+        return False
+    d = before.discretization
+    gap = (d.horizon + 1.0) * d.spacing
+    hw, hl = after.plate.width / 2, after.plate.length / 2
+    for c in new:
+        a, b = np.asarray(c.start, dtype=float), np.asarray(c.end, dtype=float)
+        for p in (a, b):          # the segment lies in the plate (convex): its distance to the outline is an end's
+            if min(hw - abs(p[0]), hl - abs(p[1])) <= gap:
+                return True
+        n = max(int(math.ceil(2.0 * np.linalg.norm(b - a) / d.spacing)), 1)
+        pts = a[None, :] + np.linspace(0.0, 1.0, n + 1)[:, None] * (b - a)[None, :]
+        for hole in after.holes:
+            if float(np.min(hole.region.distance_to_outline(pts[:, 0], pts[:, 1]))) <= gap + 0.5 * d.spacing:
+                return True
+        for o in after.cracks:
+            if o is c or {o.start, o.end} & {c.start, c.end}:
+                continue
+            oa, ob = np.asarray(o.start, dtype=float), np.asarray(o.end, dtype=float)
+            dist = min(float(np.min(segment_distance(pts[:, 0], pts[:, 1], oa, ob))),
+                       float(np.min(segment_distance(np.array([oa[0], ob[0]]), np.array([oa[1], ob[1]]), a, b))))
+            if dist <= gap + 0.5 * d.spacing:
+                return True
+    return False
+
+
 def _why_stopped(run: GrowthRun) -> str:
     return "every tip stopped: " + "; ".join(f"tip {i} {t.status}" + (f" ({t.note})" if t.note else "")
                                              for i, t in enumerate(run.tips))
 
 
-def _solve(solve_scene, scene, method, x0, cache):
-    return solve_scene(scene, method=method, x0=x0, amg_cache=cache)
+def _solve(solve_scene, scene, method, x0, cache, held: bool = True):
+    return solve_scene(scene, method=method, x0=x0, amg_cache=cache, held=held)
 
 
 def _step_facts(result, n: int, cache, had: set) -> dict:

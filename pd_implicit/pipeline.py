@@ -106,7 +106,7 @@ def solve_options(scene: Scene, *, amg_engine: str = "auto", adr_snapshots=()) -
 
 def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progress=None,
         symmetry: bool | None = None, adr_snapshots=(), amg_engine: str = "auto", x0: np.ndarray | None = None,
-        amg_cache: dict | None = None) -> Result:
+        amg_cache: dict | None = None, held: bool = True) -> Result:
     """Solve a scene end to end. ``progress(msg)`` is called at each stage if given.
 
     ``symmetry`` (default: the scene's ``discretization.symmetry``) solves the half or quarter plate
@@ -117,7 +117,9 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
     ``x0``: a whole-plate solution (n_real, 5) on the same plate points (a previous step of a crack growth run):
     the iterative methods then solve for the correction ``K du = f - K x0`` (:func:`warm_solve`); the direct one
     ignores it.  ``amg_cache``: a dict that keeps each block's pd-sa hierarchy for the next run of the same grid
-    (:func:`pd_implicit.linalg.amg.solve_amg`); the caller owns it.
+    (:func:`pd_implicit.linalg.amg.solve_amg`); the caller owns it.  ``held=False`` skips the check that every
+    piece is held (:func:`pd_implicit.core.modes.check_held`): for a caller that knows the pieces have not changed
+    (:func:`pd_implicit.growth.needs_held_check`).
     """
     say = progress or (lambda msg: None)
     method = method or scene.solver.method
@@ -130,7 +132,7 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
     _check_scene_fits(scene, method, options, symmetry)
     t = time.perf_counter()
     say("discretizing")
-    model = discretize(scene, symmetry=symmetry)
+    model = discretize(scene, symmetry=symmetry, held=held)
     timings["discretize"] = time.perf_counter() - t
     timings.update({f"discretize_{k}": v for k, v in model.phases.items()})
 

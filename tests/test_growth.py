@@ -290,3 +290,24 @@ def test_whole_plate_run_gives_the_same_half_turn_paths(inclined_run, tmp_path):
         assert (w["step"], w["tip"]) == (h["step"], h["tip"])
         assert math.hypot(float(w["x"]) - float(h["x"]), float(w["y"]) - float(h["y"])) < 1e-6 * dx
         assert float(w["kink_angle_deg"]) == pytest.approx(float(h["kink_angle_deg"]), abs=1e-6)
+
+
+def test_held_check_only_where_a_new_segment_can_change_the_pieces():
+    # a segment ending inside the material, more than a horizon and a spacing (here 4.015 x 0.0417 = 0.167) from the
+    # outline, holes and other cracks, cannot cut a piece loose: the held check is skipped; near any of them it runs
+    from dataclasses import replace
+
+    from pd_implicit.growth import needs_held_check
+    from pd_implicit.scene import Crack
+
+    s = _scene_with_hole()                                             # hole: circle about (0.6, 0), R = 0.1
+    base = (Crack((-0.2, -0.2), (0.0, 0.0)),)
+    grown = lambda *segs: replace(s, cracks=base + tuple(Crack(a, b) for a, b in segs))  # noqa: E731
+    before = replace(s, cracks=base)
+    assert not needs_held_check(before, before)
+    assert not needs_held_check(before, grown(((0.0, 0.0), (0.1, 0.05))))
+    assert needs_held_check(before, grown(((0.0, 0.0), (0.35, 0.0))))          # 0.15 from the hole's rim
+    assert needs_held_check(before, grown(((0.0, 0.0), (0.0, 1.1))))           # 0.15 from the top edge
+    other = replace(s, cracks=base + (Crack((0.2, 0.3), (0.2, 0.6)),))
+    assert needs_held_check(other, replace(other, cracks=other.cracks + (Crack((0.0, 0.0), (0.1, 0.2)),)))
+    assert not needs_held_check(other, replace(other, cracks=other.cracks + (Crack((0.0, 0.0), (0.0, -0.1)),)))

@@ -3,7 +3,8 @@
 The seed's plate (section 4.1: 2 x 2 mm, h = 0.5 mm, central crack 2a/W = 0.3 under pressure, simply supported top and
 bottom) at N x N points: a cold solve (``pipeline.run`` of the grown crack, nothing reused) against the growth step
 that reaches the same geometry from the previous one (``pipeline.run`` with ``x0`` = the previous solution and the
-previous step's pd-sa hierarchy in ``amg_cache``), both with the fracture parameters; each timed ``--repeat`` times
+previous step's pd-sa hierarchy in ``amg_cache``, step 0's method, the held check only where
+``growth.needs_held_check`` asks for it), both with the fracture parameters; each timed ``--repeat`` times
 alternately, the fastest kept.  Prints the phases and the ratio.
 
     python3 validation/bench_growth.py [--sizes 160 320] [--repeat 2]
@@ -19,6 +20,7 @@ from dataclasses import replace
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 from pd_implicit import gallery  # noqa: E402
+from pd_implicit.growth import needs_held_check  # noqa: E402
 from pd_implicit.pipeline import run  # noqa: E402
 from pd_implicit.scene import Crack, load_scene_text  # noqa: E402
 
@@ -44,7 +46,8 @@ def bench(n: int, repeat: int) -> dict:
         prev = run(scene0, amg_cache=cache)            # the previous step: builds and keeps its hierarchy
         t = time.perf_counter()
         used = {b.result.method for b in prev.blocks.values()}
-        r = run(scene1, x0=prev.u, amg_cache=cache, method=used.pop() if len(used) == 1 else None)   # as grow does
+        r = run(scene1, x0=prev.u, amg_cache=cache, method=used.pop() if len(used) == 1 else None,   # as grow does
+                held=needs_held_check(scene0, scene1))
         step.append((time.perf_counter() - t, r.timings))
         its["step"] = {b: s.result.iterations for b, s in r.blocks.items()}
     c = min(cold, key=lambda x: x[0])

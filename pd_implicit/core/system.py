@@ -59,7 +59,8 @@ class DiscreteModel:
         return self.scene.plate.thickness / self.scene.discretization.spacing
 
 
-def discretize(scene: Scene, *, symmetry: bool | None = None, grid: Grid | None = None) -> DiscreteModel:
+def discretize(scene: Scene, *, symmetry: bool | None = None, grid: Grid | None = None,
+               held: bool = True) -> DiscreteModel:
     """The discrete model of ``scene`` (module docstring).  ``symmetry``: reduce by mirror planes where the
     scene allows it (default: the scene's ``discretization.symmetry``).  ``grid``: solve on this grid
     instead (no check, no reduction; for studies that build their own)."""
@@ -78,7 +79,8 @@ def discretize(scene: Scene, *, symmetry: bool | None = None, grid: Grid | None 
         use = scene.discretization.symmetry if symmetry is None else symmetry
         full = build_grid(scene)
         lap("grid")
-        check_held(scene, full, scene.blocks)
+        if held:            # False: the caller knows the pieces are those of a scene already checked (crack growth)
+            check_held(scene, full, scene.blocks)
         lap("held")
         planes = sym.detect(scene, full) if use else ()
         grid = build_grid(scene, symmetry=planes) if planes else full
