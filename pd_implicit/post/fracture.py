@@ -1,9 +1,10 @@
 """Fracture parameters: J by the equivalent domain integral (seed Eq. 38), split into plate and membrane parts.
 
 Tips
-    Every crack end strictly inside the plate is a tip; it grows along the unit vector from the crack's
-    other end toward it (``e1``; ``e2`` = e1 rotated by +90 degrees).  The tip sits at the crack end as
-    given (``tip_offset`` shifts it along e1, in spacings; docs/fracture.md measures the effect).
+    Every crack end strictly inside the plate is a tip, unless it lies on another segment (:func:`joined_ends`: the
+    joint of a polyline crack, as crack growth makes them, or a crack run into another); it grows along the unit
+    vector from the crack's other end toward it (``e1``; ``e2`` = e1 rotated by +90 degrees).  The tip sits at the
+    crack end as given (``tip_offset`` shifts it along e1, in spacings; docs/fracture.md measures the effect).
 
 Domain integral, per tip and annular domain ``[r_in, r_out]`` (in spacings), over plate points i::
 
