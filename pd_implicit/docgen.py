@@ -15,9 +15,11 @@ _ARRAYS = {"crack", "hole", "support", "load"}
 
 
 def scene_keys() -> dict[str, tuple]:
-    """``{table: keys}`` of the scene file, plus ``load.region`` (a region table): what the reference lists."""
+    """``{table: keys}`` of the scene file, plus ``load.region`` (a region table) and ``growth.paris``: what the
+    reference lists."""
     out = {t: tuple(keys) for t, keys in sc._SCHEMA.items()}
     out["load.region"] = tuple(sc.REGION_KEYS)
+    out["growth.paris"] = tuple(sc.PARIS_KEYS)
     return out
 
 
@@ -73,6 +75,8 @@ def scene_reference() -> str:
     for table, keys in scene_keys().items():
         if table == "load.region":
             title = "`region` of a `patch_pressure` load (a region table)"
+        elif table == "growth.paris":
+            title = "`paris` of `[growth]` (an inline table, e.g. `paris = { C = 1e-12, m = 3.0 }`)"
         else:
             title = f"`[[{table}]]`" if table in _ARRAYS else f"`[{table}]`"
         lines += [f"## {title}", ""]

@@ -202,6 +202,36 @@ class Fracture:
     domains: tuple[tuple[float, float], ...] = ((4.0, 6.0), (4.0, 7.0), (4.0, 8.0), (4.0, 9.0), (4.0, 10.0))
 
 
+#: direction rules of crack growth (``[growth].criterion``)
+GROWTH_CRITERIA = ("max_hoop",)
+#: equivalent intensity factors of ``[growth].k_eq`` (:mod:`pd_implicit.growth`)
+K_EQ_KINDS = ("hoop", "energy", "opening")
+#: most growth steps of one run
+MAX_GROWTH_STEPS = 100_000
+
+
+@dataclass(frozen=True)
+class Paris:
+    """Paris law ``da/dN = C dK_eq^m``; ``delta`` = load range / load (``1 - R``)."""
+    C: float
+    m: float
+    delta: float = 1.0
+
+
+@dataclass(frozen=True)
+class Growth:
+    """The ``[growth]`` table (``pd-implicit grow``): ``increment`` per step and tip (a length), ``steps`` or
+    ``final_length`` (the crack's total length at which to stop), the direction ``criterion``, the toughness
+    ``k_c`` (None: none), ``paris`` (None: no fatigue) and which ``k_eq``."""
+    increment: float
+    steps: int | None = None
+    final_length: float | None = None
+    criterion: str = "max_hoop"
+    k_c: float | None = None
+    paris: Paris | None = None
+    k_eq: str = "hoop"
+
+
 @dataclass(frozen=True)
 class Scene:
     plate: Plate
@@ -213,6 +243,7 @@ class Scene:
     solver: Solver = field(default_factory=Solver)
     holes: tuple[Hole, ...] = ()
     fracture: Fracture = field(default_factory=Fracture)
+    growth: Growth | None = None
 
     # ----------------------------------------------------------------- derived
     @property
@@ -343,7 +374,27 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
                    default="auto", choices=DIRECT_BACKENDS)),
     "fracture": (Key("domains", "list of [r_in, r_out]", "EDI domains in spacings, 0 <= r_in < r_out <= "
                                                         f"{MAX_DOMAIN_RADIUS:g}", default=list(map(list, Fracture().domains))),),
+    "growth": (Key("increment", "number", "crack advance per step and growing tip (a length, smaller than the plate)",
+                   default=REQUIRED, dimensional=True, **_POS),
+               Key("steps", "integer", "the number of growth steps (give steps or final_length)", lo=1,
+                   hi=MAX_GROWTH_STEPS),
+               Key("final_length", "number", "stop when the crack's total length reaches it (give steps or "
+                                             "final_length)", dimensional=True, **_POS),
+               Key("criterion", "string", "the direction rule: maximum hoop stress (from K_I, K_II on a "
+                                          "membrane-dominated tip, K1, K2 on a bending-dominated one)",
+                   default="max_hoop", choices=GROWTH_CRITERIA),
+               Key("k_c", "number", "toughness: a tip stops when K_eq reaches it", dimensional=True, **_POS),
+               Key("paris", "table", "fatigue: da/dN = C dK_eq^m, keys below"),
+               Key("k_eq", "string", "the equivalent intensity factor compared with k_c and used by Paris' law",
+                   default="hoop", choices=K_EQ_KINDS)),
 }
+#: keys of ``[growth].paris`` (documented like the schema's)
+PARIS_KEYS = (Key("C", "number", "Paris' coefficient C (da/dN = C dK_eq^m)", default=REQUIRED, dimensional=True,
+                  **_POS),
+              Key("m", "number", "Paris' exponent m", default=REQUIRED, lo=0.0, hi=20.0, open_lo=True),
+              Key("delta", "number", "load range / load (give delta or R)", default=1.0, lo=0.0, hi=11.0, open_lo=True),
+              Key("R", "number", "load ratio min / max load, delta = 1 - R (give delta or R)", lo=-10.0, hi=1.0,
+                  open_hi=True))
 #: the keys of a region table (``[[hole]]``, a patch load's ``region``) for each shape
 REGION_SHAPE_KEYS = {"circle": ("shape", "center", "radius"), "ellipse": ("shape", "center", "semi_axes", "angle"),
                      "polygon": ("shape", "vertices"), "rectangle": ("shape", "min", "max")}
@@ -721,6 +772,54 @@ def _fracture(fr: dict) -> Fracture:
     return Fracture(domains=tuple(out))
 
 
+def _growth(g: dict, plate: Plate) -> Growth:
+    """The ``[growth]`` table, every key checked (``shared/interface.md``, "Crack growth")."""
+    where = "growth"
+    inc = _number(g, "increment", where, positive=True)
+    if inc >= max(plate.width, plate.length):
+        raise SceneError("growth.increment", f"{inc!r} is not smaller than the plate ({plate.width:g} x {plate.length:g})")
+    if ("steps" in g) == ("final_length" in g):
+        raise SceneError("growth.steps", "give either steps (the number of steps) or final_length (the crack's "
+                                         "total length at which to stop), not " + ("both" if "steps" in g else "neither"))
+    steps = final = None
+    if "steps" in g:
+        steps = int(_number(g, "steps", where, positive=True, integer=True, dimensional=False))
+        if steps > MAX_GROWTH_STEPS:
+            raise SceneError("growth.steps", f"{steps:,} is above {MAX_GROWTH_STEPS:,}")
+    else:
+        final = _number(g, "final_length", where, positive=True)
+    criterion = _choice(g, "criterion", where, GROWTH_CRITERIA, default="max_hoop")
+    k_c = _number(g, "k_c", where, positive=True) if "k_c" in g else None
+    k_eq = _choice(g, "k_eq", where, K_EQ_KINDS, default="hoop")
+    paris = None
+    if "paris" in g:
+        pt = g["paris"]
+        if not isinstance(pt, dict):
+            raise SceneError("growth.paris", "must be a table, e.g. { C = 1e-12, m = 3.0, delta = 1.0 }")
+        for key in pt:
+            if key not in PARIS_KEYS:
+                raise _unknown(key, PARIS_KEYS, "growth.paris.")
+        pw = "growth.paris"
+        C = _number(pt, "C", pw, positive=True)
+        m = _number(pt, "m", pw, positive=True, dimensional=False)
+        if m > 20.0:
+            raise SceneError("growth.paris.m", f"must lie in (0, 20], got {m!r}")
+        if "delta" in pt and "R" in pt:
+            raise SceneError("growth.paris.R", "give delta (load range / load) or R (min / max load), not both")
+        if "R" in pt:
+            R = _number(pt, "R", pw, dimensional=False)
+            if not -10.0 <= R < 1.0:
+                raise SceneError("growth.paris.R", f"must lie in [-10, 1), got {R!r}")
+            delta = 1.0 - R
+        else:
+            delta = _number(pt, "delta", pw, default=1.0, positive=True, dimensional=False)
+            if delta > 11.0:
+                raise SceneError("growth.paris.delta", f"must lie in (0, 11], got {delta!r}")
+        paris = Paris(C=C, m=m, delta=delta)
+    return Growth(increment=inc, steps=steps, final_length=final, criterion=criterion, k_c=k_c, paris=paris,
+                  k_eq=k_eq)
+
+
 def scene_from_dict(data: dict[str, Any]) -> Scene:
     """Validate a parsed TOML document and build a :class:`Scene`."""
     _check_keys(data)
@@ -729,9 +828,12 @@ def scene_from_dict(data: dict[str, Any]) -> Scene:
                   discretization=_discretization(data["discretization"], plate),
                   cracks=_cracks(data.get("crack", []), plate), supports=_supports(data.get("support", []), plate),
                   loads=_loads(data.get("load", []), plate), solver=_solver(data.get("solver", {})),
-                  fracture=_fracture(data.get("fracture", {})), holes=_holes(data.get("hole", []), plate))
+                  fracture=_fracture(data.get("fracture", {})), holes=_holes(data.get("hole", []), plate),
+                  growth=_growth(data["growth"], plate) if "growth" in data else None)
     _check_places(scene)
     _check_supports(scene)
+    if scene.growth is not None and not scene.cracks:
+        raise SceneError("growth", "the scene has no [[crack]] to grow")
     return scene
 
 

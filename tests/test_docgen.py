@@ -39,7 +39,8 @@ ITEMS = {
              "at": dict(kind="point_force", at=[0.3, 0.5], value=1.0)},
 }
 #: a valid value of each key of a plain table that has no default
-SAMPLES = {"solver.max_iterations": 100}
+SAMPLES = {"solver.max_iterations": 100, "growth.increment": 0.1, "growth.steps": 2, "growth.final_length": 1.0,
+           "growth.k_c": 1.0, "growth.paris": {"C": 1e-12, "m": 3.0}}
 REGIONS = {"circle": dict(shape="circle", center=[0.0, 0.5], radius=0.2),
            "ellipse": dict(shape="ellipse", center=[0.0, 0.5], semi_axes=[0.3, 0.2], angle=5.0),
            "polygon": dict(shape="polygon", vertices=[[0.3, 0.3], [0.7, 0.3], [0.5, 0.7]]),
@@ -63,9 +64,14 @@ def doc_with(table: str, key: str, value=None, *, use_value=True) -> dict:
         if table == "support" and key != "at":
             doc[table] = [item]                # a clamped left edge holds the plate alone
     else:
+        if table == "growth":           # a growth table needs a crack, an increment and steps or final_length
+            doc["crack"] = [dict(start=[-0.3, 0.0], end=[0.3, 0.0])]
+            doc["growth"] = dict(increment=0.1, **({} if key == "final_length" else {"steps": 2}))
         doc.setdefault(table, {})
         if use_value:
             doc[table][key] = value
+        elif table == "growth":
+            doc[table].pop(key, None)
     return doc
 
 
@@ -108,7 +114,7 @@ def _keys_read_by_the_parser() -> set[str]:
     tree = ast.parse(inspect.getsource(sc))
     found = set()
     parsers = {"_plate", "_material", "_discretization", "_cracks", "_region", "_supports", "_loads", "_solver",
-               "_fracture", "_span"}
+               "_fracture", "_span", "_growth"}
     for fn in (n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name in parsers):
         for node in ast.walk(fn):
             if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in (
@@ -153,7 +159,7 @@ def test_the_documented_default_is_the_parsers(dotted):
     table, key = dotted.split(".")
     spec = next(k for k in sc._SCHEMA[table] if k == key)
     with_default = make_scene(doc_with(table, key, spec.default))
-    without = make_scene(doc_with(table, key, use_value=False) if table in ITEMS else BASE)
+    without = make_scene(doc_with(table, key, use_value=False) if table in ITEMS or table == "growth" else BASE)
     if table in ITEMS:                   # the item's own sample may set the key: drop it
         d = doc_with(table, key, use_value=False)
         for item in d[table]:

@@ -1,9 +1,10 @@
 """Fracture parameters: J by the equivalent domain integral (seed Eq. 38), split into plate and membrane parts.
 
 Tips
-    Every crack end strictly inside the plate is a tip; it grows along the unit vector from the crack's
-    other end toward it (``e1``; ``e2`` = e1 rotated by +90 degrees).  The tip sits at the crack end as
-    given (``tip_offset`` shifts it along e1, in spacings; docs/fracture.md measures the effect).
+    Every crack end strictly inside the plate is a tip, unless it lies on another segment (:func:`joined_ends`: the
+    joint of a polyline crack, as crack growth makes them, or a crack run into another); it grows along the unit
+    vector from the crack's other end toward it (``e1``; ``e2`` = e1 rotated by +90 degrees).  The tip sits at the
+    crack end as given (``tip_offset`` shifts it along e1, in spacings; docs/fracture.md measures the effect).
 
 Domain integral, per tip and annular domain ``[r_in, r_out]`` (in spacings), over plate points i::
 
@@ -54,13 +55,14 @@ import math
 
 import numpy as np
 
-from ..geometry import clip_params
+from ..geometry import clip_params, segment_distance
 
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ..core.constants import effective_shear_correction
 from .gradient import nonlocal_gradient_of_positions, shape_inverse
+from .auxiliary import crack_cut
 from .resultants import Kinematics
 
 __all__ = ["TipResult", "crack_tips", "domain_j", "fracture_parameters", "k_from_j"]
@@ -72,18 +74,91 @@ def crack_tips(cracks: np.ndarray, width: float, length: float, holes=()) -> lis
     return [(tip, e1) for tip, e1, _ in _tips_with_cracks(cracks, width, length, holes)]
 
 
+def joined_ends(cracks, scale: float) -> np.ndarray:
+    """(n_cracks, 2) bool: does each end (start, end) of each segment lie on another segment (to 1e-9 ``scale``)?
+    Such an end is a joint, not a tip: the vertex between two segments of a polyline crack (a grown crack,
+    :mod:`pd_implicit.growth`) or the place where a crack ran into another one."""
+    c = np.asarray(cracks, dtype=float).reshape(-1, 4)
+    out = np.zeros((c.shape[0], 2), dtype=bool)
+    if c.shape[0] < 2:
+        return out
+    tol = 1e-9 * scale
+    for k in range(c.shape[0]):
+        for e in (0, 1):
+            p = c[k, 2 * e: 2 * e + 2]
+            for m in range(c.shape[0]):
+                if m != k and float(segment_distance(np.array([p[0]]), np.array([p[1]]), c[m, :2], c[m, 2:])[0]) <= tol:
+                    out[k, e] = True
+                    break
+    return out
+
+
 def _tips_with_cracks(cracks, width: float, length: float, holes=()) -> list:
-    """:func:`crack_tips` with each tip's own crack (its row of ``cracks``): ``[(tip, direction, crack)]``."""
+    """:func:`crack_tips` with each tip's own crack (its row of ``cracks``): ``[(tip, direction, crack)]``.  An end
+    that lies on another segment (:func:`joined_ends`) is not a tip."""
     tol = 1e-12 * max(width, length)
     out = []
-    for c in np.asarray(cracks, dtype=float).reshape(-1, 4):
+    cr = np.asarray(cracks, dtype=float).reshape(-1, 4)
+    joined = joined_ends(cr, max(width, length))
+    for k, c in enumerate(cr):
         a, b = c[:2].copy(), c[2:].copy()
-        for end, other in ((a, b), (b, a)):
+        for e, (end, other) in enumerate(((a, b), (b, a))):
+            if joined[k, e]:
+                continue
             in_hole = any(bool(h.contains(end[0], end[1], closed=True)) for h in holes)
             if abs(end[0]) < width / 2 - tol and abs(end[1]) < length / 2 - tol and not in_hole:
                 d = end - other
                 out.append((end.copy(), d / np.linalg.norm(d), c))
     return out
+
+
+def kinked_cut(cracks, tip, direction, crack, r_max: float, dx: float):
+    """The crack behind ``tip`` as :func:`pd_implicit.post.auxiliary.crack_cut` takes it: ``(radii, angles)`` of the
+    polyline (the tip's own segment ``crack``, then the segments joined end to end behind it) sampled every eighth
+    of a spacing up to ``r_max`` from the tip, the angles in the tip frame in (0, 2 pi); ``(None, None)`` when the
+    crack is straight within ``r_max`` (the ordinary cut theta = +-pi is then exact)."""
+    c = np.asarray(cracks, dtype=float).reshape(-1, 4)
+    tip = np.asarray(tip, dtype=float)
+    scale = max(float(np.abs(c).max()), 1.0)
+    tol = 1e-9 * scale
+    own = np.asarray(crack, dtype=float)
+    path = [tip, own[2:] if np.hypot(*(own[:2] - tip)) <= tol else own[:2]]
+    used = {int(np.argmin(np.abs(c - own).sum(axis=1)))}
+    while np.hypot(*(path[-1] - tip)) < r_max and len(path) < 10_000:
+        nxt = None
+        for k in range(c.shape[0]):
+            if k in used:
+                continue
+            for a, b in ((c[k, :2], c[k, 2:]), (c[k, 2:], c[k, :2])):
+                if np.hypot(*(a - path[-1])) <= tol:
+                    nxt = (k, b)
+                    break
+            if nxt:
+                break
+        if nxt is None:
+            break
+        used.add(nxt[0])
+        path.append(nxt[1])
+    if len(path) <= 2:
+        return None, None
+    R = _frame(direction)
+    pts = [path[0]]
+    for a, b in zip(path[:-1], path[1:]):
+        n = max(int(math.ceil(8 * np.hypot(*(b - a)) / dx)), 1)
+        pts.extend(a + (b - a) * t for t in np.linspace(0.0, 1.0, n + 1)[1:])
+    x = (np.array(pts) - tip) @ R.T
+    r = np.hypot(x[:, 0], x[:, 1])
+    ang = np.mod(np.arctan2(x[:, 1], x[:, 0]), 2.0 * math.pi)
+    keep = [1]
+    for k in range(2, len(r)):                 # the radii must increase (np.interp)
+        if r[k] > r[keep[-1]] + 1e-12 * scale:
+            keep.append(k)
+        if r[k] > r_max:
+            break
+    rr, aa = r[keep], ang[keep]
+    if np.all(np.abs(aa - math.pi) < 1e-9):
+        return None, None
+    return np.concatenate([[0.0], rr]), np.concatenate([[math.pi], aa])
 
 
 Q_SHAPES = ("linear", "smooth")
@@ -566,7 +641,8 @@ def plate_energy(K1: float, K2: float, K3: float, *, E: float, nu: float, h: flo
 def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressure_term: bool = True,
                         q_shape: str = DEFAULT_Q, q_gradient: str = DEFAULT_Q_GRADIENT,
                         kin: Kinematics | None = None, tip_shift: str = DEFAULT_TIP_SHIFT,
-                        plate_shift: str = DEFAULT_PLATE_TIP_SHIFT, remove_uniform: bool = True) -> list[TipResult]:
+                        plate_shift: str = DEFAULT_PLATE_TIP_SHIFT, remove_uniform: bool = True,
+                        follow_kinks: bool = False) -> list[TipResult]:
     """The fracture parameters of every tip (the ``fracture`` block of SUMMARY.json is their ``to_json()``).
 
     ``domains``: [(r_in, r_out)] in spacings (default: the scene's ``[fracture].domains``);
@@ -577,7 +653,10 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
     plate field's own tip for that mode (:data:`PLATE_SHIFT_MODES`, :func:`plate_tip_shift`; ``"none"`` and ``"1"``
     kept to measure); ``remove_uniform``: fit the uniform stress and moment along the crack on each domain and
     integrate the field without them (:mod:`pd_implicit.post.uniform`: exact in the continuum, it removes the
-    residue of the uniform part; ``False`` integrates the field as it is, kept to measure).
+    residue of the uniform part; ``False`` integrates the field as it is, kept to measure); ``follow_kinks``: for
+    a polyline crack that kinks inside a domain, put the auxiliary fields' branch cut on the crack itself
+    (:func:`kinked_cut`; off by default: measured in docs/growth.md, it does not make the factors of a domain that
+    holds a kink trustworthy -- growth uses domains inside the newest segment instead).
     """
     scene, grid = result.scene, result.grid
     doms = [tuple(map(float, d)) for d in (domains if domains is not None else scene.fracture.domains)]
@@ -597,7 +676,9 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
     # points whose gradient is undefined (isolated by cracks) never enter a sum
     finite = np.all(np.isfinite(kin.grad.reshape(grid.n_real, -1)), axis=1)
     Kinv = shape_inverse(grid)[0] if q_gradient == "nonlocal" else None
-    ends = np.asarray(grid.cracks, dtype=float).reshape(-1, 2)
+    # the crack ends another domain must not hold: not the joints of a polyline (a grown crack's kinks)
+    ends = np.asarray(grid.cracks, dtype=float).reshape(-1, 2)[
+        ~joined_ends(grid.cracks, max(scene.plate.width, scene.plate.length)).ravel()]
     out = []
     for tip, e1, crack in tips:
         x_tip = tip + tip_offset * dx * e1
@@ -608,25 +689,29 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
         near = float(other.min()) if other.size else math.inf
         valid = [bool(r_out * dx < min(room, near)) for _, r_out in doms]
         Jp, Jm, ks, scale, Tp, Tm = [], [], [], [], [], []
-        for r_in, r_out in doms:
-            w = tip_weights(grid, x_tip, e1, crack, r_in, r_out, q_shape=q_shape, q_gradient=q_gradient, Kinv=Kinv,
-                            mask=finite)
-            kd, pd, wd, loadd, T = kin, pts, w, p, (0.0, 0.0)
-            if remove_uniform:
-                kd, pd, wd, loadd, T = _uniform_removed(kin, pts, dx * dx, x_tip, e1, w, p, E=mat.E, nu=mat.nu, h=h,
-                                                        plate=h >= UNIFORM_PLATE_MIN_H * dx)
-            jp, jm = domain_j(kd, pd, dx * dx, x_tip, e1, r_in * dx, r_out * dx, pressure=loadd,
-                              pressure_term=pressure_term, weights=wd)
-            k = interaction(kd, pd, dx * dx, x_tip, e1, wd, E=mat.E, nu=mat.nu, h=h, k_s=k_s,
-                            pressure=loadd if pressure_term else 0.0, tip_shift=tip_shift, plate_shift=plate_shift)
-            Tp.append(T[0])
-            Tm.append(T[1])
-            raw = plate_energy(k["K1"], k["K2"], k["K3"], E=mat.E, nu=mat.nu, h=h, k_s=k_s)
-            c = math.sqrt(jp / raw) if (raw > 0.0 and jp > 0.0) else 1.0
-            scale.append(c)
-            ks.append({key: (c * v if key in ("K1", "K2", "K3") else v) for key, v in k.items()})
-            Jp.append(jp)
-            Jm.append(jm)
+        # a grown (kinked) crack: the auxiliary fields' branch cut follows it behind the tip
+        cut = (kinked_cut(grid.cracks, tip, e1, crack, 1.5 * max(d[1] for d in doms) * dx, dx) if follow_kinks
+               else (None, None))
+        with crack_cut(*cut):
+            for r_in, r_out in doms:
+                w = tip_weights(grid, x_tip, e1, crack, r_in, r_out, q_shape=q_shape, q_gradient=q_gradient, Kinv=Kinv,
+                                mask=finite)
+                kd, pd, wd, loadd, T = kin, pts, w, p, (0.0, 0.0)
+                if remove_uniform:
+                    kd, pd, wd, loadd, T = _uniform_removed(kin, pts, dx * dx, x_tip, e1, w, p, E=mat.E, nu=mat.nu, h=h,
+                                                            plate=h >= UNIFORM_PLATE_MIN_H * dx)
+                jp, jm = domain_j(kd, pd, dx * dx, x_tip, e1, r_in * dx, r_out * dx, pressure=loadd,
+                                  pressure_term=pressure_term, weights=wd)
+                k = interaction(kd, pd, dx * dx, x_tip, e1, wd, E=mat.E, nu=mat.nu, h=h, k_s=k_s,
+                                pressure=loadd if pressure_term else 0.0, tip_shift=tip_shift, plate_shift=plate_shift)
+                Tp.append(T[0])
+                Tm.append(T[1])
+                raw = plate_energy(k["K1"], k["K2"], k["K3"], E=mat.E, nu=mat.nu, h=h, k_s=k_s)
+                c = math.sqrt(jp / raw) if (raw > 0.0 and jp > 0.0) else 1.0
+                scale.append(c)
+                ks.append({key: (c * v if key in ("K1", "K2", "K3") else v) for key, v in k.items()})
+                Jp.append(jp)
+                Jm.append(jm)
 
         def col(key):
             return tuple(float(k[key]) for k in ks)
