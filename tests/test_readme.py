@@ -38,4 +38,8 @@ def test_the_readme_python_example_runs(tmp_path, monkeypatch, capsys):
         assert (tmp_path / name).stat().st_size > 0, name
     np.testing.assert_array_equal(read_npz(tmp_path / "result.npz")["u"], res.u)
     out = capsys.readouterr().out
-    assert out.startswith("Result: plate 2 x 2 x 0.5") and "K1_mean" in out
+    assert out.startswith("Result: plate 2 x 2 x 0.5")
+    # the printed table (a pandas DataFrame, which may elide columns, or a list of dicts) has the K1_mean column
+    table = res.fracture_table()
+    cols = list(table.columns) if hasattr(table, "columns") else list(table[0])
+    assert "K1_mean" in cols and len(table) == 2
