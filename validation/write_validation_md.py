@@ -159,7 +159,8 @@ high (W/2h = 400, h/dx = 0.5, 400 points: the issue's 2 % is **missed** there wi
 W/2h = 200, h/dx = 0.8); with the rule's domain it is within 0.58 % on every grid (+0.54 % at W/2h = 200,
 h/dx = 0.8). The result of a solve says so in a note when its domains are too small for the plate's slenderness.
 """),
-    ("Holes and local loads (issue 15)", ["kirsch", "navier-point", "bowie", "bending-hole"], """
+    ("Holes, free edges and local loads (issues 15, 28)", ["kirsch", "kirsch-rim", "navier-point", "bowie",
+                                                            "bending-hole", "bending-hole-rim", "free-edge"], """
 **kirsch**: a circular hole of radius R = 1 in a free 40 R x 40 R plate (h = 0.1, E = 1000, nu = 0.3) pulled by a
 uniform stress s = 1 on its top and bottom edges; the hole's change of diameter along the load and across it,
 read at the plate points nearest the rim on the axes, against Kirsch's infinite-plate displacements at those
@@ -184,8 +185,15 @@ docs/fracture.md) at the rim point is 4-6 % below Kirsch at that point and the g
 closer to the rim (r = 1.1 R ... 1.025 R): the nonlocal gradient of a point dx/2 from a free surface averages
 over a one-sided family across the steep rise of the stress (Kirsch's hoop stress falls from 3 s to 2.4 s within
 0.1 R). The hoop stress concentration (3 in an infinite plate; Heywood's finite-width factor is not needed at
-W = 40 R) is therefore **not** validated to a few per cent by this stress recovery; a boundary-aware recovery
-(e.g. extrapolating the second and third rows to the rim) is not built.
+W = 40 R) is therefore **not** validated to a few per cent by this stress recovery (the table above was measured
+with Eq. 33's gradient, before issue 28).
+
+**kirsch-rim** (issue 28): the same solves; the stress concentration on the rim itself (SUMMARY.json `holes`,
+`pd_implicit/post/rim.py`: each near-rim point's quadratic fit carries the displacement to the rim, the hoop strain
+is its derivative along the rim, `N_tt = E h eps_tt` on the traction-free rim). On Kirsch's *exact* displacements
+this recovery gives 2.966 / 2.994 at R/dx = 10 / 20 (rms error over the rim 0.018 / 0.0046 s, order 2;
+`tests/post/test_rim.py`); on the PD solution the concentration is 5-7 % high and not converging: the model's
+free-surface layer at a curved rim (docs/boundaries.md), which the free-edge profile of issue 28 does not reach.
 **navier-point**: the simply supported square under a central point force P (spread over the four points around
 it, docs/model.md), w a quarter span away, (W/4, 0), against the local-load Navier series with the Mindlin term
 (singular at the force itself), W/h = 10, 100, 1000 on 21, 41, 81 points: first-order-plus convergence
@@ -231,6 +239,18 @@ concentration itself**: as for Kirsch's hoop stress, the PD resultants at the po
 tried on Kirsch's plate) gave 3.2-3.7 instead of 3, not converging: the rim rows of the PD are too compliant
 (Kirsch's diameter change along the load is +1.4 % at R/dx = 20). A quarter radius from the rim the PD field converges to the
 FE (the numbers above; +0.2 % one radius from the rim at R/dx = 10).
+
+**bending-hole-rim** (issue 28): the same solves; M_tt on the rim itself over M (`holes`, as kirsch-rim) against
+the FE's rim concentration. It does **not** converge: within 1-4 % at R/dx = 10 and 20, worse at 40 (the rows
+show it): as dx falls the rim value follows the first rows ever more closely, and those carry the model's
+free-surface layer (docs/boundaries.md).
+
+**free-edge** (issue 28): a free strip 1 x 4 (h = 0.1, E = 1000, nu = 0.3) pulled (bent) uniformly on its short
+edges has the uniform stress (moment) along its free long sides: the value at the first point of the middle row,
+dx/2 from the free side, against 1 (closed form). Before issue 28 it was 0.920 / 0.919 / 0.919 pulled and
+0.931 / 0.922 / 0.920 bent at W/dx = 20 / 40 / 80, the layer not shrinking; with the free-edge profile
+(`pd_implicit/core/free_edge.py`, docs/model.md) the strip is exact from W/dx = 40 (at W/dx = 20 the strip is too
+narrow for the profile and keeps the moments scheme).
 """),
     ("In-plane cracks in tension: mode I (centre, edge) and mixed mode (inclined)", ["tension-centre", "tension-edge", "tension-inclined", "tension-inclined-energy"], """
 tension-inclined: a centre crack 2a = 0.5 at b = 15 ... 75 degrees in a free 6 x 6 plate (24 a) pulled along
@@ -307,8 +327,9 @@ def summary() -> str:
                "Tada, Paris & Irwin (closed form)" if name.startswith("tension") else
                "Mindlin FE of the same plate (computed)" if name in ("4.4-F1", "4.4-conv") else
                "Navier + Mindlin (closed form)" if name in ("thin-navier", "thin-navier-patch", "navier-point") else
-               "Kirsch (closed form)" if name == "kirsch" else
-               "FE of the same plate (computed)" if name in ("bowie", "bending-hole") else
+               "Kirsch (closed form)" if name in ("kirsch", "kirsch-rim") else
+               "uniform stress along a free edge (closed form)" if name == "free-edge" else
+               "FE of the same plate (computed)" if name in ("bowie", "bending-hole", "bending-hole-rim") else
                "the same plate on a fine grid, h/dx >= 1 (computed)" if name == "thin-crack" else
                "the model's energy release rate (computed)" if name == "thin-crack-G" else suite.NO_REFERENCE)
         dx = ", ".join(sorted({f"{r['spacing']:g}" for r in rows}, key=float))

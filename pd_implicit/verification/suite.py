@@ -663,7 +663,19 @@ def _free_edge(*, spacing, domains, load):
 
 def _pts_free_edge(quick):
     loads = (("sigma_yy / s (pulled)", "edge_traction"), ("M_yy / M (bent)", "edge_moment"))
-    return [Point(name, q, dict(load=ld)) for name, ld in loads for q in ((20.0,) if quick else (20.0, 40.0, 80.0))]
+    return [Point(name, q, dict(load=ld)) for name, ld in loads for q in ((40.0,) if quick else (20.0, 40.0, 80.0))]
+
+
+def _checks_free_edge(rows, quick):
+    """The free-edge profile makes the uniform field an exact equilibrium wherever it applies (from W/dx = 40;
+    W/dx = 20 is too narrow for it, docs/model.md); what is left on the middle row is the loaded ends' own layer two
+    widths away (measured 1.9e-5 at W/dx = 40): |err| <= 1e-4 there."""
+    wide = [r for r in rows if r["x"] >= 40.0]
+    if not wide:
+        return []
+    worst = max(abs(r["rel_err"]) for r in wide)
+    return [(f"free-edge: |rel err| {worst:.1e} <= 1e-4 from W/dx = 40 (the patch test passes; the loaded ends' "
+             "layer two widths away is what remains)", worst <= 1e-4)]
 
 
 def _v_free_edge(p, recs, scene):
@@ -1007,11 +1019,12 @@ CASES = {c.name: c for c in [
                "Kirsch's exact displacements it gives 2.966 / 2.994 at R/dx = 10 / 20 (docs/boundaries.md)."),
     Case("free-edge", "holes", "Free edge: the stress (moment) along a free strip on its first row of points",
          _free_edge, _pts_free_edge, lambda quick, p: 1.0 / p.x, "ratio", _v_free_edge, "W/dx",
-         reference=_ref_free_edge, figure_style="(closed form)",
+         reference=_ref_free_edge, checks=_checks_free_edge, figure_style="(closed form)",
          notes="Free strip 1 x 4 (h = 0.1, E = 1000, nu = 0.3) pulled or bent uniformly on its short edges; the value "
-               "at the first point of the middle row (dx/2 from the long free side). No band: the model's "
-               "free-surface layer does not shrink with the spacing (measured 0.92 for the pulled strip at every "
-               "spacing, docs/boundaries.md section 3); this case shows it."),
+               "at the first point of the middle row (dx/2 from the long free side). Before the free-edge profile "
+               "(issue 28) 0.920 / 0.919 / 0.919 pulled and 0.931 / 0.922 / 0.920 bent at W/dx = 20 / 40 / 80: a layer "
+               "that does not shrink; with it exact from W/dx = 40 (W/dx = 20 is too narrow for the profile and keeps "
+               "the moments scheme; docs/model.md, docs/boundaries.md)."),
     Case("bowie", "holes", "Cracks from a circular hole in tension (Bowie's problem): K_I / (s sqrt(pi s))",
          _bowie, _pts_bowie, _sp_bowie, "F", _f_bowie, "s/R", reference=_ref_bowie, band=0.03,
          band_reason="the issue's band; measured +0.5 ... +2.7 % (the largest at s/R = 0.1, s = 4 spacings), "

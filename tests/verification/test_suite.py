@@ -219,14 +219,14 @@ def test_quick_hole_rim_concentrations(tmp_path, capsys):
     assert abs(float(b["rel_err"])) < 0.01
 
 
-def test_quick_free_edge_patch_test_shows_the_surface_layer(tmp_path, capsys):
-    # issue 28: a free strip pulled (bent) uniformly has sigma_yy = s (M_yy = M) everywhere (closed form); on the
-    # first row of points the model gives 0.9203 (0.9306) at W/dx = 20, 0.9189 (0.9197) at W/dx = 80
-    # (validate free-edge, docs/boundaries.md): the layer does not shrink.  These are measurements of today's model
-    # (regression bounds), to move when the free-surface layer is fixed.
+def test_quick_free_edge_patch_test_passes(tmp_path, capsys):
+    # issue 28: a free strip pulled (bent) uniformly has sigma_yy = s (M_yy = M) everywhere (closed form).  Before
+    # the free-edge profile the first row of points gave 0.9194 (0.9224) at W/dx = 40 (docs/boundaries.md); with it
+    # the uniform field is an exact discrete equilibrium next to the free sides (tests/core/test_free_edge.py); what
+    # is left on the middle row is the loaded ends' own layer two widths away (measured 1.9e-5).
     rc = main(["validate", "--quick", "--out", str(tmp_path), "free-edge"])
     assert rc == 0, capsys.readouterr().out
     rows = {r["series"]: r for r in _rows(tmp_path / "free-edge_quick.csv")}
-    assert float(rows["sigma_yy / s (pulled)"]["reference"]) == 1.0
-    assert float(rows["sigma_yy / s (pulled)"]["value"]) == pytest.approx(0.9203, abs=2e-4)
-    assert float(rows["M_yy / M (bent)"]["value"]) == pytest.approx(0.9306, abs=2e-4)
+    for name in ("sigma_yy / s (pulled)", "M_yy / M (bent)"):
+        assert float(rows[name]["reference"]) == 1.0 and float(rows[name]["x"]) == 40.0
+        assert abs(float(rows[name]["value"]) - 1.0) < 1e-4
