@@ -63,6 +63,21 @@ GALERKIN_CHUNK_POINTS = 200_000
 
 
 # ---------------------------------------------------------------------------------------------- kernels
+@nb.njit(cache=True)
+def _dot(a, b):
+    """``a . b`` in one serial loop.  CG's dot products go through this instead of BLAS: OpenBLAS's ``ddot`` on its
+    own threads, between two threaded Numba products, cost 2 ms a call on the shared 2-core machine (77 calls,
+    0.15 s of a 0.64 s growth-step solve at 19,200 DOFs; with one BLAS thread the solve took 0.23 s,
+    docs/performance.md "Crack growth"); a serial loop over 10^4-10^6 entries takes microseconds to a millisecond."""
+    s = 0.0
+    for i in range(a.shape[0]):
+        s += a[i] * b[i]
+    return s
+
+
+def _norm(a) -> float:
+    return float(np.sqrt(_dot(a, a)))
+
 @nb.njit(cache=True, parallel=True)
 def _block_diag_inv(indptr, indices, data, bs):
     """Inverses of the ``bs x bs`` diagonal blocks of a CSR matrix with sorted column indices
@@ -352,18 +367,18 @@ def lanczos_max_eig(apply_A, Dinv, n: int, steps: int = LANCZOS_STEPS, seed: int
     q = np.empty(n)
     _block_apply(Dinv, r, z)
     p = z.copy()
-    rz = float(r @ z)
+    rz = _dot(r, z)
     alphas, betas = [], []
     for _ in range(steps):
         apply_A(p, q)
-        pq = float(p @ q)
+        pq = _dot(p, q)
         if not (pq > 0.0):
             break
         a = rz / pq
         alphas.append(a)
         r -= a * q
         _block_apply(Dinv, r, z)
-        rz2 = float(r @ z)
+        rz2 = _dot(r, z)
         if not (rz2 > 0.0):
             break
         betas.append(rz2 / rz)
@@ -624,7 +639,7 @@ def pcg(apply_A, b, M, rtol: float, maxiter: int, x0=None, callback=None):
     """Preconditioned CG on the recurrence residual; returns ``(x, history)`` with the relative
     recurrence residuals ``||r_k|| / ||b||`` (history[0] for x0). ``callback(k, residual)`` after each
     iteration (the progress line)."""
-    nb_ = float(np.linalg.norm(b)) or 1.0
+    nb_ = _norm(b) or 1.0
     x = np.zeros(b.shape) if x0 is None else np.array(x0, dtype=np.float64, copy=True)
     q = np.empty(b.shape)
     if x0 is None:
@@ -632,27 +647,27 @@ def pcg(apply_A, b, M, rtol: float, maxiter: int, x0=None, callback=None):
     else:
         apply_A(x, q)
         r = b - q
-    hist = [float(np.linalg.norm(r)) / nb_]
+    hist = [_norm(r) / nb_]
     if hist[-1] <= rtol:
         return x, hist
     z = M.matvec(r)
     p = z.copy()
-    rz = float(r @ z)
+    rz = _dot(r, z)
     for _ in range(maxiter):
         apply_A(p, q)
-        pq = float(p @ q)
+        pq = _dot(p, q)
         if not (pq > 0.0 and np.isfinite(pq)):
             break
         a = rz / pq
         x += a * p
         r -= a * q
-        hist.append(float(np.linalg.norm(r)) / nb_)
+        hist.append(_norm(r) / nb_)
         if callback is not None:
             callback(len(hist) - 1, hist[-1])
         if hist[-1] <= rtol or not np.isfinite(hist[-1]):
             break
         z = M.matvec(r)
-        rz2 = float(r @ z)
+        rz2 = _dot(r, z)
         if not (rz2 > 0.0 and np.isfinite(rz2)):
             break                          # an indefinite or broken preconditioner: stop, the caller checks
         p *= rz2 / rz
