@@ -311,3 +311,36 @@ def test_held_check_only_where_a_new_segment_can_change_the_pieces():
     other = replace(s, cracks=base + (Crack((0.2, 0.3), (0.2, 0.6)),))
     assert needs_held_check(other, replace(other, cracks=other.cracks + (Crack((0.0, 0.0), (0.1, 0.2)),)))
     assert not needs_held_check(other, replace(other, cracks=other.cracks + (Crack((0.0, 0.0), (0.0, -0.1)),)))
+
+
+def test_growth_step_solution_is_the_cold_solve_to_rtol():
+    # a growth step (pipeline.run from the previous step's solution, with its pd-sa hierarchy, the held check only
+    # where needs_held_check asks, as grow does) solves the same discrete problem as a cold solve of the grown scene:
+    # reference = the direct solve (factorization) of that scene.  Both iterative answers meet rtol = 1e-8 on the
+    # residual; measured here the displacements differ from the direct one by 6e-11 (step) and 6e-11 (cold) relative,
+    # so the bound asserted is rtol itself (a warm start or a stale preconditioner that stopped early would miss it).
+    from dataclasses import replace
+
+    from pd_implicit.growth import needs_held_check
+    from pd_implicit.pipeline import run
+    from pd_implicit.scene import Crack
+
+    dx = 2.0 / 32
+    s0 = load_scene_text(gallery.central_crack(spacing=dx, method="amg", domains=[(2, 4)]))
+    c = s0.cracks[0]
+    s1 = replace(s0, cracks=(Crack((c.start[0] - 2 * dx, c.start[1]), (c.end[0] + 2 * dx, c.end[1])),))
+    rtol = s0.solver.rtol
+    cache: dict = {}
+    prev = run(s0, amg_cache=cache)
+    step = run(s1, x0=prev.u, amg_cache=cache, held=needs_held_check(s0, s1))
+    res = step.blocks["out_of_plane"].result
+    assert any("warm start" in n for n in res.notes) and res.iterations > 0      # the warm path ran
+    assert not needs_held_check(s0, s1)
+    cold = run(s1)
+    ref = run(s1, method="direct")
+    assert ref.blocks["out_of_plane"].result.method == "direct"
+    for r in (step, cold):
+        assert r.converged
+        assert np.linalg.norm(r.u - ref.u) <= rtol * np.linalg.norm(ref.u)
+        assert r.fracture[0].K1[0] == pytest.approx(ref.fracture[0].K1[0], rel=rtol)
+    assert np.linalg.norm(step.u - cold.u) <= rtol * np.linalg.norm(cold.u)
