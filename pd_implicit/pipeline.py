@@ -296,7 +296,9 @@ def warm_solve(system: BlockSystem, method: str, options, x0: np.ndarray | None)
 
         x0 = remove_modes(x0, system.nullspace)
     r = f - op @ x0
-    nf, nr = float(np.linalg.norm(f)), float(np.linalg.norm(r))
+    from .linalg.multigrid import norm2
+
+    nf, nr = norm2(f), norm2(r)
     if nr <= options.rtol * nf:
         return SolveResult(u=x0, method=chosen, converged=True, iterations=0, relative_residual=nr / nf,
                            notes=["warm start: the previous solution already meets rtol"])

@@ -30,6 +30,7 @@ rigid motions that are their own half-turn images (the rotation in plane, w = 1 
 """
 from __future__ import annotations
 
+import numba as nb
 import numpy as np
 
 from ..scene import LOAD_BLOCK, Scene
@@ -138,10 +139,27 @@ def mask_symmetric(grid: Grid, axis: str) -> bool:
     mirror_pt = _mirror_points(grid, axis)
     if mirror_pt is None:
         return False
-    present = np.zeros((n, len(di)), dtype=bool)
-    p = np.repeat(np.arange(n), np.diff(grid.fam_ptr[: n + 1]))
-    present[p, grid.fam_off[: grid.fam_ptr[n]]] = True
-    return bool(np.array_equal(present[mirror_pt][:, mirror_off], present))
+    return bool(_mask_mirrored(n, len(di), grid.fam_ptr, grid.fam_off, mirror_pt.astype(np.int64),
+                               mirror_off.astype(np.int64)))
+
+
+@nb.njit(cache=True)
+def _mask_mirrored(n, n_off, fam_ptr, fam_off, mirror_pt, mirror_off):
+    """Has every plate point ``p < n`` the bonds of its image ``mirror_pt[p]`` mapped by ``mirror_off`` (a family
+    holds each offset once: the same count and every mapped offset present)?  One pass over the bonds (the NumPy
+    form built and fancy-indexed the (n, n_off) mask twice: 0.11 s a plane at 320 x 320, twice a growth step)."""
+    present = np.zeros((n, n_off), dtype=np.bool_)
+    for p in range(n):
+        for t in range(fam_ptr[p], fam_ptr[p + 1]):
+            present[p, fam_off[t]] = True
+    for p in range(n):
+        m = mirror_pt[p]
+        if fam_ptr[p + 1] - fam_ptr[p] != fam_ptr[m + 1] - fam_ptr[m]:
+            return False
+        for t in range(fam_ptr[p], fam_ptr[p + 1]):
+            if not present[m, mirror_off[fam_off[t]]]:
+                return False
+    return True
 
 
 def mask_point_symmetric(grid: Grid) -> bool:

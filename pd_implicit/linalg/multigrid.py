@@ -75,7 +75,11 @@ def _dot(a, b):
     return s
 
 
-def _norm(a) -> float:
+def norm2(a) -> float:
+    """The 2-norm of a vector by :func:`_dot` (no BLAS threads; any other input: NumPy's)."""
+    a = np.ravel(a)
+    if a.dtype != np.float64:
+        return float(np.linalg.norm(a))
     return float(np.sqrt(_dot(a, a)))
 
 @nb.njit(cache=True, parallel=True)
@@ -639,7 +643,7 @@ def pcg(apply_A, b, M, rtol: float, maxiter: int, x0=None, callback=None):
     """Preconditioned CG on the recurrence residual; returns ``(x, history)`` with the relative
     recurrence residuals ``||r_k|| / ||b||`` (history[0] for x0). ``callback(k, residual)`` after each
     iteration (the progress line)."""
-    nb_ = _norm(b) or 1.0
+    nb_ = norm2(b) or 1.0
     x = np.zeros(b.shape) if x0 is None else np.array(x0, dtype=np.float64, copy=True)
     q = np.empty(b.shape)
     if x0 is None:
@@ -647,7 +651,7 @@ def pcg(apply_A, b, M, rtol: float, maxiter: int, x0=None, callback=None):
     else:
         apply_A(x, q)
         r = b - q
-    hist = [_norm(r) / nb_]
+    hist = [norm2(r) / nb_]
     if hist[-1] <= rtol:
         return x, hist
     z = M.matvec(r)
@@ -661,7 +665,7 @@ def pcg(apply_A, b, M, rtol: float, maxiter: int, x0=None, callback=None):
         a = rz / pq
         x += a * p
         r -= a * q
-        hist.append(_norm(r) / nb_)
+        hist.append(norm2(r) / nb_)
         if callback is not None:
             callback(len(hist) - 1, hist[-1])
         if hist[-1] <= rtol or not np.isfinite(hist[-1]):

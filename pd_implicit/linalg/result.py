@@ -32,8 +32,10 @@ class SolveResult:
 
 def relative_residual(K, u, f) -> float:
     """``||f - K u|| / ||f||`` (the absolute residual when f = 0)."""
-    nf = np.linalg.norm(f)
-    r = np.linalg.norm(f - K @ u)
+    from .multigrid import norm2
+
+    nf = norm2(f)
+    r = norm2(f - K @ u)
     return float(r / nf) if nf > 0 else float(r)
 
 

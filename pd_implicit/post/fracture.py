@@ -208,7 +208,13 @@ def domain_weights(points: np.ndarray, tip, r_in: float, r_out: float, *, q_shap
         if grid is None:
             raise ValueError("q_gradient='nonlocal' needs the grid")
         q_all, _ = q_weights(grid.x, tip, r_in, r_out, q_shape)
-        dq = np.nan_to_num(nonlocal_gradient_of_positions(grid, q_all, Kinv=Kinv))
+        # q is constant (1 inside r_in, 0 beyond r_out) over the family of a point more than a horizon from the
+        # annulus: its gradient there is exactly zero, computed only nearer (the same values, at a fraction of the
+        # cost: 6 whole-plate gradients were 0.22 s of a 320 x 320 growth step's 0.75 s of fracture parameters)
+        r = np.hypot(grid.x[: grid.n_real, 0] - tip[0], grid.x[: grid.n_real, 1] - tip[1])
+        reach = grid.delta + grid.dx
+        rows = np.flatnonzero((r >= r_in - reach) & (r <= r_out + reach))
+        dq = np.nan_to_num(nonlocal_gradient_of_positions(grid, q_all, Kinv=Kinv, rows=rows))
     elif q_gradient not in ("analytic", "nonlocal"):
         raise ValueError(f"q_gradient must be 'analytic' or 'nonlocal', got {q_gradient!r}")
     if q_grad is not None:

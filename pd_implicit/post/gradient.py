@@ -77,12 +77,13 @@ def _shape_inverse(n_real, x, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta):
 
 
 @nb.njit(cache=True)
-def _gradient(f, n_real, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, Kinv):
-    """grad of nf fields f (n_real, nf), sgn (n_all, nf): out (n_real, nf, 2)."""
+def _gradient(f, n_real, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, Kinv, rows):
+    """grad of nf fields f (n_real, nf), sgn (n_all, nf): out (n_real, nf, 2), computed at the plate points
+    ``rows`` (the others are left zero)."""
     nf = f.shape[1]
     out = np.zeros((n_real, nf, 2))
     acc = np.zeros((nf, 2))
-    for k in range(n_real):
+    for k in rows:
         for i in range(nf):
             acc[i, 0] = 0.0
             acc[i, 1] = 0.0
@@ -333,26 +334,31 @@ def nonlocal_gradient(grid: Grid, fields: np.ndarray, signs: np.ndarray | None =
         ok = np.ones(grid.n_real, dtype=bool)
     f = np.ascontiguousarray(f)
     out = _gradient(f, grid.n_real, np.ascontiguousarray(grid.x), grid.rep, signs,
-                    grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), Kinv)
+                    grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), Kinv,
+                    np.arange(grid.n_real, dtype=np.int64))
     if order == 2:
         _second_order(grid, out, f, signs, 0)
     out[~ok] = np.nan
     return out[:, 0, :] if single else out
 
 
-def nonlocal_gradient_of_positions(grid: Grid, fields_all: np.ndarray, *, Kinv: np.ndarray | None = None) -> np.ndarray:
+def nonlocal_gradient_of_positions(grid: Grid, fields_all: np.ndarray, *, Kinv: np.ndarray | None = None,
+                                   rows: np.ndarray | None = None) -> np.ndarray:
     """Nonlocal gradient at the plate points of a field given at *every* point (``n_all``, ghosts included),
     each point with its own value (no boundary map): for fields defined by position, such as the
-    weight q of the domain integral.  Returns (n_real, 2) or (n_real, nf, 2)."""
+    weight q of the domain integral.  Returns (n_real, 2) or (n_real, nf, 2).  ``rows``: the plate points at
+    which it is computed (default all); the others get zero, which is exact where the field is constant over the
+    point's family (a q weight beyond a horizon of its annulus: :func:`pd_implicit.post.fracture.domain_weights`)."""
     f, single = _as_fields(fields_all, grid.n_all, "n_all")
     if Kinv is None:
         Kinv, ok = shape_inverse(grid)
     else:
         ok = np.ones(grid.n_real, dtype=bool)
     ident = np.arange(grid.n_all, dtype=np.int64)
+    rows = ident[: grid.n_real] if rows is None else np.ascontiguousarray(rows, dtype=np.int64)
     out = _gradient(np.ascontiguousarray(f), grid.n_real, np.ascontiguousarray(grid.x), ident,
                     np.ones((grid.n_all, f.shape[1])), grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi,
-                    grid.off_vol, float(grid.delta), Kinv)
+                    grid.off_vol, float(grid.delta), Kinv, rows)
     out[~ok] = np.nan
     return out[:, 0, :] if single else out
 

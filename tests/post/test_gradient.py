@@ -218,3 +218,23 @@ def test_bond_shear_strain_second_order_exact_for_quadratic_fields(grid):
     assert np.abs(g1[side] - gam_exact[side]).max() > 1e-3
     rest = np.setdiff1d(np.arange(grid.n_real), side)
     assert np.array_equal(g1[rest], g2[rest])
+
+
+@pytest.mark.parametrize("shape", ["linear", "smooth"])
+def test_q_gradient_near_its_annulus_only_is_the_whole_plate_one(grid, shape):
+    # domain_weights computes the nonlocal gradient of q only within a horizon (plus a spacing) of its annulus; q is
+    # constant over every other point's family, so the whole-plate gradient (rows=None) is zero there: bit for bit
+    # the same weights.  The tip is the straight crack's end (cut families), the annulus 2-5 spacings.
+    from pd_implicit.post.fracture import domain_weights, q_weights
+    from pd_implicit.post.gradient import nonlocal_gradient_of_positions
+
+    tip, dx = np.array([0.35, 0.0]), grid.dx
+    Kinv = shape_inverse(grid)[0]
+    whole = np.nan_to_num(nonlocal_gradient_of_positions(grid, q_weights(grid.x, tip, 2 * dx, 5 * dx, shape)[0],
+                                                         Kinv=Kinv))
+    idx, q, dq = domain_weights(grid.points, tip, 2 * dx, 5 * dx, q_shape=shape, q_gradient="nonlocal", grid=grid,
+                                Kinv=Kinv)
+    sel = np.flatnonzero((np.abs(whole).sum(axis=1) > 0) | (q_weights(grid.points, tip, 2 * dx, 5 * dx, shape)[0] > 0))
+    np.testing.assert_array_equal(idx, sel)
+    np.testing.assert_array_equal(dq, whole[idx])
+    assert np.abs(whole).sum(axis=1).astype(bool).sum() > 20       # the annulus' points carry a gradient
