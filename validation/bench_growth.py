@@ -5,9 +5,10 @@ bottom) at N x N points: a cold solve (``pipeline.run`` of the grown crack, noth
 that reaches the same geometry from the previous one (``pipeline.run`` with ``x0`` = the previous solution and the
 previous step's pd-sa hierarchy in ``amg_cache``, step 0's method, the held check only where
 ``growth.needs_held_check`` asks for it), both with the fracture parameters; each timed ``--repeat`` times
-alternately, the fastest kept.  Prints the phases and the ratio.
+alternately, the fastest kept.  Prints the phases, each phase's share of the step, and the ratio; ``--profile K``
+also the K functions of one more step that take the most time of their own (cProfile).
 
-    python3 validation/bench_growth.py [--sizes 160 320] [--repeat 2]
+    python3 validation/bench_growth.py [--sizes 160 320] [--repeat 2] [--profile 15]
 """
 from __future__ import annotations
 
@@ -32,7 +33,27 @@ def _grown(scene, da):
     return replace(scene, cracks=(Crack(start=(c.start[0] - da, c.start[1]), end=(c.end[0] + da, c.end[1])),))
 
 
-def bench(n: int, repeat: int) -> dict:
+def _step(scene0, scene1, profile: int = 0):
+    """The previous step (builds and keeps its hierarchy), then the timed growth step from it, as grow does."""
+    cache: dict = {}
+    prev = run(scene0, amg_cache=cache)
+    used = {b.result.method for b in prev.blocks.values()}
+    kw = dict(x0=prev.u, amg_cache=cache, method=used.pop() if len(used) == 1 else None,
+              held=needs_held_check(scene0, scene1))
+    if profile:
+        import cProfile
+        import pstats
+
+        pr = cProfile.Profile()
+        pr.runcall(run, scene1, **kw)
+        pstats.Stats(pr).sort_stats("tottime").print_stats(profile)
+        return None
+    t = time.perf_counter()
+    r = run(scene1, **kw)
+    return time.perf_counter() - t, r
+
+
+def bench(n: int, repeat: int, profile: int = 0) -> dict:
     dx = 2.0 / n
     scene0 = load_scene_text(gallery.central_crack(spacing=dx, domains=[(4, 6), (4, 8), (4, 10)]))
     scene1 = _grown(scene0, 2 * dx)                    # one step of two spacings per tip
@@ -42,16 +63,13 @@ def bench(n: int, repeat: int) -> dict:
         r = run(scene1)
         cold.append((time.perf_counter() - t, r.timings))
         its["cold"] = {b: s.result.iterations for b, s in r.blocks.items()}
-        cache: dict = {}
-        prev = run(scene0, amg_cache=cache)            # the previous step: builds and keeps its hierarchy
-        t = time.perf_counter()
-        used = {b.result.method for b in prev.blocks.values()}
-        r = run(scene1, x0=prev.u, amg_cache=cache, method=used.pop() if len(used) == 1 else None,   # as grow does
-                held=needs_held_check(scene0, scene1))
-        step.append((time.perf_counter() - t, r.timings))
+        wall, r = _step(scene0, scene1)
+        step.append((wall, r.timings))
         its["step"] = {b: s.result.iterations for b, s in r.blocks.items()}
     c = min(cold, key=lambda x: x[0])
     s = min(step, key=lambda x: x[0])
+    if profile:
+        _step(scene0, scene1, profile)
     return {"n": n, "cold": c, "step": s, "iterations": its, "dofs": r.dofs}
 
 
@@ -59,10 +77,11 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--sizes", type=int, nargs="+", default=[160, 320])
     p.add_argument("--repeat", type=int, default=2)
+    p.add_argument("--profile", type=int, default=0, metavar="K")
     args = p.parse_args()
     run(load_scene_text(gallery.central_crack(spacing=2.0 / 40)))          # compile the kernels
     for n in args.sizes:
-        b = bench(n, args.repeat)
+        b = bench(n, args.repeat, args.profile)
         print(f"{n} x {n} points ({b['dofs']:,} DOFs solved): CG iterations cold {b['iterations']['cold']}, "
               f"growth step {b['iterations']['step']}")
         for name, (wall, tm) in (("cold solve", b["cold"]), ("growth step", b["step"])):
@@ -70,6 +89,9 @@ def main():
         print(f"  growth step / cold solve = {b['step'][0] / b['cold'][0]:.2f} (wall), solve phase "
               f"{b['step'][1]['solve'] / b['cold'][1]['solve']:.2f}, assemble phase "
               f"{b['step'][1]['assemble'] / max(b['cold'][1]['assemble'], 1e-9):.2f}")
+        tot = b["step"][1]["total"]
+        print("  share of the step: " + ", ".join(f"{k} {b['step'][1].get(k, 0.0) / tot:.0%}" for k in PHASES[:-1])
+              + f"; the step's solve phase alone is {b['step'][1]['solve'] / b['cold'][0]:.2f} of the cold solve")
 
 
 if __name__ == "__main__":

@@ -68,7 +68,9 @@ def _dot(a, b):
     """``a . b`` in one serial loop.  CG's dot products go through this instead of BLAS: OpenBLAS's ``ddot`` on its
     own threads, between two threaded Numba products, cost 2 ms a call on the shared 2-core machine (77 calls,
     0.15 s of a 0.64 s growth-step solve at 19,200 DOFs; with one BLAS thread the solve took 0.23 s,
-    docs/performance.md "Crack growth"); a serial loop over 10^4-10^6 entries takes microseconds to a millisecond."""
+    docs/performance.md "Crack growth"); a serial loop over 10^4-10^6 entries takes microseconds to a millisecond.
+    (:func:`lanczos_max_eig` keeps NumPy's: its 30 products are set-up cost, and its estimate is kept bit for bit --
+    LOBPCG on the free in-plane plate of tests/linalg/test_spectrum.py stops converging when it moves by 1 ulp.)"""
     s = 0.0
     for i in range(a.shape[0]):
         s += a[i] * b[i]
@@ -371,18 +373,18 @@ def lanczos_max_eig(apply_A, Dinv, n: int, steps: int = LANCZOS_STEPS, seed: int
     q = np.empty(n)
     _block_apply(Dinv, r, z)
     p = z.copy()
-    rz = _dot(r, z)
+    rz = float(r @ z)
     alphas, betas = [], []
     for _ in range(steps):
         apply_A(p, q)
-        pq = _dot(p, q)
+        pq = float(p @ q)
         if not (pq > 0.0):
             break
         a = rz / pq
         alphas.append(a)
         r -= a * q
         _block_apply(Dinv, r, z)
-        rz2 = _dot(r, z)
+        rz2 = float(r @ z)
         if not (rz2 > 0.0):
             break
         betas.append(rz2 / rz)

@@ -1,0 +1,116 @@
+"""What a growth step's CG could be started from or preconditioned with (docs/growth.md, "Cost of a step").
+
+The seed's plate at N x N points (quarter model, out of plane), its crack grown three times by two spacings per tip;
+the fourth geometry is solved from: zero (cold), the previous solution (what ``grow`` does), Galerkin projections on
+the previous solution and the previous steps' corrections, the linear extrapolation of the last two solutions, each
+of these followed by an exact local solve on the points within R spacings of the new tips (K assembled, the patch's
+rim held at the start's values), and finally CG preconditioned by the previous geometry's factorization (PARDISO,
+when installed) instead of the reused pd-sa V-cycle.  Prints the CG iterations to the scene's rtol (1e-8) and the
+start's relative residual; the iterations are what a start or a preconditioner buys, the times are on the shared
+machine.
+
+    python3 validation/growth_start_study.py [--n 160] [--radii 8 16 32]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+import scipy.sparse.linalg as spl
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+sys.path.insert(0, os.path.dirname(__file__))
+
+from bench_growth import _grown  # noqa: E402
+from pd_implicit import gallery  # noqa: E402
+from pd_implicit.core.system import block_system, discretize  # noqa: E402
+from pd_implicit.linalg import multigrid  # noqa: E402
+from pd_implicit.linalg.amg import hierarchy_key  # noqa: E402
+from pd_implicit.pipeline import _restricted, run  # noqa: E402
+from pd_implicit.scene import load_scene_text  # noqa: E402
+
+BLOCK = "out_of_plane"
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--n", type=int, default=160)
+    p.add_argument("--radii", type=float, nargs="+", default=[8, 16, 32])
+    args = p.parse_args()
+    dx = 2.0 / args.n
+    s0 = load_scene_text(gallery.central_crack(spacing=dx, domains=[(4, 6), (4, 8), (4, 10)]))
+    scenes = [_grown(s0, 2 * k * dx) for k in range(4)]
+    cache: dict = {}
+    sols = [run(s, amg_cache=cache, method="amg", fracture=False).u for s in scenes[:3]]
+    model = discretize(scenes[3], held=False)
+    system = block_system(model, BLOCK)
+    op, f = system.operator(), system.f
+    u0, u1, u2 = (_restricted(u, model, BLOCK) for u in sols)
+    Dinv, P, coarse, levels, lam = cache[hierarchy_key(system.n, system.blocksize)]
+    M = multigrid.vcycle(op, Dinv, P, coarse, levels, lam_max=lam)
+    nf, rtol = float(np.linalg.norm(f)), scenes[3].solver.rtol
+
+    def apply(v, out):
+        out[:] = op @ v
+
+    def cg_from(x, name, prec=M):
+        r = f - op @ x
+        nr = float(np.linalg.norm(r))
+        t = time.perf_counter()
+        d, hist = multigrid.pcg(apply, r, prec, rtol * nf / nr, 1000)
+        t = time.perf_counter() - t
+        true = float(np.linalg.norm(f - op @ (x + d))) / nf
+        print(f"  {name:44s} start residual {nr / nf:7.3g}  CG iterations {len(hist) - 1:3d}  ({t:.2f} s, "
+              f"final {true:.1e})")
+
+    def galerkin(vs):
+        V = np.column_stack(vs)
+        AV = np.column_stack([op @ v for v in V.T])
+        return V @ np.linalg.solve(V.T @ AV, V.T @ f)
+
+    print(f"{args.n} x {args.n} points, {system.n:,} DOFs, the fourth geometry (crack grown by 6 spacings a tip)")
+    starts = {"previous solution (grow)": u2, "Galerkin on previous, last correction": galerkin([u2, u2 - u1]),
+              "Galerkin on previous, last two corrections": galerkin([u2, u2 - u1, u1 - u0]),
+              "extrapolated 2 u_prev - u_prevprev": 2 * u2 - u1}
+    cg_from(np.zeros_like(f), "zero (cold)")
+    for name, x in starts.items():
+        cg_from(x, name)
+    K = system.K.tocsr()
+    g = model.grid
+    X = g.x[: g.n_real]
+    tips = [np.array(c.start) for c in scenes[3].cracks] + [np.array(c.end) for c in scenes[3].cracks]
+    dist = np.min([np.hypot(X[:, 0] - t[0], X[:, 1] - t[1]) for t in tips], axis=0)
+    nc = system.blocksize
+    for R in args.radii:
+        pts = np.flatnonzero(dist <= R * dx)
+        dofs = (pts[:, None] * nc + np.arange(nc)).ravel()
+        lu = spl.splu(K[dofs][:, dofs].tocsc())
+        for name in ("previous solution (grow)", "extrapolated 2 u_prev - u_prevprev"):
+            x = starts[name].copy()
+            x[dofs] += lu.solve((f - K @ x)[dofs])
+            cg_from(x, f"{name} + local solve R = {R:g} dx ({dofs.size} DOFs)")
+    try:
+        import pypardiso
+    except ImportError:
+        print("  (PARDISO not installed: no factorization preconditioner)")
+        return
+    Kold = block_system(discretize(scenes[2], held=False), BLOCK).K.tocsr()
+    solver = pypardiso.PyPardisoSolver()
+    t = time.perf_counter()
+    solver.factorize(Kold)
+    t = time.perf_counter() - t
+
+    class Previous:
+        def matvec(self, r):
+            return solver.solve(Kold, r)
+
+    changed = int((abs(K - Kold).sum(axis=1) > 0).sum())
+    print(f"  previous geometry's PARDISO factorization ({t:.2f} s; {changed} rows of K changed by the step):")
+    cg_from(u2, "previous solution, PCG with it", prec=Previous())
+
+
+if __name__ == "__main__":
+    main()
