@@ -578,8 +578,10 @@ def _families(ii, jj, x, lookup, i_lo, j_lo, odi, odj, cracks, tol, codes, par, 
         ptr[p + 1] += ptr[p]
     fam_j = np.empty(ptr[n], dtype=np.int32)
     fam_off = np.empty(ptr[n], dtype=np.int16)
+    # pass 2: fill; a point none of whose bonds pass 1 found cut (most of them) needs no cut test again
     for p in range(n):
         b = ptr[p]
+        tested = n_broken[p] > 0
         for o in range(no):
             gi = ii[p] + odi[o] - i_lo
             gj = jj[p] + odj[o] - j_lo
@@ -588,8 +590,8 @@ def _families(ii, jj, x, lookup, i_lo, j_lo, odi, odj, cracks, tol, codes, par, 
             q = lookup[gj, gi]
             if q < 0:
                 continue
-            cut = cracks.shape[0] > 0 and bond_cut(x[p, 0], x[p, 1], x[q, 0], x[q, 1], cracks, tol)
-            if not cut and codes is not None:
+            cut = tested and cracks.shape[0] > 0 and bond_cut(x[p, 0], x[p, 1], x[q, 0], x[q, 1], cracks, tol)
+            if tested and not cut and codes is not None:
                 cut = _through_regions(x[p, 0], x[p, 1], x[q, 0], x[q, 1], codes, par, vptr, verts)
             if cut:
                 continue
