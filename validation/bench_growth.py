@@ -80,6 +80,9 @@ def main():
     p.add_argument("--profile", type=int, default=0, metavar="K")
     args = p.parse_args()
     run(load_scene_text(gallery.central_crack(spacing=2.0 / 40)))          # compile the kernels
+    # the machine's state with the figures (a shared machine: the ratios within one run are what compare)
+    print(f"{os.cpu_count()} cores, load average {' / '.join(f'{v:.2f}' for v in os.getloadavg())} (1 / 5 / 15 min), "
+          f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}")
     for n in args.sizes:
         b = bench(n, args.repeat, args.profile)
         print(f"{n} x {n} points ({b['dofs']:,} DOFs solved): CG iterations cold {b['iterations']['cold']}, "
