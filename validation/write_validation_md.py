@@ -306,7 +306,10 @@ cases one after the other; wall time per case, solves plus post-processing):
 | bowie, bending-hole | R/40, R/20; R/10 ... R/40 | 11 x 2 + 6 | 468 s + 125 s (quarter plates; the one-crack ones half) |
 The first eleven cases took 747 s in one process and 495 s with `--workers 2` (docs/scaling.md: the same values);
 the whole suite (21 cases), re-run on 2026-12-17 after the removal of the uniform field along the crack, 938 s with
-`--workers 2` (the tables below are that run's; the wall times above are the earlier single-process ones);
+`--workers 2`; the whole suite (24 cases: kirsch-rim, bending-hole-rim and free-edge added), re-run on 2026-12-24
+03:37-04:03 UTC after issue 28's second-order recovery and free-edge profile, 1527 s in one process on the shared
+machine (other jobs running); the tables below are that run's (every value within 0.063 % of the 2026-12-17 run's,
+the largest change at 4.1 2a/W = 0.9), the wall times above the earlier single-process ones;
 `pd-implicit validate --quick` takes about 30 s. The per-solve times are in each table (column s: solve plus
 fracture post-processing).
 """
