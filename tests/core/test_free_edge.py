@@ -7,7 +7,7 @@ import pytest
 from pd_implicit.core import free_edge
 from pd_implicit.core.grid import horizon_offsets
 from pd_implicit.core.system import block_system, discretize
-from pd_implicit.gallery import free_edge_strip
+from pd_implicit.gallery import free_edge_strip, scene_text
 from pd_implicit.scene import load_scene_text
 
 E, NU, H = 1000.0, 0.3, 0.1        # free_edge_strip's defaults
@@ -35,12 +35,13 @@ def test_profile_passes_its_equations_with_positive_bond_factors():
 
 
 def _strip(spacing, load, along="y"):
-    text = free_edge_strip(spacing=spacing, load=load, method="direct")
-    if along == "x":      # the same strip turned: pulled on its left and right edges, free top and bottom
-        text = (text.replace("width = 1.0", "width = 4.0X").replace("length = 4.0", "length = 1.0")
-                .replace("width = 4.0X", "width = 4.0").replace('edge = "top"', 'edge = "left"')
-                .replace('edge = "bottom"', 'edge = "right"'))
-    return load_scene_text(text)
+    """The free strip 1 x 4 loaded on its short edges; ``along="x"``: the same strip turned (4 x 1, loaded on its
+    left and right edges, free top and bottom)."""
+    if along == "y":
+        return load_scene_text(free_edge_strip(spacing=spacing, load=load, method="direct"))
+    return load_scene_text(scene_text(width=4.0, length=1.0, thickness=H, E=E, nu=NU, spacing=spacing, horizon=3.015,
+                                      cracks=[], supports=[], loads=[(load, "left", 1.0), (load, "right", 1.0)],
+                                      method="direct", rtol=1e-8, domains=None))
 
 
 @pytest.mark.parametrize("along", ["y", "x"])
