@@ -1,0 +1,1 @@
+"""Finite element references computed with a third-party library (NGSolve; the optional ``reference`` extra)."""
