@@ -47,6 +47,7 @@ def main():
     ap.add_argument("--h", type=float, nargs="+", default=[0.5])
     ap.add_argument("--table", action="store_true", help="every row of bowie_fe.csv")
     ap.add_argument("--checks", action="store_true", help="Kirsch, Tada and small-crack checks")
+    ap.add_argument("--out", help="write the rows (F at every (order, h), J spread, DOFs, stored F) to this CSV")
     a = ap.parse_args()
     grid = [(p, h) for h in a.h for p in a.order]
     if a.checks:
@@ -56,7 +57,8 @@ def main():
         tada = (1 - 0.025 * 0.09 + 0.06 * 0.3 ** 4) * math.sqrt(1 / math.cos(math.pi * 0.3 / 2))
         for H in (30.0, 10.0):
             F = study("center", 20.0, 3.0, grid, H=H)[-1]["F"]
-            print(f"centre crack a/b = 0.3, H = {H / 10:g} b: F = {F:.5f} vs Tada {tada:.5f} ({F / tada - 1:+.2%})")
+            print(f"centre crack a/b = 0.3, H = {H / 10:g} b: F = {F:.5f} (Tada, infinite strip: {tada:.5f}, "
+                  f"{F / tada - 1:+.2%})")
         Fs = [study("two", 80.0, s, grid)[-1]["F"] for s in (0.01, 0.02, 0.05)]
         # quadratic through the three points, evaluated at s = 0
         x = (0.01, 0.02, 0.05)
@@ -66,6 +68,8 @@ def main():
     ref = stored()
     runs = sorted(ref) if a.table else [(a.case, W, s) for W in a.W for s in a.s]
     worst = worst_study = 0.0
+    lines = ["case,W_over_R,s_over_R," + ",".join(f"F_p{p}_h{h:g}" for p, h in grid)
+             + ",J_spread,ndof,F_stored,rel_diff"]
     for case, W, s in runs:
         res = study(case, W, s, grid, H=a.H)
         F, dF = res[-1]["F"], (res[-1]["F"] / res[-2]["F"] - 1 if len(res) > 1 else float("nan"))
@@ -73,7 +77,11 @@ def main():
         worst, worst_study = max(worst, abs(diff)), max(worst_study, abs(dF))
         print(f"{case},{W:g},{s:g}: F = {F:.6f} (last step {dF:+.1e}, spread {res[-1]['spread']:.1e}) "
               f"stored {ref.get((case, W, s), float('nan')):.6f} diff {diff:+.1e}", flush=True)
+        lines.append(f"{case},{W:g},{s:g}," + ",".join(f"{o['F']:.7f}" for o in res)
+                     + f",{res[-1]['spread']:.1e},{res[-1]['ndof']},{ref.get((case, W, s), float('nan')):.6f},{diff:.1e}")
     print(f"max |F/F_stored - 1| = {worst:.1e}; max |last study step| = {worst_study:.1e}")
+    if a.out:
+        pathlib.Path(a.out).write_text("\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

@@ -204,10 +204,11 @@ a free square plate W = 20 R pulled by s = 1 on its top and bottom edges; two sy
 s/R = 0.1 ... 2 and one crack (half plate) at s/R = 0.5, 1, 2. K_I from the model's own energy release rate (two
 solves, s - dx and s + dx: a central difference at s; K_I = sqrt(E G / h)), so the EDI's domains, which would cross
 the hole for short cracks, are not involved. R/dx = 40 for s/R < 0.5 (s >= 4 spacings), 20 beyond. The
-reference is **computed**: an independent plane-stress FE of the same finite plate (`validation/bowie_fe.py`: 6-node
+reference is **computed**: an independent plane-stress FE of the same finite plate (a hand-written code: 6-node
 triangles on a graded mesh, quarter-point tip elements, J by three domain integrals that agree to 2e-6, mesh
 changes below 2e-5; checked against Kirsch's 3 (3.0000 extrapolated from W = 20, 40, 80 R), Feddersen's centre crack
-(+0.02 %) and the small-crack limit 1.1215 x 3). Published Bowie tables were not at hand; the FE extrapolated to the
+(+0.02 %) and the small-crack limit 1.1215 x 3), recomputed with NGSolve (`validation/bowie_fe.py`, p = 6, geometric tip
+refinement): within 7.3e-6 on every row (docs/references.md). Published Bowie tables were not at hand; the FE extrapolated to the
 infinite plate lies within -0.9 ... +2.2 % of the two-crack fit F = 0.5 (3 - l)(1 + 1.243 (1 - l)^3), l = s/(R + s),
 commonly attributed to Tada, Paris & Irwin (found only in unattributed scripts). The finite square plate raises F by
 3 ... 15 % over the infinite one (the most at s/R = 2), which is why the comparison is with the same plate.
