@@ -65,10 +65,11 @@ def test_centre_crack_against_tada(plane):
     assert o["spread"] < 1e-4                      # the three J domains agree (measured 3.7e-5)
 
 
-def test_bowie_two_cracks_on_a_coarse_mesh(plane):
-    # an independent computation: bowie_fe.csv's F = 1.915383 (two cracks, W/R = 20, s/R = 0.5; the former
-    # hand-written T6 code, quarter-point tips, 33 280 DOFs, stated change < 1e-5 under refinement).  This coarse
-    # mesh (p = 4, 6 440 DOFs) measured 1.915388; a tip or a J bug would be off by far more than 1e-4.
-    o = plane.solve("two", 20.0, 0.5, order=4, h=1.0)
-    assert o["F"] == pytest.approx(1.915383, rel=1e-4)
+@pytest.mark.parametrize("case,stored,measured", [("two", 1.915383, 1.915388), ("one", 1.788131, 1.788136)])
+def test_bowie_on_a_coarse_mesh(plane, case, stored, measured):
+    # an independent computation: bowie_fe.csv's F at W/R = 20, s/R = 0.5 (the former hand-written T6 code, quarter-
+    # point tips, 33-54 k DOFs, stated change < 1e-5 under refinement).  This coarse mesh (p = 4, 6.4 k / 10.7 k
+    # DOFs) measured ``measured``; a tip, J or boundary-condition bug would be off by far more than 1e-4.
+    o = plane.solve(case, 20.0, 0.5, order=4, h=1.0)
+    assert o["F"] == pytest.approx(stored, rel=1e-4)
     assert o["spread"] < 1e-5
