@@ -12,7 +12,7 @@ Model (R the hole radius, L = W/2 the half side, H the half height, tension ``si
 * ``center``: a centre crack of half length a = s, no hole (quarter model).
 * ``nocrack``: the hole alone (quarter model); :func:`solve` returns the hoop stress at (R, 0).
 
-Discretisation: the OCC face with the exact circular rim, netgen triangles with a local size ``h_tip * rho``
+Discretisation: the OCC face with the exact circular rim, netgen triangles with a local size ``h * h_tip * rho``
 at the tip (rho = the tip's clearance to the rim, the crack mouth and the plate's edges), ``hp_levels``
 geometric refinement levels towards the tip (netgen's ``RefineHP``, factor 0.125), curved elements and
 ``VectorH1`` of polynomial order ``order``; sparse Cholesky.  K_I = sqrt(E J) (plane stress) with J from the
@@ -136,8 +136,8 @@ def solve(case, W, s, *, R=1.0, E=1000.0, nu=0.3, sigma=1.0, H=None, order=4, h=
     out = dict(case=case, W=W, s=s, order=order, h=h, hp_levels=hp_levels, ndof=sum(fes.FreeDofs()),
                nel=mesh.ne)
     if tip is None:
-        sxx_syy = sig(ng.Sym(ng.Grad(gfu)))
-        out["hoop"] = sxx_syy[1, 1](mesh(R, 0.0)) / sigma
+        s_h = sig(ng.Sym(ng.Grad(gfu)))
+        out["hoop"] = s_h[1, 1](mesh(R, 0.0)) / sigma           # sigma_yy at the rim point on the x axis
     else:
         Js = [2.0 * j_domain(mesh, gfu, sig, tip, r1 * rho, r2 * rho, order) for r1, r2 in domains]
         norm = sigma * math.sqrt(math.pi * s)
