@@ -72,13 +72,14 @@ def main():
              + ",J_spread,ndof,F_stored,rel_diff"]
     for case, W, s in runs:
         res = study(case, W, s, grid, H=a.H)
-        F, dF = res[-1]["F"], (res[-1]["F"] / res[-2]["F"] - 1 if len(res) > 1 else float("nan"))
+        val = [o.get("F", o.get("hoop")) for o in res]          # nocrack: the hoop stress
+        F, dF = val[-1], (val[-1] / val[-2] - 1 if len(res) > 1 else float("nan"))
         diff = F / ref[(case, W, s)] - 1 if (case, W, s) in ref else float("nan")
         worst, worst_study = max(worst, abs(diff)), max(worst_study, abs(dF))
-        print(f"{case},{W:g},{s:g}: F = {F:.6f} (last step {dF:+.1e}, spread {res[-1]['spread']:.1e}) "
+        print(f"{case},{W:g},{s:g}: F = {F:.6f} (last step {dF:+.1e}, spread {res[-1].get('spread', 0):.1e}) "
               f"stored {ref.get((case, W, s), float('nan')):.6f} diff {diff:+.1e}", flush=True)
-        lines.append(f"{case},{W:g},{s:g}," + ",".join(f"{o['F']:.7f}" for o in res)
-                     + f",{res[-1]['spread']:.1e},{res[-1]['ndof']},{ref.get((case, W, s), float('nan')):.6f},{diff:.1e}")
+        lines.append(f"{case},{W:g},{s:g}," + ",".join(f"{v:.7f}" for v in val)
+                     + f",{res[-1].get('spread', 0):.1e},{res[-1]['ndof']},{ref.get((case, W, s), float('nan')):.6f},{diff:.1e}")
     print(f"max |F/F_stored - 1| = {worst:.1e}; max |last study step| = {worst_study:.1e}")
     if a.out:
         pathlib.Path(a.out).write_text("\n".join(lines) + "\n")
