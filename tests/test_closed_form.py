@@ -375,18 +375,18 @@ def test_f_unsupported_plate_under_edge_moments():
 
 
 def test_kirsch_displacements_are_the_kirsch_field():
-    # pd_implicit.verification.suite._kirsch_u (tension s along y, plane stress): its strains are Kirsch's
+    # pd_implicit.verification.closed_form.kirsch_u (tension s along y, plane stress): its strains are Kirsch's
     # stresses through Hooke's law (sigma_rr, sigma_tt of Timoshenko & Goodier sec. 35, turned by 90 degrees),
     # the rim values are u_r = (s R / E)(1 - 2 cos 2t), u_t = (2 s R / E) sin 2t, and far away the field is
     # the uniform one (eps_yy = s/E, eps_xx = -nu s/E)
     import math
 
-    from pd_implicit.verification.suite import _kirsch_u
+    from pd_implicit.verification.closed_form import kirsch_u
 
     E_, nu, s, R = 1000.0, 0.3, 1.0, 1.0
 
     def polar(x, y):
-        ux, uy = _kirsch_u(x, y)
+        ux, uy = kirsch_u(x, y)
         t = math.atan2(y, x)
         return ux * math.cos(t) + uy * math.sin(t), -ux * math.sin(t) + uy * math.cos(t)
 
@@ -403,5 +403,5 @@ def test_kirsch_displacements_are_the_kirsch_field():
     ett = u_r(r, t)[0] / r + (u_r(r, t + d)[1] - u_r(r, t - d)[1]) / (2 * d * r)
     assert err == pytest.approx((srr - nu * stt) / E_, rel=1e-6)
     assert ett == pytest.approx((stt - nu * srr) / E_, rel=1e-6)
-    ux, uy = _kirsch_u(0.0, 1e4)
+    ux, uy = kirsch_u(0.0, 1e4)
     assert uy == pytest.approx(s / E_ * 1e4, rel=1e-6) and abs(ux) < 1e-9

@@ -3,7 +3,7 @@ on its top and bottom edges (plane stress, E = 1000, nu = 0.3, h = 0.1). Prints,
 the plate size W/R, the hole's diameter changes (along and across the load), the largest error of the rim's
 u_r and u_theta on the points within 0.75 dx of the rim, and the stress along the load at the rim point on the
 x axis (the hoop stress concentration), each against Kirsch's infinite-plate fields evaluated at the PD points
-(pd_implicit.verification.suite._kirsch_u; the stresses as in Timoshenko & Goodier sec. 35).
+(pd_implicit.verification.closed_form.kirsch_u; the stresses as in Timoshenko & Goodier sec. 35).
 
     python3 validation/kirsch.py --ratios 5 10 20 --widths 20 40
 """
@@ -19,7 +19,7 @@ from pd_implicit.gallery import kirsch_plate
 from pd_implicit.pipeline import run
 from pd_implicit.post.resultants import resultant_fields
 from pd_implicit.scene import load_scene_text
-from pd_implicit.verification.suite import _kirsch_u
+from pd_implicit.verification.closed_form import kirsch_u
 
 E, NU, S, R, H = 1000.0, 0.3, 1.0, 1.0, 0.1
 
@@ -41,7 +41,7 @@ def one(ratio: float, width: float) -> dict:
     r = np.hypot(pts[:, 0], pts[:, 1])
     th = np.arctan2(pts[:, 1], pts[:, 0])
     ring = np.flatnonzero(r < R + 0.75 * R / ratio)
-    uk = np.array([_kirsch_u(pts[k, 0], pts[k, 1]) for k in ring])
+    uk = np.array([kirsch_u(pts[k, 0], pts[k, 1]) for k in ring])
     c, s = np.cos(th[ring]), np.sin(th[ring])
     d_ur = (u[ring, 0] - uk[:, 0]) * c + (u[ring, 1] - uk[:, 1]) * s
     d_ut = -(u[ring, 0] - uk[:, 0]) * s + (u[ring, 1] - uk[:, 1]) * c
@@ -54,7 +54,7 @@ def one(ratio: float, width: float) -> dict:
         kp = line[np.argmin(np.where(c_ > R, c_, np.inf))]
         km = line[np.argmin(np.where(c_ < -R, -c_, np.inf))]
         d_pd = u[kp, ax] - u[km, ax]
-        d_k = _kirsch_u(*pts[kp])[ax] - _kirsch_u(*pts[km])[ax]
+        d_k = kirsch_u(*pts[kp])[ax] - kirsch_u(*pts[km])[ax]
         out[f"diam_{name}_err"] = float(d_pd / d_k - 1)
     f = resultant_fields(res)
     row = np.flatnonzero(np.abs(pts[:, 1] - pts[np.argmin(np.abs(pts[:, 1])), 1]) < 1e-9)

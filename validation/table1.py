@@ -39,7 +39,7 @@ from pd_implicit.pipeline import Result, run  # noqa: E402
 from pd_implicit.core.grid import build_grid  # noqa: E402
 from pd_implicit.scene import load_scene_text  # noqa: E402
 from pd_implicit.study import run_tasks  # noqa: E402
-from pd_implicit.verification.suite import reference_rows  # noqa: E402
+from pd_implicit.verification.case import reference_rows  # noqa: E402
 
 RESULTS = os.path.join(HERE, "results")
 CACHE = os.path.join(RESULTS, "cache")

@@ -17,7 +17,9 @@ import time
 from pd_implicit.post.fracture import energy_release_rate
 from pd_implicit.scene import load_scene_text
 from pd_implicit.study import run_tasks
-from pd_implicit.verification import suite
+from pd_implicit.verification.case import Point
+from pd_implicit.verification.cases.thin_crack import _edi_over_g, _f1_thin, _thin_crack
+from pd_implicit.verification.runner import solve_record
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 OUT = os.path.join(os.path.dirname(HERE), "pd_implicit", "verification", "references", "thin_crack_fine.csv")
@@ -27,13 +29,13 @@ E, W, P = 1.0e6, 2.0, 1.0
 def _task(task):
     ratio, n = task
     h, dx = W / (2 * ratio), W / n
-    texts = suite._thin_crack(spacing=dx, thickness=h, domains=((4, 10),), pair=True)
+    texts = _thin_crack(spacing=dx, thickness=h, domains=((4, 10),), pair=True)
     t = time.perf_counter()
-    recs = [suite.solve_record(x) for x in texts]
+    recs = [solve_record(x) for x in texts]
     scene = load_scene_text(texts[0])
-    p = suite.Point(f"W/2h={ratio:g}", h / dx, {})
-    f1 = suite._f1_thin(p, recs, scene)
-    ratio_g = suite._edi_over_g(p, recs, scene)       # the EDI of both solves over G
+    p = Point(f"W/2h={ratio:g}", h / dx, {})
+    f1 = _f1_thin(p, recs, scene)
+    ratio_g = _edi_over_g(p, recs, scene)       # the EDI of both solves over G
     G = energy_release_rate(recs[0]["work"], recs[1]["work"], dx)
     a_mid = 0.3 + dx / 2                                # the secant's crack length
     f1_g = math.sqrt(E * h**3 * G / (12 * math.pi)) / (P * (W / 2) ** 2 * math.sqrt(a_mid))

@@ -7,7 +7,8 @@
 checkout writes into ``docs/``).  ``--workers N`` / ``--scheduler ADDRESS``: the solves run as Dask tasks
 (:func:`pd_implicit.study.run_tasks`), all the cases' solves at once, the rows come out as they finish.  Exit status: 0 every check passed,
 1 a check failed, 2 bad input.
-The suite is :mod:`pd_implicit.verification.suite` (installed with the package).
+The cases are :mod:`pd_implicit.verification.cases` (installed with the package), run by
+:mod:`pd_implicit.verification.runner`, drawn by :mod:`pd_implicit.verification.report`.
 """
 from __future__ import annotations
 
@@ -31,16 +32,16 @@ def add_args(p):
 
 
 def run(args) -> int:
-    from ..verification import suite
+    from ..verification.cases import CASES
 
     if args.list:
-        for c in suite.CASES.values():
+        for c in CASES.values():
             print(f"{c.name:15s} {c.title}")
         return 0
-    names = args.cases or list(suite.CASES)
+    names = args.cases or list(CASES)
     for n in names:
-        if n not in suite.CASES:
-            raise InputError("case", f"unknown case {n!r}; choose from {', '.join(suite.CASES)}")
+        if n not in CASES:
+            raise InputError("case", f"unknown case {n!r}; choose from {', '.join(CASES)}")
     if args.spacing is not None and not args.spacing > 0:
         raise InputError("--spacing", f"must be positive, got {args.spacing!r}")
     out = args.out
@@ -55,18 +56,22 @@ def run(args) -> int:
     t0 = time.perf_counter()
     failed = 0
     with dask_client(args.workers, args.scheduler) as client:
-        failed = _run_cases(suite, names, args, out, client)
+        failed = _run_cases(names, args, out, client)
     print(f"validate: {len(names)} case(s) in {time.perf_counter() - t0:.1f} s, "
           f"{'all checks passed' if not failed else f'{failed} check(s) FAILED'}", flush=True)
     return 0 if not failed else 1
 
 
-def _run_cases(suite, names, args, out, client) -> int:
+def _run_cases(names, args, out, client) -> int:
+    from ..verification.cases import CASES
+    from ..verification.report import figure
+    from ..verification.runner import run_cases
+
     failed = 0
-    for s in suite.run_cases([suite.CASES[n] for n in names], quick=args.quick, out_dir=out, spacing=args.spacing,
-                             say=lambda m: print(m, flush=True), client=client):
+    for s in run_cases([CASES[n] for n in names], quick=args.quick, out_dir=out, spacing=args.spacing,
+                       say=lambda m: print(m, flush=True), client=client):
         n = s["case"].name
-        fig = suite.figure(s, os.path.join(out, f"validate_{n}{'_quick' if args.quick else ''}.png"))
+        fig = figure(s, os.path.join(out, f"validate_{n}{'_quick' if args.quick else ''}.png"))
         print(f"{n}: {s['runtime_s']:.1f} s of solves, {s['csv']}, {fig}", flush=True)
         if s["case"].notes:
             print(f"  note: {s['case'].notes}", flush=True)

@@ -1,9 +1,11 @@
 """Closed-form plate solutions the suite and the tests compare against (each with its source)."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-__all__ = ["navier_mindlin", "navier_mindlin_local"]
+__all__ = ["kirsch_u", "navier_mindlin", "navier_mindlin_local"]
 
 
 def navier_mindlin(x, y, a: float, b: float, h: float, *, E: float, nu: float, p: float = 1.0,
@@ -54,3 +56,14 @@ def navier_mindlin_local(x, y, a: float, b: float, h: float, *, E: float, nu: fl
     sx = np.sin(np.pi * np.outer(x + a / 2, k) / a)
     sy = np.sin(np.pi * np.outer(y + b / 2, k) / b)
     return np.einsum("im,mn,in->i", sx, coef, sy)
+
+
+def kirsch_u(x, y, E=1000.0, nu=0.3, s=1.0, R=1.0):
+    """Kirsch displacement (ux, uy) around a hole of radius R in an infinite plate under tension s along y, plane
+    stress (Kirsch 1898; e.g. Barber, Elasticity, ch. 8: the x-tension formula in the frame turned by 90 deg)."""
+    G, kap = E / (2 * (1 + nu)), (3 - nu) / (1 + nu)
+    r, th = math.hypot(x, y), math.atan2(y, x)
+    t2 = th - math.pi / 2
+    ur = s / (8 * G * r) * ((kap - 1) * r**2 + 2 * R**2 + 2 * math.cos(2 * t2) * (r**2 + R**2 * (kap + 1) - R**4 / r**2))
+    ut = -s / (4 * G * r) * math.sin(2 * t2) * (r**2 + R**2 * (kap - 1) + R**4 / r**2)
+    return ur * math.cos(th) - ut * math.sin(th), ur * math.sin(th) + ut * math.cos(th)

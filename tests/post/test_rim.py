@@ -11,7 +11,7 @@ from pd_implicit.io.results import format_summary, summary_dict
 from pd_implicit.pipeline import run
 from pd_implicit.post.rim import nominal, rim_samples, rim_values
 from pd_implicit.scene import load_scene_text
-from pd_implicit.verification.suite import _kirsch_u
+from pd_implicit.verification.closed_form import kirsch_u
 
 E, NU, H = 1000.0, 0.3, 0.1       # kirsch_plate's defaults
 
@@ -20,7 +20,7 @@ def _kirsch_result(ratio: float, width: float = 6.0):
     """A solved small Kirsch plate (R = 1) whose in-plane field is then replaced by Kirsch's exact one."""
     res = run(load_scene_text(kirsch_plate(spacing=1.0 / ratio, width=width, method="direct")), fracture=False)
     res.u = res.u.copy()
-    res.u[:, 0:2] = np.array([_kirsch_u(x, y) for x, y in res.grid.points])
+    res.u[:, 0:2] = np.array([kirsch_u(x, y) for x, y in res.grid.points])
     res._kinematics = None
     return res
 

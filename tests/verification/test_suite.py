@@ -46,9 +46,9 @@ def test_quick_in_plane_edge_crack_against_tada(tmp_path, capsys):
 
 def test_band_failure_gives_exit_1(tmp_path, capsys, monkeypatch):
     """A check that fails must make the command fail (the bands are not decoration)."""
-    from pd_implicit.verification import suite
+    from pd_implicit.verification.cases import CASES
 
-    monkeypatch.setattr(suite.CASES["tension-centre"], "band", 1e-6)
+    monkeypatch.setattr(CASES["tension-centre"], "band", 1e-6)
     rc = main(["validate", "--quick", "--out", str(tmp_path), "tension-centre"])
     out = capsys.readouterr().out
     assert rc == 1
@@ -70,37 +70,38 @@ def test_bad_spacing_is_exit_2(tmp_path, capsys):
 
 
 def test_reference_csv_matches_the_formulas_the_suite_uses():
-    from pd_implicit.verification import suite
+    from pd_implicit.verification.case import Point, reference_rows
+    from pd_implicit.verification.cases import inplane
 
-    rows = suite.reference_rows("inplane_tada.csv")     # the CSV shipped with the package
+    rows = reference_rows("inplane_tada.csv")     # the CSV shipped with the package
     assert {r["case"] for r in rows} == {"tension-centre", "tension-edge"}
     for r in rows:
-        ref = {"tension-centre": suite._ref_tc, "tension-edge": suite._ref_te}[r["case"]]
-        v, src = ref(suite.Point("", float(r["x"]), {}))
+        ref = {"tension-centre": inplane._ref_tc, "tension-edge": inplane._ref_te}[r["case"]]
+        v, src = ref(Point("", float(r["x"]), {}))
         assert math.isclose(float(r["F_I"]), v, rel_tol=1e-4) and "Tada" in r["source"]
     # the secant formula at 2a/W = 0.5: sqrt(sec(pi/4)) = 2**0.25
-    assert math.isclose(suite._ref_tc(suite.Point("", 0.5, {}))[0], 2**0.25, rel_tol=1e-12)
+    assert math.isclose(inplane._ref_tc(Point("", 0.5, {}))[0], 2**0.25, rel_tol=1e-12)
 
 
 def test_trend_checks_reject_the_wrong_trend():
     """The trend-only cases' checks fail on data that contradict the paper's statements."""
-    from pd_implicit.verification import suite
+    from pd_implicit.verification.cases import paper
 
     def rows(series, xs, vs):
         return [dict(series=series, x=x, value=v) for x, v in zip(xs, vs)]
 
     ok = lambda checks: [passed for _, passed in checks]  # noqa: E731
     # 4.3: F1 must fall as 2c/W grows (for 2c/W <= 0.5) and be much larger at the smallest c
-    assert all(ok(suite._checks_43(rows("W/2h=2", [0.1, 0.3, 0.5, 0.9], [2.0, 1.1, 0.9, 1.0]), False)))
-    assert not all(ok(suite._checks_43(rows("W/2h=2", [0.1, 0.3, 0.5], [0.9, 1.0, 1.1]), False)))
+    assert all(ok(paper._checks_43(rows("W/2h=2", [0.1, 0.3, 0.5, 0.9], [2.0, 1.1, 0.9, 1.0]), False)))
+    assert not all(ok(paper._checks_43(rows("W/2h=2", [0.1, 0.3, 0.5], [0.9, 1.0, 1.1]), False)))
     # 4.2: flat then rising
-    assert all(ok(suite._checks_42(rows("W/h=2", [0.2, 0.4, 0.8], [0.9, 0.92, 1.4]), False)))
-    assert not all(ok(suite._checks_42(rows("W/h=2", [0.2, 0.4, 0.8], [0.9, 0.92, 0.91]), False)))
+    assert all(ok(paper._checks_42(rows("W/h=2", [0.2, 0.4, 0.8], [0.9, 0.92, 1.4]), False)))
+    assert not all(ok(paper._checks_42(rows("W/h=2", [0.2, 0.4, 0.8], [0.9, 0.92, 0.91]), False)))
     # 4.4: J(90) must vanish for nu = 0
     j = rows("nu=0", [0.0, 45.0, 90.0], [1.0, 0.5, 0.1])
-    assert not all(ok(suite._checks_44j(j, False)))
+    assert not all(ok(paper._checks_44j(j, False)))
     j[-1]["value"] = 0.003
-    assert all(ok(suite._checks_44j(j, False)))
+    assert all(ok(paper._checks_44j(j, False)))
 
 
 def test_whole_quick_suite_passes(tmp_path, capsys):
@@ -150,7 +151,7 @@ def test_quick_thin_plates_against_navier_and_the_energy_release_rate(tmp_path, 
 
 def test_quick_kirsch_hole_in_tension(tmp_path, capsys):
     # issue 15: the hole's diameter changes against Kirsch's infinite-plate displacements at the same points
-    # (pd_implicit.verification.suite._kirsch_u, checked in tests/test_closed_form.py); R/dx = 5, W = 40 R:
+    # (pd_implicit.verification.closed_form.kirsch_u, checked in tests/test_closed_form.py); R/dx = 5, W = 40 R:
     # measured +5.07 % along the load and -0.24 % across (the suite's band 6 %, first order: +2.4 % at R/dx = 10)
     rc = main(["validate", "--quick", "--out", str(tmp_path), "kirsch"])
     assert rc == 0, capsys.readouterr().out
