@@ -2,7 +2,7 @@
 
 The scene reference must list every key the parser accepts and nothing else, with the parser's defaults
 and bounds: each listed key is accepted by the parser (a scene with it parses), every key the parsing
-functions read (found in scene.py's source) is listed, an unlisted key is refused, each documented default
+functions read (found in the source of pd_implicit/scene/parse.py) is listed, an unlisted key is refused, each documented default
 gives the scene the parser builds without the key, and each documented bound is where the parser starts
 refusing (naming the field). The expected values are the parser's own behaviour (load_scene_text's path,
 scene_from_dict), not the schema.
@@ -111,7 +111,9 @@ def test_every_region_shape_is_accepted_as_listed(shape):
 def _keys_read_by_the_parser() -> set[str]:
     """String keys the parsing helpers read: the second argument of _number/_choice/_point/_flag, and the
     literal of ``tbl.get("k")``, ``"k" in tbl`` and ``tbl["k"]`` inside the parse functions."""
-    tree = ast.parse(inspect.getsource(sc))
+    from pd_implicit.scene import parse
+
+    tree = ast.parse(inspect.getsource(parse))
     found = set()
     parsers = {"_plate", "_material", "_discretization", "_cracks", "_region", "_supports", "_loads", "_solver",
                "_fracture", "_span", "_growth"}

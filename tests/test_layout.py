@@ -49,12 +49,16 @@ def _graph():
     files = sorted(PKG.rglob("*.py"))
     modules = {_module_name(p) for p in files}
     graph = {_module_name(p): _imports(p, modules) for p in files}
-    # importing a package runs its __init__: an import of pkg.sub also imports pkg
-    for deps in graph.values():
+    # importing a package runs its __init__: an import of pkg.sub also imports pkg -- except a package that
+    # holds the importing module itself: it is initialised first (an __init__ that imports its own submodules,
+    # pd_implicit.scene, is no circle; an explicit import of the package, ``from . import name``, still counts)
+    for m, deps in graph.items():
         for d in list(deps):
             parts = d.split(".")
             for k in range(2, len(parts)):
-                deps.add(".".join(parts[:k]))
+                parent = ".".join(parts[:k])
+                if not m.startswith(parent + "."):
+                    deps.add(parent)
     for m in graph:
         graph[m].discard(m)
     return graph
@@ -128,3 +132,15 @@ def test_only_the_command_line_imports_the_commands():
     for mod, deps in _graph().items():
         if any(d.startswith("pd_implicit.commands") for d in deps):
             assert mod == "pd_implicit.cli" or mod.startswith("pd_implicit.commands"), mod
+
+
+#: issue 32: no file of the package over 700 lines. These two are over it today and split later by the lead
+#: (other sessions edit them now); the test fails if either grows into a new name or another file joins them.
+OVER_700_FOR_NOW = {"core/energy.py", "post/fracture.py"}
+
+
+def test_no_file_over_700_lines():
+    sizes = {p.relative_to(PKG).as_posix(): len(p.read_text().splitlines()) for p in PKG.rglob("*.py")}
+    assert len(sizes) > 30
+    over = {f: n for f, n in sizes.items() if n > 700}
+    assert set(over) <= OVER_700_FOR_NOW, over

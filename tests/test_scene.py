@@ -285,9 +285,9 @@ def test_in_plane_load_with_rollers_in_both_directions_is_valid():
 
 
 def test_pardiso_requested_but_not_installed_exits_2(tmp_path, capsys, monkeypatch):
-    import pd_implicit.scene as scene_mod
+    import pd_implicit.scene.parse as scene_parse
 
-    monkeypatch.setattr(scene_mod, "pardiso_available", lambda: False)
+    monkeypatch.setattr(scene_parse, "pardiso_available", lambda: False)
     text = sub(PRESSURE_SS, 'method = "direct"', 'method = "direct"\ndirect_backend = "pardiso"')
     code, _out, err = run_cli(["solve", write_scene(tmp_path, text), "-q"], capsys)
     assert_input_error(code, err, "solver.direct_backend")

@@ -221,7 +221,7 @@ def test_semi_definite_over_admissible_poisson_ratios(nu, scheme):
     # eigenvalue is negative from nu ~ -0.8 (in plane: -5.6e-4 lambda_max at -0.8, -8.5e-3 at -0.9),
     # the negative mode sits at the free-free corners, where the dilatation factors D are ~3.
     # The moments scheme: PSD down to nu = -0.85, negative at -0.9 (-5.9e-4 lambda_max in plane), which is
-    # why scene.py rejects nu < -0.8 (test_scene.py); the default scheme at that bound is checked below.
+    # why pd_implicit/scene/parse.py rejects nu < -0.8 (test_scene.py); the default scheme at that bound is checked below.
     grid = build_grid(make_scene(nx=8, ny=9, nu=nu))
     consts = PDConstants.of(1.0, nu, grid.h, grid.delta)
     fac, mu = factors(grid, scheme)
