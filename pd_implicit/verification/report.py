@@ -1,10 +1,14 @@
-"""The validation suite's figures (one paper-style plot per case) and Markdown tables (docs/validation.md)."""
+"""The validation suite's figures (one paper-style plot per case), Markdown tables, and the page
+docs/validation.md (:func:`validation_page`: a template's prose around the tables, checks and figures of a
+full run's CSVs; ``validation/write_validation_md.py`` is its driver)."""
 from __future__ import annotations
 
 import csv
 import os
+import re
 
-from .case import INFINITE_PLATE, by_series, ref_table
+from .case import INFINITE_PLATE, NO_REFERENCE, by_series, ref_table
+from .runner import evaluate, read_rows
 
 
 def figure(summary: dict, path: str) -> str:
@@ -56,8 +60,6 @@ def figure(summary: dict, path: str) -> str:
             ax.plot([t[0] for t in tab], [t[1] for t in tab], style, color="0.4", lw=1,
                     label=f"infinite Reissner plate (computed), nu = {nu:g}")
     dxs = sorted({r["spacing"] for r in rows})
-    import re
-
     ax.set_title(f"{case.section}: {re.sub(r' [(](Fig|Table)[^)]*[)]$', '', case.title)}\n(dx = {', '.join(f'{d:g}' for d in dxs)})",
                  fontsize=8)
     ax.grid(alpha=0.3)
@@ -97,3 +99,71 @@ def md_table(csv_path: str) -> str:
         f"Sum of solve-and-post times: {total:.0f} s.\n"
     return head + body + tail
 
+
+
+def _summary_reference(name: str) -> str:
+    """The reference a case compares with, in a few words (the page's summary table)."""
+    return ("Sosa & Eischen via seed Table 1" if name.startswith("4.1") else
+            "Tada, Paris & Irwin (closed form)" if name.startswith("tension") else
+            "Mindlin FE of the same plate (computed)" if name in ("4.4-F1", "4.4-conv") else
+            "Navier + Mindlin (closed form)" if name in ("thin-navier", "thin-navier-patch", "navier-point") else
+            "Kirsch (closed form)" if name in ("kirsch", "kirsch-rim") else
+            "uniform stress along a free edge (closed form)" if name == "free-edge" else
+            "FE of the same plate (computed)" if name in ("bowie", "bending-hole", "bending-hole-rim") else
+            "the same plate on a fine grid, h/dx >= 1 (computed)" if name == "thin-crack" else
+            "the model's energy release rate (computed)" if name == "thin-crack-G" else NO_REFERENCE)
+
+
+def summary_table(cases: dict, results: str) -> str:
+    """One row per case of ``cases`` (name -> Case): its spacings, reference, largest error and checks passed,
+    from ``results/<case>.csv`` (a missing CSV: "not run")."""
+    lines = ["| case | section / figure | reference | max abs. rel. error | checks passed |\n|---|---|---|---|---|\n"]
+    for name, case in cases.items():
+        path = os.path.join(results, f"{name}.csv")
+        if not os.path.exists(path):
+            lines.append(f"| {name} | {case.section} {case.figure_style} | - | not run | - |\n")
+            continue
+        rows = read_rows(path)
+        errs = [abs(r["rel_err"]) for r in rows if r["rel_err"] == r["rel_err"]]
+        chk = evaluate(case, rows, False)
+        dx = ", ".join(sorted({f"{r['spacing']:g}" for r in rows}, key=float))
+        lines.append(f"| {name} (dx = {dx}) | {case.section} {case.figure_style} | {_summary_reference(name)} | "
+                     f"{f'{max(errs):.2%} ({len(errs)} points)' if errs else '-'} | "
+                     f"{sum(ok for _, ok in chk)} / {len(chk)} |\n")
+    return "".join(lines)
+
+
+def case_section(case, results: str, figures: str) -> str:
+    """A case's part of the page: its table (:func:`md_table`), its figure (redrawn into ``figures``), its
+    checks re-evaluated from ``results/<case>.csv``, its quick band and notes."""
+    name = case.name
+    path = os.path.join(results, f"{name}.csv")
+    out = [f"\n### `{name}`: {case.title}\n"]
+    if not os.path.exists(path):
+        return out[0] + "Not run at full resolution yet (`pd-implicit validate " + name + "`).\n"
+    out.append(f"\n![{name}](figures/validate_{name}.png)\n\n")
+    out.append(md_table(path))
+    rows = read_rows(path)
+    figure(dict(case=case, rows=rows), os.path.join(figures, f"validate_{name}.png"))
+    out.append("\nChecks (re-evaluated from the CSV):\n\n" + "".join(
+        f"- {'PASS' if ok else '**FAIL**'} {text}\n" for text, ok in evaluate(case, rows, False)))
+    if case.band is not None:
+        out.append(f"\nQuick-mode band: |rel. err| <= {case.band:.0%} ({case.band_reason}).\n")
+    if case.notes:
+        out.append(f"\n{case.notes}\n")
+    return "".join(out)
+
+
+def validation_page(template: str, cases: dict, results: str, figures: str) -> str:
+    """docs/validation.md from its ``template`` (Markdown prose): a line ``{{summary}}`` becomes
+    :func:`summary_table`, a line ``{{case NAME}}`` the case's :func:`case_section`; every other line is kept."""
+    out = []
+    for line in template.splitlines(keepends=True):
+        m = re.fullmatch(r"\{\{(summary|case (\S+))\}\}\n?", line)
+        if m is None:
+            out.append(line)
+        elif m.group(1) == "summary":
+            out.append(summary_table(cases, results))
+        else:
+            out.append(case_section(cases[m.group(2)], results, figures))
+    return "".join(out)
