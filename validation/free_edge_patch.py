@@ -30,6 +30,7 @@ from pd_implicit.core.energy import _assemble_chunk, _bself, _row_sizes_chunk
 from pd_implicit.core.grid import build_grid
 from pd_implicit.core.loads import load_vector
 from pd_implicit.core.stiffness import _max_slots, assemble
+from pd_implicit.gallery import free_edge_strip
 from pd_implicit.post.gradient import shape_inverse
 from pd_implicit.post.resultants import kinematics
 from pd_implicit.scene import Support, load_scene_text
@@ -38,25 +39,8 @@ E, NU, H, S = 1000.0, 0.3, 0.1, 1.0
 
 
 def strip(spacing: float, length: float):
-    return load_scene_text(f"""
-[plate]
-width = 1.0
-length = {length}
-thickness = {H}
-[material]
-E = {E}
-nu = {NU}
-[discretization]
-spacing = {spacing}
-[[load]]
-kind = "edge_traction"
-edge = "top"
-value = {S}
-[[load]]
-kind = "edge_traction"
-edge = "bottom"
-value = {S}
-""")
+    """The free strip 1 x ``length`` pulled by s on its short edges (:func:`pd_implicit.gallery.free_edge_strip`)."""
+    return load_scene_text(free_edge_strip(spacing=spacing, length=length, thickness=H, E=E, nu=NU, value=S))
 
 
 def exact(x):
