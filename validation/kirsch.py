@@ -3,14 +3,13 @@ on its top and bottom edges (plane stress, E = 1000, nu = 0.3, h = 0.1). Prints,
 the plate size W/R, the hole's diameter changes (along and across the load), the largest error of the rim's
 u_r and u_theta on the points within 0.75 dx of the rim, and the stress along the load at the rim point on the
 x axis (the hoop stress concentration), each against Kirsch's infinite-plate fields evaluated at the PD points
-(pd_implicit.verification.closed_form.kirsch_u; the stresses as in Timoshenko & Goodier sec. 35).
+(pd_implicit.verification.closed_form: kirsch_u, kirsch_stress_yy).
 
     python3 validation/kirsch.py --ratios 5 10 20 --widths 20 40
 """
 from __future__ import annotations
 
 import argparse
-import math
 import time
 
 import numpy as np
@@ -19,19 +18,9 @@ from pd_implicit.gallery import kirsch_plate
 from pd_implicit.pipeline import run
 from pd_implicit.post.resultants import resultant_fields
 from pd_implicit.scene import load_scene_text
-from pd_implicit.verification.closed_form import kirsch_u
+from pd_implicit.verification.closed_form import kirsch_stress_yy, kirsch_u
 
 E, NU, S, R, H = 1000.0, 0.3, 1.0, 1.0, 0.1
-
-
-def kirsch_stress_along_load(x: float, y: float) -> float:
-    """sigma_yy for tension s along y: the x-tension polar stresses in the frame turned by 90 degrees."""
-    r, t = math.hypot(x, y), math.atan2(y, x) - math.pi / 2
-    srr = S / 2 * (1 - R**2 / r**2) + S / 2 * (1 - 4 * R**2 / r**2 + 3 * R**4 / r**4) * math.cos(2 * t)
-    stt = S / 2 * (1 + R**2 / r**2) - S / 2 * (1 + 3 * R**4 / r**4) * math.cos(2 * t)
-    srt = -S / 2 * (1 + 2 * R**2 / r**2 - 3 * R**4 / r**4) * math.sin(2 * t)
-    c, s = math.cos(t), math.sin(t)
-    return srr * c * c + stt * s * s - 2 * srt * s * c
 
 
 def one(ratio: float, width: float) -> dict:
@@ -60,7 +49,7 @@ def one(ratio: float, width: float) -> dict:
     row = np.flatnonzero(np.abs(pts[:, 1] - pts[np.argmin(np.abs(pts[:, 1])), 1]) < 1e-9)
     k = row[np.argmin(np.where(pts[row, 0] > R, pts[row, 0], np.inf))]
     sig = f["N_yy"][k] / H
-    sig_k = kirsch_stress_along_load(*pts[k])
+    sig_k = kirsch_stress_yy(*pts[k], s=S, R=R)
     out.update(rim_point=f"({pts[k, 0]:.4g}, {pts[k, 1]:.4g})", sigma=float(sig), sigma_kirsch=float(sig_k),
                sigma_err=float(sig / sig_k - 1), seconds=time.perf_counter() - t0)
     return out

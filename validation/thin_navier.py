@@ -10,6 +10,7 @@ import time
 
 import numpy as np
 
+from pd_implicit.gallery import simply_supported_square
 from pd_implicit.pipeline import run
 from pd_implicit.scene import load_scene_text
 from pd_implicit.verification.closed_form import navier_mindlin
@@ -25,12 +26,8 @@ def navier(h: float, a: float = A) -> tuple[float, float]:
 
 
 def scene(h: float, n: int, alpha: float | None, rtol: float = 1e-8) -> str:
-    dx = A / n
-    stab = "" if alpha is None else f"shear_stabilization = {alpha!r}\n"
-    sup = "".join(f'[[support]]\nedge = "{e}"\nkind = "simply_supported"\n\n' for e in ("left", "right", "bottom", "top"))
-    return (f"[plate]\nwidth = {A!r}\nlength = {A!r}\nthickness = {h!r}\n\n[material]\nE = {E!r}\nnu = {NU!r}\n\n"
-            f"[discretization]\nspacing = {dx!r}\nhorizon = 3.015\n{stab}\n{sup}"
-            f'[[load]]\nkind = "pressure"\nvalue = {P!r}\n\n[solver]\nmethod = "direct"\nrtol = {rtol!r}\n')
+    t = simply_supported_square(spacing=A / n, thickness=h, width=A, E=E, nu=NU, pressure=P, method="direct", rtol=rtol)
+    return t if alpha is None else t.replace("horizon = 3.015\n", f"horizon = 3.015\nshear_stabilization = {alpha!r}\n")
 
 
 def wmax(h: float, n: int, alpha: float | None) -> tuple[float, bool]:

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-__all__ = ["kirsch_u", "navier_mindlin", "navier_mindlin_local"]
+__all__ = ["kirsch_stress_yy", "kirsch_u", "navier_mindlin", "navier_mindlin_local"]
 
 
 def navier_mindlin(x, y, a: float, b: float, h: float, *, E: float, nu: float, p: float = 1.0,
@@ -67,3 +67,14 @@ def kirsch_u(x, y, E=1000.0, nu=0.3, s=1.0, R=1.0):
     ur = s / (8 * G * r) * ((kap - 1) * r**2 + 2 * R**2 + 2 * math.cos(2 * t2) * (r**2 + R**2 * (kap + 1) - R**4 / r**2))
     ut = -s / (4 * G * r) * math.sin(2 * t2) * (r**2 + R**2 * (kap - 1) + R**4 / r**2)
     return ur * math.cos(th) - ut * math.sin(th), ur * math.sin(th) + ut * math.cos(th)
+
+
+def kirsch_stress_yy(x, y, s=1.0, R=1.0):
+    """Kirsch's sigma_yy at (x, y) for tension s along y around a hole of radius R (Timoshenko & Goodier sec. 35:
+    the x-tension polar stresses in the frame turned by 90 degrees); 3 s on the rim at y = 0."""
+    r, t = math.hypot(x, y), math.atan2(y, x) - math.pi / 2
+    srr = s / 2 * (1 - R**2 / r**2) + s / 2 * (1 - 4 * R**2 / r**2 + 3 * R**4 / r**4) * math.cos(2 * t)
+    stt = s / 2 * (1 + R**2 / r**2) - s / 2 * (1 + 3 * R**4 / r**4) * math.cos(2 * t)
+    srt = -s / 2 * (1 + 2 * R**2 / r**2 - 3 * R**4 / r**4) * math.sin(2 * t)
+    c, sn = math.cos(t), math.sin(t)
+    return srr * c * c + stt * sn * sn - 2 * srt * sn * c
