@@ -39,13 +39,12 @@ from pd_implicit.pipeline import Result, run  # noqa: E402
 from pd_implicit.core.grid import build_grid  # noqa: E402
 from pd_implicit.scene import load_scene_text  # noqa: E402
 from pd_implicit.study import run_tasks  # noqa: E402
-from pd_implicit.verification.case import reference_rows  # noqa: E402
+from pd_implicit.verification.case import PAPER_DOMAINS, reference_rows  # noqa: E402
 
 RESULTS = os.path.join(HERE, "results")
 CACHE = os.path.join(RESULTS, "cache")
 FIG = os.path.join(ROOT, "docs", "figures", "convergence_K1.png")
 CRACKS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7)
-PAPER_DOMAINS = ((4, 6), (4, 7), (4, 8), (4, 9), (4, 10))
 EXTRA_DOMAINS = ((4, 12), (4, 16), (6, 16), (8, 20), (4, 20), (2, 16))
 DOMAINS = PAPER_DOMAINS + EXTRA_DOMAINS
 #: the recommended domain (docs/fracture.md)
