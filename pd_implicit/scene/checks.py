@@ -22,7 +22,6 @@ def check_places(scene: Scene) -> None:
                     raise SceneError(f"support[{i}].at", f"{list(s.at)} lies inside hole[{k}] (no material there)")
 
 
-
 def check_supports(scene: Scene) -> None:
     """Reject a load that no support holds, unless it is self-equilibrated (then rigid modes are removed)."""
     kinds, points = support_constraints(scene)
@@ -56,4 +55,3 @@ def _self_equilibrated(scene: Scene, block: str) -> bool:
             total[ld.edge] += ld.value
     return (math.isclose(total["left"], total["right"], rel_tol=1e-12, abs_tol=0.0)
             and math.isclose(total["bottom"], total["top"], rel_tol=1e-12, abs_tol=0.0))
-

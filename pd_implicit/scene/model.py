@@ -276,7 +276,6 @@ class Scene:
         return replace(self, solver=replace(self.solver, method=method))
 
 
-
 def support_constraints(scene: Scene, edges=None) -> tuple[dict, list]:
     """The scene's supports as :func:`holds` takes them (normalised coordinates), for ``edges`` (default all)
     and every point support."""
@@ -288,4 +287,3 @@ def support_constraints(scene: Scene, edges=None) -> tuple[dict, list]:
         half = hw if s.edge in ("bottom", "top") else hl
         kinds[s.edge] = (s.kind, None if s.span is None else (s.span[0] / half, s.span[1] / half))
     return kinds, [(p[0] / hw, p[1] / hl) for p in scene.point_supports]
-

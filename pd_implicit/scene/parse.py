@@ -449,4 +449,3 @@ def scene_from_dict(data: dict[str, Any]) -> Scene:
     if scene.growth is not None and not scene.cracks:
         raise SceneError("growth", "the scene has no [[crack]] to grow")
     return scene
-

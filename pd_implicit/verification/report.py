@@ -100,7 +100,6 @@ def md_table(csv_path: str) -> str:
     return head + body + tail
 
 
-
 def _summary_reference(name: str) -> str:
     """The reference a case compares with, in a few words (the page's summary table)."""
     return ("Sosa & Eischen via seed Table 1" if name.startswith("4.1") else

@@ -162,4 +162,3 @@ def read_rows(path: str) -> list:
             r[k] = float(r[k])
         r["dofs"], r["converged"] = int(r["dofs"]), int(r["converged"])
     return rows
-

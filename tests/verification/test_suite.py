@@ -231,3 +231,13 @@ def test_quick_free_edge_patch_test_passes(tmp_path, capsys):
     for name in ("sigma_yy / s (pulled)", "M_yy / M (bent)"):
         assert float(rows[name]["reference"]) == 1.0 and float(rows[name]["x"]) == 40.0
         assert abs(float(rows[name]["value"]) - 1.0) < 1e-4
+
+
+def test_registry_holds_each_family_case_once_in_order():
+    # issue 32: the registry is the family modules' lists, concatenated; a name used twice would silently drop a
+    # case from the dict, so the count is checked against the lists themselves
+    from pd_implicit.verification import cases, suite
+
+    listed = [c.name for family in cases.FAMILIES for c in family.CASES]
+    assert list(cases.CASES) == listed and len(set(listed)) == len(listed)
+    assert suite.CASES is cases.CASES          # the former module's name still reaches the same cases

@@ -17,4 +17,3 @@ from . import inplane        # in-plane mode-I cracks against the handbook
 #: the family modules, in the order ``validate`` lists and runs their cases
 FAMILIES = (paper, mixed, navier, holes, thin_crack, inplane)
 CASES: dict[str, Case] = {c.name: c for family in FAMILIES for c in family.CASES}
-

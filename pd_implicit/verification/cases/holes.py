@@ -231,8 +231,6 @@ def _ref_bend_hole_scf(p):
             "tangential-strain recovery at the rim; validation/bending_hole_fe.py, references/bending_hole_fe.csv)")
 
 
-
-
 CASES = [
     Case("kirsch", "holes", "Circular hole in a plate under tension (Kirsch): the hole's change of diameter E / (s R)",
          _kirsch, _pts_kirsch, lambda quick, p: 1.0 / p.x, "d", _kirsch_value, "R/dx", reference=_ref_kirsch,

@@ -44,7 +44,6 @@ def _fi_edge(p, recs, scene):
     return tips_mean(tips, "K_I") / (1.0 * math.sqrt(math.pi * p.x * scene.plate.width))
 
 
-
 CASES = [
     Case("tension-centre", "in-plane", "Centre crack in tension, K_I / (s sqrt(pi a))", scenes.tension_crack,
          _pts_tc, fixed_spacing(0.05, 0.0125), "F_I", _fi_centre, "2a/W", reference=_ref_tc, band=0.06,

@@ -123,7 +123,6 @@ def _checks_44m(rows, quick):
     return out
 
 
-
 CASES = [
     Case("tension-inclined", "in-plane", "Inclined centre crack in tension: K_I, K_II / (s sqrt(pi a)) (mixed mode)",
          scenes.inclined_tension_crack, _pts_ti, fixed_spacing(0.025, 0.00625), "F", _f_mixed, "crack angle b (deg)",

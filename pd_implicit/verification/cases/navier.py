@@ -116,7 +116,6 @@ def _checks_np(rows, quick):
              f"order {rate:.2f})", all(b < a for a, b in zip(errs, errs[1:])))]
 
 
-
 CASES = [
     Case("thin-navier", "thin", "Simply supported square under pressure, thin plates: w D / (p W^4) at the centre",
          _square, _pts_tn, lambda quick, p: 1.0 / p.params["points_a_side"], "w", _w_navier, "W/h",

@@ -35,7 +35,6 @@ def _ref_41(p):
     return _read_ref("table1_sosa_eischen.csv", "two_a_over_W").get(round(p.x, 3))
 
 
-
 def _pts_41c(quick):
     dxs = (0.05, 0.025) if quick else (0.05, 0.025, 0.0125, 0.00625)
     return [Point(f"2a/W={c}", dx, dict(crack_ratio=c, thickness=0.5)) for c in ((0.3,) if quick else (0.3, 0.5))
@@ -227,8 +226,6 @@ def _checks_44j(rows, quick):
             out.append((f"4.4 nu=0: J(90 deg) / J(0) = {xs[90.0] / xs[0.0]:.2%} <= 1% (exact value 0)",
                         abs(xs[90.0]) <= 0.01 * xs[0.0]))
     return out
-
-
 
 
 CASES = [

@@ -112,7 +112,6 @@ def _ref_one(p):
     return 1.0, "the discrete model's own energy release rate (two solves, crack one spacing longer; computed)"
 
 
-
 CASES = [
     Case("thin-crack", "thin", "Central crack under pressure on coarse grids (h < dx): F1 against the fine grid",
          _thin_crack, _pts_thin_crack(False), _sp_thin, "F1", _f1_thin, "h/dx", reference=_ref_thin_crack,
