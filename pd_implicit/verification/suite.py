@@ -28,6 +28,7 @@ from ..post.fracture import edi_rule_domain, energy_release_rate
 from ..post.resultants import resultant_fields
 from ..scene import load_scene_text
 from .closed_form import navier_mindlin, navier_mindlin_local
+from .growth_cases import cases as growth_cases
 
 #: the seed's domains (r_in = 4 dx, r_out = 6 ... 10 dx); F1 is their mean over the valid ones
 PAPER_DOMAINS = ((4, 6), (4, 7), (4, 8), (4, 9), (4, 10))
@@ -1072,7 +1073,7 @@ CASES = {c.name: c for c in [
                      "(half-length >= W) with uniform end stress and ends free to rotate, which this "
                      "free L/W = 2 plate matches",
          figure_style="(handbook)", notes="Free plate, uniform stress s on top and bottom (self-equilibrated)."),
-]}
+] + list(growth_cases(Case, Point))}
 
 FIELDS = ["case", "series", "x", "quantity", "value", "reference", "rel_err", "source", "spacing", "dofs",
           "symmetry", "solve_s", "total_s", "converged"]
