@@ -387,10 +387,12 @@ def scene_hash(scene: Scene) -> str:
 
 
 def grow(scene: Scene, out: str, *, resume: bool = False, method: str | None = None, progress: bool | None = None,
-         path_picture: str | None = None, say=None, reuse: bool = True, warm: bool = True) -> GrowthRun:
+         path_picture: str | None = None, say=None, reuse: bool = True, warm: bool = True,
+         regrid: bool = True) -> GrowthRun:
     """Run the growth of ``scene`` (its ``[growth]`` table) into the folder ``out`` (module docstring); returns
-    the final state.  ``reuse``/``warm``: reuse the pd-sa hierarchy / start from the previous solution (both on;
-    off to measure).  ``say(msg)`` for messages."""
+    the final state.  ``reuse``/``warm``/``regrid``: reuse the pd-sa hierarchy / start from the previous solution /
+    rebuild the grids near the new segments only (:mod:`pd_implicit.core.regrid`: the same grids) (all on; off to
+    measure).  ``say(msg)`` for messages."""
     from .io import growth_output as gout
     from .pipeline import run as solve_scene
 
@@ -402,7 +404,7 @@ def grow(scene: Scene, out: str, *, resume: bool = False, method: str | None = N
     state_path = os.path.join(out, "state.json")
     digest = scene_hash(scene)
     cache: dict | None = {} if reuse else None
-    x0 = None
+    x0 = grids = None
     if resume and os.path.exists(state_path):
         with open(state_path) as fh:
             saved = json.load(fh)
@@ -419,6 +421,7 @@ def grow(scene: Scene, out: str, *, resume: bool = False, method: str | None = N
         _tip_params(result, run, scene)
         run.history.append(_step_facts(result, 0, cache, set()))
         x0 = result.u
+        grids = (result.grid, result.solve_grid) if regrid else None
         method = _resolved(result, method, scene)
         gout.write_step(out, 0, result, run, scene, {})
         _save(state_path, run, digest)
@@ -443,7 +446,7 @@ def grow(scene: Scene, out: str, *, resume: bool = False, method: str | None = N
             had = set(cache) if cache is not None else set()
             try:
                 result = _solve(solve_scene, trial, method, x0 if warm else None, cache,
-                                held=needs_held_check(prev_scene, trial))
+                                held=needs_held_check(prev_scene, trial), previous=grids)
             except SceneError as exc:
                 if exc.field not in ("crack", "support") and not exc.field.startswith("hole"):
                     raise
@@ -457,6 +460,7 @@ def grow(scene: Scene, out: str, *, resume: bool = False, method: str | None = N
                 _save(state_path, run, digest)
                 break
             x0 = result.u
+            grids = (result.grid, result.solve_grid) if regrid else None
             _tip_params(result, run, scene)
             if g.paris is not None and info["lead"] is not None:
                 lead = run.tips[info["lead"]]
@@ -542,8 +546,8 @@ def _why_stopped(run: GrowthRun) -> str:
                                              for i, t in enumerate(run.tips))
 
 
-def _solve(solve_scene, scene, method, x0, cache, held: bool = True):
-    return solve_scene(scene, method=method, x0=x0, amg_cache=cache, held=held)
+def _solve(solve_scene, scene, method, x0, cache, held: bool = True, previous=None):
+    return solve_scene(scene, method=method, x0=x0, amg_cache=cache, held=held, previous=previous)
 
 
 def _step_facts(result, n: int, cache, had: set) -> dict:

@@ -203,7 +203,7 @@ def solve_options(scene: Scene, *, amg_engine: str = "auto", adr_snapshots=()) -
 
 def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progress=None,
         symmetry: bool | None = None, adr_snapshots=(), amg_engine: str = "auto", x0: np.ndarray | None = None,
-        amg_cache: dict | None = None, held: bool = True) -> Result:
+        amg_cache: dict | None = None, held: bool = True, previous: tuple | None = None) -> Result:
     """Solve a scene end to end. ``progress(msg)`` is called at each stage if given.
 
     ``symmetry`` (default: the scene's ``discretization.symmetry``) solves the half or quarter plate
@@ -216,7 +216,9 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
     ignores it.  ``amg_cache``: a dict that keeps each block's pd-sa hierarchy for the next run of the same grid
     (:func:`pd_implicit.linalg.amg.solve_amg`); the caller owns it.  ``held=False`` skips the check that every
     piece is held (:func:`pd_implicit.core.modes.check_held`): for a caller that knows the pieces have not changed
-    (:func:`pd_implicit.growth.needs_held_check`).
+    (:func:`pd_implicit.growth.needs_held_check`).  ``previous``: ``(result.grid, result.solve_grid)`` of a solve of
+    this scene with other cracks (a growth step): the grids are rebuilt near the changed segments only
+    (:func:`pd_implicit.core.system.discretize`).
     """
     say = progress or (lambda msg: None)
     method = method or scene.solver.method
@@ -229,7 +231,7 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
     _check_scene_fits(scene, method, options, symmetry)
     t = time.perf_counter()
     say("discretizing")
-    model = discretize(scene, symmetry=symmetry, held=held)
+    model = discretize(scene, symmetry=symmetry, held=held, previous=previous)
     timings["discretize"] = time.perf_counter() - t
     timings.update({f"discretize_{k}": v for k, v in model.phases.items()})
 

@@ -344,3 +344,21 @@ def test_growth_step_solution_is_the_cold_solve_to_rtol():
         assert np.linalg.norm(r.u - ref.u) <= rtol * np.linalg.norm(ref.u)
         assert r.fracture[0].K1[0] == pytest.approx(ref.fracture[0].K1[0], rel=rtol)
     assert np.linalg.norm(step.u - cold.u) <= rtol * np.linalg.norm(cold.u)
+
+
+def test_regrid_near_the_new_segments_gives_the_same_run(tmp_path):
+    # a step rebuilds its grids near the new segments only (core.regrid: the same arrays as a whole rebuild), so the
+    # run is the same bit for bit: growth.csv and every step's solution equal with regrid on and off
+    from pd_implicit.growth import grow
+
+    s = load_scene_text(INCLINED + "\n[growth]\nincrement = 0.05\nsteps = 2\n")
+    runs = {}
+    for flag in (True, False):
+        out = tmp_path / f"r{flag}"
+        grow(s, str(out), progress=False, regrid=flag)
+        runs[flag] = out
+    assert (runs[True] / "growth.csv").read_bytes() == (runs[False] / "growth.csv").read_bytes()
+    for n in (1, 2):
+        a = np.load(runs[True] / "steps" / str(n) / "RESULT.npz")
+        b = np.load(runs[False] / "steps" / str(n) / "RESULT.npz")
+        assert np.array_equal(a["u"], b["u"])

@@ -8,7 +8,7 @@ previous step's pd-sa hierarchy in ``amg_cache``, step 0's method, the held chec
 alternately, the fastest kept.  Prints the phases, each phase's share of the step, and the ratio; ``--profile K``
 also the K functions of one more step that take the most time of their own (cProfile).
 
-    python3 validation/bench_growth.py [--sizes 160 320] [--repeat 2] [--profile 15]
+    python3 validation/bench_growth.py [--sizes 160 320] [--repeat 2] [--profile 15] [--full-regrid]
 """
 from __future__ import annotations
 
@@ -26,6 +26,9 @@ from pd_implicit.pipeline import run  # noqa: E402
 from pd_implicit.scene import Crack, load_scene_text  # noqa: E402
 
 PHASES = ("discretize", "assemble", "solve", "fracture", "total")
+SUB = ("discretize_grid", "discretize_held", "discretize_symmetry", "discretize_correction")
+#: the step rebuilds the grids near the new segments only (grow's default; --full-regrid: build them whole)
+REGRID = True
 
 
 def _grown(scene, da):
@@ -39,7 +42,7 @@ def _step(scene0, scene1, profile: int = 0):
     prev = run(scene0, amg_cache=cache)
     used = {b.result.method for b in prev.blocks.values()}
     kw = dict(x0=prev.u, amg_cache=cache, method=used.pop() if len(used) == 1 else None,
-              held=needs_held_check(scene0, scene1))
+              held=needs_held_check(scene0, scene1), previous=(prev.grid, prev.solve_grid) if REGRID else None)
     if profile:
         import cProfile
         import pstats
@@ -78,7 +81,10 @@ def main():
     p.add_argument("--sizes", type=int, nargs="+", default=[160, 320])
     p.add_argument("--repeat", type=int, default=2)
     p.add_argument("--profile", type=int, default=0, metavar="K")
+    p.add_argument("--full-regrid", action="store_true", help="the step builds its grids whole (as before 2026-12-24)")
     args = p.parse_args()
+    global REGRID
+    REGRID = not args.full_regrid
     run(load_scene_text(gallery.central_crack(spacing=2.0 / 40)))          # compile the kernels
     # the machine's state with the figures (a shared machine: the ratios within one run are what compare)
     print(f"{os.cpu_count()} cores, load average {' / '.join(f'{v:.2f}' for v in os.getloadavg())} (1 / 5 / 15 min), "
@@ -88,7 +94,8 @@ def main():
         print(f"{n} x {n} points ({b['dofs']:,} DOFs solved): CG iterations cold {b['iterations']['cold']}, "
               f"growth step {b['iterations']['step']}")
         for name, (wall, tm) in (("cold solve", b["cold"]), ("growth step", b["step"])):
-            print(f"  {name:12s} wall {wall:7.2f} s  " + "  ".join(f"{k} {tm.get(k, 0.0):6.2f}" for k in PHASES))
+            print(f"  {name:12s} wall {wall:7.2f} s  " + "  ".join(f"{k} {tm.get(k, 0.0):6.2f}" for k in PHASES)
+                  + "  (" + ", ".join(f"{k[11:]} {tm.get(k, 0.0):.3f}" for k in SUB) + ")")
         print(f"  growth step / cold solve = {b['step'][0] / b['cold'][0]:.2f} (wall), solve phase "
               f"{b['step'][1]['solve'] / b['cold'][1]['solve']:.2f}, assemble phase "
               f"{b['step'][1]['assemble'] / max(b['cold'][1]['assemble'], 1e-9):.2f}")

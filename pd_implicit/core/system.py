@@ -34,6 +34,7 @@ from .force import MatrixFreeOperator
 from .grid import Grid, block_size, build_grid
 from .loads import load_vector
 from .modes import check_held, near_nullspace, pin_dofs, point_support_points, rigid_modes
+from .regrid import regrid_cracks
 from .stiffness import assemble, count_nonzeros
 
 __all__ = ["DiscreteModel", "BlockSystem", "discretize", "block_system"]
@@ -61,10 +62,12 @@ class DiscreteModel:
 
 
 def discretize(scene: Scene, *, symmetry: bool | None = None, grid: Grid | None = None,
-               held: bool = True) -> DiscreteModel:
+               held: bool = True, previous: tuple | None = None) -> DiscreteModel:
     """The discrete model of ``scene`` (module docstring).  ``symmetry``: reduce by mirror planes where the
     scene allows it (default: the scene's ``discretization.symmetry``).  ``grid``: solve on this grid
-    instead (no check, no reduction; for studies that build their own)."""
+    instead (no check, no reduction; for studies that build their own).  ``previous``: ``(whole-plate grid, solve
+    grid)`` of a scene that differs from this one in its cracks only (a crack growth step): the grids are rebuilt
+    near the changed segments only (:func:`pd_implicit.core.regrid.regrid_cracks`, the same arrays)."""
     phases = {}
     clock = time.perf_counter()
 
@@ -78,13 +81,16 @@ def discretize(scene: Scene, *, symmetry: bool | None = None, grid: Grid | None 
         full, planes = grid, tuple(grid.symmetry)
     else:
         use = scene.discretization.symmetry if symmetry is None else symmetry
-        full = build_grid(scene)
+        full = regrid_cracks(previous[0], scene) if previous is not None else build_grid(scene)
         lap("grid")
         if held:            # False: the caller knows the pieces are those of a scene already checked (crack growth)
             check_held(scene, full, scene.blocks)
         lap("held")
         planes = sym.detect(scene, full) if use else ()
-        grid = build_grid(scene, symmetry=planes) if planes else full
+        if planes and previous is not None and set(previous[1].symmetry) == set(planes):
+            grid = regrid_cracks(previous[1], scene)
+        else:
+            grid = build_grid(scene, symmetry=planes) if planes else full
         lap("symmetry")
     fac, mu, report = surface_factors(grid, enabled=scene.discretization.surface_correction)
     if report.get("scheme") == "moments":
