@@ -278,6 +278,23 @@ stress with the ends free to rotate and a long enough specimen (half-length at l
 has half-length = W, uniform end stress and no end constraint, so it matches. We do not quote the
 handbook's accuracy statements (not at hand); the edge-crack formula is only used for a/W <= 0.6.
 """),
+    ("Crack growth (issue 29)", ["growth-inclined", "growth-paris", "growth-bowie", "growth-bending"], """
+Each case is one growth run (`pd_implicit.growth.grow`, the scene's `[growth]` table, maximum hoop stress
+criterion) whose rows share it: a row's s is the whole run's, its `converged` that every step converged. The
+settings, the method and the step-by-step figures are in docs/growth.md; the cases
+(`pd_implicit/verification/growth_cases.py`) check issue 29's "Done when". growth-inclined: the 45-degree centre
+crack in tension (free plate 10 a wide, a = 24 spacings, grown by a per tip in steps of a/5, domains inside one
+increment): the first kink against Erdogan & Sih's -53.13 degrees for K_II / K_I = 1 (within 2), the newest
+segments against perpendicular to the load (within 5), the two paths as each other's half-turn image (within one
+spacing). growth-paris: a centre crack (W = 20 a0, a0 = 10 spacings) grown from a0 to 4 a0 under
+da/dN = C dK^m (m = 3), its cycles against the quadrature of da / (C dK^m) with Feddersen's finite-width K
+(within 3 %) at increments a0/4 and a0/8 (the halving changes them by less than 1 %). growth-bowie: one crack
+from a hole's rim grows straight across the load (within one spacing; the tip where straight growth puts it).
+growth-bending: the section 4.4 plate with its 45-degree crack under edge moments grows (no reference path: every
+step solved with both tips growing, the half-turn image, K1 rising); its path picture is
+docs/figures/growth_bending.png. Quick mode (CI, seconds per case): a = 12 spacings, a0 = 5 spacings, coarser
+Bowie and bending grids with fewer steps, the bands stated in each check.
+"""),
 ]
 
 
@@ -334,7 +351,10 @@ def summary() -> str:
                "uniform stress along a free edge (closed form)" if name == "free-edge" else
                "FE of the same plate (computed)" if name in ("bowie", "bending-hole", "bending-hole-rim") else
                "the same plate on a fine grid, h/dx >= 1 (computed)" if name == "thin-crack" else
-               "the model's energy release rate (computed)" if name == "thin-crack-G" else suite.NO_REFERENCE)
+               "the model's energy release rate (computed)" if name == "thin-crack-G" else
+               "maximum hoop stress (closed form)" if name == "growth-inclined" else
+               "quadrature with Feddersen's K (handbook)" if name == "growth-paris" else
+               "straight growth (exact)" if name == "growth-bowie" else suite.NO_REFERENCE)
         dx = ", ".join(sorted({f"{r['spacing']:g}" for r in rows}, key=float))
         lines.append(f"| {name} (dx = {dx}) | {case.section} {case.figure_style} | {ref} | "
                      f"{f'{max(errs):.2%} ({len(errs)} points)' if errs else '-'} | "
