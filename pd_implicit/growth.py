@@ -9,10 +9,10 @@ A run (``pd-implicit grow``, the scene's ``[growth]`` table, ``shared/interface.
    analogue with ``K1, K2`` otherwise -- so that each crack becomes a polyline of straight segments (a segment
    straight on, within :data:`COLLINEAR`, extends the newest one instead).  Its interior vertices lie on another
    segment and are not tips (:func:`pd_implicit.post.fracture.joined_ends`);
-3. solve again (warm-started from the previous step, the pd-sa hierarchy of the previous step reused while it
-   keeps CG within :data:`REBUILD_FACTOR` times the iterations it took when built; the held check only when a new
-   segment comes near the outline, a hole or another crack, :func:`needs_held_check`) and compute the parameters at
-   the new tips.
+3. solve again (the grids rebuilt near the new segments only, :mod:`pd_implicit.core.regrid`; warm-started from the
+   previous step, the pd-sa hierarchy of the previous step reused while it keeps CG within :data:`REBUILD_FACTOR`
+   times the iterations it took when built; the held check only when a new segment comes near the outline, a hole or
+   another crack, :func:`needs_held_check`) and compute the parameters at the new tips.
 
 Means are over the tip's valid domains (``domains_valid``: the disc inside the plate, no other crack end in
 it); a tip with none stops (``domains_do_not_fit``).

@@ -5,7 +5,7 @@ bottom) at N x N points: a cold solve (``pipeline.run`` of the grown crack, noth
 that reaches the same geometry from the previous one (``pipeline.run`` with ``x0`` = the previous solution and the
 previous step's pd-sa hierarchy in ``amg_cache``, step 0's method, the held check only where
 ``growth.needs_held_check`` asks for it), both with the fracture parameters; each timed ``--repeat`` times
-alternately, the fastest kept.  Prints the phases, each phase's share of the step, and the ratio; ``--profile K``
+alternately, the fastest kept (wall and process CPU time).  Prints the phases, each phase's share of the step, and the ratio; ``--profile K``
 also the K functions of one more step that take the most time of their own (cProfile).
 
     python3 validation/bench_growth.py [--sizes 160 320] [--repeat 2] [--profile 15] [--full-regrid]
@@ -51,9 +51,9 @@ def _step(scene0, scene1, profile: int = 0):
         pr.runcall(run, scene1, **kw)
         pstats.Stats(pr).sort_stats("tottime").print_stats(profile)
         return None
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     r = run(scene1, **kw)
-    return time.perf_counter() - t, r
+    return time.perf_counter() - t, r, time.process_time() - c
 
 
 def bench(n: int, repeat: int, profile: int = 0) -> dict:
@@ -62,18 +62,19 @@ def bench(n: int, repeat: int, profile: int = 0) -> dict:
     scene1 = _grown(scene0, 2 * dx)                    # one step of two spacings per tip
     cold, step, its = [], [], {}
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, cpu = time.perf_counter(), time.process_time()
         r = run(scene1)
-        cold.append((time.perf_counter() - t, r.timings))
+        cold.append((time.perf_counter() - t, r.timings, time.process_time() - cpu))
         its["cold"] = {b: s.result.iterations for b, s in r.blocks.items()}
-        wall, r = _step(scene0, scene1)
-        step.append((wall, r.timings))
+        wall, r, cpu = _step(scene0, scene1)
+        step.append((wall, r.timings, cpu))
         its["step"] = {b: s.result.iterations for b, s in r.blocks.items()}
     c = min(cold, key=lambda x: x[0])
     s = min(step, key=lambda x: x[0])
+    cpu = (min(x[2] for x in cold), min(x[2] for x in step))
     if profile:
         _step(scene0, scene1, profile)
-    return {"n": n, "cold": c, "step": s, "iterations": its, "dofs": r.dofs}
+    return {"n": n, "cold": c, "step": s, "iterations": its, "dofs": r.dofs, "cpu": cpu}
 
 
 def main():
@@ -93,12 +94,13 @@ def main():
         b = bench(n, args.repeat, args.profile)
         print(f"{n} x {n} points ({b['dofs']:,} DOFs solved): CG iterations cold {b['iterations']['cold']}, "
               f"growth step {b['iterations']['step']}")
-        for name, (wall, tm) in (("cold solve", b["cold"]), ("growth step", b["step"])):
+        for name, (wall, tm, _cpu) in (("cold solve", b["cold"]), ("growth step", b["step"])):
             print(f"  {name:12s} wall {wall:7.2f} s  " + "  ".join(f"{k} {tm.get(k, 0.0):6.2f}" for k in PHASES)
                   + "  (" + ", ".join(f"{k[11:]} {tm.get(k, 0.0):.3f}" for k in SUB) + ")")
         print(f"  growth step / cold solve = {b['step'][0] / b['cold'][0]:.2f} (wall), solve phase "
               f"{b['step'][1]['solve'] / b['cold'][1]['solve']:.2f}, assemble phase "
-              f"{b['step'][1]['assemble'] / max(b['cold'][1]['assemble'], 1e-9):.2f}")
+              f"{b['step'][1]['assemble'] / max(b['cold'][1]['assemble'], 1e-9):.2f}; process (CPU) time "
+              f"{b['cpu'][1]:.2f} / {b['cpu'][0]:.2f} s = {b['cpu'][1] / b['cpu'][0]:.2f} (fastest of each)")
         tot = b["step"][1]["total"]
         print("  share of the step: " + ", ".join(f"{k} {b['step'][1].get(k, 0.0) / tot:.0%}" for k in PHASES[:-1])
               + f"; the step's solve phase alone is {b['step'][1]['solve'] / b['cold'][0]:.2f} of the cold solve")
