@@ -76,30 +76,26 @@ def _families_of(pts, ii, jj, x, lookup, i_lo, j_lo, odi, odj, cracks, tol, code
     return ptr, fam_j, fam_off, n_broken
 
 
-@nb.njit(cache=True)
-def _splice(old_ptr, old_j, old_off, redo, sub_ptr, sub_j, sub_off):
-    """The families of ``old`` with the rows ``redo[p] >= 0`` replaced by row ``redo[p]`` of ``sub``."""
+def _splice(old_ptr, old_j, old_off, pts, sub_ptr, sub_j, sub_off):
+    """The families of ``old`` with the rows ``pts`` (sorted) replaced by the rows of ``sub``: the unchanged runs of
+    rows are copied as whole slices (one pass over the arrays)."""
     n = old_ptr.shape[0] - 1
+    lengths = np.diff(old_ptr)
+    lengths[pts] = np.diff(sub_ptr)
     ptr = np.zeros(n + 1, dtype=np.int64)
-    for p in range(n):
-        k = redo[p]
-        ptr[p + 1] = ptr[p] + (old_ptr[p + 1] - old_ptr[p] if k < 0 else sub_ptr[k + 1] - sub_ptr[k])
-    fam_j = np.empty(ptr[n], dtype=np.int32)
-    fam_off = np.empty(ptr[n], dtype=np.int16)
-    for p in range(n):
-        k = redo[p]
-        b = ptr[p]
-        if k < 0:
-            for t in range(old_ptr[p], old_ptr[p + 1]):
-                fam_j[b] = old_j[t]
-                fam_off[b] = old_off[t]
-                b += 1
-        else:
-            for t in range(sub_ptr[k], sub_ptr[k + 1]):
-                fam_j[b] = sub_j[t]
-                fam_off[b] = sub_off[t]
-                b += 1
-    return ptr, fam_j, fam_off
+    np.cumsum(lengths, out=ptr[1:])
+    pieces_j, pieces_off = [], []
+    start = 0                                # the first row of the current unchanged run
+    for k, p in enumerate(pts):
+        if p > start:
+            pieces_j.append(old_j[old_ptr[start]:old_ptr[p]])
+            pieces_off.append(old_off[old_ptr[start]:old_ptr[p]])
+        pieces_j.append(sub_j[sub_ptr[k]:sub_ptr[k + 1]])
+        pieces_off.append(sub_off[sub_ptr[k]:sub_ptr[k + 1]])
+        start = p + 1
+    pieces_j.append(old_j[old_ptr[start]:old_ptr[n]])
+    pieces_off.append(old_off[old_ptr[start]:old_ptr[n]])
+    return ptr, np.concatenate(pieces_j), np.concatenate(pieces_off)
 
 
 def _changed_rows(old: np.ndarray, new: np.ndarray) -> np.ndarray:
@@ -134,8 +130,11 @@ def regrid_cracks(prev: Grid, scene: Scene) -> Grid:
     x = prev.x
     near = np.zeros(x.shape[0], dtype=bool)
     reach = delta + MARGIN_SPACINGS * dx
-    for s in changed:
-        near |= segment_distance(x[:, 0], x[:, 1], s[0:2], s[2:4]) <= reach
+    for s in changed:                        # a box test first, the distance on the points inside the box
+        box_s = ((x[:, 0] >= min(s[0], s[2]) - reach) & (x[:, 0] <= max(s[0], s[2]) + reach)
+                 & (x[:, 1] >= min(s[1], s[3]) - reach) & (x[:, 1] <= max(s[1], s[3]) + reach))
+        c = np.flatnonzero(box_s)
+        near[c[segment_distance(x[c, 0], x[c, 1], s[0:2], s[2:4]) <= reach]] = True
     pts = np.flatnonzero(near).astype(np.int64)
     ii, jj = prev.ij[:, 0].copy(), prev.ij[:, 1].copy()
     i_lo, j_lo = -layers["left"], -layers["bottom"]
@@ -149,9 +148,7 @@ def regrid_cracks(prev: Grid, scene: Scene) -> Grid:
     sub_ptr, sub_j, sub_off, sub_broken = _families_of(
         pts, ii, jj, x, lookup, i_lo, j_lo, odi, odj, masking, crack_tolerance(W, L),
         codes if codes.shape[0] else None, par, vptr, verts)
-    redo = -np.ones(x.shape[0], dtype=np.int64)
-    redo[pts] = np.arange(pts.size)
-    fam_ptr, fam_j, fam_off = _splice(prev.fam_ptr, prev.fam_j, prev.fam_off, redo, sub_ptr, sub_j, sub_off)
+    fam_ptr, fam_j, fam_off = _splice(prev.fam_ptr, prev.fam_j, prev.fam_off, pts, sub_ptr, sub_j, sub_off)
     n_broken = prev.n_broken.copy()
     n_broken[pts] = sub_broken
     return replace(prev, fam_ptr=fam_ptr, fam_j=fam_j, fam_off=fam_off, n_broken=n_broken, cracks=cracks,
