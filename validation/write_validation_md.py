@@ -327,7 +327,8 @@ the whole suite (21 cases), re-run on 2026-12-17 after the removal of the unifor
 03:37-04:03 UTC after issue 28's second-order recovery and free-edge profile, 1527 s in one process on the shared
 machine (other jobs running); the tables below are that run's (every value within 0.063 % of the 2026-12-17 run's,
 the largest change at 4.1 2a/W = 0.9), the wall times above the earlier single-process ones;
-`pd-implicit validate --quick` takes about 30 s. The per-solve times are in each table (column s: solve plus
+`pd-implicit validate --quick` takes about 30 s without the four growth cases, which add about 35 s of CPU (each a
+growth run of 4-7 solves; 2026-12-24, measured one by one at load 9-10: 7-15 s of CPU a case). The per-solve times are in each table (column s: solve plus
 fracture post-processing).
 """
 

@@ -55,7 +55,7 @@ def test_quick_inclined_against_the_closed_form(quick_run):
 
     t = math.degrees(brentq(lambda t: math.sin(t) + (3 * math.cos(t) - 1), -math.pi / 2, -1e-3))
     kink = rows["first kink (deg)"]
-    assert float(kink["reference"]) == pytest.approx(t, abs=1e-9)
+    assert float(kink["reference"]) == pytest.approx(t, abs=1e-3)          # the CSV keeps 6 significant digits
     assert "Erdogan & Sih" in kink["source"]
     assert abs(float(kink["value"]) - t) <= 3.0                      # the quick band (measured -51.8)
     perp = rows["newest segments to the load (deg)"]
@@ -75,7 +75,7 @@ def test_quick_paris_against_an_independent_quadrature(quick_run):
     h = a[1] - a[0]
     simpson = h / 3 * (f[0] + f[-1] + 4 * f[1:-1:2].sum() + 2 * f[2:-1:2].sum())
     for r in rows:
-        assert float(r["reference"]) == pytest.approx(simpson, rel=1e-8)
+        assert float(r["reference"]) == pytest.approx(simpson, rel=1e-5)   # the CSV keeps 6 significant digits
         assert "Feddersen" in r["source"]
         assert abs(float(r["value"]) / simpson - 1) <= 0.10            # quick band (measured 0.960 / 0.936)
 
@@ -85,7 +85,7 @@ def test_quick_bowie_and_bending_grow(quick_run):
     b = {r["series"]: r for r in _rows(d / "growth-bowie_quick.csv")}
     x = b["tip x at the last step"]
     assert float(x["reference"]) == pytest.approx(1.0 + 0.5 + 3 * 0.25)     # R + s + 3 increments
-    assert float(x["value"]) == pytest.approx(float(x["reference"]), abs=1e-9)
+    assert float(x["value"]) == pytest.approx(float(x["reference"]), abs=1e-5)
     assert float(b["largest |y| of the tip (spacings)"]["value"]) <= 1.0
     rows = _rows(d / "growth-bending_quick.csv")
     k1 = [float(r["value"]) for r in rows if r["series"].startswith("K1")]
