@@ -110,7 +110,10 @@ def _summary_reference(name: str) -> str:
             "uniform stress along a free edge (closed form)" if name == "free-edge" else
             "FE of the same plate (computed)" if name in ("bowie", "bending-hole", "bending-hole-rim") else
             "the same plate on a fine grid, h/dx >= 1 (computed)" if name == "thin-crack" else
-            "the model's energy release rate (computed)" if name == "thin-crack-G" else NO_REFERENCE)
+            "the model's energy release rate (computed)" if name == "thin-crack-G" else
+            "maximum hoop stress (closed form)" if name == "growth-inclined" else
+            "quadrature with Feddersen's K (handbook)" if name == "growth-paris" else
+            "straight growth (exact)" if name == "growth-bowie" else NO_REFERENCE)
 
 
 def summary_table(cases: dict, results: str) -> str:

@@ -13,7 +13,8 @@ from . import navier         # simply supported squares against Navier's series
 from . import holes          # holes and free edges (Kirsch, Bowie, bending)
 from . import thin_crack     # the central crack on coarse grids (h < dx)
 from . import inplane        # in-plane mode-I cracks against the handbook
+from . import growth         # crack growth runs (path, fatigue life)
 
 #: the family modules, in the order ``validate`` lists and runs their cases
-FAMILIES = (paper, mixed, navier, holes, thin_crack, inplane)
+FAMILIES = (paper, mixed, navier, holes, thin_crack, inplane, growth)
 CASES: dict[str, Case] = {c.name: c for family in FAMILIES for c in family.CASES}
