@@ -44,7 +44,8 @@ class BlockSolution:
 
 @dataclass
 class Result:
-    """A solved scene (:func:`run`, :func:`pd_implicit.solve_scene`), always for the whole plate.
+    """A solved scene (:func:`run`, :func:`pd_implicit.solve_scene`), always for the whole plate (under symmetry
+    ``grid`` and ``u`` are built from the solved part, ``solve_grid`` and ``solve_u``, when first read).
 
     ``u`` (N, 5): u, v, w, theta_x, theta_y at ``grid.points`` (N, 2); ``fracture``: one
     :class:`~pd_implicit.post.fracture.TipResult` per crack tip; ``blocks``: each DOF block's system and
@@ -66,7 +67,38 @@ class Result:
     holes: list = field(default_factory=list)        # per hole: the rim values (pd_implicit.post.rim.rim_values)
     solve_grid: Grid | None = None    # the grid that was solved (a half/quarter under symmetry)
     symmetry: tuple = ()              # mirror planes used ("x": x = 0, "y": y = 0), or ("point",): the half-turn
+    solve_u: np.ndarray | None = None  # the solution on ``solve_grid`` (n_solved, 5)
     _kinematics: object = field(default=None, init=False, repr=False, compare=False)
+    _solve_kinematics: object = field(default=None, init=False, repr=False, compare=False)
+    #: under symmetry, the discrete model whose whole grid ``grid`` and ``u`` are built from on first use
+    _model: object = field(default=None, init=False, repr=False, compare=False)
+
+    def _whole(self) -> None:
+        """Build the whole plate's grid and expand the solution onto it (under symmetry, on first use)."""
+        model = self._model
+        self.__dict__["_grid"] = model.full
+        self.__dict__["_u"] = sym.expand(model.full, self.solve_grid, self.solve_u)
+
+    @property
+    def n_points(self) -> int:
+        """Plate points of the whole plate (without building its grid under symmetry)."""
+        if self.__dict__.get("_grid") is None and self._model is not None:
+            return self._model.n_whole
+        return int(self.grid.n_real)
+
+    @property
+    def solve_kinematics(self):
+        """:attr:`kinematics` on the solved grid (the fracture parameters of a reduced solve use it)."""
+        if self._solve_kinematics is None:
+            if self.solve_grid is None or self.solve_u is None or not self.symmetry:
+                return self.kinematics
+            from .post.resultants import kinematics
+            from .core.constants import effective_shear_correction
+
+            mat = self.scene.material
+            self._solve_kinematics = kinematics(self.solve_grid, self.solve_u, mat.E, mat.nu,
+                                                effective_shear_correction(self.scene))
+        return self._solve_kinematics
 
     @property
     def converged(self) -> bool:
@@ -160,7 +192,7 @@ class Result:
                 "loads " + ", ".join(sorted({ld.kind for ld in sc.loads}))]
         lines = [f"Result: plate {p.width:g} x {p.length:g} x {p.thickness:g}, E = {sc.material.E:g}, "
                  f"nu = {sc.material.nu:g}; " + "; ".join(w for w in what if w),
-                 f"  grid: spacing {sc.discretization.spacing:g}, {self.grid.n_real:,} points"
+                 f"  grid: spacing {sc.discretization.spacing:g}, {self.n_points:,} points"
                  + (f" ({sym.describe(self.symmetry)} solved)" if self.symmetry else "")]
         for name, b in self.blocks.items():
             r = b.result
@@ -188,6 +220,25 @@ class Result:
 
         return float(sum(load_vector(self.scene, self.grid, b) @ self.u[:, list(BLOCK_COMPONENTS[b])].ravel()
                          for b in self.blocks))
+
+
+def _lazy_whole(name: str) -> property:
+    key = "_" + name
+
+    def get(self):
+        if self.__dict__.get(key) is None and self.__dict__.get("_model") is not None:
+            self._whole()
+        return self.__dict__.get(key)
+
+    def put(self, value):
+        self.__dict__[key] = value
+
+    return property(get, put, doc=f"the whole plate's ``{name}`` (under symmetry built from the solved part on "
+                                  "first use: the fields and files need it, the fracture parameters do not)")
+
+
+Result.grid = _lazy_whole("grid")
+Result.u = _lazy_whole("u")
 
 
 #: below this h/dx an out-of-plane result carries a warning note (docs/stability.md)
@@ -274,7 +325,8 @@ def _restricted(x0: np.ndarray, model: DiscreteModel, block: str) -> np.ndarray:
     whole plate, offset by i0, j0 under a symmetry reduction)."""
     g = model.grid
     ij = g.ij[: g.n_real]
-    k = model.full.point_of_cell(ij[:, 0] + g.i0, ij[:, 1] + g.j0)
+    whole = model.whole_points if model.whole_points is not None else model.full
+    k = whole.point_of_cell(ij[:, 0] + g.i0, ij[:, 1] + g.j0)
     return np.ascontiguousarray(x0[k][:, list(BLOCK_COMPONENTS[block])]).ravel()
 
 
@@ -390,11 +442,15 @@ def make_result(model: DiscreteModel, sols: dict, *, timings: dict | None = None
     u = np.zeros((grid.n_real, 5))
     for block, sol in sols.items():
         u[:, list(BLOCK_COMPONENTS[block])] = sol.result.u.reshape(-1, block_size(block))
-    if model.symmetry:
-        u = sym.expand(model.full, grid, u)
-    return Result(scene=model.scene, grid=model.full, u=u, blocks=dict(sols), timings=timings if timings is not None else {},
-                  factors=model.factors, mu=model.mu, correction_report=model.correction_report,
-                  notes=_notes(model.scene, model), solve_grid=grid, symmetry=model.symmetry)
+    lazy = bool(model.symmetry) and model.whole_points is not None
+    whole_u = sym.expand(model.full, grid, u) if model.symmetry and not lazy else u
+    res = Result(scene=model.scene, grid=None if lazy else model.full, u=None if lazy else whole_u, blocks=dict(sols),
+                 timings=timings if timings is not None else {}, factors=model.factors, mu=model.mu,
+                 correction_report=model.correction_report, notes=_notes(model.scene, model), solve_grid=grid,
+                 symmetry=model.symmetry, solve_u=u)
+    if lazy:
+        res._model = model          # the whole grid and u are built on first use (Result._whole)
+    return res
 
 
 def _slender_notes(scene: Scene, tips) -> list:
@@ -435,5 +491,5 @@ def _notes(scene: Scene, model) -> list:
                      "still carries the error of the coarse spacing")
     if model.symmetry:
         notes.append(f"symmetry: solved the {sym.describe(model.symmetry)}, {model.grid.n_real} of "
-                     f"{model.full.n_real} points; all results are for the whole plate")
+                     f"{model.n_whole} points; all results are for the whole plate")
     return notes

@@ -166,6 +166,85 @@ def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
     point (-x, y') with :data:`HALF_TURN_SIGNS`; the cracks and holes seen there are the half-turn images
     of those of the kept half (the scene's own, for a point-symmetric scene).
     """
+    lay = grid_layout(scene, symmetry=symmetry)
+    ii, jj, x, lookup, lo = lay.ii, lay.jj, lay.x, lay.lookup, lay.lo
+    fam_ptr, fam_j, fam_off, n_broken = _families(ii, jj, x, lookup, lo[0], lo[1], *lay.family_args())
+    img_ptr, img = _images(lay.rep, lay.n_real)
+    return lay.grid(fam_ptr, fam_j, fam_off, n_broken, img_ptr, img)
+
+
+@dataclass
+class Layout:
+    """What :func:`build_grid` knows before the families: the points (plate first, then the ghosts), their
+    boundary map, the index lookup on the extended grid, the offsets and what cuts the bonds.  The whole
+    plate's layout is cheap (no bond is tested), and a symmetry-reduced run uses it instead of the whole
+    grid for its checks (:mod:`pd_implicit.core.symmetry`)."""
+
+    scene: Scene
+    symmetry: tuple
+    dx: float
+    h: float
+    delta: float
+    nx: int
+    ny: int
+    i0: int
+    j0: int
+    kinds: dict
+    ii: np.ndarray
+    jj: np.ndarray
+    x: np.ndarray
+    rep: np.ndarray
+    sign: np.ndarray
+    lookup: np.ndarray
+    lo: tuple
+    n_real: int
+    cell: np.ndarray
+    holes: tuple
+    odi: np.ndarray
+    odj: np.ndarray
+    orho: np.ndarray
+    cracks: np.ndarray
+    masking: np.ndarray          # the segments the bonds are tested against (clipped + mirrored)
+    regions: list                # the holes and their images in the layers
+
+    def family_args(self):
+        """The arguments of :func:`_families` after the points and the lookup."""
+        W, L = self.scene.plate.width, self.scene.plate.length
+        codes, par, vptr, verts = encode_regions(self.regions)
+        return (self.odi, self.odj, self.masking, crack_tolerance(W, L), codes if codes.shape[0] else None,
+                par, vptr, verts)
+
+    def grid(self, fam_ptr=None, fam_j=None, fam_off=None, n_broken=None, img_ptr=None, img=None) -> Grid:
+        """The :class:`Grid` of these points with these families (none: a grid of points only, for the
+        load vectors, the cells and the point supports of the whole plate)."""
+        n_all = self.x.shape[0]
+        if fam_ptr is None:
+            fam_ptr, fam_j = np.zeros(n_all + 1, dtype=np.int64), np.zeros(0, dtype=np.int32)
+            fam_off, n_broken = np.zeros(0, dtype=np.int16), np.zeros(n_all, dtype=np.int64)
+            img_ptr, img = _images(self.rep, self.n_real)
+        dx, delta = self.dx, self.delta
+        off_xi = self.orho * dx
+        return Grid(dx=dx, h=self.h, delta=delta, nx=self.nx, ny=self.ny, n_real=self.n_real, x=self.x, i0=self.i0,
+                    j0=self.j0, symmetry=tuple(a for a in ("x", "y", HALF_TURN) if a in self.symmetry),
+                    edge_kinds=self.kinds, mask_cracks=self.masking,
+                    ij=np.column_stack([self.ii, self.jj]).astype(np.int64), rep=self.rep, sign=self.sign,
+                    fam_ptr=fam_ptr, fam_j=fam_j, fam_off=fam_off, off_xi=off_xi, off_c=self.odi / self.orho,
+                    off_s=self.odj / self.orho, off_vol=self.h * dx * dx * volume_factor(off_xi, delta, dx),
+                    n_broken=n_broken, cracks=self.cracks, img_ptr=img_ptr, img=img, cell=self.cell, holes=self.holes)
+
+    def families_of(self, rows: np.ndarray):
+        """The families (``fam_ptr``, ``fam_off``) of the points ``rows`` alone, as :func:`build_grid` gives them."""
+        rows = np.asarray(rows, dtype=np.int64)
+        ns = rows.size
+        x = np.ascontiguousarray(np.concatenate([self.x[rows], self.x]))
+        lookup = np.where(self.lookup >= 0, self.lookup + ns, -1)
+        ptr, _, off, _ = _families(self.ii[rows], self.jj[rows], x, lookup, self.lo[0], self.lo[1],
+                                   *self.family_args())
+        return ptr, off
+
+
+def grid_layout(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Layout:
+    """The :class:`Layout` of :func:`build_grid` (the same arguments)."""
     dx = scene.discretization.spacing
     m = scene.discretization.horizon
     delta = m * dx
@@ -181,31 +260,16 @@ def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
     holes = tuple(hh.region for hh in scene.holes)
     keep = _kept_points(scene, x, ii, jj, nx, ny, n_real, rep, holes, kinds)
     ii, jj, x, rep, sign, lookup, n_real, cell = _remove(keep, ii, jj, x, rep, sign, lookup, lo, n_real)
-
-    # ---- offsets and bond geometry
     odi, odj, orho = horizon_offsets(m)
-    off_xi = orho * dx
-    off_c = odi / orho
-    off_s = odj / orho
-    off_vol = h * dx * dx * volume_factor(off_xi, delta, dx)
-
     cracks = np.array([[c.start[0], c.start[1], c.end[0], c.end[1]] for c in scene.cracks], dtype=float).reshape(-1, 4)
     box = (-W / 2 + i0 * dx, -W / 2 + (i0 + nx) * dx, -L / 2 + j0 * dx, -L / 2 + (j0 + ny) * dx)
     layered = {e: layers[e] > 0 for e in layers}
     half_turn = kinds["bottom"] == "half_turn"
-    masking = mirrored_cracks(cracks, box, layered, half_turn=half_turn)
-    codes, par, vptr, verts = encode_regions(mirrored_holes(holes, box, layered, half_turn=half_turn))
-    fam_ptr, fam_j, fam_off, n_broken = _families(
-        ii, jj, x, lookup, lo[0], lo[1], odi, odj, masking, crack_tolerance(W, L), codes if codes.shape[0] else None,
-        par, vptr, verts)
-    img_ptr, img = _images(rep, n_real)
-
-    return Grid(dx=dx, h=h, delta=delta, nx=nx, ny=ny, n_real=n_real, x=x, i0=i0, j0=j0,
-                symmetry=tuple(a for a in ("x", "y", HALF_TURN) if a in symmetry), edge_kinds=kinds,
-                mask_cracks=masking,
-                ij=np.column_stack([ii, jj]).astype(np.int64), rep=rep, sign=sign,
-                fam_ptr=fam_ptr, fam_j=fam_j, fam_off=fam_off, off_xi=off_xi, off_c=off_c, off_s=off_s,
-                off_vol=off_vol, n_broken=n_broken, cracks=cracks, img_ptr=img_ptr, img=img, cell=cell, holes=holes)
+    return Layout(scene=scene, symmetry=tuple(symmetry), dx=dx, h=h, delta=delta, nx=nx, ny=ny, i0=i0, j0=j0,
+                  kinds=kinds, ii=ii, jj=jj, x=x, rep=rep, sign=sign, lookup=lookup, lo=lo, n_real=n_real, cell=cell,
+                  holes=holes, odi=odi, odj=odj, orho=orho, cracks=cracks,
+                  masking=mirrored_cracks(cracks, box, layered, half_turn=half_turn),
+                  regions=mirrored_holes(holes, box, layered, half_turn=half_turn))
 
 
 def _kept_points(scene: Scene, x, ii, jj, nx, ny, n_real, rep, holes, kinds) -> np.ndarray:

@@ -34,7 +34,7 @@ import numba as nb
 import numpy as np
 
 from ..scene import LOAD_BLOCK, Scene
-from .grid import BLOCK_COMPONENTS, HALF_TURN, HALF_TURN_SIGNS, SYM_SIGNS_X, SYM_SIGNS_Y, Grid
+from .grid import BLOCK_COMPONENTS, HALF_TURN, HALF_TURN_SIGNS, SYM_SIGNS_X, SYM_SIGNS_Y, Grid, Layout
 
 _TOL = 1e-9
 
@@ -100,6 +100,8 @@ def loads_symmetric(scene: Scene, grid: Grid, axis: str) -> bool:
     may be ``HALF_TURN``: its own half-turn image)?"""
     from .loads import load_vector
 
+    if isinstance(grid, _Checks):
+        grid = grid.points
     mirror = _mirror_points(grid, axis)
     if mirror is None:
         return False
@@ -129,7 +131,10 @@ def mask_symmetric(grid: Grid, axis: str) -> bool:
     """Is the whole plate's bond mask its own mirror image about x = 0 (``axis="x"``) or y = 0?
 
     Needed on top of the geometric test: a crack through a line of points cuts bonds by a side
-    rule (grid.bond_cut) that a mirror does not preserve."""
+    rule (grid.bond_cut) that a mirror does not preserve.  ``grid`` may be the whole plate's layout checks
+    (:class:`_Checks`): then :func:`mask_symmetric_layout`."""
+    if isinstance(grid, _Checks):
+        return mask_symmetric_layout(grid.layout, axis, grid.points)
     n = grid.n_real
     di = np.rint(grid.off_c * grid.off_xi / grid.dx).astype(np.int64)
     dj = np.rint(grid.off_s * grid.off_xi / grid.dx).astype(np.int64)
@@ -206,12 +211,16 @@ def _point_symmetric(scene: Scene, grid: Grid | None) -> bool:
     return True
 
 
-def detect(scene: Scene, grid: Grid | None = None) -> tuple[str, ...]:
+def detect(scene: Scene, grid: Grid | None = None, *, layout: Layout | None = None) -> tuple[str, ...]:
     """Symmetries of the scene usable for a reduction: the mirror planes, a subset of ("x", "y"); when there is
     none, ``("point",)`` (``grid.HALF_TURN``) if the scene is its own half-turn image; else ``()``.
 
     ``grid`` (the whole plate's, optional) lets the bond masks be checked as well; without it only
-    the geometry, supports and loads are compared."""
+    the geometry, supports and loads are compared.  ``layout`` (the whole plate's
+    :func:`pd_implicit.core.grid.grid_layout`, instead of ``grid``): the same checks without the whole grid
+    (:func:`mask_symmetric_layout`, the load vectors on its points)."""
+    if layout is not None:
+        grid = _Checks(layout)
     planes = []
     layer = scene.discretization.layer_depth
     for axis, (e1, e2), n in (("x", ("left", "right"), scene.nx), ("y", ("bottom", "top"), scene.ny)):
@@ -263,3 +272,200 @@ def describe(planes: tuple[str, ...]) -> str:
     return {(): "none", ("x",): "half (mirror plane x = 0)", ("y",): "half (mirror plane y = 0)",
             ("x", "y"): "quarter (mirror planes x = 0 and y = 0)",
             (HALF_TURN,): "half (half-turn about the centre)"}[tuple(planes)]
+
+
+# ------------------------------------------------ the checks of a reduction without the whole grid (issue 30)
+class _Checks:
+    """The whole plate as :func:`detect` checks it without building its grid: its :class:`Layout` (points,
+    boundary map, what cuts the bonds) and a grid of its points alone (no families) for the load vectors."""
+
+    def __init__(self, layout: Layout):
+        self.layout = layout
+        self.points = layout.grid()
+
+
+def near_cuts(layout: Layout) -> np.ndarray:
+    """(n_real,) bool: the plate points of ``layout`` within a horizon and a spacing of a segment the bonds are
+    tested against or of a hole (or their images in the layers): the only points a bond of which can be cut
+    (a bond is at most delta + dx/2 long)."""
+    from ..geometry import segment_distance
+
+    n = layout.n_real
+    pts = layout.x[:n]
+    reach = layout.delta + layout.dx
+    near = np.zeros(n, dtype=bool)
+    for seg in layout.masking:
+        near |= segment_distance(pts[:, 0], pts[:, 1], seg[0:2], seg[2:4]) <= reach
+    for reg in layout.regions:
+        near |= reg.distance_to_outline(pts[:, 0], pts[:, 1]) <= reach
+        near |= reg.contains(pts[:, 0], pts[:, 1], closed=True)
+    return near
+
+
+def mask_symmetric_layout(layout: Layout, axis: str, points: Grid | None = None) -> bool:
+    """:func:`mask_symmetric` of the whole plate from its layout: the points (plate and ghosts) that exist are
+    their own mirror image (so is then every family no bond of which is cut), and the families of the points
+    near a crack or a hole (:func:`near_cuts`) and of their images, built for those points alone, are each
+    other's mirror images.  (Stricter than the whole grid's test only where a point exists whose image does
+    not, whose bonds would all have to be cut for the whole grid's test to pass.)"""
+    fx, fy = _flips(axis)
+    exists = layout.lookup >= 0
+    i_lo, j_lo = layout.lo
+    if fx < 0:
+        if -i_lo != i_lo + exists.shape[1] - layout.nx:
+            return False
+        exists_m = exists[:, ::-1]
+    else:
+        exists_m = exists
+    if fy < 0:
+        if -j_lo != j_lo + exists.shape[0] - layout.ny:
+            return False
+        exists_m = exists_m[::-1, :]
+    if not np.array_equal(exists, exists_m):
+        return False
+    grid = points if points is not None else layout.grid()
+    mirror_pt = _mirror_points(grid, axis)
+    if mirror_pt is None:
+        return False
+    sel = near_cuts(layout)
+    sel[mirror_pt[sel]] = True
+    rows = np.flatnonzero(sel)
+    if rows.size == 0:
+        return True
+    pos = -np.ones(layout.n_real, dtype=np.int64)
+    pos[rows] = np.arange(rows.size)
+    ptr, off = layout.families_of(rows)
+    index = {(int(a), int(b)): k for k, (a, b) in enumerate(zip(layout.odi, layout.odj))}
+    mirror_off = np.array([index[(int(fx) * int(a), int(fy) * int(b))] for a, b in zip(layout.odi, layout.odj)])
+    return bool(_mask_mirrored(rows.size, len(layout.odi), ptr, off, pos[mirror_pt[rows]].astype(np.int64),
+                               mirror_off.astype(np.int64)))
+
+
+def elements(planes) -> list:
+    """The maps of a reduction's symmetry group as coordinate signs ``(sx, sy)``, the identity first."""
+    if HALF_TURN in planes:
+        return [(1, 1), (-1, -1)]
+    xs = (1, -1) if "x" in planes else (1,)
+    ys = (1, -1) if "y" in planes else (1,)
+    return [(sx, sy) for sy in ys for sx in xs]
+
+
+def image_points(whole: Grid, reduced: Grid, element) -> np.ndarray:
+    """Whole-plate point of the image under ``element`` (``(sx, sy)``) of each plate point of ``reduced``."""
+    ij = reduced.ij[: reduced.n_real]
+    i, j = ij[:, 0] + reduced.i0, ij[:, 1] + reduced.j0
+    if element[0] < 0:
+        i = whole.nx - 1 - i
+    if element[1] < 0:
+        j = whole.ny - 1 - j
+    return whole.point_of_cell(i, j)
+
+
+def preimages(whole: Grid, reduced: Grid):
+    """For every whole-plate point: the plate point of ``reduced`` it is the image of and the index of that
+    element in :func:`elements` (the inverse of :func:`image_points`, as :func:`expand` maps)."""
+    els = elements(reduced.symmetry)
+    k = np.empty(whole.n_real, dtype=np.int64)
+    e = np.empty(whole.n_real, dtype=np.int64)
+    for n, el in enumerate(els):
+        img = image_points(whole, reduced, el)
+        k[img] = np.arange(reduced.n_real)
+        e[img] = n
+    return k, e
+
+
+def check_held_reduced(scene: Scene, reduced: Grid, whole: Grid, blocks) -> None:
+    """:func:`pd_implicit.core.modes.check_held` of the whole plate from the reduced grid (its families) and the
+    whole plate's points (``whole``: no families needed): the pieces of the reduced grid through its plate bonds
+    and their images under the symmetry group are joined by the bonds into the reduction's layer (a bond into the
+    layer is a bond to the image of the ghost's plate point), and each whole piece gets the supports its images
+    touch.  The same pieces, supports, verdicts and messages as on the whole grid."""
+    from scipy.sparse.csgraph import connected_components
+    import scipy.sparse as sp_
+
+    from ..scene import EDGES, SceneError, holds
+    from .modes import _EDGE_BIT, _covering_hole, _cutter, _hole_on_supports, pieces, point_support_points
+
+    if reduced.n_real == 0:
+        raise SceneError(_covering_hole(scene), "the holes cover the whole plate: nothing is left to solve")
+    els = elements(reduced.symmetry)
+    ne = len(els)
+    compose = {(a, b): els.index((a[0] * b[0], a[1] * b[1])) for a in els for b in els}
+    nc, label = pieces(reduced)
+    n = reduced.n_real
+    p = np.repeat(np.arange(reduced.n_all), np.diff(reduced.fam_ptr))
+    q = reduced.fam_j.astype(np.int64)
+    ghost = (p < n) & (q >= n)
+    p, q = p[ghost], q[ghost]
+    I, J = reduced.ij[q, 0] + reduced.i0, reduced.ij[q, 1] + reduced.j0
+    inside = (I >= 0) & (I < whole.nx) & (J >= 0) & (J < whole.ny)
+    # a bond into the reduction's layer: (piece of p, e) ~ (piece of rep, element of the ghost's image)
+    r = reduced.rep[q[inside]]
+    Ir, Jr = reduced.ij[r, 0] + reduced.i0, reduced.ij[r, 1] + reduced.j0
+    ge = [els.index((int(a), int(b))) for a, b in zip(np.where(I[inside] != Ir, -1, 1), np.where(J[inside] != Jr, -1, 1))]
+    links = {(int(a), int(b), g) for a, b, g in zip(label[p[inside]], label[r], ge)}
+    rows, cols = [], []
+    for a, b, g in links:
+        for h in range(ne):
+            rows.append(a * ne + h)
+            cols.append(b * ne + compose[(els[h], els[g])])
+    A = sp_.csr_matrix((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(nc * ne, nc * ne))
+    _, cls = connected_components(A, directed=True, connection="weak")
+    # whole-plate points of each (piece, element) node, and the pieces in the whole grid's label order
+    img = [image_points(whole, reduced, el) for el in els]
+    node_of_whole = np.empty(whole.n_real, dtype=np.int64)
+    for h in range(ne):
+        node_of_whole[img[h]] = label * ne + h
+    whole_label = cls[node_of_whole]
+    order = np.unique(whole_label, return_index=True)
+    rank = np.empty(order[0].size, dtype=np.int64)
+    rank[np.argsort(order[1])] = np.arange(order[0].size)
+    whole_label = rank[whole_label]
+    ncomp = order[0].size
+    if scene.unsupported:
+        if ncomp == 1:
+            return
+        sizes = np.bincount(whole_label)
+        small = int(np.argmin(sizes))
+        pts = whole.points[whole_label == small]
+        c = pts.mean(axis=0)
+        raise SceneError(_cutter(scene, pts), f"the cracks and holes cut the unsupported plate into {ncomp} pieces "
+                                              f"(one of {sizes[small]} points around ({c[0]:.4g}, {c[1]:.4g}))")
+    # bonds into the supports' layers, from every image of p
+    out = ~inside
+    bits = ((I[out] < 0) * 1 + (I[out] >= whole.nx) * 2 + (J[out] < 0) * 4 + (J[out] >= whole.ny) * 8).astype(np.int64)
+    tl, tb, tx = [], [], []
+    for h, (sx, sy) in enumerate(els):
+        b = bits.copy()
+        if sx < 0:
+            b = (b & ~3) | ((b & 1) << 1) | ((b & 2) >> 1)
+        if sy < 0:
+            b = (b & ~12) | ((b & 4) << 1) | ((b & 8) >> 1)
+        k = img[h][p[out]]
+        tl.append(whole_label[k])
+        tb.append(b)
+        tx.append(whole.x[k])
+    pl, gedge, px = np.concatenate(tl), np.concatenate(tb), np.concatenate(tx)
+    hw, hl = scene.plate.width / 2, scene.plate.length / 2
+    held_pts = point_support_points(scene, whole)
+    for c in range(ncomp):
+        kinds = {}
+        for e in EDGES:
+            kind = scene.support_kind(e)
+            sel = (pl == c) & ((gedge & _EDGE_BIT[e]) > 0)
+            if kind == "free" or not sel.any():
+                continue
+            along, half = (0, hw) if e in ("bottom", "top") else (1, hl)
+            coord = px[sel, along] / half
+            kinds[e] = (kind, (float(coord.min()), float(coord.max())))
+        on = held_pts[whole_label[held_pts] == c]
+        points = [(whole.x[k, 0] / hw, whole.x[k, 1] / hl) for k in on]
+        if all(holds(block, kinds, points) for block in blocks):
+            continue
+        pts = whole.points[whole_label == c]
+        cx, cy = pts.mean(axis=0)
+        what = "the plate" if ncomp == 1 else f"a piece of {len(pts)} points around ({cx:.4g}, {cy:.4g})"
+        ss = [e for e, k in kinds.items() if k[0] == "simply_supported"]
+        touches = ", ".join(ss + [f"{len(points)} point support(s)"] * bool(points)) or "no support"
+        field = _cutter(scene, pts) if ncomp > 1 else _hole_on_supports(scene, kinds) or "support"
+        raise SceneError(field, f"{what} is not held by any support against rigid motion (touches: {touches})")

@@ -31,7 +31,7 @@ from . import symmetry as sym
 from .constants import PDConstants
 from .correction import surface_factors
 from .force import MatrixFreeOperator
-from .grid import Grid, block_size, build_grid
+from .grid import Grid, block_size, build_grid, grid_layout
 from .loads import load_vector
 from .modes import check_held, near_nullspace, pin_dofs, point_support_points, rigid_modes
 from .stiffness import assemble, count_nonzeros
@@ -44,7 +44,7 @@ class DiscreteModel:
     """The discrete model of a scene: grids, surface-correction factors, PD constants."""
 
     scene: Scene
-    full: Grid                 # the whole plate
+    _full: Grid | None         # the whole plate's grid (built on first use of ``full`` under symmetry)
     grid: Grid                 # the grid that is solved (``full``, or a half/quarter under symmetry)
     symmetry: tuple            # mirror planes used ("x": x = 0, "y": y = 0), or ("point",): the half-turn
     factors: np.ndarray        # surface-correction factors of ``grid`` (n_all, 6 or 11)
@@ -54,6 +54,24 @@ class DiscreteModel:
     #: seconds of each phase of :func:`discretize`: the whole plate's grid, the held check, the symmetry
     #: detection with the reduced grid, the surface correction (``timings_s.discretize_<phase>``)
     phases: dict = field(default_factory=dict)
+    #: the whole plate's points alone (no families; :meth:`pd_implicit.core.grid.Layout.grid`) under symmetry:
+    #: its cells, load vectors and point supports, what a reduced run needs of the whole plate
+    whole_points: Grid | None = None
+
+    @property
+    def full(self) -> Grid:
+        """The whole plate's grid: the solved one without symmetry; under symmetry built on first use (the
+        reduced run's checks, solve and fracture parameters do not need it; the whole plate's fields do)."""
+        if self._full is None:
+            self._full = build_grid(self.scene)
+        return self._full
+
+    @property
+    def n_whole(self) -> int:
+        """Plate points of the whole plate (without building its grid)."""
+        if self._full is not None:
+            return self._full.n_real
+        return self.whole_points.n_real
 
     @property
     def h_over_dx(self) -> float:
@@ -74,25 +92,38 @@ def discretize(scene: Scene, *, symmetry: bool | None = None, grid: Grid | None 
         phases[name] = now - clock
         clock = now
 
+    whole = None
     if grid is not None:
         full, planes = grid, tuple(grid.symmetry)
     else:
         use = scene.discretization.symmetry if symmetry is None else symmetry
-        full = build_grid(scene)
-        lap("grid")
-        if held:            # False: the caller knows the pieces are those of a scene already checked (crack growth)
-            check_held(scene, full, scene.blocks)
-        lap("held")
-        planes = sym.detect(scene, full) if use else ()
-        grid = build_grid(scene, symmetry=planes) if planes else full
+        planes = sym.detect(scene) if use else ()
+        if planes:      # the checks on the whole plate's layout, not its grid (issue 30)
+            layout = grid_layout(scene)
+            planes = sym.detect(scene, layout=layout)
+            whole = layout.grid() if planes else None
         lap("symmetry")
+        if planes:
+            full = None
+            grid = build_grid(scene, symmetry=planes)
+            lap("grid")
+            if held:        # False: the caller knows the pieces are those of a scene already checked (crack growth)
+                sym.check_held_reduced(scene, grid, whole, scene.blocks)
+            lap("held")
+        else:
+            full = grid = build_grid(scene)
+            lap("grid")
+            if held:
+                check_held(scene, full, scene.blocks)
+            lap("held")
     fac, mu, report = surface_factors(grid, enabled=scene.discretization.surface_correction)
     if report.get("scheme") == "moments":
         fac, edge_report = free_edge.apply(scene, grid, fac)
         report.update(edge_report)
     lap("correction")
-    return DiscreteModel(scene=scene, full=full, grid=grid, symmetry=planes, factors=fac, mu=mu,
-                         correction_report=report, consts=PDConstants.of_scene(scene), phases=phases)
+    return DiscreteModel(scene=scene, _full=full, grid=grid, symmetry=planes, factors=fac, mu=mu,
+                         correction_report=report, consts=PDConstants.of_scene(scene), phases=phases,
+                         whole_points=whole)
 
 
 @dataclass

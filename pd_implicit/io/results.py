@@ -42,7 +42,7 @@ def summary_dict(result: Result) -> dict:
     for b in sols.values():
         notes.extend(b.result.notes)
     out = {
-        "points": int(result.grid.n_real),
+        "points": _points(result),
         "dofs": result.dofs,
         "nnz": result.nnz,
         "blocks": list(sols.keys()),
@@ -153,12 +153,11 @@ def format_summary(result: Result, summary: dict | None = None) -> str:
         + (f"{sv['relative_residual']:.2e}" if sv['relative_residual'] is not None else "n/a"),
         "time  " + "  ".join(f"{k} {v:.2f} s" for k, v in t.items()) + f"   peak memory {s['peak_memory_mb']:.0f} MB",
     ]
-    u = result.u
     for name, col in (("u", 0), ("v", 1), ("w", 2), ("theta_x", 3), ("theta_y", 4)):
-        if np.any(u[:, col]):
-            k = int(np.argmax(np.abs(u[:, col])))
-            x, y = result.grid.points[k]
-            lines.append(f"max |{name}| = {abs(u[k, col]):.6e} at ({x:.4g}, {y:.4g})")
+        peak = largest(result, col)
+        if peak is not None:
+            value, (x, y) = peak
+            lines.append(f"max |{name}| = {value:.6e} at ({x:.4g}, {y:.4g})")
     for note in s.get("notes", []):
         lines.append(f"note: {note}")
     if s.get("fracture"):
@@ -166,6 +165,34 @@ def format_summary(result: Result, summary: dict | None = None) -> str:
     if s.get("holes"):
         lines.append(format_holes(s["holes"]))
     return "\n".join(lines)
+
+
+def _points(result) -> int:
+    n = getattr(result, "n_points", None)
+    return int(n if n is not None else result.grid.n_real)
+
+
+def largest(result, col: int):
+    """``(max |u[:, col]|, (x, y))`` over the whole plate at its first point in the whole plate's order (what
+    ``argmax`` of the whole field gives), None when the column is zero; under symmetry from the solved part
+    without building the whole grid (its values are the solved ones with signs +-1)."""
+    from ..post.reduced import is_reduced
+
+    if not is_reduced(result):
+        u = result.u
+        if not np.any(u[:, col]):
+            return None
+        k = int(np.argmax(np.abs(u[:, col])))
+        return float(abs(u[k, col])), tuple(result.grid.points[k])
+    from ..core import symmetry as sym
+
+    a = np.abs(result.solve_u[:, col])
+    if not np.any(a):
+        return None
+    top = np.flatnonzero(a == a.max())
+    whole = result._model.whole_points
+    k = min(int(sym.image_points(whole, result.solve_grid, el)[top].min()) for el in sym.elements(result.symmetry))
+    return float(a[top[0]]), tuple(whole.points[k])
 
 
 def format_holes(holes: list) -> str:

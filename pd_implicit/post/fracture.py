@@ -664,29 +664,50 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
     (:func:`kinked_cut`; off by default: measured in docs/growth.md, it does not make the factors of a domain that
     holds a kink trustworthy -- growth uses domains inside the newest segment instead).
     """
-    scene, grid = result.scene, result.grid
+    from . import reduced as red
+
+    scene = result.scene
     doms = [tuple(map(float, d)) for d in (domains if domains is not None else scene.fracture.domains)]
     for d in doms:
         if not (0.0 <= d[0] < d[1]) or not all(math.isfinite(v) for v in d):
             raise ValueError(f"fracture domain {d}: needs 0 <= r_in < r_out")
-    tips = _tips_with_cracks(grid.cracks, scene.plate.width, scene.plate.length, [h.region for h in scene.holes])
+    cracks = np.array([[c.start[0], c.start[1], c.end[0], c.end[1]] for c in scene.cracks], dtype=float).reshape(-1, 4)
+    W, L = scene.plate.width, scene.plate.length
+    tips = _tips_with_cracks(cracks, W, L, [h.region for h in scene.holes])
     if not tips:
         return []
-    if kin is None:
-        kin = result.kinematics
     mat = scene.material
     k_s = effective_shear_correction(scene)    # the shear stiffness the energy carries (stabilised)
-    h, dx = grid.h, grid.dx
-    p = load_per_area(result)
-    pts = grid.points
-    # points whose gradient is undefined (isolated by cracks) never enter a sum
-    finite = np.all(np.isfinite(kin.grad.reshape(grid.n_real, -1)), axis=1)
-    Kinv = shape_inverse(grid)[0] if q_gradient == "nonlocal" else None
+    h, dx = scene.plate.thickness, scene.discretization.spacing
+    if kin is None and red.is_reduced(result):
+        # a symmetry-reduced solve: the tips it holds, on the whole plate near them seen from the reduced grid
+        reps = red.representatives(tips, result.symmetry, max(W, L))
+        held = sorted({r for r, _ in reps})
+        radius = red.reach(doms, dx, result.solve_grid.delta, tip_offset)
+        plate = red.ReducedPlate(result, result.solve_kinematics, [tips[r][0] for r in held], radius, q_gradient)
+        pts, kin, finite, p = plate.pts, plate.kin, plate.finite, plate.load_per_area(scene)
+        weights = plate.weights
+        todo = held
+    else:
+        grid = result.grid
+        reps = [(n, (1, 1)) for n in range(len(tips))]
+        todo = range(len(tips))
+        if kin is None:
+            kin = result.kinematics
+        p = load_per_area(result)
+        pts = grid.points
+        # points whose gradient is undefined (isolated by cracks) never enter a sum
+        finite = np.all(np.isfinite(kin.grad.reshape(grid.n_real, -1)), axis=1)
+        Kinv = shape_inverse(grid)[0] if q_gradient == "nonlocal" else None
+
+        def weights(x_tip, e1, crack, r_in, r_out, q_shape):
+            return tip_weights(grid, x_tip, e1, crack, r_in, r_out, q_shape=q_shape, q_gradient=q_gradient,
+                               Kinv=Kinv, mask=finite)
     # the crack ends another domain must not hold: not the joints of a polyline (a grown crack's kinks)
-    ends = np.asarray(grid.cracks, dtype=float).reshape(-1, 2)[
-        ~joined_ends(grid.cracks, max(scene.plate.width, scene.plate.length)).ravel()]
-    out = []
-    for tip, e1, crack in tips:
+    ends = cracks.reshape(-1, 2)[~joined_ends(cracks, max(W, L)).ravel()]
+    done = {}
+    for n in todo:
+        tip, e1, crack = tips[n]
         x_tip = tip + tip_offset * dx * e1
         # a domain is trustworthy when its disc stays inside the plate and holds no other crack end
         room = min(scene.plate.width / 2 - abs(x_tip[0]), scene.plate.length / 2 - abs(x_tip[1]))
@@ -696,12 +717,11 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
         valid = [bool(r_out * dx < min(room, near)) for _, r_out in doms]
         Jp, Jm, ks, scale, Tp, Tm = [], [], [], [], [], []
         # a grown (kinked) crack: the auxiliary fields' branch cut follows it behind the tip
-        cut = (kinked_cut(grid.cracks, tip, e1, crack, 1.5 * max(d[1] for d in doms) * dx, dx) if follow_kinks
+        cut = (kinked_cut(cracks, tip, e1, crack, 1.5 * max(d[1] for d in doms) * dx, dx) if follow_kinks
                else (None, None))
         with crack_cut(*cut):
             for r_in, r_out in doms:
-                w = tip_weights(grid, x_tip, e1, crack, r_in, r_out, q_shape=q_shape, q_gradient=q_gradient, Kinv=Kinv,
-                                mask=finite)
+                w = weights(x_tip, e1, crack, r_in, r_out, q_shape)
                 kd, pd, wd, loadd, T = kin, pts, w, p, (0.0, 0.0)
                 if remove_uniform:
                     kd, pd, wd, loadd, T = _uniform_removed(kin, pts, dx * dx, x_tip, e1, w, p, E=mat.E, nu=mat.nu, h=h,
@@ -722,7 +742,7 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
         def col(key):
             return tuple(float(k[key]) for k in ks)
 
-        out.append(TipResult(
+        done[n] = TipResult(
             tip=(float(tip[0]), float(tip[1])), direction=(float(e1[0]), float(e1[1])),
             domains=tuple((float(a), float(b)) for a, b in doms),
             J_plate=tuple(float(v) for v in Jp), J_membrane=tuple(float(v) for v in Jm),
@@ -731,8 +751,8 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
             tip_shift_II=tuple(float(k["tip_shift_II"]) / dx for k in ks),
             tip_shift_1=tuple(float(k["tip_shift_1"]) / dx for k in ks),
             tip_shift_2=tuple(float(k["tip_shift_2"]) / dx for k in ks),
-            T_plate=tuple(Tp), T_membrane=tuple(Tm), domains_valid=tuple(valid)))
-    return out
+            T_plate=tuple(Tp), T_membrane=tuple(Tm), domains_valid=tuple(valid))
+    return [done[n] if r == n else red.mapped_tip(done[r], tips[n][0], tips[n][1], el) for n, (r, el) in enumerate(reps)]
 
 
 #: the plate's uniform moment along the crack is removed only for plates at least this many spacings thick: below,
