@@ -73,11 +73,15 @@ class Result:
     #: under symmetry, the discrete model whose whole grid ``grid`` and ``u`` are built from on first use
     _model: object = field(default=None, init=False, repr=False, compare=False)
 
-    def _whole(self) -> None:
-        """Build the whole plate's grid and expand the solution onto it (under symmetry, on first use)."""
+    def _whole(self, name: str) -> None:
+        """Under symmetry, on first use: the whole plate's grid (``name == "grid"``), or the solution expanded onto
+        the whole plate's points (``"u"``, which needs only their cells: no families are built)."""
         model = self._model
-        self.__dict__["_grid"] = model.full
-        self.__dict__["_u"] = sym.expand(model.full, self.solve_grid, self.solve_u)
+        if name == "grid":
+            self.__dict__["_grid"] = model.full
+        else:
+            whole = model.whole_points if model.whole_points is not None else model.full
+            self.__dict__["_u"] = sym.expand(whole, self.solve_grid, self.solve_u)
 
     @property
     def n_points(self) -> int:
@@ -227,7 +231,7 @@ def _lazy_whole(name: str) -> property:
 
     def get(self):
         if self.__dict__.get(key) is None and self.__dict__.get("_model") is not None:
-            self._whole()
+            self._whole(name)
         return self.__dict__.get(key)
 
     def put(self, value):

@@ -401,8 +401,13 @@ def check_held_reduced(scene: Scene, reduced: Grid, whole: Grid, blocks) -> None
     inside = (I >= 0) & (I < whole.nx) & (J >= 0) & (J < whole.ny)
     # a bond into the reduction's layer: (piece of p, e) ~ (piece of rep, element of the ghost's image)
     r = reduced.rep[q[inside]]
-    Ir, Jr = reduced.ij[r, 0] + reduced.i0, reduced.ij[r, 1] + reduced.j0
-    ge = [els.index((int(a), int(b))) for a, b in zip(np.where(I[inside] != Ir, -1, 1), np.where(J[inside] != Jr, -1, 1))]
+    Ig, Jg = I[inside], J[inside]
+    if HALF_TURN in reduced.symmetry:          # beyond the cut y = 0: the half-turn image
+        fx = fy = np.where(Jg < reduced.j0, -1, 1)
+    else:                                       # beyond a mirror plane: its mirror image
+        fx = np.where(Ig < reduced.i0, -1, 1) if "x" in reduced.symmetry else np.ones_like(Ig)
+        fy = np.where(Jg < reduced.j0, -1, 1) if "y" in reduced.symmetry else np.ones_like(Jg)
+    ge = [els.index((int(a), int(b))) for a, b in zip(fx, fy)]
     links = {(int(a), int(b), g) for a, b, g in zip(label[p[inside]], label[r], ge)}
     rows, cols = [], []
     for a, b, g in links:

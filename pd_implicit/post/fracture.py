@@ -686,7 +686,9 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
         radius = red.reach(doms, dx, result.solve_grid.delta, tip_offset)
         plate = red.ReducedPlate(result, result.solve_kinematics, [tips[r][0] for r in held], radius, q_gradient)
         pts, kin, finite, p = plate.pts, plate.kin, plate.finite, plate.load_per_area(scene)
-        weights = plate.weights
+
+        def weights(x_tip, e1, crack, r_in, r_out, q_shape):
+            return plate.weights(x_tip, e1, crack, r_in, r_out, q_shape, q_weights, crack_line_faces)
         todo = held
     else:
         grid = result.grid

@@ -90,10 +90,9 @@ class ReducedPlate:
         g = self.whole
         return load_vector(scene, g, "out_of_plane").reshape(g.n_real, 3)[self.rows, 0] / (g.dx * g.dx)
 
-    def weights(self, tip, direction, crack, r_in: float, r_out: float, q_shape: str):
-        """:func:`pd_implicit.post.fracture.tip_weights` on these points (radii in spacings)."""
-        from .fracture import crack_line_faces, q_weights
-
+    def weights(self, tip, direction, crack, r_in: float, r_out: float, q_shape: str, q_weights, crack_line_faces):
+        """:func:`pd_implicit.post.fracture.tip_weights` on these points (radii in spacings; ``q_weights`` and
+        ``crack_line_faces`` are those of :mod:`pd_implicit.post.fracture`, passed in: it imports this module)."""
         g = self.reduced
         dx = g.dx
         q, dq = q_weights(self.pts, tip, r_in * dx, r_out * dx, q_shape)

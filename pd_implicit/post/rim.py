@@ -71,7 +71,10 @@ def _block_of(kind: str) -> str:
 def rim_samples(result, hole_index: int, block: str):
     """Rim samples of one hole: ``xb, yb, value`` arrays of the hoop resultant (N_tt or M_tt) on the rim, the
     number of samples left out next to cracks, and the smoothed values (module docstring)."""
-    grid, scene = result.grid, result.scene
+    from .reduced import is_reduced
+
+    scene = result.scene
+    grid = result._model.whole_points if is_reduced(result) else result.grid
     region = scene.holes[hole_index].region
     pts = grid.points
     near = np.flatnonzero(region.distance_to_outline(pts[:, 0], pts[:, 1]) < RIM_BAND * grid.dx)
@@ -85,13 +88,17 @@ def rim_samples(result, hole_index: int, block: str):
         near = near[d >= reach]
     if near.size == 0:
         return np.zeros(0), np.zeros(0), np.zeros(0), dropped
-    u = result.u
-    if block == _MEMBRANE:
-        fields, signs = u[:, [0, 1]], grid.sign[:, [0, 1]]
-    else:   # phi = (theta_y, -theta_x): the signs of the boundary map carry over to phi's components
-        fields, signs = np.column_stack([u[:, 4], -u[:, 3]]), grid.sign[:, [4, 3]]
-    g, hess, ok = quadratic_fit(grid, fields, near, signs)
-    near, f0, g, hess = near[ok], fields[near[ok]], g[ok], hess[ok]
+    if is_reduced(result):
+        f0, g, hess, ok = _reduced_fit(result, near, block)
+    else:
+        u = result.u
+        if block == _MEMBRANE:
+            fields, signs = u[:, [0, 1]], grid.sign[:, [0, 1]]
+        else:   # phi = (theta_y, -theta_x): the signs of the boundary map carry over to phi's components
+            fields, signs = np.column_stack([u[:, 4], -u[:, 3]]), grid.sign[:, [4, 3]]
+        g, hess, ok = quadratic_fit(grid, fields, near, signs)
+        f0 = fields[near]
+    near, f0, g, hess = near[ok], f0[ok], g[ok], hess[ok]
     xb, yb, tx, ty = region.rim_point(pts[near, 0], pts[near, 1])
     dx_, dy_ = xb - pts[near, 0], yb - pts[near, 1]
     # the field on the rim from each point's quadratic fit (error of order dx^3 times the third derivatives),
@@ -105,6 +112,37 @@ def rim_samples(result, hole_index: int, block: str):
     h = scene.plate.thickness
     value = mat.E * h * strain if block == _MEMBRANE else mat.E * h**3 / 12.0 * strain
     return xb, yb, value, dropped
+
+
+def _reduced_fit(result, near, block: str):
+    """:func:`pd_implicit.post.gradient.quadratic_fit` at the whole-plate points ``near`` of a symmetry-reduced
+    result, from the fits at their preimages on the solved grid mapped by ``F = diag(sx, sy)`` (both fields are
+    vectors: ``F f``, ``F G F``, the Hessian's ``xy`` column times ``sx sy`` as well).  Returns ``f0, grad, hess,
+    ok`` at ``near``."""
+    from ..core import symmetry as sym
+
+    red, whole = result.solve_grid, result._model.whole_points
+    pre, el = sym.preimages(whole, red)
+    rows, e = pre[near], np.array(sym.elements(red.symmetry), dtype=float)[el[near]]
+    u = result.solve_u
+    if block == _MEMBRANE:
+        fields, signs = u[:, [0, 1]], red.sign[:, [0, 1]]
+    else:
+        fields, signs = np.column_stack([u[:, 4], -u[:, 3]]), red.sign[:, [4, 3]]
+    uniq, inv = np.unique(rows, return_inverse=True)
+    g, hess, ok = quadratic_fit(red, fields, uniq, signs)
+    F = e                                                   # (n, 2): sx, sy per point
+    g = g[inv] * F[:, :, None] * F[:, None, :]
+    hess = hess[inv] * F[:, :, None] * np.column_stack([np.ones(len(F)), F[:, 0] * F[:, 1], np.ones(len(F))])[:, None, :]
+    return fields[rows] * F, g, hess, ok[inv]
+
+
+def _largest(val) -> int:
+    """The sample reported: the first (in the whole plate's order) whose magnitude is within 1e-9 of the largest, so
+    that samples that tie to round-off (a hole's symmetric images) give the same one whether the whole plate was
+    solved or its symmetric part mapped (``argmax`` would pick between them by round-off)."""
+    a = np.abs(val)
+    return int(np.flatnonzero(a >= a.max() * (1.0 - 1e-9))[0])
 
 
 def along(xb, yb, tx, ty, fb, window: float) -> np.ndarray:
@@ -149,7 +187,7 @@ def rim_values(result) -> list[dict]:
                 entry[scf] = None
                 entry["notes"].append(f"{key}: no rim sample (the rim lies outside the plate or next to cracks)")
                 continue
-            k = int(np.argmax(np.abs(val)))
+            k = _largest(val)
             entry[f"{key}_max"] = float(val[k])
             entry[f"{key}_angle_deg"] = float(math.degrees(math.atan2(yb[k] - reg.center[1], xb[k] - reg.center[0])))
             nom = nominal(result.scene, block)
