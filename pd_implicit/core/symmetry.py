@@ -100,15 +100,17 @@ def loads_symmetric(scene: Scene, grid: Grid, axis: str) -> bool:
     may be ``HALF_TURN``: its own half-turn image)?"""
     from .loads import load_vector
 
-    if isinstance(grid, _Checks):
-        grid = grid.points
+    checks = grid if isinstance(grid, _Checks) else None
+    if checks is not None:
+        grid = checks.points
     mirror = _mirror_points(grid, axis)
     if mirror is None:
         return False
     signs = _signs(axis)
     for block in {LOAD_BLOCK[ld.kind] for ld in scene.loads}:
         comps = list(BLOCK_COMPONENTS[block])
-        f = load_vector(scene, grid, block).reshape(grid.n_real, len(comps))
+        f = (checks.load_vector(scene, block) if checks is not None else
+             load_vector(scene, grid, block)).reshape(grid.n_real, len(comps))
         g = f[mirror] * signs[comps]
         if not np.allclose(g, f, rtol=1e-10, atol=1e-12 * max(float(np.abs(f).max()), 1e-300)):
             return False
@@ -134,7 +136,7 @@ def mask_symmetric(grid: Grid, axis: str) -> bool:
     rule (grid.bond_cut) that a mirror does not preserve.  ``grid`` may be the whole plate's layout checks
     (:class:`_Checks`): then :func:`mask_symmetric_layout`."""
     if isinstance(grid, _Checks):
-        return mask_symmetric_layout(grid.layout, axis, grid.points)
+        return mask_symmetric_layout(grid.layout, axis, grid.points, grid.families())
     n = grid.n_real
     di = np.rint(grid.off_c * grid.off_xi / grid.dx).astype(np.int64)
     dj = np.rint(grid.off_s * grid.off_xi / grid.dx).astype(np.int64)
@@ -282,6 +284,30 @@ class _Checks:
     def __init__(self, layout: Layout):
         self.layout = layout
         self.points = layout.grid()
+        self._loads = {}
+        self._families = None
+
+    def load_vector(self, scene: Scene, block: str) -> np.ndarray:
+        """The whole plate's load vector of ``block`` (computed once for every plane checked)."""
+        from .loads import load_vector
+
+        if block not in self._loads:
+            self._loads[block] = load_vector(scene, self.points, block)
+        return self._loads[block]
+
+    def families(self):
+        """``(rows, fam_ptr, fam_off)``: the families of the points near a cut (:func:`near_cuts`) and of all their
+        images under both mirrors and the half-turn, built once for every plane checked."""
+        if self._families is None:
+            sel = near_cuts(self.layout)
+            for axis in ("x", "y", HALF_TURN):
+                m = _mirror_points(self.points, axis)
+                if m is not None:
+                    sel[m[sel]] = True
+            rows = np.flatnonzero(sel)
+            ptr, off = self.layout.families_of(rows) if rows.size else (None, None)
+            self._families = (rows, ptr, off)
+        return self._families
 
 
 def near_cuts(layout: Layout) -> np.ndarray:
@@ -302,12 +328,14 @@ def near_cuts(layout: Layout) -> np.ndarray:
     return near
 
 
-def mask_symmetric_layout(layout: Layout, axis: str, points: Grid | None = None) -> bool:
+def mask_symmetric_layout(layout: Layout, axis: str, points: Grid | None = None, families=None) -> bool:
     """:func:`mask_symmetric` of the whole plate from its layout: the points (plate and ghosts) that exist are
     their own mirror image (so is then every family no bond of which is cut), and the families of the points
     near a crack or a hole (:func:`near_cuts`) and of their images, built for those points alone, are each
     other's mirror images.  (Stricter than the whole grid's test only where a point exists whose image does
-    not, whose bonds would all have to be cut for the whole grid's test to pass.)"""
+    not, whose bonds would all have to be cut for the whole grid's test to pass.)  ``points``: the layout's grid
+    of points; ``families``: ``(rows, fam_ptr, fam_off)`` of a set of points closed under the mirror that holds
+    every point near a cut (:meth:`_Checks.families`), when already built."""
     fx, fy = _flips(axis)
     exists = layout.lookup >= 0
     i_lo, j_lo = layout.lo
@@ -327,14 +355,17 @@ def mask_symmetric_layout(layout: Layout, axis: str, points: Grid | None = None)
     mirror_pt = _mirror_points(grid, axis)
     if mirror_pt is None:
         return False
-    sel = near_cuts(layout)
-    sel[mirror_pt[sel]] = True
-    rows = np.flatnonzero(sel)
+    if families is None:
+        sel = near_cuts(layout)
+        sel[mirror_pt[sel]] = True
+        rows = np.flatnonzero(sel)
+        ptr, off = layout.families_of(rows) if rows.size else (None, None)
+    else:
+        rows, ptr, off = families
     if rows.size == 0:
         return True
     pos = -np.ones(layout.n_real, dtype=np.int64)
     pos[rows] = np.arange(rows.size)
-    ptr, off = layout.families_of(rows)
     index = {(int(a), int(b)): k for k, (a, b) in enumerate(zip(layout.odi, layout.odj))}
     mirror_off = np.array([index[(int(fx) * int(a), int(fy) * int(b))] for a, b in zip(layout.odi, layout.odj)])
     return bool(_mask_mirrored(rows.size, len(layout.odi), ptr, off, pos[mirror_pt[rows]].astype(np.int64),
@@ -407,14 +438,18 @@ def check_held_reduced(scene: Scene, reduced: Grid, whole: Grid, blocks) -> None
     else:                                       # beyond a mirror plane: its mirror image
         fx = np.where(Ig < reduced.i0, -1, 1) if "x" in reduced.symmetry else np.ones_like(Ig)
         fy = np.where(Jg < reduced.j0, -1, 1) if "y" in reduced.symmetry else np.ones_like(Jg)
-    ge = [els.index((int(a), int(b))) for a, b in zip(fx, fy)]
-    links = {(int(a), int(b), g) for a, b, g in zip(label[p[inside]], label[r], ge)}
+    code = np.full(4, -1, dtype=np.int64)             # element index by (sx < 0) + 2 (sy < 0)
+    for k, (a, b) in enumerate(els):
+        code[int(a < 0) + 2 * int(b < 0)] = k
+    ge = code[(fx < 0).astype(np.int64) + 2 * (fy < 0).astype(np.int64)]
+    links = np.unique(np.column_stack([label[p[inside]], label[r], ge]).astype(np.int64), axis=0)
     rows, cols = [], []
-    for a, b, g in links:
-        for h in range(ne):
-            rows.append(a * ne + h)
-            cols.append(b * ne + compose[(els[h], els[g])])
-    A = sp_.csr_matrix((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(nc * ne, nc * ne))
+    for h in range(ne):
+        comp = np.array([compose[(els[h], els[g])] for g in range(ne)], dtype=np.int64)
+        rows.append(links[:, 0] * ne + h)
+        cols.append(links[:, 1] * ne + comp[links[:, 2]])
+    rows, cols = np.concatenate(rows), np.concatenate(cols)
+    A = sp_.csr_matrix((np.ones(rows.size, dtype=np.int8), (rows, cols)), shape=(nc * ne, nc * ne))
     _, cls = connected_components(A, directed=True, connection="weak")
     # whole-plate points of each (piece, element) node, and the pieces in the whole grid's label order
     img = [image_points(whole, reduced, el) for el in els]

@@ -100,7 +100,8 @@ def discretize(scene: Scene, *, symmetry: bool | None = None, grid: Grid | None 
         planes = sym.detect(scene) if use else ()
         if planes:      # the checks on the whole plate's layout, not its grid (issue 30)
             layout = grid_layout(scene)
-            planes = sym.detect(scene, layout=layout)
+            # an empty plate (holes over all of it) is refused by the whole plate's held check, below
+            planes = sym.detect(scene, layout=layout) if layout.n_real else ()
             whole = layout.grid() if planes else None
         lap("symmetry")
         if planes:
