@@ -681,15 +681,8 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
     h, dx = scene.plate.thickness, scene.discretization.spacing
     if kin is None and red.is_reduced(result):
         # a symmetry-reduced solve: the tips it holds, on the whole plate near them seen from the reduced grid
-        reps = red.representatives(tips, result.symmetry, max(W, L))
-        held = sorted({r for r, _ in reps})
-        radius = red.reach(doms, dx, result.solve_grid.delta, tip_offset)
-        plate = red.ReducedPlate(result, result.solve_kinematics, [tips[r][0] for r in held], radius, q_gradient)
-        pts, kin, finite, p = plate.pts, plate.kin, plate.finite, plate.load_per_area(scene)
-
-        def weights(x_tip, e1, crack, r_in, r_out, q_shape):
-            return plate.weights(x_tip, e1, crack, r_in, r_out, q_shape, q_weights, crack_line_faces)
-        todo = held
+        reps, todo, pts, kin, finite, p, weights = red.held_tips(result, tips, doms, tip_offset, q_gradient, q_weights,
+                                                                 crack_line_faces)
     else:
         grid = result.grid
         reps = [(n, (1, 1)) for n in range(len(tips))]

@@ -161,3 +161,19 @@ def reach(domains, dx: float, delta: float, tip_offset: float) -> float:
     """The distance from a tip within which the domains' sums need points (the annulus, the q gradient's band,
     a spacing to spare)."""
     return (max(d[1] for d in domains) + abs(tip_offset) + 2.0) * dx + delta + math.sqrt(2.0) * dx
+
+
+def held_tips(result, tips, domains, tip_offset: float, q_gradient: str, q_weights, crack_line_faces):
+    """What :func:`pd_implicit.post.fracture.fracture_parameters` sums over for a reduced result: ``(reps, held,
+    points, kinematics, finite, load per area, weights)``: each tip's representative (:func:`representatives`), the
+    tips computed, and the :class:`ReducedPlate` near them with its ``weights(x_tip, e1, crack, r_in, r_out,
+    q_shape)``."""
+    scene = result.scene
+    reps = representatives(tips, result.symmetry, max(scene.plate.width, scene.plate.length))
+    held = sorted({r for r, _ in reps})
+    radius = reach(domains, scene.discretization.spacing, result.solve_grid.delta, tip_offset)
+    plate = ReducedPlate(result, result.solve_kinematics, [tips[r][0] for r in held], radius, q_gradient)
+
+    def weights(x_tip, e1, crack, r_in, r_out, q_shape):
+        return plate.weights(x_tip, e1, crack, r_in, r_out, q_shape, q_weights, crack_line_faces)
+    return reps, held, plate.pts, plate.kin, plate.finite, plate.load_per_area(scene), weights
