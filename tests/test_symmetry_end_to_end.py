@@ -21,6 +21,7 @@ from pd_implicit.core.symmetry import detect
 from pd_implicit.io.results import format_summary, summary_dict
 from pd_implicit.pipeline import run
 from pd_implicit.post.fracture import fracture_parameters
+from pd_implicit.post.rim import rim_values
 from pd_implicit.scene import SceneError, load_scene_text
 
 
@@ -63,6 +64,10 @@ SCENES = {
     # the seed's 4.4 inclined crack: the half-turn, the tips each other's images
     "half-turn": (scene_toml([((-0.5, -0.2), (0.5, 0.2))], supports=CLAMPED_LR, loads=BOTH), ("point",)),
     # cracks from a hole (Bowie's plate): one tip a side, the hole's rim values as well
+    # a free plate with a hole in tension and bending (Kirsch's concentration): the rim values alone
+    "quarter-hole": (scene_toml(supports=(), loads=(("edge_traction", "top", 1.0), ("edge_traction", "bottom", 1.0),
+                                                    ("edge_moment", "top", 1.0), ("edge_moment", "bottom", 1.0)),
+                                extra=HOLE), ("x", "y")),
     "quarter-hole-cracks": (scene_toml([((0.3, 0.0), (0.7, 0.0)), ((-0.3, 0.0), (-0.7, 0.0))], supports=CLAMPED_LR,
                                        loads=BOTH, extra=HOLE), ("x", "y")),
 }
@@ -111,27 +116,38 @@ def test_reduced_against_todays_path_and_the_whole_plate(name):
     sc = load_scene_text(text)
     red = run(sc)
     assert red.symmetry == planes
-    if not sc.holes:        # nothing of the whole plate was built (the rim values of a hole still need it)
-        assert red.__dict__["_grid"] is None and red._model._full is None
+    # nothing of the whole plate was built: no grid, no expanded field (the rim values come from the reduced grid)
+    assert red.__dict__["_grid"] is None and red.__dict__["_u"] is None and red._model._full is None
     lazy_summary = summary_dict(red)
     lazy_text = format_summary(red, lazy_summary)
-    if not sc.holes:
-        assert red.__dict__["_grid"] is None
+    assert red.__dict__["_grid"] is None and red.__dict__["_u"] is None
     # today's path: the whole plate's fields from the same solve, the fracture parameters summed over them
     assert red.u.shape == (red.grid.n_real, 5)
-    today = fracture_parameters(red)
-    compare_tips(red.fracture, today, 1e-10)
+    if sc.cracks:
+        compare_tips(red.fracture, fracture_parameters(red), 1e-10)
+    compare_holes(red.holes, rim_values(red), 1e-10)
     assert _without_timings(lazy_summary) == _without_timings(summary_dict(red))
     strip = lambda s: [ln for ln in s.splitlines() if not ln.startswith("time ")]   # noqa: E731
     assert strip(lazy_text) == strip(format_summary(red, lazy_summary))
     # the whole plate solved: the same discrete problem
     whole = run(sc, symmetry=False)
-    compare_tips(red.fracture, whole.fracture, 1e-9)
-    if sc.holes:
-        for a, b in zip(red.holes, whole.holes):
-            for k in ("N_tt_max", "M_tt_max", "scf_membrane", "scf_bending"):
-                if b.get(k) is not None:
-                    assert abs(a[k] - b[k]) <= 1e-9 * abs(b[k]), (k, a[k], b[k])
+    if sc.cracks:
+        compare_tips(red.fracture, whole.fracture, 1e-9)
+    compare_holes(red.holes, whole.holes, 1e-9)
+
+
+def compare_holes(a_holes, b_holes, rtol):
+    assert len(a_holes) == len(b_holes)
+    for a, b in zip(a_holes, b_holes):
+        assert a.keys() == b.keys()
+        for k, v in b.items():
+            if isinstance(v, float) and not k.endswith("angle_deg"):
+                assert abs(a[k] - v) <= rtol * abs(v), (k, a[k], v)
+            elif k.endswith("angle_deg") and v is not None:
+                # the first sample in the whole plate's order among those that tie to round-off (post.rim._largest)
+                assert abs(a[k] - v) <= 1e-6, (k, a[k], v)
+            else:
+                assert a[k] == v, (k, a[k], v)
 
 
 def test_mirror_flips_the_odd_modes():
