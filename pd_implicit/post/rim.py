@@ -16,6 +16,8 @@ point next to the rim gives one rim sample.  The samples scatter by the staircas
 each is replaced by a local quadratic regression in the arc coordinate over the samples within a horizon of it
 (unbiased for a value that varies quadratically along the rim, as a moving mean is not: that one would lower
 Kirsch's peak by 4 % at R/dx = 10); the reported value of a block is the smoothed sample of largest magnitude
+(the first in the whole plate's order of those within 1e-9 of it: a hole's symmetric images tie to round-off, and
+a symmetry-reduced run, whose samples are mapped from the solved part, must pick the one the whole plate does)
 (with its sign) and its angle, measured at the hole's centre (a polygon's vertex centroid) from +x,
 counter-clockwise.  Where the scene has one uniform far-field load of the block (the same ``edge_traction``, or
 the same ``edge_moment``, on two opposite whole edges and no other load of that block) the ratio to its nominal
