@@ -67,6 +67,7 @@ def main(argv=None):
                   f"end-to-end {wall:7.2f} s (cpu {cpu:7.2f} s)  "
                   + ", ".join(f"{k} {v:.2f}" for k, v in st.items())
                   + f"  [discretize: {', '.join(f'{k[11:]} {v:.2f}' for k, v in res.timings.items() if k.startswith('discretize_'))}]"
+                  f"  {', '.join(f'{b.result.method} {b.result.iterations} its' for b in res.blocks.values())}"
                   f"  K1 {['%.6g' % v for v in k1]}  converged {res.converged}  peak {peak_memory_mb():.0f} MB",
                   flush=True)
         (w_on, c_on, k_on), (w_off, c_off, k_off) = rows
