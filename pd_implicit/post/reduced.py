@@ -25,6 +25,8 @@ from ..core.grid import HALF_TURN_SIGNS, SYM_SIGNS_X, SYM_SIGNS_Y
 from .gradient import nonlocal_gradient_of_positions, shape_inverse
 from .resultants import Kinematics
 
+HALF = sym.HALF_TURN
+
 #: the keys of a tip result whose sign a mirror flips (the modes odd about the crack line)
 MIRROR_ODD = ("K2", "K3", "K_II")
 
@@ -144,8 +146,6 @@ def representatives(tips, planes, scale: float) -> list:
         out.append(found)
     return out
 
-
-HALF = sym.HALF_TURN
 
 
 def mapped_tip(res, tip, direction, element):
