@@ -421,7 +421,7 @@ def grow(scene: Scene, out: str, *, resume: bool = False, method: str | None = N
         _tip_params(result, run, scene)
         run.history.append(_step_facts(result, 0, cache, set()))
         x0 = result.u
-        grids = (result.grid, result.solve_grid) if regrid else None
+        grids = _grids(result) if regrid else None
         method = _resolved(result, method, scene)
         gout.write_step(out, 0, result, run, scene, {})
         _save(state_path, run, digest)
@@ -460,7 +460,7 @@ def grow(scene: Scene, out: str, *, resume: bool = False, method: str | None = N
                 _save(state_path, run, digest)
                 break
             x0 = result.u
-            grids = (result.grid, result.solve_grid) if regrid else None
+            grids = _grids(result) if regrid else None
             _tip_params(result, run, scene)
             if g.paris is not None and info["lead"] is not None:
                 lead = run.tips[info["lead"]]
@@ -544,6 +544,12 @@ def needs_held_check(before: Scene, after: Scene) -> bool:
 def _why_stopped(run: GrowthRun) -> str:
     return "every tip stopped: " + "; ".join(f"tip {i} {t.status}" + (f" ({t.note})" if t.note else "")
                                              for i, t in enumerate(run.tips))
+
+
+def _grids(result) -> tuple:
+    """``previous`` for the next step's discretize: the whole grid only where it was solved (a reduced run's whole
+    grid is never built, issue 30), and the solved grid."""
+    return (None if result.symmetry else result.grid), result.solve_grid
 
 
 def _solve(solve_scene, scene, method, x0, cache, held: bool = True, previous=None):
