@@ -1,42 +1,47 @@
-"""Regenerate pd_implicit/verification/references/reissner_finite_plate_fe.csv: F1 of the seed's 4.4 plate
-(10 x 10 mm, hard simple support top and bottom, free sides) by the independent Mindlin FE of
-validation/mindlin_fe.py (MITC4), mesh level 4, J by the domain integral 0.1-0.4 mm.
+"""Recompute pd_implicit/verification/references/reissner_finite_plate_fe.csv (F1 of the seed's 4.4 plate: 10 x 10 mm,
+hard simple support top and bottom, free sides) with NGSolve (pd_implicit.verification.fe.plate.finite_plate_F1),
+J by the domain integral 0.1-0.4 mm, mesh levels 1-3 (element order 3-5, hp-graded tip), and compare with the stored
+values (made by the hand-written MITC4 of validation/mindlin_fe.py at 74c3786).
 
-    python3 validation/reissner_finite_plate.py          # about 20 s a solve, 10 solves
-
-Prints the CSV rows (compare them with the committed file); --infinite adds the free-free W = 40 plates that
-check the infinite-plate table (reissner_through_crack_bending.csv).
+    /tmp/fevenv/bin/python validation/reissner_finite_plate.py [--levels 1 2 3] [--h-over-a 0.1 1]
 """
 from __future__ import annotations
 
 import argparse
 import os
 import sys
+import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-
-from mindlin_fe import solve_case  # noqa: E402
-
-MESH4 = dict(e_min=0.0005, ratio=1.015, e_max=0.03125, n_uniform=12)
-MESH3 = dict(e_min=0.001, ratio=1.03, e_max=0.0625, n_uniform=10)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "pd_implicit",
+                                "verification"))
+from fe import plate  # noqa: E402  (standalone: the FE venv needs neither numba nor pd_implicit's other deps)
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--h-over-a", type=float, nargs="+", default=[0.1, 0.5, 1.0, 2.0, 4.0])
-    ap.add_argument("--infinite", action="store_true", help="also the free-free W = 40 plates (mesh 3)")
+    ap.add_argument("--levels", type=int, nargs="+", default=[1, 2, 3])
+    ap.add_argument("--domain", default="0.1-0.4")
     args = ap.parse_args(argv)
-    print("h_over_a,F1_nu0.3,F1_nu0.0")
+    ref = {float(r["h_over_a"]): r for r in plate.stored("reissner_finite_plate_fe.csv")}
+    print(f"# {plate.versions()}; F1 by level {args.levels} (DOFs, s); change of the last level; stored; rel diff")
+    worst = {}
     for ha in args.h_over_a:
-        row = []
         for nu in (0.3, 0.0):
-            o = solve_case(nu=nu, h=0.5 * ha, W=10.0, L=10.0, support="ss", compliance=False, **MESH4)
-            row.append(o["F1_J"]["0.1-0.4"])
-        print(f"{ha:g},{row[0]:.4f},{row[1]:.4f}", flush=True)
-        if args.infinite:
-            inf = [solve_case(nu=nu, h=0.5 * ha, W=40.0, L=40.0, support="free", compliance=False, **MESH3)["F1_J"]
-                   ["0.1-0.4"] for nu in (0.3, 0.0)]
-            print(f"#  free-free W = 40 (infinite-plate check): {inf[0]:.5f}, {inf[1]:.5f}", flush=True)
+            res = []
+            for lev in args.levels:
+                t0 = time.perf_counter()
+                o = plate.finite_plate_F1(nu=nu, h=0.5 * ha, level=lev)
+                res.append((o["F1"][args.domain], o["ndof"], time.perf_counter() - t0, o["F1"]))
+            st = float(ref[ha][f"F1_nu{nu:.1f}"]) if ha in ref else float("nan")
+            f = res[-1][0]
+            spread = max(res[-1][3].values()) - min(res[-1][3].values())
+            worst[f"F1_nu{nu:.1f}"] = max(worst.get(f"F1_nu{nu:.1f}", 0.0), abs(f / st - 1))
+            print(f"h/a {ha:g} nu {nu}: " + "; ".join(f"L{lv} {F:.6f} ({n}, {t:.0f} s)" for lv, (F, n, t, _) in
+                                                       zip(args.levels, res))
+                  + f"; change {f / res[-2][0] - 1:+.1e}; domains spread {spread:.1e}; stored {st:.4f}; "
+                    f"diff {f / st - 1:+.1e}", flush=True)
+    print("# max |rel diff| against the stored values: " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
     return 0
 
 
