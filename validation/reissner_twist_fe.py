@@ -2,8 +2,9 @@
 remote twist M_xy = T, through crack |x| < a) with NGSolve (pd_implicit.verification.fe.plate.twist_K: free-free
 square W x W, quarter model with the antisymmetry conditions, interaction integrals with the plane-stress and
 anti-plane analogues, annulus 0.2a-0.8a) and compare with the stored values (hand-written MITC4 of this file at
-b6397f8).  Per row: the mesh levels at W = 40 (the change of the last is the mesh study), the lowest level at W = 80
-for the plate-size correction, F(infinity) = F(40, finest) + (F(80) - F(40)) 4/3 at the lowest level (1/W^2).
+b6397f8).  Per row: the mesh levels
+at W = 80 (the change of the last is the mesh study), the finest at W = 40 for the plate-size correction,
+F(infinity) = F(80) + (F(80) - F(40)) / 3 at the finest level (1/W^2).
 
     /tmp/fevenv/bin/python validation/reissner_twist_fe.py [--levels 2 3] [--h-over-a 0.1 1] [--nu 0.3]
 """
@@ -29,26 +30,26 @@ def main(argv=None) -> int:
     ap.add_argument("--domain", default="0.1-0.4")
     args = ap.parse_args(argv)
     ref = {float(r["h_over_a"]): r for r in plate.stored("reissner_twist_fe.csv")}
-    print(f"# {plate.versions()}; W = 40 by level {args.levels}, W = 80 at level {args.levels[0]}; domain "
-          f"{args.domain}; F(inf) = F(40, L{args.levels[-1]}) + 4/3 (F(80) - F(40)) at L{args.levels[0]}")
+    print(f"# {plate.versions()}; W = 80 by level {args.levels}, W = 40 at level {args.levels[-1]}; domain "
+          f"{args.domain}; F(inf) = F(80) + (F(80) - F(40)) / 3 at L{args.levels[-1]}")
     worst = {}
     for ha in args.h_over_a:
         for nu in args.nu:
             t0 = time.perf_counter()
-            run = {(lv, 40.0): plate.twist_K(nu=nu, h=0.5 * ha, W=40.0, level=lv) for lv in args.levels}
-            run[(args.levels[0], 80.0)] = plate.twist_K(nu=nu, h=0.5 * ha, W=80.0, level=args.levels[0])
-            d = {k: o[args.domain] for k, o in run.items()}
+            run = {(lv, 80.0): plate.twist_K(nu=nu, h=0.5 * ha, W=80.0, level=lv) for lv in args.levels}
             lo, hi = args.levels[0], args.levels[-1]
-            line = f"h/a {ha:g} nu {nu}: DOFs {run[(hi, 40.0)]['ndof']}, {time.perf_counter() - t0:.0f} s;"
+            run[(hi, 40.0)] = plate.twist_K(nu=nu, h=0.5 * ha, W=40.0, level=hi)
+            d = {k: o[args.domain] for k, o in run.items()}
+            line = f"h/a {ha:g} nu {nu}: DOFs {run[(hi, 80.0)]['ndof']}, {time.perf_counter() - t0:.0f} s;"
             for key in ("F2", "F3"):
-                inf = d[(hi, 40.0)][key] + 4 / 3 * (d[(lo, 80.0)][key] - d[(lo, 40.0)][key])
+                inf = d[(hi, 80.0)][key] + (d[(hi, 80.0)][key] - d[(hi, 40.0)][key]) / 3
                 st = float(ref[ha][f"{key}_nu{nu:.1f}"])
                 col = f"{key}_nu{nu:.1f}"
                 worst[col] = max(worst.get(col, 0.0), abs(inf / st - 1))
-                line += (f" {key} " + "/".join(f"{d[(lv, 40.0)][key]:.6g}" for lv in args.levels)
-                         + f" (mesh {d[(hi, 40.0)][key] / d[(lo, 40.0)][key] - 1:+.1e}, W {inf / d[(hi, 40.0)][key] - 1:+.1e})"
+                line += (f" {key} " + "/".join(f"{d[(lv, 80.0)][key]:.6g}" for lv in args.levels)
+                         + f" (mesh {d[(hi, 80.0)][key] / d[(lo, 80.0)][key] - 1:+.1e}, W {inf / d[(hi, 80.0)][key] - 1:+.1e})"
                          f" inf {inf:.6g} stored {st:.5g} diff {inf / st - 1:+.1e};")
-            spread = [o["eq41_over_J"] for o in run[(hi, 40.0)].values() if isinstance(o, dict)]
+            spread = [o["eq41_over_J"] for o in run[(hi, 80.0)].values() if isinstance(o, dict)]
             print(line + f" Eq41/J {min(spread):.5f}-{max(spread):.5f}", flush=True)
     print("# max |rel diff| against the stored values: " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
     return 0

@@ -67,7 +67,7 @@ class Plate:
     (``w``, ``phi``, ``dphi`` [a, b] = phi_a,b, ``dw``, ``kappa``, ``M``, ``gamma`` (reduced), ``Q``, ``W``)."""
 
     def __init__(self, mesh, *, E, nu, h, ks=KS, order=3, fix_w="", fix_px="", fix_py="", pin="", edge=(),
-                 pressure=0.0):
+                 pressure=0.0, background=None):
         ng = _ng()
         t0 = time.process_time()
         self.mesh, self.E, self.nu, self.h, self.ks, self.order = mesh, E, nu, h, ks, order
@@ -106,6 +106,9 @@ class Plate:
         self.w, self.phi = wg, ng.CF((pxg, pyg))
         self.dphi = ng.CF((ng.grad(pxg), ng.grad(pyg)), dims=(2, 2))
         self.dw = ng.grad(wg)
+        if background is not None:       # a known exact field (w, phi, dw, dphi CFs) the solution is added to
+            bw, bphi, bdw, bdphi = background
+            self.w, self.phi, self.dw, self.dphi = self.w + bw, self.phi + bphi, self.dw + bdw, self.dphi + bdphi
         self.kappa = self._sym(self.dphi)
         self.M = self._moment(self.kappa)
         Gh = ng.GridFunction(G)
@@ -226,11 +229,12 @@ def plate_energy(K1, K2, K3, E, nu, h, ks=KS):
 
 
 # ------------------------------------------------------------------------------------------------ cracked plates
-def crack_quarter(*, W, L, a, h, maxh_far, tip_h, hp_levels, face_h=None, r_J=None):
+def crack_quarter(*, W, L, a, h, maxh_far, tip_h, hp_levels, face_h=None, r_J=None, crack_h=None):
     """Mesh of the quarter 0 <= x <= W/2, 0 <= y <= L/2 with the crack face y = 0, x < a ("crack") and the
     ligament ("lig"); "right", "top", "sym" (x = 0), the vertex "corner" (W/2, L/2).  The tip is refined
     geometrically (hp_levels, factor 0.2); the half disc of radius r_J (default 0.85 a) about it is the region
-    "J" that holds the domain integrals (the rest is "plate"), meshed with face_h as the crack line."""
+    "J" that holds the domain integrals (the rest is "plate"), meshed with face_h as the ligament; the crack face
+    with crack_h (its edge zone, width h / sqrt(10), carries the shear of the twisting problem)."""
     ng = _ng()
     from netgen.occ import Circle, Glue, OCCGeometry, WorkPlane
 
@@ -248,9 +252,9 @@ def crack_quarter(*, W, L, a, h, maxh_far, tip_h, hp_levels, face_h=None, r_J=No
     tip.maxh, tip.hpref = tip_h, 1
     shape.vertices.Nearest((W / 2, L / 2, 0)).name = "corner"
     if face_h:
-        for e in shape.edges:
-            if e.name in ("crack", "lig"):
-                e.maxh = face_h
+        for e in shape.edges:          # the ligament inside the disc only: the far ligament needs no refinement
+            if e.name == "crack" or (e.name == "lig" and e.center.x < a + (r_J or 0.85 * a)):
+                e.maxh = crack_h if (crack_h and e.name == "crack") else face_h
     mesh = ng.Mesh(OCCGeometry(shape, dim=2).GenerateMesh(maxh=maxh_far, grading=0.25))
     if hp_levels:
         mesh.RefineHP(hp_levels, factor=0.2)
@@ -272,7 +276,7 @@ def finite_plate_F1(*, nu, h, a=0.5, W=10.0, L=10.0, E=200e3, M=1.0, support="ss
     phi_x = 0 on x = 0 and phi_y = 0 on the ligament.  F1 = sqrt(E h^3 J / (12 pi)) / (M sqrt(a)) per domain."""
     order, tip_h, hp, fh = MESHES[level]
     mesh = crack_quarter(W=W, L=L, a=a, h=h, maxh_far=min(W, L) / 8, tip_h=tip_h * a, hp_levels=hp,
-                         face_h=fh * max(h, a / 4))
+                         face_h=fh * max(h, a / 4), crack_h=fh * min(h, a))
     pl = Plate(mesh, E=E, nu=nu, h=h, order=order, fix_w="top" if support == "ss" else "",
                fix_px="sym|top" if support == "ss" else "sym", fix_py="lig",
                pin="" if support == "ss" else "corner", edge=[("top", "phi_y", M)])
@@ -287,9 +291,16 @@ def twist_K(*, nu, h, a=0.5, W=40.0, E=200e3, T=1.0, level=2, domains=((0.05, 0.
     domain, and Eq. (41) of K2, K3 over the EDI's J."""
     order, tip_h, hp, fh = MESHES[level]
     mesh = crack_quarter(W=W, L=W, a=a, h=h, maxh_far=W / 8, tip_h=tip_h * a, hp_levels=hp,
-                         face_h=fh * max(h, a / 4))
+                         face_h=fh * max(h, a / 4), crack_h=fh * min(h, a))
+    # solved as the uniform twist (exact: w = -c x y, phi = c (y, x), c = T / (D (1 - nu)), Q = 0) plus the
+    # crack's perturbation, whose only load is the crack face's traction (+T on phi_x): the whole field grows as
+    # W^2 and solving for it directly lost 0.5 % of F3 at W = 80, h/a = 0.1 to round-off
+    ng = _ng()
+    c = T / (E * h**3 / (12 * (1 - nu**2)) * (1 - nu))
+    bg = (-c * ng.x * ng.y, ng.CF((c * ng.y, c * ng.x)), ng.CF((-c * ng.y, -c * ng.x)),
+          ng.CF((0, c, c, 0), dims=(2, 2)))
     pl = Plate(mesh, E=E, nu=nu, h=h, order=order, fix_w="lig|sym", fix_px="lig", fix_py="sym",
-               edge=[("right", "phi_y", T), ("top", "phi_x", T)])
+               edge=[("crack", "phi_x", T)], background=bg)
     s = T * math.sqrt(a)
     out = dict(nu=nu, h_over_a=h / a, W=W, level=level, order=order, ndof=pl.ndof, cpu_s=pl.cpu_s)
     for ri, ro in domains:
