@@ -101,7 +101,6 @@ class Plate:
         u.vec.data += a.harmonic_extension * u.vec
         u.vec.data += a.inner_solve * rhs
         self.gf, self.fes, self.ndof = u, fes, fes.ndof
-        self.work = float(np.dot(np.asarray(f.vec), np.asarray(u.vec)))          # f . u (compliance)
         wg, pxg, pyg = u.components
         self.w, self.phi = wg, ng.CF((pxg, pyg))
         self.dphi = ng.CF((ng.grad(pxg), ng.grad(pyg)), dims=(2, 2))
