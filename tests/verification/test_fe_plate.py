@@ -31,7 +31,7 @@ def test_finite_cracked_plate_coarse_mesh_against_the_stored_reference():
     from pd_implicit.verification.fe import plate
 
     # reissner_finite_plate_fe.csv, h/a = 1, nu = 0.3: 0.7352 (hand-written MITC4, level 4); NGSolve level 1
-    # (2,000 DOFs) measured 0.73496 and level 3 0.73529 (2026-12-24): the coarse level is within 5e-4
+    # (1,454 DOFs) measured 0.73499 (domains 0.73434-0.73499), level 4 0.735276 (2026-12-24): level 1 is within 3e-4
     o = plate.finite_plate_F1(nu=0.3, h=0.5, level=1)
     assert o["F1"]["0.1-0.4"] == pytest.approx(0.7352, rel=1e-3)
     assert max(o["F1"].values()) - min(o["F1"].values()) < 1e-3
@@ -42,7 +42,7 @@ def test_twist_quarter_plate_coarse_mesh_against_the_stored_reference():
     from pd_implicit.verification.fe import plate
 
     # reissner_twist_fe.csv, h/a = 1, nu = 0.3: F2 = 0.52180, F3 = -0.55759 (infinite plate); W = 40 at level 1
-    # measured F2 0.52297, F3 -0.56488 (2026-12-24; level 3: 0.52188, -0.55773)
+    # measured F2 0.52296, F3 -0.56487, Eq. 41 / J 1.005 (2,033 DOFs, 2026-12-24; W = 80, level 4: 0.52183, -0.55761)
     o = plate.twist_K(nu=0.3, h=0.5, W=40.0, level=1)["0.1-0.4"]
     assert o["F2"] == pytest.approx(0.52180, rel=5e-3)
     assert o["F3"] == pytest.approx(-0.55759, rel=2e-2)
