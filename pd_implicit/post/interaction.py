@@ -1,0 +1,282 @@
+"""Interaction integrals of a crack tip: the membrane (K_I, K_II) and plate (K1, K2, K3) intensity factors separated
+by auxiliary near-tip fields (:mod:`pd_implicit.post.auxiliary`), and the tip shifts that centre them on the field's
+own tip (docs/fracture.md, "Mixed mode" and "The discrete tip").  :func:`pd_implicit.post.fracture.fracture_parameters`
+calls :func:`interaction` per tip and domain with the domain's weights from :mod:`pd_implicit.post.fracture`.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .resultants import Kinematics
+
+
+def _at(pressure, idx):
+    """The transverse load per area at the domain's points: a number, or a per-point array indexed."""
+    return pressure[idx] if np.ndim(pressure) else pressure
+
+
+def _frame(e1) -> np.ndarray:
+    """Rows e1, e2 of the tip frame (e2 = e1 turned by +90 degrees): local = R @ global."""
+    e1 = np.asarray(e1, dtype=float)
+    return np.array([e1, [-e1[1], e1[0]]])
+
+
+def _to_global(R, t):
+    """A tensor field (n, 2, 2) or vector field (n, 2) of the tip frame in global components."""
+    if t.ndim == 3:
+        return np.einsum("ia,nij,jb->nab", R, t, R)
+    return t @ R
+
+
+def _canonical(e1) -> bool:
+    """Does ``e1`` point the way the bond masking orients a crack (toward +x, toward +y along the y axis)?"""
+    return bool(e1[0] > 0 or (e1[0] == 0 and e1[1] > 0))
+
+
+def _crack_line_side(x: np.ndarray, e1, faces: np.ndarray | None = None) -> np.ndarray:
+    """x2 of points of the tip frame, with points on the crack line behind the tip (x2 ~ 0, x1 < 0) put on
+    the side the bond masking gives them (:func:`pd_implicit.core.grid.bond_cut`), so that the auxiliary fields
+    see them on the face whose bonds they keep (theta = +pi or -pi).  ``faces``: that side per point as the sign
+    of x2 (:func:`crack_line_faces`, 0 off the line); without it, the rule of a crack along an axis (left of the
+    crack oriented toward +x, toward +y for a crack along y)."""
+    x2 = x[:, 1].copy()
+    scale = float(np.abs(x).max()) or 1.0
+    on = (np.abs(x2) <= 1e-9 * scale) & (x[:, 0] < 0)
+    if on.any():
+        if faces is not None:
+            x2[on] = np.where(faces[on] != 0, faces[on], 1.0) * 1e-12 * scale
+        else:
+            x2[on] = (1.0 if _canonical(e1) else -1.0) * 1e-12 * scale
+    return x2
+
+
+def crack_line_faces(points: np.ndarray, tip, direction, crack) -> np.ndarray:
+    """For points (n, 2): the side of the crack ``crack`` = (x0, y0, x1, y1) (the tip's own crack, as given) that
+    :func:`pd_implicit.core.grid.bond_cut` puts a point on the crack's line on (:func:`pd_implicit.core.grid.
+    on_line_sides`), as the sign of x2 in the frame of the tip (``direction`` = e1); 0 for points off the line."""
+    from ..core.grid import on_line_sides
+
+    pts = np.ascontiguousarray(points, dtype=float).reshape(-1, 2)
+    e1 = np.asarray(direction, dtype=float)
+    rel = pts - np.asarray(tip, dtype=float)
+    x2 = rel @ np.array([-e1[1], e1[0]])
+    scale = float(np.abs(rel).max()) if len(rel) else 1.0
+    on = np.abs(x2) <= 1e-9 * (scale or 1.0)
+    side = on_line_sides(pts, np.asarray(crack, dtype=float).reshape(1, 4), 0)
+    return np.where(on, side * (1.0 if _canonical(e1) else -1.0), 0.0)
+
+
+#: the largest membrane tip shift (in spacings) :func:`membrane_tip_shift` accepts; a larger estimate is not taken
+#: for the discrete tip's offset (measured 0.14 ... 0.41 spacings in mode I, about 0.9 in mode II,
+#: docs/fracture.md) and that mode's fields stay on the nominal tip
+MAX_TIP_SHIFT = 2.0
+
+
+def _tip_points(points, weights, tip, R, area):
+    """The domain's points in the frame of fields centred on ``tip``: ``(idx, q, q_,b, x)`` without the points
+    within a quarter spacing of ``tip`` (their one-point share of the singular fields would be more than twice
+    their cell's integral, and infinite on the tip), ``x[:, 1]`` on the side of the crack line the point is."""
+    idx, q, dq = weights[:3]
+    faces = weights[3] if len(weights) > 3 else None
+    x = (np.asarray(points, dtype=float)[idx] - np.asarray(tip, dtype=float)) @ R.T
+    away = np.hypot(x[:, 0], x[:, 1]) > 0.25 * math.sqrt(area)
+    if not away.all():
+        idx, q, dq, x = idx[away], q[away], dq[away], x[away]
+        faces = faces[away] if faces is not None else None
+    x[:, 1] = _crack_line_side(x, R[0], faces)
+    return idx, q, dq, x
+
+
+def _tensor_term(S_aux, v1, S, v_aux1, strain_aux, e1, dq, area) -> float:
+    """``sum [S^aux_ab v_a,1 + S_ab v^aux_a,1 - S_ab strain^aux_ab delta_1b] q_,b A``: the interaction integrand of
+    a tensor resultant (N or M) with its auxiliary field."""
+    P = (np.einsum("nab,na->nb", S_aux, v1) + np.einsum("nab,na->nb", S, v_aux1)
+         - np.einsum("nab,nab->n", S, strain_aux)[:, None] * e1[None, :])
+    return float(np.einsum("nb,nb->", P, dq)) * area
+
+
+def _membrane_term(kin, points, area, tip, R, weights, field, mode, E, nu, h):
+    """The membrane interaction integral with the auxiliary ``field(x, mode, E, nu)`` centred on ``tip``."""
+    idx, _q, dq, x = _tip_points(points, weights, tip, R, area)
+    sig, du_aux, eps = field(x, mode, E, nu)
+    return _tensor_term(h * _to_global(R, sig), kin.du[idx] @ R[0], kin.N[idx], _to_global(R, du_aux),
+                        _to_global(R, eps), R[0], dq, area)
+
+
+#: which membrane modes have their Williams field centred on the field's own tip (:func:`interaction`):
+#: ``"none"``, ``"I"`` (default: the mode-I offset is the one the model's energy release rate confirms,
+#: docs/fracture.md) or ``"I+II"`` (kept to measure)
+TIP_SHIFT_MODES = ("none", "I", "I+II")
+DEFAULT_TIP_SHIFT = "I"
+
+
+def membrane_tip_shift(kin, points, area, tip, direction, weights, *, E: float, nu: float, h: float,
+                       iterations: int = 3, modes=("I", "II")):
+    """Per membrane mode (I, II): the offset ``d`` along ``direction`` (length units) of the field's own crack
+    tip from ``tip``, and the factor of the Williams field centred there (docs/fracture.md, "The discrete
+    tip").  Returns ``((d_I, d_II), (K_I, K_II))``.
+
+    About a point ``d`` behind its tip a crack-tip field of factor K carries ``K d / (2 sqrt(2 pi)) z^(-3/2)``
+    (the first term of ``K (z - d)^(-1/2) / sqrt(2 pi)`` beyond ``z^(-1/2)``), which the interaction integral
+    with :func:`pd_implicit.post.auxiliary.shift_probe` of the same mode picks out alone (``m = 4 pi h c / E``
+    for the coefficient ``c``): ``d = E m / (sqrt(2 pi) h K)``, iterated (each step re-centres the fields;
+    the remainder is second order in d).  A mode keeps ``d = 0`` when its factor is zero or the estimate is
+    not finite or exceeds :data:`MAX_TIP_SHIFT` spacings; a mode not in ``modes`` is not shifted."""
+    from . import auxiliary as aux
+
+    R = _frame(direction)
+    e1 = R[0]
+    tip = np.asarray(tip, dtype=float)
+    shifts, factors = [], []
+    for mode in ("I", "II"):
+        d, K = _centre_on_tip(
+            lambda d: E * _membrane_term(kin, points, area, tip + d * e1, R, weights, aux.williams, mode, E, nu, h)
+            / (2.0 * h),
+            lambda d: _membrane_term(kin, points, area, tip + d * e1, R, weights, aux.shift_probe, mode, E, nu, h),
+            lambda m, K: E * m / (math.sqrt(2.0 * math.pi) * h * K),
+            iterations if mode in modes else 0, MAX_TIP_SHIFT * math.sqrt(area))
+        shifts.append(d)
+        factors.append(K)
+    return tuple(shifts), tuple(factors)
+
+
+def _centre_on_tip(factor, probe, step, iterations: int, limit: float):
+    """The tip finding of :func:`membrane_tip_shift` and :func:`plate_tip_shift`: from ``d = 0``, ``iterations`` times
+    ``d += step(probe(d), K)`` and ``K = factor(d)`` (``factor(d)``, ``probe(d)``: the mode's integrals with the fields
+    centred ``d`` ahead of the tip).  Returns ``(d, K)``; ``(0, factor(0))`` when K is zero or ``d`` is not finite or
+    beyond ``limit``."""
+    K0 = factor(0.0)
+    d, K = 0.0, K0
+    for _ in range(iterations):
+        if K == 0.0:
+            break
+        d += step(probe(d), K)
+        if not (math.isfinite(d) and abs(d) <= limit):
+            return 0.0, K0
+        K = factor(d)
+    return d, K
+
+
+def _bending_term(kin, points, area, tip, R, weights, field, mode, E, nu, h, equilibrium_term=True):
+    """The bending interaction integral with the auxiliary ``field(x, mode, E, nu, h)`` centred on ``tip``, with
+    the equilibrium term ``Q_a phi^aux_a,1 q`` (the divergence of the integrand, docs/fracture.md)."""
+    idx, q, dq, x = _tip_points(points, weights, tip, R, area)
+    Ma, dphi_aux, kap = field(x, mode, E, nu, h)
+    dphi_aux = _to_global(R, dphi_aux)
+    I = _tensor_term(_to_global(R, Ma), kin.dphi[idx] @ R[0], kin.M[idx], dphi_aux, _to_global(R, kap), R[0], dq,
+                     area)
+    if equilibrium_term:
+        I += float(np.sum(np.einsum("na,na->n", kin.Q[idx], dphi_aux) * q)) * area
+    return I
+
+
+#: which plate bending modes have their auxiliary field centred on the plate field's own tip for that mode
+#: (:func:`interaction`, :func:`plate_tip_shift`; docs/fracture.md "The discrete tip"): ``"none"`` or ``"1"`` (kept to
+#: measure) or ``"1+2"`` (default); ``True`` / ``False`` are read as ``"1"`` / ``"none"``.  K3 stays on the nominal tip
+PLATE_SHIFT_MODES = ("none", "1", "1+2")
+DEFAULT_PLATE_TIP_SHIFT = "1+2"
+
+
+def _plate_shift_modes(plate_shift) -> tuple[int, ...]:
+    if plate_shift is True:
+        plate_shift = "1"
+    elif plate_shift is False:
+        plate_shift = "none"
+    if plate_shift not in PLATE_SHIFT_MODES:
+        raise ValueError(f"plate_shift must be one of {PLATE_SHIFT_MODES}, got {plate_shift!r}")
+    return {"none": (), "1": (1,), "1+2": (1, 2)}[plate_shift]
+
+
+def plate_tip_shift(kin, points, area, tip, direction, weights, *, E: float, nu: float, h: float,
+                    iterations: int = 3, equilibrium_term: bool = True, mode: int = 1):
+    """The offset ``d`` along ``direction`` (length units) of the plate bending field's own tip for ``mode`` (1 or 2)
+    from ``tip`` and the raw factor (K1 or K2) of that mode's bending field centred there: ``(d, K)``.
+
+    :func:`membrane_tip_shift` by the plane-stress analogue: the bending interaction integral ``m`` with
+    :func:`pd_implicit.post.auxiliary.bending_probe` of the same mode (equilibrium term included) gives
+    ``d = (E h^3 / 12) m / (sqrt(2 pi) sqrt(pi) K)`` (``sqrt(pi) K`` is the analogue's plane-stress factor),
+    iterated.  ``d = 0`` (nominal factor) when the factor is zero or the estimate is not finite or exceeds
+    :data:`MAX_TIP_SHIFT` spacings."""
+    from . import auxiliary as aux
+
+    R = _frame(direction)
+    e1 = R[0]
+    tip = np.asarray(tip, dtype=float)
+    Ep = E * h**3 / 12.0
+    c = E * h**3 / (24.0 * math.pi)
+
+    return _centre_on_tip(
+        lambda d: c * _bending_term(kin, points, area, tip + d * e1, R, weights, aux.bending, mode, E, nu, h,
+                                    equilibrium_term),
+        lambda d: _bending_term(kin, points, area, tip + d * e1, R, weights, aux.bending_probe, mode, E, nu, h,
+                                equilibrium_term),
+        lambda m, K: Ep * m / (math.sqrt(2.0 * math.pi) * math.sqrt(math.pi) * K),
+        iterations, MAX_TIP_SHIFT * math.sqrt(area))
+
+
+def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction, weights, *, E: float,
+                nu: float, h: float, k_s: float, pressure: float = 0.0, equilibrium_term: bool = True,
+                tip_shift: str = DEFAULT_TIP_SHIFT, plate_shift: str = DEFAULT_PLATE_TIP_SHIFT) -> dict:
+    """Separated intensity factors of one tip and domain by interaction integrals with the auxiliary fields
+    of :mod:`pd_implicit.post.auxiliary` (same points ``idx``, weights ``q`` and gradients ``dq`` as the
+    EDI), each auxiliary field of unit intensity:
+
+    * membrane: ``I = sum [N^aux_ab u_a,1 + N_ab u^aux_a,1 - N_ab eps^aux_ab delta_1b] q_,b A``,
+      ``N^aux = h sigma^aux``; ``K_I, K_II = E I / (2 h)``; the modes named by ``tip_shift`` (default
+      ``"I"``, :data:`TIP_SHIFT_MODES`) have their Williams field centred on the membrane field's own tip
+      for that mode, ``tip_shift_I`` (``tip_shift_II``) ahead of ``tip`` along ``direction``
+      (:func:`membrane_tip_shift`), the others on ``tip`` (shift 0);
+    * bending: ``I = sum {[M^aux_ab phi_a,1 + M_ab phi^aux_a,1 - M_ab kappa^aux_ab delta_1b] q_,b
+      + Q_a phi^aux_a,1 q} A``; ``K1, K2 = E h^3 I / (24 pi)``; the modes named by ``plate_shift`` (default
+      ``"1+2"``, :data:`PLATE_SHIFT_MODES`) have their bending field centred on the plate field's own tip for that
+      mode, ``tip_shift_1`` (``tip_shift_2``) ahead of ``tip`` (:func:`plate_tip_shift`), the others on ``tip``;
+    * transverse shear: ``I = sum {[Q^aux_b w_,1 + Q_b w^aux_,1 - Q_b gamma^aux_b delta_1b] q_,b
+      - p w^aux_,1 q - Q^aux_a phi_a,1 q} A``; ``K3 = k_s G h I / pi``.
+
+    The terms with ``q`` (not ``q_,b``) are the divergence of the bracket where the actual field solves the
+    Mindlin equations (``M_ab,b = Q_a``, ``Q_b,b = -p``) and the auxiliary one does not (the plate's
+    auxiliary fields are near-tip terms: zero shear force with nonzero rotations, or shear without
+    moments); with them the integral equals the crack-tip limit whatever the domain
+    (``equilibrium_term=False`` leaves them out: the integral then drifts with r/h; docs/fracture.md).
+    Points within a quarter spacing (``sqrt(area) / 4``) of the tip, where the auxiliary fields are singular, are
+    left out.
+
+    ``weights``: the domain's :func:`domain_weights` (``idx, q, q_,b``); ``points`` all plate points.
+    Returns ``{"K_I", "K_II", "K1", "K2", "K3", "tip_shift_I", "tip_shift_II", "tip_shift_1", "tip_shift_2"}`` (raw: the plate's are scaled to
+    the EDI's J by :func:`fracture_parameters`; the shifts in length units)."""
+    from . import auxiliary as aux
+
+    R = _frame(direction)
+    e1 = R[0]
+    idx, q, dq, x = _tip_points(points, weights, tip, R, area)
+    dphi1 = kin.dphi[idx] @ e1        # phi_a,1 (n, 2)
+    dw1 = kin.dw[idx] @ e1            # w_,1    (n,)
+    Q = kin.Q[idx]
+    out = {}
+    if tip_shift not in TIP_SHIFT_MODES:
+        raise ValueError(f"tip_shift must be one of {TIP_SHIFT_MODES}, got {tip_shift!r}")
+    d, K = membrane_tip_shift(kin, points, area, tip, e1, weights, E=E, nu=nu, h=h,
+                              modes={"none": (), "I": ("I",), "I+II": ("I", "II")}[tip_shift])
+    out["K_I"], out["K_II"] = float(K[0]), float(K[1])
+    out["tip_shift_I"], out["tip_shift_II"] = float(d[0]), float(d[1])
+    shifted = _plate_shift_modes(plate_shift)
+    for mode in (1, 2):       # a centred mode's nominal factor is computed inside plate_tip_shift
+        if mode in shifted:
+            dm, Km = plate_tip_shift(kin, points, area, tip, e1, weights, E=E, nu=nu, h=h,
+                                     equilibrium_term=equilibrium_term, mode=mode)
+        else:
+            dm, Km = 0.0, E * h**3 / (24.0 * math.pi) * _bending_term(kin, points, area, tip, R, weights, aux.bending,
+                                                                    mode, E, nu, h, equilibrium_term)
+        out[f"K{mode}"], out[f"tip_shift_{mode}"] = float(Km), float(dm)
+    Qa, dw_aux, gam = aux.transverse_shear(x, E, nu, h, k_s)
+    Qa, gam = _to_global(R, Qa), _to_global(R, gam)
+    P = Qa * dw1[:, None] + Q * dw_aux[:, None] - np.einsum("nb,nb->n", Q, gam)[:, None] * e1[None, :]
+    I = float(np.einsum("nb,nb->", P, dq)) * area
+    if np.any(pressure):
+        I -= float(np.sum(_at(pressure, idx) * dw_aux * q)) * area
+    if equilibrium_term:          # the divergence of the integrand: -Q^aux_a phi_a,1 (docs/fracture.md)
+        I -= float(np.sum(np.einsum("na,na->n", Qa, dphi1) * q)) * area
+    out["K3"] = k_s * E / (2.0 * (1.0 + nu)) * h * I / math.pi
+    return out
