@@ -26,7 +26,7 @@ import scipy.sparse as sp
 from ..linalg.constraints import PinnedOperator, pinned_matrix
 from ..linalg.multigrid import to_bsr_inplace
 from ..scene import Scene, SceneError
-from . import free_edge
+from . import free_edge, rim_fit
 from . import symmetry as sym
 from .constants import PDConstants
 from .correction import surface_factors
@@ -90,6 +90,9 @@ def discretize(scene: Scene, *, symmetry: bool | None = None, grid: Grid | None 
     if report.get("scheme") == "moments":
         fac, edge_report = free_edge.apply(scene, grid, fac)
         report.update(edge_report)
+        if rim_fit.enabled() and scene.holes:
+            fac, rim_report = rim_fit.apply(scene, grid, fac)
+            report.update(rim_report)
     lap("correction")
     return DiscreteModel(scene=scene, full=full, grid=grid, symmetry=planes, factors=fac, mu=mu,
                          correction_report=report, consts=PDConstants.of_scene(scene), phases=phases)
