@@ -252,7 +252,7 @@ def _fit(R: float, offx: float, offy: float, dx: float, m: float, h: float, nu: 
 def apply(scene, grid, fac):
     """``fac`` with the fitted rim factors at every circular hole with no crack within ``4 delta + 2 dx`` of
     its rim (module docstring), and a report."""
-    report = {"rim_fit": True, "holes": []}
+    report = {"rim_fit": True, "rim_fit_holes": []}
     if fac.shape[1] != 11:
         return fac, report
     out = fac.copy()
@@ -267,13 +267,13 @@ def apply(scene, grid, fac):
         cx, cy = reg.center
         if any(float(np.min(segment_distance(np.array([cx]), np.array([cy]), c.start, c.end))) < R + 4 * grid.delta + 2 * dx
                for c in scene.cracks):
-            report["holes"].append({"status": "skipped: a crack near the rim"})
+            report["rim_fit_holes"].append({"status": "skipped: a crack near the rim"})
             continue
         reach = R + 7 * grid.delta + 3 * dx            # the small plate of the fit: nothing else may lie in it
         if (abs(cx) + reach > W / 2 or abs(cy) + reach > L / 2
                 or any(o is not hole and float(o.region.distance_to_outline(np.array([cx]), np.array([cy]))[0]) < reach
                        for o in scene.holes)):
-            report["holes"].append({"status": "skipped: another hole or a plate edge within the fit's plate"})
+            report["rim_fit_holes"].append({"status": "skipped: another hole or a plate edge within the fit's plate"})
             continue
         # the hole's centre relative to the nearest cell corner of the lattice
         gx0 = -W / 2 + round((cx + W / 2) / dx) * dx
@@ -281,7 +281,7 @@ def apply(scene, grid, fac):
         pos, coef, rep = fit(float(R), float(cx - gx0), float(cy - gy0), float(dx), float(m), float(grid.h),
                              float(scene.material.nu))
         rep = dict(rep)
-        report["holes"].append(rep)
+        report["rim_fit_holes"].append(rep)
         if coef is None:
             continue
         rel = x - np.array([cx, cy])

@@ -66,7 +66,7 @@ def test_the_fit_lowers_the_residual_of_kirschs_fields(models):
     # the QP's own measure (module docstring): the largest residual of the three exact fields near the rim, in
     # units of E h dx; measured 0.54 -> 0.11 at R/dx = 5 (docs/boundaries.md)
     _, _, fitted, _ = models
-    rep = [h for h in fitted.correction_report["holes"] if "residual_after" in h][0]
+    rep = [h for h in fitted.correction_report["rim_fit_holes"] if "residual_after" in h][0]
     assert rep["residual_after"] < 0.5 * rep["residual_before"]
     assert rep["min_bond_factor_over_bulk"] >= rim_fit.FLOOR * (1 - 1e-6)
 
