@@ -136,7 +136,7 @@ def test_only_the_command_line_imports_the_commands():
 
 #: issue 32: no file of the package over 700 lines. These two are over it today and split later by the lead
 #: (other sessions edit them now); the test fails if either grows into a new name or another file joins them.
-OVER_700_FOR_NOW = {"core/energy.py", "post/fracture.py"}
+OVER_700_FOR_NOW = {"core/energy.py"}
 
 
 def test_no_file_over_700_lines():
