@@ -72,19 +72,31 @@ def _cache_file(m: float, nu: float) -> str:
     return os.path.join(root, f"free_edge_v{PROFILE_VERSION}_m{m!r}_nu{nu!r}_floor{FLOOR!r}.json")
 
 
+#: profiles shipped with the package (the demos' (m, nu)), as :func:`profile` writes them: a first run does not
+#: assemble the full-stencil K of the strip, nor compile its kernels (issue 30: ~5 s of the demo's cold start);
+#: ``tests/core/test_free_edge.py`` recomputes each one and compares bit for bit
+SHIPPED_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "free_edge_profiles")
+
+
+def _read(path: str):
+    with open(path) as fh:
+        d = json.load(fh)
+    return (np.array(d["profile"]) if d["profile"] is not None else None), d["report"]
+
+
 @functools.lru_cache(maxsize=32)
 def profile(m: float, nu: float) -> tuple[np.ndarray, dict]:
     """The left edge's profile: G_S coefficients (rows(m)[1], 5) by depth (row 0 next to the edge; the deeper rows
     equal the bulk), and a report (the residual before and after, in units of the edge's point load).  Computed
     once per (m, nu) and kept on disk (:func:`_cache_file`; about 0.15-0.6 s to compute, most of it importing and
-    running the LP solver); an unreadable or unwritable cache only costs the computation."""
+    running the LP solver), or shipped (:data:`SHIPPED_DIR`, read first); an unreadable or unwritable cache
+    only costs the computation."""
     path = _cache_file(m, nu)
-    try:
-        with open(path) as fh:
-            d = json.load(fh)
-        return (np.array(d["profile"]) if d["profile"] is not None else None), d["report"]
-    except (OSError, ValueError, KeyError):
-        pass
+    for where in (os.path.join(SHIPPED_DIR, os.path.basename(path)), path):
+        try:
+            return _read(where)
+        except (OSError, ValueError, KeyError):
+            pass
     prof, report = _compute_profile(m, nu)
     try:
         os.makedirs(os.path.dirname(path), exist_ok=True)

@@ -127,3 +127,23 @@ def test_profile_disk_cache_round_trip_is_exact_and_survives_a_corrupt_file(tmp_
     third, _ = free_edge.profile(3.015, 0.25)
     assert np.array_equal(first, third)
     free_edge.profile.cache_clear()
+
+
+def test_shipped_profiles_are_what_the_code_computes_bit_for_bit():
+    # The package ships the demos' profiles (issue 30: a first run then skips the strip's LP and the full-stencil
+    # kernels); each must be exactly what _compute_profile gives now, else a change of the construction (or of the
+    # assembly it uses) would be hidden behind a stale file.
+    import json
+    import os
+
+    names = sorted(os.listdir(free_edge.SHIPPED_DIR))
+    assert names, "no shipped profile"
+    for name in names:
+        assert name.startswith(f"free_edge_v{free_edge.PROFILE_VERSION}_") and name.endswith(".json"), name
+        with open(os.path.join(free_edge.SHIPPED_DIR, name)) as fh:
+            shipped = json.load(fh)
+        m = float(name.split("_m")[1].split("_nu")[0])
+        nu = float(name.split("_nu")[1].split("_floor")[0])
+        assert os.path.basename(free_edge._cache_file(m, nu)) == name       # the name profile() looks for
+        prof, report = free_edge._compute_profile(m, nu)
+        assert shipped == json.loads(json.dumps({"profile": prof.tolist(), "report": report})), name
