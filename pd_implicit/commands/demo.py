@@ -35,4 +35,7 @@ def run(args) -> int:
     scene = load_scene_text(text, args.overrides)
     if not args.quiet:
         print(f"demo: {_TITLES[args.scene]}")
-    return solve_and_write(scene, args)
+    kernels = None
+    if args.scene == "crack" and not args.solver:   # the run pd_implicit.warmup_kernels was recorded from
+        from ..warmup_kernels import DEMO as kernels
+    return solve_and_write(scene, args, kernels)

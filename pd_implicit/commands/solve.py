@@ -77,7 +77,9 @@ def check_output_path(path, field: str) -> None:
         raise InputError(field, f"cannot write in {parent}")
 
 
-def solve_and_write(scene, args) -> int:
+def solve_and_write(scene, args, kernels=None) -> int:
+    """Solve ``scene`` and write the outputs ``args`` asks for.  ``kernels``: the signatures the run will
+    compile (:mod:`pd_implicit.warmup_kernels`), compiled first on two processes when the cache lacks them."""
     from ..io.results import format_summary, summary_dict, write_json, write_npz
     from ..pipeline import run
 
@@ -88,8 +90,13 @@ def solve_and_write(scene, args) -> int:
         from ..io.mesh import check_mesh_path
 
         check_mesh_path(args.vtu)
-    if not args.quiet and not kernels_cached(needed_kernels(scene, args.solver)):
-        print("... compiling kernels (first run only) ...", file=sys.stderr, flush=True)
+    if (kernels or not args.quiet) and not kernels_cached(needed_kernels(scene, args.solver)):
+        if not args.quiet:
+            print("... compiling kernels (first run only) ...", file=sys.stderr, flush=True)
+        if kernels:
+            from ..warmup import compile_kernels
+
+            compile_kernels(kernels)
     result = run(scene, method=args.solver, fracture=not getattr(args, "no_fracture", False),
                  progress=progress_printer(args.quiet),
                  symmetry=False if getattr(args, "no_symmetry", False) else None,
