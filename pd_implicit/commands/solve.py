@@ -52,14 +52,28 @@ def needed_kernels(scene, method: str) -> tuple:
 
 def kernels_cached(names=("energy._assemble_chunk",)) -> bool:
     """Has Numba already compiled the kernels ``names`` (``module.function``) into its cache (next to the
-    modules, or in ``NUMBA_CACHE_DIR``)?  Only for the first-run message: a wrong guess costs nothing."""
+    modules or in Numba's user-wide cache, or in ``NUMBA_CACHE_DIR``)?  For the first-run message and the demo's
+    two-process compile: a wrong guess costs only time (a needless warm-up loads the kernels from the cache, a
+    missed one compiles them lazily, as before)."""
     import glob
     import os
 
     import pd_implicit
 
-    where = os.environ.get("NUMBA_CACHE_DIR") or os.path.dirname(pd_implicit.__file__)
-    return all(glob.glob(os.path.join(where, "**", f"{name}-*.nbi"), recursive=True) for name in names)
+    wheres = [os.environ["NUMBA_CACHE_DIR"]] if os.environ.get("NUMBA_CACHE_DIR") else \
+        [os.path.dirname(pd_implicit.__file__), _user_wide_cache()]   # the second: a read-only install's
+    return all(any(glob.glob(os.path.join(w, "**", f"{name}-*.nbi"), recursive=True) for w in wheres if w)
+               for name in names)
+
+
+def _user_wide_cache():
+    """Where Numba caches the kernels of a package it cannot write next to (``~/.cache/numba``)."""
+    try:
+        from numba.misc.appdirs import user_cache_dir
+
+        return user_cache_dir(appname="numba", appauthor=False)
+    except ImportError:
+        return None
 
 
 def check_output_path(path, field: str) -> None:
