@@ -28,30 +28,20 @@ import time
 import numpy as np
 
 from pd_implicit.core.constants import effective_shear_correction
-from pd_implicit.gallery import inclined_crack_bending
 from pd_implicit.pipeline import run
 from pd_implicit.post import auxiliary as aux
 from pd_implicit.post import fracture as fr
 from pd_implicit.scene import load_scene_text
+from pd_implicit.verification.cases.mixed import _ref_pmfe, _scene_pmfe
+from pd_implicit.verification.case import Point
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-REFS = os.path.join(os.path.dirname(HERE), "pd_implicit", "verification", "references")
-H, A, W, NU = 1.0, 0.5, 20.0, 0.0
-
-
-def _table(name: str, column: str) -> dict[float, float]:
-    with open(os.path.join(REFS, name)) as fh:
-        rows = csv.DictReader(line for line in fh if not line.startswith("#"))
-        return {float(r["h_over_a"]): float(r[column]) for r in rows}
+H, A, W, NU = 1.0, 0.5, 20.0, 0.0       # the plate-modes-fe case's scene (_scene_pmfe)
 
 
 def reference(b_deg: float) -> dict[str, float]:
-    """The infinite plate's K / (M sqrt(a)) at h/a = 2, nu = 0 for a crack at ``b_deg``."""
-    b = math.radians(b_deg)
-    f1 = _table("reissner_through_crack_bending.csv", "F1_nu0.0")[H / A]
-    f2 = _table("reissner_twist_fe.csv", "F2_nu0.0")[H / A]
-    f3 = _table("reissner_twist_fe.csv", "F3_nu0.0")[H / A]
-    return {"K1": f1 * math.cos(b) ** 2, "K2": f2 * math.sin(b) * math.cos(b), "K3": f3 * math.sin(b) * math.cos(b)}
+    """The infinite plate's K / (M sqrt(a)) at h/a = 2, nu = 0 for a crack at ``b_deg`` (the suite's reference)."""
+    return {k: _ref_pmfe(Point(k, b_deg, {}))[0] for k in ("K1", "K2", "K3")}
 
 
 def _mode2_on_mode1_tip(res, tip) -> list[float]:
@@ -74,8 +64,7 @@ def _mode2_on_mode1_tip(res, tip) -> list[float]:
 
 def measure(dx: float, b_deg: float) -> list[dict]:
     t0 = time.perf_counter()
-    res = run(load_scene_text(inclined_crack_bending(spacing=dx, thickness=H, half_crack=A, width=W, nu=NU,
-                                                     angle_deg=b_deg)))
+    res = run(load_scene_text(_scene_pmfe(spacing=dx, domains=None, angle_deg=b_deg)))
     solve_s = time.perf_counter() - t0
     norm = math.sqrt(A)          # M = 1
     ref = reference(b_deg)
