@@ -8,27 +8,14 @@ K1_G = sqrt(E h^3 G / (12 pi))), as in validation/thin_plates.py, for each shear
 from __future__ import annotations
 
 import argparse
-import math
+import os
+import sys
 import time
 
 import numpy as np
 
-from pd_implicit.gallery import central_crack
-from pd_implicit.pipeline import run
-from pd_implicit.post.fracture import energy_release_rate, fracture_parameters
-from pd_implicit.scene import load_scene_text
-
-E = 1.0e6
-DOMAINS = [(4, 8), (4, 10), (6, 12)]
-
-
-def scene(dx, h, c, alpha, rtol):
-    # PARDISO where its factorization fits this machine's memory, else the pd-sa AMG (converges at every h/dx)
-    t = central_crack(spacing=dx, thickness=h, crack_ratio=c, rtol=rtol, method="direct" if dx > 0.007 else "amg")
-    if alpha is not None:
-        t = t.replace("horizon = 3.015\n", f"horizon = 3.015\nshear_stabilization = {alpha!r}\n")
-        assert "shear_stabilization" in t
-    return load_scene_text(t)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from thin_plates import solves  # noqa: E402
 
 
 def one(h, h_over_dx, alpha, rtol=1e-8):
@@ -36,11 +23,8 @@ def one(h, h_over_dx, alpha, rtol=1e-8):
     n = round(2.0 / dx)
     dx = 2.0 / n
     t = time.perf_counter()
-    rs = [run(scene(dx, h, c, alpha, rtol)) for c in (0.3, 0.3 + dx)]
-    G = energy_release_rate(rs[0].external_work(), rs[1].external_work(), dx)
-    kfac = E * h**3 / (12 * math.pi)
-    k = lambda j: math.copysign(math.sqrt(kfac * abs(j)), j)  # noqa: E731
-    J = [np.array(fracture_parameters(r, domains=DOMAINS)[0]["J_plate"]) for r in rs]
+    # PARDISO where its factorization fits this machine's memory, else the pd-sa AMG (converges at every h/dx)
+    rs, G, k, J = solves(dx, h, rtol, alpha, method="direct" if dx > 0.007 else "amg")
     jm = 0.5 * (J[0] + J[1])
     kb = np.array([k(v) for v in jm])
     k0 = k(J[0][1])  # EDI K1 (domain 4-10) of the crack as given

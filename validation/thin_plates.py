@@ -29,16 +29,26 @@ E = 1.0e6
 DOMAINS = [(4, 8), (4, 10), (6, 12)]
 
 
+def solves(dx: float, h: float, rtol: float, alpha: float | None = None, method: str = "auto"):
+    """The two solves (the crack as given, both tips one spacing on; ``alpha``: the shear stabilisation), the
+    model's energy release rate G, K1 of a J, and each solve's J_plate over ``DOMAINS`` (also validation/thin_cracked.py)."""
+    texts = [central_crack(spacing=dx, thickness=h, crack_ratio=c, rtol=rtol, method=method)
+             for c in (0.3, 0.3 + dx)]   # crack_ratio = 2a/W with W = 2: half-length 0.3 and 0.3 + dx
+    if alpha is not None:
+        texts = [t.replace("horizon = 3.015\n", f"horizon = 3.015\nshear_stabilization = {alpha!r}\n") for t in texts]
+        assert all("shear_stabilization" in t for t in texts)
+    rs = [run(load_scene_text(t)) for t in texts]
+    G = energy_release_rate(rs[0].external_work(), rs[1].external_work(), dx)
+    kfac = E * h**3 / (12 * math.pi)
+    k = lambda j: math.copysign(math.sqrt(kfac * abs(j)), j)  # noqa: E731
+    return rs, G, k, [np.array(fracture_parameters(r, domains=DOMAINS)[0]["J_plate"]) for r in rs]
+
+
 def one(n: int, h_over_dx: float, rtol: float):
     dx = 2.0 / n
     h = h_over_dx * dx
     t = time.perf_counter()
-    rs = [run(load_scene_text(central_crack(spacing=dx, thickness=h, crack_ratio=c, rtol=rtol)))
-          for c in (0.3, 0.3 + dx)]   # crack_ratio = 2a/W with W = 2: half-length 0.3 and 0.3 + dx
-    G = energy_release_rate(rs[0].external_work(), rs[1].external_work(), dx)
-    kfac = E * h**3 / (12 * math.pi)
-    k = lambda j: math.copysign(math.sqrt(kfac * abs(j)), j)  # noqa: E731
-    bond = [np.array(fracture_parameters(r, domains=DOMAINS)[0]["J_plate"]) for r in rs]
+    rs, G, k, bond = solves(dx, h, rtol)
     point = [fracture_parameters(r, domains=[(4, 10)], kin=result_kinematics(r, shear="pointwise"))[0]["J_plate"][0]
              for r in rs]
     jb = 0.5 * (bond[0] + bond[1])
