@@ -19,8 +19,6 @@ One line of JSON per case is appended to ``--out``; a table is printed.  The 0.0
 from __future__ import annotations
 
 import argparse
-import contextlib
-import io
 import json
 import os
 import subprocess
@@ -31,23 +29,15 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
-def seed_scene() -> str:
-    from pd_implicit.cli import main
-
-    buf = io.StringIO()
-    with contextlib.redirect_stdout(buf):
-        main(["demo", "--print-scene"])
-    return buf.getvalue()
-
-
 def one(dx: float, h: float, tmp: str) -> dict:
     from pd_implicit.core.system import block_system, discretize
+    from pd_implicit.gallery import DEMO_SCENE
     from pd_implicit.linalg.spectrum import lowest_eigenvalue
     from pd_implicit.scene import load_scene
 
     path = os.path.join(tmp, "seed.toml")
     with open(path, "w") as fh:
-        fh.write(seed_scene())
+        fh.write(DEMO_SCENE.strip() + "\n")      # what ``pd-implicit demo --print-scene`` prints
     js = os.path.join(tmp, f"cc_{dx}_{h}.json")
     cmd = [sys.executable, "-m", "pd_implicit.cli", "crosscheck", path, "-q", "--json", js,
            "--set", f"discretization.spacing={dx}", "--set", f"plate.thickness={h}"]

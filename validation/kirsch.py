@@ -18,6 +18,7 @@ from pd_implicit.gallery import kirsch_plate
 from pd_implicit.pipeline import run
 from pd_implicit.post.resultants import resultant_fields
 from pd_implicit.scene import load_scene_text
+from pd_implicit.verification.cases.holes import _rim_pair
 from pd_implicit.verification.closed_form import kirsch_stress_yy, kirsch_u
 
 E, NU, S, R, H = 1000.0, 0.3, 1.0, 1.0, 0.1
@@ -39,15 +40,13 @@ def one(ratio: float, width: float) -> dict:
                ur_err=float(np.abs(d_ur).max() / scale), ut_err=float(np.abs(d_ut).max() / scale))
     for ax, name in ((1, "along"), (0, "across")):
         line = np.flatnonzero(np.abs(pts[:, 1 - ax] - pts[np.argmin(np.abs(pts[:, 1 - ax])), 1 - ax]) < 1e-9)
-        c_ = pts[line, ax]
-        kp = line[np.argmin(np.where(c_ > R, c_, np.inf))]
-        km = line[np.argmin(np.where(c_ < -R, -c_, np.inf))]
+        kp, km = line[_rim_pair(pts[line], ax)]       # the points nearest the rim (R = 1) on either side
         d_pd = u[kp, ax] - u[km, ax]
         d_k = kirsch_u(*pts[kp])[ax] - kirsch_u(*pts[km])[ax]
         out[f"diam_{name}_err"] = float(d_pd / d_k - 1)
     f = resultant_fields(res)
     row = np.flatnonzero(np.abs(pts[:, 1] - pts[np.argmin(np.abs(pts[:, 1])), 1]) < 1e-9)
-    k = row[np.argmin(np.where(pts[row, 0] > R, pts[row, 0], np.inf))]
+    k = row[_rim_pair(pts[row], 0)[0]]
     sig = f["N_yy"][k] / H
     sig_k = kirsch_stress_yy(*pts[k], s=S, R=R)
     out.update(rim_point=f"({pts[k, 0]:.4g}, {pts[k, 1]:.4g})", sigma=float(sig), sigma_kirsch=float(sig_k),
