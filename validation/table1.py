@@ -28,22 +28,19 @@ import time
 
 import numpy as np
 
+from pd_implicit.core.grid import build_grid
+from pd_implicit.gallery import central_crack
+from pd_implicit.pipeline import Result, run
+from pd_implicit.post.fracture import DEFAULT_Q, DEFAULT_Q_GRADIENT, crack_tips, domain_j
+from pd_implicit.post.gradient import shape_inverse
+from pd_implicit.scene import load_scene_text
+from pd_implicit.study import run_tasks
+from pd_implicit.verification.case import PAPER_DOMAINS, reference_rows
+
 HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
-sys.path.insert(0, ROOT)
-
-from pd_implicit.post.fracture import DEFAULT_Q, DEFAULT_Q_GRADIENT, crack_tips, domain_j  # noqa: E402
-from pd_implicit.post.gradient import shape_inverse  # noqa: E402
-from pd_implicit.gallery import central_crack  # noqa: E402
-from pd_implicit.pipeline import Result, run  # noqa: E402
-from pd_implicit.core.grid import build_grid  # noqa: E402
-from pd_implicit.scene import load_scene_text  # noqa: E402
-from pd_implicit.study import run_tasks  # noqa: E402
-from pd_implicit.verification.case import PAPER_DOMAINS, reference_rows  # noqa: E402
-
 RESULTS = os.path.join(HERE, "results")
 CACHE = os.path.join(RESULTS, "cache")
-FIG = os.path.join(ROOT, "docs", "figures", "convergence_K1.png")
+FIG = os.path.join(os.path.dirname(HERE), "docs", "figures", "convergence_K1.png")
 CRACKS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7)
 EXTRA_DOMAINS = ((4, 12), (4, 16), (6, 16), (8, 20), (4, 20), (2, 16))
 DOMAINS = PAPER_DOMAINS + EXTRA_DOMAINS
@@ -56,10 +53,14 @@ E, NU, P0 = 1.0e6, 0.3, 1.0
 
 FIELDS = ["spacing", "two_a_over_W", "a", "r_in", "r_out", "variant", "F1", "F1_other_tip", "J_plate",
           "ref12", "rel_err", "clipped", "dofs", "iterations", "converged", "assemble_s", "solve_s", "total_s"]
-#: post-processing variants (docs/fracture.md).  default = smooth q, nonlocal q gradient, tip at the crack
-#: end, pressure domain term, every plate point; each other variant changes one or more of these
-VARIANTS = ("default", "q_analytic", "linear_q", "seed_eq38", "no_pressure_term", "tip_minus_half",
-            "tip_plus_half", "skip_cut_points")
+#: post-processing variants (docs/fracture.md): default = smooth q, nonlocal q gradient, tip at the crack end,
+#: pressure domain term, every plate point; each other variant changes one or more of these (domain_j's keywords,
+#: a shift of the tip along the crack by +-dx/2, or the cut points left out)
+VARIANTS = {"default": {}, "q_analytic": dict(q_gradient="analytic"), "linear_q": dict(q_shape="linear"),
+            "seed_eq38": dict(q_shape="linear", q_gradient="analytic", pressure_term=False),
+            "no_pressure_term": dict(pressure_term=False), "tip_minus_half": {}, "tip_plus_half": {},
+            "skip_cut_points": {}}
+TIP_SHIFT = {"tip_minus_half": -0.5, "tip_plus_half": 0.5}
 
 
 def read_ref():
@@ -94,29 +95,13 @@ def post(result, c: float, dx: float):
     for r_in, r_out in DOMAINS:
         ri, ro = r_in * dx, r_out * dx
         clipped = ro >= min(W / 2 - a, L / 2, 2 * a)  # beyond an edge or reaching the other tip
-        for var in VARIANTS:
-            F = []
-            Jp0 = None
-            for tip, e1 in tips:
-                x_tip = tip.copy()
-                kw = dict(pressure=P0, mask=finite, q_shape=DEFAULT_Q, q_gradient=DEFAULT_Q_GRADIENT, grid=grid,
-                          Kinv=Kinv)
-                if var in ("linear_q", "seed_eq38"):
-                    kw["q_shape"] = "linear"
-                if var in ("q_analytic", "seed_eq38"):
-                    kw["q_gradient"] = "analytic"
-                if var in ("no_pressure_term", "seed_eq38"):
-                    kw["pressure_term"] = False
-                if var == "tip_minus_half":
-                    x_tip = tip - 0.5 * dx * e1
-                if var == "tip_plus_half":
-                    x_tip = tip + 0.5 * dx * e1
-                if var == "skip_cut_points":
-                    kw["mask"] = finite & ~cut
-                jp, _ = domain_j(kin, grid.points, dx * dx, x_tip, e1, ri, ro, **kw)
-                Jp0 = jp if Jp0 is None else Jp0
-                F.append(math.copysign(math.sqrt(kfac * abs(jp)), jp) / norm)
-            rows.append(dict(r_in=r_in, r_out=r_out, variant=var, F1=F[0], F1_other_tip=F[1], J_plate=Jp0,
+        for var, over in VARIANTS.items():
+            kw = {**dict(pressure=P0, mask=finite & ~cut if var == "skip_cut_points" else finite, q_shape=DEFAULT_Q,
+                         q_gradient=DEFAULT_Q_GRADIENT, grid=grid, Kinv=Kinv), **over}
+            J = [domain_j(kin, grid.points, dx * dx, tip + TIP_SHIFT[var] * dx * e1 if var in TIP_SHIFT else tip,
+                          e1, ri, ro, **kw)[0] for tip, e1 in tips]
+            F = [math.copysign(math.sqrt(kfac * abs(jp)), jp) / norm for jp in J]
+            rows.append(dict(r_in=r_in, r_out=r_out, variant=var, F1=F[0], F1_other_tip=F[1], J_plate=J[0],
                              clipped=int(clipped)))
     return rows
 
@@ -200,13 +185,10 @@ def load_csv(dx):
         return list(csv.DictReader(fh))
 
 
-def table(rows, variant="default", keep_clipped=False):
+def table(rows, variant="default"):
     """{(2a/W, (r_in, r_out)): F1}; domains that cross an edge or reach the other tip are left out."""
-    out = {}
-    for r in rows:
-        if r["variant"] == variant and (keep_clipped or not int(r["clipped"])):
-            out[(round(float(r["two_a_over_W"]), 3), (int(r["r_in"]), int(r["r_out"])))] = float(r["F1"])
-    return out
+    return {(round(float(r["two_a_over_W"]), 3), (int(r["r_in"]), int(r["r_out"]))): float(r["F1"])
+            for r in rows if r["variant"] == variant and not int(r["clipped"])}
 
 
 def _cell(v):
@@ -218,141 +200,131 @@ def _maxerr(e):
     return f"{100 * max(abs(x) for x in e):.2f}%" if e else "-"
 
 
-def cmd_report(args):
-    ref, seed = read_ref()
-    lines = ["# Seed Table 1: F1 = K1 / (p0 (W/2)^2 sqrt(a)), central crack under pressure, W/2h = 2",
-             "",
-             "Generated by `validation/table1.py report` from `validation/results/table1_<spacing>.csv`.",
-             "Ref. [12] = Sosa & Eischen 1986 and the seed's own PD values are copied from the seed's Table 1",
-             "(`pd_implicit/verification/references/`). Ours (variant `default`): tip at the crack end, smooth q",
-             "(q = 1 - s^2 (3 - 2 s)), q gradient by the nonlocal gradient, pressure domain term included, every",
-             "plate point (docs/fracture.md). `linear_q`: the seed's linear q; `q_analytic`: exact gradient of q;",
-             "`seed_eq38`: linear q, exact q gradient, no pressure term (the seed's Eq. 38 as printed).", ""]
-    fine = 0.00625 if 0.00625 in args.spacing else min(args.spacing)
-    for dx in sorted(args.spacing):
-        rows = load_csv(dx)
-        if not rows:
-            continue
-        t = table(rows)
-        cs = sorted({k[0] for k in t})
-        doms = [d for d in DOMAINS if any((c, d) in t for c in cs)]
-        lines.append(f"## spacing {dx:g} mm ({int(round(W / dx))} x {int(round(L / dx))} points)")
-        lines.append("")
-        head = "| 2a/W | Ref[12] | " + " | ".join(f"{d[0]}-{d[1]}" for d in doms) + " | mean 1-5 | seed PD 1-5 |"
-        lines += [head, "|" + "---|" * (len(doms) + 4)]
-        errs = {d: [] for d in doms}
-        errs["mean"] = []
-        nan = float("nan")
+def _dom(d):
+    return f"{d[0]}-{d[1]}"
+
+
+HEADER = """# Seed Table 1: F1 = K1 / (p0 (W/2)^2 sqrt(a)), central crack under pressure, W/2h = 2
+
+Generated by `validation/table1.py report` from `validation/results/table1_<spacing>.csv`.
+Ref. [12] = Sosa & Eischen 1986 and the seed's own PD values are copied from the seed's Table 1
+(`pd_implicit/verification/references/`). Ours (variant `default`): tip at the crack end, smooth q
+(q = 1 - s^2 (3 - 2 s)), q gradient by the nonlocal gradient, pressure domain term included, every
+plate point (docs/fracture.md). `linear_q`: the seed's linear q; `q_analytic`: exact gradient of q;
+`seed_eq38`: linear q, exact q gradient, no pressure term (the seed's Eq. 38 as printed).
+"""
+
+
+def _spacing_section(dx, rows, ref, seed, fine, lines):
+    t = table(rows)
+    cs = sorted({k[0] for k in t})
+    doms = [d for d in DOMAINS if any((c, d) in t for c in cs)]
+    lines += [f"## spacing {dx:g} mm ({int(round(W / dx))} x {int(round(L / dx))} points)", "",
+              "| 2a/W | Ref[12] | " + " | ".join(map(_dom, doms)) + " | mean 1-5 | seed PD 1-5 |",
+              "|" + "---|" * (len(doms) + 4)]
+    errs = {d: [] for d in doms + ["mean"]}
+    for c in cs:
+        vals = [t.get((c, d), math.nan) for d in doms]
+        m5 = float(np.mean([t.get((c, d), math.nan) for d in PAPER_DOMAINS]))
+        for d, v in zip(doms + ["mean"], vals + [m5]):
+            errs[d].append((v - ref[c]) / ref[c])
+        sd = "/".join(f"{seed[(c, i)]:.3f}" for i in range(1, 6)) if (c, 1) in seed else ""
+        lines.append(f"| {c:.1f} | {ref[c]:.3f} | " + " | ".join(map(_cell, vals)) + f" | {_cell(m5)} | {sd} |")
+    per = {}
+    for r in rows:
+        per.setdefault(float(r["two_a_over_W"]), r)
+    tot = sum(float(r["total_s"]) for r in per.values())
+    lines += ["| max abs err | | " + " | ".join(_maxerr(errs[d]) for d in doms) + f" | {_maxerr(errs['mean'])} | |",
+              "", "'-': the domain crosses a plate edge or reaches the other tip at this spacing (left out).", "",
+              f"Solves: {next(iter(per.values()))['dofs']} DOFs each (symmetry-reduced when the pipeline "
+              f"finds the mirror planes), CG iterations " + ", ".join(r["iterations"] for r in per.values())
+              + "; solve " + ", ".join(f"{float(r['solve_s']):.1f}" for r in per.values())
+              + f" s (machine under load); the last pass over the {len(per)} cases (solve or `post`, all "
+              f"{len(VARIANTS)} variants x {len(DOMAINS)} domains x 2 tips) took {tot:.0f} s.", ""]
+    if dx != fine:
+        return
+    for label, ds in (("the paper's five domains", PAPER_DOMAINS),
+                      ("domains 4-8, 4-9, 4-10, 4-12, 4-16, 6-16, 8-20, 4-20", DOMAINS[2:10])):
+        spread = []
         for c in cs:
-            r12 = ref[c]
-            vals = [t.get((c, d), nan) for d in doms]
-            p5 = [t.get((c, d), nan) for d in PAPER_DOMAINS]
-            m5 = float(np.mean(p5))
-            for d, v in zip(doms, vals):
-                errs[d].append((v - r12) / r12)
-            errs["mean"].append((m5 - r12) / r12)
-            sd = "/".join(f"{seed[(c, i)]:.3f}" for i in range(1, 6)) if (c, 1) in seed else ""
-            lines.append(f"| {c:.1f} | {r12:.3f} | " + " | ".join(_cell(v) for v in vals) + f" | {_cell(m5)} | {sd} |")
-        lines.append("| max abs err | | " + " | ".join(_maxerr(errs[d]) for d in doms)
-                     + f" | {_maxerr(errs['mean'])} | |")
-        lines.append("")
-        lines.append("'-': the domain crosses a plate edge or reaches the other tip at this spacing (left out).")
-        lines.append("")
-        per = {}
-        for r in rows:
-            per.setdefault(float(r["two_a_over_W"]), r)
-        tot = sum(float(r["total_s"]) for r in per.values())
-        lines.append(f"Solves: {next(iter(per.values()))['dofs']} DOFs each (symmetry-reduced when the pipeline "
-                     f"finds the mirror planes), CG iterations " + ", ".join(r["iterations"] for r in per.values())
-                     + "; solve " + ", ".join(f"{float(r['solve_s']):.1f}" for r in per.values())
-                     + f" s (machine under load); the last pass over the {len(per)} cases (solve or `post`, all "
-                     f"{len(VARIANTS)} variants x {len(DOMAINS)} domains x 2 tips) took {tot:.0f} s.")
-        lines.append("")
-        if dx == fine:
-            spread = []
-            for label, ds in (("the paper's five domains", PAPER_DOMAINS), ("domains 4-8, 4-9, 4-10, 4-12, 4-16, 6-16, 8-20, 4-20", DOMAINS[2:10])):
-                spread = []
-                for c in cs:
-                    v = [t[(c, d)] for d in ds if (c, d) in t]
-                    spread.append((max(v) - min(v)) / np.mean(v) if len(v) > 1 else float("nan"))
-                lines.append(f"Spread across {label} ((max - min) / mean), per crack length: "
-                             + ", ".join(f"{100 * x:.2f}%" if x == x else "-" for x in spread) + ".")
-                lines.append("")
-            lines.append("")
-            lines.append("Conventions (max |F1 - Ref[12]| / Ref[12] over the crack lengths, per domain):")
-            lines.append("")
-            lines.append("| variant | " + " | ".join(f"{d[0]}-{d[1]}" for d in doms) + " |")
-            lines.append("|" + "---|" * (len(doms) + 1))
-            for var in VARIANTS:
-                tv = table(rows, var)
-                if not tv:
-                    continue
-                cells = [_maxerr([(tv[(c, d)] - ref[c]) / ref[c] for c in cs if (c, d) in tv]) for d in doms]
-                lines.append(f"| {var} | " + " | ".join(cells) + " |")
-            lines.append("")
-    # convergence over spacing, recommended domain
-    for dom in (RECOMMENDED, (4, 16)):
-        _convergence(args, ref, dom, lines)
-    md = os.path.join(RESULTS, "table1.md")
-    with open(md, "w") as fh:
-        fh.write("\n".join(lines) + "\n")
-    print("\n".join(lines))
-    _plot(args, ref)
+            v = [t[(c, d)] for d in ds if (c, d) in t]
+            spread.append((max(v) - min(v)) / np.mean(v) if len(v) > 1 else float("nan"))
+        lines += [f"Spread across {label} ((max - min) / mean), per crack length: "
+                  + ", ".join(f"{100 * x:.2f}%" if x == x else "-" for x in spread) + ".", ""]
+    lines += ["", "Conventions (max |F1 - Ref[12]| / Ref[12] over the crack lengths, per domain):", "",
+              "| variant | " + " | ".join(map(_dom, doms)) + " |", "|" + "---|" * (len(doms) + 1)]
+    for var in VARIANTS:
+        tv = table(rows, var)
+        if tv:
+            lines.append(f"| {var} | " + " | ".join(
+                _maxerr([(tv[(c, d)] - ref[c]) / ref[c] for c in cs if (c, d) in tv]) for d in doms) + " |")
+    lines.append("")
+
+
+def _series(args, dom):
+    """{2a/W: {dx: F1}} of one domain over the spacings."""
+    out = {}
+    for dx in args.spacing:
+        for (c, d), v in table(load_csv(dx)).items():
+            if d == dom:
+                out.setdefault(c, {})[dx] = v
+    return out
 
 
 def _convergence(args, ref, dom, lines):
-    series = {}
-    for dx in args.spacing:
-        t = table(load_csv(dx))
-        for c in CRACKS:
-            if (c, dom) in t:
-                series.setdefault(c, {})[dx] = t[(c, dom)]
-    RECOMMENDED_ = dom
-    if series:
-        sp_all = sorted({dx for v in series.values() for dx in v}, reverse=True)
-        lines.append(f"## Convergence over spacing, domain {RECOMMENDED_[0]}-{RECOMMENDED_[1]} (F1; error vs Ref[12])")
-        lines.append("")
-        lines.append("| 2a/W | Ref[12] | " + " | ".join(f"dx {d:g}" for d in sp_all)
-                     + " | observed order (last 3) | Richardson extrapolation |")
-        lines.append("|" + "---|" * (len(sp_all) + 4))
-        for c in CRACKS:
-            v = series.get(c, {})
-            cells = [f"{v[d]:.4f} ({100 * (v[d] - ref[c]) / ref[c]:+.2f}%)" if d in v else "-" for d in sp_all]
-            hs = [d for d in sp_all if d in v][-3:]
-            order = extra = "-"
-            if len(hs) == 3 and all(abs(hs[i] / hs[i + 1] - 2) < 1e-9 for i in range(2)):
-                d1, d2 = v[hs[0]] - v[hs[1]], v[hs[1]] - v[hs[2]]
-                if d1 * d2 > 0 and abs(d2) > 0:
-                    p_ = math.log(d1 / d2, 2)
-                    order = f"{p_:.2f}"
-                    ex = v[hs[2]] - d2 / (2**p_ - 1)
-                    extra = f"{ex:.4f} ({100 * (ex - ref[c]) / ref[c]:+.2f}%)"
-            lines.append(f"| {c:.1f} | {ref[c]:.3f} | " + " | ".join(cells) + f" | {order} | {extra} |")
-        lines.append("")
+    series = _series(args, dom)
+    if not series:
+        return
+    sp_all = sorted({dx for v in series.values() for dx in v}, reverse=True)
+    lines += [f"## Convergence over spacing, domain {_dom(dom)} (F1; error vs Ref[12])", "",
+              "| 2a/W | Ref[12] | " + " | ".join(f"dx {d:g}" for d in sp_all)
+              + " | observed order (last 3) | Richardson extrapolation |", "|" + "---|" * (len(sp_all) + 4)]
+    for c in CRACKS:
+        v = series.get(c, {})
+        cells = [f"{v[d]:.4f} ({100 * (v[d] - ref[c]) / ref[c]:+.2f}%)" if d in v else "-" for d in sp_all]
+        hs = [d for d in sp_all if d in v][-3:]
+        order = extra = "-"
+        if len(hs) == 3 and all(abs(hs[i] / hs[i + 1] - 2) < 1e-9 for i in range(2)):
+            d1, d2 = v[hs[0]] - v[hs[1]], v[hs[1]] - v[hs[2]]
+            if d1 * d2 > 0 and abs(d2) > 0:      # the observed order of three halvings and Richardson's limit
+                p_ = math.log(d1 / d2, 2)
+                ex = v[hs[2]] - d2 / (2**p_ - 1)
+                order, extra = f"{p_:.2f}", f"{ex:.4f} ({100 * (ex - ref[c]) / ref[c]:+.2f}%)"
+        lines.append(f"| {c:.1f} | {ref[c]:.3f} | " + " | ".join(cells) + f" | {order} | {extra} |")
+    lines.append("")
 
+
+def cmd_report(args):
+    ref, seed = read_ref()
+    lines = HEADER.split("\n")
+    fine = 0.00625 if 0.00625 in args.spacing else min(args.spacing)
+    for dx in sorted(args.spacing):
+        rows = load_csv(dx)
+        if rows:
+            _spacing_section(dx, rows, ref, seed, fine, lines)
+    for dom in (RECOMMENDED, (4, 16)):
+        _convergence(args, ref, dom, lines)
+    with open(os.path.join(RESULTS, "table1.md"), "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    _plot(args, ref)
 
 
 def _plot(args, ref):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    data = {}
-    for dx in args.spacing:
-        t = table(load_csv(dx))
-        for (c, d), v in t.items():
-            data.setdefault((c, d), {})[dx] = v
-    if not data:
+    doms = (RECOMMENDED, (4, 16))
+    data = [_series(args, d) for d in doms]
+    if not any(data):
         return
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    for c in CRACKS:
-        for ax, d in zip(axes, (RECOMMENDED, (4, 16))):
-            pts = sorted(data.get((c, d), {}).items())
-            if not pts:
-                continue
-            h = [p[0] for p in pts]
-            e = [(p[1] - ref[c]) / ref[c] * 100 for p in pts]
-            ax.semilogx(h, e, "o-", label=f"2a/W = {c:.1f}")
-    for ax, d in zip(axes, (RECOMMENDED, (4, 16))):
+    for ax, d, series in zip(axes, doms, data):
+        for c in CRACKS:
+            pts = sorted(series.get(c, {}).items())
+            if pts:
+                ax.semilogx([p[0] for p in pts], [(p[1] - ref[c]) / ref[c] * 100 for p in pts], "o-",
+                            label=f"2a/W = {c:.1f}")
         ax.set_xlabel("particle spacing dx [mm]")
         ax.set_ylabel("(F1 - Ref[12]) / Ref[12]  [%]")
         ax.set_title(f"default conventions, domain r_in = {d[0]} dx, r_out = {d[1]} dx")
