@@ -35,32 +35,29 @@ import json
 import math
 import os
 import platform
-import sys
 import time
 
+import numba
 import numpy as np
 
+from pd_implicit.core.system import block_system, discretize
+from pd_implicit.gallery import central_crack
+from pd_implicit.linalg.adr import solve_adr
+from pd_implicit.pipeline import run
+from pd_implicit.post.fracture import fracture_parameters
+from pd_implicit.scene import load_scene_text
+
 HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
-sys.path.insert(0, ROOT)
-
-def SCENE_TEXT(h: float, dx: float) -> str:
-    """The seed's central crack (2a/W = 0.3) under pressure, rtol 1e-8 (pd_implicit.gallery)."""
-    from pd_implicit.gallery import central_crack
-
-    return central_crack(spacing=dx, thickness=h, rtol=1e-8)
-
 SNAPSHOTS = [10.0 ** (-k / 2) for k in range(2, 17)]   # 1e-1 ... 1e-8
 
 
-def as_written(x: float) -> float:
-    """``x`` as the scene file spells it (6 significant digits)."""
-    return float(f"{x:.6g}")
+def scene(h: float, n: int, rtol: float = 1e-8):
+    """The seed's central crack (2a/W = 0.3) under pressure on n x n points, ``rtol`` as the scene file spells it
+    (6 significant digits)."""
+    return load_scene_text(central_crack(spacing=2.0 / n, thickness=h, rtol=float(f"{rtol:.6g}")))
 
 
 def k1_of(result_like, u_block):
-    from pd_implicit.post.fracture import fracture_parameters
-
     u = np.zeros_like(result_like.u)
     u[:, 2:5] = u_block.reshape(-1, 3)
     fr = fracture_parameters(dataclasses.replace(result_like, u=u))
@@ -68,12 +65,9 @@ def k1_of(result_like, u_block):
 
 
 def one_case(n, ratio, implicit, adr_seconds, acc, engines=("auto",)):
-    from pd_implicit.linalg.adr import solve_adr
-    from pd_implicit.pipeline import run
-    from pd_implicit.scene import load_scene_text
-
     h = 2.0 / (2.0 * ratio)
-    scene = load_scene_text(SCENE_TEXT(h, 2.0 / n))
+    sc0 = scene(h, n)
+
     def implicit_row(r_e, label_suffix, **extra):
         b_e = r_e.blocks["out_of_plane"]
         K1_e, w_e = r_e.fracture[0]["K1_mean"], float(np.max(np.abs(r_e.u[:, 2])))
@@ -86,7 +80,7 @@ def one_case(n, ratio, implicit, adr_seconds, acc, engines=("auto",)):
 
     rows = []
     for engine in engines:          # the first run is the reference
-        r_e = run(scene, method=implicit, symmetry=False, amg_engine=engine)   # the whole plate, as in the seed
+        r_e = run(sc0, method=implicit, symmetry=False, amg_engine=engine)   # the whole plate, as in the seed
         if not rows:
             r_i, blk = r_e, r_e.blocks["out_of_plane"]
             K1_ref = r_i.fracture[0]["K1_mean"]
@@ -97,9 +91,7 @@ def one_case(n, ratio, implicit, adr_seconds, acc, engines=("auto",)):
         # half-decade ladder (each a separate solve, setup included) whose K1 and max |w| are within acc
         for engine in engines:
             for thr in SNAPSHOTS:
-                sc = load_scene_text(SCENE_TEXT(h, 2.0 / n).replace("rtol = 1e-08", f"rtol = {thr:.6g}"))
-                assert sc.solver.rtol == as_written(thr)
-                r_e = run(sc, method=implicit, symmetry=False, amg_engine=engine)
+                r_e = run(scene(h, n, thr), method=implicit, symmetry=False, amg_engine=engine)
                 if r_e.blocks["out_of_plane"].result.method == "direct":
                     break                  # auto chose a direct solve: a tolerance ladder means nothing
                 row = implicit_row(r_e, f"K1 to {acc:.1%}", rtol=thr,
@@ -150,17 +142,11 @@ def one_case(n, ratio, implicit, adr_seconds, acc, engines=("auto",)):
 def matvec_bench(grids, repeats=20):
     """Time one internal-force evaluation: CSR product K @ u against the matrix-free kernel, per thread
     count (1 and numba's default), in the same run."""
-    import numba
-
-    from pd_implicit.core.system import block_system, discretize
-    from pd_implicit.scene import load_scene_text
-
     nthreads = numba.get_num_threads()
     print(f"{'grid':>7} {'DOFs':>8} {'nnz(K)':>11} {'K MB':>7} {'K@u ms':>8} "
           + " ".join(f"{'mf ms t=' + str(t):>10}" for t in sorted({1, nthreads})) + "  max rel diff")
     for n in grids:
-        scene = load_scene_text(SCENE_TEXT(0.5, 2.0 / n))
-        system = block_system(discretize(scene, symmetry=False), "out_of_plane")   # the whole plate
+        system = block_system(discretize(scene(0.5, n), symmetry=False), "out_of_plane")   # the whole plate
         K, op = system.K, system.operator()
         u = np.random.default_rng(0).standard_normal(K.shape[0])
         ref = K @ u
@@ -204,8 +190,6 @@ def main(argv=None):
     ap.add_argument("--matvec", action="store_true", help="only time K u (matrix-free vs CSR)")
     ap.add_argument("--out", default=os.path.join(HERE, "results", "adr_vs_implicit.jsonl"))
     args = ap.parse_args(argv)
-    import numba
-
     if args.threads:
         numba.set_num_threads(args.threads)
     load = os.getloadavg()[0]

@@ -14,16 +14,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
 from dataclasses import replace
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
-
-from pd_implicit import gallery  # noqa: E402
-from pd_implicit.growth import needs_held_check  # noqa: E402
-from pd_implicit.pipeline import run  # noqa: E402
-from pd_implicit.scene import Crack, load_scene_text  # noqa: E402
+from pd_implicit import gallery
+from pd_implicit.growth import needs_held_check
+from pd_implicit.pipeline import run
+from pd_implicit.scene import Crack, load_scene_text
 
 PHASES = ("discretize", "assemble", "solve", "fracture", "total")
 SUB = ("discretize_grid", "discretize_held", "discretize_symmetry", "discretize_correction")

@@ -14,23 +14,18 @@ machine.
 from __future__ import annotations
 
 import argparse
-import os
-import sys
 import time
 
 import numpy as np
 import scipy.sparse.linalg as spl
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
-sys.path.insert(0, os.path.dirname(__file__))
-
-from bench_growth import _grown  # noqa: E402
-from pd_implicit import gallery  # noqa: E402
-from pd_implicit.core.system import block_system, discretize  # noqa: E402
-from pd_implicit.linalg import multigrid  # noqa: E402
-from pd_implicit.linalg.amg import hierarchy_key  # noqa: E402
-from pd_implicit.pipeline import _restricted, run  # noqa: E402
-from pd_implicit.scene import load_scene_text  # noqa: E402
+from bench_growth import _grown  # validation/ is the script's directory, first on sys.path
+from pd_implicit import gallery
+from pd_implicit.core.system import block_system, discretize
+from pd_implicit.linalg import multigrid
+from pd_implicit.linalg.amg import hierarchy_key
+from pd_implicit.pipeline import _restricted, run
+from pd_implicit.scene import load_scene_text
 
 BLOCK = "out_of_plane"
 

@@ -38,16 +38,20 @@ REF12 = {2: 0.426}   # seed Table 1, 2a/W = 0.3 (Ref. [12], Sosa & Eischen 1986)
 A = 0.3              # half crack length (2a/W = 0.3, W = 2)
 
 
-def system(dx, h):
-    """The quarter plate's out-of-plane system (the pipeline's builder, the scene's material)."""
-    scene = load_scene_text(central_crack(spacing=dx, thickness=h, domains=[(4, 10)]))
+def system(dx, h, crack_ratio=0.3):
+    """The quarter plate's out-of-plane system (the pipeline's builder, the scene's material; also stability.py)."""
+    scene = load_scene_text(central_crack(spacing=dx, thickness=h, crack_ratio=crack_ratio, domains=[(4, 10)]))
     return block_system(discretize(scene), "out_of_plane")
 
 
-def f1_of(s, res):
+def k1_of(s, res):
+    """K1 (domain 4-10) at the tip (a, 0) of the solution ``res`` of the system ``s``; NaN without a tip."""
     tips = fracture_parameters(make_result(s.model, {"out_of_plane": BlockSolution(s, res)}))
-    k1 = max(tips, key=lambda tp: tp["tip"][0])["K1"][0]
-    return k1 / (1.0 * 1.0 * math.sqrt(A))
+    return max(tips, key=lambda tp: tp["tip"][0])["K1"][0] if tips else float("nan")
+
+
+def f1_of(s, res):
+    return k1_of(s, res) / (1.0 * 1.0 * math.sqrt(A))
 
 
 def run_method(s, method, rtol, adr_seconds):

@@ -30,23 +30,16 @@ import time
 
 import numpy as np
 
-from pd_implicit.core.system import block_system, discretize
 from pd_implicit.errors import SolverError
-from pd_implicit.gallery import central_crack
 from pd_implicit.linalg.direct import pardiso_available
 from pd_implicit.linalg.options import SolveOptions
 from pd_implicit.linalg.solve import solve
-from pd_implicit.pipeline import BlockSolution, make_result
-from pd_implicit.post.fracture import fracture_parameters
-from pd_implicit.scene import load_scene_text
 from pd_implicit.study import run_tasks
+from validation.speed_accuracy import k1_of, system as quarter_system
 
 
 def one_case(n: int, h: float, ratio: float, methods, rtol: float, adr_seconds: float):
-    dx = 2.0 / n
-    scene = load_scene_text(central_crack(spacing=dx, thickness=h, crack_ratio=ratio, domains=[(4, 10)]))
-    model = discretize(scene)
-    base = block_system(model, "out_of_plane")
+    base = quarter_system(2.0 / n, h, ratio)
     rows = []
     for method in methods:
         system = dataclasses.replace(base)     # the bond-only and matrix-free operators are built (timed) per method
@@ -62,10 +55,8 @@ def one_case(n: int, h: float, ratio: float, methods, rtol: float, adr_seconds: 
             rows.append((method, False, 0, time.perf_counter() - t, float("nan"), None, str(exc)))
             continue
         wall = time.perf_counter() - t
-        tips = fracture_parameters(make_result(model, {"out_of_plane": BlockSolution(system, r)}))
-        k1 = max(tips, key=lambda tp: tp["tip"][0])["K1"][0] if tips else float("nan")
-        rows.append((method, r.converged, r.iterations, wall, r.relative_residual, k1, "; ".join(r.notes)))
-    return model.grid.n_real * 3, rows
+        rows.append((method, r.converged, r.iterations, wall, r.relative_residual, k1_of(system, r), "; ".join(r.notes)))
+    return base.model.grid.n_real * 3, rows
 
 
 def _case_task(task):
