@@ -11,7 +11,7 @@ import pytest
 
 import pd_implicit.linalg.parallel as par
 from pd_implicit.core.force import MatrixFreeOperator
-from pd_implicit.core.stiffness import assemble, count_nonzeros
+from pd_implicit.core.stiffness import assemble, assemble_bond_only_bsr, count_nonzeros
 from pd_implicit.core.system import discretize
 from pd_implicit.gallery import DEMOS
 from pd_implicit.linalg import multigrid as mg
@@ -35,7 +35,8 @@ def _products(model, block, rng_seed=3):
     for c in range(bs):
         B[c::bs, c] = 1.0
     P, _, _ = mg.prolongator(Kb, B, bs)
-    return {"K": (K.indptr, K.indices, K.data), "Kp": (Kp.indptr, Kp.indices, Kp.data),
+    A32, d32 = assemble_bond_only_bsr(m.grid, m.consts, m.factors, m.mu, block, dtype=np.float32)
+    return {"Kpb32": (A32.indptr, A32.indices, A32.data, d32), "K": (K.indptr, K.indices, K.data), "Kp": (Kp.indptr, Kp.indices, Kp.data),
             "nnz": count_nonzeros(m.grid, block), "Ku": op @ u, "Kpu": y, "P": (P.indptr, P.indices, P.data)}
 
 

@@ -447,6 +447,61 @@ def _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, is_real, fam_ptr, 
 
 
 @nb.njit(cache=True)
+def _emit_block_row(nc, r, ns, pts, vals, bptr, bind, bdata, diag):
+    """Write block row r of the bond-only operator into BSR arrays, blocks in sorted column order (every
+    ``nc x nc`` block of a one-horizon row is structural), cast to ``bdata``'s dtype; its diagonal block also
+    into ``diag`` (float64)."""
+    order = np.empty(ns, dtype=np.int64)
+    argsort_distinct(pts, ns, order)
+    w = bptr[r]
+    for q in range(ns):
+        t = order[q]
+        pt = pts[t]
+        bind[w] = pt
+        for ci in range(nc):
+            for cj in range(nc):
+                bdata[w, ci, cj] = vals[t, ci, cj]
+        if pt == r:
+            for ci in range(nc):
+                for cj in range(nc):
+                    diag[r, ci, cj] = vals[t, ci, cj]
+        w += 1
+
+
+@nb.njit(cache=True)
+def _assemble_bsr_chunk(lo, hi, op, nc, b_, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
+                        o_s, o_vol, fac, mu, img_ptr, img, maxs, bptr, bind, bdata, diag):
+    """Block rows ``lo <= r < hi`` of the bond-only operator (no dilatation terms) straight into BSR arrays: the
+    same rows as :func:`_assemble_chunk` (:func:`_row_entries`, the same sums in the same order), so the values
+    are bit for bit the CSR's (cast to ``bdata``'s dtype), without the CSR's column index per entry."""
+    slot, pts, levs, vals, e, ek, gk, gj, bkp = _workspace(n_real, maxs, nc)
+    for r in range(lo, hi):
+        ns = _row_entries(op, nc, r, b_, 0.0, cs, area, 0.0, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
+                          o_s, o_vol, fac, mu, False, None, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj, bkp)
+        _emit_block_row(nc, r, ns, pts, vals, bptr, bind, bdata, diag)
+        for t in range(ns):
+            slot[pts[t]] = -1
+
+
+@nb.njit(cache=True, parallel=True)
+def _assemble_bsr(nchunks, op, nc, b_, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
+                  o_vol, fac, mu, img_ptr, img, maxs, bptr, like):
+    """The bond-only operator as BSR ``(bind, bdata, diag)`` on threads: ``bptr`` the block-row pointers (from the
+    row sizes), ``bdata`` in ``like``'s dtype (float32 for a preconditioner, float64), ``diag`` the diagonal blocks
+    in float64; allocated here (see :func:`_assemble_csr`).  The serial path calls :func:`_assemble_bsr_chunk`."""
+    nblk = bptr[n_real]
+    bind = np.empty(nblk, dtype=np.int32)
+    bdata = np.empty((nblk, nc, nc), dtype=like.dtype)
+    diag = np.zeros((n_real, nc, nc))
+    chunk = (n_real + nchunks - 1) // nchunks
+    for ch in nb.prange(nchunks):
+        _assemble_bsr_chunk(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, nc, b_, cs, area,
+                            n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu,
+                            img_ptr, img, maxs, bptr, bind, bdata, diag)
+    return bind, bdata, diag
+
+
+@nb.njit(cache=True)
 def _pairwise_block(buf, lo, n):
     """``sum(buf[lo:lo + n])`` for n <= 128 in NumPy's order (``DOUBLE_pairwise_sum``'s leaves: sequential below
     8 terms, else 8 accumulators, combined as ((0+1)+(2+3))+((4+5)+(6+7)), then the rest in order)."""

@@ -14,7 +14,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..linalg.parallel import n_chunks, use_threads
-from .energy import _assemble_chunk, _assemble_csr, _bself, _row_sizes, _row_sizes_chunk
+from .energy import (_assemble_bsr, _assemble_bsr_chunk, _assemble_chunk, _assemble_csr, _bself, _row_sizes,
+                     _row_sizes_chunk)
 from .grid import BLOCK_COMPONENTS, Grid, block_size
 
 
@@ -68,6 +69,48 @@ def assemble(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *,
     K = sp.csr_matrix((data, indices, indptr), shape=(n, n))
     K.has_sorted_indices = True
     return K
+
+
+def assemble_bond_only_bsr(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *, dtype=np.float64,
+                           nchunks: int | None = None):
+    """The bond-only operator (:func:`assemble` with ``dilatation=False``) written as BSR directly: ``(A, diag)``
+    with A a ``bsr_matrix`` of ``nc x nc`` blocks whose values are ``dtype`` (float64: bit for bit
+    ``to_bsr_inplace(assemble(..., dilatation=False))``; float32: the same values rounded, for building a
+    preconditioner) and ``diag`` its diagonal blocks in float64, (n_real, nc, nc), unrounded.
+
+    Memory at the peak: the values and one int32 block column index per block (no CSR column index per entry,
+    no copy at a conversion): at 1000 x 1000 points 2.5 KB a point in float64, 1.3 KB in float32, against the
+    CSR's 3.7 KB.
+    """
+    a, b, d, cs = consts.block(block)
+    op = block == "out_of_plane"
+    nc = block_size(block)
+    is_real = np.zeros(grid.n_all, dtype=np.bool_)
+    is_real[: grid.n_real] = True
+    threads = use_threads(grid.n_real)
+    if nchunks is None:
+        nchunks = n_chunks(grid.n_real)
+    fac = np.ascontiguousarray(fac)
+    row_nnz = _row_nnz(grid, op, nc, is_real, False, threads, nchunks)
+    bptr = np.zeros(grid.n_real + 1, dtype=np.int64)
+    np.cumsum(row_nnz[1::nc][: grid.n_real] // nc, out=bptr[1:])     # one-horizon rows: nc entries per block
+    args = (op, nc, b, cs, grid.area, grid.n_real, grid.rep, block_signs(grid, block), is_real, grid.fam_ptr,
+            grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol, fac, float(mu), grid.img_ptr,
+            grid.img, _max_slots(grid))
+    like = np.zeros(0, dtype=dtype)
+    if threads:
+        bind, bdata, diag = _assemble_bsr(int(nchunks), *args, bptr, like)
+    else:
+        bind = np.empty(bptr[-1], dtype=np.int32)
+        bdata = np.empty((bptr[-1], nc, nc), dtype=like.dtype)
+        diag = np.zeros((grid.n_real, nc, nc))
+        _assemble_bsr_chunk(0, grid.n_real, *args, bptr, bind, bdata, diag)
+    if bptr[-1] < np.iinfo(np.int32).max:
+        bptr = bptr.astype(np.int32)
+    n = grid.n_real * nc
+    A = sp.bsr_matrix((bdata, bind, bptr), shape=(n, n), copy=False)
+    A.has_sorted_indices = True
+    return A, diag
 
 
 def _row_nnz(grid: Grid, op: bool, nc: int, is_real, dilatation: bool, threads: bool, nchunks: int) -> np.ndarray:

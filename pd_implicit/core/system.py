@@ -23,8 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from ..linalg.constraints import PinnedOperator, pinned_matrix
-from ..linalg.multigrid import to_bsr_inplace
+from ..linalg.constraints import PinnedOperator, pin_bsr_in_place, pinned_matrix
 from ..scene import Scene, SceneError
 from . import free_edge
 from . import symmetry as sym
@@ -34,7 +33,7 @@ from .force import MatrixFreeOperator
 from .grid import Grid, block_size, build_grid
 from .loads import load_vector
 from .modes import check_held, near_nullspace, pin_dofs, point_support_points, rigid_modes
-from .stiffness import assemble, count_nonzeros
+from .stiffness import assemble, assemble_bond_only_bsr, count_nonzeros
 
 __all__ = ["DiscreteModel", "BlockSystem", "discretize", "block_system"]
 
@@ -110,6 +109,10 @@ class BlockSystem:
     #: the pipeline, which solves each system once, sets False: the matrix is then freed before the matrix-free
     #: operator is built (issue 17: the two are the largest arrays of a solve, 2.8 and 1.2 KB a point)
     keep_bond_only: bool = True
+    #: the values' dtype of :meth:`bond_only`: float32 halves its memory (1.4 against 2.5 KB a point, the largest
+    #: array of a pd-sa setup); it builds the preconditioner only (the hierarchy; the smoother's diagonal blocks stay
+    #: float64), never the K that CG applies or the residual (docs/performance.md "Memory a point")
+    preconditioner_dtype: type = np.float32
     # built on first use; ``dataclasses.replace(system)`` is a copy without them (to time their building)
     _bond_only: sp.csr_matrix | None = field(default=None, init=False, repr=False)
     _operator: MatrixFreeOperator | None = field(default=None, init=False, repr=False)
@@ -165,16 +168,21 @@ class BlockSystem:
         """Out of plane and thinner than the spacing (h/dx < 1): ill-conditioned for AMG."""
         return self.block == "out_of_plane" and self.h_over_dx < 1.0
 
-    def bond_only(self) -> sp.bsr_matrix:
+    def bond_only(self, dtype=None) -> sp.bsr_matrix:
         """The bond-only operator (no dilatation terms: a one-horizon stencil, half the nonzeros,
-        spectrally close to K) that AMG builds its hierarchy on; assembled on first use."""
-        if self._bond_only is None:
+        spectrally close to K) that AMG builds its hierarchy on; assembled on first use, in BSR straight from
+        the assembler (:func:`pd_implicit.core.stiffness.assemble_bond_only_bsr`), its values in ``dtype``
+        (default :attr:`preconditioner_dtype`, float32: it only builds preconditioners), its diagonal blocks
+        in float64 as ``diag_blocks`` (the smoother's, bit for bit the float64 operator's)."""
+        dtype = np.dtype(self.preconditioner_dtype if dtype is None else dtype)
+        if self._bond_only is None or self._bond_only.dtype != dtype:
+            self._bond_only = None
             m = self.model
-            A = assemble(m.grid, m.consts, m.factors, m.mu, self.block, dilatation=False)
+            A, diag = assemble_bond_only_bsr(m.grid, m.consts, m.factors, m.mu, self.block, dtype=dtype)
             if self.fixed is not None:
-                A = pinned_matrix(A, self.fixed)
-            # kept in BSR (the multigrid's format), converted without a second copy of the values
-            self._bond_only = to_bsr_inplace(A, self.blocksize)
+                pin_bsr_in_place(A, diag, self.fixed)
+            A.diag_blocks = diag
+            self._bond_only = A
         return self._bond_only
 
     def done_with_bond_only(self) -> None:

@@ -39,6 +39,8 @@ def amg_smoothing_for(h_over_dx: float | None) -> str:
 def amg_hierarchy(A, B, *, blocksize: int = 1, smoothing: str = "jacobi"):
     import pyamg
 
+    if A.dtype != np.float64:       # a float32 preconditioner operator: PyAMG's hierarchy and smoothers in float64
+        A = A.astype(np.float64)
     if blocksize > 1 and A.shape[0] % blocksize == 0:
         A = sp.bsr_matrix(A, blocksize=(blocksize, blocksize))
     # PyAMG by default first "improves" every near-nullspace vector by 4 symmetric block Gauss-Seidel
@@ -123,7 +125,7 @@ def _amg_engine(K, precond, B, blocksize: int, h_over_dx, operator, engine: str 
             # the smoother's diagonal blocks: the bond-only operator's when K is applied matrix-free (within 3.6 %
             # of K's, the same CG iterations on the seed's plate, in plane, thin and inclined: docs/performance.md)
             Dinv = multigrid.block_diag_inv(Ap, blocksize)
-            P, coarse, levels = multigrid.coarse_hierarchy(Ap, B, blocksize)
+            P, coarse, levels = multigrid.coarse_hierarchy(Ap, B, blocksize, Dpinv=Dinv)
             del Ap
 
         if release_precond is not None:

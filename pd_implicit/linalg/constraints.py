@@ -153,6 +153,37 @@ def pinned_matrix(K, pins: np.ndarray) -> sp.csr_matrix:
     return K
 
 
+@nb.njit(cache=True)
+def _pin_bsr(bptr, bind, bdata, diag, free):
+    """:func:`_pin_in_place` on BSR arrays (point-major DOFs, ``nc x nc`` blocks) and on the diagonal blocks
+    ``diag``; returns the number of pinned diagonal entries found."""
+    nc = bdata.shape[1]
+    found = 0
+    for i in range(bptr.shape[0] - 1):
+        for k in range(bptr[i], bptr[i + 1]):
+            j = bind[k]
+            for a in range(nc):
+                for c in range(nc):
+                    if not (free[i * nc + a] and free[j * nc + c]):
+                        if i == j and a == c:
+                            bdata[k, a, c] = 1.0
+                            found += 1
+                        else:
+                            bdata[k, a, c] = 0.0
+                        if i == j:
+                            diag[i, a, c] = bdata[k, a, c]
+    return found
+
+
+def pin_bsr_in_place(A, diag, pins: np.ndarray) -> None:
+    """:func:`pinned_matrix` in place on a BSR matrix (and its float64 diagonal blocks ``diag``): the same
+    entries zeroed and the same ones, so the values are those of ``pinned_matrix`` converted to BSR."""
+    free = np.ones(A.shape[0], dtype=np.bool_)
+    free[np.asarray(pins)] = False
+    if _pin_bsr(A.indptr, A.indices, A.data, diag, free) != np.count_nonzero(~free):
+        raise ValueError("pin_bsr_in_place: a pinned DOF has no stored diagonal entry")
+
+
 def remove_modes(v: np.ndarray, R: np.ndarray) -> np.ndarray:
     """``v`` minus its L2 projection on the columns of ``R`` (the result is L2-orthogonal to them)."""
     return v - R @ np.linalg.lstsq(R, v, rcond=None)[0]

@@ -60,6 +60,10 @@ RHO_STEPS = 6
 #: ``Kp P`` of the whole plate was ~2.3 KB a point, the largest allocation of a pd-sa solve: 0.95 GB of the
 #: 3.02 GB peak at 640 x 640 points); a plate up to this size is one piece (the values as before, bit for bit)
 GALERKIN_CHUNK_POINTS = 200_000
+#: with a float32 bond-only operator each chunk's rows are first copied to float64 (2.5 KB a point of the chunk):
+#: chunks this many times smaller keep that copy small (at 500 x 500 points, 200,000-point chunks took the
+#: Galerkin product's peak from 0.3 to 0.8 GB above the hierarchy's)
+GALERKIN_FLOAT32_DIVISOR = 4
 
 
 # ---------------------------------------------------------------------------------------------- kernels
@@ -240,10 +244,14 @@ def _bsr_diag_inv(bptr, bind, bdata):
     bs = bdata.shape[1]
     out = np.zeros((npt, bs, bs))
     found = np.zeros(npt, dtype=np.int64)
-    for i in nb.prange(npt):
+    blk = np.empty((bs, bs))         # float64 whatever bdata's dtype (a float32 preconditioner operator)
+    for i in range(npt):
         for k in range(bptr[i], bptr[i + 1]):
             if bind[k] == i:
-                inv = np.linalg.inv(bdata[k])
+                for a in range(bs):
+                    for c in range(bs):
+                        blk[a, c] = bdata[k, a, c]
+                inv = np.linalg.inv(blk)
                 for a in range(bs):     # element by element (see _block_diag_inv)
                     for c in range(bs):
                         out[i, a, c] = inv[a, c]
@@ -416,8 +424,31 @@ def _csr(A):
     return A
 
 
+@nb.njit(cache=True)
+def _blocks_inv(blocks):
+    """Inverses of ``blocks`` (n, bs, bs), float64, one by one (the same LAPACK call as :func:`_bsr_diag_inv`)."""
+    npt, bs, _ = blocks.shape
+    out = np.zeros((npt, bs, bs))
+    blk = np.empty((bs, bs))
+    for i in range(npt):
+        for a in range(bs):
+            for c in range(bs):
+                blk[a, c] = blocks[i, a, c]
+        inv = np.linalg.inv(blk)
+        for a in range(bs):     # element by element (see _block_diag_inv)
+            for c in range(bs):
+                out[i, a, c] = inv[a, c]
+    return out
+
+
 def block_diag_inv(K, bs: int) -> np.ndarray:
-    """Inverses of the ``bs x bs`` nodal diagonal blocks of ``K`` (point-major DOFs), shape (n / bs, bs, bs)."""
+    """Inverses of the ``bs x bs`` nodal diagonal blocks of ``K`` (point-major DOFs), shape (n / bs, bs, bs).
+    A BSR operator that carries its diagonal blocks in float64 (``K.diag_blocks``: the bond-only operator of
+    :func:`pd_implicit.core.stiffness.assemble_bond_only_bsr`, whose values may be float32) is inverted from those:
+    bit for bit the float64 operator's inverses."""
+    diag = getattr(K, "diag_blocks", None)
+    if diag is not None and diag.shape == (K.shape[0] // bs, bs, bs):
+        return _blocks_inv(np.ascontiguousarray(diag, dtype=np.float64))
     if sp.issparse(K) and K.format == "bsr" and K.blocksize == (bs, bs):
         got, found = _bsr_diag_inv(K.indptr, K.indices, K.data)     # no CSR copy of a BSR operator
         if found.all():
@@ -461,9 +492,10 @@ def to_bsr(A, bs: int):
     return A.tobsr(blocksize=(bs, bs))
 
 
-def prolongator(Ap, B, bs: int):
+def prolongator(Ap, B, bs: int, Dpinv=None):
     """Aggregates, tentative and smoothed prolongators of the finest level (steps 1-3 of the module
-    docstring).  ``Ap`` in BSR (bs x bs).  Returns ``(P, Bc, agg)``: P in BSR (bs x ncand) and the
+    docstring).  ``Ap`` in BSR (bs x bs), float64 or float32 values (the products accumulate in float64);
+    ``Dpinv`` its diagonal blocks' inverses (:func:`block_diag_inv`, computed when not given).  Returns ``(P, Bc, agg)``: P in BSR (bs x ncand) and the
     coarse near-nullspace ``Bc``."""
     from pyamg.aggregation.aggregate import standard_aggregation
     from pyamg.aggregation.tentative import fit_candidates
@@ -480,9 +512,12 @@ def prolongator(Ap, B, bs: int):
     T = T.tobsr(blocksize=(bs, ncand))
     Tblk = np.zeros((npt, bs, ncand))
     Tblk[np.repeat(np.arange(npt), np.diff(T.indptr))] = T.data
-    Dpinv, found = _bsr_diag_inv(bptr, bind, bdata)
-    if not found.all():
-        raise ValueError(f"the preconditioner operator has no diagonal block at {npt - int(found.sum())} points")
+    if Dpinv is None and getattr(Ap, "diag_blocks", None) is not None:
+        Dpinv = block_diag_inv(Ap, bs)
+    elif Dpinv is None:
+        Dpinv, found = _bsr_diag_inv(bptr, bind, bdata)
+        if not found.all():
+            raise ValueError(f"the preconditioner operator has no diagonal block at {npt - int(found.sum())} points")
     rho = lanczos_max_eig(lambda x, out: _bsr_matvec(bptr, bind, bdata, x, out), Dpinv, Ap.shape[0],
                           steps=RHO_STEPS)
     cnt = _prolongator_count(bptr, bind, agg)
@@ -505,13 +540,19 @@ def _rows(A, lo: int, hi: int):
 def galerkin(Ab, P, chunk_points: int = GALERKIN_CHUNK_POINTS):
     """The coarse operator ``P^T Ab P`` in BSR (``ncand x ncand`` blocks), Ab and P in BSR with the same
     block rows.  Formed over ``chunk_points`` fine points at a time, ``sum_c P_c^T (Ab_c P)``, the pieces
-    summed pairwise: the intermediate ``Ab_c P`` is then a chunk's, not the whole plate's."""
+    summed pairwise: the intermediate ``Ab_c P`` is then a chunk's, not the whole plate's.  Float32 values of Ab
+    (the bond-only operator kept in float32) are taken to float64 a chunk at a time: the coarse operator is the
+    exact Galerkin product of the rounded operator, in float64."""
     nc = P.blocksize[1]
     npt = Ab.shape[0] // Ab.blocksize[0]
+    if Ab.dtype != np.float64:      # each chunk's float64 copy of Ab's rows is a quarter of a float64 chunk's peak
+        chunk_points = max(1, chunk_points // GALERKIN_FLOAT32_DIVISOR)
     parts = []
     for lo in range(0, npt, chunk_points):
         hi = min(npt, lo + chunk_points)
         Pc, Ac = (P, Ab) if hi - lo == npt else (_rows(P, lo, hi), _rows(Ab, lo, hi))
+        if Ac.dtype != np.float64:      # a float32 preconditioner operator: the product in float64, a chunk at a time
+            Ac = Ac.astype(np.float64)
         parts.append((Pc.T.tobsr() @ (Ac @ P)).tobsr(blocksize=(nc, nc)))
     while len(parts) > 1:
         parts = [parts[k] + parts[k + 1] if k + 1 < len(parts) else parts[k] for k in range(0, len(parts), 2)]
@@ -593,15 +634,16 @@ class VCycle:
     __matmul__ = matvec
 
 
-def coarse_hierarchy(Ap, B, bs: int, *, coarse_kwargs: dict | None = None):
+def coarse_hierarchy(Ap, B, bs: int, *, coarse_kwargs: dict | None = None, Dpinv=None):
     """Steps 1-4 of the module docstring on the bond-only operator ``Ap``: ``(P, coarse, levels)`` with P
     in BSR (bs x ncand), ``coarse`` the coarse solve (a callable: residual -> correction, SPD) and
     ``levels`` the coarse operators (for :meth:`VCycle.memory_bytes`).  Nothing returned refers to Ap: the
-    caller may free it before the V-cycle runs (issue 17: at 2000 x 2000 points it is 11 GB)."""
+    caller may free it before the V-cycle runs (issue 17: at 2000 x 2000 points it is 11 GB).  ``Dpinv``: the
+    inverses of Ap's diagonal blocks when the caller has them (:func:`block_diag_inv`)."""
     import pyamg
 
     Ab = to_bsr(Ap, bs)
-    P, Bc, _agg = prolongator(Ab, B, bs)
+    P, Bc, _agg = prolongator(Ab, B, bs, Dpinv=Dpinv)
     Ac = galerkin(Ab, P)
     del Ab
     if Ac.shape[0] <= COARSE_DIRECT_MAX_DOFS:

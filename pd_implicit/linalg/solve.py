@@ -246,9 +246,18 @@ def _pinned_system(system, pins, rhs) -> MatrixSystem:
 def _pinned_bond_only(system, pins):
     """The pinned bond-only matrix in BSR (converted in place: one copy of the values, not two); the system's own
     is dropped once it is made when the system is solved once (``done_with_bond_only``: a free plate held both)."""
+    from .constraints import pin_bsr_in_place
     from .multigrid import to_bsr_inplace
 
-    A = to_bsr_inplace(pinned_matrix(system.bond_only(), pins), system.blocksize)
+    Ab = system.bond_only()
+    diag = getattr(Ab, "diag_blocks", None)
+    if getattr(Ab, "format", None) == "bsr" and diag is not None:     # pinned in BSR, with its float64 diagonal
+        A, diag = Ab.copy(), diag.copy()
+        pin_bsr_in_place(A, diag, pins)
+        A.diag_blocks = diag
+    else:
+        A = to_bsr_inplace(pinned_matrix(Ab, pins), system.blocksize)
+    del Ab
     release = getattr(system, "done_with_bond_only", None)
     if release is not None:
         release()

@@ -41,7 +41,9 @@ def test_builder_reads_the_material_from_the_scene():
     np.testing.assert_allclose(s.operator() @ u, MatrixFreeOperator(g, c, fac, mu, "out_of_plane") @ u, rtol=0,
                                atol=1e-12 * np.abs(K @ u).max())
     Kp = assemble(g, c, fac, mu, "out_of_plane", dilatation=False)
-    assert abs(s.bond_only() - Kp).max() == 0.0
+    assert abs(s.bond_only(np.float64) - Kp).max() == 0.0
+    # the default keeps the values in float32 (it only builds the preconditioner): Kp's rounding, bit for bit
+    assert s.bond_only().dtype == np.float32 and np.array_equal(s.bond_only().toarray(), Kp.toarray().astype(np.float32))
     assert s.blocksize == 3 and s.h_over_dx == pytest.approx(2.5) and not s.thin
     assert s.nullspace is None and s.pins is None
 
