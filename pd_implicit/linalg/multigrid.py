@@ -56,14 +56,6 @@ COARSE_DIRECT_MAX_DOFS = 500
 #: which converges the same (15 iterations for omega 4/3 ... 1.6 at 160 x 160, h/dx = 8; 15 / 26 / 94
 #: iterations at h/dx = 8 / 2 / 0.5 with 6 steps against 15 / 26 / 91 with 10)
 RHO_STEPS = 6
-#: the Galerkin product ``P^T Kp P`` is formed over this many fine points at a time (the intermediate
-#: ``Kp P`` of the whole plate was ~2.3 KB a point, the largest allocation of a pd-sa solve: 0.95 GB of the
-#: 3.02 GB peak at 640 x 640 points); a plate up to this size is one piece (the values as before, bit for bit)
-GALERKIN_CHUNK_POINTS = 200_000
-#: with a float32 bond-only operator each chunk's rows are first copied to float64 (2.5 KB a point of the chunk):
-#: chunks this many times smaller keep that copy small (at 500 x 500 points, 200,000-point chunks took the
-#: Galerkin product's peak from 0.3 to 0.8 GB above the hierarchy's)
-GALERKIN_FLOAT32_DIVISOR = 4
 
 
 # ---------------------------------------------------------------------------------------------- kernels
@@ -502,8 +494,10 @@ def prolongator(Ap, B, bs: int, Dpinv=None):
 
     npt = Ap.shape[0] // bs
     bptr, bind, bdata = Ap.indptr, Ap.indices, Ap.data
-    C = sp.csr_matrix((np.ones(bind.shape[0]), bind, bptr), shape=(npt, npt))
+    # the point graph: PyAMG's aggregation reads its pattern only (int8 ones: 1 byte a block, not 8), freed after
+    C = sp.csr_matrix((np.ones(bind.shape[0], dtype=np.int8), bind, bptr), shape=(npt, npt))
     AggOp, _roots = standard_aggregation(C)
+    del C
     AggOp = AggOp.tocsr()
     agg = np.full(npt, -1, dtype=np.int64)
     agg[np.repeat(np.arange(npt), np.diff(AggOp.indptr))] = AggOp.indices
@@ -512,6 +506,7 @@ def prolongator(Ap, B, bs: int, Dpinv=None):
     T = T.tobsr(blocksize=(bs, ncand))
     Tblk = np.zeros((npt, bs, ncand))
     Tblk[np.repeat(np.arange(npt), np.diff(T.indptr))] = T.data
+    del T
     if Dpinv is None and getattr(Ap, "diag_blocks", None) is not None:
         Dpinv = block_diag_inv(Ap, bs)
     elif Dpinv is None:
@@ -530,39 +525,14 @@ def prolongator(Ap, B, bs: int, Dpinv=None):
     return P, Bc, agg
 
 
-def _rows(A, lo: int, hi: int):
-    """Block rows ``lo <= i < hi`` of a BSR matrix as a BSR matrix sharing A's arrays (no copy)."""
-    a, b = int(A.indptr[lo]), int(A.indptr[hi])
-    return sp.bsr_matrix((A.data[a:b], A.indices[a:b], A.indptr[lo:hi + 1] - a),
-                         shape=((hi - lo) * A.blocksize[0], A.shape[1]), copy=False)
+def galerkin(Ab, P):
+    """The coarse operator ``P^T Ab P`` in BSR (``ncand x ncand`` blocks, float64, sorted block columns), Ab and P
+    in BSR with the same block rows, Ab's values float64 or float32: one pass over the coarse rows on threads
+    (:func:`pd_implicit.linalg.galerkin.galerkin_product`), with no intermediate ``Ab P`` of the plate.  Sorted
+    block columns matter: PyAMG's aggregation of the coarse levels visits neighbours in stored order."""
+    from .galerkin import galerkin_product
 
-
-def galerkin(Ab, P, chunk_points: int = GALERKIN_CHUNK_POINTS):
-    """The coarse operator ``P^T Ab P`` in BSR (``ncand x ncand`` blocks), Ab and P in BSR with the same
-    block rows.  Formed over ``chunk_points`` fine points at a time, ``sum_c P_c^T (Ab_c P)``, the pieces
-    summed pairwise: the intermediate ``Ab_c P`` is then a chunk's, not the whole plate's.  Float32 values of Ab
-    (the bond-only operator kept in float32) are taken to float64 a chunk at a time: the coarse operator is the
-    exact Galerkin product of the rounded operator, in float64."""
-    nc = P.blocksize[1]
-    npt = Ab.shape[0] // Ab.blocksize[0]
-    if Ab.dtype != np.float64:      # each chunk's float64 copy of Ab's rows is a quarter of a float64 chunk's peak
-        chunk_points = max(1, chunk_points // GALERKIN_FLOAT32_DIVISOR)
-    parts = []
-    for lo in range(0, npt, chunk_points):
-        hi = min(npt, lo + chunk_points)
-        Pc, Ac = (P, Ab) if hi - lo == npt else (_rows(P, lo, hi), _rows(Ab, lo, hi))
-        if Ac.dtype != np.float64:      # a float32 preconditioner operator: the product in float64, a chunk at a time
-            Ac = Ac.astype(np.float64)
-        parts.append((Pc.T.tobsr() @ (Ac @ P)).tobsr(blocksize=(nc, nc)))
-    while len(parts) > 1:
-        parts = [parts[k] + parts[k + 1] if k + 1 < len(parts) else parts[k] for k in range(0, len(parts), 2)]
-    out = parts[0].tobsr(blocksize=(nc, nc))
-    # sorted block columns: SciPy's product leaves them in an order of its own, the sums sorted, and PyAMG's
-    # aggregation of the coarse levels visits neighbours in stored order (unsorted, the hierarchy, and the
-    # iterations, depended on the chunk size: 19 CG iterations at 320 x 320 either way, final residuals
-    # 6.1e-9 to 7.0e-9)
-    out.sort_indices()
-    return out
+    return galerkin_product(Ab, P)
 
 
 class VCycle:

@@ -121,25 +121,31 @@ def test_restriction_without_the_transpose_is_scipys_bit_for_bit(p16):
     assert np.allclose(out, P.toarray().T @ x, rtol=1e-12, atol=1e-12 * np.abs(out).max())
 
 
-@pytest.mark.parametrize("chunk", [7, 50, 10_000])
-def test_galerkin_product_in_chunks_is_the_whole_product(p16, chunk):
-    """``P^T Kp P`` formed over chunks of fine points (issue 17's memory) equals the one-piece SciPy product
-    to rounding (the sums are regrouped), with the same block pattern; reference: dense P^T A P."""
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+@pytest.mark.parametrize("threads", [False, True])
+def test_galerkin_product_is_scipys(p16, dtype, threads, monkeypatch):
+    """``P^T Kp P`` by the one-pass kernel (linalg/galerkin.py; Kp in float64 or float32, serial or on threads)
+    equals SciPy's product of the same matrices (Kp's values taken to float64) to rounding, with the same block
+    pattern, sorted; reference: SciPy's ``P^T (Kp P)`` and the dense ``P^T Kp P``."""
+    import pd_implicit.linalg.parallel as par
+
+    monkeypatch.setattr(par, "PARALLEL_MIN_POINTS", 0 if threads else 10**12)
     g, K, Kp, op, f, B = p16
-    Ab = mg.to_bsr(Kp, 3)
+    Ab = mg.to_bsr(Kp, 3).astype(dtype)
     P, _Bc, _agg = mg.prolongator(Ab, B, 3)
-    whole = (P.T.tobsr() @ (Ab @ P)).tobsr(blocksize=(B.shape[1],) * 2)
-    got = mg.galerkin(Ab, P, chunk_points=chunk)
+    A64 = Ab.astype(np.float64)
+    whole = (P.T.tobsr() @ (A64 @ P)).tobsr(blocksize=(B.shape[1],) * 2)
+    got = mg.galerkin(Ab, P)
     assert got.format == "bsr" and got.blocksize == whole.blocksize and got.shape == whole.shape
-    a, b = got.copy(), whole.copy()
-    a.sort_indices()
+    assert got.dtype == np.float64 and got.has_sorted_indices
+    b = whole.copy()
     b.sort_indices()          # (SciPy's products leave the blocks of a row in no particular order)
-    assert np.array_equal(a.indptr, b.indptr) and np.array_equal(a.indices, b.indices)
+    assert np.array_equal(got.indptr, b.indptr) and np.array_equal(got.indices, b.indices)
+    assert np.all(np.diff(got.indices.astype(np.int64))[np.diff(np.repeat(np.arange(got.indptr.size - 1),
+                                                                          np.diff(got.indptr))) == 0] > 0)
     assert abs(got - whole).max() <= 1e-14 * abs(whole).max()
-    dense = P.toarray().T @ Kp.toarray() @ P.toarray()
+    dense = P.toarray().T @ A64.toarray() @ P.toarray()
     assert np.abs(got.toarray() - dense).max() <= 1e-12 * np.abs(dense).max()
-    if chunk >= g.n_real:                     # one piece: the product as before, bit for bit
-        assert (got != whole).nnz == 0
 
 
 def test_prolongator_kernels_skip_unaggregated_points(p16):
