@@ -37,14 +37,14 @@ def progress_printer(quiet: bool):
 def needed_kernels(scene, method: str) -> tuple:
     """Kernels whose compiled code a solve of ``scene`` by ``method`` loads, one or two per path (``module.name``
     as Numba names its cache index files): the assembler's row helper for an assembled K (the direct solvers),
-    the V-cycle's restriction for pd-sa (also new in a package upgrade's cache), the matrix-free row sums for ADR;
+    the bond-only operator's BSR row helper and the V-cycle's restriction for pd-sa (also new in a package upgrade's cache), the matrix-free row sums for ADR;
     with the threaded kernels of a plate from ``linalg.parallel.PARALLEL_MIN_POINTS`` points (a large plate run
     after small ones compiles them then)."""
     from ..linalg.parallel import use_threads
 
     method = method or scene.solver.method
     names = {"adr": ("energy._abs_rows",), "direct": ("energy._assemble_chunk",)}.get(
-        method, ("energy._assemble_chunk", "multigrid._bsr_rmatvec"))
+        method, ("energy._assemble_bsr_chunk", "multigrid._bsr_rmatvec"))
     if use_threads(scene.nx * scene.ny):
         names += ("energy._bond_coefficients",) + (("multigrid._prolongator_parallel",) if method != "adr" else ())
     return names

@@ -125,8 +125,12 @@ def _amg_engine(K, precond, B, blocksize: int, h_over_dx, operator, engine: str 
             # the smoother's diagonal blocks: the bond-only operator's when K is applied matrix-free (within 3.6 %
             # of K's, the same CG iterations on the seed's plate, in plane, thin and inclined: docs/performance.md)
             Dinv = multigrid.block_diag_inv(Ap, blocksize)
-            P, coarse, levels = multigrid.coarse_hierarchy(Ap, B, blocksize, Dpinv=Dinv)
+            P, Ac, Bc = multigrid.fine_level(Ap, B, blocksize, Dpinv=Dinv)
             del Ap
+            if release_precond is not None:     # the bond-only operator is not held while PyAMG builds the coarse levels
+                release_precond()
+            coarse, levels = multigrid.coarse_solver(Ac, Bc)
+            del Ac, Bc
 
         if release_precond is not None:
             release_precond()

@@ -417,12 +417,12 @@ def _csr(A):
 
 
 @nb.njit(cache=True)
-def _blocks_inv(blocks):
-    """Inverses of ``blocks`` (n, bs, bs), float64, one by one (the same LAPACK call as :func:`_bsr_diag_inv`)."""
-    npt, bs, _ = blocks.shape
-    out = np.zeros((npt, bs, bs))
+def _blocks_inv_rows(lo, hi, blocks, out):
+    """``out[i] = inv(blocks[i])`` for ``lo <= i < hi``, float64, one by one (the same LAPACK call as
+    :func:`_bsr_diag_inv`, so the same bits)."""
+    bs = blocks.shape[1]
     blk = np.empty((bs, bs))
-    for i in range(npt):
+    for i in range(lo, hi):
         for a in range(bs):
             for c in range(bs):
                 blk[a, c] = blocks[i, a, c]
@@ -430,6 +430,25 @@ def _blocks_inv(blocks):
         for a in range(bs):     # element by element (see _block_diag_inv)
             for c in range(bs):
                 out[i, a, c] = inv[a, c]
+
+
+@nb.njit(cache=True, parallel=True)
+def _blocks_inv_parallel(blocks, out, nchunks):
+    npt = blocks.shape[0]
+    chunk = (npt + nchunks - 1) // nchunks
+    for ch in nb.prange(nchunks):
+        _blocks_inv_rows(np.int64(ch) * chunk, min(npt, (np.int64(ch) + 1) * chunk), blocks, out)
+
+
+def _blocks_inv(blocks) -> np.ndarray:
+    """Inverses of ``blocks`` (n, bs, bs); on threads from :data:`pd_implicit.linalg.parallel.PARALLEL_MIN_POINTS`
+    blocks (a million 3 x 3 LAPACK inversions took 4.4 s serially)."""
+    blocks = np.ascontiguousarray(blocks, dtype=np.float64)
+    out = np.zeros(blocks.shape)
+    if use_threads(blocks.shape[0]):
+        _blocks_inv_parallel(blocks, out, n_chunks(blocks.shape[0]))
+    else:
+        _blocks_inv_rows(0, blocks.shape[0], blocks, out)
     return out
 
 
@@ -440,7 +459,7 @@ def block_diag_inv(K, bs: int) -> np.ndarray:
     bit for bit the float64 operator's inverses."""
     diag = getattr(K, "diag_blocks", None)
     if diag is not None and diag.shape == (K.shape[0] // bs, bs, bs):
-        return _blocks_inv(np.ascontiguousarray(diag, dtype=np.float64))
+        return _blocks_inv(diag)
     if sp.issparse(K) and K.format == "bsr" and K.blocksize == (bs, bs):
         got, found = _bsr_diag_inv(K.indptr, K.indices, K.data)     # no CSR copy of a BSR operator
         if found.all():
@@ -604,27 +623,41 @@ class VCycle:
     __matmul__ = matvec
 
 
-def coarse_hierarchy(Ap, B, bs: int, *, coarse_kwargs: dict | None = None, Dpinv=None):
-    """Steps 1-4 of the module docstring on the bond-only operator ``Ap``: ``(P, coarse, levels)`` with P
-    in BSR (bs x ncand), ``coarse`` the coarse solve (a callable: residual -> correction, SPD) and
-    ``levels`` the coarse operators (for :meth:`VCycle.memory_bytes`).  Nothing returned refers to Ap: the
-    caller may free it before the V-cycle runs (issue 17: at 2000 x 2000 points it is 11 GB).  ``Dpinv``: the
-    inverses of Ap's diagonal blocks when the caller has them (:func:`block_diag_inv`)."""
-    import pyamg
-
+def fine_level(Ap, B, bs: int, *, Dpinv=None):
+    """Steps 1-4 of the module docstring on the bond-only operator ``Ap`` up to the Galerkin product:
+    ``(P, Ac, Bc)``, P in BSR (bs x ncand), ``Ac = P^T Ap P`` and the coarse near-nullspace.  Nothing returned
+    refers to Ap: the caller may free it before the coarse levels are built (:func:`coarse_solver`).  ``Dpinv``:
+    the inverses of Ap's diagonal blocks when the caller has them (:func:`block_diag_inv`)."""
     Ab = to_bsr(Ap, bs)
     P, Bc, _agg = prolongator(Ab, B, bs, Dpinv=Dpinv)
     Ac = galerkin(Ab, P)
-    del Ab
+    return P, Ac, Bc
+
+
+def coarse_solver(Ac, Bc, *, coarse_kwargs: dict | None = None):
+    """The coarse solve below the finest level: ``(coarse, levels)``, ``coarse`` a callable (residual ->
+    correction, SPD: SuperLU up to :data:`COARSE_DIRECT_MAX_DOFS`, else one V-cycle of PyAMG's smoothed
+    aggregation on ``Ac``) and ``levels`` the coarse operators (for :meth:`VCycle.memory_bytes`)."""
+    import pyamg
+
     if Ac.shape[0] <= COARSE_DIRECT_MAX_DOFS:
-        return P, sp.linalg.splu(Ac.tocsc()).solve, [type("Level", (), {"A": Ac})()]
+        return sp.linalg.splu(Ac.tocsc()).solve, [type("Level", (), {"A": Ac})()]
     kw = dict(symmetry="hermitian", strength="symmetric", max_coarse=500, coarse_solver="splu",
               improve_candidates=None, smooth=("jacobi", {"omega": PROLONGATION_OMEGA, "degree": 1}),
               presmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
               postsmoother=("block_gauss_seidel", {"sweep": "symmetric"}))
     kw.update(coarse_kwargs or {})
     ml = pyamg.smoothed_aggregation_solver(Ac, B=Bc, **kw)
-    return P, ml.aspreconditioner(cycle="V").matvec, ml.levels
+    return ml.aspreconditioner(cycle="V").matvec, ml.levels
+
+
+def coarse_hierarchy(Ap, B, bs: int, *, coarse_kwargs: dict | None = None, Dpinv=None):
+    """:func:`fine_level` then :func:`coarse_solver`: ``(P, coarse, levels)``.  Nothing returned refers to Ap
+    (issue 17: at 2000 x 2000 points it is 11 GB in float64); a caller that can free Ap before the coarse levels
+    are built calls the two itself (:func:`pd_implicit.linalg.amg.solve_amg`)."""
+    P, Ac, Bc = fine_level(Ap, B, bs, Dpinv=Dpinv)
+    coarse, levels = coarse_solver(Ac, Bc, coarse_kwargs=coarse_kwargs)
+    return P, coarse, levels
 
 
 def vcycle(A_fine, Dinv, P, coarse, levels, *, degree: int = 1, lam_max: float | None = None) -> VCycle:
