@@ -309,7 +309,7 @@ def test_first_run_check_looks_for_the_kernels_the_run_needs(tmp_path, monkeypat
 def test_solve_refuses_up_front_when_the_scene_will_not_fit(tmp_path, capsys, monkeypatch):
     """Issue 17: a scene too large for the memory available stops before anything big is allocated, with exit 3
     and one line giving the estimate and the remedy (never an out-of-memory kill). The estimate is
-    linalg.memory.PD_SA_BYTES_PER_ENTRY per bond-only entry (measured 21-22 B at 640^2 and 1000^2)."""
+    linalg.memory.PD_SA_BYTES_PER_ENTRY per bond-only entry (measured 9.7 B at 1000^2)."""
     import pd_implicit.linalg.memory as memory
 
     monkeypatch.setattr(memory, "available_memory_bytes", lambda: 2**14)     # pretend 16 KiB

@@ -30,12 +30,12 @@ def memory_budget() -> float:
 
 
 #: peak bytes of a pd-sa solve per stored entry of the bond-only operator: everything the solve holds (the
-#: bond-only matrix in BSR while the hierarchy is built, then the matrix-free operator's bond coefficients, the
-#: grid, the hierarchy, CG's vectors). Measured on the seed's plate, whole, out of plane (2026-12-17,
-#: docs/performance.md): 2.17 GB at 640 x 640 points (135.7 M entries, 16.0 B each), 4.89 GB at 1000 x 1000
-#: (331 M, 14.8 B). It was 22 B before the bond-only matrix was freed ahead of the operator, the restriction
-#: applied from P's arrays and the Galerkin product formed in chunks (issue 17).
-PD_SA_BYTES_PER_ENTRY = 16.0
+#: bond-only operator in float32 BSR while the hierarchy's finest level is built, then the matrix-free operator's
+#: bond coefficients, the grid, the hierarchy, CG's vectors). Measured on the seed's plate, whole, out of plane
+#: (2026-12-25, docs/performance.md "Memory a point"): 2.98 GiB at 1000 x 1000 points (331 M entries, 9.7 B),
+#: 1.02 GiB at 500 x 500 one change earlier (13.2 B, the interpreter's 0.12 GiB included). It was 16 B (14.3-16.0 measured) with
+#: the float64 operator assembled in CSR and converted to BSR (issue 30), 22 B before issue 17's changes.
+PD_SA_BYTES_PER_ENTRY = 11.0
 #: bytes per stored entry of an assembled K (a float64 value and an int32 column index)
 MATRIX_BYTES_PER_ENTRY = 12.0
 
