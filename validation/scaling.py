@@ -75,7 +75,7 @@ def _rss_gb() -> float:
     return float("nan")
 
 
-def stage_profile(n: int, whole: bool = True) -> dict:
+def stage_profile(n: int, whole: bool = True, dtype: str | None = None) -> dict:
     """Run the seed's plate of ``n x n`` points through ``pipeline.run`` in this process with the :data:`STAGES`
     wrapped: per call, wall and CPU seconds, resident memory at its start and end and the peak between."""
     import functools
@@ -87,6 +87,10 @@ def stage_profile(n: int, whole: bool = True) -> dict:
     from pd_implicit.linalg.memory import peak_memory_mb
     from pd_implicit.scene import load_scene_text
 
+    if dtype:                  # the bond-only operator's dtype (default: BlockSystem's, float32)
+        from pd_implicit.core.system import BlockSystem
+
+        BlockSystem.preconditioner_dtype = np.dtype(dtype).type
     t0 = time.perf_counter()
     samples: list = []
     done = threading.Event()
@@ -176,9 +180,11 @@ def main(argv=None) -> int:
                     help="profile the stages of one N x N run in this process (whole plate unless --symmetry)")
     ap.add_argument("--symmetry", action="store_true", help="with --stages: the symmetry-reduced plate")
     ap.add_argument("--json", default=None, help="with --stages: write the profile here")
+    ap.add_argument("--preconditioner-dtype", default=None, choices=("float32", "float64"),
+                    help="with --stages: the bond-only operator's values (default: the package's)")
     args = ap.parse_args(argv)
     if args.stages:
-        prof = stage_profile(args.stages, whole=not args.symmetry)
+        prof = stage_profile(args.stages, whole=not args.symmetry, dtype=args.preconditioner_dtype)
         print_stages(prof)
         if args.json:
             with open(args.json, "w") as fh:
