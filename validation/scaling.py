@@ -87,10 +87,15 @@ def stage_profile(n: int, whole: bool = True, dtype: str | None = None) -> dict:
     from pd_implicit.linalg.memory import peak_memory_mb
     from pd_implicit.scene import load_scene_text
 
-    if dtype:                  # the bond-only operator's dtype (default: BlockSystem's, float32)
-        from pd_implicit.core.system import BlockSystem
+    if dtype:                  # the bond-only operator's dtype (default: BlockSystem's, float32), set on each system
+        make = pipeline.block_system
 
-        BlockSystem.preconditioner_dtype = np.dtype(dtype).type
+        def block_system(*a, **k):
+            s = make(*a, **k)
+            s.preconditioner_dtype = np.dtype(dtype).type
+            return s
+
+        pipeline.block_system = block_system
     t0 = time.perf_counter()
     samples: list = []
     done = threading.Event()
