@@ -56,10 +56,6 @@ COARSE_DIRECT_MAX_DOFS = 500
 #: which converges the same (15 iterations for omega 4/3 ... 1.6 at 160 x 160, h/dx = 8; 15 / 26 / 94
 #: iterations at h/dx = 8 / 2 / 0.5 with 6 steps against 15 / 26 / 91 with 10)
 RHO_STEPS = 6
-#: the Galerkin product ``P^T Kp P`` is formed over this many fine points at a time (the intermediate
-#: ``Kp P`` of the whole plate was ~2.3 KB a point, the largest allocation of a pd-sa solve: 0.95 GB of the
-#: 3.02 GB peak at 640 x 640 points); a plate up to this size is one piece (the values as before, bit for bit)
-GALERKIN_CHUNK_POINTS = 200_000
 
 
 # ---------------------------------------------------------------------------------------------- kernels
@@ -240,10 +236,14 @@ def _bsr_diag_inv(bptr, bind, bdata):
     bs = bdata.shape[1]
     out = np.zeros((npt, bs, bs))
     found = np.zeros(npt, dtype=np.int64)
-    for i in nb.prange(npt):
+    blk = np.empty((bs, bs))         # float64 whatever bdata's dtype (a float32 preconditioner operator)
+    for i in range(npt):
         for k in range(bptr[i], bptr[i + 1]):
             if bind[k] == i:
-                inv = np.linalg.inv(bdata[k])
+                for a in range(bs):
+                    for c in range(bs):
+                        blk[a, c] = bdata[k, a, c]
+                inv = np.linalg.inv(blk)
                 for a in range(bs):     # element by element (see _block_diag_inv)
                     for c in range(bs):
                         out[i, a, c] = inv[a, c]
@@ -416,8 +416,50 @@ def _csr(A):
     return A
 
 
+@nb.njit(cache=True)
+def _blocks_inv_rows(lo, hi, blocks, out):
+    """``out[i] = inv(blocks[i])`` for ``lo <= i < hi``, float64, one by one (the same LAPACK call as
+    :func:`_bsr_diag_inv`, so the same bits)."""
+    bs = blocks.shape[1]
+    blk = np.empty((bs, bs))
+    for i in range(lo, hi):
+        for a in range(bs):
+            for c in range(bs):
+                blk[a, c] = blocks[i, a, c]
+        inv = np.linalg.inv(blk)
+        for a in range(bs):     # element by element (see _block_diag_inv)
+            for c in range(bs):
+                out[i, a, c] = inv[a, c]
+
+
+@nb.njit(cache=True, parallel=True)
+def _blocks_inv_parallel(blocks, out, nchunks):
+    npt = blocks.shape[0]
+    chunk = (npt + nchunks - 1) // nchunks
+    for ch in nb.prange(nchunks):
+        _blocks_inv_rows(np.int64(ch) * chunk, min(npt, (np.int64(ch) + 1) * chunk), blocks, out)
+
+
+def _blocks_inv(blocks) -> np.ndarray:
+    """Inverses of ``blocks`` (n, bs, bs); on threads from :data:`pd_implicit.linalg.parallel.PARALLEL_MIN_POINTS`
+    blocks (a million 3 x 3 LAPACK inversions took 4.4 s serially)."""
+    blocks = np.ascontiguousarray(blocks, dtype=np.float64)
+    out = np.zeros(blocks.shape)
+    if use_threads(blocks.shape[0]):
+        _blocks_inv_parallel(blocks, out, n_chunks(blocks.shape[0]))
+    else:
+        _blocks_inv_rows(0, blocks.shape[0], blocks, out)
+    return out
+
+
 def block_diag_inv(K, bs: int) -> np.ndarray:
-    """Inverses of the ``bs x bs`` nodal diagonal blocks of ``K`` (point-major DOFs), shape (n / bs, bs, bs)."""
+    """Inverses of the ``bs x bs`` nodal diagonal blocks of ``K`` (point-major DOFs), shape (n / bs, bs, bs).
+    A BSR operator that carries its diagonal blocks in float64 (``K.diag_blocks``: the bond-only operator of
+    :func:`pd_implicit.core.stiffness.assemble_bond_only_bsr`, whose values may be float32) is inverted from those:
+    bit for bit the float64 operator's inverses."""
+    diag = getattr(K, "diag_blocks", None)
+    if diag is not None and diag.shape == (K.shape[0] // bs, bs, bs):
+        return _blocks_inv(diag)
     if sp.issparse(K) and K.format == "bsr" and K.blocksize == (bs, bs):
         got, found = _bsr_diag_inv(K.indptr, K.indices, K.data)     # no CSR copy of a BSR operator
         if found.all():
@@ -461,17 +503,20 @@ def to_bsr(A, bs: int):
     return A.tobsr(blocksize=(bs, bs))
 
 
-def prolongator(Ap, B, bs: int):
+def prolongator(Ap, B, bs: int, Dpinv=None):
     """Aggregates, tentative and smoothed prolongators of the finest level (steps 1-3 of the module
-    docstring).  ``Ap`` in BSR (bs x bs).  Returns ``(P, Bc, agg)``: P in BSR (bs x ncand) and the
+    docstring).  ``Ap`` in BSR (bs x bs), float64 or float32 values (the products accumulate in float64);
+    ``Dpinv`` its diagonal blocks' inverses (:func:`block_diag_inv`, computed when not given).  Returns ``(P, Bc, agg)``: P in BSR (bs x ncand) and the
     coarse near-nullspace ``Bc``."""
     from pyamg.aggregation.aggregate import standard_aggregation
     from pyamg.aggregation.tentative import fit_candidates
 
     npt = Ap.shape[0] // bs
     bptr, bind, bdata = Ap.indptr, Ap.indices, Ap.data
-    C = sp.csr_matrix((np.ones(bind.shape[0]), bind, bptr), shape=(npt, npt))
+    # the point graph: PyAMG's aggregation reads its pattern only (int8 ones: 1 byte a block, not 8), freed after
+    C = sp.csr_matrix((np.ones(bind.shape[0], dtype=np.int8), bind, bptr), shape=(npt, npt))
     AggOp, _roots = standard_aggregation(C)
+    del C
     AggOp = AggOp.tocsr()
     agg = np.full(npt, -1, dtype=np.int64)
     agg[np.repeat(np.arange(npt), np.diff(AggOp.indptr))] = AggOp.indices
@@ -480,9 +525,13 @@ def prolongator(Ap, B, bs: int):
     T = T.tobsr(blocksize=(bs, ncand))
     Tblk = np.zeros((npt, bs, ncand))
     Tblk[np.repeat(np.arange(npt), np.diff(T.indptr))] = T.data
-    Dpinv, found = _bsr_diag_inv(bptr, bind, bdata)
-    if not found.all():
-        raise ValueError(f"the preconditioner operator has no diagonal block at {npt - int(found.sum())} points")
+    del T
+    if Dpinv is None and getattr(Ap, "diag_blocks", None) is not None:
+        Dpinv = block_diag_inv(Ap, bs)
+    elif Dpinv is None:
+        Dpinv, found = _bsr_diag_inv(bptr, bind, bdata)
+        if not found.all():
+            raise ValueError(f"the preconditioner operator has no diagonal block at {npt - int(found.sum())} points")
     rho = lanczos_max_eig(lambda x, out: _bsr_matvec(bptr, bind, bdata, x, out), Dpinv, Ap.shape[0],
                           steps=RHO_STEPS)
     cnt = _prolongator_count(bptr, bind, agg)
@@ -495,33 +544,14 @@ def prolongator(Ap, B, bs: int):
     return P, Bc, agg
 
 
-def _rows(A, lo: int, hi: int):
-    """Block rows ``lo <= i < hi`` of a BSR matrix as a BSR matrix sharing A's arrays (no copy)."""
-    a, b = int(A.indptr[lo]), int(A.indptr[hi])
-    return sp.bsr_matrix((A.data[a:b], A.indices[a:b], A.indptr[lo:hi + 1] - a),
-                         shape=((hi - lo) * A.blocksize[0], A.shape[1]), copy=False)
+def galerkin(Ab, P):
+    """The coarse operator ``P^T Ab P`` in BSR (``ncand x ncand`` blocks, float64, sorted block columns), Ab and P
+    in BSR with the same block rows, Ab's values float64 or float32: one pass over the coarse rows on threads
+    (:func:`pd_implicit.linalg.galerkin.galerkin_product`), with no intermediate ``Ab P`` of the plate.  Sorted
+    block columns matter: PyAMG's aggregation of the coarse levels visits neighbours in stored order."""
+    from .galerkin import galerkin_product
 
-
-def galerkin(Ab, P, chunk_points: int = GALERKIN_CHUNK_POINTS):
-    """The coarse operator ``P^T Ab P`` in BSR (``ncand x ncand`` blocks), Ab and P in BSR with the same
-    block rows.  Formed over ``chunk_points`` fine points at a time, ``sum_c P_c^T (Ab_c P)``, the pieces
-    summed pairwise: the intermediate ``Ab_c P`` is then a chunk's, not the whole plate's."""
-    nc = P.blocksize[1]
-    npt = Ab.shape[0] // Ab.blocksize[0]
-    parts = []
-    for lo in range(0, npt, chunk_points):
-        hi = min(npt, lo + chunk_points)
-        Pc, Ac = (P, Ab) if hi - lo == npt else (_rows(P, lo, hi), _rows(Ab, lo, hi))
-        parts.append((Pc.T.tobsr() @ (Ac @ P)).tobsr(blocksize=(nc, nc)))
-    while len(parts) > 1:
-        parts = [parts[k] + parts[k + 1] if k + 1 < len(parts) else parts[k] for k in range(0, len(parts), 2)]
-    out = parts[0].tobsr(blocksize=(nc, nc))
-    # sorted block columns: SciPy's product leaves them in an order of its own, the sums sorted, and PyAMG's
-    # aggregation of the coarse levels visits neighbours in stored order (unsorted, the hierarchy, and the
-    # iterations, depended on the chunk size: 19 CG iterations at 320 x 320 either way, final residuals
-    # 6.1e-9 to 7.0e-9)
-    out.sort_indices()
-    return out
+    return galerkin_product(Ab, P)
 
 
 class VCycle:
@@ -593,26 +623,41 @@ class VCycle:
     __matmul__ = matvec
 
 
-def coarse_hierarchy(Ap, B, bs: int, *, coarse_kwargs: dict | None = None):
-    """Steps 1-4 of the module docstring on the bond-only operator ``Ap``: ``(P, coarse, levels)`` with P
-    in BSR (bs x ncand), ``coarse`` the coarse solve (a callable: residual -> correction, SPD) and
-    ``levels`` the coarse operators (for :meth:`VCycle.memory_bytes`).  Nothing returned refers to Ap: the
-    caller may free it before the V-cycle runs (issue 17: at 2000 x 2000 points it is 11 GB)."""
+def fine_level(Ap, B, bs: int, *, Dpinv=None):
+    """Steps 1-4 of the module docstring on the bond-only operator ``Ap`` up to the Galerkin product:
+    ``(P, Ac, Bc)``, P in BSR (bs x ncand), ``Ac = P^T Ap P`` and the coarse near-nullspace.  Nothing returned
+    refers to Ap: the caller may free it before the coarse levels are built (:func:`coarse_solver`).  ``Dpinv``:
+    the inverses of Ap's diagonal blocks when the caller has them (:func:`block_diag_inv`)."""
+    Ab = to_bsr(Ap, bs)
+    P, Bc, _agg = prolongator(Ab, B, bs, Dpinv=Dpinv)
+    Ac = galerkin(Ab, P)
+    return P, Ac, Bc
+
+
+def coarse_solver(Ac, Bc, *, coarse_kwargs: dict | None = None):
+    """The coarse solve below the finest level: ``(coarse, levels)``, ``coarse`` a callable (residual ->
+    correction, SPD: SuperLU up to :data:`COARSE_DIRECT_MAX_DOFS`, else one V-cycle of PyAMG's smoothed
+    aggregation on ``Ac``) and ``levels`` the coarse operators (for :meth:`VCycle.memory_bytes`)."""
     import pyamg
 
-    Ab = to_bsr(Ap, bs)
-    P, Bc, _agg = prolongator(Ab, B, bs)
-    Ac = galerkin(Ab, P)
-    del Ab
     if Ac.shape[0] <= COARSE_DIRECT_MAX_DOFS:
-        return P, sp.linalg.splu(Ac.tocsc()).solve, [type("Level", (), {"A": Ac})()]
+        return sp.linalg.splu(Ac.tocsc()).solve, [type("Level", (), {"A": Ac})()]
     kw = dict(symmetry="hermitian", strength="symmetric", max_coarse=500, coarse_solver="splu",
               improve_candidates=None, smooth=("jacobi", {"omega": PROLONGATION_OMEGA, "degree": 1}),
               presmoother=("block_gauss_seidel", {"sweep": "symmetric"}),
               postsmoother=("block_gauss_seidel", {"sweep": "symmetric"}))
     kw.update(coarse_kwargs or {})
     ml = pyamg.smoothed_aggregation_solver(Ac, B=Bc, **kw)
-    return P, ml.aspreconditioner(cycle="V").matvec, ml.levels
+    return ml.aspreconditioner(cycle="V").matvec, ml.levels
+
+
+def coarse_hierarchy(Ap, B, bs: int, *, coarse_kwargs: dict | None = None, Dpinv=None):
+    """:func:`fine_level` then :func:`coarse_solver`: ``(P, coarse, levels)``.  Nothing returned refers to Ap
+    (issue 17: at 2000 x 2000 points it is 11 GB in float64); a caller that can free Ap before the coarse levels
+    are built calls the two itself (:func:`pd_implicit.linalg.amg.solve_amg`)."""
+    P, Ac, Bc = fine_level(Ap, B, bs, Dpinv=Dpinv)
+    coarse, levels = coarse_solver(Ac, Bc, coarse_kwargs=coarse_kwargs)
+    return P, coarse, levels
 
 
 def vcycle(A_fine, Dinv, P, coarse, levels, *, degree: int = 1, lam_max: float | None = None) -> VCycle:
