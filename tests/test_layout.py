@@ -134,13 +134,11 @@ def test_only_the_command_line_imports_the_commands():
             assert mod == "pd_implicit.cli" or mod.startswith("pd_implicit.commands"), mod
 
 
-#: issue 32: no file of the package over 700 lines. These two are over it today and split later by the lead
-#: (other sessions edit them now); the test fails if either grows into a new name or another file joins them.
-OVER_700_FOR_NOW = {"core/energy.py"}
+#: issue 32: no file of the package over 700 lines
 
 
 def test_no_file_over_700_lines():
     sizes = {p.relative_to(PKG).as_posix(): len(p.read_text().splitlines()) for p in PKG.rglob("*.py")}
     assert len(sizes) > 30
     over = {f: n for f, n in sizes.items() if n > 700}
-    assert set(over) <= OVER_700_FOR_NOW, over
+    assert not over, over

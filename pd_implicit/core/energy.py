@@ -39,6 +39,7 @@ import numpy as np
 
 from ..linalg.parallel import serial_twin
 from ..linalg.sorting import argsort_distinct
+from .rows import _emit_block_row, _pairwise, _workspace
 
 # ------------------------------------------------------------------ bond factors
 @nb.njit(cache=True, inline="always")
@@ -382,14 +383,6 @@ def _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data):
 
 
 @nb.njit(cache=True)
-def _workspace(n_real, maxs, nc):
-    """The work arrays of one block row of K (:func:`_row_entries`): ``slot`` (n_real, -1 = not in the row),
-    ``pts``, ``levs`` (maxs), ``vals`` (maxs, nc, nc) and the small vectors ``e, ek, gk, gj, bkp``."""
-    return (-np.ones(n_real, dtype=np.int64), np.empty(maxs, dtype=np.int64), np.empty(maxs, dtype=np.int64),
-            np.zeros((maxs, nc, nc)), np.zeros(nc), np.zeros(nc), np.zeros(3), np.zeros(3), np.zeros(nc))
-
-
-@nb.njit(cache=True)
 def _assemble_chunk(lo, hi, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
                     o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself, indptr, indices, data):
     """Block rows ``lo <= r < hi`` of :func:`_assemble_csr` (the serial range helper: the parallel loop only
@@ -447,28 +440,6 @@ def _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, is_real, fam_ptr, 
 
 
 @nb.njit(cache=True)
-def _emit_block_row(nc, r, ns, pts, vals, bptr, bind, bdata, diag):
-    """Write block row r of the bond-only operator into BSR arrays, blocks in sorted column order (every
-    ``nc x nc`` block of a one-horizon row is structural), cast to ``bdata``'s dtype; its diagonal block also
-    into ``diag`` (float64)."""
-    order = np.empty(ns, dtype=np.int64)
-    argsort_distinct(pts, ns, order)
-    w = bptr[r]
-    for q in range(ns):
-        t = order[q]
-        pt = pts[t]
-        bind[w] = pt
-        for ci in range(nc):
-            for cj in range(nc):
-                bdata[w, ci, cj] = vals[t, ci, cj]
-        if pt == r:
-            for ci in range(nc):
-                for cj in range(nc):
-                    diag[r, ci, cj] = vals[t, ci, cj]
-        w += 1
-
-
-@nb.njit(cache=True)
 def _assemble_bsr_chunk(lo, hi, op, nc, b_, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
                         o_s, o_vol, fac, mu, img_ptr, img, maxs, bptr, bind, bdata, diag):
     """Block rows ``lo <= r < hi`` of the bond-only operator (no dilatation terms) straight into BSR arrays: the
@@ -499,74 +470,6 @@ def _assemble_bsr(nchunks, op, nc, b_, cs, area, n_real, rep, sgn, is_real, fam_
                             n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu,
                             img_ptr, img, maxs, bptr, bind, bdata, diag)
     return bind, bdata, diag
-
-
-@nb.njit(cache=True)
-def _pairwise_block(buf, lo, n):
-    """``sum(buf[lo:lo + n])`` for n <= 128 in NumPy's order (``DOUBLE_pairwise_sum``'s leaves: sequential below
-    8 terms, else 8 accumulators, combined as ((0+1)+(2+3))+((4+5)+(6+7)), then the rest in order)."""
-    if n < 8:
-        res = 0.0
-        for i in range(n):
-            res += buf[lo + i]
-        return res
-    r0, r1, r2, r3 = buf[lo], buf[lo + 1], buf[lo + 2], buf[lo + 3]
-    r4, r5, r6, r7 = buf[lo + 4], buf[lo + 5], buf[lo + 6], buf[lo + 7]
-    i = 8
-    while i < n - (n % 8):
-        r0 += buf[lo + i]
-        r1 += buf[lo + i + 1]
-        r2 += buf[lo + i + 2]
-        r3 += buf[lo + i + 3]
-        r4 += buf[lo + i + 4]
-        r5 += buf[lo + i + 5]
-        r6 += buf[lo + i + 6]
-        r7 += buf[lo + i + 7]
-        i += 8
-    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-    while i < n:
-        res += buf[lo + i]
-        i += 1
-    return res
-
-
-@nb.njit(cache=True)
-def _pairwise(buf, lo, n, s_lo, s_n, s_acc, s_state):
-    """``sum(buf[lo:lo + n])`` in NumPy's pairwise order (above 128 terms: the halves split at a multiple of 8,
-    ``left + right``), so that a row sum is bit for bit ``np.add.reduceat``'s.  The recursion is unrolled on
-    the stacks ``s_*`` (64 deep; a cached Numba function that recurses crashed when loaded from the cache)."""
-    if n <= 128:
-        return _pairwise_block(buf, lo, n)
-    top = 0
-    s_lo[0] = lo
-    s_n[0] = n
-    s_state[0] = 0           # 0: not split yet, 1: left half pending, 2: left half summed (in s_acc)
-    while True:
-        m = s_n[top]
-        if m > 128 and s_state[top] == 0:
-            h = m // 2
-            h -= h % 8
-            s_state[top] = 1
-            s_lo[top + 1] = s_lo[top]
-            s_n[top + 1] = h
-            s_state[top + 1] = 0
-            top += 1
-            continue
-        v = _pairwise_block(buf, s_lo[top], m)
-        top -= 1
-        while top >= 0 and s_state[top] == 2:
-            v = s_acc[top] + v
-            top -= 1
-        if top < 0:
-            return v
-        s_acc[top] = v
-        s_state[top] = 2
-        h = s_n[top] // 2
-        h -= h % 8
-        s_lo[top + 1] = s_lo[top] + h
-        s_n[top + 1] = s_n[top] - h
-        s_state[top + 1] = 0
-        top += 1
 
 
 @nb.njit(cache=True, parallel=True)

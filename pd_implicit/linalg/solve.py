@@ -247,7 +247,7 @@ def _pinned_bond_only(system, pins):
     """The pinned bond-only matrix in BSR (converted in place: one copy of the values, not two); the system's own
     is dropped once it is made when the system is solved once (``done_with_bond_only``: a free plate held both)."""
     from .constraints import pin_bsr_in_place
-    from .multigrid import to_bsr_inplace
+    from .bsr import to_bsr_inplace
 
     Ab = system.bond_only()
     diag = getattr(Ab, "diag_blocks", None)

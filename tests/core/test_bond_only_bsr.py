@@ -16,7 +16,8 @@ from conftest import PRESSURE_SS_CRACK, TENSION_FREE
 from pd_implicit.core.stiffness import assemble, assemble_bond_only_bsr
 from pd_implicit.core.system import block_system, discretize
 from pd_implicit.linalg.constraints import pin_bsr_in_place, pinned_matrix
-from pd_implicit.linalg.multigrid import block_diag_inv, to_bsr_inplace
+from pd_implicit.linalg.bsr import to_bsr_inplace
+from pd_implicit.linalg.multigrid import block_diag_inv
 from pd_implicit.linalg.options import SolveOptions
 from pd_implicit.linalg.solve import solve
 from pd_implicit.scene import load_scene_text

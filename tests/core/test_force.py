@@ -242,7 +242,7 @@ def test_matrix_free_abs_row_sums_are_the_assembled_K_s(name, block):
 def test_pairwise_row_sum_is_numpys():
     # the order the row sums are added in: expected values from NumPy itself (np.add.reduceat, what SciPy's
     # abs(K).sum(axis=1) calls), for lengths across the 8-term, 128-term and halving branches
-    from pd_implicit.core.energy import _pairwise
+    from pd_implicit.core.rows import _pairwise
 
     rng = np.random.default_rng(5)
     stacks = (np.empty(64, np.int64), np.empty(64, np.int64), np.empty(64), np.empty(64, np.int64))

@@ -7,6 +7,7 @@ import pytest
 import scipy.linalg as sla
 import scipy.sparse as sp
 
+import pd_implicit.linalg.bsr as bsr
 import pd_implicit.linalg.multigrid as mg
 from pd_implicit.core.correction import surface_factors
 from pd_implicit.core.grid import build_grid
@@ -62,8 +63,8 @@ def test_bsr_conversion_and_product(p16):
     g, K, Kp, op, f, B = p16
     # the bond-only operator has the assembler's dense 3 x 3 block layout (the fast path); K does not
     # (its w rows carry no dilatation coupling), so it takes SciPy's tobsr
-    assert mg._csr_has_dense_blocks(Kp.indptr, Kp.indices, 3)
-    assert not mg._csr_has_dense_blocks(K.indptr, K.indices, 3)
+    assert bsr._csr_has_dense_blocks(Kp.indptr, Kp.indices, 3)
+    assert not bsr._csr_has_dense_blocks(K.indptr, K.indices, 3)
     for A in (Kp, K):
         Ab = mg.to_bsr(A, 3)
         assert Ab.format == "bsr" and Ab.blocksize == (3, 3) and abs(Ab - A).max() == 0.0
@@ -81,11 +82,11 @@ def test_in_place_bsr_conversion(p16):
     g, K, Kp, op, f, B = p16
     A = Kp.copy()
     buf = A.data.__array_interface__["data"][0]
-    Ab = mg.to_bsr_inplace(A, 3)
+    Ab = bsr.to_bsr_inplace(A, 3)
     assert Ab.format == "bsr" and Ab.blocksize == (3, 3) and abs(Ab - Kp).max() == 0.0
     assert Ab.data.__array_interface__["data"][0] == buf and Ab.indices.dtype == np.int32
     assert np.array_equal(mg.block_diag_inv(Ab, 3), mg.block_diag_inv(Kp, 3))
-    Kb = mg.to_bsr_inplace(K.copy(), 3)
+    Kb = bsr.to_bsr_inplace(K.copy(), 3)
     assert abs(Kb - K).max() == 0.0
 
 
