@@ -1,26 +1,11 @@
 """ADR against the implicit path on the seed's central-crack scene, at equal accuracy.
 
-Scene (seed section 4.1): W = L = 2, E = 1e6, nu = 0.3, p0 = 1, simply supported top and bottom, central
-crack 2a/W = 0.3, horizon 3.015 dx; thickness h = W / (2 ratio) for ratio = W/2h in --ratios; grids of
-n x n points (--grids).
-
-Per case:
-
-* implicit: ``pipeline.run(scene, method=--implicit)`` at rtol 1e-8 gives the reference K1 (mean over the
-  scene's default domains, left tip; the scene is symmetric) and max |w|;
-* ADR: :func:`pd_implicit.linalg.adr.solve_adr` on the same K (for the Gerschgorin mass) with the matrix-free
-  force, to rtol 1e-8, keeping snapshots of u at every half decade of residual; K1 is computed at each
-  snapshot.  "Equal accuracy" = the first snapshot whose K1 is within 0.1% of the implicit K1 (and whose
-  max |w| is within 0.1%): its step count and time are reported next to the implicit solve time.
-  The ADR run stops at --adr-seconds of wall time; a run that stops there reports the residual
-  reached and an extrapolated step count to rtol 1e-8 from the last decade's convergence rate,
-  labelled as extrapolated;
-* the implicit path at equal accuracy, by the same rule: solved (setup and all) at each tolerance of the
-  same half-decade ladder, loosest first; the first whose K1 and max |w| are within 0.1% is reported.
-  The ratio is printed against both implicit rows (equal accuracy, and rtol 1e-8).
-
-Times are wall-clock seconds of the solve only (the assembly of K, needed by both for different
-reasons, is listed separately).  Usage::
+Scene, method and figures: docs/adr.md (``validation/adr_vs_implicit.py``). Per case (--grids x --ratios, W/2h):
+the implicit reference at rtol 1e-8 (``pipeline.run``, method --implicit); ADR (:func:`pd_implicit.linalg.adr.solve_adr`,
+matrix-free) with snapshots of u every half decade of residual, the first within 0.1% in K1 and max |w| being "equal
+accuracy"; the implicit path solved at each tolerance of the same ladder, loosest first, by the same rule. ADR stops
+at --adr-seconds of wall time and then reports a step count extrapolated from the last decade's rate, labelled so.
+Times are the solve only (the assembly of K listed separately).  Usage::
 
     python3 validation/adr_vs_implicit.py --grids 80 160 --ratios 2 6 10 50 [--threads 1]
     python3 validation/adr_vs_implicit.py --matvec --grids 80 160 320   # K u: matrix-free vs CSR product

@@ -1,15 +1,9 @@
 """Direct backends against AMG on the same assembled out-of-plane systems, in one run.
 
-The seed's central crack (2a/W = 0.3, 2 x 2 mm, pressure, simply supported top and bottom), the whole
-plate (no symmetry reduction), for a thick plate (h = 0.5 mm, W/2h = 2) and a thin one (h = dx/2).
-Per grid and thickness, each method solves the same K u = f to rtol:
-
-* ``superlu``   SciPy SuperLU, COLAMD (skipped above ``--superlu-max`` DOFs: 152 s at 76,800 DOFs);
-* ``pardiso``   MKL PARDISO's Cholesky (PyPardiso, the optional extra ``pd-implicit[fast]``);
-* ``amg``       CG + smoothed aggregation built on the bond-only operator (its assembly included).
-
-Memory: PARDISO's own report after its analysis, SuperLU's nnz(L + U) x 12 bytes; AMG's is the
-hierarchy's matrices (bytes of data + indices).  Prints a Markdown table, a row per solve, as it goes.
+The seed's central crack, whole plate, thick (h = 0.5 mm) and thin (h = dx/2): superlu (skipped above
+``--superlu-max`` DOFs), pardiso (``pd-implicit[fast]``) and amg (its bond-only assembly included) solve the same
+K u = f to rtol; memory: PARDISO's report, SuperLU's nnz(L + U) x 12 B, AMG's hierarchy and per-bond coefficients.
+Figures: docs/performance.md ("Direct backends against AMG, one run"). Prints a Markdown table, a row per solve.
 
     python -m validation.bench_direct [--grids 80 160 320] [--superlu-max 20000] [--rtol 1e-8]
 """

@@ -1,12 +1,9 @@
 """Cost of a crack growth step against a cold solve of the same plate (docs/performance.md, "Crack growth").
 
-The seed's plate (section 4.1: 2 x 2 mm, h = 0.5 mm, central crack 2a/W = 0.3 under pressure, simply supported top and
-bottom) at N x N points: a cold solve (``pipeline.run`` of the grown crack, nothing reused) against the growth step
-that reaches the same geometry from the previous one (``pipeline.run`` with ``x0`` = the previous solution and the
-previous step's pd-sa hierarchy in ``amg_cache``, step 0's method, the held check only where
-``growth.needs_held_check`` asks for it), both with the fracture parameters; each timed ``--repeat`` times
-alternately, the fastest kept (wall and process CPU time).  Prints the phases, each phase's share of the step, and the ratio; ``--profile K``
-also the K functions of one more step that take the most time of their own (cProfile).
+The seed's plate at N x N points: a cold ``pipeline.run`` of the grown crack against the growth step reaching it
+from the previous one (x0, the reused pd-sa hierarchy, the held check only where ``growth.needs_held_check`` asks),
+fracture parameters in both, each timed ``--repeat`` times alternately, the fastest kept (wall and process CPU).
+Prints the phases, their shares and the ratio; ``--profile K`` the K costliest functions of one more step (cProfile).
 
     python3 validation/bench_growth.py [--sizes 160 320] [--repeat 2] [--profile 15] [--full-regrid]
 """

@@ -1,13 +1,9 @@
 """What a growth step's CG could be started from or preconditioned with (docs/growth.md, "Cost of a step").
 
-The seed's plate at N x N points (quarter model, out of plane), its crack grown three times by two spacings per tip;
-the fourth geometry is solved from: zero (cold), the previous solution (what ``grow`` does), Galerkin projections on
-the previous solution and the previous steps' corrections, the linear extrapolation of the last two solutions, each
-of these followed by an exact local solve on the points within R spacings of the new tips (K assembled, the patch's
-rim held at the start's values), and finally CG preconditioned by the previous geometry's factorization (PARDISO,
-when installed) instead of the reused pd-sa V-cycle.  Prints the CG iterations to the scene's rtol (1e-8) and the
-start's relative residual; the iterations are what a start or a preconditioner buys, the times are on the shared
-machine.
+The seed's plate at N x N points (quarter, out of plane), its crack grown three times by two spacings per tip; the
+fourth geometry solved from each start the doc's table lists (zero, the previous solution, Galerkin projections,
+extrapolation, each + an exact local solve within R spacings of the tips; CG preconditioned by the previous
+factorization when PARDISO is installed). Prints CG iterations to rtol 1e-8 and each start's relative residual.
 
     python3 validation/growth_start_study.py [--n 160] [--radii 8 16 32]
 """

@@ -1,17 +1,12 @@
 """Time and memory against the number of points (issue 17): the seed's central-crack plate (W = 2 mm,
-h = 0.1 mm, pressure, simply supported top and bottom) solved end to end by ``pd-implicit solve`` in a fresh
-process per grid (pd-sa AMG, matrix-free), the whole plate (``--no-symmetry``) from 80 x 80 to 1000 x 1000
-points, and 2000 x 2000 with its mirror symmetry (the quarter plate) and whole (refused up front when it will
-not fit). Wall time of the process and its peak resident memory (SUMMARY.json ``peak_memory_mb``), per point
-against the ideal linear cost (constant per point).
+h = 0.1 mm) solved end to end by ``pd-implicit solve`` in a fresh process per grid (pd-sa, matrix-free), whole
+plate from 80 x 80 to 1000 x 1000, 2000 x 2000 quarter and whole (refused up front when it will not fit): wall
+time and peak memory per point. Figures: docs/performance.md, "A million points".
 
     python3 validation/scaling.py --sizes 80 160 320 640 1000 --csv validation/results/scaling.csv \
         --figure docs/figures/scaling.png
 
-Per stage (issue 30: where the memory and the time go), one grid in a fresh process: ``--stages 1000``
-(``--symmetry`` for the reduced plate) prints each stage's wall and CPU seconds, its resident memory at the start
-and the end and its peak (VmRSS of /proc/self/status sampled every 50 ms in a thread), the CG iterations, K1 and
-the process peak (``ru_maxrss``)::
+Per stage (issue 30), one grid in one process (docs/performance.md, "Memory a point")::
 
     python3 validation/scaling.py --stages 1000
 """

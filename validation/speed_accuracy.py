@@ -1,18 +1,14 @@
 """Speed against accuracy: F1 error against solve time for direct (PARDISO, SuperLU), AMG and ADR (issue 5).
 
-The seed's central crack, 2a/W = 0.3, W/2h = 2 and 10, quarter plate (the symmetry reduction, the
-same for every method), spacings 0.05 ... 0.0125 mm and several tolerances. F1 = K1 / (p0 (W/2)^2
-sqrt(a)), domain 4-10. Errors against (a) Ref. [12] (Sosa & Eischen 1986 via the seed's Table 1:
-0.426 at W/2h = 2; the W/2h = 10 value of the seed's Fig. 8 is not at hand, so none there) and
-(b) the finest implicit result (spacing 0.00625, AMG, rtol 1e-9): the discretization error alone.
-
-Writes ``docs/figures/speed_accuracy.png`` and ``validation/results/speed_accuracy.md``.
+The seed's central crack (2a/W = 0.3), quarter plate, per W/2h and spacing every method at several tolerances;
+F1 errors against Ref. [12] (``REF12``) and the finest implicit result (spacing 0.00625, AMG, rtol 1e-9). Setup
+and figures: docs/performance.md, "Speed against accuracy". Writes ``docs/figures/speed_accuracy.png`` and
+``validation/results/speed_accuracy.md``.
 
     python -m validation.speed_accuracy [--adr-seconds 60] [--workers N | --scheduler ADDRESS]
 
-The finest references and the grids are independent tasks (:func:`pd_implicit.study.run_tasks`): one after
-the other here, or on Dask workers.  The methods of one grid always run one after the other on one worker, so
-their times compare with each other (on N local workers each has 1/N of the cores).
+The finest references and the grids are independent tasks (:func:`pd_implicit.study.run_tasks`), here or on Dask
+workers; the methods of one grid run one after the other on one worker, so their times compare.
 """
 from __future__ import annotations
 
@@ -54,16 +50,19 @@ def f1_of(s, res):
     return k1_of(s, res) / (1.0 * 1.0 * math.sqrt(A))
 
 
-def run_method(s, method, rtol, adr_seconds):
-    s = dataclasses.replace(s)    # AMG as in the pipeline: the matrix-free operator built inside the timing
+def run_method(s, method, rtol, adr_seconds, **amg_options):
+    """Solve a copy of ``s`` by ``method`` (adr, pardiso, superlu, amg or amg:<engine>; shared with stability.py
+    and bench_direct.py); AMG as in the pipeline: its operators built inside the timing. (result, wall s, copy)."""
+    s = dataclasses.replace(s)
     t = time.perf_counter()
     if method == "adr":
         r = solve(s, "adr", SolveOptions(rtol=rtol, adr_progress=False, adr_time_limit=adr_seconds))
     elif method in ("pardiso", "superlu"):
         r = solve(s, "direct", SolveOptions(rtol=rtol, direct_backend=method))
     else:
-        r = solve(s, method, SolveOptions(rtol=rtol))
-    return r, time.perf_counter() - t
+        engine = {"amg_engine": method.split(":")[1]} if ":" in method else {}
+        r = solve(s, "amg", SolveOptions(rtol=rtol, **engine, **amg_options))
+    return r, time.perf_counter() - t, s
 
 
 def _task(task):
@@ -72,7 +71,7 @@ def _task(task):
     h = 2.0 / (2 * ratio)
     if dx is None:
         sf = system(0.00625, h)
-        rf, _ = run_method(sf, "amg", 1e-9, 0)
+        rf, _, _ = run_method(sf, "amg", 1e-9, 0)
         assert rf.converged, "the reference solve must converge"
         return f1_of(sf, rf)
     s = system(dx, h)
@@ -83,7 +82,7 @@ def _task(task):
         plan.insert(0, ("pardiso", 1e-8))
     out = []
     for method, rtol in plan:
-        r, wall = run_method(s, method, rtol, adr_seconds)
+        r, wall, _ = run_method(s, method, rtol, adr_seconds)
         out.append((method, rtol, r.converged, r.iterations, wall, f1_of(s, r)))
     return out
 

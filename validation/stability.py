@@ -1,60 +1,38 @@
 """Stability study: method x thickness-to-spacing ratio -> converged?, iterations, time, K1 error.
 
-The seed's central crack (2a/W = 0.3, 2 x 2 mm, pressure, simply supported top and bottom) on one
-grid, for h/dx from 20 down to 0.05, solved on the quarter plate (the symmetry reduction) by every
-method on the same assembled system:
-
-* ``pardiso`` MKL PARDISO's Cholesky (when installed; the K1 reference then);
-* ``superlu`` SciPy SuperLU;
-* ``amg:pd-sa``    CG + smoothed aggregation (hierarchy on the bond-only operator, rigid + Kirchhoff
-  near-nullspace), finest level matrix-free (:mod:`pd_implicit.linalg.multigrid`; the default engine);
-* ``amg:pyamg-sa`` the same CG with PyAMG's own V-cycle;
-* ``adr``     adaptive dynamic relaxation with the matrix-free force, capped by wall time.
-
-K1 (domain 4-10, tip (0.3, 0)) is compared with the first direct solve's.  Whether that K1 is right is a
-question of the model, not of the solver: ``validation/thin_plates.py`` checks it against the discrete
-model's energy release rate.  Also one near-cut ligament case
-(2a/W = 0.95) with each method.  Prints a Markdown table (one row per run, flushed as each case is done).
+The seed's central crack on one grid, quarter plate, h/dx from 20 to 0.05 and one near-cut ligament (2a/W = 0.95),
+each solved by every method (pardiso, superlu, amg:pd-sa, amg:pyamg-sa, adr capped by wall time) on the same
+assembled system; K1 (domain 4-10) against the first method's. Setup, figures and whether that K1 is right
+(``validation/thin_plates.py``): docs/stability.md. Prints a Markdown table, a row per run as it is done.
 
     python -m validation.stability [--n 80] [--adr-seconds 60] [--rtol 1e-8] [--workers N | --scheduler ADDR]
 
-The cases are independent tasks (:func:`pd_implicit.study.run_tasks`): one after the other here, or on Dask
-workers (``--workers N``: a local cluster, each worker with 1/N of the cores; ``--scheduler``: an existing
-cluster).  The methods of one case always run one after the other on one worker, so their times compare.
+The cases are independent tasks (:func:`pd_implicit.study.run_tasks`), here or on Dask workers; the methods of one
+case run one after the other on one worker, so their times compare.
 """
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import time
 
 import numpy as np
 
 from pd_implicit.errors import SolverError
 from pd_implicit.linalg.direct import pardiso_available
-from pd_implicit.linalg.options import SolveOptions
-from pd_implicit.linalg.solve import solve
 from pd_implicit.study import run_tasks
-from validation.speed_accuracy import k1_of, system as quarter_system
+from validation.speed_accuracy import k1_of, run_method, system as quarter_system
 
 
 def one_case(n: int, h: float, ratio: float, methods, rtol: float, adr_seconds: float):
     base = quarter_system(2.0 / n, h, ratio)
     rows = []
     for method in methods:
-        system = dataclasses.replace(base)     # the bond-only and matrix-free operators are built (timed) per method
         t = time.perf_counter()
         try:
-            if method == "adr":
-                r = solve(system, "adr", SolveOptions(rtol=rtol, adr_progress=False, adr_time_limit=adr_seconds))
-            elif method.startswith("amg"):
-                r = solve(system, "amg", SolveOptions(rtol=rtol, max_iterations=1000, amg_engine=method.split(":")[1]))
-            else:
-                r = solve(system, "direct", SolveOptions(rtol=rtol, direct_backend=method))
+            r, wall, system = run_method(base, method, rtol, adr_seconds, max_iterations=1000)
         except SolverError as exc:
             rows.append((method, False, 0, time.perf_counter() - t, float("nan"), None, str(exc)))
             continue
-        wall = time.perf_counter() - t
         rows.append((method, r.converged, r.iterations, wall, r.relative_residual, k1_of(system, r), "; ".join(r.notes)))
     return base.model.grid.n_real * 3, rows
 

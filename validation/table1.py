@@ -1,8 +1,6 @@
 """Seed Table 1 / Fig. 7: F1 of a central crack in a square plate under pressure, against Sosa & Eischen.
 
-Scene (seed section 4.1): W = L = 2 mm, h = 0.5 mm (W/2h = 2), E = 1000 GPa = 1e6 MPa, nu = 0.3,
-p0 = 1 MPa, simply supported top and bottom, crack along y = 0 from -a to a, 2a/W = 0.1 ... 0.7,
-horizon 3.015 dx.  F1 = K1 / (p0 (W/2)^2 sqrt(a)).
+Scene: docs/validation.md, section 4.1 (W/2h = 2, 2a/W = 0.1 ... 0.7); F1 = K1 / (p0 (W/2)^2 sqrt(a)).
 
 Usage::
 
@@ -12,10 +10,9 @@ Usage::
     python3 validation/table1.py report                           # Markdown table + convergence plot
     python3 validation/table1.py solve --spacing 0.0125 --workers 2   # the solves as Dask tasks
 
-``solve`` caches every solution (``validation/results/cache/*.npz``, not committed), so conventions can be
-re-measured by ``post`` without solving again.  Results: ``validation/results/table1_<spacing>.csv``
-(one row per crack length, domain and post-processing variant), ``validation/results/table1.md``,
-``docs/figures/convergence_K1.png``.
+``solve`` caches every solution (``validation/results/cache/*.npz``, not committed) for ``post``.  Results:
+``validation/results/table1_<spacing>.csv`` (a row per crack length, domain and variant),
+``validation/results/table1.md``, ``docs/figures/convergence_K1.png``.
 """
 from __future__ import annotations
 
