@@ -10,16 +10,15 @@ Figures: docs/performance.md ("Direct backends against AMG, one run"). Prints a 
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import os
 import platform
 import time
 
 from pd_implicit.core.system import block_system, discretize
 from pd_implicit.gallery import central_crack
-from pd_implicit.linalg.amg import solve_amg
-from pd_implicit.linalg.direct import pardiso_available, solve_direct
+from pd_implicit.linalg.direct import pardiso_available
 from pd_implicit.scene import load_scene_text
+from validation.speed_accuracy import run_method
 
 
 METHODS = ("superlu", "pardiso", "amg")
@@ -29,27 +28,17 @@ def one(n: int, h: float, rtol: float, superlu_max: int, maxiter: int, methods=M
     dx = 2.0 / n
     scene = load_scene_text(central_crack(spacing=dx, thickness=h))
     base = block_system(discretize(scene, symmetry=False), "out_of_plane")   # the whole plate
-    K, f = base.K, base.f
-    rows = []
+    dofs, rows = base.f.shape[0], []
     methods = [m for m in methods if (m != "pardiso" or pardiso_available())
-               and (m != "superlu" or K.shape[0] <= superlu_max)]
-    for m in methods:
-        t = time.perf_counter()
-        mem = float("nan")
-        if m == "amg":
-            # as in the pipeline: the bond-only assembly, the matrix-free operator, AMG setup + CG
-            system = dataclasses.replace(base)
-            Kp, op = system.bond_only(), system.operator()
-            r = solve_amg(K, f, rtol, B=system.near_nullspace, blocksize=3, precond_operator=Kp, maxiter=maxiter,
-                          h_over_dx=system.h_over_dx, operator=op)
-            dt = time.perf_counter() - t
-            mem = r.precond_bytes + op._coef.nbytes    # the hierarchy and the per-bond coefficients
+               and (m != "superlu" or dofs <= superlu_max)]
+    for m in methods:    # each on a copy of base (a direct one assembles K, outside its r.seconds)
+        r, wall, system = run_method(base, m, rtol, 0, max_iterations=maxiter)
+        if m == "amg":       # as in the pipeline: the bond-only assembly, the matrix-free operator, AMG setup + CG
+            dt, mem = wall, r.precond_bytes + system.operator()._coef.nbytes   # the hierarchy, per-bond coefficients
         else:
-            r = solve_direct(K, f, rtol, backend=m)
-            dt = r.seconds                        # analysis + factorization + solve (+ refinement)
-            mem = r.factor_bytes
+            dt, mem = r.seconds, r.factor_bytes      # analysis + factorization + solve (+ refinement)
         rows.append((m, dt, r.iterations, r.relative_residual, r.converged, mem))
-    return K.shape[0], rows
+    return dofs, rows
 
 
 def main(argv=None) -> int:
