@@ -1,15 +1,10 @@
 """The ADR-vs-implicit cross-check on thin plates (issue 33): its verdict, its measured ``omega_min^2`` against an
 independent eigenvalue solve of the same pencil, and the speed ratio.
 
-The scene is the seed's (``pd-implicit demo --print-scene``: section 4.1, central crack 2a/W = 0.3, pressure,
-simply supported top and bottom), at the given spacing and thickness, quarter plate.  For each case:
-
-1. ``pd-implicit crosscheck`` itself (its exit status and JSON: verdict, omega_min^2 and its method, bound,
-   differences, speed ratio);
-2. the independent eigenvalue: ARPACK shift-invert about 0 with a SuperLU factorization of K
-   (``lowest_eigenvalue(method="eigsh")``: no multigrid, no LOBPCG) on the same pencil ``K x = omega^2 Lam x``,
-   ``Lam = (1/4) sum_j |K_ij|``; reported with the ratio crosscheck / independent (the issue's criterion:
-   within a factor 2).
+The seed's scene at the given spacing and thickness, quarter plate (docs/adr.md, "The thin plates of issue 33"): per
+case ``pd-implicit crosscheck`` itself (exit status, JSON), and ARPACK shift-invert about 0 with SuperLU
+(``lowest_eigenvalue(method="eigsh")``) on the pencil ``K x = omega^2 Lam x``, ``Lam = (1/4) sum_j |K_ij|``, with the
+ratio crosscheck / independent (the issue's criterion: within a factor 2).
 
     python -m validation.crosscheck_thin [--cases 0.025:0.005 0.0125:0.0025] [--out validation/results/crosscheck_thin.jsonl]
 
