@@ -3,14 +3,10 @@ integrals of all domains and tips cost at most the EDI's own time again).
 
     python3 validation/bench_fracture.py [--spacing 0.00625] [--repeats 3] [--scene pressure|tension|inclined]
 
-Solves the seed's central crack (2a/W = 0.3, pressure; ``--scene tension``: a centre crack 2a/W = 0.3 in tension,
-where the membrane integrals also find the field's own tip, docs/fracture.md; ``--scene inclined``: the seed's 4.4 plate
-with the crack at 45 degrees, where both plate bending modes find their own tips; its ``--spacing`` in mm, e.g. 0.04) once,
-then times, in one process: the kinematics
-(gradients and resultants, shared by both), the EDI alone (J of every tip and domain: ``domain_weights`` +
-``domain_j``), the whole ``fracture_parameters`` (EDI + five interaction integrals per tip and domain, each domain's
-uniform field along the crack fitted and removed first) and the same without that removal (``remove_uniform=False``).
-Prints the medians and the ratios (interaction time / EDI time, removal time / EDI time).
+Solves the seed's central crack (``--scene tension``: a centre crack in tension; ``--scene inclined``: the 4.4 plate's
+crack at 45 degrees, ``--spacing`` in mm, e.g. 0.04) once, then times in one process the kinematics, the EDI alone,
+``fracture_parameters`` and the same with ``remove_uniform=False``; prints the medians and the ratios to the EDI.
+Figures: docs/performance.md, "Fracture post-processing: the interaction integrals".
 """
 from __future__ import annotations
 

@@ -9,10 +9,10 @@ twisting modes 2 and 3), so with the infinite plate's factors (COMPUTED for this
     K2 / (M sqrt(a)) = F2(h/a) sin b cos b      pd_implicit/verification/references/reissner_twist_fe.csv
     K3 / (M sqrt(a)) = F3(h/a) sin b cos b      (the same file; F3 for a = 0.5, as here)
 
-Both tips are solved and averaged over the default domains (4-6 ... 4-10 spacings). For each tip-centring choice of
-the plate's auxiliary fields (``plate_shift`` "none", "1", "1+2", and mode 2 on the mode-1 tip) the script prints the
-raw interaction integrals, the reported factors (scaled to the EDI's J) and Eq. (41) of the raw factors over J.
-The finite plate's own effect is not removed (mode 1 at W = 10: +0.75 %; at W = 20 expected a few tenths).
+Both tips, the default domains (4-6 ... 4-10); per centring choice (``plate_shift`` "none", "1", "1+2", and mode 2 on
+the mode-1 tip) the raw interaction integrals, the reported factors (scaled to the EDI's J) and Eq. (41) over J
+(docs/fracture.md). The finite plate's own effect is not removed (mode 1 at W = 10: +0.75 %; at W = 20 expected a
+few tenths).
 
     python3 validation/plate_modes_fe.py [--spacings 0.04 0.02] [--angles 15 45 75] [--out validation/results/plate_modes_fe.csv]
 """
