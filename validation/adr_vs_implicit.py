@@ -1,7 +1,7 @@
 """ADR against the implicit path on the seed's central-crack scene, at equal accuracy.
 
 Scene, method and figures: docs/adr.md (``validation/adr_vs_implicit.py``). Per case (--grids x --ratios, W/2h):
-the implicit reference at rtol 1e-8 (``pipeline.run``, method --implicit); ADR (:func:`pd_implicit.linalg.adr.solve_adr`,
+the implicit reference at rtol 1e-8 (``pipeline.run``, method --implicit); ADR (``pd_implicit.linalg.adr.solve_adr``,
 matrix-free) with snapshots of u every half decade of residual, the first within 0.1% in K1 and max |w| being "equal
 accuracy"; the implicit path solved at each tolerance of the same ladder, loosest first, by the same rule. ADR stops
 at --adr-seconds of wall time and then reports a step count extrapolated from the last decade's rate, labelled so.
