@@ -1,11 +1,9 @@
 """Symmetry reduction speed-up on the seed's Table 1 scene (issues 8 and 30).
 
-Central crack 2a/W = 0.3 in the 2 x 2 mm plate, W/2h = 2, pressure, simply supported top and bottom;
-end-to-end time of the quarter model and of the whole plate, back to back in one process, each round
-``pd-implicit solve --json`` would do: discretize, assemble, solve, fracture parameters, output (SUMMARY.json and the
-terminal summary; ``--fields`` also RESULT.npz, which needs the whole plate's fields), with the K1 of both (they must
-agree: it is the same discrete problem). Wall and process (CPU) time per stage; ``--repeat`` rounds, each giving its
-own ratio (the machine may be shared: compare the ratios, report the load).
+End-to-end time of the quarter model and of the whole plate (2a/W = 0.3, W/2h = 2), back to back in one process,
+each round the stages ``pd-implicit solve --json`` does (``--fields``: also RESULT.npz), with the K1 of both (the
+same discrete problem: they must agree). Wall and CPU time per stage; ``--repeat`` rounds, each its own ratio
+(compare the ratios, report the load). Figures: docs/performance.md, "Symmetry reduction".
 
     python -m validation.bench_symmetry [--spacing 0.00625] [--solver auto] [--repeat 3] [--fields]
 """

@@ -1,12 +1,10 @@
 """Thin plates: the EDI's K1 against the discrete model's own energy release rate, h/dx from 20 to 0.05.
 
-The seed's central crack (2a/W = 0.3, 2 x 2 mm, pressure, simply supported top and bottom). For each
-thickness two solves, with the crack as given and with both tips advanced by one spacing, give the
-energy release rate of the discrete model itself, ``G = -(Pi(a + dx) - Pi(a)) / (2 dx)`` with
-``Pi = -f.u/2`` (linear), and ``K1_G = sqrt(E h^3 G / (12 pi))``.  It needs no gradients, resultants or
-domains, so it is an independent check of the EDI (domain 4-10, mean of the two solves: the midpoint rule).
-Columns: the EDI with the bonds' own shear strains (the default) and with the point-wise ``grad w + phi``
-(the former default), and the spread of the default over domains 4-8, 4-10, 6-12.
+The seed's central crack; per thickness two solves (the crack as given, both tips one spacing longer) give
+``G = -(Pi(a + dx) - Pi(a)) / (2 dx)``, ``Pi = -f.u/2``, ``K1_G = sqrt(E h^3 G / (12 pi))`` against the EDI (domain
+4-10, mean of the two solves) with the bonds' own shear strains (the default) and with the point-wise ``grad w + phi``,
+and the default's spread over domains 4-8, 4-10, 6-12. Method and figures: docs/stability.md ("Is the thin-plate K1
+right?").
 
     python -m validation.thin_plates [--grids 40 80] [--ratios 20 5 1 0.5 0.2 0.1 0.05]
 """
