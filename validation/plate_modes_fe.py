@@ -31,6 +31,7 @@ from pd_implicit.core.constants import effective_shear_correction
 from pd_implicit.pipeline import run
 from pd_implicit.post import auxiliary as aux
 from pd_implicit.post import fracture as fr
+from pd_implicit.post.interaction import _bending_term
 from pd_implicit.scene import load_scene_text
 from pd_implicit.verification.cases.mixed import _ref_pmfe, _scene_pmfe
 from pd_implicit.verification.case import Point
@@ -57,7 +58,7 @@ def _mode2_on_mode1_tip(res, tip) -> list[float]:
     out = []
     for (r_in, r_out), d1 in zip(tip.domains, tip.tip_shift_1):
         w = fr.tip_weights(g, x, e1, crack, r_in, r_out, Kinv=Kinv, mask=finite)
-        I = fr._bending_term(kin, pts, dx * dx, x + d1 * dx * e1, R, w, aux.bending, 2, mat.E, mat.nu, g.h)
+        I = _bending_term(kin, pts, dx * dx, x + d1 * dx * e1, R, w, aux.bending, 2, mat.E, mat.nu, g.h)
         out.append(mat.E * g.h**3 * I / (24.0 * math.pi))
     return out
 
