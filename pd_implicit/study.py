@@ -29,6 +29,7 @@ import itertools
 import json
 import math
 import os
+import platform
 import time
 from dataclasses import dataclass
 
@@ -41,7 +42,8 @@ try:  # Python >= 3.11
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-__all__ = ["Study", "load_study", "run_tasks", "sweep"]
+__all__ = ["Study", "add_dask_arguments", "load_study", "machine_line", "read_csv", "run_tasks", "sweep", "timed",
+           "write_csv"]
 
 
 @dataclass(frozen=True)
@@ -205,16 +207,54 @@ def _write_case(out: str, n: int, rec: dict, fingerprint: str) -> None:
 
 
 def _write_table(out: str, rows: list) -> str:
-    path = os.path.join(out, "results.csv")
-    fields = []
-    for r in rows:
-        fields += [k for k in r if k not in fields]
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=fields, restval="")
-        w.writeheader()
-        for r in sorted(rows, key=lambda r: r["case"]):
-            w.writerow({k: (f"{v:.10g}" if isinstance(v, float) and math.isfinite(v) else v) for k, v in r.items()})
+    return write_csv(os.path.join(out, "results.csv"), sorted(rows, key=lambda r: r["case"]), fmt=".10g")
+
+
+def write_csv(path: str, rows: list, *, fmt: str | None = None, fields=None, comments=(), append: bool = False,
+              lineterminator: str = "\r\n") -> str:
+    """Write the dicts ``rows`` to the CSV ``path``: the columns ``fields`` (default: every key, in the order they
+    first appear), finite floats formatted by ``fmt`` (default: as they are), ``comments`` as leading ``# `` lines.
+    ``append``: add the rows to the file, without a header. Used by :func:`sweep` and the ``validation/`` studies."""
+    if fields is None:
+        fields = []
+        for r in rows:
+            fields += [k for k in r if k not in fields]
+    with open(path, "a" if append else "w", newline="") as fh:
+        fh.writelines(f"# {c}{lineterminator}" for c in comments)
+        w = csv.DictWriter(fh, fieldnames=fields, restval="", lineterminator=lineterminator)
+        if not append:
+            w.writeheader()
+        for r in rows:
+            w.writerow({k: (format(v, fmt) if fmt and isinstance(v, float) and math.isfinite(v) else v)
+                        for k, v in r.items()})
     return path
+
+
+def read_csv(path: str) -> list[dict]:
+    """The rows of the CSV ``path`` as dicts of strings."""
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def timed(fn, *args, **kwargs):
+    """``(fn(*args, **kwargs), wall seconds, process CPU seconds)``: the timing of the ``validation/`` studies."""
+    t, c = time.perf_counter(), time.process_time()
+    value = fn(*args, **kwargs)
+    return value, time.perf_counter() - t, time.process_time() - c
+
+
+def machine_line() -> str:
+    """The date, the machine and its load, printed beside measured times (a shared machine: compare ratios)."""
+    load = " / ".join(f"{v:.2f}" for v in os.getloadavg())
+    return (f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; {platform.processor() or platform.machine()}, "
+            f"{os.cpu_count()} cores; load average {load} (1 / 5 / 15 min)")
+
+
+def add_dask_arguments(parser, what: str = "the solves") -> None:
+    """``--workers N`` / ``--scheduler ADDRESS`` of a command or study whose tasks go to :func:`run_tasks`."""
+    parser.add_argument("--workers", type=int, metavar="N", help=f"run {what} on a local Dask cluster of N processes")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help=f"run {what} on an existing Dask cluster (tcp://host:port)")
 
 
 def sweep(study, client=None, *, out: str = "pd-implicit-sweep", workers: int | None = None,

@@ -19,7 +19,6 @@ import dataclasses
 import json
 import math
 import os
-import platform
 import time
 
 import numba
@@ -31,6 +30,7 @@ from pd_implicit.linalg.adr import solve_adr
 from pd_implicit.pipeline import run
 from pd_implicit.post.fracture import fracture_parameters
 from pd_implicit.scene import load_scene_text
+from pd_implicit.study import machine_line, timed
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SNAPSHOTS = [10.0 ** (-k / 2) for k in range(2, 17)]   # 1e-1 ... 1e-8
@@ -85,10 +85,8 @@ def one_case(n, ratio, implicit, adr_seconds, acc, engines=("auto",)):
                 if row["dK1"] <= acc and row["dw"] <= acc:
                     rows.append(row)
                     break
-    t = time.perf_counter()
     assert r_i.solve_grid.n_real == r_i.grid.n_real    # the whole plate
-    op = dataclasses.replace(blk.system).operator()    # the scene's material, built (timed) afresh
-    t_op = time.perf_counter() - t
+    op, t_op, _ = timed(lambda: dataclasses.replace(blk.system).operator())   # the scene's material, afresh
     res = solve_adr(blk.K, blk.f, 1e-8, operator=op, snapshots=SNAPSHOTS, time_limit=adr_seconds,
                     progress=False)
     steps_s = res.seconds / max(res.iterations, 1)
@@ -177,9 +175,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     if args.threads:
         numba.set_num_threads(args.threads)
-    load = os.getloadavg()[0]
-    print(f"machine: {platform.machine()} {os.cpu_count()} cores, numba threads {numba.get_num_threads()}, "
-          f"load average at start {load:.1f} (other jobs running: timings are noisy, compare ratios)")
+    print(f"{machine_line()}; numba threads {numba.get_num_threads()} (timings are noisy, compare ratios)")
     print(f"{'grid':>7} {'W/2h':>5} {'method':>28} {'iters':>9} {'time s':>9} {'resid':>9} {'K1':>11} "
           f"{'dK1':>9} {'w_max':>11} {'dw':>9}", flush=True)
     if args.matvec:

@@ -10,24 +10,17 @@ Figures: docs/performance.md ("Direct backends against AMG, one run"). Prints a 
 from __future__ import annotations
 
 import argparse
-import os
-import platform
-import time
 
-from pd_implicit.core.system import block_system, discretize
-from pd_implicit.gallery import central_crack
 from pd_implicit.linalg.direct import pardiso_available
-from pd_implicit.scene import load_scene_text
-from validation.speed_accuracy import run_method
+from pd_implicit.study import machine_line
+from validation.speed_accuracy import run_method, system as seed_system
 
 
 METHODS = ("superlu", "pardiso", "amg")
 
 
 def one(n: int, h: float, rtol: float, superlu_max: int, maxiter: int, methods=METHODS):
-    dx = 2.0 / n
-    scene = load_scene_text(central_crack(spacing=dx, thickness=h))
-    base = block_system(discretize(scene, symmetry=False), "out_of_plane")   # the whole plate
+    base = seed_system(2.0 / n, h, symmetry=False)   # the whole plate
     dofs, rows = base.f.shape[0], []
     methods = [m for m in methods if (m != "pardiso" or pardiso_available())
                and (m != "superlu" or dofs <= superlu_max)]
@@ -51,8 +44,7 @@ def main(argv=None) -> int:
     ap.add_argument("--thin-only", action="store_true", help="skip the thick plate (h = 0.5)")
     ap.add_argument("--methods", nargs="+", choices=METHODS, default=list(METHODS))
     args = ap.parse_args(argv)
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
-          f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; load average {os.getloadavg()[0]:.1f}")
+    print(machine_line())
     print("| grid | h/dx | DOFs | method | time s | iterations | rel. residual | converged | memory MB | vs fastest |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     one(16, 0.5, args.rtol, args.superlu_max, args.maxiter)   # warm-up: Numba kernels, MKL loaded, PyAMG imported

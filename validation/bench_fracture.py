@@ -11,10 +11,9 @@ Figures: docs/performance.md, "Fracture post-processing: the interaction integra
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import statistics
-import time
+
+import numpy as np
 
 from pd_implicit.gallery import central_crack, inclined_crack_bending, tension_crack
 from pd_implicit.pipeline import run
@@ -22,14 +21,13 @@ from pd_implicit.post.fracture import crack_tips, domain_j, domain_weights, frac
 from pd_implicit.post.gradient import shape_inverse
 from pd_implicit.post.resultants import result_kinematics
 from pd_implicit.scene import load_scene_text
+from pd_implicit.study import machine_line, timed
 
 
 def edi_only(res):
     sc, g = res.scene, res.grid
     kin = res.kinematics
     Kinv = shape_inverse(g)[0]
-    import numpy as np
-
     finite = np.all(np.isfinite(kin.grad.reshape(g.n_real, -1)), axis=1)
     for tip, e1 in crack_tips(g.cracks, sc.plate.width, sc.plate.length):
         for r_in, r_out in sc.fracture.domains:
@@ -44,26 +42,14 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--scene", choices=("pressure", "tension", "inclined"), default="pressure")
     args = ap.parse_args(argv)
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}")
+    print(machine_line())
     text = {"pressure": central_crack, "tension": tension_crack,
             "inclined": lambda spacing: inclined_crack_bending(spacing=spacing, angle_deg=45.0)}[args.scene](spacing=args.spacing)
     res = run(load_scene_text(text), fracture=False)
     fracture_parameters(res)                       # warm up (Numba kernels, caches)
-    t_kin, t_edi, t_all, t_keep = [], [], [], []
-    for _ in range(args.repeats):
-        t = time.perf_counter()
-        result_kinematics(res)
-        t_kin.append(time.perf_counter() - t)
-        t = time.perf_counter()
-        edi_only(res)
-        t_edi.append(time.perf_counter() - t)
-        t = time.perf_counter()
-        fracture_parameters(res)
-        t_all.append(time.perf_counter() - t)
-        t = time.perf_counter()
-        fracture_parameters(res, remove_uniform=False)
-        t_keep.append(time.perf_counter() - t)
-    kin, edi, both, keep = (statistics.median(v) for v in (t_kin, t_edi, t_all, t_keep))
+    runs = [[timed(result_kinematics, res)[1], timed(edi_only, res)[1], timed(fracture_parameters, res)[1],
+             timed(fracture_parameters, res, remove_uniform=False)[1]] for _ in range(args.repeats)]
+    kin, edi, both, keep = (statistics.median(v) for v in zip(*runs))
     print(f"{args.scene}: {res.grid.n_real:,} points, 2 tips x {len(res.scene.fracture.domains)} domains")
     print(f"kinematics {kin:.3f} s; EDI alone {edi:.3f} s; EDI + interaction integrals {both:.3f} s; "
           f"interaction integrals {both - edi:.3f} s = {(both - edi) / edi:.2f} x the EDI")

@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import time
 from dataclasses import replace
 
 from pd_implicit import gallery
 from pd_implicit.growth import needs_held_check
 from pd_implicit.pipeline import run
 from pd_implicit.scene import Crack, load_scene_text
+from pd_implicit.study import machine_line, timed
 
 PHASES = ("discretize", "assemble", "solve", "fracture", "total")
 SUB = ("discretize_grid", "discretize_held", "discretize_symmetry", "discretize_correction")
@@ -45,9 +45,7 @@ def _step(scene0, scene1, profile: int = 0):
         pr.runcall(run, scene1, **kw)
         pstats.Stats(pr).sort_stats("tottime").print_stats(profile)
         return None
-    t, c = time.perf_counter(), time.process_time()
-    r = run(scene1, **kw)
-    return time.perf_counter() - t, r, time.process_time() - c
+    return timed(run, scene1, **kw)
 
 
 def bench(n: int, repeat: int, profile: int = 0) -> dict:
@@ -56,13 +54,10 @@ def bench(n: int, repeat: int, profile: int = 0) -> dict:
     scene1 = _grown(scene0, 2 * dx)                    # one step of two spacings per tip
     cold, step, its = [], [], {}
     for _ in range(repeat):
-        t, cpu = time.perf_counter(), time.process_time()
-        r = run(scene1)
-        cold.append((time.perf_counter() - t, r.timings, time.process_time() - cpu))
-        its["cold"] = {b: s.result.iterations for b, s in r.blocks.items()}
-        wall, r, cpu = _step(scene0, scene1)
-        step.append((wall, r.timings, cpu))
-        its["step"] = {b: s.result.iterations for b, s in r.blocks.items()}
+        for kind, times in (("cold", cold), ("step", step)):
+            r, wall, cpu = timed(run, scene1) if kind == "cold" else _step(scene0, scene1)
+            times.append((wall, r.timings, cpu))
+            its[kind] = {b: s.result.iterations for b, s in r.blocks.items()}
     c = min(cold, key=lambda x: x[0])
     s = min(step, key=lambda x: x[0])
     cpu = (min(x[2] for x in cold), min(x[2] for x in step))
@@ -81,9 +76,7 @@ def main():
     global REGRID
     REGRID = not args.full_regrid
     run(load_scene_text(gallery.central_crack(spacing=2.0 / 40)))          # compile the kernels
-    # the machine's state with the figures (a shared machine: the ratios within one run are what compare)
-    print(f"{os.cpu_count()} cores, load average {' / '.join(f'{v:.2f}' for v in os.getloadavg())} (1 / 5 / 15 min), "
-          f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}")
+    print(f"{machine_line()}; OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}")
     for n in args.sizes:
         b = bench(n, args.repeat, args.profile)
         print(f"{n} x {n} points ({b['dofs']:,} DOFs solved): CG iterations cold {b['iterations']['cold']}, "

@@ -12,11 +12,11 @@ from __future__ import annotations
 import argparse
 import os
 import tempfile
-import time
 
 from pd_implicit.gallery import DEMO_SCENE
 from pd_implicit.pipeline import peak_memory_mb, run
 from pd_implicit.scene import load_scene_text
+from pd_implicit.study import timed
 
 STAGES = ("discretize", "assemble", "solve", "fracture", "output")
 
@@ -24,16 +24,15 @@ STAGES = ("discretize", "assemble", "solve", "fracture", "output")
 def one(scene, sym: bool, fields: bool, out_dir: str):
     from pd_implicit.io.results import format_summary, summary_dict, write_json, write_npz
 
-    t, c = time.perf_counter(), time.process_time()
-    res = run(scene, symmetry=sym)
-    t_run, c_run = time.perf_counter() - t, time.process_time() - c
-    t1, c1 = time.perf_counter(), time.process_time()
-    summary = summary_dict(res)
-    write_json(summary, os.path.join(out_dir, "SUMMARY.json"))
-    format_summary(res, summary)
-    if fields:
-        write_npz(res, os.path.join(out_dir, "RESULT.npz"))
-    t_out, c_out = time.perf_counter() - t1, time.process_time() - c1
+    def output():
+        summary = summary_dict(res)
+        write_json(summary, os.path.join(out_dir, "SUMMARY.json"))
+        format_summary(res, summary)
+        if fields:
+            write_npz(res, os.path.join(out_dir, "RESULT.npz"))
+
+    res, t_run, c_run = timed(run, scene, symmetry=sym)
+    _, t_out, c_out = timed(output)
     stages = {k: res.timings.get(k, 0.0) for k in STAGES[:-1]}
     stages["output"] = t_out
     return res, t_run + t_out, c_run + c_out, stages

@@ -29,6 +29,7 @@ def one(dx: float, h: float, tmp: str) -> dict:
     from pd_implicit.gallery import DEMO_SCENE
     from pd_implicit.linalg.spectrum import lowest_eigenvalue
     from pd_implicit.scene import load_scene
+    from pd_implicit.study import timed
 
     path = os.path.join(tmp, "seed.toml")
     with open(path, "w") as fh:
@@ -36,9 +37,7 @@ def one(dx: float, h: float, tmp: str) -> dict:
     js = os.path.join(tmp, f"cc_{dx}_{h}.json")
     cmd = [sys.executable, "-m", "pd_implicit.cli", "crosscheck", path, "-q", "--json", js,
            "--set", f"discretization.spacing={dx}", "--set", f"plate.thickness={h}"]
-    t0 = time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    wall = time.perf_counter() - t0
+    proc, wall, _ = timed(subprocess.run, cmd, capture_output=True, text=True)
     with open(js) as fh:
         rep = json.load(fh)
     b = rep["blocks_check"]["out_of_plane"]

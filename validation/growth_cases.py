@@ -13,19 +13,16 @@ validation/results/growth/<case>[...]/ (growth.csv, steps/, path.png).
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import shutil
-import sys
-import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
-
-from pd_implicit.growth import grow  # noqa: E402
-from pd_implicit.scene import load_scene_text  # noqa: E402
-from pd_implicit.verification.cases import growth as G  # noqa: E402
+from pd_implicit.growth import grow
+from pd_implicit.io.growth_output import CSV_NAME
+from pd_implicit.scene import load_scene_text
+from pd_implicit.study import read_csv, timed
+from pd_implicit.verification.cases import growth as G
 
 OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", "growth")
 
@@ -34,12 +31,10 @@ def _run(name, text):
     out = os.path.join(OUT, name)
     if os.path.exists(os.path.join(out, "state.json")):
         shutil.rmtree(out)
-    t = time.perf_counter()
-    run = grow(load_scene_text(text), out, progress=False, path_picture=os.path.join(out, "path.png"))
-    with open(os.path.join(out, "growth.csv"), newline="") as fh:
-        rows = list(csv.DictReader(fh))
-    print(f"{name}: {run.step} steps in {time.perf_counter() - t:.1f} s; {run.stopped}")
-    return rows
+    run, seconds, _ = timed(grow, load_scene_text(text), out, progress=False,
+                            path_picture=os.path.join(out, "path.png"))
+    print(f"{name}: {run.step} steps in {seconds:.1f} s; {run.stopped}")
+    return read_csv(os.path.join(out, CSV_NAME))
 
 
 def inclined(args):

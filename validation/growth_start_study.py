@@ -10,7 +10,6 @@ factorization when PARDISO is installed). Prints CG iterations to rtol 1e-8 and 
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 import scipy.sparse.linalg as spl
@@ -22,6 +21,7 @@ from pd_implicit.linalg import multigrid
 from pd_implicit.linalg.amg import hierarchy_key
 from pd_implicit.pipeline import _restricted, run
 from pd_implicit.scene import load_scene_text
+from pd_implicit.study import timed
 
 BLOCK = "out_of_plane"
 
@@ -50,9 +50,7 @@ def main():
     def cg_from(x, name, prec=M):
         r = f - op @ x
         nr = float(np.linalg.norm(r))
-        t = time.perf_counter()
-        d, hist = multigrid.pcg(apply, r, prec, rtol * nf / nr, 1000)
-        t = time.perf_counter() - t
+        (d, hist), t, _ = timed(multigrid.pcg, apply, r, prec, rtol * nf / nr, 1000)
         true = float(np.linalg.norm(f - op @ (x + d))) / nf
         print(f"  {name:44s} start residual {nr / nf:7.3g}  CG iterations {len(hist) - 1:3d}  ({t:.2f} s, "
               f"final {true:.1e})")
@@ -90,9 +88,7 @@ def main():
         return
     Kold = block_system(discretize(scenes[2], held=False), BLOCK).K.tocsr()
     solver = pypardiso.PyPardisoSolver()
-    t = time.perf_counter()
-    solver.factorize(Kold)
-    t = time.perf_counter() - t
+    t = timed(solver.factorize, Kold)[1]
 
     class Previous:
         def matvec(self, r):

@@ -52,16 +52,14 @@ def one(ratio: float, width: float) -> dict:
     scale = 3 * S * R / E
     out = dict(R_over_dx=ratio, W_over_R=width, dofs=res.dofs, converged=res.converged,
                ur_err=float(np.abs(d_ur).max() / scale), ut_err=float(np.abs(d_ut).max() / scale))
-    for ax, name in ((1, "along"), (0, "across")):
-        line = np.flatnonzero(np.abs(pts[:, 1 - ax] - pts[np.argmin(np.abs(pts[:, 1 - ax])), 1 - ax]) < 1e-9)
-        kp, km = line[_rim_pair(pts[line], ax)]       # the points nearest the rim (R = 1) on either side
+    for ax, name in ((1, "along"), (0, "across")):     # the column, then the row (kept), nearest the axes
+        row = np.flatnonzero(np.abs(pts[:, 1 - ax] - pts[np.argmin(np.abs(pts[:, 1 - ax])), 1 - ax]) < 1e-9)
+        kp, km = row[_rim_pair(pts[row], ax)]       # the points nearest the rim (R = 1) on either side
         d_pd = u[kp, ax] - u[km, ax]
         d_k = kirsch_u(*pts[kp])[ax] - kirsch_u(*pts[km])[ax]
         out[f"diam_{name}_err"] = float(d_pd / d_k - 1)
-    f = resultant_fields(res)
-    row = np.flatnonzero(np.abs(pts[:, 1] - pts[np.argmin(np.abs(pts[:, 1])), 1]) < 1e-9)
     k = row[_rim_pair(pts[row], 0)[0]]
-    sig = f["N_yy"][k] / H
+    sig = resultant_fields(res)["N_yy"][k] / H
     sig_k = kirsch_stress_yy(*pts[k], s=S, R=R)
     out.update(rim_point=f"({pts[k, 0]:.4g}, {pts[k, 1]:.4g})", sigma=float(sig), sigma_kirsch=float(sig_k),
                sigma_err=float(sig / sig_k - 1), scf=rim_values(res)[0]["scf_membrane"],

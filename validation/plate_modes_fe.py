@@ -1,29 +1,18 @@
 """The plate's mixed-mode factors K1, K2, K3 against independent finite elements (issue 14).
 
-An inclined centre crack (2a = 1, h/a = 2) in a large square plate (W = 20 = 40 a, simply supported top and bottom,
-edge moment M, nu = 0 so that the supports cause no anticlastic moment) approximates the infinite plate under remote
-bending M_yy = M. In the crack's frame the remote load is M_nn = M cos^2 b (mode 1) and M_nt = M sin b cos b (the
-twisting modes 2 and 3), so with the infinite plate's factors (COMPUTED for this project, not published):
-
-    K1 / (M sqrt(a)) = F1(h/a) cos^2 b          pd_implicit/verification/references/reissner_through_crack_bending.csv
-    K2 / (M sqrt(a)) = F2(h/a) sin b cos b      pd_implicit/verification/references/reissner_twist_fe.csv
-    K3 / (M sqrt(a)) = F3(h/a) sin b cos b      (the same file; F3 for a = 0.5, as here)
-
-Both tips, the default domains (4-6 ... 4-10); per centring choice (``plate_shift`` "none", "1", "1+2", and mode 2 on
-the mode-1 tip) the raw interaction integrals, the reported factors (scaled to the EDI's J) and Eq. (41) over J
-(docs/fracture.md). The finite plate's own effect is not removed (mode 1 at W = 10: +0.75 %; at W = 20 expected a
-few tenths).
+The suite's plate-modes-fe scene (an inclined centre crack, h/a = 2, W = 40 a, nu = 0) against the infinite plate's
+F1 cos^2 b, F2 sin b cos b, F3 sin b cos b (computed references): per centring choice (``plate_shift`` "none", "1",
+"1+2", and mode 2 on the mode-1 tip) the raw interaction integrals, the reported factors (scaled to the EDI's J) and
+Eq. (41) over J, means over both tips and the default domains. Setup and figures: docs/fracture.md, "Against
+independent finite elements (issue 14, 2026-12-17)".
 
     python3 validation/plate_modes_fe.py [--spacings 0.04 0.02] [--angles 15 45 75] [--out validation/results/plate_modes_fe.csv]
 """
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import os
-import platform
-import time
 
 import numpy as np
 
@@ -33,6 +22,7 @@ from pd_implicit.post import auxiliary as aux
 from pd_implicit.post import fracture as fr
 from pd_implicit.post.interaction import _bending_term
 from pd_implicit.scene import load_scene_text
+from pd_implicit.study import machine_line, timed, write_csv
 from pd_implicit.verification.cases.mixed import _ref_pmfe, _scene_pmfe
 from pd_implicit.verification.case import Point
 
@@ -64,9 +54,7 @@ def _mode2_on_mode1_tip(res, tip) -> list[float]:
 
 
 def measure(dx: float, b_deg: float) -> list[dict]:
-    t0 = time.perf_counter()
-    res = run(load_scene_text(_scene_pmfe(spacing=dx, domains=None, angle_deg=b_deg)))
-    solve_s = time.perf_counter() - t0
+    res, solve_s, _ = timed(run, load_scene_text(_scene_pmfe(spacing=dx, domains=None, angle_deg=b_deg)))
     norm = math.sqrt(A)          # M = 1
     ref = reference(b_deg)
     ks = effective_shear_correction(res.scene)
@@ -107,8 +95,8 @@ def main(argv=None) -> int:
     ap.add_argument("--angles", type=float, nargs="+", default=[15.0, 45.0, 75.0])
     ap.add_argument("--out", default=os.path.join(HERE, "results", "plate_modes_fe.csv"))
     args = ap.parse_args(argv)
-    print(f"# {platform.node()} {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
-          f"W = {W:g}, h/a = {H / A:g}, nu = {NU:g}; errors against the infinite plate (computed references)")
+    print(f"# {machine_line()}; W = {W:g}, h/a = {H / A:g}, nu = {NU:g}; errors against the infinite plate "
+          "(computed references)")
     rows = []
     for dx in args.spacings:
         for b in args.angles:
@@ -121,12 +109,7 @@ def main(argv=None) -> int:
                       f"{row['K2_scaled_err']:+.2%} | refs {row['K1_ref']:.4f} {row['K2_ref']:.4f} {row['K3_ref']:.4f}"
                       f" | tips differ K3 {row['K3_tip_spread']:.4f} | {row['dofs']} DOFs {row['solve_s']} s",
                       flush=True)
-    with open(args.out, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        for row in rows:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
-    print(f"wrote {args.out}")
+    print(f"wrote {write_csv(args.out, rows, fmt='.6g')}")
     return 0
 
 

@@ -13,7 +13,6 @@ Per stage (issue 30), one grid in one process (docs/performance.md, "Memory a po
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import os
 import subprocess
@@ -149,16 +148,15 @@ def print_stages(prof: dict) -> None:
 
 
 def figure(rows, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from pd_implicit.io.figures import pyplot   # here, not at the top: --stages also profiles older versions
 
+    plt = pyplot()
     ok = [r for r in rows if r["exit"] == 0 and r["model"] == "whole"]
     n = [r["points"] for r in ok]
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
     for ax, key, scale, label in ((a1, "wall_s", 1e6, "wall time per million points (s)"),
-                                  (a2, "peak_mb", 1e3 / 1e6 * 1e6, "peak memory per point (KB)")):
-        per = [r[key] / r["points"] * (1e6 if key == "wall_s" else 1e3) for r in ok]
+                                  (a2, "peak_mb", 1e3, "peak memory per point (KB)")):
+        per = [r[key] / r["points"] * scale for r in ok]
         ax.plot(n, per, "o-", label="pd-implicit solve (whole plate)")
         ax.axhline(per[-1], ls="--", color="0.5", label="ideal linear (constant per point, at the largest grid)")
         ax.set_xscale("log")
@@ -199,11 +197,9 @@ def main(argv=None) -> int:
             rows.append(r)
             print(json.dumps(r), flush=True)
     if args.csv:
-        keys = sorted({k for r in rows for k in r}, key=lambda k: list(rows[0]).index(k) if k in rows[0] else 99)
-        with open(args.csv, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=keys)
-            w.writeheader()
-            w.writerows(rows)
+        from pd_implicit.study import write_csv
+
+        write_csv(args.csv, rows)
     if args.figure:
         figure(rows, args.figure)
     return 0

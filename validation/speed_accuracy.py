@@ -20,13 +20,14 @@ import time
 
 from pd_implicit.core.system import block_system, discretize
 from pd_implicit.gallery import central_crack
+from pd_implicit.io.figures import pyplot
 from pd_implicit.linalg.direct import pardiso_available
 from pd_implicit.linalg.options import SolveOptions
 from pd_implicit.linalg.solve import solve
 from pd_implicit.pipeline import BlockSolution, make_result
 from pd_implicit.post.fracture import fracture_parameters
 from pd_implicit.scene import load_scene_text
-from pd_implicit.study import run_tasks
+from pd_implicit.study import add_dask_arguments, run_tasks
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -34,10 +35,11 @@ REF12 = {2: 0.426}   # seed Table 1, 2a/W = 0.3 (Ref. [12], Sosa & Eischen 1986)
 A = 0.3              # half crack length (2a/W = 0.3, W = 2)
 
 
-def system(dx, h, crack_ratio=0.3):
-    """The quarter plate's out-of-plane system (the pipeline's builder, the scene's material; also stability.py)."""
+def system(dx, h, crack_ratio=0.3, symmetry=True):
+    """The quarter plate's out-of-plane system (the pipeline's builder, the scene's material; also stability.py,
+    and with ``symmetry=False`` the whole plate's, bench_direct.py)."""
     scene = load_scene_text(central_crack(spacing=dx, thickness=h, crack_ratio=crack_ratio, domains=[(4, 10)]))
-    return block_system(discretize(scene), "out_of_plane")
+    return block_system(discretize(scene, symmetry=symmetry), "out_of_plane")
 
 
 def k1_of(s, res):
@@ -92,9 +94,7 @@ def main(argv=None):
     ap.add_argument("--adr-seconds", type=float, default=60.0)
     ap.add_argument("--spacings", type=float, nargs="+", default=[0.05, 0.025, 0.0125])
     ap.add_argument("--ratios", type=float, nargs="+", default=[2, 10], help="W/2h values")
-    ap.add_argument("--workers", type=int, help="run the grids on a local Dask cluster of N worker processes "
-                                                "(times per worker: each has 1/N of the cores)")
-    ap.add_argument("--scheduler", help="run the grids on an existing Dask cluster (tcp://host:port)")
+    add_dask_arguments(ap, "the grids (times per worker: each has 1/N of the cores)")
     args = ap.parse_args(argv)
     tasks = [(ratio, dx, args.adr_seconds) for ratio in args.ratios for dx in [None] + list(args.spacings)]
     done = {}
@@ -124,12 +124,7 @@ def main(argv=None):
 
 
 def plot(rows, path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
+    fig, axes = pyplot().subplots(1, 2, figsize=(11, 4.5), sharey=True)
     marker = {"pardiso": "D", "superlu": "s", "amg": "o", "adr": "^"}
     colors = {0.05: "tab:blue", 0.025: "tab:orange", 0.0125: "tab:green", 0.00625: "tab:red"}
     for ax, ratio in zip(axes, sorted({r[0] for r in rows})):

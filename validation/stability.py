@@ -19,7 +19,7 @@ import numpy as np
 
 from pd_implicit.errors import SolverError
 from pd_implicit.linalg.direct import pardiso_available
-from pd_implicit.study import run_tasks
+from pd_implicit.study import add_dask_arguments, run_tasks
 from validation.speed_accuracy import k1_of, run_method, system as quarter_system
 
 
@@ -50,8 +50,7 @@ def main(argv=None):
     ap.add_argument("--methods", nargs="+", default=None,
                     help="subset of pardiso superlu amg:pd-sa amg:pyamg-sa adr (default: all available)")
     ap.add_argument("--ratios", type=float, nargs="+", default=[20, 5, 1, 0.5, 0.2, 0.1, 0.05], help="h/dx values")
-    ap.add_argument("--workers", type=int, help="run the cases on a local Dask cluster of N worker processes")
-    ap.add_argument("--scheduler", help="run the cases on an existing Dask cluster (tcp://host:port)")
+    add_dask_arguments(ap, "the cases")
     args = ap.parse_args(argv)
     methods = (["pardiso"] if pardiso_available() else []) + ["superlu", "amg:pd-sa", "amg:pyamg-sa", "adr"]
     methods = [m for m in methods if args.methods is None or m in args.methods]   # the first: K1 reference

@@ -17,7 +17,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import os
 import sys
@@ -27,11 +26,12 @@ import numpy as np
 
 from pd_implicit.core.grid import build_grid
 from pd_implicit.gallery import central_crack
+from pd_implicit.io.figures import pyplot
 from pd_implicit.pipeline import Result, run
-from pd_implicit.post.fracture import DEFAULT_Q, DEFAULT_Q_GRADIENT, crack_tips, domain_j
+from pd_implicit.post.fracture import DEFAULT_Q, DEFAULT_Q_GRADIENT, crack_tips, domain_j, k_from_j
 from pd_implicit.post.gradient import shape_inverse
 from pd_implicit.scene import load_scene_text
-from pd_implicit.study import run_tasks
+from pd_implicit.study import add_dask_arguments, read_csv, run_tasks, write_csv
 from pd_implicit.verification.case import PAPER_DOMAINS, reference_rows
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -97,7 +97,7 @@ def post(result, c: float, dx: float):
                          q_gradient=DEFAULT_Q_GRADIENT, grid=grid, Kinv=Kinv), **over}
             J = [domain_j(kin, grid.points, dx * dx, tip + TIP_SHIFT[var] * dx * e1 if var in TIP_SHIFT else tip,
                           e1, ri, ro, **kw)[0] for tip, e1 in tips]
-            F = [math.copysign(math.sqrt(kfac * abs(jp)), jp) / norm for jp in J]
+            F = [k_from_j(jp, kfac) / norm for jp in J]
             rows.append(dict(r_in=r_in, r_out=r_out, variant=var, F1=F[0], F1_other_tip=F[1], J_plate=J[0],
                              clipped=int(clipped)))
     return rows
@@ -108,17 +108,9 @@ def csv_path(dx: float) -> str:
 
 
 def write_rows(dx, c, rows, extra, path, first):
-    ref, _ = read_ref()
-    mode = "w" if first else "a"
-    with open(path, mode, newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=FIELDS)
-        if first:
-            w.writeheader()
-        for r in rows:
-            r12 = ref[round(c, 3)]
-            w.writerow(dict(spacing=dx, two_a_over_W=c, a=c * W / 2, ref12=r12,
-                            rel_err=f"{(r['F1'] - r12) / r12:.5f}", **{k: (f"{v:.6g}" if isinstance(v, float) else v)
-                                                                      for k, v in r.items()}, **extra))
+    r12 = read_ref()[0][round(c, 3)]
+    write_csv(path, [dict(spacing=dx, two_a_over_W=c, a=c * W / 2, ref12=r12, rel_err=f"{(r['F1'] - r12) / r12:.5f}",
+                          **r, **extra) for r in rows], fmt=".6g", fields=FIELDS, append=not first)
 
 
 def _task(task):
@@ -175,11 +167,7 @@ def cmd_solve(args, solve: bool):
 
 
 def load_csv(dx):
-    path = csv_path(dx)
-    if not os.path.exists(path):
-        return []
-    with open(path) as fh:
-        return list(csv.DictReader(fh))
+    return read_csv(csv_path(dx)) if os.path.exists(csv_path(dx)) else []
 
 
 def table(rows, variant="default"):
@@ -308,14 +296,11 @@ def cmd_report(args):
 
 
 def _plot(args, ref):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     doms = (RECOMMENDED, (4, 16))
     data = [_series(args, d) for d in doms]
     if not any(data):
         return
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, axes = pyplot().subplots(1, 2, figsize=(11, 4.2))
     for ax, d, series in zip(axes, doms, data):
         for c in CRACKS:
             pts = sorted(series.get(c, {}).items())
@@ -346,8 +331,7 @@ def main(argv=None):
     p.add_argument("--solver", default="amg",
                    help="amg (default: the direct fallback of 'auto' is hopeless at 300k DOFs), auto, direct")
     p.add_argument("--rtol", type=float, default=1e-8)
-    p.add_argument("--workers", type=int, help="solve on a local Dask cluster of N worker processes")
-    p.add_argument("--scheduler", help="solve on an existing Dask cluster (tcp://host:port)")
+    add_dask_arguments(p)
     args = p.parse_args(argv)
     if args.command == "report":
         cmd_report(args)

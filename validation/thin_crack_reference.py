@@ -16,7 +16,7 @@ import time
 
 from pd_implicit.post.fracture import energy_release_rate
 from pd_implicit.scene import load_scene_text
-from pd_implicit.study import run_tasks
+from pd_implicit.study import add_dask_arguments, run_tasks, write_csv
 from pd_implicit.verification.case import Point
 from pd_implicit.verification.cases.thin_crack import _edi_over_g, _f1_thin, _thin_crack
 from pd_implicit.verification.runner import solve_record
@@ -48,8 +48,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--points", type=int, default=1000, help="points a side of the whole plate")
     ap.add_argument("--ratios", type=float, nargs="+", default=[20.0, 100.0, 200.0, 400.0], help="W/2h values")
-    ap.add_argument("--workers", type=int)
-    ap.add_argument("--scheduler")
+    add_dask_arguments(ap)
     ap.add_argument("--out", default=OUT)
     args = ap.parse_args(argv)
     rows = {}
@@ -58,18 +57,13 @@ def main(argv=None) -> int:
         rows[i] = row
         print(", ".join(f"{k} = {v:.6g}" if isinstance(v, float) else f"{k} = {v}" for k, v in row.items()),
               flush=True)
-    keys = list(next(iter(rows.values())))
-    with open(args.out, "w") as fh:
-        fh.write("# Computed reference of the suite's thin-crack case (issue 16): validation/thin_crack_reference.py\n"
-                 f"# --points {args.points}, {time.strftime('%Y-%m-%d')}, {platform.machine()}, pd_implicit's default model "
-                 "(shear cap inactive: h/dx >= 1).\n"
-                 "# F1 = K1 / (p (W/2)^2 sqrt(a)) at 2a/W = 0.3: F1_edi from the EDI (domain 4-10, the suite's post-processing);\n"
-                 "# F1_G from the energy release rate G = (f.u(a + dx) - f.u(a)) / (4 dx) (a secant: normalised at a + dx/2);\n"
-                 "# edi_over_G: K1 of the EDI (J averaged over the solves at a and a + dx) over K1 from G.\n")
-        fh.write(",".join(keys) + "\n")
-        for i in sorted(rows):
-            fh.write(",".join(f"{rows[i][k]:.8g}" if isinstance(rows[i][k], float) else str(rows[i][k])
-                              for k in keys) + "\n")
+    header = ["Computed reference of the suite's thin-crack case (issue 16): validation/thin_crack_reference.py",
+              f"--points {args.points}, {time.strftime('%Y-%m-%d')}, {platform.machine()}, pd_implicit's default model "
+              "(shear cap inactive: h/dx >= 1).",
+              "F1 = K1 / (p (W/2)^2 sqrt(a)) at 2a/W = 0.3: F1_edi from the EDI (domain 4-10, the suite's post-processing);",
+              "F1_G from the energy release rate G = (f.u(a + dx) - f.u(a)) / (4 dx) (a secant: normalised at a + dx/2);",
+              "edi_over_G: K1 of the EDI (J averaged over the solves at a and a + dx) over K1 from G."]
+    write_csv(args.out, [rows[i] for i in sorted(rows)], fmt=".8g", comments=header, lineterminator="\n")
     print(f"wrote {args.out}")
     return 0 if all(r["converged"] for r in rows.values()) else 1
 

@@ -27,8 +27,9 @@ def add_args(p):
                    help=f"write CSVs and figures here (default: ./{DEFAULT_OUT})")
     p.add_argument("--spacing", type=float, help="override every case's spacing")
     p.add_argument("--list", action="store_true", help="list the cases and exit")
-    p.add_argument("--workers", type=int, metavar="N", help="solve on a local Dask cluster of N worker processes")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="solve on an existing Dask cluster (tcp://host:port)")
+    from ..study import add_dask_arguments
+
+    add_dask_arguments(p)
 
 
 def run(args) -> int:

@@ -105,14 +105,21 @@ def triangles(points: np.ndarray, i, j, cracks: np.ndarray, tol: float):
 
 
 # ------------------------------------------------------------------ drawing
-def render(data: dict, name: str, output, *, levels: int = 20, dpi: int = 150, source: str = "") -> None:
-    """Draw ``name`` (:func:`figure`) into the picture file ``output`` (its format from the extension),
-    off screen."""
+def pyplot():
+    """``matplotlib.pyplot`` on the Agg backend (pictures written to files, no display): every figure the
+    package and the ``validation/`` studies write."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    return plt
+
+
+def render(data: dict, name: str, output, *, levels: int = 20, dpi: int = 150, source: str = "") -> None:
+    """Draw ``name`` (:func:`figure`) into the picture file ``output`` (its format from the extension),
+    off screen."""
+    plt = pyplot()
     fig = figure(data, name, levels=levels, source=source)
     try:
         d = os.path.dirname(os.path.abspath(str(output)))

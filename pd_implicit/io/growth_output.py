@@ -70,11 +70,6 @@ def append_rows(out: str, n: int, run, scene, tips, before: dict, cycles: float)
                         t.status])
 
 
-def read_csv(path: str) -> list[dict]:
-    with open(path, newline="") as fh:
-        return list(csv.DictReader(fh))
-
-
 def growth_block(run, scene, facts: dict) -> dict:
     """The ``growth`` block of a step's SUMMARY.json."""
     g = scene.growth

@@ -13,11 +13,9 @@ from .runner import evaluate, read_rows
 
 def figure(summary: dict, path: str) -> str:
     """Paper-style plot: value against the abscissa, one line per series, references as open markers."""
-    import matplotlib
+    from ..io.figures import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     case, rows = summary["case"], summary["rows"]
     fig, ax = plt.subplots(figsize=(5.0, 3.8))
     markers = "os^dv<>"
