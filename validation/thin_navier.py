@@ -6,35 +6,31 @@ centre deflection of the PD plate against Navier's series (Kirchhoff + the Mindl
 from __future__ import annotations
 
 import argparse
-import time
+import math
 
 import numpy as np
 
 from pd_implicit.gallery import simply_supported_square
 from pd_implicit.pipeline import run
 from pd_implicit.scene import load_scene_text
+from pd_implicit.study import timed
 from pd_implicit.verification.closed_form import navier_mindlin
 
 E, NU, KS, P, A = 1.0, 0.3, 5.0 / 6.0, 1.0, 1.0
 
 
 def navier(h: float, a: float = A) -> tuple[float, float]:
-    """(Mindlin, Kirchhoff) centre deflection, hard-SS Navier series (the mirror layer's symmetry)."""
-    w = lambda hh: float(navier_mindlin(0.0, 0.0, a, a, hh, E=E, nu=NU, p=P, ks=KS)[0])  # noqa: E731
-    D = lambda hh: E * hh**3 / (12 * (1 - NU**2))  # noqa: E731
-    return w(h), w(1e-5 * a) * D(1e-5 * a) / D(h)     # Kirchhoff: the same series with a negligible shear term
+    """(Mindlin, Kirchhoff) centre deflection, hard-SS Navier series (the mirror layer's symmetry); Kirchhoff is the
+    same series without the shear term (k_s = infinity)."""
+    return tuple(float(navier_mindlin(0.0, 0.0, a, a, h, E=E, nu=NU, p=P, ks=ks)[0]) for ks in (KS, math.inf))
 
 
-def scene(h: float, n: int, alpha: float | None, rtol: float = 1e-8) -> str:
-    t = simply_supported_square(spacing=A / n, thickness=h, width=A, E=E, nu=NU, pressure=P, method="direct", rtol=rtol)
-    return t if alpha is None else t.replace("horizon = 3.015\n", f"horizon = 3.015\nshear_stabilization = {alpha!r}\n")
-
-
-def wmax(h: float, n: int, alpha: float | None) -> tuple[float, bool]:
-    r = run(load_scene_text(scene(h, n, alpha)))
-    g = r.grid
-    x = np.asarray(g.x)[: g.n_real]
-    k = int(np.argmin(np.hypot(x[:, 0], x[:, 1])))
+def wmax(h: float, n: int, alpha: float | None, rtol: float = 1e-8) -> tuple[float, bool]:
+    """The deflection at the point nearest the centre on n x n points (``alpha``: the shear stabilisation)."""
+    text = simply_supported_square(spacing=A / n, thickness=h, width=A, E=E, nu=NU, pressure=P, method="direct",
+                                   rtol=rtol)
+    r = run(load_scene_text(text, [] if alpha is None else [f"discretization.shear_stabilization={alpha!r}"]))
+    k = int(np.argmin(np.hypot(*r.grid.points.T)))
     return float(r.u[k, 2]), bool(r.converged)
 
 
@@ -50,11 +46,10 @@ def main(argv=None) -> int:
             wh, n = c.split(":")
             wh, n = float(wh), int(n)
             h = A / wh
-            t = time.perf_counter()
-            w, ok = wmax(h, n, alpha)
+            (w, ok), seconds, _ = timed(wmax, h, n, alpha)
             wm, wk = navier(h)
             print(f"| {alpha:g} | {wh:g} | {n} | {h * n / A:.3g} | {w / wm:.4f} | {wm / wk:.5f} | "
-                  f"{'yes' if ok else 'NO'} | {time.perf_counter() - t:.1f} |", flush=True)
+                  f"{'yes' if ok else 'NO'} | {seconds:.1f} |", flush=True)
     return 0
 
 
