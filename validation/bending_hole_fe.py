@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 
 import numpy as np
 
@@ -35,11 +34,7 @@ def main(argv=None) -> int:
     worst = {}
     for Roh, WoR in rows:
         xq = np.array([x for x, _ in prof[Roh]]) if WoR == 20.0 and Roh in prof else None
-        res = []
-        for lev in args.levels:
-            t0 = time.perf_counter()
-            o = plate.bending_hole(R_over_h=Roh, W_over_R=WoR, level=lev, profile_x=xq)
-            res.append((o, time.perf_counter() - t0))
+        res = plate.by_level(plate.bending_hole, args.levels, R_over_h=Roh, W_over_R=WoR, profile_x=xq)
         fin, prev = res[-1][0], res[-2][0]
         st = ref[(Roh, WoR)]
         line = f"R/h {Roh:g} W/R {WoR:g}:"

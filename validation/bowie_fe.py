@@ -5,23 +5,21 @@ pd_implicit/verification/references/bowie_fe.csv (pd_implicit/verification/fe/pl
   python validation/bowie_fe.py --table                     # every stored row: mesh study + diff vs stored F
   python validation/bowie_fe.py --case two --W 20 --s 0.5 --order 2 3 4 5 6 --h 1 0.5   # one study
   python validation/bowie_fe.py --checks                    # Kirsch hoop, Tada centre crack, small crack
-Needs NGSolve (pip install pd-implicit[reference]); loads plane.py by path, so numba etc. are not needed.
+Needs NGSolve (pip install pd-implicit[reference]); imports fe/ standalone, so numba etc. are not needed.
 """
 import argparse
-import csv
-import importlib.util
 import math
+import os
 import pathlib
+import sys
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-CSV = ROOT / "pd_implicit/verification/references/bowie_fe.csv"
-_spec = importlib.util.spec_from_file_location("plane", ROOT / "pd_implicit/verification/fe/plane.py")
-plane = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(plane)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "pd_implicit",
+                                "verification"))
+from fe import plane, plate  # noqa: E402  (as validation/reissner_finite_plate.py)
 
 
 def stored():
-    rows = csv.DictReader(ln for ln in CSV.read_text().splitlines() if not ln.startswith("#"))
+    rows = plate.stored("bowie_fe.csv")
     return {(r["case"], float(r["W_over_R"]), float(r["s_over_R"])): float(r["F"]) for r in rows}
 
 

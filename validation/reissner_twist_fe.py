@@ -1,10 +1,8 @@
 """Recompute pd_implicit/verification/references/reissner_twist_fe.csv (the infinite Reissner plate's K2, K3 under a
-remote twist M_xy = T, through crack |x| < a) with NGSolve (pd_implicit.verification.fe.plate.twist_K: free-free
-square W x W, quarter model with the antisymmetry conditions, interaction integrals with the plane-stress and
-anti-plane analogues, annulus 0.2a-0.8a) and compare with the stored values (hand-written MITC4 of this file at
-b6397f8).  Per row: the mesh levels
-at W = 80 (the change of the last is the mesh study), the finest at W = 40 for the plate-size correction,
-F(infinity) = F(80) + (F(80) - F(40)) / 3 at the finest level (1/W^2).
+remote twist M_xy = T, through crack |x| < a) with NGSolve (pd_implicit.verification.fe.plate.twist_K; the model:
+docs/references.md, "Formulation") and compare with the stored values (hand-written MITC4 of this file at b6397f8).
+Per row: the mesh levels at W = 80 (the change of the last is the mesh study), the finest at W = 40 for the
+plate-size correction, F(infinity) = F(80) + (F(80) - F(40)) / 3 at the finest level (1/W^2).
 
     /tmp/fevenv/bin/python validation/reissner_twist_fe.py [--levels 2 3] [--h-over-a 0.1 1] [--nu 0.3]
 """

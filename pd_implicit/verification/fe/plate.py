@@ -48,6 +48,15 @@ def stored(name: str) -> list[dict]:
         return list(csv.DictReader(line for line in fh if not line.startswith("#")))
 
 
+def by_level(fn, levels, **kw) -> list[tuple[dict, float]]:
+    """``(fn(level=L, **kw), wall seconds)`` for each mesh level L: the drivers' mesh study."""
+    out = []
+    for lev in levels:
+        t0 = time.perf_counter()
+        out.append((fn(level=lev, **kw), time.perf_counter() - t0))
+    return out
+
+
 def _ng():
     import ngsolve
 
