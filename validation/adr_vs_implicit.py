@@ -53,23 +53,25 @@ def one_case(n, ratio, implicit, adr_seconds, acc, engines=("auto",)):
     h = 2.0 / (2.0 * ratio)
     sc0 = scene(h, n)
 
+    def versus(K1, w):
+        """K1 and max |w| with their relative differences from the reference (the first implicit run's)."""
+        return {"K1": K1, "w_max": w, "dK1": abs(K1 - K1_ref) / abs(K1_ref), "dw": abs(w - w_ref) / w_ref}
+
     def implicit_row(r_e, label_suffix, **extra):
         b_e = r_e.blocks["out_of_plane"]
-        K1_e, w_e = r_e.fracture[0]["K1_mean"], float(np.max(np.abs(r_e.u[:, 2])))
         label = b_e.result.method + (f" {b_e.result.backend}" if b_e.result.backend else "")
         return {"grid": n, "ratio": ratio, "h": h, "dofs": b_e.K.shape[0], "method": f"{label} ({label_suffix})",
                 "converged": b_e.result.converged, "iterations": b_e.result.iterations,
                 "seconds": r_e.timings["solve"], "assemble_s": r_e.timings["assemble"],
-                "residual": b_e.result.relative_residual, "K1": K1_e, "w_max": w_e,
-                "dK1": abs(K1_e - K1_ref) / abs(K1_ref), "dw": abs(w_e - w_ref) / w_ref, **extra}
+                "residual": b_e.result.relative_residual,
+                **versus(r_e.fracture[0]["K1_mean"], float(np.max(np.abs(r_e.u[:, 2])))), **extra}
 
     rows = []
     for engine in engines:          # the first run is the reference
         r_e = run(sc0, method=implicit, symmetry=False, amg_engine=engine)   # the whole plate, as in the seed
         if not rows:
             r_i, blk = r_e, r_e.blocks["out_of_plane"]
-            K1_ref = r_i.fracture[0]["K1_mean"]
-            w_ref = float(np.max(np.abs(r_i.u[:, 2])))
+            K1_ref, w_ref = r_i.fracture[0]["K1_mean"], float(np.max(np.abs(r_i.u[:, 2])))
         rows.append(implicit_row(r_e, "rtol 1e-8"))
     if implicit != "direct":
         # the implicit path at equal accuracy, by the same rule as ADR: the loosest tolerance of the same
@@ -92,17 +94,14 @@ def one_case(n, ratio, implicit, adr_seconds, acc, engines=("auto",)):
     steps_s = res.seconds / max(res.iterations, 1)
     hit = None
     for thr, it, sec, u in res.adr_info["snapshots"]:
-        K1, w = k1_of(r_i, u)
-        dK, dw = abs(K1 - K1_ref) / abs(K1_ref), abs(w - w_ref) / w_ref
-        if hit is None and dK <= acc and dw <= acc:
-            hit = {"threshold": thr, "iterations": it, "seconds": sec, "K1": K1, "w_max": w, "dK1": dK, "dw": dw}
-    K1, w = k1_of(r_i, res.u)
+        v = versus(*k1_of(r_i, u))
+        if hit is None and v["dK1"] <= acc and v["dw"] <= acc:
+            hit = {"threshold": thr, "iterations": it, "seconds": sec, **v}
     final = {"grid": n, "ratio": ratio, "h": h, "dofs": blk.K.shape[0], "method": "adr",
              "converged": res.converged, "iterations": res.iterations, "seconds": res.seconds,
              "setup_s": t_op, "ms_per_step": 1e3 * steps_s, "residual": res.relative_residual,
-             "K1": K1, "w_max": w, "dK1": abs(K1 - K1_ref) / abs(K1_ref), "dw": abs(w - w_ref) / w_ref,
-             "error_estimate": res.adr_info.get("error_estimate"), "omega_min2": res.adr_info.get("omega_min2"),
-             "notes": res.notes}
+             **versus(*k1_of(r_i, res.u)), "error_estimate": res.adr_info.get("error_estimate"),
+             "omega_min2": res.adr_info.get("omega_min2"), "notes": res.notes}
     if not res.converged:
         hist = np.asarray(res.residual_history)
         m = len(hist)
@@ -114,8 +113,8 @@ def one_case(n, ratio, implicit, adr_seconds, acc, engines=("auto",)):
     rows.append(dict(final, method="adr (rtol 1e-8)"))
     if hit is not None:
         rows.append(dict(final, method=f"adr (K1 to {acc:.1%})", converged=True, iterations=hit["iterations"],
-                         seconds=hit["seconds"], residual=hit["threshold"], K1=hit["K1"], w_max=hit["w_max"],
-                         dK1=hit["dK1"], dw=hit["dw"]))
+                         seconds=hit["seconds"], residual=hit["threshold"],
+                         **{k: hit[k] for k in ("K1", "w_max", "dK1", "dw")}))
     else:
         rows.append(dict(final, method=f"adr (K1 to {acc:.1%})", converged=False,
                          note="not reached within the run"))
