@@ -148,7 +148,7 @@ def print_stages(prof: dict) -> None:
 
 
 def figure(rows, path):
-    from pd_implicit.io.figures import pyplot   # here, not at the top: --stages also profiles older versions
+    from pd_implicit.io.figures import pyplot, save   # here, not at the top: --stages also profiles older versions
 
     plt = pyplot()
     ok = [r for r in rows if r["exit"] == 0 and r["model"] == "whole"]
@@ -164,8 +164,7 @@ def figure(rows, path):
         ax.set_ylabel(label)
         ax.legend(fontsize=8)
     fig.suptitle("Seed plate, h = 0.1 mm, pd-sa (matrix-free K), 2 cores: cost per point against size")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save(fig, path, dpi=110)
 
 
 def main(argv=None) -> int:

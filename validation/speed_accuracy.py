@@ -20,7 +20,7 @@ import time
 
 from pd_implicit.core.system import block_system, discretize
 from pd_implicit.gallery import central_crack
-from pd_implicit.io.figures import pyplot
+from pd_implicit.io.figures import pyplot, save
 from pd_implicit.linalg.direct import pardiso_available
 from pd_implicit.linalg.options import SolveOptions
 from pd_implicit.linalg.solve import solve
@@ -141,8 +141,7 @@ def plot(rows, path):
         ax.grid(True, which="both", alpha=0.3)
     axes[0].set_ylabel("|F1 / F1(dx = 0.00625) - 1|")
     next((ax for ax in axes[::-1] if ax.lines), axes[-1]).legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save(fig, path)
 
 
 if __name__ == "__main__":

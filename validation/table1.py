@@ -26,7 +26,7 @@ import numpy as np
 
 from pd_implicit.core.grid import build_grid
 from pd_implicit.gallery import central_crack
-from pd_implicit.io.figures import pyplot
+from pd_implicit.io.figures import pyplot, save
 from pd_implicit.pipeline import Result, run
 from pd_implicit.post.fracture import DEFAULT_Q, DEFAULT_Q_GRADIENT, crack_tips, domain_j, k_from_j
 from pd_implicit.post.gradient import shape_inverse
@@ -317,10 +317,7 @@ def _plot(args, ref):
         if ax.lines:
             ax.legend(fontsize=7)
     fig.suptitle("K1 convergence (seed Fig. 7 study): central crack under pressure, W/2h = 2")
-    fig.tight_layout()
-    os.makedirs(os.path.dirname(FIG), exist_ok=True)
-    fig.savefig(FIG, dpi=120)
-    print(f"wrote {FIG}")
+    print(f"wrote {save(fig, FIG)}")
 
 
 def main(argv=None):

@@ -116,6 +116,16 @@ def pyplot():
     return plt
 
 
+def save(fig, path: str, dpi: int = 120) -> str:
+    """Lay ``fig`` out tightly, write it to ``path`` (its folder made) and close it: the suite's and the studies'
+    figures."""
+    fig.tight_layout()
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    pyplot().close(fig)
+    return path
+
+
 def render(data: dict, name: str, output, *, levels: int = 20, dpi: int = 150, source: str = "") -> None:
     """Draw ``name`` (:func:`figure`) into the picture file ``output`` (its format from the extension),
     off screen."""

@@ -13,7 +13,7 @@ from .runner import evaluate, read_rows
 
 def figure(summary: dict, path: str) -> str:
     """Paper-style plot: value against the abscissa, one line per series, references as open markers."""
-    from ..io.figures import pyplot
+    from ..io.figures import pyplot, save
 
     plt = pyplot()
     case, rows = summary["case"], summary["rows"]
@@ -28,7 +28,7 @@ def figure(summary: dict, path: str) -> str:
         ax.set_title(f"{case.section}: {case.title}", fontsize=8)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
-        return _save(fig, path)
+        return save(fig, path)
     for k, (s, rs) in enumerate(by_series(rows).items()):
         xs = [r["x"] for r in rs]
         line, = ax.plot(xs, [r["value"] for r in rs], "-" + markers[k % 7], label=f"PD (this code), {s}")
@@ -62,17 +62,7 @@ def figure(summary: dict, path: str) -> str:
                  fontsize=8)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    return _save(fig, path)
-
-
-def _save(fig, path: str) -> str:
-    import matplotlib.pyplot as plt
-
-    fig.tight_layout()
-    os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save(fig, path)
 
 
 def md_table(csv_path: str) -> str:
