@@ -143,7 +143,8 @@ _HA = (0.05,) + tuple(round(0.1 * k, 1) for k in range(1, 10)) + tuple(float(k) 
 #: the infinite plate's is case.INFINITE_PLATE)
 FINITE_PLATE = "reissner_finite_plate_fe.csv"
 FE_SOURCE = ("computed for this project (not published): Mindlin FE (MITC4) of the same 10 x 10 plate, hard simple "
-             "support top/bottom, free sides (validation/mindlin_fe.py)")
+             "support top/bottom, free sides (validation/mindlin_fe.py at 74c3786; NGSolve recomputation: "
+             "validation/reissner_finite_plate.py --one)")
 
 
 def _pts_44f(quick):
