@@ -366,7 +366,11 @@ def warm_solve(system: BlockSystem, method: str, options, x0: np.ndarray | None)
     finally:
         system.f = f
     res.u = x0 + res.u
-    res.relative_residual = relative_residual(op, res.u, f)
+    # AMG's residual is the true one of the correction, ||r - K du|| / ||r||, and f - K (x0 + du) = r - K du: the
+    # whole system's to rounding (4 eps |K||u|, far below rtol ||f|| but for the thinnest plates), without one more
+    # product (1 of a growth step's 51, docs/growth.md); the other methods' residuals are recomputed
+    res.relative_residual = (res.relative_residual * nr / nf if res.method == "amg"
+                             else relative_residual(op, res.u, f))
     res.converged = bool(np.all(np.isfinite(res.u)) and res.relative_residual <= options.rtol * (1 + 1e-6))
     res.notes.append(f"warm start from the previous step (initial relative residual {nr / nf:.3g})")
     return res

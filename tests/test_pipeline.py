@@ -124,4 +124,11 @@ def test_warm_start_and_reused_hierarchy_give_the_cold_solution(text):
     blk = next(iter(warm.blocks.values())).result
     assert warm.converged and blk.relative_residual <= 1e-10 * (1 + 1e-6)
     assert any("warm start" in n for n in blk.notes) and blk.backend.startswith("pd-sa")
+    # the residual reported is the correction's, ||r - K du|| / ||f|| (no product of its own): it must be the whole
+    # system's ||f - K u|| / ||f|| recomputed, to within the rounding of evaluating f - K u (rounding_floor's bound)
+    from pd_implicit.linalg.result import relative_residual, rounding_floor
+
+    system = next(iter(warm.blocks.values())).system
+    op = system.operator()
+    assert abs(blk.relative_residual - relative_residual(op, blk.u, system.f)) <= rounding_floor(op, blk.u, system.f)
     np.testing.assert_allclose(warm.u, cold.u, rtol=0, atol=1e-8 * np.abs(cold.u).max())

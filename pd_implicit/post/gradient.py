@@ -47,11 +47,12 @@ from ..geometry import segment_distance
 
 
 @nb.njit(cache=True)
-def _shape_inverse(n_real, x, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta):
-    """(n_real, 2, 2) inverse shape tensors and a flag for singular ones."""
+def _shape_inverse(n_real, x, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, rows):
+    """(n_real, 2, 2) inverse shape tensors and a flag for singular ones, computed at the plate points ``rows``
+    (the others are left zero, flagged True)."""
     Kinv = np.zeros((n_real, 2, 2))
     ok = np.ones(n_real, dtype=np.bool_)
-    for k in range(n_real):
+    for k in rows:
         a = 0.0
         b = 0.0
         c = 0.0
@@ -129,11 +130,11 @@ def _xi_gamma(u, k, j, r, sgn, ex, ey):
 
 
 @nb.njit(cache=True)
-def _one_sided(n_real, x, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, tol):
-    """Points whose family's weighted third moments do not vanish (one-sided families)."""
+def _one_sided(n_real, x, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, tol, rows):
+    """Points among ``rows`` whose family's weighted third moments do not vanish (one-sided families)."""
     flag = np.zeros(n_real, dtype=np.bool_)
     m = np.zeros(4)
-    for k in range(n_real):
+    for k in rows:
         m0 = 0.0
         m[:] = 0.0
         for t in range(fam_ptr[k], fam_ptr[k + 1]):
@@ -238,12 +239,13 @@ def _quadratic(idx, f, mode, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, 
     return grad, hess, ok
 
 
-def one_sided_points(grid: Grid) -> np.ndarray:
+def one_sided_points(grid: Grid, rows=None) -> np.ndarray:
     """Indices of the plate points whose family is not centrally symmetric (its third moments do not vanish)
     and that lie farther than a horizon and a spacing from every crack: the points where ``order=2`` changes
-    the gradient (module docstring: crack faces keep Eq. 33)."""
+    the gradient (module docstring: crack faces keep Eq. 33).  ``rows``: look only among these plate points."""
     idx = np.flatnonzero(_one_sided(grid.n_real, np.ascontiguousarray(grid.x), grid.fam_ptr, grid.fam_j,
-                                    grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), ASYMMETRY_TOL))
+                                    grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), ASYMMETRY_TOL,
+                                    _rows(grid, rows)))
     if idx.size and len(grid.cracks):
         x, y = grid.x[idx, 0], grid.x[idx, 1]
         d = np.full(idx.size, np.inf)
@@ -251,6 +253,16 @@ def one_sided_points(grid: Grid) -> np.ndarray:
             d = np.minimum(d, segment_distance(x, y, c[0:2], c[2:4]))
         idx = idx[d >= grid.delta + grid.dx]
     return idx
+
+
+def _rows(grid: Grid, rows) -> np.ndarray:
+    """The plate points a kernel computes: ``rows`` (validated, as int64) or all of them."""
+    if rows is None:
+        return np.arange(grid.n_real, dtype=np.int64)
+    rows = np.ascontiguousarray(rows, dtype=np.int64).ravel()
+    if rows.size and (rows.min() < 0 or rows.max() >= grid.n_real):
+        raise ValueError(f"rows must be plate point indices in [0, {grid.n_real})")
+    return rows
 
 
 def _fit(grid: Grid, idx, f, signs, mode: int):
@@ -273,9 +285,9 @@ def _check_order(order) -> None:
         raise ValueError(f"order must be one of {ORDERS}, got {order!r}")
 
 
-def _second_order(grid: Grid, out, f, signs, mode: int) -> None:
-    """Overwrite ``out`` (n_real, nf, 2) at the one-sided points by the quadratic fit's gradient."""
-    idx = one_sided_points(grid)
+def _second_order(grid: Grid, out, f, signs, mode: int, rows=None) -> None:
+    """Overwrite ``out`` (n_real, nf, 2) at the one-sided points (among ``rows``) by the quadratic fit's gradient."""
+    idx = one_sided_points(grid, rows)
     if idx.size:
         g, _, ok = _fit(grid, idx, f, signs, mode)
         out[idx[ok]] = g[ok]
@@ -307,14 +319,15 @@ def _as_fields(fields, n: int, name: str):
     return f, single
 
 
-def shape_inverse(grid: Grid):
-    """Inverse shape tensors (n_real, 2, 2) and a boolean mask of the points where it exists."""
+def shape_inverse(grid: Grid, rows=None):
+    """Inverse shape tensors (n_real, 2, 2) and a boolean mask of the points where it exists.  ``rows``: compute
+    them at these plate points only (the others are zero and flagged True): each point's own sums, the same bits."""
     return _shape_inverse(grid.n_real, np.ascontiguousarray(grid.x), grid.fam_ptr, grid.fam_j, grid.fam_off,
-                          grid.off_xi, grid.off_vol, float(grid.delta))
+                          grid.off_xi, grid.off_vol, float(grid.delta), _rows(grid, rows))
 
 
 def nonlocal_gradient(grid: Grid, fields: np.ndarray, signs: np.ndarray | None = None, *,
-                      Kinv: np.ndarray | None = None, order: int = 2) -> np.ndarray:
+                      Kinv: np.ndarray | None = None, order: int = 2, rows=None) -> np.ndarray:
     """Nonlocal gradient of point fields.
 
     ``fields``: (n_real,) or (n_real, nf) values at the plate points.  ``signs``: (n_all, nf) boundary-map
@@ -324,20 +337,22 @@ def nonlocal_gradient(grid: Grid, fields: np.ndarray, signs: np.ndarray | None =
     (module docstring).
     Returns (n_real, 2) or (n_real, nf, 2): ``out[k, i, b] = d f_i / d x_b`` at point k.
     Points whose shape tensor is singular (fewer than two independent bond directions) get NaN.
+    ``rows``: compute it at these plate points only (the others get zero; ``Kinv`` is read at ``rows`` only).
     """
     _check_order(order)
     f, single = _as_fields(fields, grid.n_real, "n_real")
     signs = _signs(grid, signs, f.shape[1])
+    rows = _rows(grid, rows)
     if Kinv is None:
-        Kinv, ok = shape_inverse(grid)
+        Kinv, ok = shape_inverse(grid, rows)
     else:
         ok = np.ones(grid.n_real, dtype=bool)
     f = np.ascontiguousarray(f)
     out = _gradient(f, grid.n_real, np.ascontiguousarray(grid.x), grid.rep, signs,
                     grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), Kinv,
-                    np.arange(grid.n_real, dtype=np.int64))
+                    rows)
     if order == 2:
-        _second_order(grid, out, f, signs, 0)
+        _second_order(grid, out, f, signs, 0, rows)
     out[~ok] = np.nan
     return out[:, 0, :] if single else out
 
@@ -364,10 +379,11 @@ def nonlocal_gradient_of_positions(grid: Grid, fields_all: np.ndarray, *, Kinv: 
 
 
 @nb.njit(cache=True)
-def _bond_shear(u, n_real, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, Kinv):
-    """(n_real, 2) nonlocal reconstruction of the bonds' own shear strains (see :func:`bond_shear_strain`)."""
+def _bond_shear(u, n_real, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, Kinv, rows):
+    """(n_real, 2) nonlocal reconstruction of the bonds' own shear strains (see :func:`bond_shear_strain`) at the
+    plate points ``rows`` (the others are left zero)."""
     out = np.zeros((n_real, 2))
-    for k in range(n_real):
+    for k in rows:
         ax = 0.0
         ay = 0.0
         for t in range(fam_ptr[k], fam_ptr[k + 1]):
@@ -384,7 +400,8 @@ def _bond_shear(u, n_real, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, de
     return out
 
 
-def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = None, order: int = 2) -> np.ndarray:
+def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = None, order: int = 2,
+                      rows=None) -> np.ndarray:
     """Transverse shear strain ``gamma_b`` (n_real, 2) reconstructed from the bonds' own shear strains.
 
     The model's shear energy sees, per intact bond, ``gamma_kj = (w_j - w_k)/xi + (phi_k + phi_j) . e / 2``
@@ -395,20 +412,22 @@ def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = No
     ``(delta/h)^2`` in thin plates; the shear force built from it is the one the discrete model carries.
     ``u``: (n_real, 5) point solution.  ``order`` as in :func:`nonlocal_gradient`: with 2, the one-sided
     points fit ``xi gamma_kj`` by a quadratic form in the bond vector, whose linear part is the shear strain
-    at the point exactly for quadratic fields.  Points with a singular shape tensor get NaN."""
+    at the point exactly for quadratic fields.  Points with a singular shape tensor get NaN.  ``rows`` as in
+    :func:`nonlocal_gradient`."""
     _check_order(order)
     u = np.asarray(u, dtype=float)
     if u.shape != (grid.n_real, 5):
         raise ValueError(f"u must have shape ({grid.n_real}, 5), got {u.shape}")
+    rows = _rows(grid, rows)
     if Kinv is None:
-        Kinv, ok = shape_inverse(grid)
+        Kinv, ok = shape_inverse(grid, rows)
     else:
         ok = np.ones(grid.n_real, dtype=bool)
     u = np.ascontiguousarray(u)
     sgn = np.ascontiguousarray(grid.sign, dtype=float)
     out = _bond_shear(u, grid.n_real, np.ascontiguousarray(grid.x), grid.rep, sgn, grid.fam_ptr, grid.fam_j,
-                      grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), Kinv)
+                      grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), Kinv, rows)
     if order == 2:
-        _second_order(grid, out[:, None, :], u, sgn, 1)
+        _second_order(grid, out[:, None, :], u, sgn, 1, rows)
     out[~ok] = np.nan
     return out

@@ -26,8 +26,24 @@ def _frame(e1) -> np.ndarray:
 def _to_global(R, t):
     """A tensor field (n, 2, 2) or vector field (n, 2) of the tip frame in global components."""
     if t.ndim == 3:
-        return np.einsum("ia,nij,jb->nab", R, t, R)
+        return congruence(R, t)
     return t @ R
+
+
+def congruence(R, t) -> np.ndarray:
+    """``R^T t R`` per point of a tensor field t (n, 2, 2): the sums of ``np.einsum("ia,nij,jb->nab", R, t, R)``
+    written out in its order, the same bits (tests/post/test_interaction.py), at an eighth of its time (a
+    three-operand einsum loops in C one product at a time: 0.03-0.05 s of a growth step's fracture parameters)."""
+    t = np.asarray(t, dtype=float)
+    out = np.empty(t.shape)
+    for a in range(2):
+        for b in range(2):
+            acc = np.zeros(t.shape[0])
+            for i in range(2):
+                for j in range(2):
+                    acc = acc + R[i, a] * t[:, i, j] * R[j, b]
+            out[:, a, b] = acc
+    return out
 
 
 def _canonical(e1) -> bool:

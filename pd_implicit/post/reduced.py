@@ -61,9 +61,11 @@ def map_kinematics(kin: Kinematics, rows: np.ndarray, fx: np.ndarray, fy: np.nda
 
 
 class ReducedPlate:
-    """The whole plate near ``centres`` (tips, within ``radius``) from a reduced result (module docstring)."""
+    """The whole plate near ``centres`` (tips, within ``radius``) from a reduced result (module docstring).
+    ``kin``: the reduced grid's kinematics (``result.solve_kinematics``), or None: computed at the preimages of
+    these points only (:func:`pd_implicit.post.resultants.kinematics` with ``rows``: the same values there)."""
 
-    def __init__(self, result, kin: Kinematics, centres, radius: float, q_gradient: str):
+    def __init__(self, result, kin: Kinematics | None, centres, radius: float, q_gradient: str):
         model = result._model
         self.reduced, self.whole = result.solve_grid, model.whole_points
         self.els = sym.elements(self.reduced.symmetry)
@@ -78,9 +80,20 @@ class ReducedPlate:
         self.fx, self.fy = e[:, 0], e[:, 1]
         signs = np.array([component_signs(x) for x in self.els])[self.el]
         self.pts = wp[self.rows]
-        self.kin = map_kinematics(kin, self.pre, self.fx, self.fy, signs)
+        need, at = np.unique(self.pre, return_inverse=True)      # the reduced grid's points these are images of
+        if kin is None:
+            from ..core.constants import effective_shear_correction
+            from .resultants import kinematics
+
+            mat = result.scene.material
+            kin = kinematics(self.reduced, result.solve_u, mat.E, mat.nu, effective_shear_correction(result.scene),
+                             rows=need)
+            self.kin = map_kinematics(kin, at.ravel(), self.fx, self.fy, signs)
+        else:
+            self.kin = map_kinematics(kin, self.pre, self.fx, self.fy, signs)
         self.finite = np.all(np.isfinite(self.kin.grad.reshape(self.rows.size, -1)), axis=1)
-        self.Kinv = shape_inverse(self.reduced)[0] if q_gradient == "nonlocal" else None
+        # the q gradient is taken at (a band of) these preimages only: the inverse shape tensors there
+        self.Kinv = shape_inverse(self.reduced, need)[0] if q_gradient == "nonlocal" else None
         self.q_gradient = q_gradient
 
     def load_per_area(self, scene):
@@ -172,7 +185,9 @@ def held_tips(result, tips, domains, tip_offset: float, q_gradient: str, q_weigh
     reps = representatives(tips, result.symmetry, max(scene.plate.width, scene.plate.length))
     held = sorted({r for r, _ in reps})
     radius = reach(domains, scene.discretization.spacing, result.solve_grid.delta, tip_offset)
-    plate = ReducedPlate(result, result.solve_kinematics, [tips[r][0] for r in held], radius, q_gradient)
+    # the reduced grid's kinematics where they are already computed (a result whose fields were asked for), else at
+    # the points the domains need only (a growth step: the whole quarter's cost 6-15 % of the step, docs/growth.md)
+    plate = ReducedPlate(result, result._solve_kinematics, [tips[r][0] for r in held], radius, q_gradient)
 
     def weights(x_tip, e1, crack, r_in, r_out, q_shape):
         return plate.weights(x_tip, e1, crack, r_in, r_out, q_shape, q_weights, crack_line_faces)

@@ -58,20 +58,28 @@ class Kinematics:
 SHEAR_MEASURES = ("bond", "pointwise")
 
 
-def kinematics(grid, u: np.ndarray, E: float, nu: float, k_s: float, *, shear: str = "bond") -> Kinematics:
+def kinematics(grid, u: np.ndarray, E: float, nu: float, k_s: float, *, shear: str = "bond",
+               rows=None) -> Kinematics:
     """Nonlocal gradients of the solution ``u`` (n_real, 5) and the resultants built from them.
 
     ``shear``: ``"bond"`` (default, the bonds' own shear strains, see the module docstring) or
-    ``"pointwise"`` (``grad w + phi``, kept to measure the difference)."""
+    ``"pointwise"`` (``grad w + phi``, kept to measure the difference).  ``rows``: only at these plate points
+    (every array then has ``len(rows)`` rows, in that order): each point's value is computed from its own family
+    as on the whole plate, the same bits (the fracture parameters need the points near the tips only)."""
     if shear not in SHEAR_MEASURES:
         raise ValueError(f"shear must be one of {SHEAR_MEASURES}, got {shear!r}")
     u = np.asarray(u, dtype=float)
     if u.shape != (grid.n_real, 5):
         raise ValueError(f"u must have shape ({grid.n_real}, 5), got {u.shape}")
     h = grid.h
-    Kinv, ok = shape_inverse(grid)
-    g = nonlocal_gradient(grid, u, Kinv=Kinv)             # (n, 5, 2)
+    Kinv, ok = shape_inverse(grid, rows)
+    g = nonlocal_gradient(grid, u, Kinv=Kinv, rows=rows)  # (n, 5, 2)
     g[~ok] = np.nan
+    gam = bond_shear_strain(grid, u, Kinv=Kinv, rows=rows) if shear == "bond" else None
+    if rows is not None:
+        g, u = g[rows], u[rows]
+        gam = gam[rows] if gam is not None else None
+        ok = ok[rows]
     phi = np.column_stack([u[:, 4], -u[:, 3]])
     dphi = np.stack([g[:, 4, :], -g[:, 3, :]], axis=1)    # phi_a,b
     dw = g[:, 2, :]
@@ -82,7 +90,7 @@ def kinematics(grid, u: np.ndarray, E: float, nu: float, k_s: float, *, shear: s
     trk = kap[:, 0, 0] + kap[:, 1, 1]
     M = D * ((1.0 - nu) * kap + nu * trk[:, None, None] * eye)
     G = E / (2.0 * (1.0 + nu))
-    gam = bond_shear_strain(grid, u, Kinv=Kinv) if shear == "bond" else dw + phi
+    gam = gam if shear == "bond" else dw + phi
     gam[~ok] = np.nan
     Q = k_s * G * h * gam
     eps = 0.5 * (du + np.swapaxes(du, 1, 2))
