@@ -96,6 +96,10 @@ def prolongation(grid, block):
             continue
         for a, comp in enumerate(comps):
             P[p * nc + a, r * nc + a] = grid.sign[p, comp]
+        r2 = int(grid.rep2[p])
+        if r2 >= 0:     # a clamped ghost's second entry
+            for a, comp in enumerate(comps):
+                P[p * nc + a, r2 * nc + a] += grid.sign2[p, comp]
     return P
 
 
@@ -108,6 +112,9 @@ def expand(grid, u_free5):
     sgn = grid.sign[ok]
     sgn = sgn.reshape(sgn.shape + (1,) * (u_free5.ndim - 2))
     out[ok] = sgn * u_free5[rep[ok]]
+    ok2 = grid.rep2 >= 0
+    sgn2 = grid.sign2[ok2].reshape(grid.sign2[ok2].shape + (1,) * (u_free5.ndim - 2))
+    out[ok2] += sgn2 * u_free5[grid.rep2[ok2]]
     return out
 
 

@@ -39,7 +39,7 @@ import numpy as np
 
 from ..linalg.parallel import serial_twin
 from ..linalg.sorting import argsort_distinct
-from .rows import _emit_block_row, _pairwise, _workspace
+from .rows import _collect, _emit_block_row, _pairwise, _structural, _workspace
 
 # ------------------------------------------------------------------ bond factors
 @nb.njit(cache=True, inline="always")
@@ -185,99 +185,22 @@ def _bself(op, nc, d, mu, n_all, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_
     return out
 
 
-@nb.njit(cache=True, inline="always")
-def _add_slot(pt, lev, slot, pts, levs, ns):
-    sl = slot[pt]
-    if sl < 0:
-        slot[pt] = ns
-        pts[ns] = pt
-        levs[ns] = lev
-        return ns + 1
-    if lev < levs[sl]:
-        levs[sl] = lev
-    return ns
-
-
 @nb.njit(cache=True)
-def _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil):
-    """Column points of block row r with level 1 (bond neighbour or self) or 2 (via a dilatation)."""
-    ns = 0
-    ns = _add_slot(r, 1, slot, pts, levs, ns)
-    for ii in range(img_ptr[r], img_ptr[r + 1]):
-        p = img[ii]
-        for b in range(fam_ptr[p], fam_ptr[p + 1]):
-            q = fam_j[b]
-            if not (is_real[p] or is_real[q]):
-                continue
-            rq = rep[q]
-            if rq >= 0:
-                ns = _add_slot(rq, 1, slot, pts, levs, ns)
-        if not with_dil:
-            continue
-        # dilatations of plate points k2 whose family holds p (or k2 == p)
-        for t in range(fam_ptr[p] - 1, fam_ptr[p + 1]):
-            k2 = p if t < fam_ptr[p] else fam_j[t]
-            if not is_real[k2]:
-                continue
-            ns = _add_slot(k2, 2, slot, pts, levs, ns)
-            for b2 in range(fam_ptr[k2], fam_ptr[k2 + 1]):
-                rq = rep[fam_j[b2]]
-                if rq >= 0:
-                    ns = _add_slot(rq, 2, slot, pts, levs, ns)
-    return ns
-
-
-@nb.njit(cache=True, inline="always")
-def _structural(op, lev, ci, cj):
-    # out of plane, couplings through a dilatation only (level 2) touch the rotations only
-    return (not op) or lev == 1 or (ci > 0 and cj > 0)
-
-
-@nb.njit(cache=True)
-def _row_sizes_chunk(lo, hi, op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, maxs, with_dil, row_nnz):
-    """Rows ``lo <= r < hi`` of :func:`_row_sizes` (the serial range helper: the parallel loop only calls it)."""
-    slot = -np.ones(n_real, dtype=np.int64)
-    pts = np.empty(maxs, dtype=np.int64)
-    levs = np.empty(maxs, dtype=np.int64)
-    for r in range(lo, hi):
-        ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
-        n1 = 0
-        for t in range(ns):
-            if levs[t] == 1:
-                n1 += 1
-            slot[pts[t]] = -1
-        n2 = ns - n1
-        for ci in range(nc):
-            if op:
-                row_nnz[r * nc + ci + 1] = 3 * n1 if ci == 0 else 3 * n1 + 2 * n2
-            else:
-                row_nnz[r * nc + ci + 1] = nc * ns
-
-
-@nb.njit(cache=True, parallel=True)
-def _row_sizes(op, nc, n_real, rep, is_real, fam_ptr, fam_j, img_ptr, img, nchunks, maxs, with_dil):
-    """Pass 1 of the assembly: the number of stored entries of every row (CSR ``indptr`` increments), on
-    threads (the serial path calls :func:`_row_sizes_chunk` from Python)."""
-    row_nnz = np.zeros(n_real * nc + 1, dtype=np.int64)
-    chunk = (n_real + nchunks - 1) // nchunks
-    for ch in nb.prange(nchunks):
-        _row_sizes_chunk(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, nc, n_real, rep, is_real,
-                         fam_ptr, fam_j, img_ptr, img, maxs, with_dil, row_nnz)
-    return row_nnz
-
-
-@nb.njit(cache=True)
-def _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol,
+def _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol,
                 fac, mu, slot, vals, e, gk, gj):
     """Add to block row r the Hessian of the bond terms (stretch and shear) of every bond of image p,
-    in the energy of each plate end with that end's factors."""
-    sp_ = sgn[p]
-    tp = slot[r]
+    in the energy of each plate end with that end's factors.  p's weight is its first entry's (``sgn``) when
+    ``rep[p] == r``, else its second's (``sgn2``); a neighbour j lends both its entries."""
+    sp_ = sgn[p] if rep[p] == r else sgn2[p]
+    tp = slot[rep[p]]                       # p's own entries: columns rep[p] (and rep2[p])
+    rp2 = rep2[p]
+    tp2 = slot[rp2] if rp2 >= 0 else -1
     for bb in range(fam_ptr[p], fam_ptr[p + 1]):
         j = fam_j[bb]
         if not (is_real[p] or is_real[j]):
             continue
         rj = rep[j]
+        rj2 = rep2[j]
         o = fam_off[bb]
         xi, c, s, V = o_xi[o], o_c[o], o_s[o], o_vol[o]
         gs = 0.0
@@ -298,9 +221,13 @@ def _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, f
         for ci in range(nc):
             for cj in range(nc):
                 hv = kap * e[ci] * e[cj] * sp_[ci]
-                vals[tp, ci, cj] += hv * sp_[cj]
+                vals[tp, ci, cj] += hv * sgn[p, cj]
+                if tp2 >= 0:
+                    vals[tp2, ci, cj] += hv * sgn2[p, cj]
                 if rj >= 0:
                     vals[slot[rj], ci, cj] -= hv * sgn[j, cj]
+                if rj2 >= 0:
+                    vals[slot[rj2], ci, cj] -= hv * sgn2[j, cj]
         if op:
             sig = 0.5 * area * cs * gt * xi * V
             gk[0] = -1.0 / xi
@@ -312,17 +239,22 @@ def _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, f
             for ci in range(3):
                 for cj in range(3):
                     hv = sig * gk[ci] * sp_[ci]
-                    vals[tp, ci, cj] += hv * gk[cj] * sp_[cj]
+                    vals[tp, ci, cj] += hv * gk[cj] * sgn[p, cj]
+                    if tp2 >= 0:
+                        vals[tp2, ci, cj] += hv * gk[cj] * sgn2[p, cj]
                     if rj >= 0:
                         vals[slot[rj], ci, cj] += hv * gj[cj] * sgn[j, cj]
+                    if rj2 >= 0:
+                        vals[slot[rj2], ci, cj] += hv * gj[cj] * sgn2[j, cj]
 
 
 @nb.njit(cache=True)
-def _dilatation_terms(op, nc, p, d, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol,
-                      fac, mu, bself, slot, vals, e, ek, bkp):
+def _dilatation_terms(op, nc, p, r, d, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
+                      o_s, o_vol, fac, mu, bself, slot, vals, e, ek, bkp):
     """Add the Hessian of the dilatation terms of the plate points k2 in {p} U fam(p) (the row of image p):
-    ``alpha beta_{k2 p} beta_{k2 m}`` for every m in {k2} U fam(k2)."""
-    sp_ = sgn[p]
+    ``alpha beta_{k2 p} beta_{k2 m}`` for every m in {k2} U fam(k2) (p's weight and m's entries as in
+    :func:`_bond_terms`)."""
+    sp_ = sgn[p] if rep[p] == r else sgn2[p]
     for t in range(fam_ptr[p] - 1, fam_ptr[p + 1]):
         if t < fam_ptr[p]:
             k2 = p
@@ -352,17 +284,24 @@ def _dilatation_terms(op, nc, p, d, alpha, rep, sgn, is_real, fam_ptr, fam_j, fa
         for b2 in range(fam_ptr[k2], fam_ptr[k2 + 1]):
             m = fam_j[b2]
             rm = rep[m]
-            if rm < 0:
+            rm2 = rep2[m]
+            if rm < 0 and rm2 < 0:
                 continue
             o = fam_off[b2]
             c, s = o_c[o], o_s[o]
             gd = bond_factor(fac, k2, m, 0, mu, c, s)
             coef = d * gd * o_vol[o] / o_xi[o]
             _stretch_vec(op, c, s, ek)
-            tm = slot[rm]
-            for ci in range(nc):
-                for cj in range(nc):
-                    vals[tm, ci, cj] += bkp[ci] * coef * ek[cj] * sgn[m, cj]
+            if rm >= 0:
+                tm = slot[rm]
+                for ci in range(nc):
+                    for cj in range(nc):
+                        vals[tm, ci, cj] += bkp[ci] * coef * ek[cj] * sgn[m, cj]
+            if rm2 >= 0:
+                tm = slot[rm2]
+                for ci in range(nc):
+                    for cj in range(nc):
+                        vals[tm, ci, cj] += bkp[ci] * coef * ek[cj] * sgn2[m, cj]
 
 
 @nb.njit(cache=True)
@@ -383,13 +322,13 @@ def _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data):
 
 
 @nb.njit(cache=True)
-def _assemble_chunk(lo, hi, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
+def _assemble_chunk(lo, hi, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off,
                     o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself, indptr, indices, data):
     """Block rows ``lo <= r < hi`` of :func:`_assemble_csr` (the serial range helper: the parallel loop only
     calls it, which keeps Numba's parallel compilation small)."""
     slot, pts, levs, vals, e, ek, gk, gj, bkp = _workspace(n_real, maxs, nc)
     for r in range(lo, hi):
-        ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
+        ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
                           o_s, o_vol, fac, mu, with_dil, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj,
                           bkp)
         _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data)
@@ -398,7 +337,7 @@ def _assemble_chunk(lo, hi, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is
 
 
 @nb.njit(cache=True, parallel=True)
-def _assemble_csr(nchunks, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
+def _assemble_csr(nchunks, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off,
                   o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself, row_nnz):
     """The Hessian of the energy over the plate points' DOFs as CSR ``(indptr, indices, data)``, on threads: the
     row pointers from the row sizes ``row_nnz`` (:func:`_row_sizes`), then :func:`_assemble_chunk` over ``nchunks``
@@ -415,39 +354,39 @@ def _assemble_csr(nchunks, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, is_
     chunk = (n_real + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
         _assemble_chunk(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, nc, b_, d, cs, area, alpha,
-                        n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, img_ptr,
+                        n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, img_ptr,
                         img, maxs, with_dil, bself, indptr, indices, data)
     return indptr, indices, data
 
 
 @nb.njit(cache=True)
-def _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
+def _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
                  o_vol, fac, mu, with_dil, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj, bkp):
     """Block row r of K in the work arrays (:func:`_workspace`), as :func:`_assemble_chunk` emits it: the column
     points ``pts[:ns]`` with their levels, ``vals[:ns]`` the (nc, nc) blocks, every contribution of a column
     summed; the full stencil (``with_dil``, ``bself`` of :func:`_bself`) or the bond-only operator (False, None:
     Numba prunes the dilatation code).  Returns ns; the caller resets ``slot[pts[:ns]] = -1``."""
-    ns = _collect(r, rep, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
+    ns = _collect(r, rep, rep2, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
     vals[:ns] = 0.0
     for ii in range(img_ptr[r], img_ptr[r + 1]):
         p = img[ii]
-        _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
+        _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
                     o_s, o_vol, fac, mu, slot, vals, e, gk, gj)
         if bself is not None:   # pruned when compiling for bself None (the bond-only operator)
-            _dilatation_terms(op, nc, p, d, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
+            _dilatation_terms(op, nc, p, r, d, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi,
                               o_c, o_s, o_vol, fac, mu, bself, slot, vals, e, ek, bkp)
     return ns
 
 
 @nb.njit(cache=True)
-def _assemble_bsr_chunk(lo, hi, op, nc, b_, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
+def _assemble_bsr_chunk(lo, hi, op, nc, b_, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
                         o_s, o_vol, fac, mu, img_ptr, img, maxs, bptr, bind, bdata, diag):
     """Block rows ``lo <= r < hi`` of the bond-only operator (no dilatation terms) straight into BSR arrays: the
     same rows as :func:`_assemble_chunk` (:func:`_row_entries`, the same sums in the same order), so the values
     are bit for bit the CSR's (cast to ``bdata``'s dtype), without the CSR's column index per entry."""
     slot, pts, levs, vals, e, ek, gk, gj, bkp = _workspace(n_real, maxs, nc)
     for r in range(lo, hi):
-        ns = _row_entries(op, nc, r, b_, 0.0, cs, area, 0.0, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
+        ns = _row_entries(op, nc, r, b_, 0.0, cs, area, 0.0, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
                           o_s, o_vol, fac, mu, False, None, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj, bkp)
         _emit_block_row(nc, r, ns, pts, vals, bptr, bind, bdata, diag)
         for t in range(ns):
@@ -455,7 +394,7 @@ def _assemble_bsr_chunk(lo, hi, op, nc, b_, cs, area, n_real, rep, sgn, is_real,
 
 
 @nb.njit(cache=True, parallel=True)
-def _assemble_bsr(nchunks, op, nc, b_, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
+def _assemble_bsr(nchunks, op, nc, b_, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
                   o_vol, fac, mu, img_ptr, img, maxs, bptr, like):
     """The bond-only operator as BSR ``(bind, bdata, diag)`` on threads: ``bptr`` the block-row pointers (from the
     row sizes), ``bdata`` in ``like``'s dtype (float32 for a preconditioner, float64), ``diag`` the diagonal blocks
@@ -467,13 +406,13 @@ def _assemble_bsr(nchunks, op, nc, b_, cs, area, n_real, rep, sgn, is_real, fam_
     chunk = (n_real + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
         _assemble_bsr_chunk(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, nc, b_, cs, area,
-                            n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu,
+                            n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu,
                             img_ptr, img, maxs, bptr, bind, bdata, diag)
     return bind, bdata, diag
 
 
 @nb.njit(cache=True, parallel=True)
-def _abs_rows(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
+def _abs_rows(op, a, b_, d, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off,
               o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, nchunks, maxs, x, drop, pairwise, out):
     """``out_i = sum_j |K_ij| x_j`` without storing K: block row by block row (:func:`_row_entries`, one row's
     values held at a time per chunk), over the row's structural entries in sorted column order, i.e. the
@@ -499,7 +438,7 @@ def _abs_rows(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j,
         s_acc = np.empty(64)
         s_state = np.empty(64, dtype=np.int64)
         for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
-            ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
+            ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi,
                               o_c, o_s, o_vol, fac, mu, True, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk,
                               gj, bkp)
             argsort_distinct(pts, ns, order)
@@ -526,7 +465,7 @@ def _abs_rows(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j,
 
 
 @nb.njit(cache=True)
-def _pick_rows(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j, fam_off,
+def _pick_rows(op, a, b_, d, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off,
                o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, dofs):
     """Rows ``dofs`` of K exactly as :func:`_assemble_csr` emits them (sorted columns, structural entries):
     ``(counts, indices, data)``, row t's entries in ``indices[t, :counts[t]]``; for a few rows (the pinned DOFs
@@ -544,7 +483,7 @@ def _pick_rows(op, a, b_, d, cs, area, n_real, rep, sgn, is_real, fam_ptr, fam_j
     for t_row in range(nr):
         r = dofs[t_row] // nc
         ci = dofs[t_row] % nc
-        ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi,
+        ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi,
                           o_c, o_s, o_vol, fac, mu, True, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj,
                           bkp)
         argsort_distinct(pts, ns, order)
@@ -618,7 +557,7 @@ def _bond_coefficients(op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vo
 
 
 @nb.njit(cache=True, parallel=True)
-def _internal_force(op, u, alpha, n_real, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
+def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
                     coef, img_ptr, img, ua, th, out):
     """out = K u for the block (op: out of plane, 3 components; else in plane, 2).
 
@@ -637,6 +576,10 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, fam_ptr, fam_j, fam_off, o_x
         else:
             for ci in range(nc):
                 ua[p, ci] = sgn[p, ci] * u[r, ci]
+        r2 = rep2[p]
+        if r2 >= 0:     # a clamped ghost's second entry
+            for ci in range(nc):
+                ua[p, ci] += sgn2[p, ci] * u[r2, ci]
     # ---- pass 2: dilatation of every plate point (ghosts: 0)
     for k in nb.prange(n_all):
         t = 0.0
@@ -683,10 +626,11 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, fam_ptr, fam_j, fam_off, o_x
                 else:
                     g0 += q * c
                     g1 += q * s
-            f0 += sgn[p, 0] * g0
-            f1 += sgn[p, 1] * g1
+            wp = sgn[p] if rep[p] == r else sgn2[p]      # p's entry that is r (its second: a clamped ghost)
+            f0 += wp[0] * g0
+            f1 += wp[1] * g1
             if op:
-                f2 += sgn[p, 2] * g2
+                f2 += wp[2] * g2
         out[r, 0] = f0
         out[r, 1] = f1
         if op:

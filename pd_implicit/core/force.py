@@ -9,11 +9,13 @@ bonds are absent from the families) and the same boundary map ``u_all = P u_free
 
 Three passes, each a ``prange`` loop that writes only its own rows (no write races):
 
-1. ``u_all[p] = sign[p] * u[rep[p]]`` (zero for a fixed ghost, ``rep = -1``), all points;
+1. ``u_all[p] = sign[p] * u[rep[p]] + sign2[p] * u[rep2[p]]`` (zero for a fixed ghost, ``rep = -1``; the
+   second entry only for a clamped ghost, :mod:`pd_implicit.core.grid`), all points;
 2. the dilatation ``th_k`` of every plate point (ghosts carry no energy, their ``th`` is 0);
 3. per plate point r, the gradient with respect to ``u_all[p]`` of every image p of r (r itself and
    the ghosts that copy it), gathered over p's bonds, folded back with ``P^T``:
-   ``F[r] = sum_{p in img(r)} sign[p] * g_p``.
+   ``F[r] = sum_{p in img(r)} w_p * g_p``, ``w_p`` the weight of p's entry that is r (``sign[p]`` or
+   ``sign2[p]``).
 
 The gradient at a point p gathers, for each bond p-j, the terms of p's own energy (if p is a plate
 point, with p's factors G(p, j)) and of j's energy (if j is a plate point, with j's factors G(j, p)):
@@ -38,7 +40,7 @@ from ..linalg.parallel import n_chunks, use_threads
 from .energy import (_abs_rows, _bond_coefficients, _bond_coefficients_rows, _internal_force,
                      _internal_force_serial, _pick_rows)
 from .grid import Grid, block_size
-from .stiffness import _max_slots, block_signs
+from .stiffness import _max_slots, block_signs, block_signs2
 
 
 class MatrixFreeOperator:
@@ -65,6 +67,7 @@ class MatrixFreeOperator:
         self.dtype = np.dtype(np.float64)
         self._alpha = 2.0 * grid.area * a
         self._sgn = block_signs(grid, block)
+        self._sgn2 = block_signs2(grid, block)
         self._args = (grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s)
         self._threads = use_threads(grid.n_real)
         self._nchunks = n_chunks(grid.n_all)
@@ -92,7 +95,7 @@ class MatrixFreeOperator:
         fam_ptr, fam_j, fam_off, o_xi, o_c, o_s = self._args
         g = self.grid
         kernel = _internal_force if self._threads else _internal_force_serial   # pd_implicit.linalg.parallel
-        kernel(self.op, u2, self._alpha, g.n_real, g.rep, self._sgn, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
+        kernel(self.op, u2, self._alpha, g.n_real, g.rep, self._sgn, g.rep2, self._sgn2, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
                self._coef, g.img_ptr, g.img, self._ua, self._th, res)
         return res.reshape(u.shape)
 
@@ -103,7 +106,7 @@ class MatrixFreeOperator:
         a, b, d, cs = self._consts.block(self.block)
         is_real = np.zeros(g.n_all, dtype=np.bool_)
         is_real[: g.n_real] = True
-        return (self.op, a, b, d, cs, g.area, g.n_real, g.rep, self._sgn, is_real, g.fam_ptr, g.fam_j, g.fam_off,
+        return (self.op, a, b, d, cs, g.area, g.n_real, g.rep, self._sgn, g.rep2, self._sgn2, is_real, g.fam_ptr, g.fam_j, g.fam_off,
                 g.off_xi, g.off_c, g.off_s, g.off_vol, self._fac, self._mu, g.img_ptr, g.img)
 
     def _abs(self, x, drop, pairwise: bool, out=None) -> np.ndarray:

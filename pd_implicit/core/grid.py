@@ -14,8 +14,12 @@ Boundary map
     to itself with sign +1, a mirrored ghost to its mirror image with the mirror's signs (every support
     kind is a mirror today: simply supported, clamped and symmetry planes; the cut y = 0 of a half-turn
     reduction maps a ghost at (x, -y') to the plate point (-x, y')); a fixed ghost (rep = -1,
-    supported by the kernels for future use) maps to nothing.  The assembler applies ``P^T K P`` on
-    the fly.
+    supported by the kernels for future use) maps to nothing.  A ghost of a clamped layer has a second
+    entry, ``rep2[p]`` (``-1`` where unused) with weights ``sign2[p, c]`` (0 where unused): its w, theta_x,
+    theta_y are the quadratic through the edge value 0 and the two plate points on its mirror line at the mirror
+    distance and one spacing farther (:func:`clamped_weights`), ``u_p = sign * u[rep] + sign2 * u[rep2]``
+    (a corner ghost beyond two clamped edges keeps the odd copy).  The
+    assembler applies ``P^T K P`` on the fly.
 
 Families
     Flat CSR arrays over *all* points: ``fam_ptr``, ``fam_j`` (neighbour), ``fam_off`` (index into the
@@ -33,6 +37,8 @@ import numpy as np
 
 from ..geometry import clip_params, encode_regions
 from ..scene import EDGES, Scene
+from .ghosts import (_CLAMPED_SIGNS, _CLAMPED_TAYLOR, _SS_SIGNS_X, _SS_SIGNS_Y, HALF_TURN_SIGNS,  # noqa: F401
+                     SYM_SIGNS_X, SYM_SIGNS_Y, _boundary_map, clamped_weights, mirror_signs)
 
 #: component order of the 5 DOFs at a point
 COMPONENTS = ("u", "v", "w", "theta_x", "theta_y")
@@ -44,24 +50,6 @@ def block_size(block: str) -> int:
     """DOFs per point of a block: 2 in plane (u, v), 3 out of plane (w, theta_x, theta_y)."""
     return len(BLOCK_COMPONENTS[block])
 
-# Mirror signs (u, v, w, theta_x, theta_y) for a simply supported edge.
-# Edge at y = const: w antisymmetric, theta_x = w_,y symmetric, theta_y = -w_,x antisymmetric;
-# in plane a roller: v (normal) antisymmetric, u (tangential) symmetric.
-_SS_SIGNS_Y = np.array([+1.0, -1.0, -1.0, +1.0, -1.0])
-# Edge at x = const: the roles of the rotations (and of u, v) swap.
-_SS_SIGNS_X = np.array([-1.0, +1.0, -1.0, -1.0, +1.0])
-# Clamped edge (Mindlin): w, theta and (in plane) u, v vanish on the edge, and near it each varies
-# linearly with the distance (w ~ gamma_0 d, theta ~ theta' d): all five components antisymmetric.
-# (A layer fixed at zero cuts the rotation field off at the edge: measured 23% too flexible at span/80,
-# first order; the antisymmetric layer converges at second order.)
-_CLAMPED_SIGNS = np.array([-1.0, -1.0, -1.0, -1.0, -1.0])
-# Symmetry plane at x = const (solution even in x): w even, theta_x even, theta_y odd; u odd, v even.
-SYM_SIGNS_X = np.array([-1.0, +1.0, +1.0, +1.0, -1.0])
-SYM_SIGNS_Y = np.array([+1.0, -1.0, +1.0, -1.0, +1.0])
-# Half-turn about the plate's centre, (x, y) -> (-x, -y): the two mirrors composed (u, v, theta_x, theta_y
-# odd, w even).  The fictitious layer beyond y = 0 of a half-turn reduction holds at (x, -y') the image of
-# the plate point (-x, y') with these signs.
-HALF_TURN_SIGNS = SYM_SIGNS_X * SYM_SIGNS_Y
 #: edge kinds of a reduced grid's cut (mirror plane, or the line y = 0 of a half-turn reduction): whole layers
 REDUCTION_KINDS = ("symmetry", "half_turn")
 #: the marker of a half-turn reduction in ``Grid.symmetry`` (beside the mirror planes "x" and "y")
@@ -103,6 +91,8 @@ class Grid:
     ij: np.ndarray         # (n_all, 2) integer cell indices (may be negative for ghosts)
     rep: np.ndarray        # (n_all,) int64
     sign: np.ndarray       # (n_all, 5)
+    rep2: np.ndarray       # (n_all,) int64: second entry of a clamped ghost, -1 where unused
+    sign2: np.ndarray      # (n_all, 5): its weights, 0 where unused
     fam_ptr: np.ndarray    # (n_all + 1,) int64
     fam_j: np.ndarray      # (n_bonds,) int32
     fam_off: np.ndarray    # (n_bonds,) int16
@@ -113,7 +103,7 @@ class Grid:
     n_broken: np.ndarray   # (n_all,) bonds removed by cracks
     cracks: np.ndarray     # (n_cracks, 4)  x0, y0, x1, y1
     img_ptr: np.ndarray    # (n_real + 1,) images of each plate point (itself first)
-    img: np.ndarray        # all points p with rep[p] == r
+    img: np.ndarray        # all points p with rep[p] == r, then those with rep2[p] == r
     i0: int = 0            # offset of this grid's cells in the whole plate (symmetry reduction)
     j0: int = 0
     symmetry: tuple = ()   # reduction of this grid: mirror planes ("x": x = 0, "y": y = 0) or ("point",): half-turn
@@ -169,7 +159,7 @@ def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
     lay = grid_layout(scene, symmetry=symmetry)
     ii, jj, x, lookup, lo = lay.ii, lay.jj, lay.x, lay.lookup, lay.lo
     fam_ptr, fam_j, fam_off, n_broken = _families(ii, jj, x, lookup, lo[0], lo[1], *lay.family_args())
-    img_ptr, img = _images(lay.rep, lay.n_real)
+    img_ptr, img = _images(lay.rep, lay.n_real, lay.rep2)
     return lay.grid(fam_ptr, fam_j, fam_off, n_broken, img_ptr, img)
 
 
@@ -195,6 +185,8 @@ class Layout:
     x: np.ndarray
     rep: np.ndarray
     sign: np.ndarray
+    rep2: np.ndarray
+    sign2: np.ndarray
     lookup: np.ndarray
     lo: tuple
     n_real: int
@@ -221,14 +213,14 @@ class Layout:
         if fam_ptr is None:
             fam_ptr, fam_j = np.zeros(n_all + 1, dtype=np.int64), np.zeros(0, dtype=np.int32)
             fam_off, n_broken = np.zeros(0, dtype=np.int16), np.zeros(n_all, dtype=np.int64)
-            img_ptr, img = _images(self.rep, self.n_real)
+            img_ptr, img = _images(self.rep, self.n_real, self.rep2)
         dx, delta = self.dx, self.delta
         off_xi = self.orho * dx
         return Grid(dx=dx, h=self.h, delta=delta, nx=self.nx, ny=self.ny, n_real=self.n_real, x=self.x, i0=self.i0,
                     j0=self.j0, symmetry=tuple(a for a in ("x", "y", HALF_TURN) if a in self.symmetry),
                     edge_kinds=self.kinds, mask_cracks=self.masking,
                     ij=np.column_stack([self.ii, self.jj]).astype(np.int64), rep=self.rep, sign=self.sign,
-                    fam_ptr=fam_ptr, fam_j=fam_j, fam_off=fam_off, off_xi=off_xi, off_c=self.odi / self.orho,
+                    rep2=self.rep2, sign2=self.sign2, fam_ptr=fam_ptr, fam_j=fam_j, fam_off=fam_off, off_xi=off_xi, off_c=self.odi / self.orho,
                     off_s=self.odj / self.orho, off_vol=self.h * dx * dx * volume_factor(off_xi, delta, dx),
                     n_broken=n_broken, cracks=self.cracks, img_ptr=img_ptr, img=img, cell=self.cell, holes=self.holes)
 
@@ -256,17 +248,18 @@ def grid_layout(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Layout:
 
     ii, jj, n_real, lookup, lo = _points(nx, ny, layers)
     x = np.column_stack([-W / 2 + (i0 + ii + 0.5) * dx, -L / 2 + (j0 + jj + 0.5) * dx])
-    rep, sign = _boundary_map(ii, jj, nx, ny, n_real, kinds)
+    rep, sign, rep2, sign2 = _boundary_map(ii, jj, nx, ny, n_real, kinds)
     holes = tuple(hh.region for hh in scene.holes)
     keep = _kept_points(scene, x, ii, jj, nx, ny, n_real, rep, holes, kinds)
-    ii, jj, x, rep, sign, lookup, n_real, cell = _remove(keep, ii, jj, x, rep, sign, lookup, lo, n_real)
+    ii, jj, x, rep, sign, rep2, sign2, lookup, n_real, cell = _remove(keep, ii, jj, x, rep, sign, rep2, sign2, lookup,
+                                                                       lo, n_real)
     odi, odj, orho = horizon_offsets(m)
     cracks = np.array([[c.start[0], c.start[1], c.end[0], c.end[1]] for c in scene.cracks], dtype=float).reshape(-1, 4)
     box = (-W / 2 + i0 * dx, -W / 2 + (i0 + nx) * dx, -L / 2 + j0 * dx, -L / 2 + (j0 + ny) * dx)
     layered = {e: layers[e] > 0 for e in layers}
     half_turn = kinds["bottom"] == "half_turn"
     return Layout(scene=scene, symmetry=tuple(symmetry), dx=dx, h=h, delta=delta, nx=nx, ny=ny, i0=i0, j0=j0,
-                  kinds=kinds, ii=ii, jj=jj, x=x, rep=rep, sign=sign, lookup=lookup, lo=lo, n_real=n_real, cell=cell,
+                  kinds=kinds, ii=ii, jj=jj, x=x, rep=rep, sign=sign, rep2=rep2, sign2=sign2, lookup=lookup, lo=lo, n_real=n_real, cell=cell,
                   holes=holes, odi=odi, odj=odj, orho=orho, cracks=cracks,
                   masking=mirrored_cracks(cracks, box, layered, half_turn=half_turn),
                   regions=mirrored_holes(holes, box, layered, half_turn=half_turn))
@@ -289,19 +282,26 @@ def _kept_points(scene: Scene, x, ii, jj, nx, ny, n_real, rep, holes, kinds) -> 
     return keep
 
 
-def _remove(keep, ii, jj, x, rep, sign, lookup, lo, n_real):
-    """Drop the points not kept and renumber (the plate points stay first and row-major)."""
+def _remove(keep, ii, jj, x, rep, sign, rep2, sign2, lookup, lo, n_real):
+    """Drop the points not kept and renumber (the plate points stay first and row-major).  A clamped ghost
+    whose second entry is removed (inside a hole) falls back to the odd copy of its mirror image."""
     new = -np.ones(x.shape[0], dtype=np.int64)
     new[keep] = np.arange(int(keep.sum()))
     cell = new[:n_real].copy()
     if keep.all():
-        return ii, jj, x, rep, sign, lookup, n_real, cell
+        return ii, jj, x, rep, sign, rep2, sign2, lookup, n_real, cell
     rep = new[rep[keep]]
     assert (rep >= 0).all(), "a kept ghost maps to a removed point"
+    rep2, sign2, sign = rep2[keep], sign2[keep].copy(), sign[keep].copy()
+    lost = rep2 >= 0
+    rep2[lost] = new[rep2[lost]]
+    lost &= rep2 < 0
+    sign[lost] = np.where(sign2[lost] != 0.0, np.sign(sign[lost]), sign[lost])
+    sign2[lost] = 0.0
     lk = lookup.copy()
     ok = lk >= 0
     lk[ok] = new[lk[ok]]
-    return ii[keep], jj[keep], x[keep], rep, sign[keep], lk, int(keep[:n_real].sum()), cell
+    return ii[keep], jj[keep], x[keep], rep, sign, rep2, sign2, lk, int(keep[:n_real].sum()), cell
 
 
 def mirrored_holes(holes, box, layered: dict, *, half_turn: bool = False) -> list:
@@ -379,52 +379,16 @@ def _points(nx: int, ny: int, layers: dict):
     return ii, jj, n_real, lookup, (i_lo, j_lo)
 
 
-def _boundary_map(ii, jj, nx: int, ny: int, n_real: int, kinds: dict):
-    """``rep`` and ``sign`` (module docstring): every ghost reflected into the plate about its edge."""
-    sign = np.ones((ii.size, 5))
-    ri, rj = ii.copy(), jj.copy()
-    for edge, sel, axis in (("left", ii < 0, "x"), ("right", ii >= nx, "x"),
-                            ("bottom", jj < 0, "y"), ("top", jj >= ny, "y")):
-        if not sel.any():
-            continue
-        sign[sel] *= mirror_signs(kinds[edge], axis)
-        if kinds[edge] == "half_turn":     # the cut y = 0: (i, -1 - j') -> (nx - 1 - i, j'), after left/right
-            ri[sel] = nx - 1 - ri[sel]
-            rj[sel] = -1 - jj[sel]
-        elif edge == "left":
-            ri[sel] = -1 - ii[sel]
-        elif edge == "right":
-            ri[sel] = 2 * nx - 1 - ii[sel]
-        elif edge == "bottom":
-            rj[sel] = -1 - jj[sel]
-        else:
-            rj[sel] = 2 * ny - 1 - jj[sel]
-    rep = (rj * nx + ri).astype(np.int64)
-    rep[:n_real] = np.arange(n_real)
-    sign[:n_real] = 1.0
-    return rep, sign
-
-
-def mirror_signs(kind: str, axis: str) -> np.ndarray:
-    """Signs (u, v, w, theta_x, theta_y) of the mirror image across an edge of this kind at x = const
-    (``axis="x"``) or y = const."""
-    if kind == "clamped":
-        return _CLAMPED_SIGNS
-    if kind == "simply_supported":
-        return _SS_SIGNS_X if axis == "x" else _SS_SIGNS_Y
-    if kind == "symmetry":
-        return SYM_SIGNS_X if axis == "x" else SYM_SIGNS_Y
-    if kind == "half_turn":
-        return HALF_TURN_SIGNS
-    raise AssertionError(f"an edge of kind {kind!r} has no fictitious layer")  # pragma: no cover
-
-
-def _images(rep: np.ndarray, n_real: int):
-    """All points mapping to each plate point, the point itself first (CSR: ``img_ptr``, ``img``)."""
+def _images(rep: np.ndarray, n_real: int, rep2: np.ndarray | None = None):
+    """All points mapping to each plate point, the point itself first, then the ghosts whose first entry it is,
+    then those whose second entry (``rep2``) it is (CSR: ``img_ptr``, ``img``)."""
     mapped = np.flatnonzero(rep >= 0)
     ghosts = mapped[mapped >= n_real]
     keys = np.concatenate([np.arange(n_real), rep[ghosts]])
     vals = np.concatenate([np.arange(n_real), ghosts])
+    if rep2 is not None:
+        second = np.flatnonzero(rep2 >= 0)
+        keys, vals = np.concatenate([keys, rep2[second]]), np.concatenate([vals, second])
     srt = np.argsort(keys, kind="stable")
     img = vals[srt].astype(np.int64)
     img_ptr = np.zeros(n_real + 1, dtype=np.int64)

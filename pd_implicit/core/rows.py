@@ -1,5 +1,5 @@
-"""Leaf kernels of :mod:`pd_implicit.core.energy`'s row loops, which evaluate no bond factor: a block row's work
-arrays, its blocks written into BSR in sorted column order, and NumPy's pairwise summation order (so that row sums
+"""Leaf kernels of :mod:`pd_implicit.core.energy`'s row loops, which evaluate no bond factor: a block row's column
+points (``_collect``) and the assembler's first pass (the row sizes), a block row's work arrays, its blocks written into BSR in sorted column order, and NumPy's pairwise summation order (so that row sums
 of ``|K|`` are bit for bit those of NumPy on the assembled matrix).
 
 Numba caches a kernel keyed on its own source file; a kernel of ``energy.py`` that calls one of these compiles it
@@ -110,3 +110,95 @@ def _pairwise(buf, lo, n, s_lo, s_n, s_acc, s_state):
         s_n[top + 1] = s_n[top] - h
         s_state[top + 1] = 0
         top += 1
+
+
+@nb.njit(cache=True, inline="always")
+def _add_slot(pt, lev, slot, pts, levs, ns):
+    sl = slot[pt]
+    if sl < 0:
+        slot[pt] = ns
+        pts[ns] = pt
+        levs[ns] = lev
+        return ns + 1
+    if lev < levs[sl]:
+        levs[sl] = lev
+    return ns
+
+
+@nb.njit(cache=True)
+def _collect(r, rep, rep2, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil):
+    """Column points of block row r with level 1 (bond neighbour or self) or 2 (via a dilatation); a ghost's
+    second entry (``rep2``, -1 where unused) is a column as its first."""
+    ns = 0
+    ns = _add_slot(r, 1, slot, pts, levs, ns)
+    for ii in range(img_ptr[r], img_ptr[r + 1]):
+        p = img[ii]
+        if rep2[p] >= 0:    # a clamped ghost's own two entries (one of them r)
+            ns = _add_slot(rep[p], 1, slot, pts, levs, ns)
+            ns = _add_slot(rep2[p], 1, slot, pts, levs, ns)
+        for b in range(fam_ptr[p], fam_ptr[p + 1]):
+            q = fam_j[b]
+            if not (is_real[p] or is_real[q]):
+                continue
+            rq = rep[q]
+            if rq >= 0:
+                ns = _add_slot(rq, 1, slot, pts, levs, ns)
+            rq = rep2[q]
+            if rq >= 0:
+                ns = _add_slot(rq, 1, slot, pts, levs, ns)
+        if not with_dil:
+            continue
+        # dilatations of plate points k2 whose family holds p (or k2 == p)
+        for t in range(fam_ptr[p] - 1, fam_ptr[p + 1]):
+            k2 = p if t < fam_ptr[p] else fam_j[t]
+            if not is_real[k2]:
+                continue
+            ns = _add_slot(k2, 2, slot, pts, levs, ns)
+            for b2 in range(fam_ptr[k2], fam_ptr[k2 + 1]):
+                rq = rep[fam_j[b2]]
+                if rq >= 0:
+                    ns = _add_slot(rq, 2, slot, pts, levs, ns)
+                rq = rep2[fam_j[b2]]
+                if rq >= 0:
+                    ns = _add_slot(rq, 2, slot, pts, levs, ns)
+    return ns
+
+
+@nb.njit(cache=True, inline="always")
+def _structural(op, lev, ci, cj):
+    # out of plane, couplings through a dilatation only (level 2) touch the rotations only
+    return (not op) or lev == 1 or (ci > 0 and cj > 0)
+
+
+@nb.njit(cache=True)
+def _row_sizes_chunk(lo, hi, op, nc, n_real, rep, rep2, is_real, fam_ptr, fam_j, img_ptr, img, maxs, with_dil,
+                     row_nnz):
+    """Rows ``lo <= r < hi`` of :func:`_row_sizes` (the serial range helper: the parallel loop only calls it)."""
+    slot = -np.ones(n_real, dtype=np.int64)
+    pts = np.empty(maxs, dtype=np.int64)
+    levs = np.empty(maxs, dtype=np.int64)
+    for r in range(lo, hi):
+        ns = _collect(r, rep, rep2, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
+        n1 = 0
+        for t in range(ns):
+            if levs[t] == 1:
+                n1 += 1
+            slot[pts[t]] = -1
+        n2 = ns - n1
+        for ci in range(nc):
+            if op:
+                row_nnz[r * nc + ci + 1] = 3 * n1 if ci == 0 else 3 * n1 + 2 * n2
+            else:
+                row_nnz[r * nc + ci + 1] = nc * ns
+
+
+@nb.njit(cache=True, parallel=True)
+def _row_sizes(op, nc, n_real, rep, rep2, is_real, fam_ptr, fam_j, img_ptr, img, nchunks, maxs, with_dil):
+    """Pass 1 of the assembly: the number of stored entries of every row (CSR ``indptr`` increments), on
+    threads (the serial path calls :func:`_row_sizes_chunk` from Python)."""
+    row_nnz = np.zeros(n_real * nc + 1, dtype=np.int64)
+    chunk = (n_real + nchunks - 1) // nchunks
+    for ch in nb.prange(nchunks):
+        _row_sizes_chunk(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, nc, n_real, rep, rep2,
+                         is_real, fam_ptr, fam_j, img_ptr, img, maxs, with_dil, row_nnz)
+    return row_nnz

@@ -14,19 +14,25 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..linalg.parallel import n_chunks, use_threads
-from .energy import (_assemble_bsr, _assemble_bsr_chunk, _assemble_chunk, _assemble_csr, _bself, _row_sizes,
-                     _row_sizes_chunk)
+from .energy import _assemble_bsr, _assemble_bsr_chunk, _assemble_chunk, _assemble_csr, _bself
+from .rows import _row_sizes, _row_sizes_chunk
 from .grid import BLOCK_COMPONENTS, Grid, block_size
 
 
 def _max_slots(grid: Grid) -> int:
-    # column points of a row lie within two horizons (plus one cell of the ghost images)
+    # column points of a row lie within two horizons (plus one cell of the ghost images, and one more for the
+    # second entries of clamped ghosts)
     R = int(math.ceil(grid.delta / grid.dx + 0.5))
-    return (4 * R + 3) ** 2
+    return (4 * R + (7 if (grid.rep2 >= 0).any() else 3)) ** 2
 
 
 def block_signs(grid: Grid, block: str) -> np.ndarray:
     return np.ascontiguousarray(grid.sign[:, list(BLOCK_COMPONENTS[block])])
+
+
+def block_signs2(grid: Grid, block: str) -> np.ndarray:
+    """The weights of the ghosts' second entries (clamped layers; 0 elsewhere) on the block's components."""
+    return np.ascontiguousarray(grid.sign2[:, list(BLOCK_COMPONENTS[block])])
 
 
 def assemble(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *,
@@ -53,7 +59,8 @@ def assemble(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *,
         bself = _bself(op, nc, d, float(mu), grid.n_all, is_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi,
                        grid.off_c, grid.off_s, grid.off_vol, fac)
     row_nnz = _row_nnz(grid, op, nc, is_real, bool(dilatation), threads, nchunks)
-    args = (op, nc, b, d, cs, grid.area, 2.0 * grid.area * a, grid.n_real, grid.rep, block_signs(grid, block), is_real,
+    args = (op, nc, b, d, cs, grid.area, 2.0 * grid.area * a, grid.n_real, grid.rep, block_signs(grid, block),
+            grid.rep2, block_signs2(grid, block), is_real,
             grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol, fac, float(mu),
             grid.img_ptr, grid.img, _max_slots(grid), bool(dilatation), bself)
     if threads:     # the kernel allocates the arrays (not NumPy: huge pages, see _assemble_csr)
@@ -94,7 +101,8 @@ def assemble_bond_only_bsr(grid: Grid, consts, fac: np.ndarray, mu: float, block
     row_nnz = _row_nnz(grid, op, nc, is_real, False, threads, nchunks)
     bptr = np.zeros(grid.n_real + 1, dtype=np.int64)
     np.cumsum(row_nnz[1::nc][: grid.n_real] // nc, out=bptr[1:])     # one-horizon rows: nc entries per block
-    args = (op, nc, b, cs, grid.area, grid.n_real, grid.rep, block_signs(grid, block), is_real, grid.fam_ptr,
+    args = (op, nc, b, cs, grid.area, grid.n_real, grid.rep, block_signs(grid, block),
+            grid.rep2, block_signs2(grid, block), is_real, grid.fam_ptr,
             grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol, fac, float(mu), grid.img_ptr,
             grid.img, _max_slots(grid))
     like = np.zeros(0, dtype=dtype)
@@ -115,10 +123,10 @@ def assemble_bond_only_bsr(grid: Grid, consts, fac: np.ndarray, mu: float, block
 
 def _row_nnz(grid: Grid, op: bool, nc: int, is_real, dilatation: bool, threads: bool, nchunks: int) -> np.ndarray:
     """The assembler's first pass: stored entries per row (``indptr`` increments, leading 0)."""
-    args = (op, nc, grid.n_real, grid.rep, is_real, grid.fam_ptr, grid.fam_j, grid.img_ptr, grid.img,
+    args = (op, nc, grid.n_real, grid.rep, grid.rep2, is_real, grid.fam_ptr, grid.fam_j, grid.img_ptr, grid.img,
             _max_slots(grid), dilatation)
     if threads:
-        return _row_sizes(*args[:9], int(nchunks), *args[9:])
+        return _row_sizes(*args[:10], int(nchunks), *args[10:])
     row_nnz = np.zeros(grid.n_real * nc + 1, dtype=np.int64)
     _row_sizes_chunk(0, grid.n_real, *args, row_nnz)
     return row_nnz

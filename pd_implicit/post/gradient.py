@@ -12,7 +12,8 @@ any linear field exactly wherever K_k is invertible, whatever the family's shape
 edge points, points whose family a crack truncates).
 
 Neighbours in the fictitious layers lend the values the boundary map gives them
-(``f_ghost = sign * f[rep]``, zero for a fixed ghost), exactly as in the energy.
+(``f_ghost = sign * f[rep] + sign2 * f[rep2]``, the second entry a clamped ghost's only; zero for a fixed
+ghost), exactly as in the energy.
 
 **Second order where the family is one-sided (default, ``order=2``).**  Eq. 33 is the weighted
 least-squares fit of a *linear* field to the differences ``f_j - f_k``.  Where the family is centrally
@@ -77,7 +78,7 @@ def _shape_inverse(n_real, x, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta):
 
 
 @nb.njit(cache=True)
-def _gradient(f, n_real, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, Kinv, rows):
+def _gradient(f, n_real, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, Kinv, rows):
     """grad of nf fields f (n_real, nf), sgn (n_all, nf): out (n_real, nf, 2), computed at the plate points
     ``rows`` (the others are left zero)."""
     nf = f.shape[1]
@@ -94,8 +95,11 @@ def _gradient(f, n_real, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, delt
             ex = x[j, 0] - x[k, 0]
             ey = x[j, 1] - x[k, 1]
             r = rep[j]
+            r2 = rep2[j]
             for i in range(nf):
                 fj = sgn[j, i] * f[r, i] if r >= 0 else 0.0
+                if r2 >= 0:
+                    fj += sgn2[j, i] * f[r2, i]
                 df = w * (fj - f[k, i])
                 acc[i, 0] += df * ex
                 acc[i, 1] += df * ey
@@ -114,9 +118,10 @@ ORDERS = (1, 2)
 
 
 @nb.njit(cache=True, inline="always")
-def _xi_gamma(u, k, j, r, sgn, ex, ey):
+def _xi_gamma(u, k, j, r, sgn, rep2, sgn2, ex, ey):
     """The bond quantity ``xi gamma_kj = (w_j - w_k) + xi . (phi_k + phi_j) / 2`` of the solution u (n_real, 5),
-    ``phi = (theta_y, -theta_x)``; neighbour j lends ``sgn[j] * u[r]`` (r = rep[j], zero for a fixed ghost)."""
+    ``phi = (theta_y, -theta_x)``; neighbour j lends ``sgn[j] * u[r] + sgn2[j] * u[rep2[j]]`` (r = rep[j], zero
+    for a fixed ghost; the second entry a clamped ghost's only)."""
     if r >= 0:
         wj = sgn[j, 2] * u[r, 2]
         pxj = sgn[j, 4] * u[r, 4]
@@ -125,6 +130,11 @@ def _xi_gamma(u, k, j, r, sgn, ex, ey):
         wj = 0.0
         pxj = 0.0
         pyj = 0.0
+    r2 = rep2[j]
+    if r2 >= 0:
+        wj += sgn2[j, 2] * u[r2, 2]
+        pxj += sgn2[j, 4] * u[r2, 4]
+        pyj -= sgn2[j, 3] * u[r2, 3]
     return (wj - u[k, 2]) + 0.5 * (ex * (u[k, 4] + pxj) + ey * (-u[k, 3] + pyj))
 
 
@@ -182,7 +192,7 @@ def _cholesky_solve(A, b, n, tol):
 
 
 @nb.njit(cache=True)
-def _quadratic(idx, f, mode, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, tol):
+def _quadratic(idx, f, mode, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, tol):
     """Weighted quadratic fits at the plate points idx: grad (n, nf, 2), Hessian (n, nf, 3: xx, xy, yy), ok (n,).
 
     mode 0: fit the differences f_j - f_k of the nf fields f (n_real, nf) (a ghost lends sgn * f[rep]);
@@ -211,9 +221,11 @@ def _quadratic(idx, f, mode, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, 
             if mode == 0:
                 for i in range(nf):
                     fj = sgn[j, i] * f[r, i] if r >= 0 else 0.0
+                    if rep2[j] >= 0:
+                        fj += sgn2[j, i] * f[rep2[j], i]
                     df[i] = fj - f[k, i]
             else:
-                df[0] = _xi_gamma(f, k, j, r, sgn, ex, ey)
+                df[0] = _xi_gamma(f, k, j, r, sgn, rep2, sgn2, ex, ey)
             sx = ex / delta
             sy = ey / delta
             bas[0] = sx
@@ -254,18 +266,24 @@ def one_sided_points(grid: Grid) -> np.ndarray:
 
 
 def _fit(grid: Grid, idx, f, signs, mode: int):
+    signs, signs2 = signs
     return _quadratic(np.ascontiguousarray(idx, dtype=np.int64), np.ascontiguousarray(f), mode,
-                      np.ascontiguousarray(grid.x), grid.rep, signs, grid.fam_ptr, grid.fam_j, grid.fam_off,
+                      np.ascontiguousarray(grid.x), grid.rep, signs, grid.rep2, signs2, grid.fam_ptr, grid.fam_j, grid.fam_off,
                       grid.off_xi, grid.off_vol, float(grid.delta), QUADRATIC_PIVOT_TOL)
 
 
-def _signs(grid: Grid, signs, nf: int) -> np.ndarray:
+def _signs(grid: Grid, signs, nf: int, signs2=None):
+    """The boundary map's weights of the fields, first and second entries (``signs2`` default: the grid's
+    ``sign2`` with the grid's signs, else 0)."""
+    if signs2 is None:
+        signs2 = grid.sign2 if signs is None and nf == 5 else np.zeros((grid.n_all, nf))
     if signs is None:
         signs = grid.sign if nf == 5 else np.ones((grid.n_all, nf))
     signs = np.ascontiguousarray(signs, dtype=float)
-    if signs.shape != (grid.n_all, nf):
-        raise ValueError(f"signs must have shape ({grid.n_all}, {nf}), got {signs.shape}")
-    return signs
+    signs2 = np.ascontiguousarray(signs2, dtype=float)
+    if signs.shape != (grid.n_all, nf) or signs2.shape != (grid.n_all, nf):
+        raise ValueError(f"signs must have shape ({grid.n_all}, {nf}), got {signs.shape}, {signs2.shape}")
+    return signs, signs2
 
 
 def _check_order(order) -> None:
@@ -281,13 +299,14 @@ def _second_order(grid: Grid, out, f, signs, mode: int) -> None:
         out[idx[ok]] = g[ok]
 
 
-def quadratic_fit(grid: Grid, fields: np.ndarray, points, signs: np.ndarray | None = None):
+def quadratic_fit(grid: Grid, fields: np.ndarray, points, signs: np.ndarray | None = None,
+                  signs2: np.ndarray | None = None):
     """Gradient and Hessian of point fields at the plate points ``points`` from the weighted quadratic fit
-    over each point's family (module docstring).  ``fields`` and ``signs`` as in :func:`nonlocal_gradient`.
+    over each point's family (module docstring).  ``fields``, ``signs``, ``signs2`` as in :func:`nonlocal_gradient`.
     Returns ``grad`` (n, nf, 2), ``hess`` (n, nf, 3) with columns ``f_xx, f_xy, f_yy``, and ``ok`` (n,): False
     where the fit is ill-conditioned (grad and hess zero there)."""
     f, _ = _as_fields(fields, grid.n_real, "n_real")
-    signs = _signs(grid, signs, f.shape[1])
+    signs = _signs(grid, signs, f.shape[1], signs2)
     idx = np.asarray(points, dtype=np.int64).ravel()
     if idx.size and (idx.min() < 0 or idx.max() >= grid.n_real):
         raise ValueError(f"points must be plate point indices in [0, {grid.n_real})")
@@ -314,12 +333,14 @@ def shape_inverse(grid: Grid):
 
 
 def nonlocal_gradient(grid: Grid, fields: np.ndarray, signs: np.ndarray | None = None, *,
-                      Kinv: np.ndarray | None = None, order: int = 2) -> np.ndarray:
+                      Kinv: np.ndarray | None = None, order: int = 2, signs2: np.ndarray | None = None) -> np.ndarray:
     """Nonlocal gradient of point fields.
 
     ``fields``: (n_real,) or (n_real, nf) values at the plate points.  ``signs``: (n_all, nf) boundary-map
     signs of the fields in the fictitious layers (default: the grid's signs when nf == 5, i.e. the
-    five DOF components ``u, v, w, theta_x, theta_y``; otherwise +1, an even extension).
+    five DOF components ``u, v, w, theta_x, theta_y``; otherwise +1, an even extension).  ``signs2``: the
+    weights of the second entries of clamped ghosts (``rep2``; default the grid's ``sign2`` with the grid's
+    signs, else 0).
     ``order``: 2 (default) the quadratic fit at the points with one-sided families, 1 Eq. 33 everywhere
     (module docstring).
     Returns (n_real, 2) or (n_real, nf, 2): ``out[k, i, b] = d f_i / d x_b`` at point k.
@@ -327,13 +348,13 @@ def nonlocal_gradient(grid: Grid, fields: np.ndarray, signs: np.ndarray | None =
     """
     _check_order(order)
     f, single = _as_fields(fields, grid.n_real, "n_real")
-    signs = _signs(grid, signs, f.shape[1])
+    signs = _signs(grid, signs, f.shape[1], signs2)
     if Kinv is None:
         Kinv, ok = shape_inverse(grid)
     else:
         ok = np.ones(grid.n_real, dtype=bool)
     f = np.ascontiguousarray(f)
-    out = _gradient(f, grid.n_real, np.ascontiguousarray(grid.x), grid.rep, signs,
+    out = _gradient(f, grid.n_real, np.ascontiguousarray(grid.x), grid.rep, signs[0], grid.rep2, signs[1],
                     grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), Kinv,
                     np.arange(grid.n_real, dtype=np.int64))
     if order == 2:
@@ -357,14 +378,15 @@ def nonlocal_gradient_of_positions(grid: Grid, fields_all: np.ndarray, *, Kinv: 
     ident = np.arange(grid.n_all, dtype=np.int64)
     rows = ident[: grid.n_real] if rows is None else np.ascontiguousarray(rows, dtype=np.int64)
     out = _gradient(np.ascontiguousarray(f), grid.n_real, np.ascontiguousarray(grid.x), ident,
-                    np.ones((grid.n_all, f.shape[1])), grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi,
+                    np.ones((grid.n_all, f.shape[1])), -np.ones(grid.n_all, dtype=np.int64),
+                    np.zeros((grid.n_all, f.shape[1])), grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi,
                     grid.off_vol, float(grid.delta), Kinv, rows)
     out[~ok] = np.nan
     return out[:, 0, :] if single else out
 
 
 @nb.njit(cache=True)
-def _bond_shear(u, n_real, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, Kinv):
+def _bond_shear(u, n_real, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, Kinv):
     """(n_real, 2) nonlocal reconstruction of the bonds' own shear strains (see :func:`bond_shear_strain`)."""
     out = np.zeros((n_real, 2))
     for k in range(n_real):
@@ -376,7 +398,7 @@ def _bond_shear(u, n_real, x, rep, sgn, fam_ptr, fam_j, fam_off, o_xi, o_vol, de
             wgt = (delta / o_xi[o]) ** 2 * o_vol[o]
             ex = x[j, 0] - x[k, 0]
             ey = x[j, 1] - x[k, 1]
-            g = wgt * _xi_gamma(u, k, j, rep[j], sgn, ex, ey)
+            g = wgt * _xi_gamma(u, k, j, rep[j], sgn, rep2, sgn2, ex, ey)
             ax += g * ex
             ay += g * ey
         out[k, 0] = ax * Kinv[k, 0, 0] + ay * Kinv[k, 1, 0]
@@ -405,8 +427,8 @@ def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = No
     else:
         ok = np.ones(grid.n_real, dtype=bool)
     u = np.ascontiguousarray(u)
-    sgn = np.ascontiguousarray(grid.sign, dtype=float)
-    out = _bond_shear(u, grid.n_real, np.ascontiguousarray(grid.x), grid.rep, sgn, grid.fam_ptr, grid.fam_j,
+    sgn = _signs(grid, None, 5)
+    out = _bond_shear(u, grid.n_real, np.ascontiguousarray(grid.x), grid.rep, sgn[0], grid.rep2, sgn[1], grid.fam_ptr, grid.fam_j,
                       grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), Kinv)
     if order == 2:
         _second_order(grid, out[:, None, :], u, sgn, 1)

@@ -95,10 +95,10 @@ def rim_samples(result, hole_index: int, block: str):
     else:
         u = result.u
         if block == _MEMBRANE:
-            fields, signs = u[:, [0, 1]], grid.sign[:, [0, 1]]
+            fields, signs, signs2 = u[:, [0, 1]], grid.sign[:, [0, 1]], grid.sign2[:, [0, 1]]
         else:   # phi = (theta_y, -theta_x): the signs of the boundary map carry over to phi's components
-            fields, signs = np.column_stack([u[:, 4], -u[:, 3]]), grid.sign[:, [4, 3]]
-        g, hess, ok = quadratic_fit(grid, fields, near, signs)
+            fields, signs, signs2 = np.column_stack([u[:, 4], -u[:, 3]]), grid.sign[:, [4, 3]], grid.sign2[:, [4, 3]]
+        g, hess, ok = quadratic_fit(grid, fields, near, signs, signs2)
         f0 = fields[near]
     near, f0, g, hess = near[ok], f0[ok], g[ok], hess[ok]
     xb, yb, tx, ty = region.rim_point(pts[near, 0], pts[near, 1])
@@ -128,11 +128,11 @@ def _reduced_fit(result, near, block: str):
     rows, e = pre[near], np.array(sym.elements(red.symmetry), dtype=float)[el[near]]
     u = result.solve_u
     if block == _MEMBRANE:
-        fields, signs = u[:, [0, 1]], red.sign[:, [0, 1]]
+        fields, signs, signs2 = u[:, [0, 1]], red.sign[:, [0, 1]], red.sign2[:, [0, 1]]
     else:
-        fields, signs = np.column_stack([u[:, 4], -u[:, 3]]), red.sign[:, [4, 3]]
+        fields, signs, signs2 = np.column_stack([u[:, 4], -u[:, 3]]), red.sign[:, [4, 3]], red.sign2[:, [4, 3]]
     uniq, inv = np.unique(rows, return_inverse=True)
-    g, hess, ok = quadratic_fit(red, fields, uniq, signs)
+    g, hess, ok = quadratic_fit(red, fields, uniq, signs, signs2)
     F = e                                                   # (n, 2): sx, sy per point
     g = g[inv] * F[:, :, None] * F[:, None, :]
     hess = hess[inv] * F[:, :, None] * np.column_stack([np.ones(len(F)), F[:, 0] * F[:, 1], np.ones(len(F))])[:, None, :]

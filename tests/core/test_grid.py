@@ -152,12 +152,17 @@ def test_mirror_maps_and_signs(supports, axes):
     # a clamped edge is modelled either by a layer FIXED at zero (model notes section 4) or by an
     # antisymmetric mirror of all five components (u = v = w = theta = 0 on the edge line, linear in
     # the distance).  Which one is read off the grid; then every ghost must follow it consistently.
+    # A ghost beyond one clamped edge (and any mirror edges) also takes, on w, theta_x, theta_y, the quadratic
+    # through 0 on the edge and two plate points of its mirror line, at distances t and t + dx: Lagrange's weights
+    # l1 = -(2t + 1), l2 = 2t^2/(t + 1) (t in spacings; derived independently in the comment of
+    # pd_implicit.core.ghosts.clamped_weights: t = 1/2 gives f(-1/2) = -2 f(1/2) + f(3/2)/3, exact for d and d^2).
     clamped_fixed = any(g.rep[p] == -1 for p in range(g.n_real, g.n_all))
     for p in range(g.n_real, g.n_all):
         x, y = g.x[p]
         mx, my = x, y
         sign = np.ones(5)
         fixed = False
+        clamped = []
         for edge, out, axis in (("left", x < x0, 0), ("right", x > x1, 0),
                                 ("bottom", y < y0, 1), ("top", y > y1, 1)):
             if not out:
@@ -178,6 +183,9 @@ def test_mirror_maps_and_signs(supports, axes):
                 sign *= SYM_X if axis == 0 else SYM_Y
             elif kind == CL:
                 sign *= -1.0
+                t = {"left": x0 - x, "right": x - x1, "bottom": y0 - y, "top": y - y1}[edge] / DX
+                inward = {"left": (1, 0), "right": (-1, 0), "bottom": (0, 1), "top": (0, -1)}[edge]
+                clamped.append((t, inward))
             else:
                 sign *= SIGN_X if axis == 0 else SIGN_Y
         if fixed:
@@ -186,12 +194,29 @@ def test_mirror_maps_and_signs(supports, axes):
         r = g.rep[p]
         assert 0 <= r < g.n_real
         assert np.allclose(g.x[r], (mx, my), rtol=0, atol=1e-12), p
-        assert np.array_equal(g.sign[p], sign), (p, g.sign[p], sign)
-    # images: every plate point's list = itself first, then exactly the ghosts mapped to it
+        sign2 = np.zeros(5)
+        if len(clamped) == 1:
+            (t, inward), = clamped
+            other = -sign
+            sign[2:] = other[2:] * -(2 * t + 1)
+            sign2[2:] = other[2:] * 2 * t * t / (t + 1)
+            r2 = g.rep2[p]
+            assert 0 <= r2 < g.n_real, p
+            assert np.allclose(g.x[r2], (mx + inward[0] * DX, my + inward[1] * DX), rtol=0, atol=1e-12), p
+        else:
+            assert g.rep2[p] == -1, p
+        assert np.allclose(g.sign[p], sign, rtol=1e-14, atol=0), (p, g.sign[p], sign)
+        assert np.allclose(g.sign2[p], sign2, rtol=1e-14, atol=0), (p, g.sign2[p], sign2)
+    assert np.all(g.rep2[: g.n_real] == -1) and np.all(g.sign2[: g.n_real] == 0.0)
+    # images: every plate point's list = itself first, then exactly the ghosts whose first entry it is, then those
+    # whose second entry it is
     for r in range(g.n_real):
         im = g.img[g.img_ptr[r]:g.img_ptr[r + 1]]
         assert im[0] == r
-        assert set(im[1:].tolist()) == set(np.flatnonzero(g.rep == r).tolist()) - {r}
+        first = set(np.flatnonzero(g.rep == r).tolist()) - {r}
+        second = set(np.flatnonzero(g.rep2 == r).tolist())
+        assert set(im[1:1 + len(first)].tolist()) == first
+        assert set(im[1 + len(first):].tolist()) == second
 
 
 def test_mirror_reproduces_boundary_conditions():

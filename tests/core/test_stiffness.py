@@ -45,6 +45,10 @@ CASES = {
                                  cracks=[((-0.3, 0.2), (0.25, -0.1))]),
     "clamped_edge_crack": dict(supports={"bottom": CL, "right": SS},
                                cracks=[((0.06, 0.8), (-0.11, 0.2))]),
+    # two clamped edges meeting at a corner (odd copy there), a clamped and a simply supported one (the two maps
+    # composed): the clamped ghosts' two entries (issue 28)
+    "clamped_corners": dict(supports={"left": CL, "bottom": CL, "top": SS},
+                            cracks=[((-0.2, -0.1), (0.3, 0.25))]),
     # 3 x 4 plate inside four mirrored layers of width 3: up to 9 images per plate point
     "narrow_all_ss": dict(nx=3, ny=4, supports={"left": SS, "right": SS, "bottom": SS, "top": SS},
                           cracks=[((-0.3, 0.01), (0.05, 0.02))]),
@@ -76,7 +80,7 @@ def setup(case, scheme, nu=0.3):
 # every case with the point and paper schemes; the others on the cases with cracks and all edge kinds
 MATRIX = [(c, s) for s in ("point", "paper") for c in CASES] + \
          [(c, s) for s in SCHEMES[2:] for c in ("free", "ss_all_edge_crack", "mixed_inclined_crack",
-                                                  "clamped_edge_crack")]
+                                                  "clamped_edge_crack", "clamped_corners")]
 
 
 @pytest.mark.parametrize("case,scheme", MATRIX)

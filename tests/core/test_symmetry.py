@@ -154,8 +154,8 @@ def test_cli_no_symmetry_and_summary(tmp_path):
 
 def test_reduction_can_fail_when_mirror_signs_are_wrong(monkeypatch):
     # the comparison above is a real test: with a wrong mirror sign on theta_y the quarter model
-    # solves a different problem and no longer matches the whole plate
-    import pd_implicit.core.grid as d
+    # solves a different problem and no longer matches the whole plate (the signs live in core.ghosts)
+    import pd_implicit.core.ghosts as d
 
     monkeypatch.setattr(d, "SYM_SIGNS_X", d.SYM_SIGNS_X * np.array([1, 1, 1, 1, -1.0]))
     with pytest.raises(AssertionError):
@@ -293,7 +293,7 @@ def test_half_turn_bond_mask_checked():
 
 def test_half_turn_can_fail_when_signs_are_wrong(monkeypatch):
     # the comparison is a real test: a wrong sign on theta_x in the cut's layer solves a different problem
-    import pd_implicit.core.grid as d
+    import pd_implicit.core.ghosts as d
 
     monkeypatch.setattr(d, "HALF_TURN_SIGNS", d.HALF_TURN_SIGNS * np.array([1, 1, 1, -1.0, 1]))
     with pytest.raises(AssertionError):

@@ -54,10 +54,25 @@ end = [0.25, 0.15]
 """
 
 
+# clamped top and bottom (the clamped layers' two-entry ghosts, issue 28), simply supported left and right (their
+# corner ghosts compose the two maps), pressure and a central crack
+PRESSURE_CLAMPED_CRACK = PRESSURE_SS_CRACK.replace('kind = "simply_supported"', 'kind = "clamped"') + """
+[[support]]
+edge = "left"
+kind = "simply_supported"
+[[support]]
+edge = "right"
+kind = "simply_supported"
+"""
+assert PRESSURE_CLAMPED_CRACK.count('"clamped"') == 2
+
+
 @pytest.mark.parametrize("text,symmetry", [(PRESSURE_SS_CRACK, False), (PRESSURE_SS_CRACK, True),
                                            (MOMENT_SS_CRACK, False), (TRACTION_SS_CRACK, False),
-                                           (TRACTION_FREE_CRACK, False)],
-                         ids=["pressure", "pressure_quarter", "edge_moment", "edge_traction", "edge_traction_free"])
+                                           (TRACTION_FREE_CRACK, False), (PRESSURE_CLAMPED_CRACK, False),
+                                           (PRESSURE_CLAMPED_CRACK, True)],
+                         ids=["pressure", "pressure_quarter", "edge_moment", "edge_traction", "edge_traction_free",
+                              "pressure_clamped", "pressure_clamped_quarter"])
 def test_adr_matches_direct_within_rtol_bound(text, symmetry):
     scene = load_scene_text(text)
     rtol = scene.solver.rtol

@@ -95,8 +95,9 @@ def _naive_bond_shear(grid, u):
     out = np.zeros((grid.n_real, 2))
 
     def val(j, c):
-        r = grid.rep[j]
-        return grid.sign[j, c] * u[r, c] if r >= 0 else 0.0
+        r, r2 = grid.rep[j], grid.rep2[j]
+        v = grid.sign[j, c] * u[r, c] if r >= 0 else 0.0
+        return v + (grid.sign2[j, c] * u[r2, c] if r2 >= 0 else 0.0)     # a clamped ghost's second entry
 
     for k in range(grid.n_real):
         acc = np.zeros(2)
