@@ -158,16 +158,16 @@ def test_b_cylindrical_bending_edge_moment():
 
 def test_d_clamped_error_falls():
     # expected: the clamped-clamped Timoshenko beam beam_clamped_pressure (above).  Measured with the clamped
-    # layers' quadratic ghosts (issue 28, pd_implicit.core.ghosts): -14.65 %, -1.81 %, +0.33 % at span/20, /40, /80
-    # (L/h = 20); with the earlier odd copy of all five components -39.7 %, -11.8 %, -2.6 %, and with a layer
-    # fixed at zero +46 %, +38 %, +23 %
+    # layers' quadratic ghosts on w (issue 28, pd_implicit.core.ghosts): -11.51 %, -2.29 %, -0.51 % at span/20, /40,
+    # /80 (-0.12 % at /160; observed order 2.3, 2.2, 2.1; L/h = 20); with the earlier odd copy of all five
+    # components -39.7 %, -11.8 %, -2.6 %, and with a layer fixed at zero +46 %, +38 %, +23 %
     vals, refs, errs, field = cylindrical("clamped", [("pressure", None, P)], beam_clamped_pressure, 0.1)
     table("(d) nu=0 clamped top/bottom, pressure, L/h=20", SPANS, vals, refs, errs)
     assert abs(errs[2]) < abs(errs[1]) < abs(errs[0])
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "clamped = quadratic ghosts on w, theta (issue 28): -14.65 %, -1.81 %, +0.33 % at span/20, /40, /80 "
+    "clamped = quadratic ghosts on w (issue 28): -11.51 %, -2.29 %, -0.51 % at span/20, /40, /80 "
     "(L/h = 20): 1 % is reached between span/40 and span/80, not at span/40"))
 def test_d_clamped_within_1_percent():
     # expected: the clamped-clamped Timoshenko beam beam_clamped_pressure (above); issue 28 asks 1 % at span/40

@@ -19,11 +19,13 @@ _SS_SIGNS_X = np.array([-1.0, +1.0, -1.0, -1.0, +1.0])
 # ghosts beyond two clamped edges.
 _CLAMPED_SIGNS = np.array([-1.0, -1.0, -1.0, -1.0, -1.0])
 # Components whose clamped ghosts take the quadratic through 0 at the edge and two plate points on the mirror
-# line (Scabbia, Zaccariotto & Galvanetto 2022's Taylor-expansion ghosts; clamped_weights): exact for
-# w = gamma_0 d + A d^2, where the odd copy errs by -2 A d^2 and the thin plate's shear stiffness locks on it.
+# line (Scabbia, Zaccariotto & Galvanetto 2022's Taylor-expansion ghosts; clamped_weights): w only.  The quadratic
+# is exact for w = gamma_0 d + A d^2, where the odd copy errs by -2 A d^2 and the thin plate's shear stiffness locks
+# on it.  The rotations keep the odd copy (exact for theta ~ theta' d): with the quadratic on them too the strip's
+# error stops falling at +0.3..+0.5 % from span/80 (measured, docs/model.md "clamped"); with w alone it converges.
 # In plane (u, v) the odd copy stays: it has no shear stiffness to amplify its error (not measured: the suite
 # has no in-plane clamped closed form).
-_CLAMPED_TAYLOR = np.array([False, False, True, True, True])
+_CLAMPED_TAYLOR = np.array([False, False, True, False, False])
 # Symmetry plane at x = const (solution even in x): w even, theta_x even, theta_y odd; u odd, v even.
 SYM_SIGNS_X = np.array([-1.0, +1.0, +1.0, +1.0, -1.0])
 SYM_SIGNS_Y = np.array([+1.0, -1.0, +1.0, -1.0, +1.0])

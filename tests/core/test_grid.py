@@ -152,7 +152,7 @@ def test_mirror_maps_and_signs(supports, axes):
     # a clamped edge is modelled either by a layer FIXED at zero (model notes section 4) or by an
     # antisymmetric mirror of all five components (u = v = w = theta = 0 on the edge line, linear in
     # the distance).  Which one is read off the grid; then every ghost must follow it consistently.
-    # A ghost beyond one clamped edge (and any mirror edges) also takes, on w, theta_x, theta_y, the quadratic
+    # A ghost beyond one clamped edge (and any mirror edges) also takes, on w (component 2), the quadratic
     # through 0 on the edge and two plate points of its mirror line, at distances t and t + dx: Lagrange's weights
     # l1 = -(2t + 1), l2 = 2t^2/(t + 1) (t in spacings; derived independently in the comment of
     # pd_implicit.core.ghosts.clamped_weights: t = 1/2 gives f(-1/2) = -2 f(1/2) + f(3/2)/3, exact for d and d^2).
@@ -198,8 +198,8 @@ def test_mirror_maps_and_signs(supports, axes):
         if len(clamped) == 1:
             (t, inward), = clamped
             other = -sign
-            sign[2:] = other[2:] * -(2 * t + 1)
-            sign2[2:] = other[2:] * 2 * t * t / (t + 1)
+            sign[2] = other[2] * -(2 * t + 1)
+            sign2[2] = other[2] * 2 * t * t / (t + 1)
             r2 = g.rep2[p]
             assert 0 <= r2 < g.n_real, p
             assert np.allclose(g.x[r2], (mx + inward[0] * DX, my + inward[1] * DX), rtol=0, atol=1e-12), p
