@@ -130,7 +130,7 @@ def record(argv) -> list:
 
     from .cli import main
 
-    stack, rows, parent = [], [], {}
+    stack, rows, parent, compiled = [], [], {}, []
 
     def find(i):
         while parent[i] != i:
@@ -150,6 +150,7 @@ def record(argv) -> list:
                 rows.append({"module": f.__module__, "name": f.__qualname__,
                              "sig": repr(tuple(event.data["args"])), "cpu": 0.0, "nested": outer is not None})
                 parent[idx] = idx
+                compiled.append((d, tuple(event.data["args"])))
                 if outer is not None:
                     parent[find(idx)] = find(outer)
             stack.append([idx, time.thread_time(), 0.0])
@@ -170,6 +171,14 @@ def record(argv) -> list:
         main(list(argv))
     finally:
         ev.unregister("numba:compile", listener)
+    # a callee compiled before, by another call tree, fires no event when a later kernel calls it, but its code is
+    # linked into that kernel's library: join those trees too, so that no kernel is compiled by both processes
+    libs = [getattr(d.overloads.get(args), "library", None) for d, args in compiled]
+    owner = {id(lib): i for i, lib in enumerate(libs) if lib is not None}
+    for i, lib in enumerate(libs):
+        for callee in getattr(lib, "_linking_libraries", ()):
+            if id(callee) in owner:
+                parent[find(i)] = find(owner[id(callee)])
     roots = {}
     for i, r in enumerate(rows):
         r["group"] = roots.setdefault(find(i), len(roots))

@@ -63,8 +63,10 @@ def bond_factor(fac, k, j, col, mu, c, s):
     """Factor of kind ``col`` (0 D, 2 S, 4 T) for the energy of point k on bond k-j (direction c, s).
 
     Six columns: the ellipse rule (Eq. 26) of the mu-averaged point factors (schemes "point",
-    "paper").  Eleven columns: the polynomial of the "moments" scheme (:data:`MOMENT_COLUMNS`).
-    """
+    "paper").  Eleven columns: the polynomial of the "moments" scheme (:data:`MOMENT_COLUMNS`); with ``mu`` None
+    (:func:`pd_implicit.core.stiffness.kernel_mu`) k's polynomial alone, the only code Numba then compiles."""
+    if mu is None:
+        return _poly(fac, k, col, c, s)
     if fac.shape[1] == 6:
         gx = (1.0 - mu) * fac[k, col] + mu * fac[j, col]
         gy = (1.0 - mu) * fac[k, col + 1] + mu * fac[j, col + 1]
@@ -448,7 +450,8 @@ def _assemble_bsr_chunk(lo, hi, op, nc, b_, cs, area, n_real, rep, sgn, is_real,
     slot, pts, levs, vals, e, ek, gk, gj, bkp = _workspace(n_real, maxs, nc)
     for r in range(lo, hi):
         ns = _row_entries(op, nc, r, b_, 0.0, cs, area, 0.0, rep, sgn, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
-                          o_s, o_vol, fac, mu, False, None, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj, bkp)
+                          o_s, o_vol, fac, mu, bool(False), None, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj,
+                          bkp)   # bool(False): a literal False compiled a second _collect (~1 s of a first run)
         _emit_block_row(nc, r, ns, pts, vals, bptr, bind, bdata, diag)
         for t in range(ns):
             slot[pts[t]] = -1

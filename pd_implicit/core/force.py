@@ -38,7 +38,7 @@ from ..linalg.parallel import n_chunks, use_threads
 from .energy import (_abs_rows, _bond_coefficients, _bond_coefficients_rows, _internal_force,
                      _internal_force_serial, _pick_rows)
 from .grid import Grid, block_size
-from .stiffness import _max_slots, block_signs
+from .stiffness import _max_slots, block_signs, kernel_mu
 
 
 class MatrixFreeOperator:
@@ -69,7 +69,7 @@ class MatrixFreeOperator:
         self._threads = use_threads(grid.n_real)
         self._nchunks = n_chunks(grid.n_all)
         args = (self.op, grid.n_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s,
-                grid.off_vol, fac, float(mu), d, b, cs, grid.area)
+                grid.off_vol, fac, kernel_mu(fac, mu), d, b, cs, grid.area)
         if self._threads:
             self._coef = _bond_coefficients(*args, self._nchunks)
         else:

@@ -95,8 +95,8 @@ def assemble_bond_only_bsr(grid: Grid, consts, fac: np.ndarray, mu: float, block
     bptr = np.zeros(grid.n_real + 1, dtype=np.int64)
     np.cumsum(row_nnz[1::nc][: grid.n_real] // nc, out=bptr[1:])     # one-horizon rows: nc entries per block
     args = (op, nc, b, cs, grid.area, grid.n_real, grid.rep, block_signs(grid, block), is_real, grid.fam_ptr,
-            grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol, fac, float(mu), grid.img_ptr,
-            grid.img, _max_slots(grid))
+            grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol, fac, kernel_mu(fac, mu),
+            grid.img_ptr, grid.img, _max_slots(grid))
     like = np.zeros(0, dtype=dtype)
     if threads:
         bind, bdata, diag = _assemble_bsr(int(nchunks), *args, bptr, like)
@@ -111,6 +111,13 @@ def assemble_bond_only_bsr(grid: Grid, consts, fac: np.ndarray, mu: float, block
     A = sp.bsr_matrix((bdata, bind, bptr), shape=(n, n), copy=False)
     A.has_sorted_indices = True
     return A, diag
+
+
+def kernel_mu(fac, mu):
+    """``mu`` as the bond-factor kernels take it: None for the moments scheme without averaging (eleven columns,
+    mu = 0; :func:`pd_implicit.core.energy.bond_factor` then compiles the polynomial only, ~1 s less of the demo's
+    first run, the same values), else a float."""
+    return None if fac.shape[1] != 6 and float(mu) == 0.0 else float(mu)
 
 
 def _row_nnz(grid: Grid, op: bool, nc: int, is_real, dilatation: bool, threads: bool, nchunks: int) -> np.ndarray:

@@ -119,7 +119,7 @@ def _galerkin_fill_rows(lo, hi, tptr, trow, tblk, bptr, bind, bdata, pptr, pcol,
                         for c in range(bs):
                             s += W[q, u, c] * pdat[kp, c, v]
                         acc[sb, u, v] += s
-        argsort_distinct(cols, mb, order)
+        argsort_distinct(cols, np.int64(mb), order)   # not mb: typing saw Literal[int](0) first, a needless compile
         w = cptr[a]
         for q in range(mb):
             t = order[q]

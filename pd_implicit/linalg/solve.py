@@ -62,10 +62,14 @@ def choose_method(system: LinearSystem, options: SolveOptions = SolveOptions()) 
 
     Direct up to :data:`AUTO_DIRECT_MAX_DOFS` of the backend; direct also for a thin system (h/dx < 1, where
     AMG needs 3-20x more iterations than at h/dx = 8) above :data:`AUTO_THIN_DIRECT_MIN_DOFS` of the backend
-    that is installed (PARDISO only); otherwise AMG."""
-    backend = resolve_direct_backend(options.direct_backend)
+    that is installed (PARDISO only); otherwise AMG.  A system that goes to AMG with every backend does not ask
+    which one is installed (importing PyPardiso searches for MKL: ~1 s on a warm demo run)."""
     shape = _Shape(system)
     n = shape.shape[0]
+    if options.direct_backend == "auto" and n > max(AUTO_DIRECT_MAX_DOFS.values()) and not (
+            system.thin and any(t is not None and n > t for t in AUTO_THIN_DIRECT_MIN_DOFS.values())):
+        return "amg", None
+    backend = resolve_direct_backend(options.direct_backend)
     ok = fits(shape, backend)
     if ok and n <= AUTO_DIRECT_MAX_DOFS[backend]:
         return "direct", None
