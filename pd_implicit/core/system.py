@@ -143,7 +143,6 @@ class BlockSystem:
     block: str
     model: DiscreteModel
     f: np.ndarray
-    near_nullspace: np.ndarray
     nullspace: np.ndarray | None = None   # the rigid modes, for an unsupported plate
     pins: np.ndarray | None = None        # the DOFs pinned to remove them
     fixed: np.ndarray | None = None       # DOFs held at zero by point supports (already pinned in K and f)
@@ -172,6 +171,13 @@ class BlockSystem:
             K = assemble(m.grid, m.consts, m.factors, m.mu, self.block)
             self._K = pinned_matrix(K, self.fixed) if self.fixed is not None else K
         return self._K
+
+    @property
+    def near_nullspace(self) -> np.ndarray:
+        """AMG's candidates (:func:`pd_implicit.core.modes.near_nullspace`), computed on each call from the points
+        (the same bits every time) and not held: at 2000 x 2000 points they are 0.58 GB (144 B a point) that a pd-sa
+        solve reads once, when it builds the tentative prolongator (issue 30)."""
+        return near_nullspace(self.model.grid, self.block)
 
     @property
     def assembled(self) -> bool:
@@ -258,8 +264,8 @@ def block_system(model: DiscreteModel, block: str) -> BlockSystem:
         check_equilibrium(f, R, block)
         if R.shape[1] == 0:
             R = None            # a symmetry-reduced free plate: the mirror planes hold every rigid mode
-    return BlockSystem(block=block, model=model, f=f, near_nullspace=near_nullspace(g, block),
-                       nullspace=R, pins=pin_dofs(g, block, R) if R is not None else None,
+    return BlockSystem(block=block, model=model, f=f, nullspace=R,
+                       pins=pin_dofs(g, block, R) if R is not None else None,
                        fixed=fixed if fixed is not None and fixed.size else None)
 
 

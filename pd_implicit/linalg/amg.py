@@ -92,7 +92,7 @@ def hierarchy_key(n: int, blocksize: int) -> str:
 
 
 def _amg_engine(K, precond, B, blocksize: int, h_over_dx, operator, engine: str = "auto", progress=None,
-                release_precond=None, cache=None):
+                release_precond=None, cache=None, n_dofs: int | None = None):
     """The preconditioner and the CG that uses it: ``(name, cg, hierarchy bytes, fine operator)`` with
     ``cg(rhs, tol, maxiter) -> (x, absolute residual norms)``; ``K``, ``precond`` (the hierarchy's operator)
     and ``operator`` (matrix-free K, or None) are getters, called only when the engine needs them (pd-sa with
@@ -103,12 +103,16 @@ def _amg_engine(K, precond, B, blocksize: int, h_over_dx, operator, engine: str 
     operator, which is dropped (and ``release_precond()`` called, so that its owner drops it too) before the
     matrix-free operator is built: the two largest arrays of a solve are never held together.
     ``pyamg-sa``: PyAMG's hierarchy and V-cycle on the bond-only operator (:func:`amg_hierarchy`; thin plates:
-    Jacobi degree 2 with candidate improvement, which they need, docs/stability.md)."""
+    Jacobi degree 2 with candidate improvement, which they need, docs/stability.md).  ``B``: the candidates, or a
+    callable returning them (asked for once, when the tentative prolongator is built, and not held after it);
+    ``n_dofs``: the system's size."""
     import pyamg
 
     if engine not in AMG_ENGINES:
         raise ValueError(f"unknown AMG engine {engine!r} (one of {', '.join(AMG_ENGINES)})")
-    n = int(np.shape(B)[0]) if B is not None else None
+    if B is not None and not callable(B):
+        B = (lambda B_: lambda: B_)(B)
+    n = n_dofs
     if engine == "auto":
         # pd-sa at every thickness: faster than pyamg-sa from h/dx = 20 down to 0.05 on the seed's plate
         # (160 x 160), and convergent where PyAMG's V-cycle stalls there (h/dx <= 0.5; docs/stability.md)
@@ -124,7 +128,9 @@ def _amg_engine(K, precond, B, blocksize: int, h_over_dx, operator, engine: str 
             Ap = precond()
             # the smoother's diagonal blocks: the bond-only operator's when K is applied matrix-free (within 3.6 %
             # of K's, the same CG iterations on the seed's plate, in plane, thin and inclined: docs/performance.md)
-            Dinv = multigrid.block_diag_inv(Ap, blocksize)
+            # (in place when the owner is told it may drop Ap: one copy of the blocks; a kept Ap returns the same
+            # inverses the next time, as its diag_inv)
+            Dinv = multigrid.block_diag_inv(Ap, blocksize, overwrite=release_precond is not None)
             P, Ac, Bc = multigrid.fine_level(Ap, B, blocksize, Dpinv=Dinv)
             del Ap
             if release_precond is not None:     # the bond-only operator is not held while PyAMG builds the coarse levels
@@ -152,7 +158,8 @@ def _amg_engine(K, precond, B, blocksize: int, h_over_dx, operator, engine: str 
             return x, [h * nr for h in hist]
 
         return name, cg, M.memory_bytes(), fine
-    ml = amg_hierarchy(precond(), B, blocksize=blocksize, smoothing=amg_smoothing_for(h_over_dx))
+    ml = amg_hierarchy(precond(), None if B is None else B(), blocksize=blocksize,
+                       smoothing=amg_smoothing_for(h_over_dx))
     M = ml.aspreconditioner(cycle="V")
 
     Km = K()
@@ -175,8 +182,9 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
     ``engine``: ``auto`` (= ``pd-sa``), ``pd-sa`` or ``pyamg-sa`` (see :func:`_amg_engine`);
     ``pd-sa`` falls back to ``pyamg-sa`` when B is missing or the DOFs are not whole nodal blocks of
     ``blocksize > 1`` (the pipeline's pinned free plates keep whole blocks, see
-    :func:`pd_implicit.linalg.constraints.pinned_matrix`).  ``release_precond``: called by pd-sa once its
-    hierarchy is built (the bond-only operator is not needed after that; the pipeline's systems drop it).
+    :func:`pd_implicit.linalg.constraints.pinned_matrix`).  ``B``: the near-nullspace, or a callable returning it
+    (pd-sa asks for it once and drops it after the tentative prolongator).  ``release_precond``: called by pd-sa
+    once its hierarchy is built (the bond-only operator is not needed after that; the pipeline's systems drop it).
     ``cache``: a dict keeping the pd-sa hierarchy (:func:`hierarchy_key`): one found there for a system of the same
     size is used instead of building one (the bond-only operator is then never asked for)."""
     t0 = time.perf_counter()
@@ -189,7 +197,8 @@ def solve_amg(K, f, rtol: float, B=None, maxiter: int | None = None, blocksize: 
     precond = getter(precond_operator) or get_K
     bar = CGProgress(progress, t0=t0)
     engine, cg, nbytes, fine = _amg_engine(get_K, precond, B, blocksize, h_over_dx, getter(operator), engine,
-                                           progress=bar, release_precond=release_precond, cache=cache)
+                                           progress=bar, release_precond=release_precond, cache=cache,
+                                           n_dofs=int(np.shape(f)[0]))
     # K u for the residuals: the matrix-free operator with pd-sa (K itself is then never assembled)
     Kop = fine if engine.startswith("pd-sa") else get_K()
     maxiter = maxiter or 1000

@@ -1,7 +1,7 @@
 """The Galerkin coarse operator ``P^T A P`` of the finest level in one pass over coarse rows, on threads.
 
 ``A`` is the bond-only operator in BSR (``bs x bs`` blocks, float64 or float32 values), ``P`` the smoothed
-prolongator in BSR (``bs x nc`` blocks, float64).  Coarse row ``a``:
+prolongator in BSR (``bs x nc`` blocks, float64, or float32 with a float32 A).  Coarse row ``a``:
 
 1. ``W = sum_{i : P[i,a] != 0} P[i,a]^T A[i,:]``, a row over the fine points (``nc x bs`` blocks);
 2. ``Ac[a,:] = sum_j W[j] P[j,:]``, the blocks in sorted column order.
@@ -96,7 +96,7 @@ def _galerkin_fill_rows(lo, hi, tptr, trow, tblk, bptr, bind, bdata, pptr, pcol,
                     for c in range(bs):
                         s = 0.0
                         for r in range(bs):
-                            s += pdat[k, r, u] * bdata[kk, r, c]
+                            s += np.float64(pdat[k, r, u]) * bdata[kk, r, c]    # exact for two float32
                         W[sl, u, c] += s
         mb = 0
         for q in range(mj):
@@ -161,10 +161,10 @@ def galerkin_product(A, P):
     bptr, bind, bdata = A.indptr, A.indices, A.data
     pptr, pcol, pdat = P.indptr, P.indices, P.data
     # P^T's pattern: for each coarse column a, the fine rows i and P's block index of P[i, a]
-    rows = np.repeat(np.arange(nfine, dtype=np.int64), np.diff(pptr))
-    tblk = np.argsort(pcol, kind="stable").astype(np.int64)
-    trow = rows[tblk]
-    del rows
+    # (int32 when P's blocks are fewer than 2^31: at 2000 x 2000 points 13 M of them, 8 bytes each saved)
+    ix = np.int32 if pcol.shape[0] < np.iinfo(np.int32).max else np.int64
+    tblk = np.argsort(pcol, kind="stable").astype(ix)
+    trow = np.repeat(np.arange(nfine, dtype=ix), np.diff(pptr))[tblk]
     tptr = np.zeros(ncoarse + 1, dtype=np.int64)
     np.cumsum(np.bincount(pcol, minlength=ncoarse), out=tptr[1:])
     # fine points a coarse row can reach: at most (its P^T entries) x (A's longest block row)

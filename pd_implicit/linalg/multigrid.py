@@ -118,14 +118,16 @@ def _block_apply(Dinv, x, out):
 
 @nb.njit(cache=True)
 def _bsr_matvec_rows(lo, hi, bptr, bind, bdata, x, out):
-    """Block rows ``lo <= i < hi`` of ``out = A x``, A in BSR arrays (the serial range helper)."""
+    """Block rows ``lo <= i < hi`` of ``out = A x``, A in BSR arrays of ``bs x nc`` blocks (square, or the
+    prolongator's), values float64 or float32, accumulated in float64 in SciPy's order (the serial range helper)."""
     bs = bdata.shape[1]
+    nc = bdata.shape[2]
     for i in range(lo, hi):
         for a in range(bs):
             s = 0.0
             for k in range(bptr[i], bptr[i + 1]):
-                j = bind[k] * bs
-                for c in range(bs):
+                j = bind[k] * nc
+                for c in range(nc):
                     s += bdata[k, a, c] * x[j + c]
             out[i * bs + a] = s
 
@@ -139,8 +141,8 @@ def _bsr_matvec_parallel(bptr, bind, bdata, x, out, nchunks):
 
 
 def _bsr_matvec(bptr, bind, bdata, x, out):
-    """``out = A x``, A in BSR arrays; on threads from :data:`pd_implicit.linalg.parallel.PARALLEL_MIN_POINTS` block
-    rows."""
+    """``out = A x``, A in BSR arrays (``bs x nc`` blocks); on threads from
+    :data:`pd_implicit.linalg.parallel.PARALLEL_MIN_POINTS` block rows."""
     npt = bptr.shape[0] - 1
     if use_threads(npt):
         _bsr_matvec_parallel(bptr, bind, bdata, x, out, n_chunks(npt))
@@ -375,20 +377,34 @@ def _blocks_inv(blocks) -> np.ndarray:
     blocks (a million 3 x 3 LAPACK inversions took 4.4 s serially)."""
     blocks = np.ascontiguousarray(blocks, dtype=np.float64)
     out = np.zeros(blocks.shape)
+    _blocks_inv_into(blocks, out)
+    return out
+
+
+def _blocks_inv_into(blocks, out) -> None:
+    """``out[i] = inv(blocks[i])``; ``out`` may be ``blocks`` (each block is copied before it is overwritten)."""
     if use_threads(blocks.shape[0]):
         _blocks_inv_parallel(blocks, out, n_chunks(blocks.shape[0]))
     else:
         _blocks_inv_rows(0, blocks.shape[0], blocks, out)
-    return out
 
 
-def block_diag_inv(K, bs: int) -> np.ndarray:
+def block_diag_inv(K, bs: int, *, overwrite: bool = False) -> np.ndarray:
     """Inverses of the ``bs x bs`` nodal diagonal blocks of ``K`` (point-major DOFs), shape (n / bs, bs, bs).
     A BSR operator that carries its diagonal blocks in float64 (``K.diag_blocks``: the bond-only operator of
     :func:`pd_implicit.core.stiffness.assemble_bond_only_bsr`, whose values may be float32) is inverted from those:
-    bit for bit the float64 operator's inverses."""
+    bit for bit the float64 operator's inverses.  ``overwrite``: invert them in place (the same bits) and keep the
+    result on K as ``K.diag_inv`` instead of ``K.diag_blocks`` (issue 30: no second copy, 72 B a point, while the
+    hierarchy is built); a K that carries ``diag_inv`` returns it (read it only)."""
+    inv = getattr(K, "diag_inv", None)
+    if inv is not None and inv.shape == (K.shape[0] // bs, bs, bs):
+        return inv
     diag = getattr(K, "diag_blocks", None)
     if diag is not None and diag.shape == (K.shape[0] // bs, bs, bs):
+        if overwrite and diag.dtype == np.float64 and diag.flags.c_contiguous:
+            _blocks_inv_into(diag, diag)
+            K.diag_inv, K.diag_blocks = diag, None
+            return diag
         return _blocks_inv(diag)
     if sp.issparse(K) and K.format == "bsr" and K.blocksize == (bs, bs):
         got, found = _bsr_diag_inv(K.indptr, K.indices, K.data)     # no CSR copy of a BSR operator
@@ -400,13 +416,46 @@ def block_diag_inv(K, bs: int) -> np.ndarray:
     return _block_diag_inv(K.indptr, K.indices, K.data, bs)
 
 
+def prolongator_dtype(dtype) -> type:
+    """The values' dtype of the prolongator built on an operator of values ``dtype``: float32 for a float32 operator
+    (issue 30: P is the largest array of the hierarchy, 0.49 KB a point in float64 at 300 x 300; it only
+    preconditions), else float64."""
+    return np.float32 if np.dtype(dtype) == np.float32 else np.float64
+
+
+def _tentative(AggOp, B, bs: int):
+    """The tentative prolongator as one block per point, ``Tblk`` (npt, bs, ncand; zero on a point in no aggregate),
+    and the coarse candidates ``Bc``: PyAMG's ``fit_candidates`` (its C++ kernel, the same call, so the same bits)
+    without the three BSR copies of T it makes after it (issue 30: with B they were the peak of a pd-sa setup, 4 x 144
+    B a point beside the bond-only operator).  ``B`` may be a callable: the candidates are then built here and freed
+    as soon as the kernel has read them."""
+    from pyamg import amg_core
+
+    Bv = np.ascontiguousarray(B() if callable(B) else B, dtype=np.float64)
+    npt, ncoarse = AggOp.shape
+    if Bv.ndim != 2 or Bv.shape[0] != npt * bs:
+        raise ValueError(f"the candidates' shape {Bv.shape} does not fit {npt} points of {bs} DOFs")
+    ncand = Bv.shape[1]
+    R = np.empty((ncoarse, ncand, ncand))
+    Qx = np.empty((AggOp.nnz, bs, ncand))
+    csc = AggOp.tocsc()
+    amg_core.fit_candidates(npt, ncoarse, bs, ncand, csc.indptr, csc.indices, Qx.ravel(), Bv.ravel(), R.ravel(),
+                            1e-10)                     # PyAMG's default tol
+    del Bv
+    Tblk = np.zeros((npt, bs, ncand))
+    Tblk[csc.indices] = Qx
+    return Tblk, R.reshape(-1, ncand)
+
+
 def prolongator(Ap, B, bs: int, Dpinv=None):
     """Aggregates, tentative and smoothed prolongators of the finest level (steps 1-3 of the module
     docstring).  ``Ap`` in BSR (bs x bs), float64 or float32 values (the products accumulate in float64);
-    ``Dpinv`` its diagonal blocks' inverses (:func:`block_diag_inv`, computed when not given).  Returns ``(P, Bc, agg)``: P in BSR (bs x ncand) and the
-    coarse near-nullspace ``Bc``."""
+    ``Dpinv`` its diagonal blocks' inverses (:func:`block_diag_inv`, computed when not given); ``B`` the candidates
+    or a callable returning them (:func:`_tentative`).  Returns ``(P, Bc, agg)``: P in BSR (bs x ncand) and the
+    coarse near-nullspace ``Bc``.  P's values are computed in float64 and stored in :func:`prolongator_dtype`
+    (float32 on a float32 ``Ap``: rounded once at the store; the V-cycle applies P and P^T from those values with
+    float64 sums, so it stays symmetric)."""
     from pyamg.aggregation.aggregate import standard_aggregation
-    from pyamg.aggregation.tentative import fit_candidates
 
     npt = Ap.shape[0] // bs
     bptr, bind, bdata = Ap.indptr, Ap.indices, Ap.data
@@ -417,13 +466,9 @@ def prolongator(Ap, B, bs: int, Dpinv=None):
     AggOp = AggOp.tocsr()
     agg = np.full(npt, -1, dtype=np.int64)
     agg[np.repeat(np.arange(npt), np.diff(AggOp.indptr))] = AggOp.indices
-    ncand = B.shape[1]
-    T, Bc = fit_candidates(AggOp, B)          # BSR (bs x ncand), one block per aggregated point row
-    T = T.tobsr(blocksize=(bs, ncand))
-    Tblk = np.zeros((npt, bs, ncand))
-    Tblk[np.repeat(np.arange(npt), np.diff(T.indptr))] = T.data
-    del T
-    if Dpinv is None and getattr(Ap, "diag_blocks", None) is not None:
+    Tblk, Bc = _tentative(AggOp, B, bs)
+    ncand = Bc.shape[1]
+    if Dpinv is None and (getattr(Ap, "diag_blocks", None) is not None or getattr(Ap, "diag_inv", None) is not None):
         Dpinv = block_diag_inv(Ap, bs)
     elif Dpinv is None:
         Dpinv, found = _bsr_diag_inv(bptr, bind, bdata)
@@ -434,10 +479,12 @@ def prolongator(Ap, B, bs: int, Dpinv=None):
     cnt = _prolongator_count(bptr, bind, agg)
     pptr = np.zeros(npt + 1, dtype=np.int64)
     np.cumsum(cnt, out=pptr[1:])
-    pcol = np.empty(pptr[-1], dtype=np.int64)
-    pdat = np.empty((pptr[-1], bs, ncand))
+    pcol = np.empty(pptr[-1], dtype=np.int32 if pptr[-1] < np.iinfo(np.int32).max else np.int64)
+    pdat = np.empty((pptr[-1], bs, ncand), dtype=prolongator_dtype(Ap.dtype))
     _prolongator_fill(bptr, bind, bdata, agg, Tblk, Dpinv, PROLONGATION_OMEGA / rho, pptr, pcol, pdat)
-    P = sp.bsr_matrix((pdat, pcol, pptr), shape=(Ap.shape[0], AggOp.shape[1] * ncand))
+    if pcol.dtype == np.int32:
+        pptr = pptr.astype(np.int32)        # what SciPy would convert it to (with a check of the contents)
+    P = sp.bsr_matrix((pdat, pcol, pptr), shape=(Ap.shape[0], AggOp.shape[1] * ncand), copy=False)
     return P, Bc, agg
 
 
@@ -468,8 +515,12 @@ class VCycle:
         self.lo = self.hi / CHEBYSHEV_RATIO
         n = P.shape[0]
         self.shape = (n, n)
+        # work vectors, kept (issue 30: a V-cycle allocated four fine vectors a call, alive with CG's five)
         self._z = np.empty(n)
         self._t = np.empty(n)
+        self._d = np.empty(n)
+        self._r = np.empty(n)
+        self._e = np.empty(n)
         self._rc = np.empty(P.shape[1])
         self.coarse_levels: list = []     # set by build(): the coarse operators, for memory_bytes()
 
@@ -489,7 +540,7 @@ class VCycle:
         sigma = theta / delta
         rho = 1.0 / sigma
         _block_apply(self.Dinv, r, self._z)
-        d = self._z / theta
+        d = np.divide(self._z, theta, out=self._d)
         for k in range(self.degree):
             x += d
             last = k + 1 == self.degree
@@ -502,15 +553,22 @@ class VCycle:
             rho_new = 1.0 / (2.0 * sigma - rho)
             _block_apply(self.Dinv, r, self._z)
             d *= rho_new * rho
-            d += (2.0 * rho_new / delta) * self._z
+            self._z *= 2.0 * rho_new / delta    # the same products as a temporary would hold; _z is recomputed first
+            d += self._z
             rho = rho_new
 
-    def matvec(self, b):
-        x = np.zeros(b.shape)
-        r = np.array(b, dtype=np.float64, copy=True)
+    def matvec(self, b, out=None):
+        """``M^-1 b``, into ``out`` when given (not aliasing ``b``)."""
+        x = np.zeros(b.shape) if out is None else out
+        if out is not None:
+            x.fill(0.0)
+        r = self._r
+        np.copyto(r, b)
         self._chebyshev(x, r, update_last=True)
-        _bsr_rmatvec(self.P.indptr, self.P.indices, self.P.data, r, self._rc)
-        e = self.P @ self.coarse(self._rc)
+        P = self.P
+        _bsr_rmatvec(P.indptr, P.indices, P.data, r, self._rc)
+        e = self._e                     # P e_c by the BSR kernel: SciPy's product would copy a float32 P to float64
+        _bsr_matvec(P.indptr, P.indices, P.data, np.ascontiguousarray(self.coarse(self._rc), dtype=np.float64), e)
         x += e
         self.apply_A(e, self._t)
         r -= self._t
@@ -598,6 +656,7 @@ def pcg(apply_A, b, M, rtol: float, maxiter: int, x0=None, callback=None):
     hist = [norm2(r) / nb_]
     if hist[-1] <= rtol:
         return x, hist
+    into = isinstance(M, VCycle)           # z preconditioned in place: no second z alive during the V-cycle
     z = M.matvec(r)
     p = z.copy()
     rz = _dot(r, z)
@@ -607,14 +666,16 @@ def pcg(apply_A, b, M, rtol: float, maxiter: int, x0=None, callback=None):
         if not (pq > 0.0 and np.isfinite(pq)):
             break
         a = rz / pq
-        x += a * p
-        r -= a * q
+        q *= a                             # r -= a q and x += a p with q as the temporary (the same products)
+        r -= q
+        np.multiply(p, a, out=q)
+        x += q
         hist.append(norm2(r) / nb_)
         if callback is not None:
             callback(len(hist) - 1, hist[-1])
         if hist[-1] <= rtol or not np.isfinite(hist[-1]):
             break
-        z = M.matvec(r)
+        z = M.matvec(r, out=z) if into else M.matvec(r)
         rz2 = _dot(r, z)
         if not (rz2 > 0.0 and np.isfinite(rz2)):
             break                          # an indefinite or broken preconditioner: stop, the caller checks

@@ -126,7 +126,7 @@ def _run(system: LinearSystem, method: str, options: SolveOptions, *, rtol: floa
     if method == "direct":
         return solve_direct(_matrix(system), system.f, rtol, backend=options.direct_backend)
     if method == "amg":
-        return solve_amg(_lazy_K(system), system.f, rtol, B=system.near_nullspace, maxiter=options.max_iterations,
+        return solve_amg(_lazy_K(system), system.f, rtol, B=_candidates(system), maxiter=options.max_iterations,
                          blocksize=system.blocksize, precond_operator=system.bond_only,
                          h_over_dx=system.h_over_dx, operator=system.operator, engine=options.amg_engine,
                          progress=options.cg_progress, release_precond=getattr(system, "done_with_bond_only", None),
@@ -241,6 +241,15 @@ def _pinned_system(system, pins, rhs) -> MatrixSystem:
                         near_nullspace=system.near_nullspace, thin=system.thin, h_over_dx=system.h_over_dx,
                         bond_only_matrix=once("bond_only", lambda: _pinned_bond_only(system, pins)),
                         matrix_free=once("operator", lambda: _pinned_operator(system, pins)))
+
+
+def _candidates(system):
+    """The system's near-nullspace for :func:`solve_amg`: a getter when the system computes it on each call (a
+    property, ``BlockSystem``'s: pd-sa then asks for it once, for the tentative prolongator, and holds it no longer;
+    issue 30), else the stored value (an array or None)."""
+    if isinstance(getattr(type(system), "near_nullspace", None), property):
+        return lambda: system.near_nullspace
+    return system.near_nullspace
 
 
 def _pinned_bond_only(system, pins):

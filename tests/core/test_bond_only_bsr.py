@@ -71,6 +71,19 @@ def test_block_inverses_of_a_float32_operator_are_the_float64_ones():
     assert np.array_equal(block_diag_inv(A32, 3), ref)        # from its float64 diagonal blocks
 
 
+def test_block_inverses_in_place_are_the_same_bits_and_kept_on_the_operator():
+    # issue 30: a pd-sa setup inverts the float64 diagonal blocks in place (one copy, not two); reference: the
+    # inverses into a new array of an identical operator assembled again
+    s = block_system(_model(PRESSURE_SS_CRACK), "out_of_plane")
+    ref = block_diag_inv(block_system(_model(PRESSURE_SS_CRACK), "out_of_plane").bond_only(), 3)
+    A = s.bond_only()
+    blocks = A.diag_blocks
+    got = block_diag_inv(A, 3, overwrite=True)
+    assert got is blocks and np.array_equal(got, ref)
+    assert A.diag_blocks is None and A.diag_inv is got
+    assert block_diag_inv(A, 3) is got                        # a kept operator gives them again
+
+
 @pytest.mark.parametrize("text, spacing, thickness", [(PRESSURE_SS_CRACK, "0.05", None),
                                                       (PRESSURE_SS_CRACK, "0.05", "0.02"),
                                                       (TENSION_FREE, "0.05", None)])

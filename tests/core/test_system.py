@@ -60,6 +60,17 @@ def test_lazy_operators_are_built_once_and_replace_drops_them():
     assert fresh._bond_only is None and fresh._operator is None and not fresh.assembled
 
 
+def test_near_nullspace_is_computed_on_each_call_and_not_held():
+    # issue 30: the candidates (144 B a point out of plane) are not kept by the system; reference: the function of
+    # the grid that computed them before, the same bits
+    from pd_implicit.core.modes import near_nullspace
+
+    s = block_system(discretize(load_scene_text(PRESSURE_SS_CRACK)), "out_of_plane")
+    ref = near_nullspace(s.grid, "out_of_plane")
+    assert np.array_equal(s.near_nullspace, ref) and s.near_nullspace is not s.near_nullspace
+    assert not any(isinstance(v, np.ndarray) and v.shape == ref.shape for v in vars(s).values())
+
+
 def test_pd_sa_solve_does_not_assemble_K():
     """The default AMG engine applies K matrix-free and builds its hierarchy on the bond-only operator: K is
     never assembled, for a supported plate and for a free one (pinned, projected), and the result equals the

@@ -149,6 +149,54 @@ def test_galerkin_product_is_scipys(p16, dtype, threads, monkeypatch):
     assert np.abs(got.toarray() - dense).max() <= 1e-12 * np.abs(dense).max()
 
 
+def test_tentative_prolongator_is_pyamgs_bit_for_bit():
+    # reference: PyAMG's fit_candidates (whose C++ kernel _tentative calls without T's BSR copies), on a random
+    # aggregation with points in no aggregate and candidates given by a callable
+    from pyamg.aggregation.tentative import fit_candidates
+
+    rng = np.random.default_rng(1)
+    npt, bs, nc, nagg = 500, 3, 6, 60
+    agg = rng.integers(0, nagg, npt)
+    agg[::37] = -1
+    rows = np.flatnonzero(agg >= 0)
+    AggOp = sp.csr_matrix((np.ones(rows.size), (rows, agg[rows])), shape=(npt, nagg))
+    B = rng.standard_normal((npt * bs, nc))
+    T, Bc = fit_candidates(AggOp, B)
+    T = T.tobsr(blocksize=(bs, nc))
+    ref = np.zeros((npt, bs, nc))
+    ref[np.repeat(np.arange(npt), np.diff(T.indptr))] = T.data
+    Tblk, Bc2 = mg._tentative(AggOp, lambda: B, bs)
+    assert np.array_equal(Tblk, ref) and np.array_equal(Bc2, Bc)
+    with pytest.raises(ValueError, match="does not fit"):
+        mg._tentative(AggOp, B[:-1], bs)
+
+
+def test_float32_operator_gives_the_float64_prolongator_rounded(p16):
+    """Issue 30: on a float32 operator P is stored in float32, rounded once from the float64 computation; reference:
+    the prolongator of the same (rounded) values held in float64, whose products are the same (a float32 value times
+    a float64 one is formed in float64 either way).  The V-cycle with it stays symmetric positive definite (P and P^T
+    applied from the same values, float64 sums) and its in-place matvec is bit for bit the allocating one."""
+    g, K, Kp, op, f, B = p16
+    A32 = mg.to_bsr(Kp, 3).astype(np.float32)
+    P32, Bc32, _ = mg.prolongator(A32, B, 3)
+    P64, Bc64, _ = mg.prolongator(A32.astype(np.float64), B, 3)
+    assert P32.dtype == np.float32 and P64.dtype == np.float64
+    assert np.array_equal(P32.indptr, P64.indptr) and np.array_equal(P32.indices, P64.indices)
+    assert np.array_equal(P32.data, P64.data.astype(np.float32)) and np.array_equal(Bc32, Bc64)
+    M = mg.build(K, A32, B, 3)
+    assert M.P.dtype == np.float32
+    Md = np.column_stack([M.matvec(e) for e in np.eye(K.shape[0])])
+    assert np.abs(Md - Md.T).max() <= 1e-12 * np.abs(Md).max()
+    assert np.linalg.eigvalsh(0.5 * (Md + Md.T)).min() > 0
+    x = np.random.default_rng(5).standard_normal(K.shape[0])
+    out = np.full_like(x, np.nan)
+    assert M.matvec(x, out=out) is out and np.array_equal(out, M.matvec(x))
+    e = np.random.default_rng(6).standard_normal(P32.shape[1])
+    got = np.empty(P32.shape[0])
+    mg._bsr_matvec(P32.indptr, P32.indices, P32.data, e, got)      # the V-cycle's P e (SciPy's order)
+    assert np.array_equal(got, P32.astype(np.float64) @ e)
+
+
 def test_prolongator_kernels_skip_unaggregated_points(p16):
     # points with agg < 0 contribute no column and get a zero tentative row; reference: the same
     # formula with SciPy products (T's rows of those points zero)

@@ -287,6 +287,24 @@ def test_amg_accepts_a_lazily_built_preconditioner_operator(sys40):
     assert a.iterations == b.iterations and np.abs(a.u - b.u).max() < 1e-8 * np.abs(a.u).max()
 
 
+def test_amg_without_candidates_falls_back_to_pyamg_and_a_system_property_is_a_getter(sys40):
+    # solve_amg's documented fallback: pd-sa needs B, so a system with none goes to PyAMG's engine; a BlockSystem
+    # (whose near_nullspace is a property, issue 30) hands solve_amg a getter, a MatrixSystem its stored value
+    from pd_implicit.linalg.solve import _candidates
+
+    g, K, Kp, f = sys40
+    r = solve(MatrixSystem(K, f, near_nullspace=None, blocksize=3, bond_only_matrix=Kp), "amg",
+              SolveOptions(rtol=1e-8))
+    assert r.converged and r.backend == "pyamg-sa"
+    B = near_nullspace(g, "out_of_plane")
+    assert _candidates(MatrixSystem(K, f, near_nullspace=B)) is B
+
+    class Lazy:
+        near_nullspace = property(lambda self: B)
+
+    assert callable(_candidates(Lazy())) and _candidates(Lazy())() is B
+
+
 def test_prolongation_smoothing_follows_thickness(sys40):
     # pyamg-sa: energy smoothing for h/dx >= 2 (faster on thick plates), Jacobi below and when h/dx is unknown
     assert amg_smoothing_for(10.0) == "energy" and amg_smoothing_for(2.0) == "energy"
