@@ -148,21 +148,35 @@ def check_held(scene: Scene, grid: Grid, blocks) -> None:
         raise SceneError(_covering_hole(scene), "the holes cover the whole plate: nothing is left to solve")
     ncomp, label = pieces(grid)
     if scene.unsupported:
-        if ncomp == 1:
-            return
-        sizes = np.bincount(label)
-        small = int(np.argmin(sizes))
-        pts = grid.points[label == small]
-        c = pts.mean(axis=0)
-        raise SceneError(_cutter(scene, pts), f"the cracks and holes cut the unsupported plate into {ncomp} pieces "
-                                              f"(one of {sizes[small]} points around ({c[0]:.4g}, {c[1]:.4g}))")
+        raise_if_cut(scene, grid.points, label, ncomp)
+        return
     n = grid.n_real
-    hw, hl = scene.plate.width / 2, scene.plate.length / 2
     p = np.repeat(np.arange(grid.n_all), np.diff(grid.fam_ptr))
     q = grid.fam_j.astype(np.int64)
     ghost = (p < n) & (q >= n)
     gedge = _ghost_edges(grid)[q[ghost]]
     pl, px = label[p[ghost]], grid.x[p[ghost]]
+    raise_if_unheld(scene, grid, blocks, label, ncomp, pl, gedge, px)
+
+
+def raise_if_cut(scene: Scene, points: np.ndarray, label: np.ndarray, ncomp: int) -> None:
+    """An unsupported plate must stay in one piece (``label`` of the plate ``points``, ``ncomp`` pieces)."""
+    if ncomp == 1:
+        return
+    sizes = np.bincount(label)
+    small = int(np.argmin(sizes))
+    pts = points[label == small]
+    c = pts.mean(axis=0)
+    raise SceneError(_cutter(scene, pts), f"the cracks and holes cut the unsupported plate into {ncomp} pieces "
+                                          f"(one of {sizes[small]} points around ({c[0]:.4g}, {c[1]:.4g}))")
+
+
+def raise_if_unheld(scene: Scene, grid: Grid, blocks, label, ncomp: int, pl, gedge, px) -> None:
+    """Every piece (``label`` of ``grid``'s plate points) held against each block's rigid modes: ``pl``, ``gedge``,
+    ``px`` are the piece, the edge bits of the layer it reaches and the position of every bond into a support's
+    layer (:func:`check_held`; :func:`pd_implicit.core.symmetry.check_held_reduced` gives them for the whole
+    plate from a reduced grid)."""
+    hw, hl = scene.plate.width / 2, scene.plate.length / 2
     held_pts = point_support_points(scene, grid)
     for c in range(ncomp):
         kinds = {}

@@ -45,15 +45,7 @@ def assemble(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *,
     one-horizon stencil (about half the nonzeros), spectrally close to K, used to build preconditioners.
     On threads from :data:`pd_implicit.linalg.parallel.PARALLEL_MIN_POINTS` points (``nchunks`` chunks of rows).
     """
-    a, b, d, cs = consts.block(block)
-    op = block == "out_of_plane"
-    nc = block_size(block)
-    is_real = np.zeros(grid.n_all, dtype=np.bool_)
-    is_real[: grid.n_real] = True
-    threads = use_threads(grid.n_real)
-    if nchunks is None:
-        nchunks = n_chunks(grid.n_real)
-    fac = np.ascontiguousarray(fac)
+    a, b, d, cs, op, nc, is_real, threads, nchunks, fac = _block_setup(grid, consts, block, fac, nchunks)
     bself = None
     if dilatation:
         bself = _bself(op, nc, d, float(mu), grid.n_all, is_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi,
@@ -89,15 +81,7 @@ def assemble_bond_only_bsr(grid: Grid, consts, fac: np.ndarray, mu: float, block
     no copy at a conversion): at 1000 x 1000 points 2.5 KB a point in float64, 1.3 KB in float32, against the
     CSR's 3.7 KB.
     """
-    a, b, d, cs = consts.block(block)
-    op = block == "out_of_plane"
-    nc = block_size(block)
-    is_real = np.zeros(grid.n_all, dtype=np.bool_)
-    is_real[: grid.n_real] = True
-    threads = use_threads(grid.n_real)
-    if nchunks is None:
-        nchunks = n_chunks(grid.n_real)
-    fac = np.ascontiguousarray(fac)
+    a, b, d, cs, op, nc, is_real, threads, nchunks, fac = _block_setup(grid, consts, block, fac, nchunks)
     row_nnz = _row_nnz(grid, op, nc, is_real, False, threads, nchunks)
     bptr = np.zeros(grid.n_real + 1, dtype=np.int64)
     np.cumsum(row_nnz[1::nc][: grid.n_real] // nc, out=bptr[1:])     # one-horizon rows: nc entries per block
@@ -119,6 +103,17 @@ def assemble_bond_only_bsr(grid: Grid, consts, fac: np.ndarray, mu: float, block
     A = sp.bsr_matrix((bdata, bind, bptr), shape=(n, n), copy=False)
     A.has_sorted_indices = True
     return A, diag
+
+
+def _block_setup(grid: Grid, consts, block: str, fac, nchunks):
+    """What both assemblers start from: the block's constants, its kind and size, the plate-point mask, whether
+    to run on threads and in how many chunks, and ``fac`` as a contiguous array."""
+    a, b, d, cs = consts.block(block)
+    is_real = np.zeros(grid.n_all, dtype=np.bool_)
+    is_real[: grid.n_real] = True
+    nchunks = n_chunks(grid.n_real) if nchunks is None else nchunks
+    return (a, b, d, cs, block == "out_of_plane", block_size(block), is_real, use_threads(grid.n_real), nchunks,
+            np.ascontiguousarray(fac))
 
 
 def kernel_mu(fac, mu):

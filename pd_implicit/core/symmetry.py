@@ -414,8 +414,8 @@ def check_held_reduced(scene: Scene, reduced: Grid, whole: Grid, blocks) -> None
     from scipy.sparse.csgraph import connected_components
     import scipy.sparse as sp_
 
-    from ..scene import EDGES, SceneError, holds
-    from .modes import _EDGE_BIT, _covering_hole, _cutter, _hole_on_supports, pieces, point_support_points
+    from ..scene import SceneError
+    from .modes import _covering_hole, pieces, raise_if_cut, raise_if_unheld
 
     if reduced.n_real == 0:
         raise SceneError(_covering_hole(scene), "the holes cover the whole plate: nothing is left to solve")
@@ -463,14 +463,8 @@ def check_held_reduced(scene: Scene, reduced: Grid, whole: Grid, blocks) -> None
     whole_label = rank[whole_label]
     ncomp = order[0].size
     if scene.unsupported:
-        if ncomp == 1:
-            return
-        sizes = np.bincount(whole_label)
-        small = int(np.argmin(sizes))
-        pts = whole.points[whole_label == small]
-        c = pts.mean(axis=0)
-        raise SceneError(_cutter(scene, pts), f"the cracks and holes cut the unsupported plate into {ncomp} pieces "
-                                              f"(one of {sizes[small]} points around ({c[0]:.4g}, {c[1]:.4g}))")
+        raise_if_cut(scene, whole.points, whole_label, ncomp)
+        return
     # bonds into the supports' layers, from every image of p
     out = ~inside
     bits = ((I[out] < 0) * 1 + (I[out] >= whole.nx) * 2 + (J[out] < 0) * 4 + (J[out] >= whole.ny) * 8).astype(np.int64)
@@ -486,26 +480,4 @@ def check_held_reduced(scene: Scene, reduced: Grid, whole: Grid, blocks) -> None
         tb.append(b)
         tx.append(whole.x[k])
     pl, gedge, px = np.concatenate(tl), np.concatenate(tb), np.concatenate(tx)
-    hw, hl = scene.plate.width / 2, scene.plate.length / 2
-    held_pts = point_support_points(scene, whole)
-    for c in range(ncomp):
-        kinds = {}
-        for e in EDGES:
-            kind = scene.support_kind(e)
-            sel = (pl == c) & ((gedge & _EDGE_BIT[e]) > 0)
-            if kind == "free" or not sel.any():
-                continue
-            along, half = (0, hw) if e in ("bottom", "top") else (1, hl)
-            coord = px[sel, along] / half
-            kinds[e] = (kind, (float(coord.min()), float(coord.max())))
-        on = held_pts[whole_label[held_pts] == c]
-        points = [(whole.x[k, 0] / hw, whole.x[k, 1] / hl) for k in on]
-        if all(holds(block, kinds, points) for block in blocks):
-            continue
-        pts = whole.points[whole_label == c]
-        cx, cy = pts.mean(axis=0)
-        what = "the plate" if ncomp == 1 else f"a piece of {len(pts)} points around ({cx:.4g}, {cy:.4g})"
-        ss = [e for e, k in kinds.items() if k[0] == "simply_supported"]
-        touches = ", ".join(ss + [f"{len(points)} point support(s)"] * bool(points)) or "no support"
-        field = _cutter(scene, pts) if ncomp > 1 else _hole_on_supports(scene, kinds) or "support"
-        raise SceneError(field, f"{what} is not held by any support against rigid motion (touches: {touches})")
+    raise_if_unheld(scene, whole, blocks, whole_label, ncomp, pl, gedge, px)
