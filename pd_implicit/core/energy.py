@@ -560,11 +560,13 @@ def _bond_coefficients(op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vo
 
 
 @nb.njit(cache=True, parallel=True)
-def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
+def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_ixi, o_c, o_s,
                     coef, img_ptr, img, ua, th, out):
     """out = K u for the block (op: out of plane, 3 components; else in plane, 2).
 
-    ``u`` is (n_real, nc); ``ua`` (n_all, nc) and ``th`` (n_all,) are work arrays; ``alpha = 2 A a``.
+    ``u`` is (n_real, nc); ``ua`` (n_all, nc) and ``th`` (n_all,) are work arrays; ``alpha = 2 A a``;
+    ``o_ixi`` the offsets' reciprocal bond lengths 1/xi (a product per use, not a division: 20 % of the kernel
+    serially, measured; the products differ from the quotients in the last bit).
     On threads; below :data:`pd_implicit.linalg.parallel.PARALLEL_MIN_POINTS` points its serial twin
     :data:`_internal_force_serial` runs (the same code, not compiled for threads).
     """
@@ -587,14 +589,17 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
     for k in nb.prange(n_all):
         t = 0.0
         if k < n_real:
+            k0 = ua[k, 0]
+            k1 = ua[k, 1]
+            k2 = ua[k, 2] if op else 0.0
             for b in range(fam_ptr[k], fam_ptr[k + 1]):
                 j = fam_j[b]
                 o = fam_off[b]
                 c, s = o_c[o], o_s[o]
                 if op:
-                    ds = s * (ua[j, 1] - ua[k, 1]) - c * (ua[j, 2] - ua[k, 2])
+                    ds = s * (ua[j, 1] - k1) - c * (ua[j, 2] - k2)
                 else:
-                    ds = c * (ua[j, 0] - ua[k, 0]) + s * (ua[j, 1] - ua[k, 1])
+                    ds = c * (ua[j, 0] - k0) + s * (ua[j, 1] - k1)
                 t += coef[b, 0] * ds
         th[k] = t
     # ---- pass 3: gradient at every image of each plate point, folded back with P^T
@@ -608,32 +613,41 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
             g1 = 0.0
             g2 = 0.0
             thp = th[p]
+            p0 = ua[p, 0]
+            p1 = ua[p, 1]
+            p2 = ua[p, 2] if op else 0.0
             for b in range(fam_ptr[p], fam_ptr[p + 1]):
                 j = fam_j[b]
                 o = fam_off[b]
-                xi, c, s = o_xi[o], o_c[o], o_s[o]
+                ix, c, s = o_ixi[o], o_c[o], o_s[o]
                 # force density along the stretch direction e: bond term + both dilatations
                 if op:
-                    ds = s * (ua[j, 1] - ua[p, 1]) - c * (ua[j, 2] - ua[p, 2])
+                    j1 = ua[j, 1]
+                    j2 = ua[j, 2]
+                    ds = s * (j1 - p1) - c * (j2 - p2)
                 else:
-                    ds = c * (ua[j, 0] - ua[p, 0]) + s * (ua[j, 1] - ua[p, 1])
-                q = -coef[b, 2] * ds / xi - alpha * (thp * coef[b, 0] + th[j] * coef[b, 1])
+                    ds = c * (ua[j, 0] - p0) + s * (ua[j, 1] - p1)
+                q = -coef[b, 2] * ds * ix - alpha * (thp * coef[b, 0] + th[j] * coef[b, 1])
                 if op:
                     # e = (0, s, -c); shear gamma = (w_j - w_p)/xi - (thbar_p + thbar_j)/2
-                    gam = (ua[j, 0] - ua[p, 0]) / xi - 0.5 * (
-                        s * (ua[p, 1] + ua[j, 1]) - c * (ua[p, 2] + ua[j, 2]))
+                    gam = (ua[j, 0] - p0) * ix - 0.5 * (s * (p1 + j1) - c * (p2 + j2))
                     sg = coef[b, 3] * gam
-                    g0 += -sg / xi
+                    g0 += -sg * ix
                     g1 += q * s - 0.5 * s * sg
                     g2 += -q * c + 0.5 * c * sg
                 else:
                     g0 += q * c
                     g1 += q * s
-            wp = sgn[p] if rep[p] == r else sgn2[p]      # p's entry that is r (its second: a clamped ghost)
-            f0 += wp[0] * g0
-            f1 += wp[1] * g1
-            if op:
-                f2 += wp[2] * g2
+            if rep[p] == r:                 # p's entry that is r (its second: a clamped ghost)
+                f0 += sgn[p, 0] * g0
+                f1 += sgn[p, 1] * g1
+                if op:
+                    f2 += sgn[p, 2] * g2
+            else:
+                f0 += sgn2[p, 0] * g0
+                f1 += sgn2[p, 1] * g1
+                if op:
+                    f2 += sgn2[p, 2] * g2
         out[r, 0] = f0
         out[r, 1] = f1
         if op:

@@ -68,7 +68,7 @@ class MatrixFreeOperator:
         self._alpha = 2.0 * grid.area * a
         self._sgn = block_signs(grid, block)
         self._sgn2 = block_signs2(grid, block)
-        self._args = (grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s)
+        self._args = (grid.fam_ptr, grid.fam_j, grid.fam_off, 1.0 / grid.off_xi, grid.off_c, grid.off_s)
         self._threads = use_threads(grid.n_real)
         self._nchunks = n_chunks(grid.n_all)
         args = (self.op, grid.n_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s,
@@ -92,10 +92,10 @@ class MatrixFreeOperator:
             res = np.empty((self.n_real, self.nc))
         else:
             res = out.reshape(self.n_real, self.nc)
-        fam_ptr, fam_j, fam_off, o_xi, o_c, o_s = self._args
+        fam_ptr, fam_j, fam_off, o_ixi, o_c, o_s = self._args
         g = self.grid
         kernel = _internal_force if self._threads else _internal_force_serial   # pd_implicit.linalg.parallel
-        kernel(self.op, u2, self._alpha, g.n_real, g.rep, self._sgn, g.rep2, self._sgn2, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
+        kernel(self.op, u2, self._alpha, g.n_real, g.rep, self._sgn, g.rep2, self._sgn2, fam_ptr, fam_j, fam_off, o_ixi, o_c, o_s,
                self._coef, g.img_ptr, g.img, self._ua, self._th, res)
         return res.reshape(u.shape)
 

@@ -14,9 +14,11 @@ import types
 
 import numba as nb
 
-#: plate points from which the kernels run on threads (the demo's quarter plate has 1,600 points, the seed's
-#: 76,800-DOF plate 25,600); below, a whole kernel takes milliseconds serially
-PARALLEL_MIN_POINTS = 10_000
+#: plate points from which the kernels run on threads (the demo's quarter plate has 1,600 points and stays serial,
+#: which keeps its cold start free of the parallel kernels' compiles; the 160 x 160 growth benchmark's quarter has
+#: 6,400, the seed's 76,800-DOF plate 25,600).  Threads pay from far fewer points (the matrix-free K u on 2 cores,
+#: idle: 0.63 -> 0.51 ms at 1,600 points, 2.5 -> 1.9 ms at 6,400); 10,000 until 2026-12-25
+PARALLEL_MIN_POINTS = 4_000
 
 
 def use_threads(n_points: int) -> bool:
