@@ -9,17 +9,19 @@ energy is the plate points' energies plus ``alpha`` times the first layer's (the
 K_all P (``alpha = 0`` with the package's map is the package's K: checked against its assembler, printed).
 ``support``: the symmetry plane plus the line support w = 0 on the edge, w of the first row eliminated by the
 polynomial through the first rows ("even2": c + b d^2 through 2 rows; "one2", "one3": c + a d (+ b d^2) through
-2 or 3 rows), i.e. a linear constraint on the energy of an exact mirror.  ``collocation``: not an energy, the
-plate points' rows of the alpha = 1 energy's Hessian times P (each plate equation the interior one of the body
-extended by the map; a non-symmetric K).  ``horizon``, ``cos_load``, ``sin_k``: the horizon and two loads that
-separate the boundary's error from the interior operator's.  Prints the centre-w error against the clamped-clamped
-(simply supported) Timoshenko beam (tests/test_closed_form.py) at span/20, /40, /80, /160; docs/model.md ("clamped")
-quotes the numbers.
+2 or 3 rows), i.e. a linear constraint on the energy of an exact mirror.  ``free_edge``: no layer (the free edge's
+surface factors), w, theta_x and theta_y of the first row from the one-sided polynomial through 2 or 3 rows.
+``collocation``: not an energy, the plate points' rows of the alpha = 1 energy's Hessian times P (each plate
+equation the interior one of the body extended by the map; a non-symmetric K).  ``horizon``, ``cos_load``,
+``sin_k``: the horizon and two loads that separate the boundary's error from the interior operator's.  Prints the
+centre-w error against the clamped-clamped (simply supported) Timoshenko beam (tests/test_closed_form.py) at
+span/20, /40, /80, /160; docs/model.md ("clamped") quotes the numbers.
 
-    PYTHONPATH=$PWD python3 validation/clamped_ghost_energy.py [L/h ...]      (about 15 min for 20 4 100)
+    PYTHONPATH=$PWD python3 validation/clamped_ghost_energy.py [L/h ...]      (about 40 min for 20 4 100)
 """
 from __future__ import annotations
 
+import dataclasses
 import sys
 
 import numpy as np
@@ -40,7 +42,7 @@ L, W = 2.0, 0.5
 
 
 def strip_system(n, h, alpha, check=False, ghost_load=False, support=None, ss=False, rot_quad=(), cos_load=False,
-                 sin_k=0, horizon=None, collocation=False):
+                 sin_k=0, horizon=None, collocation=False, free_edge=0):
     """Centre-w error of the strip at span/n, thickness h (module docstring; ``cos_load``: p cos(2 pi s / L) on
     the clamped strip, ``sin_k``: p sin(k pi s / L) on the simply supported one, the error at the largest w)."""
     edge_kind = "simply_supported" if ss else "clamped"
@@ -49,6 +51,11 @@ def strip_system(n, h, alpha, check=False, ghost_load=False, support=None, ss=Fa
                                        loads=[("pressure", None, 1.0)]))
     model = discretize(scene, symmetry=False)
     g, fac0, mu, cs = model.grid, model.factors, model.mu, model.consts
+    if free_edge:       # the surface factors of the strip with free top and bottom edges (no layer)
+        free = dataclasses.replace(scene, supports=())
+        mf = discretize(free, symmetry=False, held=False)
+        assert mf.grid.n_real == g.n_real and np.array_equal(mf.grid.ij[:g.n_real], g.ij[:g.n_real])
+        fac0 = np.concatenate([mf.factors[:g.n_real], fac0[g.n_real:]])
     nx, ny, dx, m = g.nx, g.ny, g.dx, g.delta / g.dx
     R = int(np.ceil(m + 0.5)) - 1                      # rows of a layer
     # points: columns 0..nx-1, rows -2R..ny-1+2R (plate rows 0..ny-1); the plate's order is the grid's
@@ -89,10 +96,10 @@ def strip_system(n, h, alpha, check=False, ghost_load=False, support=None, ss=Fa
     # bonds of the energy owners (plate and layer 1), complete families
     di, dj, rho = horizon_offsets(m)
     k, j = [], []
-    for q in np.flatnonzero(depth <= R):
+    for q in np.flatnonzero(depth <= (0 if free_edge else R)):
         for a, b in zip(ii[q] + di, jj[q] + dj):
             t = look.get((a, b))
-            if t is not None:
+            if t is not None and not (free_edge and depth[t] > 0):
                 k.append(q), j.append(t)
     k, j = np.array(k), np.array(j)
     wk = np.where(depth[k] == 0, 1.0, alpha)           # the owner's weight
@@ -134,23 +141,23 @@ def strip_system(n, h, alpha, check=False, ghost_load=False, support=None, ss=Fa
         K0 = assemble(g, cs, fac0, mu, "out_of_plane")
         print(f"  |K - assemble| / |K| = {abs(K - K0).max() / abs(K0).max():.2e}")
     Q = None
-    if support is not None:     # the line support w = 0 on the edge: w of the first row from the rows behind it
-        kind, npts = support[:-1], int(support[-1])     # "one3": c + a d + b d^2 through d = 1/2, 3/2, 5/2
+    if free_edge or support is not None:
+        # u = 0 on the edge: the first row's w (line support) or all three (free edge) from the polynomial through
+        # the first rows ("one": c + a d + ..., "even": c + b d^2 + ...), u(0) = y . u(d)
+        kind, npts = ("one", free_edge) if free_edge else (support[:-1], int(support[-1]))
         d = np.arange(npts) + 0.5
-        M = np.array([d ** (p if kind == "one" else 2 * p) for p in range(npts)])   # M[p, r] = basis_p(d_r)
-        y = np.linalg.solve(M, np.eye(npts)[0])         # w(0) = y . w(d)
-        coef = list(-y[1:] / y[0])
+        y = np.linalg.solve(np.array([d ** (p if kind == "one" else 2 * p) for p in range(npts)]), np.eye(npts)[0])
+        comps = (0, 1, 2) if free_edge else (0,)
         first = np.flatnonzero((jj == 0) | (jj == ny - 1))
-        dep = {q: [look[(ii[q], jj[q] + (1 + r if jj[q] == 0 else -1 - r))] for r in range(len(coef))]
-               for q in first}
-        keep = np.setdiff1d(np.arange(3 * g.n_real), 3 * first)
-        Qd = sp.lil_matrix((3 * g.n_real, 3 * g.n_real))
-        for d in keep:
-            Qd[d, d] = 1.0
+        keep = np.setdiff1d(np.arange(3 * g.n_real), np.concatenate([3 * first + a for a in comps]))
+        rows, cols, vals = list(keep), list(keep), [1.0] * keep.size
         for q in first:
-            for r, cf in zip(dep[q], coef):
-                Qd[3 * q, 3 * r] = cf
-        Q = Qd.tocsr()[:, keep]
+            for r, cf in enumerate(-y[1:] / y[0]):
+                t = look[(ii[q], jj[q] + (1 + r if jj[q] == 0 else -1 - r))]
+                rows += [3 * q + a for a in comps]
+                cols += [3 * t + a for a in comps]
+                vals += [cf] * len(comps)
+        Q = sp.csr_matrix((vals, (rows, cols)), shape=(3 * g.n_real, 3 * g.n_real))[:, keep]
         K, f = (Q.T @ K @ Q).tocsc(), Q.T @ f
     u = spla.spsolve(K, f)
     if Q is not None:
@@ -178,6 +185,8 @@ SCHEMES = {     # name: keyword arguments of strip_system
     "symmetry plane + line support, even2": dict(alpha=0.0, support="even2"),
     "symmetry plane + line support, one2": dict(alpha=0.0, support="one2"),
     "symmetry plane + line support, one3": dict(alpha=0.0, support="one3"),
+    "free edge (no layer) + u = 0 on the edge, one-sided line": dict(alpha=0.0, free_edge=2),
+    "free edge (no layer) + u = 0 on the edge, one-sided quadratic": dict(alpha=0.0, free_edge=3),
     "simply supported (mirror), alpha = 0": dict(alpha=0.0, ss=True),
     "simply supported (mirror), alpha = 1/2": dict(alpha=0.5, ss=True),
     "collocation (not symmetric): the package's map, the plate rows of the alpha = 1 energy":
