@@ -112,3 +112,54 @@ def to_bsr(A, bs: int):
         bptr, bind, bdata = _csr_to_bsr(A.indptr, A.indices, A.data, bs)
         return sp.bsr_matrix((bdata, bind, bptr), shape=A.shape)
     return A.tobsr(blocksize=(bs, bs))
+
+
+# ---------------------------------------------------------------- the restriction A^T x on threads
+@nb.njit(cache=True)
+def transpose_row_ranges(bptr, bind, n_cols, nchunks):
+    """For the block columns cut into ``nchunks`` equal ranges, the block rows ``[lo[c], hi[c])`` that hold a block
+    of range ``c`` (``lo = hi = 0`` for a range without one): what :func:`_rmatvec_ranges` scans per range."""
+    size = (n_cols + nchunks - 1) // nchunks
+    lo = np.full(nchunks, bptr.shape[0], dtype=np.int64)
+    hi = np.zeros(nchunks, dtype=np.int64)
+    for i in range(bptr.shape[0] - 1):
+        for k in range(bptr[i], bptr[i + 1]):
+            c = bind[k] // size
+            if i < lo[c]:
+                lo[c] = i
+            if i + 1 > hi[c]:
+                hi[c] = i + 1
+    for c in range(nchunks):
+        if hi[c] == 0:
+            lo[c] = 0
+    return lo, hi
+
+
+@nb.njit(cache=True, parallel=True)
+def _rmatvec_ranges(bptr, bind, bdata, x, out, lo, hi):
+    """``out = A^T x`` on threads, one range of block columns a task (``lo``, ``hi``: :func:`transpose_row_ranges`):
+    each task zeroes its own entries of ``out`` and adds the products of the blocks of its columns from the rows
+    ``lo..hi`` in row order, so every entry receives the same additions in the same order as the serial scatter
+    (``pd_implicit.linalg.multigrid._bsr_rmatvec``, bit for bit SciPy's ``A.T.tobsr() @ x``).  The rows next to a
+    range boundary are read by both tasks."""
+    bs = bdata.shape[1]
+    nc = bdata.shape[2]
+    nchunks = lo.shape[0]
+    n_cols = out.shape[0] // nc
+    size = (n_cols + nchunks - 1) // nchunks
+    for c in nb.prange(nchunks):
+        c0 = c * size
+        c1 = min(n_cols, c0 + size)
+        for q in range(c0 * nc, c1 * nc):
+            out[q] = 0.0
+        for i in range(lo[c], hi[c]):
+            for k in range(bptr[i], bptr[i + 1]):
+                col = bind[k]
+                if col < c0 or col >= c1:
+                    continue
+                j = col * nc
+                for t in range(nc):
+                    s = out[j + t]
+                    for a in range(bs):
+                        s += bdata[k, a, t] * x[i * bs + a]
+                    out[j + t] = s

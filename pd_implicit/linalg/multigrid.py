@@ -37,7 +37,7 @@ import scipy.sparse as sp
 
 from .sorting import argsort_distinct
 from .parallel import n_chunks, use_threads
-from .bsr import _csr, to_bsr
+from .bsr import _csr, _rmatvec_ranges, to_bsr, transpose_row_ranges
 from .operators import as_apply
 
 #: Jacobi weight of the prolongation smoothing (``omega / rho(D^-1 A)``, PyAMG's default 4/3)
@@ -522,6 +522,10 @@ class VCycle:
         self._r = np.empty(n)
         self._e = np.empty(n)
         self._rc = np.empty(P.shape[1])
+        # the restriction on threads for a large P, two ranges of coarse columns a thread (1.7 -> 1.0-1.2 ms at 76,800
+        # DOFs, idle; 16 ranges read 2.2x the rows): per range, the fine rows holding its columns
+        self._ranges = (transpose_row_ranges(P.indptr, P.indices, P.shape[1] // P.blocksize[1],
+                                             2 * nb.get_num_threads()) if use_threads(P.indptr.shape[0] - 1) else None)
         self.coarse_levels: list = []     # set by build(): the coarse operators, for memory_bytes()
 
     def memory_bytes(self) -> int:
@@ -566,7 +570,10 @@ class VCycle:
         np.copyto(r, b)
         self._chebyshev(x, r, update_last=True)
         P = self.P
-        _bsr_rmatvec(P.indptr, P.indices, P.data, r, self._rc)
+        if self._ranges is None:
+            _bsr_rmatvec(P.indptr, P.indices, P.data, r, self._rc)
+        else:
+            _rmatvec_ranges(P.indptr, P.indices, P.data, r, self._rc, *self._ranges)
         e = self._e                     # P e_c by the BSR kernel: SciPy's product would copy a float32 P to float64
         _bsr_matvec(P.indptr, P.indices, P.data, np.ascontiguousarray(self.coarse(self._rc), dtype=np.float64), e)
         x += e

@@ -122,6 +122,25 @@ def test_restriction_without_the_transpose_is_scipys_bit_for_bit(p16):
     assert np.allclose(out, P.toarray().T @ x, rtol=1e-12, atol=1e-12 * np.abs(out).max())
 
 
+@pytest.mark.parametrize("nchunks", [1, 2, 3, 16])
+def test_restriction_on_threads_is_the_serial_one_bit_for_bit(p16, nchunks):
+    """The V-cycle's threaded restriction (linalg/bsr.py: a task per range of coarse columns, scanning the fine rows
+    that hold them) adds the same products in the same order as the serial scatter; reference: the serial kernel
+    (itself SciPy's ``P.T.tobsr() @ x`` bit for bit, above), for any number of ranges."""
+    from pd_implicit.linalg import bsr
+
+    g, K, Kp, op, f, B = p16
+    P, _Bc, _agg = mg.prolongator(mg.to_bsr(Kp, 3), B, 3)
+    x = np.random.default_rng(5).standard_normal(P.shape[0])
+    ref = np.empty(P.shape[1])
+    mg._bsr_rmatvec(P.indptr, P.indices, P.data, x, ref)
+    lo, hi = bsr.transpose_row_ranges(P.indptr, P.indices, P.shape[1] // P.blocksize[1], nchunks)
+    assert (hi - lo).sum() >= P.indptr.shape[0] - 1          # every row holding a block is read by some range
+    out = np.full(P.shape[1], np.nan)
+    bsr._rmatvec_ranges(P.indptr, P.indices, P.data, x, out, lo, hi)
+    assert np.array_equal(out, ref)
+
+
 @pytest.mark.parametrize("dtype", [np.float64, np.float32])
 @pytest.mark.parametrize("threads", [False, True])
 def test_galerkin_product_is_scipys(p16, dtype, threads, monkeypatch):
