@@ -304,6 +304,14 @@ def test_first_run_check_looks_for_the_kernels_the_run_needs(tmp_path, monkeypat
     assert solve_cmd.kernels_cached(amg)
     assert not solve_cmd.kernels_cached(solve_cmd.needed_kernels(big, "amg"))     # threaded ones missing
     assert not solve_cmd.kernels_cached(solve_cmd.needed_kernels(small, "adr"))   # ADR's row sums missing
+    # the points counted are the solved ones: the demo's plate (80 x 80 = 6,400 points, at least
+    # PARALLEL_MIN_POINTS = 4,000) is solved as its quarter (1,600, serial), so its run needs no threaded kernel
+    from pd_implicit.gallery import DEMOS
+
+    demo = load_scene_text(DEMOS["crack"])
+    assert demo.nx * demo.ny >= parallel.PARALLEL_MIN_POINTS > demo.nx * demo.ny // 4
+    assert solve_cmd.needed_kernels(demo, "amg") == amg
+    assert "energy._bond_coefficients" in solve_cmd.needed_kernels(demo, "amg", symmetry=False)
 
 
 def test_solve_refuses_up_front_when_the_scene_will_not_fit(tmp_path, capsys, monkeypatch):

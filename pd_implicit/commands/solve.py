@@ -34,18 +34,20 @@ def progress_printer(quiet: bool):
     return say
 
 
-def needed_kernels(scene, method: str) -> tuple:
+def needed_kernels(scene, method: str, symmetry: bool | None = None) -> tuple:
     """Kernels whose compiled code a solve of ``scene`` by ``method`` loads, one or two per path (``module.name``
     as Numba names its cache index files): the assembler's row helper for an assembled K (the direct solvers),
     the bond-only operator's BSR row helper and the V-cycle's restriction for pd-sa (also new in a package upgrade's cache), the matrix-free row sums for ADR;
-    with the threaded kernels of a plate from ``linalg.parallel.PARALLEL_MIN_POINTS`` points (a large plate run
-    after small ones compiles them then)."""
+    with the threaded kernels of a plate whose solved points (the half or quarter under ``symmetry``, default the
+    scene's) reach ``linalg.parallel.PARALLEL_MIN_POINTS`` (a large plate run after small ones compiles them then)."""
+    from ..core import symmetry as sym
     from ..linalg.parallel import use_threads
 
     method = method or scene.solver.method
     names = {"adr": ("energy._abs_rows",), "direct": ("energy._assemble_chunk",)}.get(
         method, ("energy._assemble_bsr_chunk", "multigrid._bsr_rmatvec"))
-    if use_threads(scene.nx * scene.ny):
+    use = scene.discretization.symmetry if symmetry is None else symmetry
+    if use_threads(int(scene.nx * scene.ny * 0.5 ** len(sym.detect(scene) if use else ()))):
         names += ("energy._bond_coefficients",) + (("multigrid._prolongator_parallel",) if method != "adr" else ())
     return names
 
@@ -104,7 +106,8 @@ def solve_and_write(scene, args, kernels=None) -> int:
         from ..io.mesh import check_mesh_path
 
         check_mesh_path(args.vtu)
-    if (kernels or not args.quiet) and not kernels_cached(needed_kernels(scene, args.solver)):
+    symmetry = False if getattr(args, "no_symmetry", False) else None
+    if (kernels or not args.quiet) and not kernels_cached(needed_kernels(scene, args.solver, symmetry)):
         if not args.quiet:
             print("... compiling kernels (first run only) ...", file=sys.stderr, flush=True)
         if kernels:
