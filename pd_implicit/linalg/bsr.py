@@ -1,7 +1,8 @@
 """CSR to BSR without SciPy's copies: the assembler's CSR has dense, sorted ``bs x bs`` blocks, so its values can
 be reshuffled into BSR in parallel (:func:`to_bsr`) or reordered in place (:func:`to_bsr_inplace`, the matrix
 consumed); other matrices go through SciPy's ``tobsr``.  Used by :mod:`pd_implicit.linalg.multigrid` and the
-direct solver's pinned operator.
+direct solver's pinned operator.  Also the transposed product ``A^T x`` on threads without ``A^T``
+(:func:`transpose_row_ranges`, :func:`_rmatvec_ranges`: the V-cycle's restriction ``P^T r``).
 """
 from __future__ import annotations
 
