@@ -3,7 +3,8 @@
 The seed's plate at N x N points: a cold ``pipeline.run`` of the grown crack against the growth step reaching it
 from the previous one (x0, the reused pd-sa hierarchy, the held check only where ``growth.needs_held_check`` asks),
 fracture parameters in both, each timed ``--repeat`` times alternately, the fastest kept (wall and process CPU).
-Prints the phases, their shares and the ratio; ``--profile K`` the K costliest functions of one more step (cProfile).
+Prints the phases, their shares and the ratio (fastest of each, and per repeat: the step over the cold solve timed
+just before it); ``--profile K`` the K costliest functions of one more step (cProfile).
 
     python3 validation/bench_growth.py [--sizes 160 320] [--repeat 2] [--profile 15] [--full-regrid]
 """
@@ -63,7 +64,10 @@ def bench(n: int, repeat: int, profile: int = 0) -> dict:
     cpu = (min(x[2] for x in cold), min(x[2] for x in step))
     if profile:
         _step(scene0, scene1, profile)
-    return {"n": n, "cold": c, "step": s, "iterations": its, "dofs": r.dofs, "cpu": cpu}
+    # each repeat's step over the cold solve timed just before it: the machine's drift (its speed moves by 25 % within
+    # minutes) shifts both of a pair alike
+    pairs = sorted(st[0] / co[0] for co, st in zip(cold, step))
+    return {"n": n, "cold": c, "step": s, "iterations": its, "dofs": r.dofs, "cpu": cpu, "pairs": pairs}
 
 
 def main():
@@ -88,6 +92,9 @@ def main():
               f"{b['step'][1]['solve'] / b['cold'][1]['solve']:.2f}, assemble phase "
               f"{b['step'][1]['assemble'] / max(b['cold'][1]['assemble'], 1e-9):.2f}; process (CPU) time "
               f"{b['cpu'][1]:.2f} / {b['cpu'][0]:.2f} s = {b['cpu'][1] / b['cpu'][0]:.2f} (fastest of each)")
+        pr = b["pairs"]
+        print(f"  per repeat (step over the cold solve just before it, wall): median {pr[len(pr) // 2]:.2f}, "
+              + ", ".join(f"{x:.2f}" for x in pr))
         tot = b["step"][1]["total"]
         print("  share of the step: " + ", ".join(f"{k} {b['step'][1].get(k, 0.0) / tot:.0%}" for k in PHASES[:-1])
               + f"; the step's solve phase alone is {b['step'][1]['solve'] / b['cold'][0]:.2f} of the cold solve")
