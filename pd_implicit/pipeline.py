@@ -96,12 +96,9 @@ class Result:
         if self._solve_kinematics is None:
             if self.solve_grid is None or self.solve_u is None or not self.symmetry:
                 return self.kinematics
-            from .post.resultants import kinematics
-            from .core.constants import effective_shear_correction
+            from .post.resultants import scene_kinematics
 
-            mat = self.scene.material
-            self._solve_kinematics = kinematics(self.solve_grid, self.solve_u, mat.E, mat.nu,
-                                                effective_shear_correction(self.scene))
+            self._solve_kinematics = scene_kinematics(self.scene, self.solve_grid, self.solve_u)
         return self._solve_kinematics
 
     @property
@@ -404,8 +401,7 @@ def _check_scene_fits(scene: Scene, method: str, options, symmetry) -> None:
     being refused; now 0.8 s)."""
     import math
 
-    use = scene.discretization.symmetry if symmetry is None else symmetry
-    points = scene.nx * scene.ny * 0.5 ** len(sym.detect(scene) if use else ())   # each plane or the half-turn
+    points = sym.solved_points(scene, symmetry)
     per_point = math.pi * scene.discretization.horizon ** 2 + 1.0
     for block in scene.blocks:
         nc = block_size(block)

@@ -46,8 +46,7 @@ def needed_kernels(scene, method: str, symmetry: bool | None = None) -> tuple:
     method = method or scene.solver.method
     names = {"adr": ("energy._abs_rows",), "direct": ("energy._assemble_chunk",)}.get(
         method, ("energy._assemble_bsr_chunk", "multigrid._bsr_rmatvec"))
-    use = scene.discretization.symmetry if symmetry is None else symmetry
-    if use_threads(int(scene.nx * scene.ny * 0.5 ** len(sym.detect(scene) if use else ()))):
+    if use_threads(int(sym.solved_points(scene, symmetry))):
         names += ("energy._bond_coefficients",) + (("multigrid._prolongator_parallel",) if method != "adr" else ())
     return names
 

@@ -17,7 +17,7 @@ Boundary map
     supported by the kernels for future use) maps to nothing.  A ghost of a clamped layer has a second
     entry, ``rep2[p]`` (``-1`` where unused) with weights ``sign2[p, c]`` (0 where unused): its w, theta_x,
     theta_y are the quadratic through the edge value 0 and the two plate points on its mirror line at the mirror
-    distance and one spacing farther (:func:`clamped_weights`), ``u_p = sign * u[rep] + sign2 * u[rep2]``
+    distance and one spacing farther (:func:`pd_implicit.core.ghosts.clamped_weights`), ``u_p = sign * u[rep] + sign2 * u[rep2]``
     (a corner ghost beyond two clamped edges keeps the odd copy).  The
     assembler applies ``P^T K P`` on the fly.
 
@@ -37,8 +37,7 @@ import numpy as np
 
 from ..geometry import clip_params, encode_regions
 from ..scene import EDGES, Scene
-from .ghosts import (_CLAMPED_SIGNS, _CLAMPED_TAYLOR, _SS_SIGNS_X, _SS_SIGNS_Y, HALF_TURN_SIGNS,  # noqa: F401
-                     SYM_SIGNS_X, SYM_SIGNS_Y, _boundary_map, clamped_weights, mirror_signs)
+from .ghosts import _boundary_map
 
 #: component order of the 5 DOFs at a point
 COMPONENTS = ("u", "v", "w", "theta_x", "theta_y")
@@ -147,13 +146,13 @@ def build_grid(scene: Scene, *, symmetry: tuple[str, ...] = ()) -> Grid:
 
     ``symmetry`` may hold ``"x"`` (mirror plane x = 0) and/or ``"y"`` (plane y = 0): the grid then
     covers only the half x > 0 (and/or y > 0) of the plate, and the plane is an edge of kind
-    ``"symmetry"`` whose fictitious layer mirrors the solution (:data:`SYM_SIGNS_X`, :data:`SYM_SIGNS_Y`).
+    ``"symmetry"`` whose fictitious layer mirrors the solution (:data:`pd_implicit.core.ghosts.SYM_SIGNS_X`, :data:`pd_implicit.core.ghosts.SYM_SIGNS_Y`).
     The numbers of cells must then be even so that the plane lies between two columns (rows).
 
     ``symmetry = ("point",)`` (:data:`HALF_TURN`, not combined with the planes): the half-turn about the
     plate's centre.  The grid covers the half y > 0 (an even number of cells along y), and the line y = 0
     is an edge of kind ``"half_turn"`` whose fictitious layer holds at (x, -y') the image of the plate
-    point (-x, y') with :data:`HALF_TURN_SIGNS`; the cracks and holes seen there are the half-turn images
+    point (-x, y') with :data:`pd_implicit.core.ghosts.HALF_TURN_SIGNS`; the cracks and holes seen there are the half-turn images
     of those of the kept half (the scene's own, for a point-symmetric scene).
     """
     lay = grid_layout(scene, symmetry=symmetry)

@@ -9,7 +9,8 @@ from scipy.sparse.csgraph import connected_components
 
 from ..geometry import segment_distance
 from ..scene import EDGES, Scene, SceneError, holds
-from .grid import BLOCK_COMPONENTS, HALF_TURN, HALF_TURN_SIGNS, SYM_SIGNS_X, SYM_SIGNS_Y, Grid, block_size
+from .ghosts import HALF_TURN_SIGNS, SYM_SIGNS_X, SYM_SIGNS_Y
+from .grid import BLOCK_COMPONENTS, HALF_TURN, Grid, block_size
 
 
 def point_support_points(scene: Scene, grid: Grid) -> np.ndarray:
@@ -40,8 +41,8 @@ def _mode_fields(x: np.ndarray, y: np.ndarray, block: str) -> list:
 
 def _mirror_compatible(block: str, planes) -> list:
     """Which rigid motions are their own mirror images about every plane in ``planes`` (with the signs of the
-    mirrored fictitious layer, ``grid.SYM_SIGNS_X`` / ``_Y``; ``grid.HALF_TURN`` in ``planes``: their own
-    half-turn images, with ``grid.HALF_TURN_SIGNS``): only those stay zero-energy modes of a
+    mirrored fictitious layer, ``ghosts.SYM_SIGNS_X`` / ``_Y``; ``grid.HALF_TURN`` in ``planes``: their own
+    half-turn images, with ``ghosts.HALF_TURN_SIGNS``): only those stay zero-energy modes of a
     symmetry-reduced grid (a translation across a plane, or a rotation, strains the bonds across it)."""
     comps = list(BLOCK_COMPONENTS[block])
     p = np.array([[0.3, 0.7], [1.1, -0.4], [-0.8, 0.5]])       # three generic points

@@ -118,8 +118,9 @@ def _block_setup(grid: Grid, consts, block: str, fac, nchunks):
 
 def kernel_mu(fac, mu):
     """``mu`` as the bond-factor kernels take it: None for the moments scheme without averaging (eleven columns,
-    mu = 0; :func:`pd_implicit.core.energy.bond_factor` then compiles the polynomial only, ~1 s less of the demo's
-    first run, the same values), else a float."""
+    mu = 0; :func:`pd_implicit.core.energy.bond_factor` then compiles the polynomial only, the same values;
+    ``_bond_coefficients_rows`` alone compiled in 1.9-2.0 s instead of 2.6-2.9 s, a gain of the whole demo's first
+    run not shown: docs/performance.md), else a float."""
     return None if fac.shape[1] != 6 and float(mu) == 0.0 else float(mu)
 
 

@@ -5,7 +5,7 @@ supported part), the supported parts of the top and bottom edges and the point s
 themselves, the sets of crack segments and of holes map onto themselves, and (checked on the whole plate's
 grid) the bond mask and every block's load vector are their own mirror images.  Likewise about y = 0.  The reduced grid keeps
 the half x > 0 (and/or y > 0) and puts a fictitious layer beyond the plane that mirrors the solution
-(``grid.SYM_SIGNS_X``/``_Y``) through the same boundary map ``u_all = P u_free`` as every
+(``ghosts.SYM_SIGNS_X``/``_Y``) through the same boundary map ``u_all = P u_free`` as every
 support.  Because every plate point of the reduced grid sees exactly the family it has in the whole
 plate, and the whole plate's energy is twice the reduced one for a symmetric field, the reduced
 problem is the same discrete problem: the expanded solution equals the full solution to round-off.
@@ -23,7 +23,7 @@ edge shear with the opposite value, since it acts along +x on both top and botto
 holes mapping onto themselves, and on the whole plate's grid a half-turn-invariant bond mask
 (:func:`mask_point_symmetric`) and load vectors -- is solved on the half y > 0 (an even number of cells along
 y).  The cut y = 0 is an edge of kind ``"half_turn"`` whose layer holds at (x, -y') the image of the plate
-point (-x, y') with ``grid.HALF_TURN_SIGNS`` (= ``SYM_SIGNS_X * SYM_SIGNS_Y``: u, v, theta_x, theta_y odd, w
+point (-x, y') with ``ghosts.HALF_TURN_SIGNS`` (= ``SYM_SIGNS_X * SYM_SIGNS_Y``: u, v, theta_x, theta_y odd, w
 even).  It is used only when no mirror plane applies: a scene with one mirror and the half-turn has the other
 mirror too (and the quarter model is smaller), so the two are never combined.  An unsupported plate keeps the
 rigid motions that are their own half-turn images (the rotation in plane, w = 1 out of plane).
@@ -34,7 +34,8 @@ import numba as nb
 import numpy as np
 
 from ..scene import LOAD_BLOCK, Scene
-from .grid import BLOCK_COMPONENTS, HALF_TURN, HALF_TURN_SIGNS, SYM_SIGNS_X, SYM_SIGNS_Y, Grid, Layout
+from .ghosts import HALF_TURN_SIGNS, SYM_SIGNS_X, SYM_SIGNS_Y
+from .grid import BLOCK_COMPONENTS, HALF_TURN, Grid, Layout
 
 _TOL = 1e-9
 
@@ -246,6 +247,15 @@ def detect(scene: Scene, grid: Grid | None = None, *, layout: Layout | None = No
     if not planes and _point_symmetric(scene, grid):
         return (HALF_TURN,)
     return tuple(planes)
+
+
+def solved_points(scene: Scene, symmetry: bool | None = None) -> float:
+    """The plate points a solve of ``scene`` works on, from the scene alone: the whole plate's ``nx * ny``, halved
+    for each mirror plane or the half-turn that :func:`detect` finds in its geometry when ``symmetry`` (default: the
+    scene's ``discretization.symmetry``) is on.  An estimate before any grid: holes and the bond-mask check
+    are not counted."""
+    use = scene.discretization.symmetry if symmetry is None else symmetry
+    return scene.nx * scene.ny * 0.5 ** len(detect(scene) if use else ())
 
 
 def expand(full: Grid, reduced: Grid, u_reduced: np.ndarray) -> np.ndarray:

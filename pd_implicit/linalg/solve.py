@@ -63,7 +63,7 @@ def choose_method(system: LinearSystem, options: SolveOptions = SolveOptions()) 
     Direct up to :data:`AUTO_DIRECT_MAX_DOFS` of the backend; direct also for a thin system (h/dx < 1, where
     AMG needs 3-20x more iterations than at h/dx = 8) above :data:`AUTO_THIN_DIRECT_MIN_DOFS` of the backend
     that is installed (PARDISO only); otherwise AMG.  A system that goes to AMG with every backend does not ask
-    which one is installed (importing PyPardiso searches for MKL: ~1 s on a warm demo run)."""
+    which one is installed (importing PyPardiso searches for MKL: 0.6-0.8 s CPU of a warm demo run where it is installed)."""
     shape = _Shape(system)
     n = shape.shape[0]
     if options.direct_backend == "auto" and n > max(AUTO_DIRECT_MAX_DOFS.values()) and not (

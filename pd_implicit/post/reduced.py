@@ -21,7 +21,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..core import symmetry as sym
-from ..core.grid import HALF_TURN_SIGNS, SYM_SIGNS_X, SYM_SIGNS_Y
+from ..core.ghosts import HALF_TURN_SIGNS, SYM_SIGNS_X, SYM_SIGNS_Y
 from .gradient import nonlocal_gradient_of_positions, shape_inverse
 from .resultants import Kinematics
 
@@ -63,7 +63,7 @@ def map_kinematics(kin: Kinematics, rows: np.ndarray, fx: np.ndarray, fy: np.nda
 class ReducedPlate:
     """The whole plate near ``centres`` (tips, within ``radius``) from a reduced result (module docstring).
     ``kin``: the reduced grid's kinematics (``result.solve_kinematics``), or None: computed at the preimages of
-    these points only (:func:`pd_implicit.post.resultants.kinematics` with ``rows``: the same values there)."""
+    these points only (:func:`pd_implicit.post.resultants.scene_kinematics` with ``rows``: the same values there)."""
 
     def __init__(self, result, kin: Kinematics | None, centres, radius: float, q_gradient: str):
         model = result._model
@@ -82,12 +82,9 @@ class ReducedPlate:
         self.pts = wp[self.rows]
         need, at = np.unique(self.pre, return_inverse=True)      # the reduced grid's points these are images of
         if kin is None:
-            from ..core.constants import effective_shear_correction
-            from .resultants import kinematics
+            from .resultants import scene_kinematics
 
-            mat = result.scene.material
-            kin = kinematics(self.reduced, result.solve_u, mat.E, mat.nu, effective_shear_correction(result.scene),
-                             rows=need)
+            kin = scene_kinematics(result.scene, self.reduced, result.solve_u, rows=need)
             self.kin = map_kinematics(kin, at.ravel(), self.fx, self.fy, signs)
         else:
             self.kin = map_kinematics(kin, self.pre, self.fx, self.fy, signs)

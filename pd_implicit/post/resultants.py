@@ -101,13 +101,18 @@ def kinematics(grid, u: np.ndarray, E: float, nu: float, k_s: float, *, shear: s
     return Kinematics(grad=g, phi=phi, dphi=dphi, dw=dw, du=du, M=M, Q=Q, N=N, W_plate=W_p, W_membrane=W_m)
 
 
+def scene_kinematics(scene, grid, u: np.ndarray, *, shear: str = "bond", rows=None) -> Kinematics:
+    """:func:`kinematics` of a solution ``u`` on ``grid`` (the whole plate's or a reduced one) with the scene's
+    material and the shear correction the energy carries (:func:`pd_implicit.core.constants.effective_shear_correction`:
+    k_s times the stabilisation factor min(1, h^2 / (alpha dx^2))), so that the EDI matches this energy."""
+    mat = scene.material
+    return kinematics(grid, u, mat.E, mat.nu, effective_shear_correction(scene), shear=shear, rows=rows)
+
+
 def result_kinematics(result, *, shear: str = "bond") -> Kinematics:
-    """:func:`kinematics` of a result (its grid, solution and material), computed afresh, with the shear
-    correction the energy carries (:func:`pd_implicit.core.constants.effective_shear_correction`: k_s times
-    the stabilisation factor min(1, h^2 / (alpha dx^2))), so that the EDI matches this energy; a
-    :class:`pd_implicit.pipeline.Result` keeps the default one as ``result.kinematics``."""
-    mat = result.scene.material
-    return kinematics(result.grid, result.u, mat.E, mat.nu, effective_shear_correction(result.scene), shear=shear)
+    """:func:`scene_kinematics` of a result's whole plate, computed afresh; a :class:`pd_implicit.pipeline.Result`
+    keeps the default one as ``result.kinematics``."""
+    return scene_kinematics(result.scene, result.grid, result.u, shear=shear)
 
 
 def resultant_fields(result) -> dict[str, np.ndarray]:

@@ -153,9 +153,9 @@ def test_mirror_maps_and_signs(supports, axes):
     # antisymmetric mirror of all five components (u = v = w = theta = 0 on the edge line, linear in
     # the distance).  Which one is read off the grid; then every ghost must follow it consistently.
     # A ghost beyond one clamped edge (and any mirror edges) also takes, on w (component 2), the quadratic
-    # through 0 on the edge and two plate points of its mirror line, at distances t and t + dx: Lagrange's weights
-    # l1 = -(2t + 1), l2 = 2t^2/(t + 1) (t in spacings; derived independently in the comment of
-    # pd_implicit.core.ghosts.clamped_weights: t = 1/2 gives f(-1/2) = -2 f(1/2) + f(3/2)/3, exact for d and d^2).
+    # through 0 on the edge and two plate points of its mirror line, at distances t and t + dx: its value at -t as
+    # weights of the two plate values, from the 2 x 2 Vandermonde solve of f = a d + b d^2 below (independent of
+    # pd_implicit.core.ghosts.clamped_weights' closed form -(2t + 1), 2t^2/(t + 1)).
     clamped_fixed = any(g.rep[p] == -1 for p in range(g.n_real, g.n_all))
     for p in range(g.n_real, g.n_all):
         x, y = g.x[p]
@@ -198,8 +198,10 @@ def test_mirror_maps_and_signs(supports, axes):
         if len(clamped) == 1:
             (t, inward), = clamped
             other = -sign
-            sign[2] = other[2] * -(2 * t + 1)
-            sign2[2] = other[2] * 2 * t * t / (t + 1)
+            V = np.array([[t, t * t], [t + 1.0, (t + 1.0) ** 2]])       # f(t), f(t + 1) from (a, b)
+            l1, l2 = np.array([-t, t * t]) @ np.linalg.inv(V)          # f(-t) = l1 f(t) + l2 f(t + 1)
+            sign[2] = other[2] * l1
+            sign2[2] = other[2] * l2
             r2 = g.rep2[p]
             assert 0 <= r2 < g.n_real, p
             assert np.allclose(g.x[r2], (mx + inward[0] * DX, my + inward[1] * DX), rtol=0, atol=1e-12), p

@@ -301,7 +301,7 @@ def test_half_turn_can_fail_when_signs_are_wrong(monkeypatch):
 
 
 def test_half_turn_signs_are_the_mirrors_composed():
-    from pd_implicit.core.grid import HALF_TURN_SIGNS, SYM_SIGNS_X, SYM_SIGNS_Y
+    from pd_implicit.core.ghosts import HALF_TURN_SIGNS, SYM_SIGNS_X, SYM_SIGNS_Y
 
     # u, v, theta_x, theta_y odd, w even under (x, y) -> (-x, -y)
     np.testing.assert_array_equal(HALF_TURN_SIGNS, SYM_SIGNS_X * SYM_SIGNS_Y)
