@@ -78,6 +78,11 @@ def split(kernels, n: int) -> list:
             for b in bins]
 
 
+def selected(kernels, output: bool) -> list:
+    """The entries a run compiles: without ``output`` (no ``--out`` / ``--vtu``) not those marked ``output``."""
+    return [k for k in kernels if output or not k.get("output", False)]
+
+
 def _cores() -> int:
     try:
         return len(os.sched_getaffinity(0))
@@ -85,14 +90,16 @@ def _cores() -> int:
         return os.cpu_count() or 1
 
 
-def compile_kernels(kernels=None, processes: int | None = None, report=None) -> list:
+def compile_kernels(kernels=None, processes: int | None = None, report=None, output: bool = False) -> list:
     """Compile ``kernels`` (default: :data:`pd_implicit.warmup_kernels.DEMO`) on ``processes`` processes
-    (default ``min(2, cores)``; 1 compiles nothing here: the run compiles lazily).  ``report(text)`` receives
-    one line per process.  Returns the per-kernel ``[(name, cpu s, error)]`` of every process."""
+    (default ``min(2, cores)``; 1 compiles nothing here: the run compiles lazily); the entries marked ``output``
+    (what writing the fields adds) only with ``output``.  ``report(text)`` receives one line per process.
+    Returns the per-kernel ``[(name, cpu s, error)]`` of every process."""
     if os.environ.get(ENV_SWITCH, "1") == "0":
         return []
     if kernels is None:
         from .warmup_kernels import DEMO as kernels
+    kernels = selected(kernels, output)
     n = processes or min(2, _cores())
     if n < 2 or not kernels:
         return []
@@ -122,10 +129,12 @@ def compile_kernels(kernels=None, processes: int | None = None, report=None) -> 
 
 
 # ------------------------------------------------------------------ recording the list
-def record(argv) -> list:
-    """Run ``pd-implicit`` with ``argv`` in this process (from an empty cache: set ``NUMBA_CACHE_DIR``) and
-    return the package's kernels it compiled, in order: ``{module, name, sig, group, cpu}``, ``cpu`` the
-    compile's own thread time (its callees' excluded), ``group`` the call tree it belongs to."""
+def record(argv, *more) -> list:
+    """Run ``pd-implicit`` with ``argv`` in this process (from an empty cache: set ``NUMBA_CACHE_DIR``), then with
+    each of ``more`` (argument lists), and return the package's kernels they compiled, in order:
+    ``{module, name, sig, group, cpu, run}``, ``cpu`` the compile's own thread time (its callees' excluded),
+    ``group`` the call tree it belongs to, ``run`` the index of the first run that compiled it (a later run
+    compiles only what the earlier ones did not need)."""
     from numba.core import event as ev
 
     from .cli import main
@@ -148,7 +157,8 @@ def record(argv) -> list:
                 idx = len(rows)
                 outer = next((s[0] for s in reversed(stack) if s[0] is not None), None)
                 rows.append({"module": f.__module__, "name": f.__qualname__,
-                             "sig": repr(tuple(event.data["args"])), "cpu": 0.0, "nested": outer is not None})
+                             "sig": repr(tuple(event.data["args"])), "cpu": 0.0, "nested": outer is not None,
+                             "run": run})
                 parent[idx] = idx
                 compiled.append((d, tuple(event.data["args"])))
                 if outer is not None:
@@ -168,7 +178,8 @@ def record(argv) -> list:
     listener = Listener()
     ev.register("numba:compile", listener)
     try:
-        main(list(argv))
+        for run, args in enumerate((argv,) + more):
+            main(list(args))
     finally:
         ev.unregister("numba:compile", listener)
     # a callee compiled before, by another call tree, fires no event when a later kernel calls it, but its code is
@@ -193,7 +204,7 @@ def write_list(rows, path, argv) -> None:
              f"(ran ``pd-implicit {' '.join(argv)}``); do not edit by hand.\"\"\"", "", "DEMO = ["]
     for r in rows:
         lines.append(f"    {{'module': {r['module']!r}, 'name': {r['name']!r}, 'group': {r['group']}, "
-                     f"'cpu': {r['cpu']:.2f}, 'nested': {r['nested']},")
+                     f"'cpu': {r['cpu']:.2f}, 'nested': {r['nested']}, 'output': {r['run'] > 0},")
         lines.append(f"     'sig': {r['sig']!r}}},")
     lines.append("]")
     with open(path, "w") as fh:
@@ -201,16 +212,22 @@ def write_list(rows, path, argv) -> None:
 
 
 RECORD_ARGV = ("demo", "-q")
+#: then the same demo writing its fields: what a run with ``--out`` or ``--vtu`` compiles on top (the fields'
+#: second-order gradient at one-sided families); listed with ``output`` true
+RECORD_OUTPUT_ARGV = ("demo", "-q", "--out", "{tmp}/RESULT.npz")
 
 
 def _main(argv) -> int:
     if argv[:1] != ["--record"]:
         print("usage: NUMBA_CACHE_DIR=$(mktemp -d) python -m pd_implicit.warmup --record", file=sys.stderr)
         return 2
+    import tempfile
+
     os.environ[ENV_SWITCH] = "0"
-    rows = record(RECORD_ARGV)
+    with tempfile.TemporaryDirectory() as tmp:
+        rows = record(RECORD_ARGV, [a.format(tmp=tmp) for a in RECORD_OUTPUT_ARGV])
     path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "warmup_kernels.py")
-    write_list(rows, path, RECORD_ARGV)
+    write_list(rows, path, RECORD_ARGV + ("then",) + RECORD_OUTPUT_ARGV)
     print(f"{len(rows)} kernel signatures, {len({r['group'] for r in rows})} call trees, "
           f"{sum(r['cpu'] for r in rows):.1f} s cpu -> {path}")
     return 0

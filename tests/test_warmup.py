@@ -17,18 +17,26 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # the kernels (module, name, repr of the argument types) that a demo run holds when it ends: loaded from the
 # cache or compiled (a kernel only called from another one is in its caller's code, not listed, once cached)
+# -- after a plain demo, then after the same demo writing its fields (--out: the entries marked ``output``)
 _SEEN = r"""
-import json, os, sys
+import json, os, sys, tempfile
 from numba.core.dispatcher import Dispatcher
 from pd_implicit.cli import main
+
+def held():
+    seen = []
+    for name, mod in list(sys.modules.items()):
+        if name.startswith("pd_implicit"):
+            for attr, d in vars(mod).items():
+                if isinstance(d, Dispatcher) and d.py_func.__module__ == name:
+                    seen += [[name, d.py_func.__qualname__, repr(tuple(s))] for s in d.signatures]
+    return seen
+
 main(["demo", "-q"])
-seen = []
-for name, mod in list(sys.modules.items()):
-    if name.startswith("pd_implicit"):
-        for attr, d in vars(mod).items():
-            if isinstance(d, Dispatcher) and d.py_func.__module__ == name:
-                seen += [[name, d.py_func.__qualname__, repr(tuple(s))] for s in d.signatures]
-print("SEEN" + json.dumps(seen))
+plain = held()
+with tempfile.TemporaryDirectory() as tmp:
+    main(["demo", "-q", "--out", os.path.join(tmp, "RESULT.npz")])
+print("SEEN" + json.dumps([plain, held()]))
 """
 
 
@@ -47,11 +55,13 @@ def test_the_list_is_what_the_demo_compiles():
     env = dict(os.environ, PD_IMPLICIT_PARALLEL_COMPILE="0", PYTHONPATH=ROOT)
     out = subprocess.run([sys.executable, "-c", _SEEN], env=env, capture_output=True, text=True, timeout=900)
     assert out.returncode == 0, out.stderr[-2000:]
-    seen = {tuple(s) for s in json.loads(out.stdout.split("SEEN", 1)[1])}
-    listed = {(k["module"], k["name"], k["sig"]) for k in DEMO}
-    top = {(k["module"], k["name"], k["sig"]) for k in DEMO if not k["nested"]}
-    assert top - seen == set(), "listed but not used: rerun python -m pd_implicit.warmup --record"
-    assert seen - listed == set(), "used but not listed: rerun python -m pd_implicit.warmup --record"
+    plain, written = ({tuple(s) for s in run} for run in json.loads(out.stdout.split("SEEN", 1)[1]))
+    for seen, entries in ((plain, [k for k in DEMO if not k["output"]]), (written, DEMO)):
+        listed = {(k["module"], k["name"], k["sig"]) for k in entries}
+        top = {(k["module"], k["name"], k["sig"]) for k in entries if not k["nested"]}
+        assert top - seen == set(), "listed but not used: rerun python -m pd_implicit.warmup --record"
+        assert seen - listed == set(), "used but not listed: rerun python -m pd_implicit.warmup --record"
+    assert written - plain, "the fields' kernels are compiled by the plain demo: no entry needs 'output'"
 
 
 def test_split_keeps_call_trees_whole_and_balances():
@@ -65,6 +75,12 @@ def test_split_keeps_call_trees_whole_and_balances():
     assert [n for _, n, _ in parts[1]] == ["k2", "k3", "k4", "k5"]          # the recorded order is kept
     groups = [{k["group"] for k in kernels if k["name"] in s} for s in names]
     assert groups[0].isdisjoint(groups[1])
+
+
+def test_the_fields_kernels_are_compiled_only_for_a_run_that_writes_fields():
+    plain, written = warmup.selected(DEMO, False), warmup.selected(DEMO, True)
+    assert written == DEMO and len(plain) < len(DEMO)
+    assert not any(k["output"] for k in plain)
 
 
 def test_demo_after_a_parallel_cold_compile_is_bit_for_bit_the_lazy_one(tmp_path):

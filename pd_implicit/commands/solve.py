@@ -112,7 +112,7 @@ def solve_and_write(scene, args, kernels=None) -> int:
         if kernels:
             from ..warmup import compile_kernels
 
-            compile_kernels(kernels)
+            compile_kernels(kernels, output=bool(getattr(args, "out", None) or getattr(args, "vtu", None)))
     result = run(scene, method=args.solver, fracture=not getattr(args, "no_fracture", False),
                  progress=progress_printer(args.quiet),
                  symmetry=False if getattr(args, "no_symmetry", False) else None,
