@@ -402,9 +402,13 @@ def image_points(whole: Grid, reduced: Grid, element) -> np.ndarray:
     return whole.point_of_cell(i, j)
 
 
-def preimages(whole: Grid, reduced: Grid):
-    """For every whole-plate point: the plate point of ``reduced`` it is the image of and the index of that
-    element in :func:`elements` (the inverse of :func:`image_points`, as :func:`expand` maps)."""
+def preimages(whole: Grid, reduced: Grid, rows: np.ndarray | None = None):
+    """For every whole-plate point (or the points ``rows`` only): the plate point of ``reduced`` it is the image of
+    and the index of that element in :func:`elements` (the inverse of :func:`image_points`, as :func:`expand` maps).
+    With ``rows`` each point's cell is folded into the kept part directly (as :func:`expand` does), without
+    mapping the whole reduced grid: the same values (tests/core/test_symmetry.py)."""
+    if rows is not None:
+        return _preimages_of(whole, reduced, np.asarray(rows, dtype=np.int64))
     els = elements(reduced.symmetry)
     k = np.empty(whole.n_real, dtype=np.int64)
     e = np.empty(whole.n_real, dtype=np.int64)
@@ -412,6 +416,30 @@ def preimages(whole: Grid, reduced: Grid):
         img = image_points(whole, reduced, el)
         k[img] = np.arange(reduced.n_real)
         e[img] = n
+    return k, e
+
+
+def _preimages_of(whole: Grid, reduced: Grid, rows: np.ndarray):
+    ij = whole.ij[rows]
+    i, j = ij[:, 0].copy(), ij[:, 1].copy()
+    sx, sy = np.ones(rows.size, dtype=np.int64), np.ones(rows.size, dtype=np.int64)
+    if HALF_TURN in reduced.symmetry:
+        low = j < reduced.j0
+        i[low] = whole.nx - 1 - i[low]
+        j[low] = whole.ny - 1 - j[low]
+        sx[low], sy[low] = -1, -1
+    if "x" in reduced.symmetry:
+        left = i < reduced.i0
+        i[left] = whole.nx - 1 - i[left]
+        sx[left] = -1
+    if "y" in reduced.symmetry:
+        low = j < reduced.j0
+        j[low] = whole.ny - 1 - j[low]
+        sy[low] = -1
+    k = reduced.point_of_cell(i - reduced.i0, j - reduced.j0)
+    code = {el: n for n, el in enumerate(elements(reduced.symmetry))}
+    e = np.array([code[(int(a), int(b))] for a, b in zip(sx, sy)], dtype=np.int64) if rows.size else \
+        np.empty(0, dtype=np.int64)
     return k, e
 
 

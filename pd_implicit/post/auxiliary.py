@@ -81,13 +81,9 @@ def polar(x: np.ndarray):
     return r, th
 
 
-def williams(x: np.ndarray, mode: str, E: float, nu: float):
-    """Plane-stress Williams field of unit K (``mode`` ``"I"`` or ``"II"``) at ``x`` (n, 2), tip frame.
-
-    Returns ``(sigma (n, 2, 2), du_dx1 (n, 2), eps (n, 2, 2))``."""
-    r, th = polar(x)
-    mu = E / (2.0 * (1.0 + nu))
-    kap = (3.0 - nu) / (1.0 + nu)
+def _williams_stress(r, th, mode: str):
+    """The stress of :func:`williams` from the polar coordinates, with ``sin``, ``cos`` of ``theta / 2`` and ``3 theta
+    / 2`` (the displacement's terms reuse them)."""
     s, c = np.sin(th / 2), np.cos(th / 2)
     s3, c3 = np.sin(1.5 * th), np.cos(1.5 * th)
     a = 1.0 / np.sqrt(2.0 * math.pi * r)
@@ -96,17 +92,35 @@ def williams(x: np.ndarray, mode: str, E: float, nu: float):
         sig[:, 0, 0] = a * c * (1 - s * s3)
         sig[:, 1, 1] = a * c * (1 + s * s3)
         sig[:, 0, 1] = a * c * s * c3
-        F = (c * (kap - 1 + 2 * s * s), s * (kap + 1 - 2 * c * c))
-        dF = (-0.5 * s * (kap - 1 + 2 * s * s) + 2 * s * c * c, 0.5 * c * (kap + 1 - 2 * c * c) + 2 * c * s * s)
     elif mode == "II":
         sig[:, 0, 0] = -a * s * (2 + c * c3)
         sig[:, 1, 1] = a * s * c * c3
         sig[:, 0, 1] = a * c * (1 - s * s3)
-        F = (s * (kap + 1 + 2 * c * c), -c * (kap - 1 - 2 * s * s))
-        dF = (0.5 * c * (kap + 1 + 2 * c * c) - 2 * c * s * s, 0.5 * s * (kap - 1 - 2 * s * s) + 2 * s * c * c)
     else:
         raise ValueError(f"mode must be 'I' or 'II', got {mode!r}")
     sig[:, 1, 0] = sig[:, 0, 1]
+    return sig, s, c
+
+
+def williams_stress(x: np.ndarray, mode: str) -> np.ndarray:
+    """The stress (n, 2, 2) of :func:`williams` alone (it does not depend on E or nu), the same bits."""
+    return _williams_stress(*polar(x), mode)[0]
+
+
+def williams(x: np.ndarray, mode: str, E: float, nu: float):
+    """Plane-stress Williams field of unit K (``mode`` ``"I"`` or ``"II"``) at ``x`` (n, 2), tip frame.
+
+    Returns ``(sigma (n, 2, 2), du_dx1 (n, 2), eps (n, 2, 2))``."""
+    r, th = polar(x)
+    mu = E / (2.0 * (1.0 + nu))
+    kap = (3.0 - nu) / (1.0 + nu)
+    sig, s, c = _williams_stress(r, th, mode)
+    if mode == "I":
+        F = (c * (kap - 1 + 2 * s * s), s * (kap + 1 - 2 * c * c))
+        dF = (-0.5 * s * (kap - 1 + 2 * s * s) + 2 * s * c * c, 0.5 * c * (kap + 1 - 2 * c * c) + 2 * c * s * s)
+    else:
+        F = (s * (kap + 1 + 2 * c * c), -c * (kap - 1 - 2 * s * s))
+        dF = (0.5 * c * (kap + 1 + 2 * c * c) - 2 * c * s * s, 0.5 * s * (kap - 1 - 2 * s * s) + 2 * s * c * c)
     # u_i = A sqrt(r) F_i(theta), A = 1 / (2 mu sqrt(2 pi)); d/dx1 = cos(th) d/dr - sin(th)/r d/dth
     A = 1.0 / (2.0 * mu * math.sqrt(2.0 * math.pi))
     du = np.column_stack([A * (np.cos(th) * Fi / 2 - np.sin(th) * dFi) / np.sqrt(r) for Fi, dFi in zip(F, dF)])
@@ -144,33 +158,47 @@ def shift_probe(x: np.ndarray, mode: str, E: float, nu: float):
     ``sigma_12 = Re Z - x2 Im Z'``, ``2 mu u = ((kappa + 1)/2 Im Zb + x2 Re Z, -(kappa - 1)/2 Re Zb - x2 Im Z)``,
     ``Zb' = Z``); traction-free faces, regular at the tip.  With ``Z = z^(-1/2) K / sqrt(2 pi)`` the same
     formulas give :func:`williams`.  Returns ``(sigma (n, 2, 2), du_dx1 (n, 2), eps (n, 2, 2))``."""
+    sig, Z, Zp = _probe_stress(x, mode)
+    y = x[:, 1]
+    mu = E / (2.0 * (1.0 + nu))
+    kap = (3.0 - nu) / (1.0 + nu)
+    du = np.empty((len(x), 2))
+    if mode == "I":
+        du[:, 0] = ((kap - 1) / 2 * Z.real - y * Zp.imag) / (2 * mu)
+        du[:, 1] = ((kap + 1) / 2 * Z.imag - y * Zp.real) / (2 * mu)
+    else:
+        du[:, 0] = ((kap + 1) / 2 * Z.imag + y * Zp.real) / (2 * mu)
+        du[:, 1] = (-(kap - 1) / 2 * Z.real - y * Zp.imag) / (2 * mu)
+    tr = sig[:, 0, 0] + sig[:, 1, 1]
+    eps = ((1.0 + nu) * sig - nu * tr[:, None, None] * np.eye(2)) / E
+    return sig, du, eps
+
+
+def _probe_stress(x: np.ndarray, mode: str):
+    """The stress of :func:`shift_probe` (it does not depend on E or nu) with ``Z`` and ``Z'``."""
     r, th = polar(x)
     y = x[:, 1]
     p = 0.5
     Z = r**p * np.exp(1j * p * th)
     Zp = p * r ** (p - 1.0) * np.exp(1j * (p - 1.0) * th)
-    mu = E / (2.0 * (1.0 + nu))
-    kap = (3.0 - nu) / (1.0 + nu)
     sig = np.empty((len(r), 2, 2))
-    du = np.empty((len(r), 2))
     if mode == "I":
         sig[:, 0, 0] = Z.real - y * Zp.imag
         sig[:, 1, 1] = Z.real + y * Zp.imag
         sig[:, 0, 1] = -y * Zp.real
-        du[:, 0] = ((kap - 1) / 2 * Z.real - y * Zp.imag) / (2 * mu)
-        du[:, 1] = ((kap + 1) / 2 * Z.imag - y * Zp.real) / (2 * mu)
     elif mode == "II":
         sig[:, 0, 0] = 2 * Z.imag + y * Zp.real
         sig[:, 1, 1] = -y * Zp.real
         sig[:, 0, 1] = Z.real - y * Zp.imag
-        du[:, 0] = ((kap + 1) / 2 * Z.imag + y * Zp.real) / (2 * mu)
-        du[:, 1] = (-(kap - 1) / 2 * Z.real - y * Zp.imag) / (2 * mu)
     else:
         raise ValueError(f"mode must be 'I' or 'II', got {mode!r}")
     sig[:, 1, 0] = sig[:, 0, 1]
-    tr = sig[:, 0, 0] + sig[:, 1, 1]
-    eps = ((1.0 + nu) * sig - nu * tr[:, None, None] * np.eye(2)) / E
-    return sig, du, eps
+    return sig, Z, Zp
+
+
+def probe_stress(x: np.ndarray, mode: str) -> np.ndarray:
+    """The stress (n, 2, 2) of :func:`shift_probe` alone, the same bits."""
+    return _probe_stress(x, mode)[0]
 
 
 def bending_probe(x: np.ndarray, mode: int, E: float, nu: float, h: float):

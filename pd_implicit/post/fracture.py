@@ -196,6 +196,18 @@ def q_weights(points: np.ndarray, tip, r_in: float, r_out: float, shape: str = "
     return q, dq
 
 
+def q_values(points: np.ndarray, tip, r_in: float, r_out: float, shape: str = "linear") -> np.ndarray:
+    """q (n,) of :func:`q_weights` alone, the same bits: computed only for the points within the square of half side
+    ``r_out`` about ``tip`` (every other point is beyond r_out, where q is exactly 0): the whole grid's q that the
+    nonlocal q gradient reads costs a few comparisons a point instead of the full evaluation."""
+    pts = np.asarray(points, dtype=float)
+    tip = np.asarray(tip, dtype=float)
+    box = np.flatnonzero((np.abs(pts[:, 0] - tip[0]) <= r_out) & (np.abs(pts[:, 1] - tip[1]) <= r_out))
+    q = np.zeros(len(pts))
+    q[box] = q_weights(pts[box], tip, r_in, r_out, shape)[0]
+    return q
+
+
 def domain_weights(points: np.ndarray, tip, r_in: float, r_out: float, *, q_shape: str = DEFAULT_Q,
                    q_gradient: str = "analytic", grid=None, Kinv: np.ndarray | None = None,
                    q_grad: np.ndarray | None = None, q_val: np.ndarray | None = None,
@@ -210,7 +222,7 @@ def domain_weights(points: np.ndarray, tip, r_in: float, r_out: float, *, q_shap
     if q_gradient == "nonlocal" and q_grad is None:
         if grid is None:
             raise ValueError("q_gradient='nonlocal' needs the grid")
-        q_all, _ = q_weights(grid.x, tip, r_in, r_out, q_shape)
+        q_all = q_values(grid.x, tip, r_in, r_out, q_shape)
         # q is constant (1 inside r_in, 0 beyond r_out) over the family of a point more than a horizon from the
         # annulus: its gradient there is exactly zero, computed only nearer (the same values, at a fraction of the
         # cost: 6 whole-plate gradients were 0.22 s of a 320 x 320 growth step's 0.75 s of fracture parameters)
@@ -501,8 +513,9 @@ def _uniform_removed(kin, points, area, tip, direction, weights, pressure, *, E:
     idx = weights[0]
     i_fit, _q, _dq, x = _tip_points(points, weights, tip, R, area)
     local = lambda S: np.einsum("ia,nab,jb->nij", R, S[i_fit], R)  # noqa: E731
-    T = (uniform.plate_uniform(x, local(kin.M), E, nu, h) if plate else 0.0,
-         uniform.membrane_uniform(x, local(kin.N) / h, E, nu))
+    basis = uniform.basis_stresses(x)
+    T = (uniform.plate_uniform(x, local(kin.M), E, nu, h, basis) if plate else 0.0,
+         uniform.membrane_uniform(x, local(kin.N) / h, E, nu, basis))
     pts = np.asarray(points, dtype=float)[idx]
     sub = uniform.without_uniform(uniform.subset(kin, idx), pts, tip, R, *T, E=E, nu=nu, h=h)
     w = (np.arange(len(idx)), *weights[1:])

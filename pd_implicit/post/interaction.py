@@ -23,13 +23,6 @@ def _frame(e1) -> np.ndarray:
     return np.array([e1, [-e1[1], e1[0]]])
 
 
-def _to_global(R, t):
-    """A tensor field (n, 2, 2) or vector field (n, 2) of the tip frame in global components."""
-    if t.ndim == 3:
-        return congruence(R, t)
-    return t @ R
-
-
 def congruence(R, t) -> np.ndarray:
     """``R^T t R`` per point of a tensor field t (n, 2, 2): the sums of ``np.einsum("ia,nij,jb->nab", R, t, R)``
     written out in its order, the same bits (tests/post/test_interaction.py), at an eighth of its time (a
@@ -105,20 +98,72 @@ def _tip_points(points, weights, tip, R, area):
     return idx, q, dq, x
 
 
-def _tensor_term(S_aux, v1, S, v_aux1, strain_aux, e1, dq, area) -> float:
-    """``sum [S^aux_ab v_a,1 + S_ab v^aux_a,1 - S_ab strain^aux_ab delta_1b] q_,b A``: the interaction integrand of
-    a tensor resultant (N or M) with its auxiliary field."""
-    P = (np.einsum("nab,na->nb", S_aux, v1) + np.einsum("nab,na->nb", S, v_aux1)
-         - np.einsum("nab,nab->n", S, strain_aux)[:, None] * e1[None, :])
+class _Domain:
+    """One tip's domain as the interaction integrals read it, in the tip frame (rows ``e1``, ``e2`` of ``R``): the
+    actual field's resultants and gradients along ``e1`` at the domain's points, turned into the frame once (the
+    integrands are invariants, so they are the same sums as in global components, to round-off), and the points'
+    positions relative to each tip the fields are centred on (:meth:`at`, kept: the tip shifts of the membrane and
+    the two bending modes evaluate their fields and probes at the same tips)."""
+
+    def __init__(self, kin, points, area, tip, R, weights):
+        self.kin, self.points, self.area, self.tip, self.R, self.weights = kin, points, area, tip, R, weights
+        idx, self.q, dq = weights[:3]
+        self.idx = idx
+        e1, Rt = R[0], R.T
+        self.dq = dq @ Rt                                   # q_,b in the frame
+        self._fields = {}
+        self._tips = {}
+        self.e1 = e1
+
+    def field(self, name):
+        """The actual field ``name`` at the domain's points in the frame: ``N``, ``M`` (tensors), ``Q`` (vector),
+        ``du1``, ``dphi1`` (the displacement's and the rotations' derivatives along e1, frame components), ``dw1``."""
+        if name not in self._fields:
+            k, idx, R = self.kin, self.idx, self.R
+            e1 = R[0]
+            self._fields[name] = {
+                "N": lambda: congruence(R.T, k.N[idx]), "M": lambda: congruence(R.T, k.M[idx]),
+                "Q": lambda: k.Q[idx] @ R.T, "du1": lambda: (k.du[idx] @ e1) @ R.T,
+                "dphi1": lambda: (k.dphi[idx] @ e1) @ R.T, "dw1": lambda: k.dw[idx] @ e1}[name]()
+        return self._fields[name]
+
+    def at(self, d: float):
+        """``(sel, x)`` for fields centred ``d`` ahead of the tip along e1: ``sel`` the domain's points kept
+        (:func:`_tip_points`: not within a quarter spacing of that tip; None: all), ``x`` their frame positions."""
+        key = float(d)
+        if key not in self._tips:
+            faces = self.weights[3] if len(self.weights) > 3 else None
+            tip = np.asarray(self.tip, dtype=float) + key * self.e1 if key else np.asarray(self.tip, dtype=float)
+            x = (np.asarray(self.points, dtype=float)[self.idx] - tip) @ self.R.T
+            away = np.hypot(x[:, 0], x[:, 1]) > 0.25 * math.sqrt(self.area)
+            sel = None
+            if not away.all():
+                sel, x = away, x[away]
+                faces = faces[away] if faces is not None else None
+            x[:, 1] = _crack_line_side(x, self.e1, faces)
+            self._tips[key] = (sel, x)
+        return self._tips[key]
+
+    def take(self, name, sel):
+        a = self.q if name == "q" else self.dq if name == "dq" else self.field(name)
+        return a if sel is None else a[sel]
+
+
+def _tensor_term(S_aux, v1, S, v_aux1, strain_aux, dq, area) -> float:
+    """``sum [S^aux_ab v_a,1 + S_ab v^aux_a,1 - S_ab strain^aux_ab delta_1b] q_,b A`` in the tip frame (index 1
+    along e1): the interaction integrand of a tensor resultant (N or M) with its auxiliary field."""
+    P = np.einsum("nab,na->nb", S_aux, v1) + np.einsum("nab,na->nb", S, v_aux1)
+    P[:, 0] -= np.einsum("nab,nab->n", S, strain_aux)
     return float(np.einsum("nb,nb->", P, dq)) * area
 
 
-def _membrane_term(kin, points, area, tip, R, weights, field, mode, E, nu, h):
-    """The membrane interaction integral with the auxiliary ``field(x, mode, E, nu)`` centred on ``tip``."""
-    idx, _q, dq, x = _tip_points(points, weights, tip, R, area)
+def _membrane_term(kin, points, area, tip, R, weights, field, mode, E, nu, h, *, domain=None, d=0.0):
+    """The membrane interaction integral with the auxiliary ``field(x, mode, E, nu)`` centred on ``tip`` (with a
+    ``domain``: centred ``d`` ahead of its tip)."""
+    dom = domain if domain is not None else _Domain(kin, points, area, tip, R, weights)
+    sel, x = dom.at(d)
     sig, du_aux, eps = field(x, mode, E, nu)
-    return _tensor_term(h * _to_global(R, sig), kin.du[idx] @ R[0], kin.N[idx], _to_global(R, du_aux),
-                        _to_global(R, eps), R[0], dq, area)
+    return _tensor_term(h * sig, dom.take("du1", sel), dom.take("N", sel), du_aux, eps, dom.take("dq", sel), dom.area)
 
 
 #: which membrane modes have their Williams field centred on the field's own tip (:func:`interaction`):
@@ -129,7 +174,7 @@ DEFAULT_TIP_SHIFT = "I"
 
 
 def membrane_tip_shift(kin, points, area, tip, direction, weights, *, E: float, nu: float, h: float,
-                       iterations: int = 3, modes=("I", "II")):
+                       iterations: int = 3, modes=("I", "II"), domain=None):
     """Per membrane mode (I, II): the offset ``d`` along ``direction`` (length units) of the field's own crack
     tip from ``tip``, and the factor of the Williams field centred there (docs/fracture.md, "The discrete
     tip").  Returns ``((d_I, d_II), (K_I, K_II))``.
@@ -139,18 +184,19 @@ def membrane_tip_shift(kin, points, area, tip, direction, weights, *, E: float, 
     with :func:`pd_implicit.post.auxiliary.shift_probe` of the same mode picks out alone (``m = 4 pi h c / E``
     for the coefficient ``c``): ``d = E m / (sqrt(2 pi) h K)``, iterated (each step re-centres the fields;
     the remainder is second order in d).  A mode keeps ``d = 0`` when its factor is zero or the estimate is
-    not finite or exceeds :data:`MAX_TIP_SHIFT` spacings; a mode not in ``modes`` is not shifted."""
+    not finite or exceeds :data:`MAX_TIP_SHIFT` spacings; a mode not in ``modes`` is not shifted.  ``domain``: the
+    :class:`_Domain` of this tip and ``weights`` (:func:`interaction` shares one)."""
     from . import auxiliary as aux
 
     R = _frame(direction)
-    e1 = R[0]
-    tip = np.asarray(tip, dtype=float)
+    dom = domain if domain is not None else _Domain(kin, points, area, np.asarray(tip, dtype=float), R, weights)
     shifts, factors = [], []
     for mode in ("I", "II"):
         d, K = _centre_on_tip(
-            lambda d: E * _membrane_term(kin, points, area, tip + d * e1, R, weights, aux.williams, mode, E, nu, h)
-            / (2.0 * h),
-            lambda d: _membrane_term(kin, points, area, tip + d * e1, R, weights, aux.shift_probe, mode, E, nu, h),
+            lambda d: E * _membrane_term(kin, points, area, tip, R, weights, aux.williams, mode, E, nu, h, domain=dom,
+                                         d=d) / (2.0 * h),
+            lambda d: _membrane_term(kin, points, area, tip, R, weights, aux.shift_probe, mode, E, nu, h, domain=dom,
+                                     d=d),
             lambda m, K: E * m / (math.sqrt(2.0 * math.pi) * h * K),
             iterations if mode in modes else 0, MAX_TIP_SHIFT * math.sqrt(area))
         shifts.append(d)
@@ -175,16 +221,17 @@ def _centre_on_tip(factor, probe, step, iterations: int, limit: float):
     return d, K
 
 
-def _bending_term(kin, points, area, tip, R, weights, field, mode, E, nu, h, equilibrium_term=True):
-    """The bending interaction integral with the auxiliary ``field(x, mode, E, nu, h)`` centred on ``tip``, with
-    the equilibrium term ``Q_a phi^aux_a,1 q`` (the divergence of the integrand, docs/fracture.md)."""
-    idx, q, dq, x = _tip_points(points, weights, tip, R, area)
+def _bending_term(kin, points, area, tip, R, weights, field, mode, E, nu, h, equilibrium_term=True, *, domain=None,
+                  d=0.0):
+    """The bending interaction integral with the auxiliary ``field(x, mode, E, nu, h)`` centred on ``tip`` (with a
+    ``domain``: centred ``d`` ahead of its tip), with the equilibrium term ``Q_a phi^aux_a,1 q`` (the divergence of
+    the integrand, docs/fracture.md)."""
+    dom = domain if domain is not None else _Domain(kin, points, area, tip, R, weights)
+    sel, x = dom.at(d)
     Ma, dphi_aux, kap = field(x, mode, E, nu, h)
-    dphi_aux = _to_global(R, dphi_aux)
-    I = _tensor_term(_to_global(R, Ma), kin.dphi[idx] @ R[0], kin.M[idx], dphi_aux, _to_global(R, kap), R[0], dq,
-                     area)
+    I = _tensor_term(Ma, dom.take("dphi1", sel), dom.take("M", sel), dphi_aux, kap, dom.take("dq", sel), dom.area)
     if equilibrium_term:
-        I += float(np.sum(np.einsum("na,na->n", kin.Q[idx], dphi_aux) * q)) * area
+        I += float(np.sum(np.einsum("na,na->n", dom.take("Q", sel), dphi_aux) * dom.take("q", sel))) * dom.area
     return I
 
 
@@ -206,7 +253,7 @@ def _plate_shift_modes(plate_shift) -> tuple[int, ...]:
 
 
 def plate_tip_shift(kin, points, area, tip, direction, weights, *, E: float, nu: float, h: float,
-                    iterations: int = 3, equilibrium_term: bool = True, mode: int = 1):
+                    iterations: int = 3, equilibrium_term: bool = True, mode: int = 1, domain=None):
     """The offset ``d`` along ``direction`` (length units) of the plate bending field's own tip for ``mode`` (1 or 2)
     from ``tip`` and the raw factor (K1 or K2) of that mode's bending field centred there: ``(d, K)``.
 
@@ -214,20 +261,19 @@ def plate_tip_shift(kin, points, area, tip, direction, weights, *, E: float, nu:
     :func:`pd_implicit.post.auxiliary.bending_probe` of the same mode (equilibrium term included) gives
     ``d = (E h^3 / 12) m / (sqrt(2 pi) sqrt(pi) K)`` (``sqrt(pi) K`` is the analogue's plane-stress factor),
     iterated.  ``d = 0`` (nominal factor) when the factor is zero or the estimate is not finite or exceeds
-    :data:`MAX_TIP_SHIFT` spacings."""
+    :data:`MAX_TIP_SHIFT` spacings.  ``domain``: as :func:`membrane_tip_shift`."""
     from . import auxiliary as aux
 
     R = _frame(direction)
-    e1 = R[0]
-    tip = np.asarray(tip, dtype=float)
+    dom = domain if domain is not None else _Domain(kin, points, area, np.asarray(tip, dtype=float), R, weights)
     Ep = E * h**3 / 12.0
     c = E * h**3 / (24.0 * math.pi)
 
     return _centre_on_tip(
-        lambda d: c * _bending_term(kin, points, area, tip + d * e1, R, weights, aux.bending, mode, E, nu, h,
-                                    equilibrium_term),
-        lambda d: _bending_term(kin, points, area, tip + d * e1, R, weights, aux.bending_probe, mode, E, nu, h,
-                                equilibrium_term),
+        lambda d: c * _bending_term(kin, points, area, tip, R, weights, aux.bending, mode, E, nu, h, equilibrium_term,
+                                    domain=dom, d=d),
+        lambda d: _bending_term(kin, points, area, tip, R, weights, aux.bending_probe, mode, E, nu, h,
+                                equilibrium_term, domain=dom, d=d),
         lambda m, K: Ep * m / (math.sqrt(2.0 * math.pi) * math.sqrt(math.pi) * K),
         iterations, MAX_TIP_SHIFT * math.sqrt(area))
 
@@ -266,33 +312,33 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
 
     R = _frame(direction)
     e1 = R[0]
-    idx, q, dq, x = _tip_points(points, weights, tip, R, area)
-    dphi1 = kin.dphi[idx] @ e1        # phi_a,1 (n, 2)
-    dw1 = kin.dw[idx] @ e1            # w_,1    (n,)
-    Q = kin.Q[idx]
+    dom = _Domain(kin, points, area, np.asarray(tip, dtype=float), R, weights)
+    sel, x = dom.at(0.0)
     out = {}
     if tip_shift not in TIP_SHIFT_MODES:
         raise ValueError(f"tip_shift must be one of {TIP_SHIFT_MODES}, got {tip_shift!r}")
     d, K = membrane_tip_shift(kin, points, area, tip, e1, weights, E=E, nu=nu, h=h,
-                              modes={"none": (), "I": ("I",), "I+II": ("I", "II")}[tip_shift])
+                              modes={"none": (), "I": ("I",), "I+II": ("I", "II")}[tip_shift], domain=dom)
     out["K_I"], out["K_II"] = float(K[0]), float(K[1])
     out["tip_shift_I"], out["tip_shift_II"] = float(d[0]), float(d[1])
     shifted = _plate_shift_modes(plate_shift)
     for mode in (1, 2):       # a centred mode's nominal factor is computed inside plate_tip_shift
         if mode in shifted:
             dm, Km = plate_tip_shift(kin, points, area, tip, e1, weights, E=E, nu=nu, h=h,
-                                     equilibrium_term=equilibrium_term, mode=mode)
+                                     equilibrium_term=equilibrium_term, mode=mode, domain=dom)
         else:
             dm, Km = 0.0, E * h**3 / (24.0 * math.pi) * _bending_term(kin, points, area, tip, R, weights, aux.bending,
-                                                                    mode, E, nu, h, equilibrium_term)
+                                                                    mode, E, nu, h, equilibrium_term, domain=dom)
         out[f"K{mode}"], out[f"tip_shift_{mode}"] = float(Km), float(dm)
+    # transverse shear, in the tip frame: Q_b, gamma_b, q_,b frame components; w_,1 and phi_a,1 along e1
     Qa, dw_aux, gam = aux.transverse_shear(x, E, nu, h, k_s)
-    Qa, gam = _to_global(R, Qa), _to_global(R, gam)
-    P = Qa * dw1[:, None] + Q * dw_aux[:, None] - np.einsum("nb,nb->n", Q, gam)[:, None] * e1[None, :]
+    Q, dw1, dq, q = dom.take("Q", sel), dom.take("dw1", sel), dom.take("dq", sel), dom.take("q", sel)
+    P = Qa * dw1[:, None] + Q * dw_aux[:, None]
+    P[:, 0] -= np.einsum("nb,nb->n", Q, gam)
     I = float(np.einsum("nb,nb->", P, dq)) * area
     if np.any(pressure):
-        I -= float(np.sum(_at(pressure, idx) * dw_aux * q)) * area
+        I -= float(np.sum(_at(pressure, dom.idx if sel is None else dom.idx[sel]) * dw_aux * q)) * area
     if equilibrium_term:          # the divergence of the integrand: -Q^aux_a phi_a,1 (docs/fracture.md)
-        I -= float(np.sum(np.einsum("na,na->n", Qa, dphi1) * q)) * area
+        I -= float(np.sum(np.einsum("na,na->n", Qa, dom.take("dphi1", sel)) * q)) * area
     out["K3"] = k_s * E / (2.0 * (1.0 + nu)) * h * I / math.pi
     return out

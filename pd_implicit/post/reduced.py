@@ -71,11 +71,11 @@ class ReducedPlate:
         self.els = sym.elements(self.reduced.symmetry)
         wp = self.whole.points
         near = np.zeros(self.whole.n_real, dtype=bool)
-        for c in centres:
-            near |= np.hypot(wp[:, 0] - c[0], wp[:, 1] - c[1]) <= radius
+        for c in centres:      # the disc's square first: a few comparisons a point instead of the distance
+            box = np.flatnonzero((np.abs(wp[:, 0] - c[0]) <= radius) & (np.abs(wp[:, 1] - c[1]) <= radius))
+            near[box[np.hypot(wp[box, 0] - c[0], wp[box, 1] - c[1]) <= radius]] = True
         self.rows = np.flatnonzero(near)                         # whole-plate points, in the whole plate's order
-        pre, el = sym.preimages(self.whole, self.reduced)
-        self.pre, self.el = pre[self.rows], el[self.rows]
+        self.pre, self.el = sym.preimages(self.whole, self.reduced, self.rows)
         e = np.array(self.els, dtype=float)[self.el]
         self.fx, self.fy = e[:, 0], e[:, 1]
         signs = np.array([component_signs(x) for x in self.els])[self.el]
@@ -104,7 +104,11 @@ class ReducedPlate:
 
     def weights(self, tip, direction, crack, r_in: float, r_out: float, q_shape: str, q_weights, crack_line_faces):
         """:func:`pd_implicit.post.fracture.tip_weights` on these points (radii in spacings; ``q_weights`` and
-        ``crack_line_faces`` are those of :mod:`pd_implicit.post.fracture`, passed in: it imports this module)."""
+        ``crack_line_faces`` are those of :mod:`pd_implicit.post.fracture`, passed in: it imports this module).
+        The q field of the element ``F`` on the reduced grid is q about the image tip ``F tip`` (``|F x - tip| =
+        |x - F tip|``, the same bits: a sign flip is exact), computed near that tip only (``q_values``)."""
+        from .fracture import q_values
+
         g = self.reduced
         dx = g.dx
         q, dq = q_weights(self.pts, tip, r_in * dx, r_out * dx, q_shape)
@@ -117,7 +121,7 @@ class ReducedPlate:
                 sel = np.flatnonzero(band & (self.el == n))
                 if sel.size == 0:
                     continue
-                q_all, _ = q_weights(g.x * np.array([sx, sy], dtype=float), tip, r_in * dx, r_out * dx, q_shape)
+                q_all = q_values(g.x, np.array([sx, sy], dtype=float) * tip, r_in * dx, r_out * dx, q_shape)
                 grad = nonlocal_gradient_of_positions(g, q_all, Kinv=self.Kinv, rows=self.pre[sel])
                 dq[sel] = np.nan_to_num(grad[self.pre[sel]]) * np.array([sx, sy], dtype=float)
         elif self.q_gradient != "analytic":

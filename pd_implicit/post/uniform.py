@@ -55,18 +55,35 @@ def fit_uniform(x: np.ndarray, S_local: np.ndarray, basis) -> float:
     return T if math.isfinite(T) else 0.0
 
 
-def plate_uniform(x: np.ndarray, M_local: np.ndarray, E: float, nu: float, h: float) -> float:
+def _basis(x: np.ndarray, plate: bool, stresses=None) -> list:
+    """The fits' fields as callables: Williams' stresses of modes I, II (times sqrt(pi) for the plate: the moments
+    of :func:`pd_implicit.post.auxiliary.bending`) and the ``r^(1/2)`` terms (``shift_probe``, ``bending_probe``),
+    none of which depends on E or nu; ``stresses``: the four unscaled fields at ``x``, when already evaluated."""
+    if stresses is None:
+        stresses = basis_stresses(x)
+    k = math.sqrt(math.pi) if plate else None
+    return [(lambda y, S=S, scale=(k if plate and n < 2 else None): S if scale is None else scale * S)
+            for n, S in enumerate(stresses)]
+
+
+def basis_stresses(x: np.ndarray) -> list:
+    """Williams' stresses of modes I and II and the ``r^(1/2)`` terms of modes I and II at ``x`` (unit factors):
+    what both fits need, evaluated once (:func:`pd_implicit.post.fracture` shares them between the two)."""
+    return [aux.williams_stress(x, "I"), aux.williams_stress(x, "II"), aux.probe_stress(x, "I"),
+            aux.probe_stress(x, "II")]
+
+
+def plate_uniform(x: np.ndarray, M_local: np.ndarray, E: float, nu: float, h: float, stresses=None) -> float:
     """``T_plate``: the uniform moment along the crack, fitted with the plate's bending fields (modes 1, 2) and their
-    ``r^(1/2)`` terms (:func:`pd_implicit.post.auxiliary.bending`, ``bending_probe``)."""
-    basis = [lambda y, m=m, f=f: f(y, m, E, nu, h)[0] for f in (aux.bending, aux.bending_probe) for m in (1, 2)]
-    return fit_uniform(x, M_local, basis)
+    ``r^(1/2)`` terms (:func:`pd_implicit.post.auxiliary.bending`, ``bending_probe``); ``stresses``: as
+    :func:`basis_stresses`, when already evaluated at ``x``."""
+    return fit_uniform(x, M_local, _basis(x, True, stresses))
 
 
-def membrane_uniform(x: np.ndarray, sigma_local: np.ndarray, E: float, nu: float) -> float:
+def membrane_uniform(x: np.ndarray, sigma_local: np.ndarray, E: float, nu: float, stresses=None) -> float:
     """``T_membrane``: the T-stress, fitted with Williams' fields (modes I, II) and their ``r^(1/2)`` terms
-    (:func:`pd_implicit.post.auxiliary.williams`, ``shift_probe``)."""
-    basis = [lambda y, m=m, f=f: f(y, m, E, nu)[0] for f in (aux.williams, aux.shift_probe) for m in ("I", "II")]
-    return fit_uniform(x, sigma_local, basis)
+    (:func:`pd_implicit.post.auxiliary.williams`, ``shift_probe``); ``stresses``: as :func:`plate_uniform`."""
+    return fit_uniform(x, sigma_local, _basis(x, False, stresses))
 
 
 def without_uniform(kin: Kinematics, points: np.ndarray, tip, R: np.ndarray, T_plate: float, T_membrane: float, *,

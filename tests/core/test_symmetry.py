@@ -321,3 +321,19 @@ def test_cli_half_turn_summary(tmp_path):
     assert out[0]["dofs"] * 2 == out[1]["dofs"] == 1200
     for a, b in zip(out[0]["fracture"], out[1]["fracture"]):
         np.testing.assert_allclose(a["J"], b["J"], rtol=1e-8)
+
+
+@pytest.mark.parametrize("planes", [("x", "y"), ("x",), ("y",), ("point",)])
+def test_preimages_of_some_rows_are_those_of_the_whole_map(planes):
+    # expected value: the whole map (image_points of every element of the reduced grid, inverted), at the same rows;
+    # the folding of a few rows must give exactly those indices and elements
+    from pd_implicit.core import symmetry as sym
+    from pd_implicit.core.grid import build_grid
+
+    sc = scene(CENTRAL, width=2.0, length=1.6)
+    whole, reduced = build_grid(sc), build_grid(sc, symmetry=planes)
+    pre, el = sym.preimages(whole, reduced)
+    rows = np.random.default_rng(3).choice(whole.n_real, 60, replace=False)
+    k, e = sym.preimages(whole, reduced, rows)
+    assert np.array_equal(k, pre[rows]) and np.array_equal(e, el[rows])
+    assert (k >= 0).all()
