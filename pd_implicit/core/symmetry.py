@@ -104,7 +104,7 @@ def loads_symmetric(scene: Scene, grid: Grid, axis: str) -> bool:
     checks = grid if isinstance(grid, _Checks) else None
     if checks is not None:
         grid = checks.points
-    mirror = _mirror_points(grid, axis)
+    mirror = checks.mirror(axis) if checks is not None else _mirror_points(grid, axis)
     if mirror is None:
         return False
     signs = _signs(axis)
@@ -137,7 +137,7 @@ def mask_symmetric(grid: Grid, axis: str) -> bool:
     rule (grid.bond_cut) that a mirror does not preserve.  ``grid`` may be the whole plate's layout checks
     (:class:`_Checks`): then :func:`mask_symmetric_layout`."""
     if isinstance(grid, _Checks):
-        return mask_symmetric_layout(grid.layout, axis, grid.points, grid.families())
+        return mask_symmetric_layout(grid.layout, axis, grid.points, grid.families(), grid.mirror(axis))
     n = grid.n_real
     di = np.rint(grid.off_c * grid.off_xi / grid.dx).astype(np.int64)
     dj = np.rint(grid.off_s * grid.off_xi / grid.dx).astype(np.int64)
@@ -191,9 +191,10 @@ def _half_turn_loads(scene: Scene, e1: str, e2: str) -> bool:
     return loads(e1, True) == loads(e2, False)
 
 
-def _point_symmetric(scene: Scene, grid: Grid | None) -> bool:
+def _point_symmetric(scene: Scene, grid: Grid | None, loads_known: bool = False) -> bool:
     """Is the scene its own image under the half-turn (x, y) -> (-x, -y) (module docstring), and can the half
-    y > 0 be solved (an even number of cells along y, at least a layer deep)?"""
+    y > 0 be solved (an even number of cells along y, at least a layer deep)?  ``loads_known``: the load vectors'
+    half-turn symmetry is known (:func:`detect`)."""
     layer = scene.discretization.layer_depth
     if scene.ny % 2 or scene.ny // 2 < layer:
         return False
@@ -209,19 +210,22 @@ def _point_symmetric(scene: Scene, grid: Grid | None) -> bool:
         return False
     if grid is not None and (scene.cracks or scene.holes) and not mask_point_symmetric(grid):
         return False
-    if grid is not None and not loads_symmetric(scene, grid, HALF_TURN):
+    if grid is not None and not loads_known and not loads_symmetric(scene, grid, HALF_TURN):
         return False
     return True
 
 
-def detect(scene: Scene, grid: Grid | None = None, *, layout: Layout | None = None) -> tuple[str, ...]:
+def detect(scene: Scene, grid: Grid | None = None, *, layout: Layout | None = None,
+           loads_known: tuple[str, ...] = ()) -> tuple[str, ...]:
     """Symmetries of the scene usable for a reduction: the mirror planes, a subset of ("x", "y"); when there is
     none, ``("point",)`` (``grid.HALF_TURN``) if the scene is its own half-turn image; else ``()``.
 
     ``grid`` (the whole plate's, optional) lets the bond masks be checked as well; without it only
     the geometry, supports and loads are compared.  ``layout`` (the whole plate's
     :func:`pd_implicit.core.grid.grid_layout`, instead of ``grid``): the same checks without the whole grid
-    (:func:`mask_symmetric_layout`, the load vectors on its points)."""
+    (:func:`mask_symmetric_layout`, the load vectors on its points).  ``loads_known``: the planes (or the half-turn)
+    whose load vectors are known to be symmetric (a crack growth step: the loads are the previous step's, which
+    was reduced by them), not checked again."""
     if layout is not None:
         grid = _Checks(layout)
     planes = []
@@ -241,10 +245,10 @@ def detect(scene: Scene, grid: Grid | None = None, *, layout: Layout | None = No
             continue
         if grid is not None and (scene.cracks or scene.holes) and not mask_symmetric(grid, axis):
             continue
-        if grid is not None and not loads_symmetric(scene, grid, axis):
+        if grid is not None and axis not in loads_known and not loads_symmetric(scene, grid, axis):
             continue
         planes.append(axis)
-    if not planes and _point_symmetric(scene, grid):
+    if not planes and _point_symmetric(scene, grid, HALF_TURN in loads_known):
         return (HALF_TURN,)
     return tuple(planes)
 
@@ -296,6 +300,13 @@ class _Checks:
         self.points = layout.grid()
         self._loads = {}
         self._families = None
+        self._mirrors = {}
+
+    def mirror(self, axis: str):
+        """:func:`_mirror_points` of the plate's points (computed once per axis for every check)."""
+        if axis not in self._mirrors:
+            self._mirrors[axis] = _mirror_points(self.points, axis)
+        return self._mirrors[axis]
 
     def load_vector(self, scene: Scene, block: str) -> np.ndarray:
         """The whole plate's load vector of ``block`` (computed once for every plane checked)."""
@@ -311,7 +322,7 @@ class _Checks:
         if self._families is None:
             sel = near_cuts(self.layout)
             for axis in ("x", "y", HALF_TURN):
-                m = _mirror_points(self.points, axis)
+                m = self.mirror(axis)
                 if m is not None:
                     sel[m[sel]] = True
             rows = np.flatnonzero(sel)
@@ -330,22 +341,26 @@ def near_cuts(layout: Layout) -> np.ndarray:
     pts = layout.x[:n]
     reach = layout.delta + layout.dx
     near = np.zeros(n, dtype=bool)
-    for seg in layout.masking:
-        near |= segment_distance(pts[:, 0], pts[:, 1], seg[0:2], seg[2:4]) <= reach
+    for seg in layout.masking:      # the segment's box first: a few comparisons a point instead of the distance
+        box = np.flatnonzero((pts[:, 0] >= min(seg[0], seg[2]) - reach) & (pts[:, 0] <= max(seg[0], seg[2]) + reach)
+                             & (pts[:, 1] >= min(seg[1], seg[3]) - reach) & (pts[:, 1] <= max(seg[1], seg[3]) + reach))
+        near[box[segment_distance(pts[box, 0], pts[box, 1], seg[0:2], seg[2:4]) <= reach]] = True
     for reg in layout.regions:
         near |= reg.distance_to_outline(pts[:, 0], pts[:, 1]) <= reach
         near |= reg.contains(pts[:, 0], pts[:, 1], closed=True)
     return near
 
 
-def mask_symmetric_layout(layout: Layout, axis: str, points: Grid | None = None, families=None) -> bool:
+def mask_symmetric_layout(layout: Layout, axis: str, points: Grid | None = None, families=None,
+                          mirror_pt: np.ndarray | None = None) -> bool:
     """:func:`mask_symmetric` of the whole plate from its layout: the points (plate and ghosts) that exist are
     their own mirror image (so is then every family no bond of which is cut), and the families of the points
     near a crack or a hole (:func:`near_cuts`) and of their images, built for those points alone, are each
     other's mirror images.  (Stricter than the whole grid's test only where a point exists whose image does
     not, whose bonds would all have to be cut for the whole grid's test to pass.)  ``points``: the layout's grid
     of points; ``families``: ``(rows, fam_ptr, fam_off)`` of a set of points closed under the mirror that holds
-    every point near a cut (:meth:`_Checks.families`), when already built."""
+    every point near a cut (:meth:`_Checks.families`), when already built; ``mirror_pt``: the points' mirror map
+    (:func:`_mirror_points`), when already built."""
     fx, fy = _flips(axis)
     exists = layout.lookup >= 0
     i_lo, j_lo = layout.lo
@@ -361,8 +376,8 @@ def mask_symmetric_layout(layout: Layout, axis: str, points: Grid | None = None,
         exists_m = exists_m[::-1, :]
     if not np.array_equal(exists, exists_m):
         return False
-    grid = points if points is not None else layout.grid()
-    mirror_pt = _mirror_points(grid, axis)
+    if mirror_pt is None:
+        mirror_pt = _mirror_points(points if points is not None else layout.grid(), axis)
     if mirror_pt is None:
         return False
     if families is None:

@@ -103,7 +103,9 @@ def discretize(scene: Scene, *, symmetry: bool | None = None, grid: Grid | None 
         if planes:      # the checks on the whole plate's layout, not its grid (issue 30)
             layout = grid_layout(scene)
             # an empty plate (holes over all of it) is refused by the whole plate's held check, below
-            planes = sym.detect(scene, layout=layout) if layout.n_real else ()
+            # a growth step: the loads are the previous step's, whose reduction checked them (only the cracks moved)
+            known = tuple(previous[1].symmetry) if previous is not None and previous[1] is not None else ()
+            planes = sym.detect(scene, layout=layout, loads_known=known) if layout.n_real else ()
             whole = layout.grid() if planes else None
         lap("symmetry")
         if planes:

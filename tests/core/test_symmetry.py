@@ -337,3 +337,38 @@ def test_preimages_of_some_rows_are_those_of_the_whole_map(planes):
     k, e = sym.preimages(whole, reduced, rows)
     assert np.array_equal(k, pre[rows]) and np.array_equal(e, el[rows])
     assert (k >= 0).all()
+
+
+def test_near_cuts_is_the_distance_test_of_every_point():
+    # expected value: the distance from every plate point to every crack segment against the reach (the definition
+    # in near_cuts' docstring), without the bounding boxes that near_cuts tests first
+    from pd_implicit.core import symmetry as sym
+    from pd_implicit.core.grid import grid_layout
+    from pd_implicit.geometry import segment_distance
+
+    sc = scene([((-0.5, 0.1), (0.3, -0.2)), ((0.2, 0.5), (0.6, 0.55))])
+    layout = grid_layout(sc)
+    pts = layout.x[: layout.n_real]
+    reach = layout.delta + layout.dx
+    naive = np.zeros(layout.n_real, dtype=bool)
+    for seg in layout.masking:
+        naive |= segment_distance(pts[:, 0], pts[:, 1], seg[0:2], seg[2:4]) <= reach
+    assert naive.any() and not naive.all()
+    assert np.array_equal(sym.near_cuts(layout), naive)
+
+
+def test_loads_known_skips_only_the_load_check():
+    # a pressure on the left half only: not mirror symmetric about x = 0 by its loads, which detect finds; told that
+    # the loads are known to be symmetric (a growth step's previous reduction), the geometric and mask checks still
+    # decide: the plane x = 0 is kept, the bond masks of an off-centre crack still refuse it
+    from pd_implicit.core.grid import grid_layout
+
+    sc = load_scene_text(scene_toml(CENTRAL).replace('[[load]]\nkind = "pressure"\nvalue = 1.0\n',
+                                                     '[[load]]\nkind = "patch_pressure"\nvalue = 1.0\n'
+                                                     'region = { shape = "rectangle", min = [-1.0, -1.0], '
+                                                     'max = [-0.2, 1.0] }\n'))
+    layout = grid_layout(sc)
+    assert "x" not in detect(sc, layout=layout)
+    assert "x" in detect(sc, layout=layout, loads_known=("x", "y"))
+    off = load_scene_text(scene_toml([((-0.5, 0.0), (0.3, 0.0))]))
+    assert "x" not in detect(off, layout=grid_layout(off), loads_known=("x", "y"))
