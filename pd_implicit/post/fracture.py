@@ -197,15 +197,11 @@ def q_weights(points: np.ndarray, tip, r_in: float, r_out: float, shape: str = "
 
 
 def q_values(points: np.ndarray, tip, r_in: float, r_out: float, shape: str = "linear") -> np.ndarray:
-    """q (n,) of :func:`q_weights` alone, the same bits: computed only for the points within the square of half side
-    ``r_out`` about ``tip`` (every other point is beyond r_out, where q is exactly 0): the whole grid's q that the
-    nonlocal q gradient reads costs a few comparisons a point instead of the full evaluation."""
-    pts = np.asarray(points, dtype=float)
-    tip = np.asarray(tip, dtype=float)
-    box = np.flatnonzero((np.abs(pts[:, 0] - tip[0]) <= r_out) & (np.abs(pts[:, 1] - tip[1]) <= r_out))
-    q = np.zeros(len(pts))
-    q[box] = q_weights(pts[box], tip, r_in, r_out, shape)[0]
-    return q
+    """q (n,) of :func:`q_weights` alone, the same bits, computed near ``tip`` only
+    (:func:`pd_implicit.post.reduced.q_near`)."""
+    from .reduced import q_near
+
+    return q_near(q_weights, points, tip, r_in, r_out, shape)
 
 
 def domain_weights(points: np.ndarray, tip, r_in: float, r_out: float, *, q_shape: str = DEFAULT_Q,

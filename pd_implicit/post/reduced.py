@@ -60,6 +60,19 @@ def map_kinematics(kin: Kinematics, rows: np.ndarray, fx: np.ndarray, fy: np.nda
                       W_membrane=kin.W_membrane[rows].copy())
 
 
+def q_near(q_weights, points: np.ndarray, tip, r_in: float, r_out: float, shape: str) -> np.ndarray:
+    """q (n,) of ``q_weights`` (:func:`pd_implicit.post.fracture.q_weights`, passed in: that module imports this one)
+    alone, the same bits, computed only for the points within the square of half side ``r_out`` about ``tip``: every
+    other point is beyond r_out, where q is exactly 0 (the whole grid's q that the nonlocal q gradient reads then costs
+    a few comparisons a point instead of the full evaluation)."""
+    pts = np.asarray(points, dtype=float)
+    tip = np.asarray(tip, dtype=float)
+    box = np.flatnonzero((np.abs(pts[:, 0] - tip[0]) <= r_out) & (np.abs(pts[:, 1] - tip[1]) <= r_out))
+    q = np.zeros(len(pts))
+    q[box] = q_weights(pts[box], tip, r_in, r_out, shape)[0]
+    return q
+
+
 class ReducedPlate:
     """The whole plate near ``centres`` (tips, within ``radius``) from a reduced result (module docstring).
     ``kin``: the reduced grid's kinematics (``result.solve_kinematics``), or None: computed at the preimages of
@@ -106,9 +119,7 @@ class ReducedPlate:
         """:func:`pd_implicit.post.fracture.tip_weights` on these points (radii in spacings; ``q_weights`` and
         ``crack_line_faces`` are those of :mod:`pd_implicit.post.fracture`, passed in: it imports this module).
         The q field of the element ``F`` on the reduced grid is q about the image tip ``F tip`` (``|F x - tip| =
-        |x - F tip|``, the same bits: a sign flip is exact), computed near that tip only (``q_values``)."""
-        from .fracture import q_values
-
+        |x - F tip|``, the same bits: a sign flip is exact), computed near that tip only (:func:`q_near`)."""
         g = self.reduced
         dx = g.dx
         q, dq = q_weights(self.pts, tip, r_in * dx, r_out * dx, q_shape)
@@ -121,7 +132,7 @@ class ReducedPlate:
                 sel = np.flatnonzero(band & (self.el == n))
                 if sel.size == 0:
                     continue
-                q_all = q_values(g.x, np.array([sx, sy], dtype=float) * tip, r_in * dx, r_out * dx, q_shape)
+                q_all = q_near(q_weights, g.x, np.array([sx, sy], dtype=float) * tip, r_in * dx, r_out * dx, q_shape)
                 grad = nonlocal_gradient_of_positions(g, q_all, Kinv=self.Kinv, rows=self.pre[sel])
                 dq[sel] = np.nan_to_num(grad[self.pre[sel]]) * np.array([sx, sy], dtype=float)
         elif self.q_gradient != "analytic":
