@@ -48,6 +48,11 @@ ACCURACY_NOTE = {
     "M_tt": ("M_tt on the rim is NOT converged: against an independent FE of the bending hole (R/h = 10) +0.3 / +1.2 / "
              "+4.5 % at R/dx = 10 / 20 / 40, the model's free-surface layer (docs/boundaries.md)"),
 }
+#: the note of a membrane rim value from the traction-free series (pd_implicit.post.rim_series)
+SERIES_NOTE = ("N_tt on the rim from a traction-free elastic series fitted to the displacements of the {n} points between "
+               "r = {r_in:.4g} and {r_out:.4g} from the centre (the first two horizons, whose field carries the model's "
+               "free-surface layer, left out; relative residual {res:.1e}): Kirsch's concentration on a 40 R plate "
+               "+1.78 / +1.25 / +0.89 % at R/dx = 10 / 20 / 40 (docs/boundaries.md)")
 #: the membrane and bending loads (what makes a block's far field)
 _MEMBRANE, _BENDING = "in_plane", "out_of_plane"
 _OPPOSITE = {"top": "bottom", "bottom": "top", "left": "right", "right": "left"}
@@ -70,9 +75,10 @@ def _block_of(kind: str) -> str:
     return _MEMBRANE if kind in ("edge_traction", "edge_shear") else _BENDING
 
 
-def rim_samples(result, hole_index: int, block: str):
-    """Rim samples of one hole: ``xb, yb, value`` arrays of the hoop resultant (N_tt or M_tt) on the rim, the
-    number of samples left out next to cracks, and the smoothed values (module docstring)."""
+def rim_samples(result, hole_index: int, block: str, series: bool = True):
+    """Rim samples of one hole: ``xb, yb, value`` arrays of the hoop resultant (N_tt or M_tt) on the rim and the
+    number of samples left out next to cracks: the smoothed values (module docstring), or for N_tt, where it applies
+    and ``series``, the traction-free series' values at the same rim points (:mod:`pd_implicit.post.rim_series`)."""
     from .reduced import is_reduced
 
     scene = result.scene
@@ -90,6 +96,13 @@ def rim_samples(result, hole_index: int, block: str):
         near = near[d >= reach]
     if near.size == 0:
         return np.zeros(0), np.zeros(0), np.zeros(0), dropped
+    coef = membrane_series(result, hole_index)[0] if block == _MEMBRANE and series else None
+    if coef is not None:      # the traction-free series (docs/boundaries.md): its value at each sample's rim point
+        from .rim_series import hoop
+
+        xb, yb, _tx, _ty = region.rim_point(pts[near, 0], pts[near, 1])
+        theta = np.arctan2(yb - region.center[1], xb - region.center[0])
+        return xb, yb, scene.plate.thickness * hoop(coef, theta), dropped
     if is_reduced(result):
         f0, g, hess, ok = _reduced_fit(result, near, block)
     else:
@@ -114,6 +127,19 @@ def rim_samples(result, hole_index: int, block: str):
     h = scene.plate.thickness
     value = mat.E * h * strain if block == _MEMBRANE else mat.E * h**3 / 12.0 * strain
     return xb, yb, value, dropped
+
+
+def membrane_series(result, hole_index: int):
+    """:func:`pd_implicit.post.rim_series.rim_series` of the hole, computed once per result."""
+    from .rim_series import rim_series
+
+    from .reduced import is_reduced
+
+    field = result.solve_u if is_reduced(result) else result.u     # the fit's data: a new field is fitted anew
+    cache = result.__dict__.setdefault("_rim_series", {})
+    if hole_index not in cache or cache[hole_index][0] is not field:
+        cache[hole_index] = (field, rim_series(result, hole_index))
+    return cache[hole_index][1]
 
 
 def _reduced_fit(result, near, block: str):
@@ -180,7 +206,24 @@ def rim_values(result) -> list[dict]:
             keep = np.isfinite(val)
             xb, yb, val = xb[keep], yb[keep], val[keep]
             entry[f"{key}_rim_samples"] = int(val.size)
-            entry["notes"].append(ACCURACY_NOTE[key])
+            coef, info = membrane_series(result, i) if block == _MEMBRANE else (None, None)
+            if coef is not None and val.size:
+                from .rim_series import hoop
+
+                # the series is the field on the whole rim: its largest value on a fine circle of angles
+                th = np.linspace(-math.pi, math.pi, 2881)[1:]
+                xb = reg.center[0] + reg.axes[0] * np.cos(th)
+                yb = reg.center[1] + reg.axes[0] * np.sin(th)
+                val = result.scene.plate.thickness * hoop(coef, th)
+                entry["N_tt_method"] = "traction-free series"
+                entry["notes"].append(SERIES_NOTE.format(r_in=info["r_in"], r_out=info["r_out"], n=info["points"],
+                                                         res=info["residual"]))
+            else:
+                if block == _MEMBRANE:
+                    entry["N_tt_method"] = "rim samples"
+                    if reg.shape == "circle" and info:
+                        entry["notes"].append(f"N_tt: no traction-free series ({info}): the rim samples are used")
+                entry["notes"].append(ACCURACY_NOTE[key])
             if dropped:
                 entry["notes"].append(f"{key}: {dropped} rim samples within a horizon of a crack left out")
             if val.size == 0:

@@ -52,13 +52,16 @@ def test_rim_value_of_kirschs_exact_field_converges_at_second_order():
 
 
 def test_reported_rim_concentration_of_the_exact_field(kirsch10):
-    # Closed form: the largest hoop stress is 3 s at theta = 0 (and 180 degrees); measured 2.966 (-1.1 %) at
-    # R/dx = 10; the nominal far field of the scene is s h (edge tractions s = 1 on top and bottom).
+    # Closed form: the largest hoop stress is 3 s at theta = 0 (and 180 degrees); the nominal far field of the
+    # scene is s h (edge tractions s = 1 on top and bottom).  On this 6 R plate the traction-free series applies
+    # (post/rim_series.py) and returns Kirsch's 3 to round-off from his exact field (the rim samples gave 2.966);
+    # the reported value must follow the field now in ``u`` (the run's own series is not reused)
     (h,) = rim_values(kirsch10)
     assert h["center"] == [0.0, 0.0] and h["shape"] == "circle"
     assert nominal(kirsch10.scene, "in_plane") == pytest.approx(H)
-    assert h["scf_membrane"] == pytest.approx(3.0, rel=0.02)
-    assert h["N_tt_max"] == pytest.approx(3.0 * H, rel=0.02)
+    assert h["N_tt_method"] == "traction-free series"
+    assert h["scf_membrane"] == pytest.approx(3.0, rel=1e-9)
+    assert h["N_tt_max"] == pytest.approx(3.0 * H, rel=1e-9)
     assert min(abs(h["N_tt_angle_deg"]), 180.0 - abs(h["N_tt_angle_deg"])) < 10.0
     assert "M_tt_max" not in h                # the out-of-plane block is not loaded
 
@@ -71,7 +74,7 @@ def test_bending_path_uses_the_rotations_with_the_plate_signs(kirsch10):
     u[:, 4], u[:, 3] = u[:, 0], -u[:, 1]
     res2 = type(res)(scene=res.scene, grid=res.grid, u=u, blocks=dict(res.blocks))
     res2.blocks["out_of_plane"] = res.blocks["in_plane"]
-    _, _, vm, _ = rim_samples(res, 0, "in_plane")
+    _, _, vm, _ = rim_samples(res, 0, "in_plane", series=False)     # the samples' path (the series is membrane only)
     _, _, vb, _ = rim_samples(res2, 0, "out_of_plane")
     ok = np.isfinite(vm)
     assert np.allclose(vb[ok], vm[ok] * H * H / 12.0, rtol=1e-10, atol=0.0)

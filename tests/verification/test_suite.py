@@ -208,13 +208,14 @@ def test_quick_hole_rim_concentrations(tmp_path, capsys):
     # issue 28: the stress concentration on the rim itself (SUMMARY.json holes, pd_implicit.post.rim) against
     # Kirsch's 3 (closed form, infinite plate) and the independent Mindlin FE's M_tt(R, 0) / M of the bending hole
     # (references/bending_hole_fe.csv: 1.83545 at R/h = 10, W = 20 R).  Measured at the quick spacings: Kirsch
-    # +5.0 % at R/dx = 5 (the model's free-surface layer, docs/boundaries.md), bending hole +0.34 % at R/dx = 10;
-    # the bounds below are regression bounds around those measurements, not accuracy claims.
+    # +2.56 % at R/dx = 5 from the traction-free series (post/rim_series.py; the rim samples gave +5.0 %, the
+    # model's free-surface layer, docs/boundaries.md), bending hole +0.34 % at R/dx = 10; the bounds below are
+    # regression bounds around those measurements, not accuracy claims (the case's own check holds Kirsch to 3 %).
     rc = main(["validate", "--quick", "--out", str(tmp_path), "kirsch-rim", "bending-hole-rim"])
     assert rc == 0, capsys.readouterr().out
     (k,) = _rows(tmp_path / "kirsch-rim_quick.csv")
     assert float(k["reference"]) == 3.0 and "Kirsch" in k["source"]
-    assert 0.03 < float(k["rel_err"]) < 0.07
+    assert 0.015 < float(k["rel_err"]) < 0.03
     (b,) = _rows(tmp_path / "bending-hole-rim_quick.csv")
     assert float(b["reference"]) == pytest.approx(1.83545, rel=1e-6) and "FE" in b["source"]
     assert abs(float(b["rel_err"])) < 0.01

@@ -88,6 +88,23 @@ def _ref_kirsch_scf(p):
                  "is not removed (not measured here)")
 
 
+def _checks_kirsch_rim(rows, quick):
+    """Issue 28: the concentration within 2 % of Kirsch's 3 at R/dx = 20, and its error falling with the spacing
+    (measured 2026-12-25: +2.56 / +1.78 / +1.25 % at R/dx = 5 / 10 / 20); quick (R/dx = 5 alone): within 3 %."""
+    rs = sorted(rows, key=lambda r: r["x"])
+    if quick:
+        return [(f"kirsch-rim: SCF within 3 % of 3 at R/dx = {rs[0]['x']:g} ({rs[0]['rel_err']:+.2%})",
+                 abs(rs[0]["rel_err"]) <= 0.03)]
+    at20 = [r for r in rs if r["x"] == 20.0]
+    errs = [abs(r["rel_err"]) for r in rs]
+    out = [(f"kirsch-rim: the error falls as R/dx grows ({', '.join(f'{e:.2%}' for e in errs)})",
+            all(b < a for a, b in zip(errs, errs[1:])))]
+    if at20:
+        out.append((f"kirsch-rim: SCF within 2 % of 3 at R/dx = 20 ({at20[0]['rel_err']:+.2%})",
+                    abs(at20[0]["rel_err"]) <= 0.02))
+    return out
+
+
 def _pts_kirsch_rim(quick):
     return [Point("SCF", r, {}) for r in ((5.0,) if quick else (5.0, 10.0, 20.0))]
 
@@ -241,11 +258,12 @@ CASES = [
                "removed, bonds through it cut. The hoop stress at the rim is in validation/kirsch.py (docs)."),
     Case("kirsch-rim", "holes", "Circular hole in a plate under tension (Kirsch): the stress concentration on the rim",
          _kirsch, _pts_kirsch_rim, lambda quick, p: 1.0 / p.x, "SCF", _scf("scf_membrane"), "R/dx",
-         reference=_ref_kirsch_scf, figure_style="(closed form)",
+         reference=_ref_kirsch_scf, checks=_checks_kirsch_rim, figure_style="(closed form)",
          notes="The same solves as kirsch. SCF = the largest hoop resultant N_tt on the rim itself over s h "
-               "(SUMMARY.json holes, post/rim.py). No band: the model's near-rim field is not converged "
-               "(+5.0 / +6.9 / +4.0 % at R/dx = 5 / 10 / 20, measured 2026-12-24), although the rim recovery is: on "
-               "Kirsch's exact displacements it gives 2.966 / 2.994 at R/dx = 10 / 20 (docs/boundaries.md)."),
+               "(SUMMARY.json holes, post/rim.py), from the traction-free series fitted to the displacements two "
+               "horizons and more from the rim (post/rim_series.py; docs/boundaries.md). Measured 2026-12-25: +2.56 / "
+               "+1.78 / +1.25 % at R/dx = 5 / 10 / 20 and +0.89 % at 40 (validation/kirsch.py; the rim samples of the "
+               "first rows, which carry the model's free-surface layer, gave +5.0 / +6.9 / +4.0 / +6.7 %)."),
     Case("free-edge", "holes", "Free edge: the stress (moment) along a free strip on its first row of points",
          _free_edge, _pts_free_edge, lambda quick, p: 1.0 / p.x, "ratio", _v_free_edge, "W/dx",
          reference=_ref_free_edge, checks=_checks_free_edge, figure_style="(closed form)",
