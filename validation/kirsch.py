@@ -29,7 +29,7 @@ from pd_implicit.core.grid import build_grid
 from pd_implicit.core.stiffness import assemble
 from pd_implicit.gallery import kirsch_plate
 from pd_implicit.pipeline import run
-from pd_implicit.post.resultants import resultant_fields
+from pd_implicit.io.mesh import point_fields
 from pd_implicit.post.rim import rim_values
 from pd_implicit.scene import load_scene_text
 from pd_implicit.verification.cases.holes import _rim_pair
@@ -59,7 +59,7 @@ def one(ratio: float, width: float) -> dict:
         d_k = kirsch_u(*pts[kp])[ax] - kirsch_u(*pts[km])[ax]
         out[f"diam_{name}_err"] = float(d_pd / d_k - 1)
     k = row[_rim_pair(pts[row], 0)[0]]
-    sig = resultant_fields(res)["N_yy"][k] / H
+    sig = point_fields(res)["N_yy"][k] / H          # as the files carry it (the rim's series next to the hole)
     sig_k = kirsch_stress_yy(*pts[k], s=S, R=R)
     out.update(rim_point=f"({pts[k, 0]:.4g}, {pts[k, 1]:.4g})", sigma=float(sig), sigma_kirsch=float(sig_k),
                sigma_err=float(sig / sig_k - 1), scf=rim_values(res)[0]["scf_membrane"],

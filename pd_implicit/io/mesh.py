@@ -50,6 +50,7 @@ from ..core.symmetry import expand
 from ..errors import InputError
 from ..geometry import clip_params
 from ..post.resultants import resultant_fields
+from ..post.rim import rim_recovered_fields
 
 #: file suffix -> meshio format name
 MESH_FORMATS = {".vtu": "vtu", ".xdmf": "xdmf", ".xmf": "xdmf"}
@@ -146,6 +147,7 @@ def point_fields(result) -> dict:
     fields = {name: np.ascontiguousarray(u[:, i]) for i, name in enumerate(COMPONENTS)}
     fields["displacement"] = np.ascontiguousarray(u[:, :3])
     res = resultant_fields(result)
+    rim_recovered_fields(result, res)      # next to a circular hole with room: the traction-free series' N
     for src, dst in RESULTANT_NAMES.items():
         fields[dst] = np.ascontiguousarray(res[src], dtype=float)
     fields["broken_bond_fraction"] = broken_bond_fraction(result.grid)

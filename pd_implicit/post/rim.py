@@ -52,7 +52,8 @@ ACCURACY_NOTE = {
 SERIES_NOTE = ("N_tt on the rim from a traction-free elastic series fitted to the displacements of the {n} points between "
                "r = {r_in:.4g} and {r_out:.4g} from the centre (the first two horizons, whose field carries the model's "
                "free-surface layer, left out; relative residual {res:.1e}): Kirsch's concentration on a 40 R plate "
-               "+1.78 / +1.25 / +0.89 % at R/dx = 10 / 20 / 40 (docs/boundaries.md)")
+               "+1.78 / +1.25 / +0.89 % at R/dx = 10 / 20 / 40; the written fields' N and membrane energy of the points "
+               "nearer the rim than r = {r_in:.4g} are the series' too (docs/boundaries.md)")
 #: the membrane and bending loads (what makes a block's far field)
 _MEMBRANE, _BENDING = "in_plane", "out_of_plane"
 _OPPOSITE = {"top": "bottom", "bottom": "top", "left": "right", "right": "left"}
@@ -140,6 +141,40 @@ def membrane_series(result, hole_index: int):
     if hole_index not in cache or cache[hole_index][0] is not field:
         cache[hole_index] = (field, rim_series(result, hole_index))
     return cache[hole_index][1]
+
+
+def rim_recovered_fields(result, fields: dict) -> int:
+    """The output fields (``fields``: :func:`pd_implicit.post.resultants.resultant_fields` of the whole plate) next to
+    every hole whose membrane value comes from the traction-free series: the points between the rim and the series'
+    annulus (within two horizons of the rim) get the series' ``N_xx, N_yy, N_xy`` and membrane energy density (and
+    ``W``) instead of the model's first rows, which carry its surface layer (docs/boundaries.md 2b); the rest is
+    unchanged.  Returns the number of points changed."""
+    from .rim_series import stress
+
+    scene = result.scene
+    if "in_plane" not in result.blocks or not scene.holes:
+        return 0
+    pts = result.grid.points
+    h, E, nu = scene.plate.thickness, scene.material.E, scene.material.nu
+    changed = 0
+    for i, hole in enumerate(scene.holes):
+        coef, info = membrane_series(result, i)
+        if coef is None:
+            continue
+        reg = hole.region
+        cx, cy = reg.center
+        R = reg.axes[0]
+        r = np.hypot(pts[:, 0] - cx, pts[:, 1] - cy)
+        rows = np.flatnonzero((r < info["r_in"]) & np.isfinite(fields["N_xx"]))
+        sxx, syy, sxy = stress(coef, ((pts[rows, 0] - cx) + 1j * (pts[rows, 1] - cy)) / R)
+        fields["N_xx"][rows], fields["N_yy"][rows], fields["N_xy"][rows] = h * sxx, h * syy, h * sxy
+        # W = h sigma : eps / 2, eps = ((1 + nu) sigma - nu tr(sigma) I) / E
+        wm = h * ((1.0 + nu) * (sxx * sxx + syy * syy + 2.0 * sxy * sxy) - nu * (sxx + syy) ** 2) / (2.0 * E)
+        fields["W_membrane"] = np.array(fields["W_membrane"], dtype=float)
+        fields["W_membrane"][rows] = wm
+        fields["W"] = fields["W_plate"] + fields["W_membrane"]
+        changed += rows.size
+    return changed
 
 
 def _reduced_fit(result, near, block: str):

@@ -101,6 +101,20 @@ def hoop(coef: np.ndarray, theta: np.ndarray, order: int = ORDER) -> np.ndarray:
     return 4.0 * np.real(df)
 
 
+def stress(coef: np.ndarray, w: np.ndarray, order: int = ORDER):
+    """``(sigma_xx, sigma_yy, sigma_xy)`` of the series at ``w = (z - c) / R`` (Muskhelishvili:
+    ``sigma_xx + sigma_yy = 4 Re f'``, ``sigma_yy - sigma_xx + 2 i sigma_xy = 2 (conj(w) f'' + g')``)."""
+    a = {n: coef[2 * k] + 1j * coef[2 * k + 1] for k, n in enumerate(range(-order, order + 1))}
+    ms = {m for n in a for m in (-n, n - 2) if m != 0}
+    b = {m: -(np.conj(a.get(-m, 0.0)) + (2 + m) * a.get(2 + m, 0.0)) for m in ms}
+    df = sum(n * c * w ** (n - 1) for n, c in a.items())
+    d2f = sum(n * (n - 1) * c * w ** (n - 2) for n, c in a.items())
+    dg = sum(m * c * w ** (m - 1) for m, c in b.items())
+    p = 4.0 * np.real(df)
+    q = 2.0 * (np.conj(w) * d2f + dg)
+    return 0.5 * (p - q.real), 0.5 * (p + q.real), 0.5 * q.imag
+
+
 def rim_series(result, hole_index: int):
     """``(coef, info)`` of the membrane fit of hole ``hole_index`` of a solved ``result`` (whole or symmetry-reduced),
     or ``(None, reason)`` where it does not apply; ``info``: the annulus, the number of points, the residual."""

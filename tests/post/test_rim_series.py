@@ -95,3 +95,33 @@ def test_no_series_next_to_an_edge_or_a_crack():
     assert span is None
     span, why = rs.annulus(load_scene_text(kirsch_plate(spacing=0.2, width=20.0)), 0, 3.015 * 0.2, 0.2)
     assert span == (pytest.approx(1.0 + 2 * 3.015 * 0.2), 3.0)
+
+
+def test_series_stress_is_kirschs_and_the_files_carry_it_next_to_the_rim():
+    # expected values: Kirsch's sigma_yy (closed form, Timoshenko & Goodier sec. 35) at interior points from the fit
+    # of his exact displacements; and in a solve, the written N_yy of the points nearer the rim than the annulus is
+    # h times the fitted series' sigma_yy there (the rim value's own field), the other points' the model's
+    from pd_implicit.io.mesh import point_fields
+    from pd_implicit.post.resultants import resultant_fields
+    from pd_implicit.post.rim import membrane_series
+    from pd_implicit.verification.closed_form import kirsch_stress_yy
+
+    rng = np.random.default_rng(1)
+    p = rng.uniform(-3.0, 3.0, (3000, 2))
+    r = np.hypot(p[:, 0], p[:, 1])
+    p = p[(r > 1.3) & (r < 3.0)]
+    coef, _ = rs.fit(p, np.array([kirsch_u(x, y, E=E, nu=NU) for x, y in p]), (0.0, 0.0), 1.0, E, NU)
+    q = np.array([[1.05, 0.0], [0.0, 1.2], [0.7, 0.8], [-1.5, 0.4]])
+    syy = rs.stress(coef, q[:, 0] + 1j * q[:, 1])[1]
+    assert np.allclose(syy, [kirsch_stress_yy(x, y) for x, y in q], rtol=0, atol=1e-10)
+
+    res = run(load_scene_text(kirsch_plate(spacing=0.2, width=20.0)), fracture=False)
+    model = resultant_fields(res)["N_yy"]
+    written = point_fields(res)["N_yy"]
+    coef, info = membrane_series(res, 0)
+    pts = res.grid.points
+    near = np.hypot(pts[:, 0], pts[:, 1]) < info["r_in"]
+    assert near.any() and (~near).any()
+    w = pts[near, 0] + 1j * pts[near, 1]
+    assert np.allclose(written[near], 0.1 * rs.stress(coef, w)[1], rtol=1e-12, atol=0)
+    assert np.array_equal(written[~near], model[~near])
