@@ -310,7 +310,7 @@ def run(scene: Scene, *, method: str | None = None, fracture: bool = True, progr
         from .post.fracture import fracture_parameters
 
         result.fracture = fracture_parameters(result)
-        result.notes += _slender_notes(scene, result.fracture)
+        result.notes += _slender_notes(scene, result.fracture) + _k3_notes(scene, result.fracture)
     timings["fracture"] = time.perf_counter() - t
     if scene.holes:
         t = time.perf_counter()
@@ -457,6 +457,24 @@ def make_result(model: DiscreteModel, sols: dict, *, timings: dict | None = None
     if lazy:
         res._model = model          # the whole grid and u are built on first use (Result._whole)
     return res
+
+
+#: |K3| below this fraction of the larger of |K1|, |K2| is the zero of a symmetric field (round-off), not a value
+K3_ZERO = 1e-8
+K3_NOTE = ("K3 is indicative only: against an independent FE of an inclined crack under remote bending (h/a = 2) it was "
+           "26-34 % low at 15 degrees, 25-27 % high at 45 and 6-8 % high at 75 (dx = 0.04 and 0.02), with no convergence "
+           "shown; K1 and K2 there within 1-4 % (docs/fracture.md, \"Against independent finite elements\")")
+
+
+def _k3_notes(scene: Scene, tips) -> list:
+    """The note on K3 (:data:`K3_NOTE`) when a plate-crack tip has one that is not the zero of a symmetric field."""
+    if "out_of_plane" not in scene.blocks:
+        return []
+    for tip in tips:
+        k3 = abs(float(np.mean(tip.K3)))
+        if np.isfinite(k3) and k3 > K3_ZERO * max(abs(float(np.mean(tip.K1))), abs(float(np.mean(tip.K2))), 1e-300):
+            return [K3_NOTE]
+    return []
 
 
 def _slender_notes(scene: Scene, tips) -> list:

@@ -132,3 +132,15 @@ def test_warm_start_and_reused_hierarchy_give_the_cold_solution(text):
     op = system.operator()
     assert abs(blk.relative_residual - relative_residual(op, blk.u, system.f)) <= rounding_floor(op, blk.u, system.f)
     np.testing.assert_allclose(warm.u, cold.u, rtol=0, atol=1e-8 * np.abs(cold.u).max())
+
+
+def test_k3_carries_its_note_where_it_is_not_zero():
+    # K3 is not validated (docs/fracture.md: 6-34 % off an independent FE): a plate crack with a K3 gets the note,
+    # a symmetric mode-1 crack (K3 the zero of the symmetry, round-off) does not
+    from pd_implicit import gallery
+    from pd_implicit.pipeline import K3_NOTE
+
+    inclined = run(load_scene_text(gallery.inclined_crack_bending(spacing=0.1, angle_deg=30.0)))
+    assert K3_NOTE in inclined.notes
+    central = run(load_scene_text(gallery.central_crack(spacing=0.1)))
+    assert K3_NOTE not in central.notes
