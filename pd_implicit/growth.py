@@ -548,8 +548,8 @@ def _why_stopped(run: GrowthRun) -> str:
 
 def _grids(result) -> tuple:
     """``previous`` for the next step's discretize: the whole grid only where it was solved (a reduced run's whole
-    grid is never built, issue 30), and the solved grid."""
-    return (None if result.symmetry else result.grid), result.solve_grid
+    grid is never built, issue 30), the solved grid, and the loads (the symmetry check compares them)."""
+    return (None if result.symmetry else result.grid), result.solve_grid, result.scene.loads
 
 
 def _solve(solve_scene, scene, method, x0, cache, held: bool = True, previous=None):

@@ -471,8 +471,11 @@ def _k3_notes(scene: Scene, tips) -> list:
     if "out_of_plane" not in scene.blocks:
         return []
     for tip in tips:
-        k3 = abs(float(np.mean(tip.K3)))
-        if np.isfinite(k3) and k3 > K3_ZERO * max(abs(float(np.mean(tip.K1))), abs(float(np.mean(tip.K2))), 1e-300):
+        ok = [i for i, v in enumerate(tip.domains_valid) if v] or list(range(len(tip.K3)))    # as the reported mean
+        if not ok:
+            continue
+        k1, k2, k3 = (abs(float(np.mean([getattr(tip, k)[i] for i in ok]))) for k in ("K1", "K2", "K3"))
+        if np.isfinite(k3) and k3 > K3_ZERO * max(k1, k2, 1e-300):
             return [K3_NOTE]
     return []
 

@@ -37,7 +37,7 @@ def _step(scene0, scene1, profile: int = 0):
     prev = run(scene0, amg_cache=cache)
     used = {b.result.method for b in prev.blocks.values()}
     kw = dict(x0=prev.u, amg_cache=cache, method=used.pop() if len(used) == 1 else None,
-              held=needs_held_check(scene0, scene1), previous=(prev.grid, prev.solve_grid) if REGRID else None)
+              held=needs_held_check(scene0, scene1), previous=(prev.grid, prev.solve_grid, prev.scene.loads) if REGRID else None)
     if profile:
         import cProfile
         import pstats

@@ -84,7 +84,8 @@ def discretize(scene: Scene, *, symmetry: bool | None = None, grid: Grid | None 
     scene allows it (default: the scene's ``discretization.symmetry``).  ``grid``: solve on this grid
     instead (no check, no reduction; for studies that build their own).  ``previous``: ``(whole-plate grid, solve
     grid)`` of a scene that differs from this one in its cracks only (a crack growth step): the grids are rebuilt
-    near the changed segments only (:func:`pd_implicit.core.regrid.regrid_cracks`, the same arrays)."""
+    near the changed segments only (:func:`pd_implicit.core.regrid.regrid_cracks`, the same arrays); a third item,
+    that scene's loads, lets the symmetry check skip the load vectors when they are the same."""
     phases = {}
     clock = time.perf_counter()
 
@@ -103,8 +104,10 @@ def discretize(scene: Scene, *, symmetry: bool | None = None, grid: Grid | None 
         if planes:      # the checks on the whole plate's layout, not its grid (issue 30)
             layout = grid_layout(scene)
             # an empty plate (holes over all of it) is refused by the whole plate's held check, below
-            # a growth step: the loads are the previous step's, whose reduction checked them (only the cracks moved)
-            known = tuple(previous[1].symmetry) if previous is not None and previous[1] is not None else ()
+            # a growth step whose loads are the previous step's (``previous[2]``, compared): that step's reduction checked
+            # their symmetry, so only the cracks' part of the check is repeated
+            known = (tuple(previous[1].symmetry) if previous is not None and previous[1] is not None
+                     and len(previous) > 2 and previous[2] == scene.loads else ())
             planes = sym.detect(scene, layout=layout, loads_known=known) if layout.n_real else ()
             whole = layout.grid() if planes else None
         lap("symmetry")

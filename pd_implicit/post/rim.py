@@ -131,7 +131,8 @@ def rim_samples(result, hole_index: int, block: str, series: bool = True):
 
 
 def membrane_series(result, hole_index: int):
-    """:func:`pd_implicit.post.rim_series.rim_series` of the hole, computed once per result."""
+    """:func:`pd_implicit.post.rim_series.rim_series` of the hole, computed once per displacement array (a new
+    ``result.u`` is fitted anew; one changed in place is not, as with ``result.kinematics``)."""
     from .rim_series import rim_series
 
     from .reduced import is_reduced

@@ -18,8 +18,10 @@ Kirsch's field is in the family (the fit returns 3 s to round-off on Kirsch's ex
 ``tests/post/test_rim_series.py``).
 
 :func:`annulus` decides where it applies: a circle, with no crack, other hole, plate edge or point support within
-``r_out + 2 delta + dx`` of its centre, ``r_out = min(3 R, ...)``, and an annulus at least R / 2 wide holding enough
-points; otherwise the rim samples of :mod:`pd_implicit.post.rim` are used, with their note.
+``r_out + 2 delta + dx`` of its centre, ``r_out = min(3 R, ...)``, so that the room needed is ``R + 2 delta + R / 2``
+to the annulus' end and ``2 delta + dx`` beyond (about 2.8 R at R/dx = 10, 1.8 R at R/dx = 40); :func:`rim_series`
+also asks for enough points, a small residual and a rim value that the order does not move; otherwise the rim
+samples of :mod:`pd_implicit.post.rim` are used, with their note.
 """
 from __future__ import annotations
 
@@ -30,7 +32,7 @@ import numpy as np
 from ..geometry import segment_distance
 
 #: the largest |n| of the series' terms a_n w^n (28 real unknowns); 4 ... 8 give the same rim value to 0.1 %
-#: on Kirsch's plate (docs/boundaries.md)
+#: on Kirsch's isolated hole (docs/boundaries.md); :func:`rim_series` checks it against ORDER + 2 every time
 ORDER = 6
 #: the annulus starts this many horizons from the rim (the model's surface layer is about two horizons deep)
 GAP_HORIZONS = 2.0
@@ -38,6 +40,10 @@ GAP_HORIZONS = 2.0
 OUTER_RADII = 3.0
 #: a fit whose relative residual exceeds this is not used (the field is then not a traction-free elastic field)
 MAX_RESIDUAL = 0.02
+#: nor one whose largest rim value moves by more than this from order ORDER to ORDER + 2 (measured on Kirsch's 40 R
+#: plate: 0.003 % at R/dx = 20; next to a crack 1.2 R from the rim, R/dx = 20: 0.6 %, which the residual, 5e-3,
+#: did not show)
+ORDER_TOLERANCE = 0.003
 
 
 def annulus(scene, hole_index: int, delta: float, dx: float):
@@ -82,14 +88,19 @@ def columns(w: np.ndarray, order: int = ORDER, kappa: float = 2.0) -> np.ndarray
 
 def fit(points: np.ndarray, uv: np.ndarray, center, R: float, E: float, nu: float, order: int = ORDER):
     """The real coefficients (Re a_n, Im a_n for n = -order ... order) of the least-squares fit of the in-plane
-    displacements ``uv`` (n, 2) at ``points`` (n, 2) and its relative residual."""
+    displacements ``uv`` (n, 2) at ``points`` (n, 2) and its residual relative to the data's deformation (the
+    data less their best rigid motion)."""
     mu, kappa = E / (2.0 * (1.0 + nu)), (3.0 - nu) / (1.0 + nu)
     w = ((points[:, 0] - center[0]) + 1j * (points[:, 1] - center[1])) / R
     C = columns(w, order, kappa) * (R / (2.0 * mu))
     A = np.vstack([C.real, C.imag])
     b = np.concatenate([uv[:, 0], uv[:, 1]])
     coef = np.linalg.lstsq(A, b, rcond=None)[0]
-    res = float(np.linalg.norm(A @ coef - b) / max(np.linalg.norm(b), 1e-300))
+    # the residual against the deformation alone: the data less their own rigid motion (a_0: the translations,
+    # Im a_1: the rotation), which the series holds exactly and which would otherwise dilute the measure
+    rigid = [2 * order, 2 * order + 1, 2 * (order + 1) + 1]
+    c_r = np.linalg.lstsq(A[:, rigid], b, rcond=None)[0]
+    res = float(np.linalg.norm(A @ coef - b) / max(np.linalg.norm(b - A[:, rigid] @ c_r), 1e-300))
     return coef, res
 
 
@@ -144,4 +155,14 @@ def rim_series(result, hole_index: int):
     coef, res = fit(pts[rows], uv, (cx, cy), float(reg.axes[0]), mat.E, mat.nu)
     if not (np.all(np.isfinite(coef)) and res <= MAX_RESIDUAL):
         return None, f"the series does not fit the field in the annulus (relative residual {res:.1e})"
-    return coef, {"r_in": span[0], "r_out": span[1], "points": int(rows.size), "residual": res}
+    # the order must not matter: a nearby feature (a crack or an edge just outside the annulus) needs more terms
+    # than ORDER, which the residual alone does not show
+    more, _ = fit(pts[rows], uv, (cx, cy), float(reg.axes[0]), mat.E, mat.nu, order=ORDER + 2)
+    th = np.linspace(-math.pi, math.pi, 721)
+    peak = np.max(np.abs(hoop(coef, th)))
+    change = abs(np.max(np.abs(hoop(more, th, ORDER + 2))) - peak) / max(peak, 1e-300)
+    if not change <= ORDER_TOLERANCE:
+        return None, (f"the series' rim value moves by {100 * change:.2f} % from order {ORDER} to {ORDER + 2} (a feature "
+                      "near the annulus)")
+    return coef, {"r_in": span[0], "r_out": span[1], "points": int(rows.size), "residual": res,
+                  "order_change": float(change)}

@@ -97,6 +97,36 @@ def test_no_series_next_to_an_edge_or_a_crack():
     assert span == (pytest.approx(1.0 + 2 * 3.015 * 0.2), 3.0)
 
 
+@pytest.mark.parametrize("feature", ["crack", "hole"])
+def test_room_rule_at_its_margin(feature):
+    # the rule (module docstring): r_out = min(3 R, d - 2 delta - dx) for a feature at distance d from the centre, and
+    # no series when r_out - r_in < R / 2 (r_in = R + 2 delta): with dx = 0.1, delta = 0.3015, the limit is
+    # d = 1.603 + 0.5 + 0.703 = 2.806 (a crack's nearest point, another hole's outline; a point support, which the
+    # rule also counts, makes an in-plane scene without other supports invalid input, so it is not tried here)
+    dx, delta = 0.1, 0.3015
+    limit = 1.0 + 2 * delta + 0.5 + 2 * delta + dx
+    for d, ok in ((limit + 0.01, True), (limit - 0.01, False)):
+        extra = {"crack": f"\n[[crack]]\nstart = [{d}, 0.0]\nend = [{d + 1.0}, 0.0]\n",
+                 "hole": f"\n[[hole]]\nshape = \"circle\"\ncenter = [{d + 0.5}, 0.0]\nradius = 0.5\n"}[feature]
+        sc = load_scene_text(kirsch_plate(spacing=dx, width=20.0) + extra)
+        span, why = rs.annulus(sc, 0, delta, dx)
+        assert (span is not None) == ok, (d, why)
+        if ok:
+            assert span[1] == pytest.approx(d - 2 * delta - dx)
+
+
+def test_a_crack_just_beyond_the_annulus_is_caught_by_the_order_check():
+    # collinear cracks 1.2 R from the rim (R/dx = 20, W = 8 R) pass the room rule, but the rim value still moves with
+    # the series' order (measured 0.48 % from order 6 to 8): the rim samples are used, with the reason
+    text = (kirsch_plate(spacing=0.05, width=8.0) + "\n[[crack]]\nstart = [2.2, 0.0]\nend = [3.0, 0.0]\n"
+            "\n[[crack]]\nstart = [-3.0, 0.0]\nend = [-2.2, 0.0]\n")
+    res = run(load_scene_text(text), fracture=False)
+    assert rs.annulus(res.scene, 0, res.solve_grid.delta, 0.05)[0] is not None
+    h = res.holes[0]
+    assert h["N_tt_method"] == "rim samples"
+    assert any("moves by" in n for n in h["notes"])
+
+
 def test_series_stress_is_kirschs_and_the_files_carry_it_next_to_the_rim():
     # expected values: Kirsch's sigma_yy (closed form, Timoshenko & Goodier sec. 35) at interior points from the fit
     # of his exact displacements; and in a solve, the written N_yy of the points nearer the rim than the annulus is
