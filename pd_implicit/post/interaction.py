@@ -83,18 +83,27 @@ def crack_line_faces(points: np.ndarray, tip, direction, crack) -> np.ndarray:
 MAX_TIP_SHIFT = 2.0
 
 
+def _centred(pts, tip, R, area, faces):
+    """``(sel, x)``: the points ``pts`` (n, 2) in the frame of fields centred on ``tip``, without those within a
+    quarter spacing of it (``sel`` the kept ones, None: all), ``x[:, 1]`` on the side of the crack line each is."""
+    x = (np.asarray(pts, dtype=float) - np.asarray(tip, dtype=float)) @ R.T
+    away = np.hypot(x[:, 0], x[:, 1]) > 0.25 * math.sqrt(area)
+    sel = None
+    if not away.all():
+        sel, x = away, x[away]
+        faces = faces[away] if faces is not None else None
+    x[:, 1] = _crack_line_side(x, R[0], faces)
+    return sel, x
+
+
 def _tip_points(points, weights, tip, R, area):
     """The domain's points in the frame of fields centred on ``tip``: ``(idx, q, q_,b, x)`` without the points
     within a quarter spacing of ``tip`` (their one-point share of the singular fields would be more than twice
     their cell's integral, and infinite on the tip), ``x[:, 1]`` on the side of the crack line the point is."""
     idx, q, dq = weights[:3]
-    faces = weights[3] if len(weights) > 3 else None
-    x = (np.asarray(points, dtype=float)[idx] - np.asarray(tip, dtype=float)) @ R.T
-    away = np.hypot(x[:, 0], x[:, 1]) > 0.25 * math.sqrt(area)
-    if not away.all():
-        idx, q, dq, x = idx[away], q[away], dq[away], x[away]
-        faces = faces[away] if faces is not None else None
-    x[:, 1] = _crack_line_side(x, R[0], faces)
+    sel, x = _centred(np.asarray(points, dtype=float)[idx], tip, R, area, weights[3] if len(weights) > 3 else None)
+    if sel is not None:
+        idx, q, dq = idx[sel], q[sel], dq[sel]
     return idx, q, dq, x
 
 
@@ -107,13 +116,11 @@ class _Domain:
 
     def __init__(self, kin, points, area, tip, R, weights):
         self.kin, self.points, self.area, self.tip, self.R, self.weights = kin, points, area, tip, R, weights
-        idx, self.q, dq = weights[:3]
-        self.idx = idx
-        e1, Rt = R[0], R.T
-        self.dq = dq @ Rt                                   # q_,b in the frame
+        self.idx, self.q, dq = weights[:3]
+        self.e1 = R[0]
+        self.dq = dq @ R.T                                  # q_,b in the frame
         self._fields = {}
         self._tips = {}
-        self.e1 = e1
 
     def field(self, name):
         """The actual field ``name`` at the domain's points in the frame: ``N``, ``M`` (tensors), ``Q`` (vector),
@@ -132,16 +139,9 @@ class _Domain:
         (:func:`_tip_points`: not within a quarter spacing of that tip; None: all), ``x`` their frame positions."""
         key = float(d)
         if key not in self._tips:
-            faces = self.weights[3] if len(self.weights) > 3 else None
             tip = np.asarray(self.tip, dtype=float) + key * self.e1 if key else np.asarray(self.tip, dtype=float)
-            x = (np.asarray(self.points, dtype=float)[self.idx] - tip) @ self.R.T
-            away = np.hypot(x[:, 0], x[:, 1]) > 0.25 * math.sqrt(self.area)
-            sel = None
-            if not away.all():
-                sel, x = away, x[away]
-                faces = faces[away] if faces is not None else None
-            x[:, 1] = _crack_line_side(x, self.e1, faces)
-            self._tips[key] = (sel, x)
+            self._tips[key] = _centred(np.asarray(self.points, dtype=float)[self.idx], tip, self.R, self.area,
+                                       self.weights[3] if len(self.weights) > 3 else None)
         return self._tips[key]
 
     def take(self, name, sel):

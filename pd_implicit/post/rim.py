@@ -133,9 +133,8 @@ def rim_samples(result, hole_index: int, block: str, series: bool = True):
 def membrane_series(result, hole_index: int):
     """:func:`pd_implicit.post.rim_series.rim_series` of the hole, computed once per displacement array (a new
     ``result.u`` is fitted anew; one changed in place is not, as with ``result.kinematics``)."""
-    from .rim_series import rim_series
-
     from .reduced import is_reduced
+    from .rim_series import rim_series
 
     field = result.solve_u if is_reduced(result) else result.u     # the fit's data: a new field is fitted anew
     cache = result.__dict__.setdefault("_rim_series", {})
@@ -168,13 +167,15 @@ def rim_recovered_fields(result, fields: dict) -> int:
         r = np.hypot(pts[:, 0] - cx, pts[:, 1] - cy)
         rows = np.flatnonzero((r < info["r_in"]) & np.isfinite(fields["N_xx"]))
         sxx, syy, sxy = stress(coef, ((pts[rows, 0] - cx) + 1j * (pts[rows, 1] - cy)) / R)
+        if changed == 0:           # the energy density is the kinematics' own array: copied before it is written
+            fields["W_membrane"] = np.array(fields["W_membrane"], dtype=float)
         fields["N_xx"][rows], fields["N_yy"][rows], fields["N_xy"][rows] = h * sxx, h * syy, h * sxy
         # W = h sigma : eps / 2, eps = ((1 + nu) sigma - nu tr(sigma) I) / E
-        wm = h * ((1.0 + nu) * (sxx * sxx + syy * syy + 2.0 * sxy * sxy) - nu * (sxx + syy) ** 2) / (2.0 * E)
-        fields["W_membrane"] = np.array(fields["W_membrane"], dtype=float)
-        fields["W_membrane"][rows] = wm
-        fields["W"] = fields["W_plate"] + fields["W_membrane"]
+        fields["W_membrane"][rows] = h * ((1.0 + nu) * (sxx * sxx + syy * syy + 2.0 * sxy * sxy)
+                                          - nu * (sxx + syy) ** 2) / (2.0 * E)
         changed += rows.size
+    if changed:
+        fields["W"] = fields["W_plate"] + fields["W_membrane"]
     return changed
 
 

@@ -70,19 +70,29 @@ def annulus(scene, hole_index: int, delta: float, dx: float):
     return (r_in, r_out), ""
 
 
+def _g_coefficients(a: dict) -> dict:
+    """The ``b_m`` of g for the ``a_n`` of f (``{n: a_n}``): the traction-free relation of the module docstring."""
+    ms = {m for n in a for m in (-n, n - 2) if m != 0}
+    return {m: -(np.conj(a.get(-m, 0.0)) + (2 + m) * a.get(2 + m, 0.0)) for m in ms}
+
+
+def _f_coefficients(coef: np.ndarray, order: int) -> dict:
+    """``{n: a_n}`` of the real coefficients (Re a_n, Im a_n for n = -order ... order)."""
+    return {n: coef[2 * k] + 1j * coef[2 * k + 1] for k, n in enumerate(range(-order, order + 1))}
+
+
+def _df(a: dict, w):
+    return sum(n * c * w ** (n - 1) for n, c in a.items())
+
+
 def columns(w: np.ndarray, order: int = ORDER, kappa: float = 2.0) -> np.ndarray:
     """(n, 2 (2 order + 1)) complex: ``R^-1 2 mu (u + i v)`` at ``w`` of a unit real / imaginary ``a_n``, each n."""
     cols = []
     for n in range(-order, order + 1):
         for part in (1.0, 1j):
-            b = {}
-            for m in {-n, n - 2}:                     # the b_m a single a_n enters (module docstring)
-                if m != 0:
-                    b[m] = -((np.conj(part) if -m == n else 0.0) + ((2 + m) * part if 2 + m == n else 0.0))
-            f = part * w**n
-            df = n * part * w ** (n - 1)
+            b = _g_coefficients({n: part})
             g = sum(bm * w**m for m, bm in b.items()) if b else np.zeros_like(w)
-            cols.append(kappa * f - w * np.conj(df) - np.conj(g))
+            cols.append(kappa * part * w**n - w * np.conj(n * part * w ** (n - 1)) - np.conj(g))
     return np.column_stack(cols)
 
 
@@ -106,22 +116,16 @@ def fit(points: np.ndarray, uv: np.ndarray, center, R: float, E: float, nu: floa
 
 def hoop(coef: np.ndarray, theta: np.ndarray, order: int = ORDER) -> np.ndarray:
     """``sigma_tt`` on the rim at angles ``theta`` (from the centre, from +x): ``4 Re f'(e^(i theta))``."""
-    w = np.exp(1j * np.asarray(theta, dtype=float))
-    a = coef[0::2] + 1j * coef[1::2]
-    df = sum(n * a[k] * w ** (n - 1) for k, n in enumerate(range(-order, order + 1)))
-    return 4.0 * np.real(df)
+    return 4.0 * np.real(_df(_f_coefficients(coef, order), np.exp(1j * np.asarray(theta, dtype=float))))
 
 
 def stress(coef: np.ndarray, w: np.ndarray, order: int = ORDER):
     """``(sigma_xx, sigma_yy, sigma_xy)`` of the series at ``w = (z - c) / R`` (Muskhelishvili:
     ``sigma_xx + sigma_yy = 4 Re f'``, ``sigma_yy - sigma_xx + 2 i sigma_xy = 2 (conj(w) f'' + g')``)."""
-    a = {n: coef[2 * k] + 1j * coef[2 * k + 1] for k, n in enumerate(range(-order, order + 1))}
-    ms = {m for n in a for m in (-n, n - 2) if m != 0}
-    b = {m: -(np.conj(a.get(-m, 0.0)) + (2 + m) * a.get(2 + m, 0.0)) for m in ms}
-    df = sum(n * c * w ** (n - 1) for n, c in a.items())
+    a = _f_coefficients(coef, order)
     d2f = sum(n * (n - 1) * c * w ** (n - 2) for n, c in a.items())
-    dg = sum(m * c * w ** (m - 1) for m, c in b.items())
-    p = 4.0 * np.real(df)
+    dg = sum(m * c * w ** (m - 1) for m, c in _g_coefficients(a).items())
+    p = 4.0 * np.real(_df(a, w))
     q = 2.0 * (np.conj(w) * d2f + dg)
     return 0.5 * (p - q.real), 0.5 * (p + q.real), 0.5 * q.imag
 
