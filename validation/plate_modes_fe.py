@@ -6,7 +6,7 @@ F1 cos^2 b, F2 sin b cos b, F3 sin b cos b (computed references): per centring c
 Eq. (41) over J, means over both tips and the default domains. Setup and figures: docs/fracture.md, "Against
 independent finite elements (issue 14, 2026-12-17)".
 
-    python3 validation/plate_modes_fe.py [--spacings 0.04 0.02] [--angles 15 45 75] [--out validation/results/plate_modes_fe.csv]
+    python3 validation/plate_modes_fe.py [--spacings 0.04 0.02] [--angles 15 45 75] [--out ...] [--k3-field completed]
 """
 from __future__ import annotations
 
@@ -53,14 +53,14 @@ def _mode2_on_mode1_tip(res, tip) -> list[float]:
     return out
 
 
-def measure(dx: float, b_deg: float) -> list[dict]:
+def measure(dx: float, b_deg: float, k3_field: str = fr.DEFAULT_K3_FIELD) -> list[dict]:
     res, solve_s, _ = timed(run, load_scene_text(_scene_pmfe(spacing=dx, domains=None, angle_deg=b_deg)))
     norm = math.sqrt(A)          # M = 1
     ref = reference(b_deg)
     ks = effective_shear_correction(res.scene)
     rows = []
     for choice in ("none", "1", "1+2", "2 on 1's tip"):
-        tips = fr.fracture_parameters(res, plate_shift="1" if choice == "2 on 1's tip" else choice)
+        tips = fr.fracture_parameters(res, plate_shift="1" if choice == "2 on 1's tip" else choice, k3_field=k3_field)
         raw = {k: [] for k in ("K1", "K2", "K3")}
         ratio, scaled = [], {k: [] for k in ("K1", "K2", "K3")}
         for t in tips:
@@ -94,13 +94,14 @@ def main(argv=None) -> int:
     ap.add_argument("--spacings", type=float, nargs="+", default=[0.04, 0.02])
     ap.add_argument("--angles", type=float, nargs="+", default=[15.0, 45.0, 75.0])
     ap.add_argument("--out", default=os.path.join(HERE, "results", "plate_modes_fe.csv"))
+    ap.add_argument("--k3-field", choices=fr.K3_FIELDS, default=fr.DEFAULT_K3_FIELD, help="the mode-3 auxiliary field")
     args = ap.parse_args(argv)
     print(f"# {machine_line()}; W = {W:g}, h/a = {H / A:g}, nu = {NU:g}; errors against the infinite plate "
           "(computed references)")
     rows = []
     for dx in args.spacings:
         for b in args.angles:
-            for row in measure(dx, b):
+            for row in measure(dx, b, args.k3_field):
                 rows.append(row)
                 print(f"dx {dx:g} b {b:4.0f} {row['centring']:13s} Eq41/J {row['eq41_over_J_min']:.4f}-"
                       f"{row['eq41_over_J_max']:.4f} | raw K1 {row['K1_raw']:.4f} ({row['K1_raw_err']:+.2%}) "

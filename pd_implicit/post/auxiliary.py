@@ -41,6 +41,26 @@ Plate transverse shear (mode 3: the anti-plane analogue)
     cos(theta/2))``, ``mu_s = k_s G h``, ``K_III = sqrt(pi) K3``, so that ``J_shear = pi K3^2 / (2 k_s G h)``
     (the seed's Eq. 41); zero rotations and moments, so it violates moment equilibrium (``M_ab,b = Q_a``):
     the integral carries ``-Q^aux_a phi_a,1`` for it, as for the bending fields.
+
+Plate transverse shear, completed (mode 3, :func:`transverse_shear_completed`; ``k3_field="completed"`` of ``fracture.interaction``)
+    The same leading term ``w0`` with the rotations that moment equilibrium asks for next: ``phi1 ~ r^(3/2)`` with
+    ``M_ab,b(phi1) = C w0_,a`` (``C = k_s G h``) and moment-free faces, and ``w1 ~ r^(5/2)`` with ``lap w1 = -div phi1``
+    (so ``Q^aux = C (grad(w0 + w1) + phi1)`` is divergence free and ``Q^aux_n = 0`` on the faces).  In complex form
+    (``z = x1 + i x2``, ``D = E h^3 / (12 (1 - nu^2))``)::
+
+        phi1_1 + i phi1_2 = (i / D) [c1 z^(3/2) + c2 z conj(z)^(1/2)]
+        c1 = -sqrt(2)/6 + kappa A / (1 - nu),  c2 = sqrt(2)/4 + 3 A / (2 (1 - nu)),  A = sqrt(2) (3 + 5 nu) / 30
+        w1 = -(d0 / 6) r^(5/2) sin(theta/2),     d0 = (2 / D) (c2 - 3 c1 / 2)     (div phi1 = d0 r^(1/2) sin(theta/2))
+
+    ``kappa = (3 - nu)/(1 + nu)``: the part with ``sqrt(2)`` is ``grad psi``, ``psi = C r^2 w0 / (6 D)``; the part with
+    ``A`` is the plane-stress Kolosov field of ``f = i A z^(3/2)`` (and ``g = 0``) that frees the faces of the
+    moment ``grad psi`` puts on them (``M_tt = M_rt = 0`` and ``Q_n = 0`` at theta = +-pi).  Moment equilibrium is
+    then violated only by ``R = M^aux_ab,b - Q^aux_a = -C (grad w1 + phi1) ~ r^(3/2)``, so the interaction integral's
+    ``q`` term ``R_a phi_a,1`` is not carried by the points at the tip.  Adding the traction-free ``z^(1/2)`` mode-2
+    bending term (a ``g``) changes the field by the mode-2 tip probe, which reads the actual field's ``z^(-3/2)``
+    bending term: zero on the mode-2 tip, so ``fracture.interaction`` centres this field there.  The expansion is
+    about the tip (``phi1`` grows as ``(C / D) r^2`` against the leading term): use it on domains within about h of
+    the tip (docs/fracture.md, "K3").
 """
 from __future__ import annotations
 
@@ -148,6 +168,55 @@ def transverse_shear(x: np.ndarray, E: float, nu: float, h: float, k_s: float):
     Q = np.column_stack([-a * np.sin(th / 2), a * np.cos(th / 2)])
     # w = (2 K / mu_s) sqrt(r / 2 pi) sin(th / 2): w_,1 = -K / (mu_s sqrt(2 pi r)) sin(th / 2) = Q_1 / mu_s
     return Q, Q[:, 0] / mu_s, Q / mu_s
+
+
+def _zpow(r, th, p):
+    """``z^p = r^p e^(i p theta)`` on the branch of :func:`polar`."""
+    return r**p * np.exp(1j * p * th)
+
+
+def transverse_shear_completed(x: np.ndarray, E: float, nu: float, h: float, k_s: float):
+    """Plate transverse-shear field of unit K3 at ``x`` (n, 2), tip frame, completed by the next-order rotations and
+    deflection that the Mindlin equations ask for (module docstring).  Returns ``(Q (n, 2), dw_dx1 (n,), gamma (n, 2),
+    M (n, 2, 2), dphi_dx1 (n, 2), kappa (n, 2, 2), R (n, 2))``, ``R = M_ab,b - Q_a`` the residual of moment
+    equilibrium (``Q_b,b = 0`` exactly)."""
+    f = completed_shear_field(x, E, nu, h, k_s)
+    return f["Q"], f["dw"][:, 0], f["gamma"], f["M"], f["dphi"][:, :, 0], f["kappa"], f["R"]
+
+
+def completed_shear_field(x: np.ndarray, E: float, nu: float, h: float, k_s: float) -> dict:
+    """The whole field of :func:`transverse_shear_completed` at ``x`` (n, 2): ``w`` (n,), ``phi`` (n, 2), ``dw`` (n, 2)
+    = grad w, ``dphi`` (n, 2, 2) = phi_a,b, ``kappa``, ``M``, ``gamma``, ``Q``, ``R``."""
+    r, th = polar(x)
+    D = E * h**3 / (12.0 * (1.0 - nu**2))
+    C = k_s * E / (2.0 * (1.0 + nu)) * h
+    kap = (3.0 - nu) / (1.0 + nu)
+    A = math.sqrt(2.0) * (3.0 + 5.0 * nu) / 30.0
+    c1 = -math.sqrt(2.0) / 6.0 + kap * A / (1.0 - nu)
+    c2 = math.sqrt(2.0) / 4.0 + 1.5 * A / (1.0 - nu)
+    d0 = 2.0 / D * (c2 - 1.5 * c1)
+    z12, z32, zm12 = _zpow(r, th, 0.5), _zpow(r, th, 1.5), _zpow(r, th, -0.5)
+    z, zb12 = z12 * z12, np.conj(z12)
+    Phi = 1j / D * (c1 * z32 + c2 * z * zb12)
+    dz = 1j / D * (1.5 * c1 * z12 + c2 * zb12)                  # d Phi / dz
+    dzb = 1j / D * (0.5 * c2 * z * np.conj(zm12))                # d Phi / d conj(z)
+    Px, Py = dz + dzb, 1j * (dz - dzb)                          # Phi_,1 and Phi_,2
+    phi = np.column_stack([Phi.real, Phi.imag])
+    dphi = np.empty((len(r), 2, 2))                              # dphi[:, a, b] = phi_a,b
+    dphi[:, 0, 0], dphi[:, 1, 0], dphi[:, 0, 1], dphi[:, 1, 1] = Px.real, Px.imag, Py.real, Py.imag
+    kappa = 0.5 * (dphi + np.swapaxes(dphi, 1, 2))
+    tr = kappa[:, 0, 0] + kappa[:, 1, 1]
+    M = D * ((1.0 - nu) * kappa + nu * tr[:, None, None] * np.eye(2))
+    # w0 = (sqrt(2)/C) Im z^(1/2), w1 = -(d0/6) r^2 Im z^(1/2): grad w = (2 Re, -2 Im) of dw/dz
+    s = z12.imag
+    dw0 = math.sqrt(2.0) / C * zm12 / 4j
+    dw1 = -(d0 / 6.0) * (r * r * zm12 / 4j + s * np.conj(z))     # d(r^2 s)/dz = r^2 ds/dz + s conj(z)
+    grad_w = np.column_stack([2.0 * (dw0 + dw1).real, -2.0 * (dw0 + dw1).imag])
+    gam = grad_w + phi
+    Q = C * gam
+    R = -C * (np.column_stack([2.0 * dw1.real, -2.0 * dw1.imag]) + phi)
+    w = (math.sqrt(2.0) / C - d0 / 6.0 * r * r) * s
+    return {"w": w, "phi": phi, "dw": grad_w, "dphi": dphi, "kappa": kappa, "M": M, "gamma": gam, "Q": Q, "R": R}
 
 
 def shift_probe(x: np.ndarray, mode: str, E: float, nu: float):

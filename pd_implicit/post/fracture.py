@@ -63,7 +63,8 @@ from dataclasses import dataclass
 from ..core.constants import effective_shear_correction
 from .gradient import nonlocal_gradient_of_positions, shape_inverse
 from .auxiliary import crack_cut
-from .interaction import (DEFAULT_PLATE_TIP_SHIFT, DEFAULT_TIP_SHIFT, MAX_TIP_SHIFT, PLATE_SHIFT_MODES,  # noqa: F401
+from .interaction import (DEFAULT_K3_FIELD, DEFAULT_PLATE_TIP_SHIFT, DEFAULT_TIP_SHIFT, K3_FIELDS,  # noqa: F401
+                          MAX_TIP_SHIFT, PLATE_SHIFT_MODES,
                           TIP_SHIFT_MODES, _at, _frame, _tip_points, crack_line_faces, interaction, membrane_tip_shift,
                           plate_tip_shift)
 from .resultants import Kinematics
@@ -389,7 +390,7 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
                         q_shape: str = DEFAULT_Q, q_gradient: str = DEFAULT_Q_GRADIENT,
                         kin: Kinematics | None = None, tip_shift: str = DEFAULT_TIP_SHIFT,
                         plate_shift: str = DEFAULT_PLATE_TIP_SHIFT, remove_uniform: bool = True,
-                        follow_kinks: bool = False) -> list[TipResult]:
+                        follow_kinks: bool = False, k3_field: str = DEFAULT_K3_FIELD) -> list[TipResult]:
     """The fracture parameters of every tip (the ``fracture`` block of SUMMARY.json is their ``to_json()``).
 
     ``domains``: [(r_in, r_out)] in spacings (default: the scene's ``[fracture].domains``);
@@ -403,7 +404,8 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
     residue of the uniform part; ``False`` integrates the field as it is, kept to measure); ``follow_kinks``: for
     a polyline crack that kinks inside a domain, put the auxiliary fields' branch cut on the crack itself
     (:func:`kinked_cut`; off by default: measured in docs/growth.md, it does not make the factors of a domain that
-    holds a kink trustworthy -- growth uses domains inside the newest segment instead).
+    holds a kink trustworthy -- growth uses domains inside the newest segment instead); ``k3_field``: the mode-3
+    auxiliary field (:data:`K3_FIELDS`; ``"completed"`` kept to measure K3's convergence, docs/fracture.md).
     """
     from . import reduced as red
 
@@ -465,7 +467,8 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
                 jp, jm = domain_j(kd, pd, dx * dx, x_tip, e1, r_in * dx, r_out * dx, pressure=loadd,
                                   pressure_term=pressure_term, weights=wd)
                 k = interaction(kd, pd, dx * dx, x_tip, e1, wd, E=mat.E, nu=mat.nu, h=h, k_s=k_s,
-                                pressure=loadd if pressure_term else 0.0, tip_shift=tip_shift, plate_shift=plate_shift)
+                                pressure=loadd if pressure_term else 0.0, tip_shift=tip_shift, plate_shift=plate_shift,
+                                k3_field=k3_field)
                 Tp.append(T[0])
                 Tm.append(T[1])
                 raw = plate_energy(k["K1"], k["K2"], k["K3"], E=mat.E, nu=mat.nu, h=h, k_s=k_s)

@@ -149,12 +149,17 @@ class _Domain:
         return a if sel is None else a[sel]
 
 
+def _bracket(S_aux, v1, S, v_aux1, strain_aux) -> np.ndarray:
+    """``S^aux_ab v_a,1 + S_ab v^aux_a,1 - S_ab strain^aux_ab delta_1b`` per point (n, 2), tip frame."""
+    P = np.einsum("nab,na->nb", S_aux, v1) + np.einsum("nab,na->nb", S, v_aux1)
+    P[:, 0] -= np.einsum("nab,nab->n", S, strain_aux)
+    return P
+
+
 def _tensor_term(S_aux, v1, S, v_aux1, strain_aux, dq, area) -> float:
     """``sum [S^aux_ab v_a,1 + S_ab v^aux_a,1 - S_ab strain^aux_ab delta_1b] q_,b A`` in the tip frame (index 1
     along e1): the interaction integrand of a tensor resultant (N or M) with its auxiliary field."""
-    P = np.einsum("nab,na->nb", S_aux, v1) + np.einsum("nab,na->nb", S, v_aux1)
-    P[:, 0] -= np.einsum("nab,nab->n", S, strain_aux)
-    return float(np.einsum("nb,nb->", P, dq)) * area
+    return float(np.einsum("nb,nb->", _bracket(S_aux, v1, S, v_aux1, strain_aux), dq)) * area
 
 
 def _membrane_term(kin, points, area, tip, R, weights, field, mode, E, nu, h, *, domain=None, d=0.0):
@@ -278,9 +283,59 @@ def plate_tip_shift(kin, points, area, tip, direction, weights, *, E: float, nu:
         iterations, MAX_TIP_SHIFT * math.sqrt(area))
 
 
+#: the mode-3 auxiliary field of :func:`interaction`: ``"anti-plane"`` (default: the leading term alone, on the
+#: nominal tip; the FE references' extraction) or ``"completed"`` (the leading term with the next-order rotations and
+#: deflection of the Mindlin equations, on the mode-2 tip: the same K3 in the continuum, 2.5e-4 on the FE fields at
+#: domain radii up to 1.6 h; on the PD fields its error falls with the spacing where the default's does not, but it
+#: is not smaller at dx = 0.04, and on plates thinner than the domains it is unusable: docs/fracture.md, "K3")
+K3_FIELDS = ("anti-plane", "completed")
+DEFAULT_K3_FIELD = "anti-plane"
+
+
+def _pressure_term(dom, sel, pressure, dw_aux, q) -> float:
+    if not np.any(pressure):
+        return 0.0
+    return float(np.sum(_at(pressure, dom.idx if sel is None else dom.idx[sel]) * dw_aux * q)) * dom.area
+
+
+def _shear_term(dom, sel, x, E, nu, h, k_s, pressure, equilibrium_term) -> float:
+    """The transverse-shear interaction integral with the anti-plane field on the nominal tip, in the tip frame
+    (Q_b, gamma_b, q_,b frame components; w_,1 and phi_a,1 along e1)."""
+    from . import auxiliary as aux
+
+    Qa, dw_aux, gam = aux.transverse_shear(x, E, nu, h, k_s)
+    Q, dw1, dq, q = dom.take("Q", sel), dom.take("dw1", sel), dom.take("dq", sel), dom.take("q", sel)
+    P = Qa * dw1[:, None] + Q * dw_aux[:, None]
+    P[:, 0] -= np.einsum("nb,nb->n", Q, gam)
+    I = float(np.einsum("nb,nb->", P, dq)) * dom.area - _pressure_term(dom, sel, pressure, dw_aux, q)
+    if equilibrium_term:          # the divergence of the integrand: -Q^aux_a phi_a,1 (docs/fracture.md)
+        I -= float(np.sum(np.einsum("na,na->n", Qa, dom.take("dphi1", sel)) * q)) * dom.area
+    return I
+
+
+def _shear_term_completed(dom, d, E, nu, h, k_s, pressure, equilibrium_term) -> float:
+    """The transverse-shear interaction integral with :func:`pd_implicit.post.auxiliary.transverse_shear_completed`
+    centred ``d`` ahead of the tip (the mode-2 tip): the Mindlin pair's bracket
+    ``[M^aux_ab phi_a,1 + M_ab phi^aux_a,1 - M_ab kappa^aux_ab delta_1b + Q^aux_b w_,1 + Q_b w^aux_,1
+    - Q_b gamma^aux_b delta_1b] q_,b`` and its divergence ``[R_a phi_a,1 - p w^aux_,1] q`` (``R = M^aux_ab,b - Q^aux_a``)."""
+    from . import auxiliary as aux
+
+    sel, x = dom.at(d)
+    Qa, dw_aux, gam, Ma, dphi_aux, kap, R = aux.transverse_shear_completed(x, E, nu, h, k_s)
+    Q, dw1, dphi1, dq, q = (dom.take(k, sel) for k in ("Q", "dw1", "dphi1", "dq", "q"))
+    P = _bracket(Ma, dphi1, dom.take("M", sel), dphi_aux, kap)
+    P += Qa * dw1[:, None] + Q * dw_aux[:, None]
+    P[:, 0] -= np.einsum("nb,nb->n", Q, gam)
+    I = float(np.einsum("nb,nb->", P, dq)) * dom.area - _pressure_term(dom, sel, pressure, dw_aux, q)
+    if equilibrium_term:
+        I += float(np.sum(np.einsum("na,na->n", R, dphi1) * q)) * dom.area
+    return I
+
+
 def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction, weights, *, E: float,
                 nu: float, h: float, k_s: float, pressure: float = 0.0, equilibrium_term: bool = True,
-                tip_shift: str = DEFAULT_TIP_SHIFT, plate_shift: str = DEFAULT_PLATE_TIP_SHIFT) -> dict:
+                tip_shift: str = DEFAULT_TIP_SHIFT, plate_shift: str = DEFAULT_PLATE_TIP_SHIFT,
+                k3_field: str = DEFAULT_K3_FIELD) -> dict:
     """Separated intensity factors of one tip and domain by interaction integrals with the auxiliary fields
     of :mod:`pd_implicit.post.auxiliary` (same points ``idx``, weights ``q`` and gradients ``dq`` as the
     EDI), each auxiliary field of unit intensity:
@@ -294,8 +349,12 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
       + Q_a phi^aux_a,1 q} A``; ``K1, K2 = E h^3 I / (24 pi)``; the modes named by ``plate_shift`` (default
       ``"1+2"``, :data:`PLATE_SHIFT_MODES`) have their bending field centred on the plate field's own tip for that
       mode, ``tip_shift_1`` (``tip_shift_2``) ahead of ``tip`` (:func:`plate_tip_shift`), the others on ``tip``;
-    * transverse shear: ``I = sum {[Q^aux_b w_,1 + Q_b w^aux_,1 - Q_b gamma^aux_b delta_1b] q_,b
-      - p w^aux_,1 q - Q^aux_a phi_a,1 q} A``; ``K3 = k_s G h I / pi``.
+    * transverse shear (``k3_field``, :data:`K3_FIELDS`): by default (``"anti-plane"``) on the nominal tip
+      ``I = sum {[Q^aux_b w_,1 + Q_b w^aux_,1 - Q_b gamma^aux_b delta_1b] q_,b - p w^aux_,1 q - Q^aux_a phi_a,1 q} A``;
+      with ``"completed"`` the field of :func:`pd_implicit.post.auxiliary.transverse_shear_completed` on the mode-2
+      tip (``tip_shift_2`` ahead; the nominal tip when mode 2 is not centred), ``I = sum {[M^aux_ab phi_a,1 + M_ab
+      phi^aux_a,1 - M_ab kappa^aux_ab delta_1b + Q^aux_b w_,1 + Q_b w^aux_,1 - Q_b gamma^aux_b delta_1b] q_,b
+      + [R_a phi_a,1 - p w^aux_,1] q} A`` (``R = M^aux_ab,b - Q^aux_a``); ``K3 = k_s G h I / pi``.
 
     The terms with ``q`` (not ``q_,b``) are the divergence of the bracket where the actual field solves the
     Mindlin equations (``M_ab,b = Q_a``, ``Q_b,b = -p``) and the auxiliary one does not (the plate's
@@ -330,15 +389,11 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
             dm, Km = 0.0, E * h**3 / (24.0 * math.pi) * _bending_term(kin, points, area, tip, R, weights, aux.bending,
                                                                     mode, E, nu, h, equilibrium_term, domain=dom)
         out[f"K{mode}"], out[f"tip_shift_{mode}"] = float(Km), float(dm)
-    # transverse shear, in the tip frame: Q_b, gamma_b, q_,b frame components; w_,1 and phi_a,1 along e1
-    Qa, dw_aux, gam = aux.transverse_shear(x, E, nu, h, k_s)
-    Q, dw1, dq, q = dom.take("Q", sel), dom.take("dw1", sel), dom.take("dq", sel), dom.take("q", sel)
-    P = Qa * dw1[:, None] + Q * dw_aux[:, None]
-    P[:, 0] -= np.einsum("nb,nb->n", Q, gam)
-    I = float(np.einsum("nb,nb->", P, dq)) * area
-    if np.any(pressure):
-        I -= float(np.sum(_at(pressure, dom.idx if sel is None else dom.idx[sel]) * dw_aux * q)) * area
-    if equilibrium_term:          # the divergence of the integrand: -Q^aux_a phi_a,1 (docs/fracture.md)
-        I -= float(np.sum(np.einsum("na,na->n", Qa, dom.take("dphi1", sel)) * q)) * area
+    if k3_field not in K3_FIELDS:
+        raise ValueError(f"k3_field must be one of {K3_FIELDS}, got {k3_field!r}")
+    if k3_field == "completed":   # on the mode-2 tip (auxiliary.transverse_shear_completed)
+        I = _shear_term_completed(dom, out["tip_shift_2"], E, nu, h, k_s, pressure, equilibrium_term)
+    else:
+        I = _shear_term(dom, sel, x, E, nu, h, k_s, pressure, equilibrium_term)
     out["K3"] = k_s * E / (2.0 * (1.0 + nu)) * h * I / math.pi
     return out

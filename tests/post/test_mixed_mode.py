@@ -20,7 +20,7 @@ import pytest
 from pd_implicit.gallery import central_crack, inclined_tension_crack
 from pd_implicit.pipeline import run
 from pd_implicit.post import auxiliary as aux
-from pd_implicit.post.fracture import kink_angle_deg, plate_energy
+from pd_implicit.post.fracture import fracture_parameters, kink_angle_deg, plate_energy
 from pd_implicit.scene import load_scene_text
 
 E, NU = 1.0e3, 0.3
@@ -151,6 +151,9 @@ def test_pure_modes_stay_pure_and_plate_interaction_converges_to_J():
             # Eq. (41) holds with the EDI's J (the scaling makes it exact; the scale is checked below)
             for j, k1, k2, k3 in zip(tip["J_plate"], tip["K1"], tip["K2"], tip["K3"]):
                 assert plate_energy(k1, k2, k3, E=1e6, nu=0.3, h=0.5, k_s=5 / 6) == pytest.approx(j, rel=1e-9)
+        # the completed mode-3 field reads no K3 in the symmetric field either (its integrand is odd in x2)
+        for tip in fracture_parameters(res, k3_field="completed"):
+            assert max(abs(k) for k in tip["K3"]) < 1e-9 * tip["K1_mean"]
         dev.append(max(abs(c - 1.0) for c in res.fracture[0]["plate_scale"]))
     assert dev[1] < 0.02
     assert math.log(dev[0] / dev[1]) / math.log(2.0) > 0.7      # first order or better (measured 1.7)
@@ -186,6 +189,13 @@ def test_plate_modes_of_an_inclined_crack_under_bending_keep_their_symmetries():
     for ta, tb in zip(a.fracture, b.fracture):
         for key in ("K1", "K2", "K3", "J"):
             np.testing.assert_allclose(tb[key], ta[key], rtol=1e-6, atol=1e-12)
+    # the completed mode-3 field (k3_field="completed", centred on each tip's mode-2 tip) keeps both symmetries; it
+    # is a different sum on the discrete field (docs/fracture.md, "K3")
+    ca, cb = (fracture_parameters(r, k3_field="completed") for r in (a, b))
+    np.testing.assert_allclose(ca[0].K3, ca[1].K3, rtol=1e-6, atol=1e-12)
+    for ta, tb in zip(ca, cb):
+        np.testing.assert_allclose(tb.K3, ta.K3, rtol=1e-6, atol=1e-12)
+    assert not np.allclose(ca[0].K3, t0["K3"], rtol=1e-3)
 
 
 def _manufactured(x):
@@ -549,3 +559,52 @@ def test_plate_energy_identity_with_both_bending_modes_on_their_own_tips(b, own,
     r1 = ratios(fracture_parameters(res, plate_shift="1"))
     assert r1.max() < 0.992
     assert r1.min() == pytest.approx(mode1_only[0], abs=2e-3) and r1.max() == pytest.approx(mode1_only[1], abs=2e-3)
+
+
+def test_completed_shear_field_solves_the_mindlin_equations_to_the_next_order():
+    # pd_implicit.post.auxiliary.completed_shear_field (docs/fracture.md, "K3: a completed auxiliary field"): every
+    # expected value is a property of the Mindlin plate checked here independently of the closed form, by central
+    # differences of the field's own w and phi: its derivatives, M = D[(1 - nu) kappa + nu tr kappa I], Q = C gamma,
+    # Q_b,b = 0, M_ab,b - Q_a = R with R ~ r^(3/2), moment- and shear-free faces (theta = +-pi: M_22 = M_12 = Q_2 = 0),
+    # the parity of mode 3 (w odd in x2), and the anti-plane leading term at the tip (transverse_shear).
+    h, ks = 0.3, 5.0 / 6.0
+    D = E * h**3 / (12 * (1 - NU**2))
+    C = ks * E / (2 * (1 + NU)) * h
+    f = lambda x: aux.completed_shear_field(x, E, NU, h, ks)  # noqa: E731
+    rng = np.random.default_rng(3)
+    r, th = rng.uniform(0.05, 0.6, 30), rng.uniform(-3.0, 3.0, 30)
+    x = np.column_stack([r * np.cos(th), r * np.sin(th)])
+    F = f(x)
+    d = 1e-6
+    for b, e in enumerate((np.array([d, 0.0]), np.array([0.0, d]))):
+        fp, fm = f(x + e), f(x - e)
+        np.testing.assert_allclose((fp["w"] - fm["w"]) / (2 * d), F["dw"][:, b], rtol=1e-6, atol=1e-9 * np.abs(F["dw"]).max())
+        np.testing.assert_allclose((fp["phi"] - fm["phi"]) / (2 * d), F["dphi"][:, :, b], rtol=1e-6,
+                                   atol=1e-9 * np.abs(F["dphi"]).max())
+    kap = 0.5 * (F["dphi"] + np.swapaxes(F["dphi"], 1, 2))
+    tr = kap[:, 0, 0] + kap[:, 1, 1]
+    np.testing.assert_allclose(F["M"], D * ((1 - NU) * kap + NU * tr[:, None, None] * np.eye(2)), rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(F["Q"], C * (F["dw"] + F["phi"]), rtol=1e-12)
+    d = 1e-5
+    divM, divQ = np.zeros((len(r), 2)), np.zeros(len(r))
+    for b, e in enumerate((np.array([d, 0.0]), np.array([0.0, d]))):
+        fp, fm = f(x + e), f(x - e)
+        divM += (fp["M"][:, :, b] - fm["M"][:, :, b]) / (2 * d)
+        divQ += (fp["Q"][:, b] - fm["Q"][:, b]) / (2 * d)
+    np.testing.assert_allclose(divM - F["Q"], F["R"], atol=1e-5 * np.abs(F["Q"]).max())
+    assert np.abs(divQ).max() < 1e-6 * np.abs(F["Q"]).max() / r.min()
+    # R ~ r^(3/2): a quarter of the radius, an eighth of the residual (same angles)
+    small = f(x / 4)
+    np.testing.assert_allclose(np.linalg.norm(small["R"], axis=1) * 8, np.linalg.norm(F["R"], axis=1), rtol=1e-9)
+    # the faces: theta = +pi (x2 = +0) and -pi (x2 = -0) behind the tip
+    faces = np.array([[-0.2, 1e-300], [-0.2, -1e-300], [-0.45, 1e-300], [-0.45, -1e-300]])
+    Ff = f(faces)
+    scale = np.abs(F["M"]).max()
+    assert np.abs(Ff["M"][:, 1, :]).max() < 1e-12 * scale and np.abs(Ff["Q"][:, 1]).max() < 1e-12 * np.abs(F["Q"]).max()
+    # parity: w(x1, -x2) = -w(x1, x2)
+    np.testing.assert_allclose(f(x * [1.0, -1.0])["w"], -F["w"], rtol=1e-12, atol=1e-15)
+    # the leading term: at r -> 0 the anti-plane field
+    tiny = x * 1e-8
+    Q0 = aux.transverse_shear(tiny, E, NU, h, ks)[0]
+    np.testing.assert_allclose(f(tiny)["Q"], Q0, rtol=1e-6, atol=1e-6 * np.abs(Q0).max())
+

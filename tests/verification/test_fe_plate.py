@@ -47,3 +47,62 @@ def test_twist_quarter_plate_coarse_mesh_against_the_stored_reference():
     assert o["F2"] == pytest.approx(0.52180, rel=5e-3)
     assert o["F3"] == pytest.approx(-0.55759, rel=2e-2)
     assert o["eq41_over_J"] == pytest.approx(1.0, abs=1e-2)
+
+
+@pytest.mark.parametrize("field, band", [("anti-plane", 0.015), ("completed", 0.035)])
+def test_mode_3_fields_on_the_fe_twist_field_sampled_at_grid_points(field, band):
+    pytest.importorskip("ngsolve")
+    import math
+
+    import numpy as np
+
+    from pd_implicit.core.system import discretize
+    from pd_implicit.gallery import tension_crack
+    from pd_implicit.post.fracture import domain_weights, interaction, shape_inverse
+    from pd_implicit.post.resultants import Kinematics
+    from pd_implicit.scene import load_scene_text
+    from pd_implicit.verification.fe import plate
+
+    # The FE field of the infinite plate under remote twist (h/a = 1, nu = 0.3, W = 40, level 2), sampled at the
+    # points of a PD grid (dx = 0.02, a = 25 spacings) and fed into pd_implicit's interaction sums with the grid's
+    # nonlocal q (domains 0.16-0.32, 0.16-0.4, 0.24-0.4, i.e. r / h = 0.32-0.8): both mode-3 auxiliary fields must give
+    # the continuum's K3 (reissner_twist_fe.csv: F3 = -0.55759, the infinite plate) to the grid's quadrature of the
+    # singular fields.  Measured 2026-12-25: anti-plane -0.5525 / -0.5518 / -0.5512 (-0.9 ... -1.1 %), completed
+    # (auxiliary.transverse_shear_completed on the mode-2 tip) -0.5468 / -0.5440 / -0.5413 (-1.9 ... -2.9 %: its
+    # bracket's terms are several times K3 and cancel, so the sums' error is larger); with the sign of its M^aux
+    # flipped +4.2 ... +6.3, of its residual R +0.8 ... +2.9 (the code path is seen).  At dx = 0.04 (the suite's
+    # spacing) the same sums give -4.7 ... +2.3 % (anti-plane) and -7.4 ... +3.8 % (completed).
+    nu, h, a, dx, E = 0.3, 0.5, 0.5, 0.02, 200e3
+    pl = plate.twist_plate(nu=nu, h=h, a=a, W=40.0, E=E, level=2)
+    g = discretize(load_scene_text(tension_crack(spacing=dx, crack_ratio=0.5, width=2.0, length=2.0, E=E, nu=nu)),
+                   symmetry=False).grid
+    tip, pts, n = np.array([a, 0.0]), g.points, g.n_real
+    near = np.hypot(pts[:, 0] - a, pts[:, 1]) < 0.45
+    arr = {"dw": np.zeros((n, 2)), "phi": np.zeros((n, 2)), "dphi": np.zeros((n, 2, 2)), "M": np.zeros((n, 2, 2)),
+           "Q": np.zeros((n, 2))}
+    for k, v in plate.twist_sample(pl, pts[near]).items():
+        arr[k][near] = v
+    grad = np.zeros((n, 5, 2))
+    grad[:, 2], grad[:, 3], grad[:, 4] = arr["dw"], -arr["dphi"][:, 1], arr["dphi"][:, 0]
+    kin = Kinematics(grad=grad, phi=arr["phi"], dphi=arr["dphi"], dw=arr["dw"], du=np.zeros((n, 2, 2)), M=arr["M"],
+                     Q=arr["Q"], N=np.zeros((n, 2, 2)), W_plate=np.zeros(n), W_membrane=np.zeros(n))
+    Kinv = shape_inverse(g)[0]
+    for r_in, r_out in ((0.16, 0.32), (0.16, 0.4), (0.24, 0.4)):
+        w = domain_weights(pts, tip, r_in, r_out, grid=g, Kinv=Kinv, q_gradient="nonlocal")
+        k = interaction(kin, pts, dx * dx, tip, np.array([1.0, 0.0]), w, E=E, nu=nu, h=h, k_s=5 / 6, k3_field=field)
+        assert k["K3"] / math.sqrt(a) == pytest.approx(-0.55759, rel=band)
+
+
+def test_completed_mode_3_field_equals_the_anti_plane_one_on_the_fe_field():
+    pytest.importorskip("ngsolve")
+    from pd_implicit.verification.fe import plate
+
+    # In the continuum both mode-3 auxiliary fields give the crack-tip limit (docs/fracture.md, "K3: a completed
+    # auxiliary field"): on the FE field under remote twist (W = 40, exact q) measured 2026-12-25 apart by at most
+    # 6.5e-4 (h/a = 1, nu = 0.3, level 2) and 1.5e-4 (h/a = 2, nu = 0, level 3) on these domains (level 2 at
+    # h/a = 4: 1.3e-3; level 3 at h/a = 0.1: 2.2e-3 on 0.1-0.4, radii up to 8 h)
+    for h, nu, level, band in ((0.5, 0.3, 2, 1e-3), (1.0, 0.0, 3, 4e-4)):
+        pl = plate.twist_plate(nu=nu, h=h, W=40.0, level=level)
+        for ri, ro in ((0.02, 0.1), (0.05, 0.2), (0.1, 0.4)):
+            k3 = plate.interaction(pl, 0.5, ri, ro, modes=(3,))["K3"]
+            assert plate.k3_completed(pl, 0.5, ri, ro) == pytest.approx(k3, rel=band)

@@ -231,6 +231,83 @@ def interaction(pl: Plate, tip, r_in, r_out, modes=(1, 2, 3), double=True):
     return {k: (2.0 if double else 1.0) * v for k, v in out.items()}
 
 
+class _Cx:
+    """A complex CoefficientFunction as a pair (re, im): sums, products, conjugates; constants may be complex."""
+
+    def __init__(self, re, im=0.0):
+        self.re, self.im = re, im
+
+    @staticmethod
+    def of(v):
+        return v if isinstance(v, _Cx) else _Cx(v.real, v.imag) if isinstance(v, complex) else _Cx(v)
+
+    def __add__(self, o):
+        o = _Cx.of(o)
+        return _Cx(self.re + o.re, self.im + o.im)
+
+    __radd__ = __add__
+
+    def __sub__(self, o):
+        return self + (-1.0) * _Cx.of(o)
+
+    def __mul__(self, o):
+        o = _Cx.of(o)
+        return _Cx(self.re * o.re - self.im * o.im, self.re * o.im + self.im * o.re)
+
+    __rmul__ = __mul__
+
+    def conj(self):
+        return _Cx(self.re, -1.0 * self.im)
+
+
+def k3_completed(pl: Plate, tip, r_in, r_out, double=True):
+    """K3 of the tip at (tip, 0) growing along +x with the completed mode-3 auxiliary field of
+    pd_implicit.post.auxiliary.transverse_shear_completed (its closed form written again here, so that this module
+    needs no pd_implicit) and the full Mindlin pair's integrand, ``[M^aux phi_,1 + M phi^aux_,1 - M kappa^aux
+    d_1b + Q^aux w_,1 + Q w^aux_,1 - Q gamma^aux d_1b] q_,b + R_a phi_a,1 q``, on the nominal tip (the FE tip is
+    exact).  In the continuum it equals :func:`interaction`'s K3 (docs/fracture.md, "K3: a completed auxiliary field")."""
+    ng = _ng()
+    E, nu, h, ks = pl.E, pl.nu, pl.h, pl.ks
+    q, dq = _q(tip, r_in, r_out)
+    x1, x2 = ng.x - tip, ng.y
+    r, th = ng.sqrt(x1 * x1 + x2 * x2), ng.atan2(x2, x1)
+
+    def zp(p):
+        return _Cx(r**p * ng.cos(p * th), r**p * ng.sin(p * th))
+
+    D, C = pl.D, pl.S
+    kap = (3 - nu) / (1 + nu)
+    A = math.sqrt(2) * (3 + 5 * nu) / 30
+    c1, c2 = -math.sqrt(2) / 6 + kap * A / (1 - nu), math.sqrt(2) / 4 + 1.5 * A / (1 - nu)
+    d0 = 2 / D * (c2 - 1.5 * c1)
+    z12, zm12 = zp(0.5), zp(-0.5)
+    z = z12 * z12
+    Phi = (1j / D) * (c1 * zp(1.5) + c2 * (z * z12.conj()))
+    dz = (1j / D) * (1.5 * c1 * z12 + c2 * z12.conj())
+    dzb = (1j / D) * (0.5 * c2 * (z * zm12.conj()))
+    Px, Py = dz + dzb, 1j * (dz - dzb)
+    dpa = ((Px.re, Py.re), (Px.im, Py.im))              # phi^aux_a,b
+    dw0 = (math.sqrt(2) / C / 4j) * zm12
+    dw1 = (-(d0 / 6)) * (((1 / 4j) * zm12) * (r * r) + z.conj() * z12.im)
+    gw = (2 * (dw0 + dw1).re, -2 * (dw0 + dw1).im)
+    gam = (gw[0] + Phi.re, gw[1] + Phi.im)
+    R = (-C * (2 * dw1.re + Phi.re), -C * (-2 * dw1.im + Phi.im))
+    ka = [[dpa[0][0], 0.5 * (dpa[0][1] + dpa[1][0])], [0.5 * (dpa[0][1] + dpa[1][0]), dpa[1][1]]]
+    tr = dpa[0][0] + dpa[1][1]
+    Ma = [[D * ((1 - nu) * ka[a][b] + (nu * tr if a == b else 0.0)) for b in range(2)] for a in range(2)]
+    M, Q, dw1_act = pl.M, pl.Q, pl.dw[0]
+    dphi1 = (pl.dphi[0, 0], pl.dphi[1, 0])
+    P = []
+    for b in (0, 1):
+        v = (Ma[0][b] * dphi1[0] + Ma[1][b] * dphi1[1] + M[0, b] * dpa[0][0] + M[1, b] * dpa[1][0]
+             + C * gam[b] * dw1_act + Q[b] * gw[0])
+        if b == 0:
+            v = v - sum(M[a, c] * ka[a][c] for a in range(2) for c in range(2)) - (Q[0] * gam[0] + Q[1] * gam[1])
+        P.append(v)
+    integrand = P[0] * dq[0] + P[1] * dq[1] + (R[0] * dphi1[0] + R[1] * dphi1[1]) * q
+    return (2.0 if double else 1.0) * C / math.pi * pl.integrate(integrand, _region(pl))
+
+
 def plate_energy(K1, K2, K3, E, nu, h, ks=KS):
     """The seed's Eq. (41): J of the three factors."""
     return 12 * math.pi * (K1**2 + K2**2) / (E * h**3) + math.pi * K3**2 / (2 * ks * E / (2 * (1 + nu)) * h)
@@ -297,6 +374,19 @@ def twist_K(*, nu, h, a=0.5, W=40.0, E=200e3, T=1.0, level=2, domains=((0.05, 0.
     """The free-free W x W plate under the remote twist M_xy = T, quarter model with the antisymmetry conditions
     (w = phi_x = 0 on the ligament, w = phi_y = 0 on x = 0).  F2 = K2 / (T sqrt(a)), F3 = K3 / (T sqrt(a)) per
     domain, and Eq. (41) of K2, K3 over the EDI's J."""
+    pl = twist_plate(nu=nu, h=h, a=a, W=W, E=E, T=T, level=level)
+    s = T * math.sqrt(a)
+    out = dict(nu=nu, h_over_a=h / a, W=W, level=level, order=MESHES[level][0], ndof=pl.ndof, cpu_s=pl.cpu_s)
+    for ri, ro in domains:
+        k = interaction(pl, a, ri, ro, modes=(2, 3))
+        J = J_domain(pl, a, ri, ro)
+        out[f"{ri}-{ro}"] = dict(F2=k["K2"] / s, F3=k["K3"] / s,
+                                 eq41_over_J=plate_energy(0.0, k["K2"], k["K3"], E, nu, h) / J)
+    return out
+
+
+def twist_plate(*, nu, h, a=0.5, W=40.0, E=200e3, T=1.0, level=2) -> Plate:
+    """The solved quarter plate of :func:`twist_K` (x, y >= 0; the field is odd in y: :func:`twist_sample`)."""
     order, tip_h, hp, fh = MESHES[level]
     mesh = crack_quarter(W=W, L=W, a=a, h=h, maxh_far=W / 8, tip_h=tip_h * a, hp_levels=hp,
                          face_h=fh * max(h, a / 4), crack_h=fh * min(h, a))
@@ -307,16 +397,27 @@ def twist_K(*, nu, h, a=0.5, W=40.0, E=200e3, T=1.0, level=2, domains=((0.05, 0.
     c = T / (E * h**3 / (12 * (1 - nu**2)) * (1 - nu))
     bg = (-c * ng.x * ng.y, ng.CF((c * ng.y, c * ng.x)), ng.CF((-c * ng.y, -c * ng.x)),
           ng.CF((0, c, c, 0), dims=(2, 2)))
-    pl = Plate(mesh, E=E, nu=nu, h=h, order=order, fix_w="lig|sym", fix_px="lig", fix_py="sym",
-               edge=[("crack", "phi_x", T)], background=bg)
-    s = T * math.sqrt(a)
-    out = dict(nu=nu, h_over_a=h / a, W=W, level=level, order=order, ndof=pl.ndof, cpu_s=pl.cpu_s)
-    for ri, ro in domains:
-        k = interaction(pl, a, ri, ro, modes=(2, 3))
-        J = J_domain(pl, a, ri, ro)
-        out[f"{ri}-{ro}"] = dict(F2=k["K2"] / s, F3=k["K3"] / s,
-                                 eq41_over_J=plate_energy(0.0, k["K2"], k["K3"], E, nu, h) / J)
-    return out
+    return Plate(mesh, E=E, nu=nu, h=h, order=order, fix_w="lig|sym", fix_px="lig", fix_py="sym",
+                 edge=[("crack", "phi_x", T)], background=bg)
+
+
+def twist_sample(pl: Plate, points) -> dict:
+    """The twist plate's field at ``points`` (n, 2) with x >= 0 (either sign of y; none on y = 0): ``dw`` (n, 2),
+    ``phi`` (n, 2), ``dphi`` (n, 2, 2) [a, b] = phi_a,b, ``M`` (n, 2, 2), ``Q`` (n, 2).  Points below y = 0 take the
+    quarter's values at (x, -y) with the signs of a field odd in y (w, phi_x odd, phi_y even)."""
+    p = np.asarray(points, dtype=float)
+    x, y = p[:, 0], np.abs(p[:, 1])
+    odd = np.where(p[:, 1] < 0, -1.0, 1.0)
+    dw = pl.at(pl.dw, x, y).reshape(-1, 2)
+    phi = pl.at(pl.phi, x, y).reshape(-1, 2)
+    dphi = pl.at(pl.dphi, x, y).reshape(-1, 2, 2)
+    M = pl.at(pl.M, x, y).reshape(-1, 2, 2)
+    Q = pl.at(pl.Q, x, y).reshape(-1, 2)
+    # under y -> -y a field odd in y: d/dx of odd is odd, d/dy of odd is even (and the other way for even ones)
+    sv, st = np.array([odd, np.ones_like(odd)]).T, np.ones((len(x), 2, 2))
+    st[:, 0, 0], st[:, 1, 1] = odd, odd                 # phi_x,x odd, phi_y,y odd; phi_x,y, phi_y,x even
+    dws = np.column_stack([odd, np.ones_like(odd)])     # w_,x odd, w_,y even
+    return {"dw": dw * dws, "phi": phi * sv, "dphi": dphi * st, "M": M * st, "Q": Q * dws}
 
 
 # ------------------------------------------------------------------------------------------------ bending hole
