@@ -106,3 +106,59 @@ def test_completed_mode_3_field_equals_the_anti_plane_one_on_the_fe_field():
         for ri, ro in ((0.02, 0.1), (0.05, 0.2), (0.1, 0.4)):
             k3 = plate.interaction(pl, 0.5, ri, ro, modes=(3,))["K3"]
             assert plate.k3_completed(pl, 0.5, ri, ro) == pytest.approx(k3, rel=band)
+
+
+def test_completed_mode_3_field_with_grid_points_on_the_crack_line():
+    pytest.importorskip("ngsolve")
+    import math
+
+    import numpy as np
+
+    from pd_implicit.core.system import discretize
+    from pd_implicit.gallery import scene_text
+    from pd_implicit.post.fracture import domain_weights, interaction, shape_inverse
+    from pd_implicit.post.interaction import crack_line_faces
+    from pd_implicit.post.resultants import Kinematics
+    from pd_implicit.scene import load_scene_text
+    from pd_implicit.verification.fe import plate
+
+    # The FE twist field (h/a = 1, nu = 0.3, W = 40, level 2) sampled at PD grid points, dx = 0.04, with the PD crack
+    # through a row of points (y = dx/2), those points given the face the bond-cut side rule gives them, as the
+    # interaction sums see an inclined crack through points: the completed mode-3 field reads the continuum's K3
+    # (F3 = -0.55759, reissner_twist_fe.csv) on 4-8 / 4-10 / 6-10 spacings as -7.1 / -0.2 / +7.0 % (measured
+    # 2026-12-25; the same grid with the crack between rows -7.4 / -1.9 / +3.8 %), the anti-plane field as -22.6 /
+    # -18.9 / -14.8 % (between rows -4.7 / -1.4 / +2.3 %): its tip-dominated equilibrium term is what the points on
+    # the line upset (docs/fracture.md, "K3: a completed auxiliary field").  At dx = 0.02 the anti-plane field's
+    # shift is +2.3 ... +2.9 %, the completed one's within 1 % either way.
+    nu, h, a, dx, E = 0.3, 0.5, 0.5, 0.04, 200e3
+    pl = plate.twist_plate(nu=nu, h=h, a=a, W=40.0, E=E, level=2)
+    y0 = dx / 2
+    g = discretize(load_scene_text(scene_text(
+        width=2.0, length=2.0, thickness=0.1, E=E, nu=nu, spacing=dx, horizon=3.015, cracks=[((-a, y0), (a, y0))],
+        supports=[], loads=[("edge_traction", "top", 1.0), ("edge_traction", "bottom", 1.0)], method="auto",
+        rtol=1e-8, domains=None)), symmetry=False).grid
+    tip, pts, n = np.array([a, y0]), g.points, g.n_real
+    rel = pts - [0.0, y0]
+    near = np.hypot(rel[:, 0] - a, rel[:, 1]) < 0.45
+    faces = crack_line_faces(pts, tip, np.array([1.0, 0.0]), np.array([-a, y0, a, y0]))
+    sample = rel[near].copy()
+    on = np.abs(sample[:, 1]) < 1e-12
+    assert on.sum() > 10
+    sample[on, 1] = np.where(faces[near][on] < 0, -1e-300, 0.0)        # -0: the lower face (twist_sample)
+    arr = {"dw": np.zeros((n, 2)), "phi": np.zeros((n, 2)), "dphi": np.zeros((n, 2, 2)), "M": np.zeros((n, 2, 2)),
+           "Q": np.zeros((n, 2))}
+    for k, v in plate.twist_sample(pl, sample).items():
+        arr[k][near] = v
+    grad = np.zeros((n, 5, 2))
+    grad[:, 2], grad[:, 3], grad[:, 4] = arr["dw"], -arr["dphi"][:, 1], arr["dphi"][:, 0]
+    kin = Kinematics(grad=grad, phi=arr["phi"], dphi=arr["dphi"], dw=arr["dw"], du=np.zeros((n, 2, 2)), M=arr["M"],
+                     Q=arr["Q"], N=np.zeros((n, 2, 2)), W_plate=np.zeros(n), W_membrane=np.zeros(n))
+    Kinv = shape_inverse(g)[0]
+    F3 = []
+    for r_in, r_out in ((4, 8), (4, 10), (6, 10)):
+        w = domain_weights(pts, tip, r_in * dx, r_out * dx, grid=g, Kinv=Kinv, q_gradient="nonlocal")
+        w = tuple(w[:3]) + (faces[w[0]],)
+        k = interaction(kin, pts, dx * dx, tip, np.array([1.0, 0.0]), w, E=E, nu=nu, h=h, k_s=5 / 6, k3_field="completed")
+        F3.append(k["K3"] / math.sqrt(a))
+    assert np.mean(F3) == pytest.approx(-0.55759, rel=0.01)
+    assert np.allclose(F3, -0.55759, rtol=0.08)
