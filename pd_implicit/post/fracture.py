@@ -405,7 +405,8 @@ def fracture_parameters(result, *, domains=None, tip_offset: float = 0.0, pressu
     a polyline crack that kinks inside a domain, put the auxiliary fields' branch cut on the crack itself
     (:func:`kinked_cut`; off by default: measured in docs/growth.md, it does not make the factors of a domain that
     holds a kink trustworthy -- growth uses domains inside the newest segment instead); ``k3_field``: the mode-3
-    auxiliary field (:data:`K3_FIELDS`; ``"completed"`` kept to measure K3's convergence, docs/fracture.md).
+    auxiliary field (:data:`K3_FIELDS`; ``"completed"`` kept to measure K3, docs/fracture.md; K3 enters Eq. (41), so
+    the scale to the EDI's J, and with it the reported K1 and K2, moves with it too, by about K3's share of J).
     """
     from . import reduced as red
 

@@ -286,10 +286,18 @@ def plate_tip_shift(kin, points, area, tip, direction, weights, *, E: float, nu:
 #: the mode-3 auxiliary field of :func:`interaction`: ``"anti-plane"`` (default: the leading term alone, on the
 #: nominal tip; the FE references' extraction) or ``"completed"`` (the leading term with the next-order rotations and
 #: deflection of the Mindlin equations, on the mode-2 tip: the same K3 in the continuum, 2.5e-4 on the FE fields at
-#: domain radii up to 1.6 h; on the PD fields its error falls with the spacing where the default's does not, but it
-#: is not smaller at dx = 0.04, and on plates thinner than the domains it is unusable: docs/fracture.md, "K3")
+#: domain radii up to 1.6 h, and unlike the default not upset by grid points on the crack line; on the PD fields
+#: not smaller at dx = 0.04, tied to the mode-2 tip found, and unusable on plates thinner than the domains:
+#: docs/fracture.md, "K3: a completed auxiliary field")
 K3_FIELDS = ("anti-plane", "completed")
 DEFAULT_K3_FIELD = "anti-plane"
+
+
+def _shear_bracket(Qa, dw1, Q, dw_aux, gam) -> np.ndarray:
+    """``Q^aux_b w_,1 + Q_b w^aux_,1 - Q_b gamma^aux_b delta_1b`` per point (n, 2), tip frame."""
+    P = Qa * dw1[:, None] + Q * dw_aux[:, None]
+    P[:, 0] -= np.einsum("nb,nb->n", Q, gam)
+    return P
 
 
 def _pressure_term(dom, sel, pressure, dw_aux, q) -> float:
@@ -305,8 +313,7 @@ def _shear_term(dom, sel, x, E, nu, h, k_s, pressure, equilibrium_term) -> float
 
     Qa, dw_aux, gam = aux.transverse_shear(x, E, nu, h, k_s)
     Q, dw1, dq, q = dom.take("Q", sel), dom.take("dw1", sel), dom.take("dq", sel), dom.take("q", sel)
-    P = Qa * dw1[:, None] + Q * dw_aux[:, None]
-    P[:, 0] -= np.einsum("nb,nb->n", Q, gam)
+    P = _shear_bracket(Qa, dw1, Q, dw_aux, gam)
     I = float(np.einsum("nb,nb->", P, dq)) * dom.area - _pressure_term(dom, sel, pressure, dw_aux, q)
     if equilibrium_term:          # the divergence of the integrand: -Q^aux_a phi_a,1 (docs/fracture.md)
         I -= float(np.sum(np.einsum("na,na->n", Qa, dom.take("dphi1", sel)) * q)) * dom.area
@@ -323,9 +330,7 @@ def _shear_term_completed(dom, d, E, nu, h, k_s, pressure, equilibrium_term) -> 
     sel, x = dom.at(d)
     Qa, dw_aux, gam, Ma, dphi_aux, kap, R = aux.transverse_shear_completed(x, E, nu, h, k_s)
     Q, dw1, dphi1, dq, q = (dom.take(k, sel) for k in ("Q", "dw1", "dphi1", "dq", "q"))
-    P = _bracket(Ma, dphi1, dom.take("M", sel), dphi_aux, kap)
-    P += Qa * dw1[:, None] + Q * dw_aux[:, None]
-    P[:, 0] -= np.einsum("nb,nb->n", Q, gam)
+    P = _bracket(Ma, dphi1, dom.take("M", sel), dphi_aux, kap) + _shear_bracket(Qa, dw1, Q, dw_aux, gam)
     I = float(np.einsum("nb,nb->", P, dq)) * dom.area - _pressure_term(dom, sel, pressure, dw_aux, q)
     if equilibrium_term:
         I += float(np.sum(np.einsum("na,na->n", R, dphi1) * q)) * dom.area
@@ -359,7 +364,8 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
     The terms with ``q`` (not ``q_,b``) are the divergence of the bracket where the actual field solves the
     Mindlin equations (``M_ab,b = Q_a``, ``Q_b,b = -p``) and the auxiliary one does not (the plate's
     auxiliary fields are near-tip terms: zero shear force with nonzero rotations, or shear without
-    moments); with them the integral equals the crack-tip limit whatever the domain
+    moments, or, the completed mode-3 field, moment equilibrium up to ``R``); with them the integral equals the
+    crack-tip limit whatever the domain
     (``equilibrium_term=False`` leaves them out: the integral then drifts with r/h; docs/fracture.md).
     Points within a quarter spacing (``sqrt(area) / 4``) of the tip, where the auxiliary fields are singular, are
     left out.

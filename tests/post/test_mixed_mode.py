@@ -591,7 +591,7 @@ def test_completed_shear_field_solves_the_mindlin_equations_to_the_next_order():
         fp, fm = f(x + e), f(x - e)
         divM += (fp["M"][:, :, b] - fm["M"][:, :, b]) / (2 * d)
         divQ += (fp["Q"][:, b] - fm["Q"][:, b]) / (2 * d)
-    np.testing.assert_allclose(divM - F["Q"], F["R"], atol=1e-5 * np.abs(F["Q"]).max())
+    np.testing.assert_allclose(divM - F["Q"], F["R"], atol=1e-7 * np.abs(F["Q"]).max())   # measured 2e-9
     assert np.abs(divQ).max() < 1e-6 * np.abs(F["Q"]).max() / r.min()
     # R ~ r^(3/2): a quarter of the radius, an eighth of the residual (same angles)
     small = f(x / 4)

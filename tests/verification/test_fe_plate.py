@@ -49,6 +49,29 @@ def test_twist_quarter_plate_coarse_mesh_against_the_stored_reference():
     assert o["eq41_over_J"] == pytest.approx(1.0, abs=1e-2)
 
 
+def _sampled_kinematics(pl, g, rel, near, faces=None):
+    """pd_implicit Kinematics at the grid's plate points whose only field is the FE twist field sampled at ``rel``
+    (the points relative to the FE's frame) where ``near``; points on the crack line take the face ``faces`` gives."""
+    import numpy as np
+
+    from pd_implicit.post.resultants import Kinematics
+    from pd_implicit.verification.fe import plate
+
+    n = g.n_real
+    sample = rel[near].copy()
+    if faces is not None:
+        on = np.abs(sample[:, 1]) < 1e-12
+        sample[on, 1] = np.where(faces[near][on] < 0, -1e-300, 0.0)        # -0: the lower face (twist_sample)
+    arr = {"dw": np.zeros((n, 2)), "phi": np.zeros((n, 2)), "dphi": np.zeros((n, 2, 2)), "M": np.zeros((n, 2, 2)),
+           "Q": np.zeros((n, 2))}
+    for k, v in plate.twist_sample(pl, sample).items():
+        arr[k][near] = v
+    grad = np.zeros((n, 5, 2))
+    grad[:, 2], grad[:, 3], grad[:, 4] = arr["dw"], -arr["dphi"][:, 1], arr["dphi"][:, 0]
+    return Kinematics(grad=grad, phi=arr["phi"], dphi=arr["dphi"], dw=arr["dw"], du=np.zeros((n, 2, 2)), M=arr["M"],
+                      Q=arr["Q"], N=np.zeros((n, 2, 2)), W_plate=np.zeros(n), W_membrane=np.zeros(n))
+
+
 @pytest.mark.parametrize("field, band", [("anti-plane", 0.015), ("completed", 0.035)])
 def test_mode_3_fields_on_the_fe_twist_field_sampled_at_grid_points(field, band):
     pytest.importorskip("ngsolve")
@@ -59,7 +82,6 @@ def test_mode_3_fields_on_the_fe_twist_field_sampled_at_grid_points(field, band)
     from pd_implicit.core.system import discretize
     from pd_implicit.gallery import tension_crack
     from pd_implicit.post.fracture import domain_weights, interaction, shape_inverse
-    from pd_implicit.post.resultants import Kinematics
     from pd_implicit.scene import load_scene_text
     from pd_implicit.verification.fe import plate
 
@@ -70,22 +92,14 @@ def test_mode_3_fields_on_the_fe_twist_field_sampled_at_grid_points(field, band)
     # singular fields.  Measured 2026-12-25: anti-plane -0.5525 / -0.5518 / -0.5512 (-0.9 ... -1.1 %), completed
     # (auxiliary.transverse_shear_completed on the mode-2 tip) -0.5468 / -0.5440 / -0.5413 (-1.9 ... -2.9 %: its
     # bracket's terms are several times K3 and cancel, so the sums' error is larger); with the sign of its M^aux
-    # flipped +4.2 ... +6.3, of its residual R +0.8 ... +2.9 (the code path is seen).  At dx = 0.04 (the suite's
-    # spacing) the same sums give -4.7 ... +2.3 % (anti-plane) and -7.4 ... +3.8 % (completed).
+    # flipped F3 = +4.2 ... +6.3, of its residual R F3 = +0.8 ... +2.9 (the code path is seen).  At dx = 0.04 (the
+    # suite's spacing) the same sums give -4.7 ... +2.3 % (anti-plane) and -7.4 ... +3.8 % (completed).
     nu, h, a, dx, E = 0.3, 0.5, 0.5, 0.02, 200e3
     pl = plate.twist_plate(nu=nu, h=h, a=a, W=40.0, E=E, level=2)
     g = discretize(load_scene_text(tension_crack(spacing=dx, crack_ratio=0.5, width=2.0, length=2.0, E=E, nu=nu)),
                    symmetry=False).grid
-    tip, pts, n = np.array([a, 0.0]), g.points, g.n_real
-    near = np.hypot(pts[:, 0] - a, pts[:, 1]) < 0.45
-    arr = {"dw": np.zeros((n, 2)), "phi": np.zeros((n, 2)), "dphi": np.zeros((n, 2, 2)), "M": np.zeros((n, 2, 2)),
-           "Q": np.zeros((n, 2))}
-    for k, v in plate.twist_sample(pl, pts[near]).items():
-        arr[k][near] = v
-    grad = np.zeros((n, 5, 2))
-    grad[:, 2], grad[:, 3], grad[:, 4] = arr["dw"], -arr["dphi"][:, 1], arr["dphi"][:, 0]
-    kin = Kinematics(grad=grad, phi=arr["phi"], dphi=arr["dphi"], dw=arr["dw"], du=np.zeros((n, 2, 2)), M=arr["M"],
-                     Q=arr["Q"], N=np.zeros((n, 2, 2)), W_plate=np.zeros(n), W_membrane=np.zeros(n))
+    tip, pts = np.array([a, 0.0]), g.points
+    kin = _sampled_kinematics(pl, g, pts, np.hypot(pts[:, 0] - a, pts[:, 1]) < 0.45)
     Kinv = shape_inverse(g)[0]
     for r_in, r_out in ((0.16, 0.32), (0.16, 0.4), (0.24, 0.4)):
         w = domain_weights(pts, tip, r_in, r_out, grid=g, Kinv=Kinv, q_gradient="nonlocal")
@@ -99,8 +113,8 @@ def test_completed_mode_3_field_equals_the_anti_plane_one_on_the_fe_field():
 
     # In the continuum both mode-3 auxiliary fields give the crack-tip limit (docs/fracture.md, "K3: a completed
     # auxiliary field"): on the FE field under remote twist (W = 40, exact q) measured 2026-12-25 apart by at most
-    # 6.5e-4 (h/a = 1, nu = 0.3, level 2) and 1.5e-4 (h/a = 2, nu = 0, level 3) on these domains (level 2 at
-    # h/a = 4: 1.3e-3; level 3 at h/a = 0.1: 2.2e-3 on 0.1-0.4, radii up to 8 h)
+    # 4.2e-4 (h/a = 1, nu = 0.3, level 2) and 1.5e-4 (h/a = 2, nu = 0, level 3) on these domains (level 2 at
+    # h/a = 4: 1.3e-3; level 3: 2.5e-4 at h/a = 0.25 ... 2, 2.2e-3 at h/a = 0.1 on 0.1-0.4, radii up to 8 h)
     for h, nu, level, band in ((0.5, 0.3, 2, 1e-3), (1.0, 0.0, 3, 4e-4)):
         pl = plate.twist_plate(nu=nu, h=h, W=40.0, level=level)
         for ri, ro in ((0.02, 0.1), (0.05, 0.2), (0.1, 0.4)):
@@ -118,7 +132,6 @@ def test_completed_mode_3_field_with_grid_points_on_the_crack_line():
     from pd_implicit.gallery import scene_text
     from pd_implicit.post.fracture import domain_weights, interaction, shape_inverse
     from pd_implicit.post.interaction import crack_line_faces
-    from pd_implicit.post.resultants import Kinematics
     from pd_implicit.scene import load_scene_text
     from pd_implicit.verification.fe import plate
 
@@ -126,10 +139,10 @@ def test_completed_mode_3_field_with_grid_points_on_the_crack_line():
     # through a row of points (y = dx/2), those points given the face the bond-cut side rule gives them, as the
     # interaction sums see an inclined crack through points: the completed mode-3 field reads the continuum's K3
     # (F3 = -0.55759, reissner_twist_fe.csv) on 4-8 / 4-10 / 6-10 spacings as -7.1 / -0.2 / +7.0 % (measured
-    # 2026-12-25; the same grid with the crack between rows -7.4 / -1.9 / +3.8 %), the anti-plane field as -22.6 /
-    # -18.9 / -14.8 % (between rows -4.7 / -1.4 / +2.3 %): its tip-dominated equilibrium term is what the points on
-    # the line upset (docs/fracture.md, "K3: a completed auxiliary field").  At dx = 0.02 the anti-plane field's
-    # shift is +2.3 ... +2.9 %, the completed one's within 1 % either way.
+    # 2026-12-25; the band 8 % is that spread, the mean -0.1 % is held to 1 %; the same grid with the crack between
+    # rows -7.4 / -1.9 / +3.8 %), the anti-plane field as -22.6 / -18.9 / -14.8 % (between rows -4.7 / -1.4 / +2.3
+    # %): its tip-dominated equilibrium term is what the points on the line upset (docs/fracture.md, "K3: a completed
+    # auxiliary field").  At dx = 0.02 the anti-plane field's shift is +2.3 ... +2.9 %, the completed one's within 1 %.
     nu, h, a, dx, E = 0.3, 0.5, 0.5, 0.04, 200e3
     pl = plate.twist_plate(nu=nu, h=h, a=a, W=40.0, E=E, level=2)
     y0 = dx / 2
@@ -137,22 +150,12 @@ def test_completed_mode_3_field_with_grid_points_on_the_crack_line():
         width=2.0, length=2.0, thickness=0.1, E=E, nu=nu, spacing=dx, horizon=3.015, cracks=[((-a, y0), (a, y0))],
         supports=[], loads=[("edge_traction", "top", 1.0), ("edge_traction", "bottom", 1.0)], method="auto",
         rtol=1e-8, domains=None)), symmetry=False).grid
-    tip, pts, n = np.array([a, y0]), g.points, g.n_real
+    tip, pts = np.array([a, y0]), g.points
     rel = pts - [0.0, y0]
     near = np.hypot(rel[:, 0] - a, rel[:, 1]) < 0.45
     faces = crack_line_faces(pts, tip, np.array([1.0, 0.0]), np.array([-a, y0, a, y0]))
-    sample = rel[near].copy()
-    on = np.abs(sample[:, 1]) < 1e-12
-    assert on.sum() > 10
-    sample[on, 1] = np.where(faces[near][on] < 0, -1e-300, 0.0)        # -0: the lower face (twist_sample)
-    arr = {"dw": np.zeros((n, 2)), "phi": np.zeros((n, 2)), "dphi": np.zeros((n, 2, 2)), "M": np.zeros((n, 2, 2)),
-           "Q": np.zeros((n, 2))}
-    for k, v in plate.twist_sample(pl, sample).items():
-        arr[k][near] = v
-    grad = np.zeros((n, 5, 2))
-    grad[:, 2], grad[:, 3], grad[:, 4] = arr["dw"], -arr["dphi"][:, 1], arr["dphi"][:, 0]
-    kin = Kinematics(grad=grad, phi=arr["phi"], dphi=arr["dphi"], dw=arr["dw"], du=np.zeros((n, 2, 2)), M=arr["M"],
-                     Q=arr["Q"], N=np.zeros((n, 2, 2)), W_plate=np.zeros(n), W_membrane=np.zeros(n))
+    assert (np.abs(rel[near][:, 1]) < 1e-12).sum() > 10
+    kin = _sampled_kinematics(pl, g, rel, near, faces)
     Kinv = shape_inverse(g)[0]
     F3 = []
     for r_in, r_out in ((4, 8), (4, 10), (6, 10)):

@@ -402,9 +402,10 @@ def twist_plate(*, nu, h, a=0.5, W=40.0, E=200e3, T=1.0, level=2) -> Plate:
 
 
 def twist_sample(pl: Plate, points) -> dict:
-    """The twist plate's field at ``points`` (n, 2) with x >= 0 (either sign of y; none on y = 0): ``dw`` (n, 2),
-    ``phi`` (n, 2), ``dphi`` (n, 2, 2) [a, b] = phi_a,b, ``M`` (n, 2, 2), ``Q`` (n, 2).  Points below y = 0 take the
-    quarter's values at (x, -y) with the signs of a field odd in y (w, phi_x odd, phi_y even)."""
+    """The twist plate's field at ``points`` (n, 2) with x >= 0: ``dw`` (n, 2), ``phi`` (n, 2), ``dphi`` (n, 2, 2)
+    [a, b] = phi_a,b, ``M`` (n, 2, 2), ``Q`` (n, 2).  Points below y = 0 take the quarter's values at (x, -y) with the
+    signs of a field odd in y (w, phi_x odd, phi_y even); a point on y = 0 takes the upper crack face's (or the
+    ligament's) values: give a point of the lower face a tiny negative y."""
     p = np.asarray(points, dtype=float)
     x, y = p[:, 0], np.abs(p[:, 1])
     odd = np.where(p[:, 1] < 0, -1.0, 1.0)
@@ -414,10 +415,10 @@ def twist_sample(pl: Plate, points) -> dict:
     M = pl.at(pl.M, x, y).reshape(-1, 2, 2)
     Q = pl.at(pl.Q, x, y).reshape(-1, 2)
     # under y -> -y a field odd in y: d/dx of odd is odd, d/dy of odd is even (and the other way for even ones)
-    sv, st = np.array([odd, np.ones_like(odd)]).T, np.ones((len(x), 2, 2))
+    sv = np.column_stack([odd, np.ones_like(odd)])      # (w_,x, w_,y), (phi_x, phi_y), (Q_x, Q_y): odd, even
+    st = np.ones((len(x), 2, 2))
     st[:, 0, 0], st[:, 1, 1] = odd, odd                 # phi_x,x odd, phi_y,y odd; phi_x,y, phi_y,x even
-    dws = np.column_stack([odd, np.ones_like(odd)])     # w_,x odd, w_,y even
-    return {"dw": dw * dws, "phi": phi * sv, "dphi": dphi * st, "M": M * st, "Q": Q * dws}
+    return {"dw": dw * sv, "phi": phi * sv, "dphi": dphi * st, "M": M * st, "Q": Q * sv}
 
 
 # ------------------------------------------------------------------------------------------------ bending hole
