@@ -463,7 +463,9 @@ def make_result(model: DiscreteModel, sols: dict, *, timings: dict | None = None
 K3_ZERO = 1e-8
 K3_NOTE = ("K3 is indicative only: against an independent FE of an inclined crack under remote bending (h/a = 2) it was "
            "26-34 % low at 15 degrees, 25-27 % high at 45 and 6-8 % high at 75 (dx = 0.04 and 0.02), with no convergence "
-           "shown; K1 and K2 there within 1-4 % (docs/fracture.md, \"Against independent finite elements\")")
+           "shown, and it moved from +25 % to -30 % when the 45-degree crack was shifted by a quarter spacing off the "
+           "grid points it runs through; K1 and K2 there within 1-4 % (docs/fracture.md, \"Against independent finite "
+           "elements\" and \"K3: a completed auxiliary field\")")
 
 
 def _k3_notes(scene: Scene, tips) -> list:
