@@ -262,25 +262,34 @@ def solved_points(scene: Scene, symmetry: bool | None = None) -> float:
     return scene.nx * scene.ny * 0.5 ** len(detect(scene) if use else ())
 
 
-def expand(full: Grid, reduced: Grid, u_reduced: np.ndarray) -> np.ndarray:
-    """Map the reduced solution (n_reduced, 5) onto every point of the whole plate (n_full, 5)."""
-    ij = full.ij[: full.n_real]
+def _fold(full: Grid, reduced: Grid, rows: np.ndarray | None = None):
+    """The whole plate's points (or ``rows`` of them) folded into the kept part: ``(k, turned, left, low)``, ``k`` the
+    reduced grid's plate point each is the image of, and which folds took it there (the half-turn, the mirror x = 0,
+    the mirror y = 0)."""
+    ij = full.ij[: full.n_real] if rows is None else full.ij[rows]
     i, j = ij[:, 0].copy(), ij[:, 1].copy()
-    sign = np.ones((full.n_real, 5))
+    none = np.zeros(len(i), dtype=bool)
+    turned = left = low = none
     if HALF_TURN in reduced.symmetry:           # the half y < 0: the half-turn image of the kept half
-        low = j < reduced.j0
-        i[low] = full.nx - 1 - i[low]
-        j[low] = 2 * reduced.j0 - 1 - j[low]
-        sign[low] *= HALF_TURN_SIGNS
+        turned = j < reduced.j0
+        i[turned] = full.nx - 1 - i[turned]
+        j[turned] = 2 * reduced.j0 - 1 - j[turned]
     if "x" in reduced.symmetry:
         left = i < reduced.i0
         i[left] = 2 * reduced.i0 - 1 - i[left]
-        sign[left] *= SYM_SIGNS_X
     if "y" in reduced.symmetry:
         low = j < reduced.j0
         j[low] = 2 * reduced.j0 - 1 - j[low]
-        sign[low] *= SYM_SIGNS_Y
-    k = reduced.point_of_cell(i - reduced.i0, j - reduced.j0)
+    return reduced.point_of_cell(i - reduced.i0, j - reduced.j0), turned, left, low
+
+
+def expand(full: Grid, reduced: Grid, u_reduced: np.ndarray) -> np.ndarray:
+    """Map the reduced solution (n_reduced, 5) onto every point of the whole plate (n_full, 5)."""
+    k, turned, left, low = _fold(full, reduced)
+    sign = np.ones((full.n_real, 5))
+    sign[turned] *= HALF_TURN_SIGNS
+    sign[left] *= SYM_SIGNS_X
+    sign[low] *= SYM_SIGNS_Y
     return u_reduced[k] * sign
 
 
@@ -435,23 +444,8 @@ def preimages(whole: Grid, reduced: Grid, rows: np.ndarray | None = None):
 
 
 def _preimages_of(whole: Grid, reduced: Grid, rows: np.ndarray):
-    ij = whole.ij[rows]
-    i, j = ij[:, 0].copy(), ij[:, 1].copy()
-    sx, sy = np.ones(rows.size, dtype=np.int64), np.ones(rows.size, dtype=np.int64)
-    if HALF_TURN in reduced.symmetry:
-        low = j < reduced.j0
-        i[low] = whole.nx - 1 - i[low]
-        j[low] = whole.ny - 1 - j[low]
-        sx[low], sy[low] = -1, -1
-    if "x" in reduced.symmetry:
-        left = i < reduced.i0
-        i[left] = whole.nx - 1 - i[left]
-        sx[left] = -1
-    if "y" in reduced.symmetry:
-        low = j < reduced.j0
-        j[low] = whole.ny - 1 - j[low]
-        sy[low] = -1
-    k = reduced.point_of_cell(i - reduced.i0, j - reduced.j0)
+    k, turned, left, low = _fold(whole, reduced, rows)
+    sx, sy = np.where(turned | left, -1, 1), np.where(turned | low, -1, 1)
     code = {el: n for n, el in enumerate(elements(reduced.symmetry))}
     e = np.array([code[(int(a), int(b))] for a, b in zip(sx, sy)], dtype=np.int64) if rows.size else \
         np.empty(0, dtype=np.int64)

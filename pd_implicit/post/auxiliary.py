@@ -248,7 +248,7 @@ def _probe_stress(x: np.ndarray, mode: str):
     r, th = polar(x)
     y = x[:, 1]
     p = 0.5
-    Z = r**p * np.exp(1j * p * th)
+    Z = _zpow(r, th, p)
     Zp = p * r ** (p - 1.0) * np.exp(1j * (p - 1.0) * th)
     sig = np.empty((len(r), 2, 2))
     if mode == "I":

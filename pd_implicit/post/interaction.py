@@ -306,11 +306,12 @@ def _pressure_term(dom, sel, pressure, dw_aux, q) -> float:
     return float(np.sum(_at(pressure, dom.idx if sel is None else dom.idx[sel]) * dw_aux * q)) * dom.area
 
 
-def _shear_term(dom, sel, x, E, nu, h, k_s, pressure, equilibrium_term) -> float:
+def _shear_term(dom, E, nu, h, k_s, pressure, equilibrium_term) -> float:
     """The transverse-shear interaction integral with the anti-plane field on the nominal tip, in the tip frame
     (Q_b, gamma_b, q_,b frame components; w_,1 and phi_a,1 along e1)."""
     from . import auxiliary as aux
 
+    sel, x = dom.at(0.0)
     Qa, dw_aux, gam = aux.transverse_shear(x, E, nu, h, k_s)
     Q, dw1, dq, q = dom.take("Q", sel), dom.take("dw1", sel), dom.take("dq", sel), dom.take("q", sel)
     P = _shear_bracket(Qa, dw1, Q, dw_aux, gam)
@@ -378,7 +379,6 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
     R = _frame(direction)
     e1 = R[0]
     dom = _Domain(kin, points, area, np.asarray(tip, dtype=float), R, weights)
-    sel, x = dom.at(0.0)
     out = {}
     if tip_shift not in TIP_SHIFT_MODES:
         raise ValueError(f"tip_shift must be one of {TIP_SHIFT_MODES}, got {tip_shift!r}")
@@ -400,6 +400,6 @@ def interaction(kin: Kinematics, points: np.ndarray, area: float, tip, direction
     if k3_field == "completed":   # on the mode-2 tip (auxiliary.transverse_shear_completed)
         I = _shear_term_completed(dom, out["tip_shift_2"], E, nu, h, k_s, pressure, equilibrium_term)
     else:
-        I = _shear_term(dom, sel, x, E, nu, h, k_s, pressure, equilibrium_term)
+        I = _shear_term(dom, E, nu, h, k_s, pressure, equilibrium_term)
     out["K3"] = k_s * E / (2.0 * (1.0 + nu)) * h * I / math.pi
     return out

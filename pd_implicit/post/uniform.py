@@ -61,9 +61,8 @@ def _basis(x: np.ndarray, plate: bool, stresses=None) -> list:
     none of which depends on E or nu; ``stresses``: the four unscaled fields at ``x``, when already evaluated."""
     if stresses is None:
         stresses = basis_stresses(x)
-    k = math.sqrt(math.pi) if plate else None
-    return [(lambda y, S=S, scale=(k if plate and n < 2 else None): S if scale is None else scale * S)
-            for n, S in enumerate(stresses)]
+    fields = [math.sqrt(math.pi) * S if plate and n < 2 else S for n, S in enumerate(stresses)]
+    return [lambda y, S=S: S for S in fields]
 
 
 def basis_stresses(x: np.ndarray) -> list:
