@@ -11,6 +11,10 @@ Every energy density W is per unit area at a point; volumes carry the thickness 
 | b_b  | E h^2 / (4 pi delta^3 (1 + nu)) |
 | C_s  | 3 k_s E / (pi delta^3 (1 + nu)) x shear_scale(h, dx, alpha) |
 
+``second_order_shear`` (default True; ``discretization.shear_strain = "second-order"``) selects the bond shear
+strain with the trapezoid rule's error removed (:mod:`pd_implicit.core.energy`); False is the trapezoid strain
+of the earlier model (``"trapezoid"``).
+
 Stabilised transverse shear (issue 16): the shear term's stiffness is ``k_s G h s`` with the factor
 ``s = min(1, h^2 / (alpha dx^2))`` (:func:`shear_scale`): for plates thinner than ``sqrt(alpha) dx`` the shear
 stiffness is capped at ``k_s G h^3 / (alpha dx^2)``, the thin-plate limit of the stabilised Reissner-Mindlin
@@ -26,6 +30,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
+import numpy as np
 
 
 def shear_scale(h: float, spacing: float, alpha: float) -> float:
@@ -52,9 +58,11 @@ class PDConstants:
     b_b: float
     d: float
     C_s: float
+    second_order_shear: bool = True
 
     @classmethod
-    def of(cls, E: float, nu: float, h: float, delta: float, k_s: float = 5.0 / 6.0) -> "PDConstants":
+    def of(cls, E: float, nu: float, h: float, delta: float, k_s: float = 5.0 / 6.0,
+           second_order_shear: bool = True) -> "PDConstants":
         return cls(
             a_ip=E * h * (3 * nu - 1) / (4 * (1 - nu**2)),
             b_ip=3 * E / (math.pi * delta**3 * (1 + nu)),
@@ -62,6 +70,7 @@ class PDConstants:
             b_b=E * h**2 / (4 * math.pi * delta**3 * (1 + nu)),
             d=2.0 / (math.pi * h * delta**2),
             C_s=3 * k_s * E / (math.pi * delta**3 * (1 + nu)),
+            second_order_shear=bool(second_order_shear),
         )
 
     @classmethod
@@ -70,7 +79,15 @@ class PDConstants:
         stabilised shear stiffness (k_s replaced by :func:`effective_shear_correction`)."""
         mat, disc = scene.material, scene.discretization
         return cls.of(mat.E, mat.nu, scene.plate.thickness, disc.horizon * disc.spacing,
-                      effective_shear_correction(scene))
+                      effective_shear_correction(scene), disc.shear_strain == "second-order")
+
+    def shear_opposites(self, grid, block: str) -> np.ndarray:
+        """The kernels' ``opp`` argument: :func:`pd_implicit.core.grid.opposite_offsets` for the out-of-plane block
+        with the second-order shear strain, else empty (the trapezoid strain; in plane there is no shear)."""
+        if block == "out_of_plane" and self.second_order_shear:
+            from .grid import opposite_offsets
+            return opposite_offsets(grid)
+        return np.zeros(0, dtype=np.int64)
 
     def block(self, name: str) -> tuple[float, float, float, float]:
         """(a, b, d, C_s) of a DOF block; C_s = 0 in plane."""

@@ -39,7 +39,11 @@ import numpy as np
 
 from ..linalg.parallel import serial_twin
 from ..linalg.sorting import argsort_distinct
-from .rows import _collect, _emit_block_row, _pairwise, _structural, _workspace
+from .rows import _bond_index, _collect, _emit_block_row, _pairwise, _structural, _workspace
+
+#: the weight of a bond's second difference of the rotation in its shear strain (the trapezoid rule's error,
+#: ``(psi_k + psi_j)/2 - mean(psi) = xi^2 psi''/12``; module docstring)
+SHEAR_SECOND_DIFFERENCE = 1.0 / 12.0
 
 # ------------------------------------------------------------------ bond factors
 @nb.njit(cache=True, inline="always")
@@ -189,10 +193,11 @@ def _bself(op, nc, d, mu, n_all, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_
 
 @nb.njit(cache=True)
 def _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol,
-                fac, mu, slot, vals, e, gk, gj):
-    """Add to block row r the Hessian of the bond terms (stretch and shear) of every bond of image p,
-    in the energy of each plate end with that end's factors.  p's weight is its first entry's (``sgn``) when
-    ``rep[p] == r``, else its second's (``sgn2``); a neighbour j lends both its entries."""
+                fac, mu, slot, vals, e, gk, gj, trapezoid):
+    """Add to block row r the Hessian of the bond terms (stretch, and with ``trapezoid`` the trapezoid shear
+    strain's) of every bond of image p, in the energy of each plate end with that end's factors.  p's weight is
+    its first entry's (``sgn``) when ``rep[p] == r``, else its second's (``sgn2``); a neighbour j lends both its
+    entries.  The second-order shear strain's terms are :func:`_shear_terms`'."""
     sp_ = sgn[p] if rep[p] == r else sgn2[p]
     tp = slot[rep[p]]                       # p's own entries: columns rep[p] (and rep2[p])
     rp2 = rep2[p]
@@ -230,7 +235,7 @@ def _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, rep2, sgn2, is_real, fam_p
                     vals[slot[rj], ci, cj] -= hv * sgn[j, cj]
                 if rj2 >= 0:
                     vals[slot[rj2], ci, cj] -= hv * sgn2[j, cj]
-        if op:
+        if op and trapezoid:
             sig = 0.5 * area * cs * gt * xi * V
             gk[0] = -1.0 / xi
             gk[1] = -0.5 * s
@@ -248,6 +253,75 @@ def _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, rep2, sgn2, is_real, fam_p
                         vals[slot[rj], ci, cj] += hv * gj[cj] * sgn[j, cj]
                     if rj2 >= 0:
                         vals[slot[rj2], ci, cj] += hv * gj[cj] * sgn2[j, cj]
+
+
+@nb.njit(cache=True, inline="always")
+def _shear_add(W, gwp, gtp, q, gwq, gtq, c, s, sp_, rep, sgn, rep2, sgn2, slot, vals):
+    """Add ``W g_p g_q^T`` to block row p's column(s) of q: the gradients of a bond's shear strain with respect to
+    (w, theta_x, theta_y) of p and q are ``(gw, gt s, -gt c)`` (``gt`` multiplies psi = theta_x s - theta_y c)."""
+    rq = rep[q]
+    rq2 = rep2[q]
+    for ci in range(3):
+        if ci == 0:
+            hv = W * gwp * sp_[0]
+        elif ci == 1:
+            hv = W * gtp * s * sp_[1]
+        else:
+            hv = -W * gtp * c * sp_[2]
+        for cj in range(3):
+            gq = gwq if cj == 0 else (gtq * s if cj == 1 else -gtq * c)
+            if rq >= 0:
+                vals[slot[rq], ci, cj] += hv * gq * sgn[q, cj]
+            if rq2 >= 0:
+                vals[slot[rq2], ci, cj] += hv * gq * sgn2[q, cj]
+
+
+@nb.njit(cache=True)
+def _shear_terms(p, r, cs, area, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol,
+                 fac, mu, opp, slot, vals):
+    """Add to block row r the Hessian of the second-order shear strains (module docstring) that involve image p.
+
+    A plate point k's strain on its bond k -> j (direction e, offset o) is
+    ``Gamma = (w_j - w_k)/xi - (psi_k + psi_j)/2 + c2 (psi_j - 2 psi_k + psi_m)``, psi = theta . (s, -c), m the
+    end of k's bond with the opposite offset ``opp[o]`` (``c2`` = :data:`SHEAR_SECOND_DIFFERENCE`; 0 if k has no
+    such bond), in k's energy ``(A C_s/4) G_T(k, j) xi V Gamma^2``.  For each bond p -> j: (a) p's own strain on it,
+    (b) j's strain on its bond j -> p, (c) j's strain on its bond j -> 2j - p, whose opposite end is p."""
+    sp_ = sgn[p] if rep[p] == r else sgn2[p]
+    n_off = o_xi.shape[0]
+    c2 = SHEAR_SECOND_DIFFERENCE
+    for bb in range(fam_ptr[p], fam_ptr[p + 1]):
+        j = np.int64(fam_j[bb])
+        if not (is_real[p] or is_real[j]):
+            continue
+        o = fam_off[bb]
+        xi, c, s, V = o_xi[o], o_c[o], o_s[o], o_vol[o]
+        w0 = 0.5 * area * cs * xi * V
+        ix = 1.0 / xi
+        if is_real[p]:          # (a)
+            bm = _bond_index(fam_ptr, fam_off, p, opp[o], n_off)
+            cm = c2 if bm >= 0 else 0.0
+            W = w0 * bond_factor(fac, p, j, 4, mu, c, s)
+            gtp = -(0.5 + 2.0 * cm)
+            _shear_add(W, -ix, gtp, p, -ix, gtp, c, s, sp_, rep, sgn, rep2, sgn2, slot, vals)
+            _shear_add(W, -ix, gtp, j, ix, cm - 0.5, c, s, sp_, rep, sgn, rep2, sgn2, slot, vals)
+            if bm >= 0:
+                _shear_add(W, -ix, gtp, np.int64(fam_j[bm]), 0.0, cm, c, s, sp_, rep, sgn, rep2, sgn2, slot, vals)
+        if is_real[j]:
+            bf = _bond_index(fam_ptr, fam_off, j, o, n_off)      # j -> 2j - p
+            cf = c2 if bf >= 0 else 0.0
+            # (b) j's strain on j -> p, written in p -> j's direction (its sign does not enter its square)
+            W = w0 * bond_factor(fac, j, p, 4, mu, c, s)
+            gtp = cf - 0.5
+            _shear_add(W, -ix, gtp, p, -ix, gtp, c, s, sp_, rep, sgn, rep2, sgn2, slot, vals)
+            _shear_add(W, -ix, gtp, j, ix, -(0.5 + 2.0 * cf), c, s, sp_, rep, sgn, rep2, sgn2, slot, vals)
+            if bf >= 0:
+                q = np.int64(fam_j[bf])
+                _shear_add(W, -ix, gtp, q, 0.0, cf, c, s, sp_, rep, sgn, rep2, sgn2, slot, vals)
+                # (c) j's strain on j -> q: p is its opposite end (j -> p is a bond: families are symmetric)
+                W = w0 * bond_factor(fac, j, q, 4, mu, c, s)
+                _shear_add(W, 0.0, c2, j, -ix, -(0.5 + 2.0 * c2), c, s, sp_, rep, sgn, rep2, sgn2, slot, vals)
+                _shear_add(W, 0.0, c2, q, ix, c2 - 0.5, c, s, sp_, rep, sgn, rep2, sgn2, slot, vals)
+                _shear_add(W, 0.0, c2, p, 0.0, c2, c, s, sp_, rep, sgn, rep2, sgn2, slot, vals)
 
 
 @nb.njit(cache=True)
@@ -325,13 +399,13 @@ def _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data):
 
 @nb.njit(cache=True)
 def _assemble_chunk(lo, hi, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off,
-                    o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself, indptr, indices, data):
+                    o_xi, o_c, o_s, o_vol, fac, mu, opp, img_ptr, img, maxs, with_dil, bself, indptr, indices, data):
     """Block rows ``lo <= r < hi`` of :func:`_assemble_csr` (the serial range helper: the parallel loop only
     calls it, which keeps Numba's parallel compilation small)."""
     slot, pts, levs, vals, e, ek, gk, gj, bkp = _workspace(n_real, maxs, nc)
     for r in range(lo, hi):
         ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
-                          o_s, o_vol, fac, mu, with_dil, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj,
+                          o_s, o_vol, fac, mu, opp, with_dil, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj,
                           bkp)
         _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data)
         for t in range(ns):
@@ -340,7 +414,7 @@ def _assemble_chunk(lo, hi, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, re
 
 @nb.njit(cache=True, parallel=True)
 def _assemble_csr(nchunks, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off,
-                  o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, with_dil, bself, row_nnz):
+                  o_xi, o_c, o_s, o_vol, fac, mu, opp, img_ptr, img, maxs, with_dil, bself, row_nnz):
     """The Hessian of the energy over the plate points' DOFs as CSR ``(indptr, indices, data)``, on threads: the
     row pointers from the row sizes ``row_nnz`` (:func:`_row_sizes`), then :func:`_assemble_chunk` over ``nchunks``
     chunks of block rows (the serial path calls it from Python: :mod:`pd_implicit.linalg.parallel`).  The arrays
@@ -356,24 +430,31 @@ def _assemble_csr(nchunks, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, rep
     chunk = (n_real + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
         _assemble_chunk(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, nc, b_, d, cs, area, alpha,
-                        n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, img_ptr,
-                        img, maxs, with_dil, bself, indptr, indices, data)
+                        n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, opp,
+                        img_ptr, img, maxs, with_dil, bself, indptr, indices, data)
     return indptr, indices, data
 
 
 @nb.njit(cache=True)
 def _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
-                 o_vol, fac, mu, with_dil, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj, bkp):
+                 o_vol, fac, mu, opp, with_dil, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj, bkp):
     """Block row r of K in the work arrays (:func:`_workspace`), as :func:`_assemble_chunk` emits it: the column
     points ``pts[:ns]`` with their levels, ``vals[:ns]`` the (nc, nc) blocks, every contribution of a column
     summed; the full stencil (``with_dil``, ``bself`` of :func:`_bself`) or the bond-only operator (False, None:
-    Numba prunes the dilatation code).  Returns ns; the caller resets ``slot[pts[:ns]] = -1``."""
-    ns = _collect(r, rep, rep2, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
+    Numba prunes the dilatation code).  Out of plane, the full stencil's shear strain is the second-order one
+    when ``opp`` (:func:`pd_implicit.core.grid.opposite_offsets`) is given, the trapezoid one when it is empty;
+    the bond-only operator always has the trapezoid one (its stencil is one horizon).  Returns ns; the caller
+    resets ``slot[pts[:ns]] = -1``."""
+    second = op and with_dil and opp.shape[0] > 0
+    ns = _collect(r, rep, rep2, is_real, fam_ptr, fam_j, fam_off, img_ptr, img, slot, pts, levs, with_dil, second)
     vals[:ns] = 0.0
     for ii in range(img_ptr[r], img_ptr[r + 1]):
         p = img[ii]
         _bond_terms(op, nc, p, r, b_, cs, area, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
-                    o_s, o_vol, fac, mu, slot, vals, e, gk, gj)
+                    o_s, o_vol, fac, mu, slot, vals, e, gk, gj, not second)
+        if second:
+            _shear_terms(p, r, cs, area, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol,
+                         fac, mu, opp, slot, vals)
         if bself is not None:   # pruned when compiling for bself None (the bond-only operator)
             _dilatation_terms(op, nc, p, r, d, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi,
                               o_c, o_s, o_vol, fac, mu, bself, slot, vals, e, ek, bkp)
@@ -387,9 +468,10 @@ def _assemble_bsr_chunk(lo, hi, op, nc, b_, cs, area, n_real, rep, sgn, rep2, sg
     same rows as :func:`_assemble_chunk` (:func:`_row_entries`, the same sums in the same order), so the values
     are bit for bit the CSR's (cast to ``bdata``'s dtype), without the CSR's column index per entry."""
     slot, pts, levs, vals, e, ek, gk, gj, bkp = _workspace(n_real, maxs, nc)
+    opp = np.zeros(0, dtype=np.int64)      # the trapezoid shear strain: the bond-only operator's stencil is one horizon
     for r in range(lo, hi):
         ns = _row_entries(op, nc, r, b_, 0.0, cs, area, 0.0, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off,
-                          o_xi, o_c, o_s, o_vol, fac, mu, bool(False), None, img_ptr, img, slot, pts, levs, vals, e,
+                          o_xi, o_c, o_s, o_vol, fac, mu, opp, bool(False), None, img_ptr, img, slot, pts, levs, vals, e,
                           ek, gk, gj, bkp)   # bool(False): a literal False compiled a second _collect (~1 s of a first run)
         _emit_block_row(nc, r, ns, pts, vals, bptr, bind, bdata, diag)
         for t in range(ns):
@@ -416,7 +498,7 @@ def _assemble_bsr(nchunks, op, nc, b_, cs, area, n_real, rep, sgn, rep2, sgn2, i
 
 @nb.njit(cache=True, parallel=True)
 def _abs_rows(op, a, b_, d, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off,
-              o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, nchunks, maxs, x, drop, pairwise, out):
+              o_xi, o_c, o_s, o_vol, fac, mu, opp, img_ptr, img, nchunks, maxs, x, drop, pairwise, out):
     """``out_i = sum_j |K_ij| x_j`` without storing K: block row by block row (:func:`_row_entries`, one row's
     values held at a time per chunk), over the row's structural entries in sorted column order, i.e. the
     stored entries of the CSR row :func:`_assemble_csr` emits, leaving out the columns with ``drop[j]``.
@@ -442,7 +524,7 @@ def _abs_rows(op, a, b_, d, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fam
         s_state = np.empty(64, dtype=np.int64)
         for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
             ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi,
-                              o_c, o_s, o_vol, fac, mu, True, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk,
+                              o_c, o_s, o_vol, fac, mu, opp, True, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk,
                               gj, bkp)
             argsort_distinct(pts, ns, order)
             for ci in range(nc):
@@ -469,7 +551,7 @@ def _abs_rows(op, a, b_, d, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fam
 
 @nb.njit(cache=True)
 def _pick_rows(op, a, b_, d, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off,
-               o_xi, o_c, o_s, o_vol, fac, mu, img_ptr, img, maxs, dofs):
+               o_xi, o_c, o_s, o_vol, fac, mu, opp, img_ptr, img, maxs, dofs):
     """Rows ``dofs`` of K exactly as :func:`_assemble_csr` emits them (sorted columns, structural entries):
     ``(counts, indices, data)``, row t's entries in ``indices[t, :counts[t]]``; for a few rows (the pinned DOFs
     of an unsupported plate), without assembling K."""
@@ -487,7 +569,7 @@ def _pick_rows(op, a, b_, d, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fa
         r = dofs[t_row] // nc
         ci = dofs[t_row] % nc
         ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi,
-                          o_c, o_s, o_vol, fac, mu, True, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj,
+                          o_c, o_s, o_vol, fac, mu, opp, True, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj,
                           bkp)
         argsort_distinct(pts, ns, order)
         m = 0
@@ -508,17 +590,17 @@ def _pick_rows(op, a, b_, d, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fa
 # ------------------------------------------------------------------ gradient (internal force)
 @nb.njit(cache=True)
 def _bond_coefficients_rows(lo, hi, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs,
-                            area, coef):
+                            area, own_t, coef):
     """The rows of ``coef`` (:func:`_bond_coefficients`) of the bonds of points ``lo <= p < hi``: the serial
     range helper (:mod:`pd_implicit.linalg.parallel`)."""
     for p in range(lo, hi):
         _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs,
-                                 area, coef)
+                                 area, own_t, coef)
 
 
 @nb.njit(cache=True, inline="always")
 def _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area,
-                             coef):
+                             own_t, coef):
     rp = p < n_real
     for b in range(fam_ptr[p], fam_ptr[p + 1]):
         j = fam_j[b]
@@ -539,32 +621,38 @@ def _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, 
             if real:
                 coef[b, end] = d * bond_factor(fac, k_, m_, 0, mu, c, s) * V / xi
                 gs += bond_factor(fac, k_, m_, 2, mu, c, s)
-                gt += bond_factor(fac, k_, m_, 4, mu, c, s)
+                if end == 0 or not own_t:
+                    gt += bond_factor(fac, k_, m_, 4, mu, c, s)
         coef[b, 2] = 2.0 * area * b_ * gs * V
         if op:
             coef[b, 3] = 0.5 * area * cs * gt * xi * V
 
 
 @nb.njit(cache=True, parallel=True)
-def _bond_coefficients(op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area, nchunks):
+def _bond_coefficients(op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area, own_t,
+                       nchunks):
     """Per bond p->j, ``coef`` (n_bonds, 4): (d G_D(p,j) V/xi [p real], d G_D(j,p) V/xi [j real],
-    2 A b (G_S sum) V, (A C_s/2) (G_T sum) xi V); the parallel loop over ``nchunks`` chunks of points (allocated
-    here, see :func:`_assemble_csr`)."""
+    2 A b (G_S sum) V, (A C_s/2) (G_T sum) xi V), the last with p's G_T alone (0 for a ghost p) when ``own_t``
+    (the second-order shear strain, whose two ends' strains differ); the parallel loop over ``nchunks`` chunks of
+    points (allocated here, see :func:`_assemble_csr`)."""
     coef = np.zeros((fam_j.shape[0], 4))
     n_all = fam_ptr.shape[0] - 1
     chunk = (n_all + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
         _bond_coefficients_rows(np.int64(ch) * chunk, min(n_all, (np.int64(ch) + 1) * chunk), op, n_real, fam_ptr,
-                                fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area, coef)
+                                fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area, own_t, coef)
     return coef
 
 
 @nb.njit(cache=True, parallel=True)
 def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_ixi, o_c, o_s,
-                    coef, img_ptr, img, ua, th, out):
+                    coef, opp, img_ptr, img, ua, th, sig, out):
     """out = K u for the block (op: out of plane, 3 components; else in plane, 2).
 
     ``u`` is (n_real, nc); ``ua`` (n_all, nc) and ``th`` (n_all,) are work arrays; ``alpha = 2 A a``;
+    out of plane with ``opp`` non-empty, the second-order shear strain (:func:`_shear_terms`; ``coef`` from
+    :func:`_bond_coefficients` with ``own_t``) and ``sig`` (n_bonds,) a work array for each plate point's
+    ``dPi/dGamma`` on each of its bonds; else the trapezoid one (``sig`` unused, may be empty);
     ``o_ixi`` the offsets' reciprocal bond lengths 1/xi (a product per use, not a division: 20 % of the kernel
     serially, measured; the products differ from the quotients in the last bit).
     On threads; below :data:`pd_implicit.linalg.parallel.PARALLEL_MIN_POINTS` points its serial twin
@@ -602,6 +690,27 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
                     ds = c * (ua[j, 0] - k0) + s * (ua[j, 1] - k1)
                 t += coef[b, 0] * ds
         th[k] = t
+    second = op and opp.shape[0] > 0
+    n_off = o_c.shape[0]
+    c2 = SHEAR_SECOND_DIFFERENCE
+    # ---- pass 2b (second-order shear strain): dPi/dGamma of every plate point's bonds (ghosts: 0)
+    if second:
+        for k in nb.prange(n_all):
+            for b in range(fam_ptr[k], fam_ptr[k + 1]):
+                if k >= n_real:
+                    sig[b] = 0.0
+                    continue
+                j = fam_j[b]
+                o = fam_off[b]
+                c, s = o_c[o], o_s[o]
+                pk = s * ua[k, 1] - c * ua[k, 2]
+                pj = s * ua[j, 1] - c * ua[j, 2]
+                gam = (ua[j, 0] - ua[k, 0]) * o_ixi[o] - 0.5 * (pk + pj)
+                bm = _bond_index(fam_ptr, fam_off, k, opp[o], n_off)
+                if bm >= 0:
+                    m = fam_j[bm]
+                    gam += c2 * (pj - 2.0 * pk + s * ua[m, 1] - c * ua[m, 2])
+                sig[b] = coef[b, 3] * gam
     # ---- pass 3: gradient at every image of each plate point, folded back with P^T
     for r in nb.prange(n_real):
         f0 = 0.0
@@ -628,7 +737,27 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
                 else:
                     ds = c * (ua[j, 0] - p0) + s * (ua[j, 1] - p1)
                 q = -coef[b, 2] * ds * ix - alpha * (thp * coef[b, 0] + th[j] * coef[b, 1])
-                if op:
+                if second:
+                    # (a) p's strain on p -> j, (b) j's on j -> p, (c) j's on j -> 2j - p (module docstring)
+                    fw = 0.0
+                    ft = 0.0
+                    if p < n_real:
+                        cm = c2 if _bond_index(fam_ptr, fam_off, p, opp[o], n_off) >= 0 else 0.0
+                        fw -= sig[b] * ix
+                        ft -= (0.5 + 2.0 * cm) * sig[b]
+                    if j < n_real:
+                        br = _bond_index(fam_ptr, fam_off, j, opp[o], n_off)
+                        bf = _bond_index(fam_ptr, fam_off, j, o, n_off)
+                        cf = c2 if bf >= 0 else 0.0
+                        if br >= 0:     # always (families are symmetric)
+                            fw += sig[br] * ix
+                            ft += (0.5 - cf) * sig[br]
+                            if bf >= 0:
+                                ft += c2 * sig[bf]
+                    g0 += fw
+                    g1 += q * s + ft * s
+                    g2 += -q * c - ft * c
+                elif op:
                     # e = (0, s, -c); shear gamma = (w_j - w_p)/xi - (thbar_p + thbar_j)/2
                     gam = (ua[j, 0] - p0) * ix - 0.5 * (s * (p1 + j1) - c * (p2 + j2))
                     sg = coef[b, 3] * gam

@@ -71,8 +71,10 @@ class MatrixFreeOperator:
         self._args = (grid.fam_ptr, grid.fam_j, grid.fam_off, 1.0 / grid.off_xi, grid.off_c, grid.off_s)
         self._threads = use_threads(grid.n_real)
         self._nchunks = n_chunks(grid.n_all)
+        self._opp = consts.shear_opposites(grid, block)
+        second = self._opp.size > 0
         args = (self.op, grid.n_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s,
-                grid.off_vol, fac, kernel_mu(fac, mu), d, b, cs, grid.area)
+                grid.off_vol, fac, kernel_mu(fac, mu), d, b, cs, grid.area, second)
         if self._threads:
             self._coef = _bond_coefficients(*args, self._nchunks)
         else:
@@ -80,6 +82,7 @@ class MatrixFreeOperator:
             _bond_coefficients_rows(0, grid.n_all, *args, self._coef)
         self._ua = np.zeros((grid.n_all, self.nc))
         self._th = np.zeros(grid.n_all)
+        self._sig = np.zeros(grid.fam_j.shape[0] if second else 0)      # the second-order shear's dPi/dGamma per bond
         self._consts, self._fac, self._mu = consts, fac, float(mu)
 
     def matvec(self, u: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
@@ -96,7 +99,7 @@ class MatrixFreeOperator:
         g = self.grid
         kernel = _internal_force if self._threads else _internal_force_serial   # pd_implicit.linalg.parallel
         kernel(self.op, u2, self._alpha, g.n_real, g.rep, self._sgn, g.rep2, self._sgn2, fam_ptr, fam_j, fam_off, o_ixi, o_c, o_s,
-               self._coef, g.img_ptr, g.img, self._ua, self._th, res)
+               self._coef, self._opp, g.img_ptr, g.img, self._ua, self._th, self._sig, res)
         return res.reshape(u.shape)
 
     __matmul__ = matvec
@@ -107,7 +110,7 @@ class MatrixFreeOperator:
         is_real = np.zeros(g.n_all, dtype=np.bool_)
         is_real[: g.n_real] = True
         return (self.op, a, b, d, cs, g.area, g.n_real, g.rep, self._sgn, g.rep2, self._sgn2, is_real, g.fam_ptr, g.fam_j, g.fam_off,
-                g.off_xi, g.off_c, g.off_s, g.off_vol, self._fac, self._mu, g.img_ptr, g.img)
+                g.off_xi, g.off_c, g.off_s, g.off_vol, self._fac, self._mu, self._opp, g.img_ptr, g.img)
 
     def _abs(self, x, drop, pairwise: bool, out=None) -> np.ndarray:
         n = self.shape[0]

@@ -45,6 +45,15 @@ COMPONENTS = ("u", "v", "w", "theta_x", "theta_y")
 BLOCK_COMPONENTS = {"in_plane": (0, 1), "out_of_plane": (2, 3, 4)}
 
 
+def opposite_offsets(grid: "Grid") -> np.ndarray:
+    """(n_off,) int64: for each family offset, the index of its opposite (the bond of the same length in the
+    reverse direction); the second-order shear strain's second difference along a bond uses it."""
+    di = np.rint(grid.off_c * grid.off_xi / grid.dx).astype(np.int64)
+    dj = np.rint(grid.off_s * grid.off_xi / grid.dx).astype(np.int64)
+    where = {(a, b): o for o, (a, b) in enumerate(zip(di.tolist(), dj.tolist()))}
+    return np.array([where[(-a, -b)] for a, b in zip(di.tolist(), dj.tolist())], dtype=np.int64)
+
+
 def block_size(block: str) -> int:
     """DOFs per point of a block: 2 in plane (u, v), 3 out of plane (w, theta_x, theta_y)."""
     return len(BLOCK_COMPONENTS[block])

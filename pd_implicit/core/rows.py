@@ -125,10 +125,32 @@ def _add_slot(pt, lev, slot, pts, levs, ns):
     return ns
 
 
+@nb.njit(cache=True, inline="always")
+def _bond_index(fam_ptr, fam_off, p, o, n_off):
+    """The bond of p's family with offset o (its index into ``fam_j``), -1 if p has none (cut, outside the
+    plate, or in a hole).  A family lists its bonds in increasing offset order (``grid._families``), so a
+    complete family (most points) holds offset o at ``fam_ptr[p] + o``; the others are searched by bisection."""
+    lo = fam_ptr[p]
+    hi = fam_ptr[p + 1]
+    if hi - lo == n_off:
+        return lo + o
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if fam_off[mid] < o:
+            lo = mid + 1
+        else:
+            hi = mid
+    if lo < fam_ptr[p + 1] and fam_off[lo] == o:
+        return lo
+    return -1
+
+
 @nb.njit(cache=True)
-def _collect(r, rep, rep2, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil):
-    """Column points of block row r with level 1 (bond neighbour or self) or 2 (via a dilatation); a ghost's
-    second entry (``rep2``, -1 where unused) is a column as its first."""
+def _collect(r, rep, rep2, is_real, fam_ptr, fam_j, fam_off, img_ptr, img, slot, pts, levs, with_dil, line):
+    """Column points of block row r with level 1 (bond neighbour or self), 2 (on a bond line: the point
+    ``2 k - p`` of a neighbour k of an image p, which the second-order shear strain of k's bond couples to p;
+    only with ``line``) or 3 (via a dilatation); a ghost's second entry (``rep2``, -1 where unused) is a column as
+    its first."""
     ns = 0
     ns = _add_slot(r, 1, slot, pts, levs, ns)
     for ii in range(img_ptr[r], img_ptr[r + 1]):
@@ -153,52 +175,58 @@ def _collect(r, rep, rep2, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, lev
             k2 = p if t < fam_ptr[p] else fam_j[t]
             if not is_real[k2]:
                 continue
-            ns = _add_slot(k2, 2, slot, pts, levs, ns)
+            o_t = fam_off[t] if (line and t >= fam_ptr[p]) else -1
+            ns = _add_slot(k2, 3, slot, pts, levs, ns)
             for b2 in range(fam_ptr[k2], fam_ptr[k2 + 1]):
+                lev = 2 if fam_off[b2] == o_t else 3
                 rq = rep[fam_j[b2]]
                 if rq >= 0:
-                    ns = _add_slot(rq, 2, slot, pts, levs, ns)
+                    ns = _add_slot(rq, lev, slot, pts, levs, ns)
                 rq = rep2[fam_j[b2]]
                 if rq >= 0:
-                    ns = _add_slot(rq, 2, slot, pts, levs, ns)
+                    ns = _add_slot(rq, lev, slot, pts, levs, ns)
     return ns
 
 
 @nb.njit(cache=True, inline="always")
 def _structural(op, lev, ci, cj):
-    # out of plane, couplings through a dilatation only (level 2) touch the rotations only
-    return (not op) or lev == 1 or (ci > 0 and cj > 0)
+    # out of plane, couplings through a dilatation only (level 3) touch the rotations only; on a bond line
+    # (level 2) the second-order shear strain adds w-rotation couplings (never w-w)
+    return (not op) or lev == 1 or (ci > 0 and cj > 0) or (lev == 2 and (ci > 0 or cj > 0))
 
 
 @nb.njit(cache=True)
-def _row_sizes_chunk(lo, hi, op, nc, n_real, rep, rep2, is_real, fam_ptr, fam_j, img_ptr, img, maxs, with_dil,
-                     row_nnz):
+def _row_sizes_chunk(lo, hi, op, nc, n_real, rep, rep2, is_real, fam_ptr, fam_j, fam_off, img_ptr, img, maxs, with_dil,
+                     line, row_nnz):
     """Rows ``lo <= r < hi`` of :func:`_row_sizes` (the serial range helper: the parallel loop only calls it)."""
     slot = -np.ones(n_real, dtype=np.int64)
     pts = np.empty(maxs, dtype=np.int64)
     levs = np.empty(maxs, dtype=np.int64)
     for r in range(lo, hi):
-        ns = _collect(r, rep, rep2, is_real, fam_ptr, fam_j, img_ptr, img, slot, pts, levs, with_dil)
+        ns = _collect(r, rep, rep2, is_real, fam_ptr, fam_j, fam_off, img_ptr, img, slot, pts, levs, with_dil, line)
         n1 = 0
+        n2 = 0
         for t in range(ns):
             if levs[t] == 1:
                 n1 += 1
+            elif levs[t] == 2:
+                n2 += 1
             slot[pts[t]] = -1
-        n2 = ns - n1
+        n3 = ns - n1 - n2
         for ci in range(nc):
             if op:
-                row_nnz[r * nc + ci + 1] = 3 * n1 if ci == 0 else 3 * n1 + 2 * n2
+                row_nnz[r * nc + ci + 1] = 3 * n1 + 2 * n2 if ci == 0 else 3 * n1 + 3 * n2 + 2 * n3
             else:
                 row_nnz[r * nc + ci + 1] = nc * ns
 
 
 @nb.njit(cache=True, parallel=True)
-def _row_sizes(op, nc, n_real, rep, rep2, is_real, fam_ptr, fam_j, img_ptr, img, nchunks, maxs, with_dil):
+def _row_sizes(op, nc, n_real, rep, rep2, is_real, fam_ptr, fam_j, fam_off, img_ptr, img, nchunks, maxs, with_dil, line):
     """Pass 1 of the assembly: the number of stored entries of every row (CSR ``indptr`` increments), on
     threads (the serial path calls :func:`_row_sizes_chunk` from Python)."""
     row_nnz = np.zeros(n_real * nc + 1, dtype=np.int64)
     chunk = (n_real + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
         _row_sizes_chunk(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, nc, n_real, rep, rep2,
-                         is_real, fam_ptr, fam_j, img_ptr, img, maxs, with_dil, row_nnz)
+                         is_real, fam_ptr, fam_j, fam_off, img_ptr, img, maxs, with_dil, line, row_nnz)
     return row_nnz

@@ -50,11 +50,12 @@ def assemble(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *,
     if dilatation:
         bself = _bself(op, nc, d, float(mu), grid.n_all, is_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi,
                        grid.off_c, grid.off_s, grid.off_vol, fac)
-    row_nnz = _row_nnz(grid, op, nc, is_real, bool(dilatation), threads, nchunks)
+    opp = consts.shear_opposites(grid, block)
+    row_nnz = _row_nnz(grid, op, nc, is_real, bool(dilatation), threads, nchunks, bool(dilatation and opp.size))
     args = (op, nc, b, d, cs, grid.area, 2.0 * grid.area * a, grid.n_real, grid.rep, block_signs(grid, block),
             grid.rep2, block_signs2(grid, block), is_real,
             grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol, fac, float(mu),
-            grid.img_ptr, grid.img, _max_slots(grid), bool(dilatation), bself)
+            opp, grid.img_ptr, grid.img, _max_slots(grid), bool(dilatation), bself)
     if threads:     # the kernel allocates the arrays (not NumPy: huge pages, see _assemble_csr)
         indptr, indices, data = _assemble_csr(int(nchunks), *args, row_nnz)
     else:       # the kernel's one chunk, called from here: the parallel kernel is not compiled (pd_implicit.linalg.parallel)
@@ -82,7 +83,7 @@ def assemble_bond_only_bsr(grid: Grid, consts, fac: np.ndarray, mu: float, block
     CSR's 3.7 KB.
     """
     a, b, d, cs, op, nc, is_real, threads, nchunks, fac = _block_setup(grid, consts, block, fac, nchunks)
-    row_nnz = _row_nnz(grid, op, nc, is_real, False, threads, nchunks)
+    row_nnz = _row_nnz(grid, op, nc, is_real, False, threads, nchunks, False)
     bptr = np.zeros(grid.n_real + 1, dtype=np.int64)
     np.cumsum(row_nnz[1::nc][: grid.n_real] // nc, out=bptr[1:])     # one-horizon rows: nc entries per block
     args = (op, nc, b, cs, grid.area, grid.n_real, grid.rep, block_signs(grid, block),
@@ -124,22 +125,25 @@ def kernel_mu(fac, mu):
     return None if fac.shape[1] != 6 and float(mu) == 0.0 else float(mu)
 
 
-def _row_nnz(grid: Grid, op: bool, nc: int, is_real, dilatation: bool, threads: bool, nchunks: int) -> np.ndarray:
-    """The assembler's first pass: stored entries per row (``indptr`` increments, leading 0)."""
-    args = (op, nc, grid.n_real, grid.rep, grid.rep2, is_real, grid.fam_ptr, grid.fam_j, grid.img_ptr, grid.img,
-            _max_slots(grid), dilatation)
+def _row_nnz(grid: Grid, op: bool, nc: int, is_real, dilatation: bool, threads: bool, nchunks: int,
+             line: bool) -> np.ndarray:
+    """The assembler's first pass: stored entries per row (``indptr`` increments, leading 0); ``line``: the
+    second-order shear strain's couplings along the bond lines (:func:`pd_implicit.core.rows._collect`)."""
+    args = (op, nc, grid.n_real, grid.rep, grid.rep2, is_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.img_ptr,
+            grid.img, _max_slots(grid), dilatation, bool(line and op))
     if threads:
-        return _row_sizes(*args[:10], int(nchunks), *args[10:])
+        return _row_sizes(*args[:11], int(nchunks), *args[11:])
     row_nnz = np.zeros(grid.n_real * nc + 1, dtype=np.int64)
     _row_sizes_chunk(0, grid.n_real, *args, row_nnz)
     return row_nnz
 
 
-def count_nonzeros(grid: Grid, block: str, *, dilatation: bool = True) -> int:
+def count_nonzeros(grid: Grid, block: str, *, dilatation: bool = True, second_order_shear: bool = True) -> int:
     """The number of stored entries :func:`assemble` would produce, without computing them (its first pass):
-    what a matrix-free solve reports as ``nnz`` and what the direct solver's memory estimate reads."""
+    what a matrix-free solve reports as ``nnz`` and what the direct solver's memory estimate reads
+    (``second_order_shear`` as the constants' :attr:`~pd_implicit.core.constants.PDConstants.second_order_shear`)."""
     op = block == "out_of_plane"
     is_real = np.zeros(grid.n_all, dtype=np.bool_)
     is_real[: grid.n_real] = True
     return int(_row_nnz(grid, op, block_size(block), is_real, bool(dilatation), use_threads(grid.n_real),
-                        n_chunks(grid.n_real)).sum())
+                        n_chunks(grid.n_real), bool(dilatation and second_order_shear)).sum())

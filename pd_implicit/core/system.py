@@ -201,7 +201,7 @@ class BlockSystem:
             return int(self._K.nnz)
         if self._nnz is None:
             m = self.model
-            self._nnz = count_nonzeros(m.grid, self.block)
+            self._nnz = count_nonzeros(m.grid, self.block, second_order_shear=m.consts.second_order_shear)
         return self._nnz
 
     @property

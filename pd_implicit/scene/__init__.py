@@ -18,8 +18,8 @@ from .document import (apply_overrides, assign, load_scene, load_scene_text, mak
 from .model import (EDGE_LOADS, EDGES, GROWTH_CRITERIA, HOLE_SHAPES, K_EQ_KINDS, LOAD_BLOCK, LOAD_KINDS,  # noqa: F401
                     MAGNITUDE, MAX_CELLS_PER_SIDE, MAX_DOMAIN_RADIUS, MAX_GROWTH_STEPS, MAX_ITERATIONS, MAX_POINTS,
                     MAX_SHEAR_STABILIZATION, MIN_SHEAR_STABILIZATION, NU_MIN, REGION_SHAPES, RTOL_MIN,
-                    SHEAR_STABILIZATION, SOLVER_METHODS, SUPPORT_KINDS, Crack, Discretization, Fracture, Growth, Hole,
-                    Load, Material, Paris, Plate, Scene, Solver, Support, holds, layer_depth, support_constraints)
+                    SHEAR_STABILIZATION, SHEAR_STRAINS, SOLVER_METHODS, SUPPORT_KINDS, Crack, Discretization, Fracture,
+                    Growth, Hole, Load, Material, Paris, Plate, Scene, Solver, Support, holds, layer_depth, support_constraints)
 from .parse import scene_from_dict  # noqa: F401
 from .schema import _SCHEMA, PARIS_KEYS, REGION_KEYS, REGION_SHAPE_KEYS, REQUIRED, Key  # noqa: F401
 

@@ -31,6 +31,10 @@ SHEAR_STABILIZATION = 1.0
 MAX_SHEAR_STABILIZATION = 100.0
 #: Smallest non-zero alpha: below it the cap acts only on plates thinner than 1e-3 dx
 MIN_SHEAR_STABILIZATION = 1e-6
+#: The bond shear strains of ``discretization.shear_strain`` (:mod:`pd_implicit.core.energy`): the trapezoid
+#: rule's error removed by a second difference along the bond (default), or the plain trapezoid strain of the
+#: earlier model (docs/model.md, "Second-order shear strain")
+SHEAR_STRAINS = ("second-order", "trapezoid")
 #: Smallest accepted relative residual tolerance.
 RTOL_MIN = 1e-13
 #: Loads that excite each DOF block.
@@ -135,6 +139,8 @@ class Discretization:
     #: alpha of the capped shear stiffness k_s G h min(1, h^2 / (alpha dx^2)) (0: the unscaled model;
     #: :func:`pd_implicit.core.constants.shear_scale`)
     shear_stabilization: float = SHEAR_STABILIZATION
+    #: the bond shear strain (:data:`SHEAR_STRAINS`)
+    shear_strain: str = "second-order"
 
     @property
     def layer_depth(self) -> int:

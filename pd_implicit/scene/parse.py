@@ -14,7 +14,7 @@ from .checks import check_places, check_supports
 from .model import (EDGE_LOADS, EDGES, GROWTH_CRITERIA, HOLE_SHAPES, K_EQ_KINDS, LOAD_KINDS, MAGNITUDE,
                     MAX_CELLS_PER_SIDE, MAX_DOMAIN_RADIUS, MAX_GROWTH_STEPS, MAX_ITERATIONS, MAX_POINTS,
                     MAX_SHEAR_STABILIZATION, MIN_SHEAR_STABILIZATION, NU_MIN, REGION_SHAPES, RTOL_MIN,
-                    SHEAR_STABILIZATION, SOLVER_METHODS, SUPPORT_KINDS, Crack, Discretization, Fracture, Growth, Hole,
+                    SHEAR_STABILIZATION, SHEAR_STRAINS, SOLVER_METHODS, SUPPORT_KINDS, Crack, Discretization, Fracture, Growth, Hole,
                     Load, Material, Paris, Plate, Scene, Solver, Support)
 from .schema import _ARRAY_TABLES, _SCHEMA, PARIS_KEYS, REGION_SHAPE_KEYS
 
@@ -152,6 +152,7 @@ def _discretization(d: dict, plate: Plate) -> Discretization:
         raise SceneError("discretization.shear_stabilization",
                          f"must be 0 (the unscaled shear term) or lie in [{MIN_SHEAR_STABILIZATION:g}, "
                          f"{MAX_SHEAR_STABILIZATION:g}], got {alpha!r}")
+    strain = _choice(d, "shear_strain", "discretization", SHEAR_STRAINS, default=SHEAR_STRAINS[0])
     cells = {}
     for name, extent in (("width", plate.width), ("length", plate.length)):
         n = extent / dx
@@ -167,7 +168,7 @@ def _discretization(d: dict, plate: Plate) -> Discretization:
         raise SceneError("discretization.spacing", f"{cells['width']:,} x {cells['length']:,} points exceed "
                                                    f"{MAX_POINTS:,} (no machine holds that system)")
     disc = Discretization(spacing=dx, horizon=horizon, surface_correction=sc, symmetry=sym,
-                          shear_stabilization=alpha)
+                          shear_stabilization=alpha, shear_strain=strain)
     min_cells = disc.layer_depth
     for name, n in cells.items():
         if n < max(min_cells, 1):

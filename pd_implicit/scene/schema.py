@@ -6,7 +6,8 @@ from __future__ import annotations
 from ..linalg.options import DIRECT_BACKENDS
 from .model import (EDGES, HOLE_SHAPES, K_EQ_KINDS, GROWTH_CRITERIA, LOAD_KINDS, MAX_CELLS_PER_SIDE, MAX_DOMAIN_RADIUS,
                     MAX_GROWTH_STEPS, MAX_ITERATIONS, MAX_POINTS, MAX_SHEAR_STABILIZATION, MIN_SHEAR_STABILIZATION,
-                    NU_MIN, REGION_SHAPES, RTOL_MIN, SHEAR_STABILIZATION, SOLVER_METHODS, SUPPORT_KINDS, Fracture)
+                    NU_MIN, REGION_SHAPES, RTOL_MIN, SHEAR_STABILIZATION, SHEAR_STRAINS, SOLVER_METHODS, SUPPORT_KINDS,
+                    Fracture)
 
 
 class Key(str):
@@ -58,7 +59,10 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
         Key("shear_stabilization", "number", "alpha of the capped shear stiffness k_s G h min(1, h^2 / (alpha dx^2));"
                                              f" 0 (the unscaled model) or in [{MIN_SHEAR_STABILIZATION:g}, "
                                              f"{MAX_SHEAR_STABILIZATION:g}]", default=SHEAR_STABILIZATION, lo=0.0,
-            hi=MAX_SHEAR_STABILIZATION)),
+            hi=MAX_SHEAR_STABILIZATION),
+        Key("shear_strain", "string", "the bond shear strain: the trapezoid rule's O(xi^2) error removed by a second "
+                                      "difference of the rotation along the bond, or the earlier trapezoid strain",
+            default=SHEAR_STRAINS[0], choices=SHEAR_STRAINS)),
     "crack": (Key("start", _XY, "one end of the straight crack", default=REQUIRED),
               Key("end", _XY, "the other end (outside the plate: an edge crack)", default=REQUIRED)),
     "hole": (Key("shape", "string", "the cut-out's shape", default=REQUIRED, choices=HOLE_SHAPES),
