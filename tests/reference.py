@@ -39,6 +39,18 @@ def plate_bonds(grid):
     return owner[keep], grid.fam_j[keep].astype(np.int64), grid.fam_off[keep].astype(np.int64)
 
 
+def opposite_end(grid, k, j):
+    """For bonds k->j of plate points: the point m = 2 x_k - x_j if k has a bond to it, else -1 (found by
+    position among k's family, not through the offset tables).  The second-order shear strain
+    ``gamma = (w_j - w_k)/xi - (thbar_k + thbar_j)/2 + (thbar_j - 2 thbar_k + thbar_m)/12`` uses it."""
+    n_all = grid.x.shape[0]
+    owner = np.repeat(np.arange(n_all), np.diff(grid.fam_ptr))
+    cell = np.rint(grid.x / grid.dx * 2).astype(np.int64)       # half-spacing units: exact for grid positions
+    where = {(int(a), int(cx), int(cy)): int(b) for a, b, (cx, cy) in zip(owner, grid.fam_j, cell[grid.fam_j])}
+    target = 2 * cell[k] - cell[j]
+    return np.array([where.get((int(a), int(cx), int(cy)), -1) for a, (cx, cy) in zip(k, target)], dtype=np.int64)
+
+
 def upsilon(xi, delta, dx):
     """Linear volume correction, Eq. 27 with r = dx/2: 1 inside delta - r, linear to 0 at delta + r."""
     r = 0.5 * dx
@@ -122,7 +134,7 @@ def expand(grid, u_free5):
 def reference_stiffness(grid, consts, fac, mu, block, *, return_all=False, dilatation=True):
     """K_ref = P^T K_all P (dense), K_all = Hessian of Pi in the all-point space of one block.
 
-    ``dilatation=False`` drops the a theta^2 term (the bond-only operator)."""
+    ``dilatation=False`` drops the a theta^2 term and keeps the trapezoid shear strain (the bond-only operator)."""
     comps = BLOCKS[block]
     nc = len(comps)
     n_all = grid.x.shape[0]
@@ -160,8 +172,18 @@ def reference_stiffness(grid, consts, fac, mu, block, *, return_all=False, dilat
     K_all = 2.0 * A * (a * (B.T @ B) + (S.T @ sp.diags(wS) @ S).toarray())
     if block == "out_of_plane":
         # gamma = (w_j - w_k)/xi - (thbar_k + thbar_j)/2,  thbar = -theta_y c + theta_x s
-        G = linear_map([(j, 0, 1.0 / xi), (k, 0, -1.0 / xi),
-                        (k, 1, -0.5 * s), (j, 1, -0.5 * s), (k, 2, 0.5 * c), (j, 2, 0.5 * c)])
+        entries = [(j, 0, 1.0 / xi), (k, 0, -1.0 / xi),
+                   (k, 1, -0.5 * s), (j, 1, -0.5 * s), (k, 2, 0.5 * c), (j, 2, 0.5 * c)]
+        if getattr(consts, "second_order_shear", True) and dilatation:
+            # + (thbar_j - 2 thbar_k + thbar_m) / 12 where k has the opposite bond k->m (m = 2k - j); the bond-only
+            # operator (dilatation=False) keeps the trapezoid strain: its stencil is one horizon
+            m = opposite_end(grid, k, j)
+            has = m >= 0
+            c2 = np.where(has, 1.0 / 12.0, 0.0)
+            mm = np.where(has, m, k)            # a zero coefficient where there is no m
+            entries += [(j, 1, c2 * s), (j, 2, -c2 * c), (k, 1, -2 * c2 * s), (k, 2, 2 * c2 * c),
+                        (mm, 1, c2 * s), (mm, 2, -c2 * c)]
+        G = linear_map(entries)
         wT = 0.25 * cs * GT * xi * V
         K_all += 2.0 * A * (G.T @ sp.diags(wT) @ G).toarray()
     P = prolongation(grid, block)
@@ -205,6 +227,12 @@ def point_energy_density(grid, consts, fac, mu, u_all5, blocks=("in_plane", "out
         thbar_k = -ty[k] * c + tx[k] * s
         thbar_j = -ty[j] * c + tx[j] * s
         gam = (w[j] - w[k]) / xi - 0.5 * (thbar_k + thbar_j)
+        if getattr(consts, "second_order_shear", True):
+            m0 = opposite_end(grid, k, j)
+            has = (m0 >= 0)[ex]
+            mm = np.where(m0 >= 0, m0, k)
+            thbar_m = -ty[mm] * c + tx[mm] * s
+            gam = gam + np.where(has, (thbar_j - 2 * thbar_k + thbar_m) / 12.0, 0.0)
         out["theta_b"] = th_b = consts.d * per_point(GD * s_b * V)
         out["b"] = consts.a_b * th_b**2 + consts.b_b * per_point(GS * s_b**2 * xi * V)
         out["s"] = 0.25 * consts.C_s * per_point(GT * gam**2 * xi * V)

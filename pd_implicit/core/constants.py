@@ -34,6 +34,11 @@ from dataclasses import dataclass
 import numpy as np
 
 
+#: the weight of a bond's second difference of the rotation in its second-order shear strain: the trapezoid
+#: rule's error ``(psi_k + psi_j)/2 - mean(psi) = xi^2 psi''/12`` (:mod:`pd_implicit.core.energy`)
+SHEAR_SECOND_DIFFERENCE = 1.0 / 12.0
+
+
 def shear_scale(h: float, spacing: float, alpha: float) -> float:
     """``min(1, h^2 / (alpha dx^2))``: the factor on the transverse-shear stiffness ``k_s G h`` (and on C_s);
     1 for ``alpha = 0`` (the unscaled model) and wherever ``h >= sqrt(alpha) dx``."""

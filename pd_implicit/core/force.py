@@ -37,8 +37,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..linalg.parallel import n_chunks, use_threads
-from .energy import (_abs_rows, _bond_coefficients, _bond_coefficients_rows, _internal_force,
-                     _internal_force_serial, _pick_rows)
+from .energy import _abs_rows, _bond_coefficients, _bond_coefficients_rows, _pick_rows
+from .internal_force import _internal_force, _internal_force_serial
 from .grid import Grid, block_size
 from .stiffness import _max_slots, block_signs, block_signs2, kernel_mu
 

@@ -43,7 +43,9 @@ import math
 import numba as nb
 import numpy as np
 
-from ..core.grid import Grid
+from ..core.constants import SHEAR_SECOND_DIFFERENCE
+from ..core.grid import Grid, opposite_offsets
+from ..core.rows import _bond_index
 from ..geometry import segment_distance
 
 
@@ -119,24 +121,41 @@ ORDERS = (1, 2)
 
 
 @nb.njit(cache=True, inline="always")
-def _xi_gamma(u, k, j, r, sgn, rep2, sgn2, ex, ey):
-    """The bond quantity ``xi gamma_kj = (w_j - w_k) + xi . (phi_k + phi_j) / 2`` of the solution u (n_real, 5),
-    ``phi = (theta_y, -theta_x)``; neighbour j lends ``sgn[j] * u[r] + sgn2[j] * u[rep2[j]]`` (r = rep[j], zero
-    for a fixed ghost; the second entry a clamped ghost's only)."""
-    if r >= 0:
-        wj = sgn[j, 2] * u[r, 2]
-        pxj = sgn[j, 4] * u[r, 4]
-        pyj = -sgn[j, 3] * u[r, 3]
-    else:
-        wj = 0.0
-        pxj = 0.0
-        pyj = 0.0
-    r2 = rep2[j]
+def _lent(u, q, rep, sgn, rep2, sgn2, comp):
+    """Component ``comp`` of the value point q lends: ``sgn[q] * u[rep[q]] + sgn2[q] * u[rep2[q]]`` (zero for a
+    fixed ghost; the second entry a clamped ghost's only)."""
+    r = rep[q]
+    v = sgn[q, comp] * u[r, comp] if r >= 0 else 0.0
+    r2 = rep2[q]
     if r2 >= 0:
-        wj += sgn2[j, 2] * u[r2, 2]
-        pxj += sgn2[j, 4] * u[r2, 4]
-        pyj -= sgn2[j, 3] * u[r2, 3]
-    return (wj - u[k, 2]) + 0.5 * (ex * (u[k, 4] + pxj) + ey * (-u[k, 3] + pyj))
+        v += sgn2[q, comp] * u[r2, comp]
+    return v
+
+
+@nb.njit(cache=True, inline="always")
+def _xi_gamma(u, k, j, rep, sgn, rep2, sgn2, ex, ey, m):
+    """The bond quantity ``xi gamma_kj = (w_j - w_k) + xi . (phi_k + phi_j) / 2`` of the solution u (n_real, 5),
+    ``phi = (theta_y, -theta_x)``, neighbours lending their values as :func:`_lent`; with ``m >= 0`` (the end of
+    k's opposite bond) the second-order strain's ``- xi . (phi_j - 2 phi_k + phi_m) / 12``
+    (:mod:`pd_implicit.core.energy`)."""
+    wj = _lent(u, j, rep, sgn, rep2, sgn2, 2)
+    pxj = _lent(u, j, rep, sgn, rep2, sgn2, 4)
+    pyj = -_lent(u, j, rep, sgn, rep2, sgn2, 3)
+    g = (wj - u[k, 2]) + 0.5 * (ex * (u[k, 4] + pxj) + ey * (-u[k, 3] + pyj))
+    if m >= 0:
+        pxm = _lent(u, m, rep, sgn, rep2, sgn2, 4)
+        pym = -_lent(u, m, rep, sgn, rep2, sgn2, 3)
+        g -= SHEAR_SECOND_DIFFERENCE * (ex * (pxj - 2.0 * u[k, 4] + pxm) + ey * (pyj + 2.0 * u[k, 3] + pym))
+    return g
+
+
+@nb.njit(cache=True, inline="always")
+def _opposite_end(fam_ptr, fam_j, fam_off, opp, k, o):
+    """The end of plate point k's bond opposite to offset o (-1: none, or ``opp`` empty: the trapezoid strain)."""
+    if opp.shape[0] == 0:
+        return -1
+    bm = _bond_index(fam_ptr, fam_off, k, opp[o], opp.shape[0])
+    return np.int64(fam_j[bm]) if bm >= 0 else -1
 
 
 @nb.njit(cache=True)
@@ -193,12 +212,13 @@ def _cholesky_solve(A, b, n, tol):
 
 
 @nb.njit(cache=True)
-def _quadratic(idx, f, mode, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, tol):
+def _quadratic(idx, f, mode, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, tol, opp):
     """Weighted quadratic fits at the plate points idx: grad (n, nf, 2), Hessian (n, nf, 3: xx, xy, yy), ok (n,).
 
     mode 0: fit the differences f_j - f_k of the nf fields f (n_real, nf) (a ghost lends sgn * f[rep]);
     mode 1: fit the bond quantity xi gamma_kj = (w_j - w_k) + xi . (phi_k + phi_j) / 2 of the solution
-    f (n_real, 5) (one field; its fitted gradient is the shear strain)."""
+    f (n_real, 5) (one field; its fitted gradient is the shear strain), second order with ``opp``
+    non-empty (:func:`_xi_gamma`)."""
     nf = f.shape[1] if mode == 0 else 1
     n = idx.size
     grad = np.zeros((n, nf, 2))
@@ -226,7 +246,7 @@ def _quadratic(idx, f, mode, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o
                         fj += sgn2[j, i] * f[rep2[j], i]
                     df[i] = fj - f[k, i]
             else:
-                df[0] = _xi_gamma(f, k, j, r, sgn, rep2, sgn2, ex, ey)
+                df[0] = _xi_gamma(f, k, j, rep, sgn, rep2, sgn2, ex, ey, _opposite_end(fam_ptr, fam_j, fam_off, opp, k, o))
             sx = ex / delta
             sy = ey / delta
             bas[0] = sx
@@ -277,11 +297,12 @@ def _rows(grid: Grid, rows) -> np.ndarray:
     return rows
 
 
-def _fit(grid: Grid, idx, f, signs, mode: int):
+def _fit(grid: Grid, idx, f, signs, mode: int, opp=None):
     signs, signs2 = signs
+    opp = np.zeros(0, dtype=np.int64) if opp is None else opp
     return _quadratic(np.ascontiguousarray(idx, dtype=np.int64), np.ascontiguousarray(f), mode,
                       np.ascontiguousarray(grid.x), grid.rep, signs, grid.rep2, signs2, grid.fam_ptr, grid.fam_j,
-                      grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), QUADRATIC_PIVOT_TOL)
+                      grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), QUADRATIC_PIVOT_TOL, opp)
 
 
 def _signs(grid: Grid, signs, nf: int, signs2=None):
@@ -303,11 +324,11 @@ def _check_order(order) -> None:
         raise ValueError(f"order must be one of {ORDERS}, got {order!r}")
 
 
-def _second_order(grid: Grid, out, f, signs, mode: int, rows=None) -> None:
+def _second_order(grid: Grid, out, f, signs, mode: int, rows=None, opp=None) -> None:
     """Overwrite ``out`` (n_real, nf, 2) at the one-sided points (among ``rows``) by the quadratic fit's gradient."""
     idx = one_sided_points(grid, rows)
     if idx.size:
-        g, _, ok = _fit(grid, idx, f, signs, mode)
+        g, _, ok = _fit(grid, idx, f, signs, mode, opp)
         out[idx[ok]] = g[ok]
 
 
@@ -402,7 +423,7 @@ def nonlocal_gradient_of_positions(grid: Grid, fields_all: np.ndarray, *, Kinv: 
 
 
 @nb.njit(cache=True)
-def _bond_shear(u, n_real, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, Kinv, rows):
+def _bond_shear(u, n_real, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, Kinv, rows, opp):
     """(n_real, 2) nonlocal reconstruction of the bonds' own shear strains (see :func:`bond_shear_strain`) at the
     plate points ``rows`` (the others are left zero)."""
     out = np.zeros((n_real, 2))
@@ -415,7 +436,7 @@ def _bond_shear(u, n_real, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_x
             wgt = (delta / o_xi[o]) ** 2 * o_vol[o]
             ex = x[j, 0] - x[k, 0]
             ey = x[j, 1] - x[k, 1]
-            g = wgt * _xi_gamma(u, k, j, rep[j], sgn, rep2, sgn2, ex, ey)
+            g = wgt * _xi_gamma(u, k, j, rep, sgn, rep2, sgn2, ex, ey, _opposite_end(fam_ptr, fam_j, fam_off, opp, k, o))
             ax += g * ex
             ay += g * ey
         out[k, 0] = ax * Kinv[k, 0, 0] + ay * Kinv[k, 1, 0]
@@ -424,7 +445,7 @@ def _bond_shear(u, n_real, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_x
 
 
 def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = None, order: int = 2,
-                      rows=None) -> np.ndarray:
+                      rows=None, second_order: bool = True) -> np.ndarray:
     """Transverse shear strain ``gamma_b`` (n_real, 2) reconstructed from the bonds' own shear strains.
 
     The model's shear energy sees, per intact bond, ``gamma_kj = (w_j - w_k)/xi + (phi_k + phi_j) . e / 2``
@@ -436,7 +457,9 @@ def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = No
     ``u``: (n_real, 5) point solution.  ``order`` as in :func:`nonlocal_gradient`: with 2, the one-sided
     points fit ``xi gamma_kj`` by a quadratic form in the bond vector, whose linear part is the shear strain
     at the point exactly for quadratic fields.  Points with a singular shape tensor get NaN.  ``rows`` as in
-    :func:`nonlocal_gradient`."""
+    :func:`nonlocal_gradient`.  ``second_order`` (default, the model's default): the bond strains are the
+    second-order ones (``discretization.shear_strain``, :mod:`pd_implicit.core.energy`), which remove that
+    neighbour average of phi wherever a bond's opposite bond exists; False: the trapezoid ones."""
     _check_order(order)
     u = np.asarray(u, dtype=float)
     if u.shape != (grid.n_real, 5):
@@ -448,9 +471,11 @@ def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = No
         ok = np.ones(grid.n_real, dtype=bool)
     u = np.ascontiguousarray(u)
     sgn = _signs(grid, None, 5)
+    opp = opposite_offsets(grid) if second_order else np.zeros(0, dtype=np.int64)
     out = _bond_shear(u, grid.n_real, np.ascontiguousarray(grid.x), grid.rep, sgn[0], grid.rep2, sgn[1],
-                      grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), Kinv, rows)
+                      grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), Kinv, rows,
+                      opp)
     if order == 2:
-        _second_order(grid, out[:, None, :], u, sgn, 1, rows)
+        _second_order(grid, out[:, None, :], u, sgn, 1, rows, opp)
     out[~ok] = np.nan
     return out

@@ -59,7 +59,7 @@ SHEAR_MEASURES = ("bond", "pointwise")
 
 
 def kinematics(grid, u: np.ndarray, E: float, nu: float, k_s: float, *, shear: str = "bond",
-               rows=None) -> Kinematics:
+               rows=None, second_order: bool = True) -> Kinematics:
     """Nonlocal gradients of the solution ``u`` (n_real, 5) and the resultants built from them.
 
     ``shear``: ``"bond"`` (default, the bonds' own shear strains, see the module docstring) or
@@ -75,7 +75,7 @@ def kinematics(grid, u: np.ndarray, E: float, nu: float, k_s: float, *, shear: s
     Kinv, ok = shape_inverse(grid, rows)
     g = nonlocal_gradient(grid, u, Kinv=Kinv, rows=rows)  # (n, 5, 2)
     g[~ok] = np.nan
-    gam = bond_shear_strain(grid, u, Kinv=Kinv, rows=rows) if shear == "bond" else None
+    gam = bond_shear_strain(grid, u, Kinv=Kinv, rows=rows, second_order=second_order) if shear == "bond" else None
     if rows is not None:
         g, u = g[rows], u[rows]
         gam = gam[rows] if gam is not None else None
@@ -106,7 +106,8 @@ def scene_kinematics(scene, grid, u: np.ndarray, *, shear: str = "bond", rows=No
     material and the shear correction the energy carries (:func:`pd_implicit.core.constants.effective_shear_correction`:
     k_s times the stabilisation factor min(1, h^2 / (alpha dx^2))), so that the EDI matches this energy."""
     mat = scene.material
-    return kinematics(grid, u, mat.E, mat.nu, effective_shear_correction(scene), shear=shear, rows=rows)
+    return kinematics(grid, u, mat.E, mat.nu, effective_shear_correction(scene), shear=shear, rows=rows,
+                      second_order=scene.discretization.shear_strain == "second-order")
 
 
 def result_kinematics(result, *, shear: str = "bond") -> Kinematics:

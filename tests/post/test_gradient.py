@@ -88,9 +88,11 @@ def test_shape_tensor_and_validation(grid):
 
 
 # ------------------------------------------------------------------ shear strain from the bonds' own strains
-def _naive_bond_shear(grid, u):
+def _naive_bond_shear(grid, u, second_order):
     """Loop-by-loop reference of bond_shear_strain: gamma_k = Kinv_k sum_j w_kj xi_kj (xi gamma_kj) V_j with
-    gamma_kj = (w_j - w_k)/xi + (phi_k + phi_j) . e/2, phi = (theta_y, -theta_x), ghosts by the boundary map."""
+    gamma_kj = (w_j - w_k)/xi + (phi_k + phi_j) . e/2, phi = (theta_y, -theta_x), ghosts by the boundary map;
+    ``second_order``: minus (phi_j - 2 phi_k + phi_m) . e / 12 where k has a bond to m = 2 x_k - x_j (found here
+    by position)."""
     Kinv, _ = shape_inverse(grid)
     out = np.zeros((grid.n_real, 2))
 
@@ -109,6 +111,12 @@ def _naive_bond_shear(grid, u):
             phik = np.array([u[k, 4], -u[k, 3]])
             phij = np.array([val(j, 4), -val(j, 3)])
             gkj = (val(j, 2) - u[k, 2]) / L + 0.5 * (phik + phij) @ e
+            if second_order:
+                near = [m for m in grid.fam_j[grid.fam_ptr[k]:grid.fam_ptr[k + 1]]
+                        if np.allclose(grid.x[m], 2 * grid.x[k] - grid.x[j], atol=1e-9 * grid.dx)]
+                if near:
+                    phim = np.array([val(near[0], 4), -val(near[0], 3)])
+                    gkj -= (phij - 2 * phik + phim) @ e / 12.0
             acc += (grid.delta / L) ** 2 * grid.off_vol[o] * xi * (L * gkj)
         out[k] = acc @ Kinv[k]
     return out
@@ -122,8 +130,11 @@ def test_bond_shear_strain_matches_naive_reference_with_supports_and_cracks():
     g = build_grid(load_scene_text(text))
     assert g.n_all > g.n_real                   # the test really covers ghost neighbours
     u = np.random.default_rng(3).normal(size=(g.n_real, 5))
-    ref = _naive_bond_shear(g, u)
-    assert np.abs(bond_shear_strain(g, u, order=1) - ref).max() < 1e-12 * np.abs(ref).max()
+    for second in (True, False):
+        ref = _naive_bond_shear(g, u, second)
+        assert np.abs(bond_shear_strain(g, u, order=1, second_order=second) - ref).max() < 1e-12 * np.abs(ref).max()
+    # and the two strains differ, so the comparison tells them apart (measured 3.2 % of the largest value)
+    assert np.abs(_naive_bond_shear(g, u, True) - _naive_bond_shear(g, u, False)).max() > 0.01 * np.abs(ref).max()
 
 
 def test_bond_shear_strain_exact_for_uniform_shear_and_zero_for_kirchhoff_modes(grid):
