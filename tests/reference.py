@@ -174,12 +174,13 @@ def reference_stiffness(grid, consts, fac, mu, block, *, return_all=False, dilat
         # gamma = (w_j - w_k)/xi - (thbar_k + thbar_j)/2,  thbar = -theta_y c + theta_x s
         entries = [(j, 0, 1.0 / xi), (k, 0, -1.0 / xi),
                    (k, 1, -0.5 * s), (j, 1, -0.5 * s), (k, 2, 0.5 * c), (j, 2, 0.5 * c)]
-        if getattr(consts, "second_order_shear", True) and dilatation:
+        c2 = getattr(consts, "shear_second_difference", 1.0 / 12.0)
+        if c2 > 0 and dilatation:
             # + (thbar_j - 2 thbar_k + thbar_m) / 12 where k has the opposite bond k->m (m = 2k - j); the bond-only
             # operator (dilatation=False) keeps the trapezoid strain: its stencil is one horizon
             m = opposite_end(grid, k, j)
             has = m >= 0
-            c2 = np.where(has, 1.0 / 12.0, 0.0)
+            c2 = np.where(has, c2, 0.0)
             mm = np.where(has, m, k)            # a zero coefficient where there is no m
             entries += [(j, 1, c2 * s), (j, 2, -c2 * c), (k, 1, -2 * c2 * s), (k, 2, 2 * c2 * c),
                         (mm, 1, c2 * s), (mm, 2, -c2 * c)]
@@ -227,12 +228,13 @@ def point_energy_density(grid, consts, fac, mu, u_all5, blocks=("in_plane", "out
         thbar_k = -ty[k] * c + tx[k] * s
         thbar_j = -ty[j] * c + tx[j] * s
         gam = (w[j] - w[k]) / xi - 0.5 * (thbar_k + thbar_j)
-        if getattr(consts, "second_order_shear", True):
+        c2 = getattr(consts, "shear_second_difference", 1.0 / 12.0)
+        if c2 > 0:
             m0 = opposite_end(grid, k, j)
             has = (m0 >= 0)[ex]
             mm = np.where(m0 >= 0, m0, k)
             thbar_m = -ty[mm] * c + tx[mm] * s
-            gam = gam + np.where(has, (thbar_j - 2 * thbar_k + thbar_m) / 12.0, 0.0)
+            gam = gam + np.where(has, c2 * (thbar_j - 2 * thbar_k + thbar_m), 0.0)
         out["theta_b"] = th_b = consts.d * per_point(GD * s_b * V)
         out["b"] = consts.a_b * th_b**2 + consts.b_b * per_point(GS * s_b**2 * xi * V)
         out["s"] = 0.25 * consts.C_s * per_point(GT * gam**2 * xi * V)

@@ -31,10 +31,13 @@ S = 1.0                   # edge traction (normal stress)
 DIRECT_MAX_DOFS = 5000    # SciPy's SuperLU is slow above this (project brief); use AMG there
 
 
-def scene_text(*, width, length, thickness, nu, spacing, supports, loads, horizon=None, stabilization=None) -> str:
+def scene_text(*, width, length, thickness, nu, spacing, supports, loads, horizon=None, stabilization=None,
+               strain=None) -> str:
     disc = f"spacing = {spacing!r}" + (f"\nhorizon = {horizon!r}" if horizon else "")
     if stabilization is not None:
         disc += f"\nshear_stabilization = {stabilization!r}"
+    if strain is not None:
+        disc += f"\nshear_strain = {strain!r}"
     text = f"""
 [plate]
 width = {width!r}
@@ -157,20 +160,19 @@ def test_b_cylindrical_bending_edge_moment():
 
 
 def test_d_clamped_error_falls():
-    # expected: the clamped-clamped Timoshenko beam beam_clamped_pressure (above).  Measured with the clamped
-    # layers' quadratic ghosts on w (issue 28, pd_implicit.core.ghosts): -11.51 %, -2.29 %, -0.51 % at span/20, /40,
-    # /80 (-0.12 % at /160; observed order 2.3, 2.2, 2.1; L/h = 20); with the earlier odd copy of all five
-    # components -39.7 %, -11.8 %, -2.6 %, and with a layer fixed at zero +46 %, +38 %, +23 %
+    # expected: the clamped-clamped Timoshenko beam beam_clamped_pressure (above).  Measured (2026-12-25) with the
+    # second-order bond shear strain and the clamped layers' quadratic ghosts on w (issue 28): -5.83 %, -0.44 %,
+    # -0.01 % at span/20, /40, /80 (L/h = 20; L/h = 4: -1.22, +0.26, +0.24 %; L/h = 100: -3.65, -0.30, -0.04 %);
+    # with the trapezoid strain -11.51 %, -2.29 %, -0.51 %, with the earlier odd copy of all five components
+    # -39.7 %, -11.8 %, -2.6 %, and with a layer fixed at zero +46 %, +38 %, +23 %
     vals, refs, errs, field = cylindrical("clamped", [("pressure", None, P)], beam_clamped_pressure, 0.1)
     table("(d) nu=0 clamped top/bottom, pressure, L/h=20", SPANS, vals, refs, errs)
     assert abs(errs[2]) < abs(errs[1]) < abs(errs[0])
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "clamped = quadratic ghosts on w (issue 28): -11.51 %, -2.29 %, -0.51 % at span/20, /40, /80 "
-    "(L/h = 20): 1 % is reached between span/40 and span/80, not at span/40"))
 def test_d_clamped_within_1_percent():
-    # expected: the clamped-clamped Timoshenko beam beam_clamped_pressure (above); issue 28 asks 1 % at span/40
+    # expected: the clamped-clamped Timoshenko beam beam_clamped_pressure (above); issue 28 asks 1 % at span/40:
+    # -0.44 % there, measured (test_d_clamped_error_falls; the trapezoid strain gave -2.29 %)
     vals, refs, errs, field = cylindrical("clamped", [("pressure", None, P)], beam_clamped_pressure, 0.1,
                                           ns=(20, 40))
     check_converges(errs, field)
@@ -237,7 +239,8 @@ def test_local_load_series_against_tabulated_coefficients():
 
 
 def test_c_navier_mindlin_square_isotropic_horizon():
-    # horizon 3.5 dx; measured with the moments correction: -3.26 %, -0.57 %, -0.13 % at W/20, /40, /80
+    # horizon 3.5 dx; measured with the moments correction: -3.26 %, -0.57 %, -0.13 % at W/20, /40, /80 (trapezoid
+    # shear strain); +1.79 %, +0.58 %, +0.15 % with the second-order strain (2026-12-25)
     errs, field = navier_case(3.5, SPANS)
     assert abs(errs[-1]) < 0.01 and abs(errs[-1]) < abs(errs[0])
     assert field[-1] < 0.01 and field[-1] < field[0]
@@ -245,27 +248,31 @@ def test_c_navier_mindlin_square_isotropic_horizon():
 
 def test_c_navier_mindlin_square_default_horizon():
     # Before the moments correction the raw 36-neighbour family (sum c^4 xi V / sum c^2 s^2 xi V = 3.16,
-    # continuum 3) gave +0.55 %, +2.33 %, +2.64 % at W/20, /40, /80 (growing); now -2.08 %, -0.39 %.
+    # continuum 3) gave +0.55 %, +2.33 %, +2.64 % at W/20, /40, /80 (growing); with it -2.08 %, -0.39 % (trapezoid
+    # shear strain), +1.59 %, +0.45 % (the second-order strain, measured 2026-12-25).
     errs, _field = navier_case(None, (20, 40))
     assert abs(errs[-1]) < abs(errs[0]) and abs(errs[-1]) < 0.01
 
 
-@pytest.mark.parametrize("w_over_h, stabilization, lo, hi", [(1000, None, 0.98, 1.02), (100, None, 0.99, 1.01),
-                                                         (1000, 0.0, 0.4, 0.6)],
-                         ids=["W/h=1000", "W/h=100", "W/h=1000,alpha=0"])
-def test_thin_square_does_not_lock(w_over_h, stabilization, lo, hi):
+@pytest.mark.parametrize("w_over_h, stabilization, strain, lo, hi", [
+    (1000, None, None, 0.98, 1.02), (100, None, None, 0.99, 1.01),
+    (1000, 0.0, None, 0.92, 0.96), (1000, 0.0, "trapezoid", 0.4, 0.6)],
+    ids=["W/h=1000", "W/h=100", "W/h=1000,alpha=0", "W/h=1000,alpha=0,trapezoid"])
+def test_thin_square_does_not_lock(w_over_h, stabilization, strain, lo, hi):
     # issue 16's targets, 41 points a side, SS on all edges, against Navier + Mindlin: within 2 % at
-    # W/h = 1000 (h/dx = 0.041) and 1 % at W/h = 100 (h/dx = 0.41). The unscaled shear term (alpha = 0) locks:
-    # 0.487 at W/h = 1000; the default capped shear stiffness k_s G h min(1, h^2 / dx^2) gives 0.9980 and 0.9975
-    # (measured, docs/model.md)
+    # W/h = 1000 (h/dx = 0.041) and 1 % at W/h = 100 (h/dx = 0.41).  Measured (2026-12-25, docs/model.md): the
+    # default (second-order strain, capped shear stiffness k_s G h min(1, h^2 / dx^2)) 1.0073 and 1.0068; unscaled
+    # (alpha = 0) at W/h = 1000 the second-order strain locks much less, 0.9424, the trapezoid strain 0.487
+    # (its spurious xi^2 w_xxx / 12); with the trapezoid strain and the cap 0.9980 and 0.9975
     a, h = 1.0, 1.0 / w_over_h
-    res = solve(width=a, length=a, thickness=h, nu=0.3, spacing=a / 41, stabilization=stabilization,
+    res = solve(width=a, length=a, thickness=h, nu=0.3, spacing=a / 41, stabilization=stabilization, strain=strain,
                 supports=[(e, "simply_supported") for e in ("left", "right", "bottom", "top")],
                 loads=[("pressure", None, P)])
     pts = res.grid.points
     k = centre_index(pts)
     ratio = res.u[k, 2] / navier_mindlin(pts[k:k + 1, 0], pts[k:k + 1, 1], a, a, h, 0.3)[0]
-    print(f"\n  W/h = {w_over_h}, 41 points a side, shear_stabilization = {stabilization}: w_max / Navier = {ratio:.4f}")
+    print(f"\n  W/h = {w_over_h}, 41 points a side, shear_stabilization = {stabilization}, shear_strain = {strain}: "
+          f"w_max / Navier = {ratio:.4f}")
     assert lo < ratio < hi
 
 

@@ -11,9 +11,12 @@ Every energy density W is per unit area at a point; volumes carry the thickness 
 | b_b  | E h^2 / (4 pi delta^3 (1 + nu)) |
 | C_s  | 3 k_s E / (pi delta^3 (1 + nu)) x shear_scale(h, dx, alpha) |
 
-``second_order_shear`` (default True; ``discretization.shear_strain = "second-order"``) selects the bond shear
-strain with the trapezoid rule's error removed (:mod:`pd_implicit.core.energy`); False is the trapezoid strain
-of the earlier model (``"trapezoid"``).
+``shear_second_difference`` is the weight ``c2`` of the bond shear strain's second difference
+(:mod:`pd_implicit.core.energy`): 1/12 removes the trapezoid rule's error (``discretization.shear_strain =
+"second-order"``, the default), 0 is the trapezoid strain of the earlier model (``"trapezoid"``).  A scene's
+constants carry ``1/12 x shear_scale(h, dx, alpha)``: the full correction where the shear term is the plate's own
+(``h >= sqrt(alpha) dx``), fading with the cap's factor below, where the capped stiffness and the trapezoid
+strain are issue 16's calibrated pair (docs/model.md, "Second-order shear strain").
 
 Stabilised transverse shear (issue 16): the shear term's stiffness is ``k_s G h s`` with the factor
 ``s = min(1, h^2 / (alpha dx^2))`` (:func:`shear_scale`): for plates thinner than ``sqrt(alpha) dx`` the shear
@@ -63,11 +66,20 @@ class PDConstants:
     b_b: float
     d: float
     C_s: float
-    second_order_shear: bool = True
+    shear_second_difference: float = SHEAR_SECOND_DIFFERENCE
+
+    @property
+    def second_order_shear(self) -> bool:
+        """Whether the bond shear strain carries a second difference (``shear_second_difference > 0``)."""
+        return self.shear_second_difference > 0.0
 
     @classmethod
     def of(cls, E: float, nu: float, h: float, delta: float, k_s: float = 5.0 / 6.0,
-           second_order_shear: bool = True) -> "PDConstants":
+           second_order_shear: bool = True, second_difference: float | None = None) -> "PDConstants":
+        """The constants of the table above; ``second_difference`` the shear strain's weight (default
+        :data:`SHEAR_SECOND_DIFFERENCE` with ``second_order_shear``, else 0)."""
+        if second_difference is None:
+            second_difference = SHEAR_SECOND_DIFFERENCE if second_order_shear else 0.0
         return cls(
             a_ip=E * h * (3 * nu - 1) / (4 * (1 - nu**2)),
             b_ip=3 * E / (math.pi * delta**3 * (1 + nu)),
@@ -75,21 +87,25 @@ class PDConstants:
             b_b=E * h**2 / (4 * math.pi * delta**3 * (1 + nu)),
             d=2.0 / (math.pi * h * delta**2),
             C_s=3 * k_s * E / (math.pi * delta**3 * (1 + nu)),
-            second_order_shear=bool(second_order_shear),
+            shear_second_difference=float(second_difference),
         )
 
     @classmethod
     def of_scene(cls, scene) -> "PDConstants":
         """The constants of a scene's material, thickness and horizon (delta = horizon x spacing), with the
-        stabilised shear stiffness (k_s replaced by :func:`effective_shear_correction`)."""
+        stabilised shear stiffness (k_s replaced by :func:`effective_shear_correction`) and the shear strain's
+        second difference ``1/12 x shear_scale`` (``discretization.shear_strain``; module docstring)."""
         mat, disc = scene.material, scene.discretization
+        c2 = 0.0
+        if disc.shear_strain == "second-order":
+            c2 = SHEAR_SECOND_DIFFERENCE * shear_scale(scene.plate.thickness, disc.spacing, disc.shear_stabilization)
         return cls.of(mat.E, mat.nu, scene.plate.thickness, disc.horizon * disc.spacing,
-                      effective_shear_correction(scene), disc.shear_strain == "second-order")
+                      effective_shear_correction(scene), second_difference=c2)
 
     def shear_opposites(self, grid, block: str) -> np.ndarray:
         """The kernels' ``opp`` argument: :func:`pd_implicit.core.grid.opposite_offsets` for the out-of-plane block
         with the second-order shear strain, else empty (the trapezoid strain; in plane there is no shear)."""
-        if block == "out_of_plane" and self.second_order_shear:
+        if block == "out_of_plane" and self.shear_second_difference > 0.0:
             from .grid import opposite_offsets
             return opposite_offsets(grid)
         return np.zeros(0, dtype=np.int64)

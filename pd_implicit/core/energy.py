@@ -48,7 +48,6 @@ import numba as nb
 import numpy as np
 
 from ..linalg.sorting import argsort_distinct
-from .constants import SHEAR_SECOND_DIFFERENCE
 from .rows import _bond_index, _collect, _emit_block_row, _pairwise, _structural, _workspace
 
 # ------------------------------------------------------------------ bond factors
@@ -284,17 +283,16 @@ def _shear_add(W, gwp, gtp, q, gwq, gtq, c, s, sp_, rep, sgn, rep2, sgn2, slot, 
 
 @nb.njit(cache=True)
 def _shear_terms(p, r, cs, area, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol,
-                 fac, mu, opp, slot, vals):
+                 fac, mu, opp, c2, slot, vals):
     """Add to block row r the Hessian of the second-order shear strains (module docstring) that involve image p.
 
     A plate point k's strain on its bond k -> j (direction e, offset o) is
     ``Gamma = (w_j - w_k)/xi - (psi_k + psi_j)/2 + c2 (psi_j - 2 psi_k + psi_m)``, psi = theta . (s, -c), m the
-    end of k's bond with the opposite offset ``opp[o]`` (``c2`` = :data:`SHEAR_SECOND_DIFFERENCE`; 0 if k has no
-    such bond), in k's energy ``(A C_s/4) G_T(k, j) xi V Gamma^2``.  For each bond p -> j: (a) p's own strain on it,
+    end of k's bond with the opposite offset ``opp[o]`` (``c2``: the constants' ``shear_second_difference``; 0 if
+    k has no such bond), in k's energy ``(A C_s/4) G_T(k, j) xi V Gamma^2``.  For each bond p -> j: (a) p's own strain on it,
     (b) j's strain on its bond j -> p, (c) j's strain on its bond j -> 2j - p, whose opposite end is p."""
     sp_ = sgn[p] if rep[p] == r else sgn2[p]
     n_off = o_xi.shape[0]
-    c2 = SHEAR_SECOND_DIFFERENCE
     for bb in range(fam_ptr[p], fam_ptr[p + 1]):
         j = np.int64(fam_j[bb])
         if not (is_real[p] or is_real[j]):
@@ -405,13 +403,13 @@ def _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data):
 
 @nb.njit(cache=True)
 def _assemble_chunk(lo, hi, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off,
-                    o_xi, o_c, o_s, o_vol, fac, mu, opp, img_ptr, img, maxs, with_dil, bself, indptr, indices, data):
+                    o_xi, o_c, o_s, o_vol, fac, mu, opp, c2, img_ptr, img, maxs, with_dil, bself, indptr, indices, data):
     """Block rows ``lo <= r < hi`` of :func:`_assemble_csr` (the serial range helper: the parallel loop only
     calls it, which keeps Numba's parallel compilation small)."""
     slot, pts, levs, vals, e, ek, gk, gj, bkp = _workspace(n_real, maxs, nc)
     for r in range(lo, hi):
         ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c,
-                          o_s, o_vol, fac, mu, opp, with_dil, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj,
+                          o_s, o_vol, fac, mu, opp, c2, with_dil, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj,
                           bkp)
         _emit_row(op, nc, r, ns, pts, levs, vals, indptr, indices, data)
         for t in range(ns):
@@ -420,7 +418,7 @@ def _assemble_chunk(lo, hi, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, re
 
 @nb.njit(cache=True, parallel=True)
 def _assemble_csr(nchunks, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off,
-                  o_xi, o_c, o_s, o_vol, fac, mu, opp, img_ptr, img, maxs, with_dil, bself, row_nnz):
+                  o_xi, o_c, o_s, o_vol, fac, mu, opp, c2, img_ptr, img, maxs, with_dil, bself, row_nnz):
     """The Hessian of the energy over the plate points' DOFs as CSR ``(indptr, indices, data)``, on threads: the
     row pointers from the row sizes ``row_nnz`` (:func:`_row_sizes`), then :func:`_assemble_chunk` over ``nchunks``
     chunks of block rows (the serial path calls it from Python: :mod:`pd_implicit.linalg.parallel`).  The arrays
@@ -436,22 +434,23 @@ def _assemble_csr(nchunks, op, nc, b_, d, cs, area, alpha, n_real, rep, sgn, rep
     chunk = (n_real + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
         _assemble_chunk(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, nc, b_, d, cs, area, alpha,
-                        n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, opp,
+                        n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, opp, c2,
                         img_ptr, img, maxs, with_dil, bself, indptr, indices, data)
     return indptr, indices, data
 
 
 @nb.njit(cache=True)
 def _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s,
-                 o_vol, fac, mu, opp, with_dil, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj, bkp):
+                 o_vol, fac, mu, opp, c2, with_dil, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj, bkp):
     """Block row r of K in the work arrays (:func:`_workspace`), as :func:`_assemble_chunk` emits it: the column
     points ``pts[:ns]`` with their levels, ``vals[:ns]`` the (nc, nc) blocks, every contribution of a column
     summed; the full stencil (``with_dil``, ``bself`` of :func:`_bself`) or the bond-only operator (False, None:
     Numba prunes the dilatation code).  Out of plane, the full stencil's shear strain is the second-order one
-    when ``opp`` (:func:`pd_implicit.core.grid.opposite_offsets`) is given, the trapezoid one when it is empty;
+    with weight ``c2`` when ``opp`` (:func:`pd_implicit.core.grid.opposite_offsets`) is given, the trapezoid one
+    when it is empty;
     the bond-only operator always has the trapezoid one (its stencil is one horizon).  Returns ns; the caller
     resets ``slot[pts[:ns]] = -1``."""
-    second = op and with_dil and opp.shape[0] > 0
+    second = op and with_dil and opp.shape[0] > 0 and c2 != 0.0
     ns = _collect(r, rep, rep2, is_real, fam_ptr, fam_j, fam_off, img_ptr, img, slot, pts, levs, with_dil, second)
     vals[:ns] = 0.0
     for ii in range(img_ptr[r], img_ptr[r + 1]):
@@ -460,7 +459,7 @@ def _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, rep2, sgn2, is_rea
                     o_s, o_vol, fac, mu, slot, vals, e, gk, gj, not second)
         if second:
             _shear_terms(p, r, cs, area, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol,
-                         fac, mu, opp, slot, vals)
+                         fac, mu, opp, c2, slot, vals)
         if bself is not None:   # pruned when compiling for bself None (the bond-only operator)
             _dilatation_terms(op, nc, p, r, d, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi,
                               o_c, o_s, o_vol, fac, mu, bself, slot, vals, e, ek, bkp)
@@ -477,7 +476,7 @@ def _assemble_bsr_chunk(lo, hi, op, nc, b_, cs, area, n_real, rep, sgn, rep2, sg
     opp = np.zeros(0, dtype=np.int64)      # the trapezoid shear strain: the bond-only operator's stencil is one horizon
     for r in range(lo, hi):
         ns = _row_entries(op, nc, r, b_, 0.0, cs, area, 0.0, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off,
-                          o_xi, o_c, o_s, o_vol, fac, mu, opp, bool(False), None, img_ptr, img, slot, pts, levs, vals, e,
+                          o_xi, o_c, o_s, o_vol, fac, mu, opp, 0.0, bool(False), None, img_ptr, img, slot, pts, levs, vals, e,
                           ek, gk, gj, bkp)   # bool(False): a literal False compiled a second _collect (~1 s of a first run)
         _emit_block_row(nc, r, ns, pts, vals, bptr, bind, bdata, diag)
         for t in range(ns):
@@ -504,7 +503,7 @@ def _assemble_bsr(nchunks, op, nc, b_, cs, area, n_real, rep, sgn, rep2, sgn2, i
 
 @nb.njit(cache=True, parallel=True)
 def _abs_rows(op, a, b_, d, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off,
-              o_xi, o_c, o_s, o_vol, fac, mu, opp, img_ptr, img, nchunks, maxs, x, drop, pairwise, out):
+              o_xi, o_c, o_s, o_vol, fac, mu, opp, c2, img_ptr, img, nchunks, maxs, x, drop, pairwise, out):
     """``out_i = sum_j |K_ij| x_j`` without storing K: block row by block row (:func:`_row_entries`, one row's
     values held at a time per chunk), over the row's structural entries in sorted column order, i.e. the
     stored entries of the CSR row :func:`_assemble_csr` emits, leaving out the columns with ``drop[j]``.
@@ -530,7 +529,7 @@ def _abs_rows(op, a, b_, d, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fam
         s_state = np.empty(64, dtype=np.int64)
         for r in range(ch * chunk, min(n_real, (ch + 1) * chunk)):
             ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi,
-                              o_c, o_s, o_vol, fac, mu, opp, True, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk,
+                              o_c, o_s, o_vol, fac, mu, opp, c2, True, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk,
                               gj, bkp)
             argsort_distinct(pts, ns, order)
             for ci in range(nc):
@@ -557,7 +556,7 @@ def _abs_rows(op, a, b_, d, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fam
 
 @nb.njit(cache=True)
 def _pick_rows(op, a, b_, d, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off,
-               o_xi, o_c, o_s, o_vol, fac, mu, opp, img_ptr, img, maxs, dofs):
+               o_xi, o_c, o_s, o_vol, fac, mu, opp, c2, img_ptr, img, maxs, dofs):
     """Rows ``dofs`` of K exactly as :func:`_assemble_csr` emits them (sorted columns, structural entries):
     ``(counts, indices, data)``, row t's entries in ``indices[t, :counts[t]]``; for a few rows (the pinned DOFs
     of an unsupported plate), without assembling K."""
@@ -575,7 +574,7 @@ def _pick_rows(op, a, b_, d, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fa
         r = dofs[t_row] // nc
         ci = dofs[t_row] % nc
         ns = _row_entries(op, nc, r, b_, d, cs, area, alpha, rep, sgn, rep2, sgn2, is_real, fam_ptr, fam_j, fam_off, o_xi,
-                          o_c, o_s, o_vol, fac, mu, opp, True, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj,
+                          o_c, o_s, o_vol, fac, mu, opp, c2, True, bself, img_ptr, img, slot, pts, levs, vals, e, ek, gk, gj,
                           bkp)
         argsort_distinct(pts, ns, order)
         m = 0

@@ -73,6 +73,7 @@ class MatrixFreeOperator:
         self._nchunks = n_chunks(grid.n_all)
         self._opp = consts.shear_opposites(grid, block)
         second = self._opp.size > 0
+        self._c2 = float(consts.shear_second_difference)
         args = (self.op, grid.n_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s,
                 grid.off_vol, fac, kernel_mu(fac, mu), d, b, cs, grid.area, second)
         if self._threads:
@@ -99,7 +100,7 @@ class MatrixFreeOperator:
         g = self.grid
         kernel = _internal_force if self._threads else _internal_force_serial   # pd_implicit.linalg.parallel
         kernel(self.op, u2, self._alpha, g.n_real, g.rep, self._sgn, g.rep2, self._sgn2, fam_ptr, fam_j, fam_off, o_ixi, o_c, o_s,
-               self._coef, self._opp, g.img_ptr, g.img, self._ua, self._th, self._sig, res)
+               self._coef, self._opp, self._c2, g.img_ptr, g.img, self._ua, self._th, self._sig, res)
         return res.reshape(u.shape)
 
     __matmul__ = matvec
@@ -110,7 +111,7 @@ class MatrixFreeOperator:
         is_real = np.zeros(g.n_all, dtype=np.bool_)
         is_real[: g.n_real] = True
         return (self.op, a, b, d, cs, g.area, g.n_real, g.rep, self._sgn, g.rep2, self._sgn2, is_real, g.fam_ptr, g.fam_j, g.fam_off,
-                g.off_xi, g.off_c, g.off_s, g.off_vol, self._fac, self._mu, self._opp, g.img_ptr, g.img)
+                g.off_xi, g.off_c, g.off_s, g.off_vol, self._fac, self._mu, self._opp, self._c2, g.img_ptr, g.img)
 
     def _abs(self, x, drop, pairwise: bool, out=None) -> np.ndarray:
         n = self.shape[0]

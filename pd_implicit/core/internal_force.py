@@ -8,17 +8,16 @@ from __future__ import annotations
 import numba as nb
 
 from ..linalg.parallel import serial_twin
-from .constants import SHEAR_SECOND_DIFFERENCE
 from .rows import _bond_index
 
 
 @nb.njit(cache=True, parallel=True)
 def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_ixi, o_c, o_s,
-                    coef, opp, img_ptr, img, ua, th, sig, out):
+                    coef, opp, c2, img_ptr, img, ua, th, sig, out):
     """out = K u for the block (op: out of plane, 3 components; else in plane, 2).
 
     ``u`` is (n_real, nc); ``ua`` (n_all, nc) and ``th`` (n_all,) are work arrays; ``alpha = 2 A a``;
-    out of plane with ``opp`` non-empty, the second-order shear strain (:func:`_shear_terms`; ``coef`` from
+    out of plane with ``opp`` non-empty, the second-order shear strain with weight ``c2`` (:func:`_shear_terms`; ``coef`` from
     :func:`_bond_coefficients` with ``own_t``) and ``sig`` (n_bonds,) a work array for each plate point's
     ``dPi/dGamma`` on each of its bonds; else the trapezoid one (``sig`` unused, may be empty);
     ``o_ixi`` the offsets' reciprocal bond lengths 1/xi (a product per use, not a division: 20 % of the kernel
@@ -60,7 +59,6 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
         th[k] = t
     second = op and opp.shape[0] > 0
     n_off = o_c.shape[0]
-    c2 = SHEAR_SECOND_DIFFERENCE
     # ---- pass 2b (second-order shear strain): dPi/dGamma of every plate point's bonds (ghosts: 0)
     if second:
         for k in nb.prange(n_all):

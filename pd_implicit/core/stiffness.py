@@ -55,7 +55,7 @@ def assemble(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *,
     args = (op, nc, b, d, cs, grid.area, 2.0 * grid.area * a, grid.n_real, grid.rep, block_signs(grid, block),
             grid.rep2, block_signs2(grid, block), is_real,
             grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol, fac, float(mu),
-            opp, grid.img_ptr, grid.img, _max_slots(grid), bool(dilatation), bself)
+            opp, float(consts.shear_second_difference), grid.img_ptr, grid.img, _max_slots(grid), bool(dilatation), bself)
     if threads:     # the kernel allocates the arrays (not NumPy: huge pages, see _assemble_csr)
         indptr, indices, data = _assemble_csr(int(nchunks), *args, row_nnz)
     else:       # the kernel's one chunk, called from here: the parallel kernel is not compiled (pd_implicit.linalg.parallel)

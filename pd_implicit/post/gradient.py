@@ -133,10 +133,10 @@ def _lent(u, q, rep, sgn, rep2, sgn2, comp):
 
 
 @nb.njit(cache=True, inline="always")
-def _xi_gamma(u, k, j, rep, sgn, rep2, sgn2, ex, ey, m):
+def _xi_gamma(u, k, j, rep, sgn, rep2, sgn2, ex, ey, m, c2):
     """The bond quantity ``xi gamma_kj = (w_j - w_k) + xi . (phi_k + phi_j) / 2`` of the solution u (n_real, 5),
     ``phi = (theta_y, -theta_x)``, neighbours lending their values as :func:`_lent`; with ``m >= 0`` (the end of
-    k's opposite bond) the second-order strain's ``- xi . (phi_j - 2 phi_k + phi_m) / 12``
+    k's opposite bond) the second-order strain's ``- c2 xi . (phi_j - 2 phi_k + phi_m)``
     (:mod:`pd_implicit.core.energy`)."""
     wj = _lent(u, j, rep, sgn, rep2, sgn2, 2)
     pxj = _lent(u, j, rep, sgn, rep2, sgn2, 4)
@@ -145,7 +145,7 @@ def _xi_gamma(u, k, j, rep, sgn, rep2, sgn2, ex, ey, m):
     if m >= 0:
         pxm = _lent(u, m, rep, sgn, rep2, sgn2, 4)
         pym = -_lent(u, m, rep, sgn, rep2, sgn2, 3)
-        g -= SHEAR_SECOND_DIFFERENCE * (ex * (pxj - 2.0 * u[k, 4] + pxm) + ey * (pyj + 2.0 * u[k, 3] + pym))
+        g -= c2 * (ex * (pxj - 2.0 * u[k, 4] + pxm) + ey * (pyj + 2.0 * u[k, 3] + pym))
     return g
 
 
@@ -212,7 +212,7 @@ def _cholesky_solve(A, b, n, tol):
 
 
 @nb.njit(cache=True)
-def _quadratic(idx, f, mode, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, tol, opp):
+def _quadratic(idx, f, mode, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, tol, opp, c2):
     """Weighted quadratic fits at the plate points idx: grad (n, nf, 2), Hessian (n, nf, 3: xx, xy, yy), ok (n,).
 
     mode 0: fit the differences f_j - f_k of the nf fields f (n_real, nf) (a ghost lends sgn * f[rep]);
@@ -246,7 +246,8 @@ def _quadratic(idx, f, mode, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o
                         fj += sgn2[j, i] * f[rep2[j], i]
                     df[i] = fj - f[k, i]
             else:
-                df[0] = _xi_gamma(f, k, j, rep, sgn, rep2, sgn2, ex, ey, _opposite_end(fam_ptr, fam_j, fam_off, opp, k, o))
+                df[0] = _xi_gamma(f, k, j, rep, sgn, rep2, sgn2, ex, ey, _opposite_end(fam_ptr, fam_j, fam_off, opp, k, o),
+                                  c2)
             sx = ex / delta
             sy = ey / delta
             bas[0] = sx
@@ -297,12 +298,12 @@ def _rows(grid: Grid, rows) -> np.ndarray:
     return rows
 
 
-def _fit(grid: Grid, idx, f, signs, mode: int, opp=None):
+def _fit(grid: Grid, idx, f, signs, mode: int, opp=None, c2: float = 0.0):
     signs, signs2 = signs
     opp = np.zeros(0, dtype=np.int64) if opp is None else opp
     return _quadratic(np.ascontiguousarray(idx, dtype=np.int64), np.ascontiguousarray(f), mode,
                       np.ascontiguousarray(grid.x), grid.rep, signs, grid.rep2, signs2, grid.fam_ptr, grid.fam_j,
-                      grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), QUADRATIC_PIVOT_TOL, opp)
+                      grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), QUADRATIC_PIVOT_TOL, opp, float(c2))
 
 
 def _signs(grid: Grid, signs, nf: int, signs2=None):
@@ -324,11 +325,11 @@ def _check_order(order) -> None:
         raise ValueError(f"order must be one of {ORDERS}, got {order!r}")
 
 
-def _second_order(grid: Grid, out, f, signs, mode: int, rows=None, opp=None) -> None:
+def _second_order(grid: Grid, out, f, signs, mode: int, rows=None, opp=None, c2: float = 0.0) -> None:
     """Overwrite ``out`` (n_real, nf, 2) at the one-sided points (among ``rows``) by the quadratic fit's gradient."""
     idx = one_sided_points(grid, rows)
     if idx.size:
-        g, _, ok = _fit(grid, idx, f, signs, mode, opp)
+        g, _, ok = _fit(grid, idx, f, signs, mode, opp, c2)
         out[idx[ok]] = g[ok]
 
 
@@ -423,7 +424,7 @@ def nonlocal_gradient_of_positions(grid: Grid, fields_all: np.ndarray, *, Kinv: 
 
 
 @nb.njit(cache=True)
-def _bond_shear(u, n_real, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, Kinv, rows, opp):
+def _bond_shear(u, n_real, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_xi, o_vol, delta, Kinv, rows, opp, c2):
     """(n_real, 2) nonlocal reconstruction of the bonds' own shear strains (see :func:`bond_shear_strain`) at the
     plate points ``rows`` (the others are left zero)."""
     out = np.zeros((n_real, 2))
@@ -436,7 +437,8 @@ def _bond_shear(u, n_real, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_x
             wgt = (delta / o_xi[o]) ** 2 * o_vol[o]
             ex = x[j, 0] - x[k, 0]
             ey = x[j, 1] - x[k, 1]
-            g = wgt * _xi_gamma(u, k, j, rep, sgn, rep2, sgn2, ex, ey, _opposite_end(fam_ptr, fam_j, fam_off, opp, k, o))
+            g = wgt * _xi_gamma(u, k, j, rep, sgn, rep2, sgn2, ex, ey, _opposite_end(fam_ptr, fam_j, fam_off, opp, k, o),
+                                c2)
             ax += g * ex
             ay += g * ey
         out[k, 0] = ax * Kinv[k, 0, 0] + ay * Kinv[k, 1, 0]
@@ -445,7 +447,7 @@ def _bond_shear(u, n_real, x, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_x
 
 
 def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = None, order: int = 2,
-                      rows=None, second_order: bool = True) -> np.ndarray:
+                      rows=None, second_difference: float = SHEAR_SECOND_DIFFERENCE) -> np.ndarray:
     """Transverse shear strain ``gamma_b`` (n_real, 2) reconstructed from the bonds' own shear strains.
 
     The model's shear energy sees, per intact bond, ``gamma_kj = (w_j - w_k)/xi + (phi_k + phi_j) . e / 2``
@@ -457,9 +459,10 @@ def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = No
     ``u``: (n_real, 5) point solution.  ``order`` as in :func:`nonlocal_gradient`: with 2, the one-sided
     points fit ``xi gamma_kj`` by a quadratic form in the bond vector, whose linear part is the shear strain
     at the point exactly for quadratic fields.  Points with a singular shape tensor get NaN.  ``rows`` as in
-    :func:`nonlocal_gradient`.  ``second_order`` (default, the model's default): the bond strains are the
-    second-order ones (``discretization.shear_strain``, :mod:`pd_implicit.core.energy`), which remove that
-    neighbour average of phi wherever a bond's opposite bond exists; False: the trapezoid ones."""
+    :func:`nonlocal_gradient`.  ``second_difference``: the bond strains' second-difference weight, as the energy
+    has it (:attr:`pd_implicit.core.constants.PDConstants.shear_second_difference`; default 1/12, the second-order
+    strain of a plate at least ``sqrt(alpha) dx`` thick), which removes that neighbour average of phi wherever a
+    bond's opposite bond exists; 0: the trapezoid strain."""
     _check_order(order)
     u = np.asarray(u, dtype=float)
     if u.shape != (grid.n_real, 5):
@@ -471,11 +474,12 @@ def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = No
         ok = np.ones(grid.n_real, dtype=bool)
     u = np.ascontiguousarray(u)
     sgn = _signs(grid, None, 5)
-    opp = opposite_offsets(grid) if second_order else np.zeros(0, dtype=np.int64)
+    c2 = float(second_difference)
+    opp = opposite_offsets(grid) if c2 > 0.0 else np.zeros(0, dtype=np.int64)
     out = _bond_shear(u, grid.n_real, np.ascontiguousarray(grid.x), grid.rep, sgn[0], grid.rep2, sgn[1],
                       grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_vol, float(grid.delta), Kinv, rows,
-                      opp)
+                      opp, c2)
     if order == 2:
-        _second_order(grid, out[:, None, :], u, sgn, 1, rows, opp)
+        _second_order(grid, out[:, None, :], u, sgn, 1, rows, opp, c2)
     out[~ok] = np.nan
     return out

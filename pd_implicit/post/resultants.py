@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.constants import effective_shear_correction
+from ..core.constants import SHEAR_SECOND_DIFFERENCE, PDConstants, effective_shear_correction
 from .gradient import bond_shear_strain, nonlocal_gradient, shape_inverse
 
 #: names of the fields :func:`resultant_fields` returns
@@ -59,7 +59,7 @@ SHEAR_MEASURES = ("bond", "pointwise")
 
 
 def kinematics(grid, u: np.ndarray, E: float, nu: float, k_s: float, *, shear: str = "bond",
-               rows=None, second_order: bool = True) -> Kinematics:
+               rows=None, second_difference: float = SHEAR_SECOND_DIFFERENCE) -> Kinematics:
     """Nonlocal gradients of the solution ``u`` (n_real, 5) and the resultants built from them.
 
     ``shear``: ``"bond"`` (default, the bonds' own shear strains, see the module docstring) or
@@ -75,7 +75,7 @@ def kinematics(grid, u: np.ndarray, E: float, nu: float, k_s: float, *, shear: s
     Kinv, ok = shape_inverse(grid, rows)
     g = nonlocal_gradient(grid, u, Kinv=Kinv, rows=rows)  # (n, 5, 2)
     g[~ok] = np.nan
-    gam = bond_shear_strain(grid, u, Kinv=Kinv, rows=rows, second_order=second_order) if shear == "bond" else None
+    gam = bond_shear_strain(grid, u, Kinv=Kinv, rows=rows, second_difference=second_difference) if shear == "bond" else None
     if rows is not None:
         g, u = g[rows], u[rows]
         gam = gam[rows] if gam is not None else None
@@ -107,7 +107,7 @@ def scene_kinematics(scene, grid, u: np.ndarray, *, shear: str = "bond", rows=No
     k_s times the stabilisation factor min(1, h^2 / (alpha dx^2))), so that the EDI matches this energy."""
     mat = scene.material
     return kinematics(grid, u, mat.E, mat.nu, effective_shear_correction(scene), shear=shear, rows=rows,
-                      second_order=scene.discretization.shear_strain == "second-order")
+                      second_difference=PDConstants.of_scene(scene).shear_second_difference)
 
 
 def result_kinematics(result, *, shear: str = "bond") -> Kinematics:

@@ -132,7 +132,7 @@ def test_bond_shear_strain_matches_naive_reference_with_supports_and_cracks():
     u = np.random.default_rng(3).normal(size=(g.n_real, 5))
     for second in (True, False):
         ref = _naive_bond_shear(g, u, second)
-        assert np.abs(bond_shear_strain(g, u, order=1, second_order=second) - ref).max() < 1e-12 * np.abs(ref).max()
+        assert np.abs(bond_shear_strain(g, u, order=1, second_difference=1.0 / 12.0 if second else 0.0) - ref).max() < 1e-12 * np.abs(ref).max()
     # and the two strains differ, so the comparison tells them apart (measured 3.2 % of the largest value)
     assert np.abs(_naive_bond_shear(g, u, True) - _naive_bond_shear(g, u, False)).max() > 0.01 * np.abs(ref).max()
 
