@@ -14,9 +14,9 @@ Every energy density W is per unit area at a point; volumes carry the thickness 
 ``shear_second_difference`` is the weight ``c2`` of the bond shear strain's second difference
 (:mod:`pd_implicit.core.energy`): 1/12 removes the trapezoid rule's error (``discretization.shear_strain =
 "second-order"``, the default), 0 is the trapezoid strain of the earlier model (``"trapezoid"``).  A scene's
-constants carry ``1/12 x shear_scale(h, dx, alpha)``: the full correction where the shear term is the plate's own
-(``h >= sqrt(alpha) dx``), fading with the cap's factor below, where the capped stiffness and the trapezoid
-strain are issue 16's calibrated pair (docs/model.md, "Second-order shear strain").
+constants carry :func:`second_difference_weight`: 0 where the shear cap acts (h <= sqrt(alpha) dx: issue 16's
+stabilised model, whose capped stiffness and trapezoid strain were calibrated together, bit for bit), the full
+1/12 from h = 2 sqrt(alpha) dx on, continuous between (docs/model.md, "Second-order shear strain").
 
 Stabilised transverse shear (issue 16): the shear term's stiffness is ``k_s G h s`` with the factor
 ``s = min(1, h^2 / (alpha dx^2))`` (:func:`shear_scale`): for plates thinner than ``sqrt(alpha) dx`` the shear
@@ -49,6 +49,23 @@ def shear_scale(h: float, spacing: float, alpha: float) -> float:
     if not cap > h * h:          # alpha = 0, or a plate at least sqrt(alpha) dx thick
         return 1.0
     return h * h / cap
+
+
+#: the second difference enters fully from this h^2 / (alpha dx^2) on (:func:`second_difference_weight`)
+SECOND_DIFFERENCE_FULL_AT = 4.0
+
+
+def second_difference_weight(h: float, spacing: float, alpha: float) -> float:
+    """The weight ``c2`` of the bond shear strain's second difference for a plate of thickness h:
+    :data:`SHEAR_SECOND_DIFFERENCE` times ``clip((r - 1) / (R - 1), 0, 1)``, ``r = h^2 / (alpha dx^2)``,
+    ``R`` = :data:`SECOND_DIFFERENCE_FULL_AT`: 0 (the trapezoid strain) where the cap acts (``h <= sqrt(alpha) dx``:
+    issue 16's stabilised model, bit for bit), the full 1/12 from ``h = 2 sqrt(alpha) dx`` on, linear in ``h^2``
+    between (continuous in h); the full 1/12 at every h for ``alpha = 0`` (no cap: the shear term is the plate's
+    own).  docs/model.md, "Second-order shear strain"."""
+    if alpha == 0.0:
+        return SHEAR_SECOND_DIFFERENCE
+    r = h * h / (alpha * spacing * spacing)
+    return SHEAR_SECOND_DIFFERENCE * min(1.0, max(0.0, (r - 1.0) / (SECOND_DIFFERENCE_FULL_AT - 1.0)))
 
 
 def effective_shear_correction(scene) -> float:
@@ -94,11 +111,11 @@ class PDConstants:
     def of_scene(cls, scene) -> "PDConstants":
         """The constants of a scene's material, thickness and horizon (delta = horizon x spacing), with the
         stabilised shear stiffness (k_s replaced by :func:`effective_shear_correction`) and the shear strain's
-        second difference ``1/12 x shear_scale`` (``discretization.shear_strain``; module docstring)."""
+        second difference (:func:`second_difference_weight`; ``discretization.shear_strain``)."""
         mat, disc = scene.material, scene.discretization
         c2 = 0.0
         if disc.shear_strain == "second-order":
-            c2 = SHEAR_SECOND_DIFFERENCE * shear_scale(scene.plate.thickness, disc.spacing, disc.shear_stabilization)
+            c2 = second_difference_weight(scene.plate.thickness, disc.spacing, disc.shear_stabilization)
         return cls.of(mat.E, mat.nu, scene.plate.thickness, disc.horizon * disc.spacing,
                       effective_shear_correction(scene), second_difference=c2)
 

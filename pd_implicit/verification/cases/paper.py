@@ -252,10 +252,11 @@ CASES = [
                "a = W/2 - c the edge-crack length in F1 = K1 / (M sqrt(a))."),
     Case("4.4-F1", "4.4", "Inclined centre crack under bending, F1 against h/a at phi = 0 (Fig. 14)",
          scenes.inclined_crack_bending, _pts_44f, fixed_spacing(0.1, 0.04), "F1", _f1_moment_halfcrack, "h/a",
-         reference=_ref_44, checks=_checks_44f, figure_style="Fig. 14", band=0.05,
-         band_reason="measured above the FE of the same plate by +0.5 ... +2.6 % at dx = 0.04 (the largest at h/a = 0.1; "
-                     "the full run also checks 3 %) and +2.9 ... +4.7 % at the quick 0.1; first-order convergence to it "
-                     "(h/a = 1: +1.5 % at 0.04, +0.5 % at 0.02, +0.1 % at 0.01)",
+         reference=_ref_44, checks=_checks_44f, figure_style="Fig. 14", band=0.06,
+         band_reason="measured above the FE of the same plate by +0.8 ... +2.6 % at dx = 0.04 (the largest at h/a = 0.1; "
+                     "the full run also checks 3 %) and +2.9 ... +5.2 % at the quick 0.1 (+4.7 % with the trapezoid shear "
+                     "strain, before 2026-12-25; docs/model.md); first-order convergence to it (h/a = 1: +1.4 % at 0.04, "
+                     "+0.5 % at 0.02; +0.1 % at 0.01 with the trapezoid strain)",
          notes="Reference: the same finite plate by an independent Mindlin FE, computed for this project (h/a = 0.1, 0.5, "
                "1, 2, 4; verification/references/reissner_finite_plate_fe.csv). The seed's Sih [35] curve is the "
                "infinite Reissner plate (reissner_through_crack_bending.csv, computed): the 10 x 10 plate differs "
