@@ -83,7 +83,19 @@ class MatrixFreeOperator:
             _bond_coefficients_rows(0, grid.n_all, *args, self._coef)
         self._ua = np.zeros((grid.n_all, self.nc))
         self._th = np.zeros(grid.n_all)
-        self._sig = np.zeros(grid.fam_j.shape[0] if second else 0)      # the second-order shear's dPi/dGamma per bond
+        n_off = grid.off_xi.shape[0] if second else 0
+        self._sig = np.zeros((grid.n_all if second else 0, n_off))   # the second-order shear's dPi/dGamma per offset
+        self._has = np.zeros((grid.n_all if second else 0, n_off), dtype=np.bool_)
+        self._full = np.zeros(grid.n_all if second else 0, dtype=np.bool_)
+        self._col = np.zeros(n_off, dtype=np.int64)     # sig's column of each offset: a line's two side by side
+        if second:
+            first = np.flatnonzero(np.arange(n_off) < self._opp)
+            self._col[first] = 2 * np.arange(first.size)
+            self._col[self._opp[first]] = 2 * np.arange(first.size) + 1
+        if second:      # a point's bonds by offset (the kernel reads a neighbour's by offset, not by search)
+            owner = np.repeat(np.arange(grid.n_all), np.diff(grid.fam_ptr))
+            self._has[owner, grid.fam_off] = True
+            self._full[:] = np.diff(grid.fam_ptr) == n_off
         self._consts, self._fac, self._mu = consts, fac, float(mu)
 
     def matvec(self, u: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
@@ -100,7 +112,7 @@ class MatrixFreeOperator:
         g = self.grid
         kernel = _internal_force if self._threads else _internal_force_serial   # pd_implicit.linalg.parallel
         kernel(self.op, u2, self._alpha, g.n_real, g.rep, self._sgn, g.rep2, self._sgn2, fam_ptr, fam_j, fam_off, o_ixi, o_c, o_s,
-               self._coef, self._opp, self._c2, g.img_ptr, g.img, self._ua, self._th, self._sig, res)
+               self._coef, self._opp, self._c2, g.img_ptr, g.img, self._ua, self._th, self._sig, self._col, self._has, self._full, res)
         return res.reshape(u.shape)
 
     __matmul__ = matvec

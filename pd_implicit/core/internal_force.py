@@ -13,13 +13,17 @@ from .rows import _bond_index
 
 @nb.njit(cache=True, parallel=True)
 def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_ixi, o_c, o_s,
-                    coef, opp, c2, img_ptr, img, ua, th, sig, out):
+                    coef, opp, c2, img_ptr, img, ua, th, sig, col, has, full, out):
     """out = K u for the block (op: out of plane, 3 components; else in plane, 2).
 
     ``u`` is (n_real, nc); ``ua`` (n_all, nc) and ``th`` (n_all,) are work arrays; ``alpha = 2 A a``;
-    out of plane with ``opp`` non-empty, the second-order shear strain with weight ``c2`` (:func:`_shear_terms`; ``coef`` from
-    :func:`_bond_coefficients` with ``own_t``) and ``sig`` (n_bonds,) a work array for each plate point's
-    ``dPi/dGamma`` on each of its bonds; else the trapezoid one (``sig`` unused, may be empty);
+    out of plane with ``opp`` non-empty, the second-order shear strain with weight ``c2``
+    (``pd_implicit.core.energy._shear_terms``; ``coef`` from ``_bond_coefficients`` with ``own_t``): ``sig``
+    (n_all, n_off) a work array for each plate point's ``dPi/dGamma`` on its bond of each offset o, in column
+    ``col[o]`` (a line's two offsets side by side: the gradient reads both of a neighbour's at once; zero where the
+    point has no such bond: allocated zero, never written there), ``has`` (n_all, n_off) True where a point has a bond of that offset, ``full`` (n_all,) True for a complete family;
+    so the gradient reads a neighbour's values by offset, without searching its family.  Else the trapezoid strain
+    (``sig``, ``has`` unused, may be empty);
     ``o_ixi`` the offsets' reciprocal bond lengths 1/xi (a product per use, not a division: 20 % of the kernel
     serially, measured; the products differ from the quotients in the last bit).
     On threads; below :data:`pd_implicit.linalg.parallel.PARALLEL_MIN_POINTS` points its serial twin
@@ -40,43 +44,60 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
         if r2 >= 0:     # a clamped ghost's second entry
             for ci in range(nc):
                 ua[p, ci] += sgn2[p, ci] * u[r2, ci]
-    # ---- pass 2: dilatation of every plate point (ghosts: 0)
+    second = op and opp.shape[0] > 0
+    n_off = o_c.shape[0]
+    # ---- pass 2: dilatation of every plate point (ghosts: 0); with the second-order shear strain also
+    # dPi/dGamma of each plate point's bonds, ``sig`` (ghosts' bonds: 0)
     for k in nb.prange(n_all):
         t = 0.0
         if k < n_real:
             k0 = ua[k, 0]
             k1 = ua[k, 1]
             k2 = ua[k, 2] if op else 0.0
-            for b in range(fam_ptr[k], fam_ptr[k + 1]):
-                j = fam_j[b]
-                o = fam_off[b]
-                c, s = o_c[o], o_s[o]
-                if op:
-                    ds = s * (ua[j, 1] - k1) - c * (ua[j, 2] - k2)
-                else:
-                    ds = c * (ua[j, 0] - k0) + s * (ua[j, 1] - k1)
-                t += coef[b, 0] * ds
+            lo = fam_ptr[k]
+            if second and fam_ptr[k + 1] - lo == n_off:
+                # a complete family: bond o at lo + o; each line (o, opp[o]) once, its second difference shared
+                for o in range(n_off):
+                    o2 = opp[o]
+                    if o2 < o:
+                        continue
+                    b1 = lo + o
+                    b2 = lo + o2
+                    j = fam_j[b1]
+                    m = fam_j[b2]
+                    c, s = o_c[o], o_s[o]
+                    j1 = ua[j, 1]
+                    j2 = ua[j, 2]
+                    m1 = ua[m, 1]
+                    m2 = ua[m, 2]
+                    # direction e of bond o; the opposite bond's ds, psi and D change sign with e
+                    t += coef[b1, 0] * (s * (j1 - k1) - c * (j2 - k2)) - coef[b2, 0] * (s * (m1 - k1) - c * (m2 - k2))
+                    pk = s * k1 - c * k2
+                    pj = s * j1 - c * j2
+                    pm = s * m1 - c * m2
+                    d2 = c2 * (pj - 2.0 * pk + pm)
+                    ix = o_ixi[o]
+                    sig[k, col[o]] = coef[b1, 3] * ((ua[j, 0] - k0) * ix - 0.5 * (pk + pj) + d2)
+                    sig[k, col[o2]] = coef[b2, 3] * ((ua[m, 0] - k0) * ix + 0.5 * (pk + pm) - d2)
+            else:
+                for b in range(lo, fam_ptr[k + 1]):
+                    j = fam_j[b]
+                    o = fam_off[b]
+                    c, s = o_c[o], o_s[o]
+                    if op:
+                        ds = s * (ua[j, 1] - k1) - c * (ua[j, 2] - k2)
+                    else:
+                        ds = c * (ua[j, 0] - k0) + s * (ua[j, 1] - k1)
+                    t += coef[b, 0] * ds
+                    if second:
+                        pk = s * k1 - c * k2
+                        pj = s * ua[j, 1] - c * ua[j, 2]
+                        gam = (ua[j, 0] - k0) * o_ixi[o] - 0.5 * (pk + pj)
+                        if has[k, opp[o]]:
+                            m = fam_j[_bond_index(fam_ptr, fam_off, k, opp[o], n_off)]
+                            gam += c2 * (pj - 2.0 * pk + s * ua[m, 1] - c * ua[m, 2])
+                        sig[k, col[o]] = coef[b, 3] * gam
         th[k] = t
-    second = op and opp.shape[0] > 0
-    n_off = o_c.shape[0]
-    # ---- pass 2b (second-order shear strain): dPi/dGamma of every plate point's bonds (ghosts: 0)
-    if second:
-        for k in nb.prange(n_all):
-            for b in range(fam_ptr[k], fam_ptr[k + 1]):
-                if k >= n_real:
-                    sig[b] = 0.0
-                    continue
-                j = fam_j[b]
-                o = fam_off[b]
-                c, s = o_c[o], o_s[o]
-                pk = s * ua[k, 1] - c * ua[k, 2]
-                pj = s * ua[j, 1] - c * ua[j, 2]
-                gam = (ua[j, 0] - ua[k, 0]) * o_ixi[o] - 0.5 * (pk + pj)
-                bm = _bond_index(fam_ptr, fam_off, k, opp[o], n_off)
-                if bm >= 0:
-                    m = fam_j[bm]
-                    gam += c2 * (pj - 2.0 * pk + s * ua[m, 1] - c * ua[m, 2])
-                sig[b] = coef[b, 3] * gam
     # ---- pass 3: gradient at every image of each plate point, folded back with P^T
     for r in nb.prange(n_real):
         f0 = 0.0
@@ -104,23 +125,16 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
                     ds = c * (ua[j, 0] - p0) + s * (ua[j, 1] - p1)
                 q = -coef[b, 2] * ds * ix - alpha * (thp * coef[b, 0] + th[j] * coef[b, 1])
                 if second:
-                    # (a) p's strain on p -> j, (b) j's on j -> p, (c) j's on j -> 2j - p (module docstring)
-                    fw = 0.0
-                    ft = 0.0
-                    if p < n_real:
-                        cm = c2 if _bond_index(fam_ptr, fam_off, p, opp[o], n_off) >= 0 else 0.0
-                        fw -= sig[b] * ix
-                        ft -= (0.5 + 2.0 * cm) * sig[b]
-                    if j < n_real:
-                        br = _bond_index(fam_ptr, fam_off, j, opp[o], n_off)
-                        bf = _bond_index(fam_ptr, fam_off, j, o, n_off)
-                        cf = c2 if bf >= 0 else 0.0
-                        if br >= 0:     # always (families are symmetric)
-                            fw += sig[br] * ix
-                            ft += (0.5 - cf) * sig[br]
-                            if bf >= 0:
-                                ft += c2 * sig[bf]
-                    g0 += fw
+                    # (a) p's strain on p -> j, (b) j's on j -> p, (c) j's on j -> 2j - p (energy._shear_terms);
+                    # a ghost's sig is 0, a missing bond's too
+                    op_ = opp[o]
+                    sa = sig[p, col[o]]
+                    sr = sig[j, col[op_]]
+                    # complete families (most points) hold every offset; the flags' row is read only for the others
+                    cm = c2 if (full[p] or has[p, op_]) else 0.0
+                    cf = c2 if (full[j] or has[j, o]) else 0.0
+                    ft = (0.5 - cf) * sr - (0.5 + 2.0 * cm) * sa + c2 * sig[j, col[o]]
+                    g0 += (sr - sa) * ix
                     g1 += q * s + ft * s
                     g2 += -q * c - ft * c
                 elif op:
