@@ -120,7 +120,7 @@ CASES = [
     Case("thin-navier", "thin", "Simply supported square under pressure, thin plates: w D / (p W^4) at the centre",
          _square, _pts_tn, lambda quick, p: 1.0 / p.params["points_a_side"], "w", _w_navier, "W/h",
          reference=_ref_tn, checks=_checks_tn, band=0.01,
-         band_reason="issue 16's 1 % (its 2 % for W/h = 1000 tightened: measured at most 0.32 % on 41 and 101 "
+         band_reason="issue 16's 1 % (its 2 % for W/h = 1000 tightened: measured at most 0.42 % on 41 and 101 "
                      "points a side, 0.79 % on the quick run's 21)", figure_style="(closed form)",
          notes="E = 1, nu = 0.3, W = 1, whole plate (an odd number of points a side puts a point at the centre; "
                "the mirror planes then pass through points, which the symmetry reduction leaves alone); h/dx = points a side / (W/h), from 10 "
@@ -128,14 +128,15 @@ CASES = [
     Case("thin-navier-patch", "thin", "Simply supported square under a central patch pressure (W/5 square): w D / (p W^4)",
          _square_patch, _pts_tn, lambda quick, p: 1.0 / p.params["points_a_side"], "w", _w_navier, "W/h",
          reference=_ref_tnp, band=0.02,
-         band_reason="issue 16's 2 % for thin plates; measured at most 0.60 % on 41 and 101 points a side",
+         band_reason="issue 16's 2 % for thin plates; measured at most 0.60 % on 41 and 101 points a side for "
+                     "h < dx, 1.66 % at W/h = 10 on 41 (h/dx = 4.1: the second-order shear strain, 2026-12-25)",
          figure_style="(closed form)",
          notes="The patch edges (+-0.1) do not lie on cell boundaries: the cells' covered fractions carry the load "
                "(core/loads.py)."),
     Case("navier-point", "local loads", "Simply supported square, central point force: w D / (P W^2) at (W/4, 0)",
          _square_point, _pts_np, lambda quick, p: 1.0 / p.params["points_a_side"], "w", _w_quarter, "W/h",
          reference=_ref_np, checks=_checks_np, band=0.02,
-         band_reason="measured at most 1.48 % on 21 points a side (W/h = 10), 0.36 % on 41, 0.11 % on 81",
+         band_reason="measured at most 1.38 % on 21 points a side (W/h = 10), 0.36 % on 41, 0.11 % on 81",
          figure_style="(closed form)",
          notes="The force is spread over the four points around it (bilinear weights; core/loads.py); "
                "the Mindlin series is singular at the force, so w is compared a quarter span away."),
