@@ -42,6 +42,8 @@ BAD_SCENES = [
      "material.shear_correction"),
     ("shear-stabilization-negative", sub(PRESSURE_SS, "spacing = 0.2", "spacing = 0.2\nshear_stabilization = -1.0"),
      "discretization.shear_stabilization"),
+    ("shear-strain-unknown", sub(PRESSURE_SS, "spacing = 0.2", 'spacing = 0.2\nshear_strain = "simpson"'),
+     "discretization.shear_strain"),
     # Poisson's ratio outside (-1, 0.5): both ends are excluded
     ("nu-half", sub(PRESSURE_SS, "nu = 0.3", "nu = 0.5"), "material.nu"),
     ("nu-minus-one", sub(PRESSURE_SS, "nu = 0.3", "nu = -1.0"), "material.nu"),
@@ -236,6 +238,9 @@ def test_valid_scene_values_and_defaults():
     assert s.discretization.horizon == 3.015                        # interface.md default
     assert s.discretization.surface_correction is True
     assert s.discretization.shear_stabilization == 1.0              # issue 16: k_s G h min(1, h^2 / dx^2)
+    assert s.discretization.shear_strain == "second-order"          # issue 28 (docs/model.md)
+    assert load_scene_text(sub(PRESSURE_SS, "spacing = 0.2", 'spacing = 0.2\nshear_strain = "trapezoid"')
+                           ).discretization.shear_strain == "trapezoid"
     assert (s.nx, s.ny) == (10, 10)                                 # 2.0 / 0.2
     assert s.support_kind("bottom") == "simply_supported" and s.support_kind("left") == "free"
     assert s.blocks == ("out_of_plane",)

@@ -97,6 +97,35 @@ def test_assembly_matches_dense_reference(case, scheme):
         assert rel_diff(K, Kr) < 1e-12, (case, scheme, block)
 
 
+@pytest.mark.parametrize("case", ["free_inclined_crack", "clamped_edge_crack", "clamped_corners"])
+@pytest.mark.parametrize("c2", [0.0, 0.05])
+def test_shear_strain_weight_matches_reference(case, c2):
+    # the trapezoid strain (c2 = 0, discretization.shear_strain = "trapezoid" and every plate below h = dx) and a
+    # part-way weight (a plate between h = dx and 2 dx) against the same independent reference energy; the
+    # second-order strain's full weight is the default of the tests above
+    import dataclasses
+    grid, consts, fac, mu = setup(case, "moments")
+    consts = dataclasses.replace(consts, shear_second_difference=c2)
+    K = assemble(grid, consts, fac, mu, "out_of_plane")
+    Kr = ref.reference_stiffness(grid, consts, fac, mu, "out_of_plane")
+    assert rel_diff(K, Kr) < 1e-12
+    # ... and the weight is seen: the full 1/12 gives another matrix (the reference comparison can fail)
+    full = ref.reference_stiffness(grid, dataclasses.replace(consts, shear_second_difference=1.0 / 12.0), fac, mu,
+                                   "out_of_plane")
+    assert rel_diff(K, full) > 1e-4
+
+
+def test_second_difference_weight_closed_form():
+    # core.constants.second_difference_weight: 0 up to h = sqrt(alpha) dx, 1/12 from 2 sqrt(alpha) dx on, linear in
+    # h^2 between ((r - 1) / 3 of 1/12, r = h^2 / (alpha dx^2)); 1/12 at every h without the cap (alpha = 0)
+    from pd_implicit.core.constants import second_difference_weight as w
+    assert w(0.5, 1.0, 1.0) == 0.0 and w(1.0, 1.0, 1.0) == 0.0
+    assert w(1.5, 1.0, 1.0) == pytest.approx((2.25 - 1.0) / 3.0 / 12.0, rel=1e-14)
+    assert w(2.0, 1.0, 1.0) == w(7.0, 1.0, 1.0) == 1.0 / 12.0
+    assert w(0.5, 1.0, 0.25) == 0.0 and w(1.0, 1.0, 0.25) == 1.0 / 12.0     # sqrt(alpha) dx = 0.5
+    assert w(1e-3, 1.0, 0.0) == 1.0 / 12.0
+
+
 @pytest.mark.parametrize("case", ["free_inclined_crack", "ss_all_edge_crack", "mixed_inclined_crack"])
 def test_assembly_matches_reference_nu0(case):
     # nu = 0: a_ip = -E h/4, a_b = -E h^3/48 (negative dilatation constants, model notes section 2)
