@@ -161,8 +161,9 @@ def test_b_cylindrical_bending_edge_moment():
 
 def test_d_clamped_error_falls():
     # expected: the clamped-clamped Timoshenko beam beam_clamped_pressure (above).  Measured (2026-12-25) with the
-    # second-order bond shear strain and the clamped layers' quadratic ghosts on w (issue 28): -5.83 %, -0.44 %,
-    # -0.01 % at span/20, /40, /80 (L/h = 20; L/h = 4: -1.22, +0.26, +0.24 %; L/h = 100: -3.65, -0.30, -0.04 %);
+    # second-order bond shear strain and the clamped layers' quadratic ghosts on w (issue 28): -11.51 %, -0.44 %,
+    # -0.01 % at span/20, /40, /80 (L/h = 20; span/20 has h = dx, where the trapezoid strain applies; L/h = 4:
+    # -1.22, +0.26, +0.24 %; L/h = 100, h < dx: -9.47, -2.50, -0.70 %, the trapezoid strain's);
     # with the trapezoid strain -11.51 %, -2.29 %, -0.51 %, with the earlier odd copy of all five components
     # -39.7 %, -11.8 %, -2.6 %, and with a layer fixed at zero +46 %, +38 %, +23 %
     vals, refs, errs, field = cylindrical("clamped", [("pressure", None, P)], beam_clamped_pressure, 0.1)
@@ -240,7 +241,7 @@ def test_local_load_series_against_tabulated_coefficients():
 
 def test_c_navier_mindlin_square_isotropic_horizon():
     # horizon 3.5 dx; measured with the moments correction: -3.26 %, -0.57 %, -0.13 % at W/20, /40, /80 (trapezoid
-    # shear strain); +1.79 %, +0.58 %, +0.15 % with the second-order strain (2026-12-25)
+    # shear strain); -3.26 %, +0.58 %, +0.15 % with the second-order strain from W/40 on (2026-12-25; W/20 has h = dx)
     errs, field = navier_case(3.5, SPANS)
     assert abs(errs[-1]) < 0.01 and abs(errs[-1]) < abs(errs[0])
     assert field[-1] < 0.01 and field[-1] < field[0]
@@ -249,7 +250,7 @@ def test_c_navier_mindlin_square_isotropic_horizon():
 def test_c_navier_mindlin_square_default_horizon():
     # Before the moments correction the raw 36-neighbour family (sum c^4 xi V / sum c^2 s^2 xi V = 3.16,
     # continuum 3) gave +0.55 %, +2.33 %, +2.64 % at W/20, /40, /80 (growing); with it -2.08 %, -0.39 % (trapezoid
-    # shear strain), +1.59 %, +0.45 % (the second-order strain, measured 2026-12-25).
+    # shear strain), -2.08 %, +0.45 % (the second-order strain from W/40 on, where h = 2 dx; measured 2026-12-25).
     errs, _field = navier_case(None, (20, 40))
     assert abs(errs[-1]) < abs(errs[0]) and abs(errs[-1]) < 0.01
 
@@ -261,9 +262,9 @@ def test_c_navier_mindlin_square_default_horizon():
 def test_thin_square_does_not_lock(w_over_h, stabilization, strain, lo, hi):
     # issue 16's targets, 41 points a side, SS on all edges, against Navier + Mindlin: within 2 % at
     # W/h = 1000 (h/dx = 0.041) and 1 % at W/h = 100 (h/dx = 0.41).  Measured (2026-12-25, docs/model.md): the
-    # default (second-order strain, capped shear stiffness k_s G h min(1, h^2 / dx^2)) 1.0073 and 1.0068; unscaled
-    # (alpha = 0) at W/h = 1000 the second-order strain locks much less, 0.9424, the trapezoid strain 0.487
-    # (its spurious xi^2 w_xxx / 12); with the trapezoid strain and the cap 0.9980 and 0.9975
+    # default (capped shear stiffness k_s G h min(1, h^2 / dx^2); below h = dx the trapezoid strain) 0.9980 and
+    # 0.9975; unscaled (alpha = 0, the second-order strain at every h) at W/h = 1000 0.9424, with the trapezoid
+    # strain 0.487 (its spurious xi^2 w_xxx / 12 locks)
     a, h = 1.0, 1.0 / w_over_h
     res = solve(width=a, length=a, thickness=h, nu=0.3, spacing=a / 41, stabilization=stabilization, strain=strain,
                 supports=[(e, "simply_supported") for e in ("left", "right", "bottom", "top")],

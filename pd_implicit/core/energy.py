@@ -15,8 +15,9 @@ with ``A = dx^2`` and, per block,
   ``thbar = theta_x s - theta_y c`` (all three with bond k->j's direction), m the end of k's bond with the
   opposite offset (m = 2k - j).  The chord slope ``(w_j - w_k)/xi`` is the bond mean of ``w'``; the trapezoid
   mean ``(thbar_k + thbar_j)/2`` exceeds the bond mean of thbar by ``xi^2 thbar''/12``, which the second
-  difference removes, so a Kirchhoff field (thbar = w') has no bond shear strain to O(xi^4) (the trapezoid
-  strain's spurious ``-xi^2 w'''/12`` stiffened every plate by O(delta^2) and locked thin ones).  Where k has no
+  difference removes, so a Kirchhoff field (thbar = w') keeps only an O(xi^3) bond shear strain, odd in the bond's
+  direction (the second difference is centred on k), where the trapezoid strain's spurious ``-xi^2 w'''/12``
+  stiffened every plate by O(delta^2) and locked thin ones.  Where k has no
   bond to m (a free edge, a crack face, a hole) that bond keeps the trapezoid strain.  Each point's strain uses
   its own second difference, so the two ends of a bond have different strains (``_shear_terms``).  With
   ``discretization.shear_strain = "trapezoid"`` (``PDConstants.second_order_shear`` False) the last term is

@@ -3,7 +3,8 @@ points (``_collect``) and the assembler's first pass (the row sizes), a block ro
 of ``|K|`` are bit for bit those of NumPy on the assembled matrix).
 
 Numba caches a kernel keyed on its own source file; a kernel of ``energy.py`` that calls one of these compiles it
-in, so an edit here needs the callers' caches refreshed (``touch pd_implicit/core/energy.py``, or an empty
+in, so an edit here needs the callers' caches refreshed (``touch pd_implicit/core/energy.py`` and, for
+``_bond_index``, ``pd_implicit/core/internal_force.py`` and ``pd_implicit/post/gradient.py``; or an empty
 ``NUMBA_CACHE_DIR``).  The bond factor and everything that evaluates it stay in ``energy.py`` for that reason.
 """
 from __future__ import annotations

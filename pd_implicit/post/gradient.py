@@ -461,8 +461,9 @@ def bond_shear_strain(grid: Grid, u: np.ndarray, *, Kinv: np.ndarray | None = No
     at the point exactly for quadratic fields.  Points with a singular shape tensor get NaN.  ``rows`` as in
     :func:`nonlocal_gradient`.  ``second_difference``: the bond strains' second-difference weight, as the energy
     has it (:attr:`pd_implicit.core.constants.PDConstants.shear_second_difference`; default 1/12, the second-order
-    strain of a plate at least ``sqrt(alpha) dx`` thick), which removes that neighbour average of phi wherever a
-    bond's opposite bond exists; 0: the trapezoid strain."""
+    strain of a plate at least ``2 sqrt(alpha) dx`` thick; a scene's own weight through
+    :func:`pd_implicit.post.resultants.scene_kinematics`, which every caller in the package uses), which removes
+    that neighbour average of phi wherever a bond's opposite bond exists; 0: the trapezoid strain."""
     _check_order(order)
     u = np.asarray(u, dtype=float)
     if u.shape != (grid.n_real, 5):
