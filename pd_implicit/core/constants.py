@@ -34,8 +34,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 
 #: the weight of a bond's second difference of the rotation in its second-order shear strain: the trapezoid
 #: rule's error ``(psi_k + psi_j)/2 - mean(psi) = xi^2 psi''/12`` (:mod:`pd_implicit.core.energy`)
@@ -68,6 +66,15 @@ def second_difference_weight(h: float, spacing: float, alpha: float) -> float:
     return SHEAR_SECOND_DIFFERENCE * min(1.0, max(0.0, (r - 1.0) / (SECOND_DIFFERENCE_FULL_AT - 1.0)))
 
 
+def scene_second_difference(scene) -> float:
+    """The second-difference weight a scene's energy carries: :func:`second_difference_weight` of its plate with
+    ``discretization.shear_strain = "second-order"``, 0 with ``"trapezoid"``."""
+    disc = scene.discretization
+    if disc.shear_strain != "second-order":
+        return 0.0
+    return second_difference_weight(scene.plate.thickness, disc.spacing, disc.shear_stabilization)
+
+
 def effective_shear_correction(scene) -> float:
     """``k_s`` times :func:`shear_scale` of a scene: the shear correction the energy actually carries."""
     disc = scene.discretization
@@ -92,11 +99,9 @@ class PDConstants:
 
     @classmethod
     def of(cls, E: float, nu: float, h: float, delta: float, k_s: float = 5.0 / 6.0,
-           second_order_shear: bool = True, second_difference: float | None = None) -> "PDConstants":
-        """The constants of the table above; ``second_difference`` the shear strain's weight (default
-        :data:`SHEAR_SECOND_DIFFERENCE` with ``second_order_shear``, else 0)."""
-        if second_difference is None:
-            second_difference = SHEAR_SECOND_DIFFERENCE if second_order_shear else 0.0
+           second_difference: float = SHEAR_SECOND_DIFFERENCE) -> "PDConstants":
+        """The constants of the table above; ``second_difference`` the shear strain's weight (0: the trapezoid
+        strain)."""
         return cls(
             a_ip=E * h * (3 * nu - 1) / (4 * (1 - nu**2)),
             b_ip=3 * E / (math.pi * delta**3 * (1 + nu)),
@@ -113,19 +118,8 @@ class PDConstants:
         stabilised shear stiffness (k_s replaced by :func:`effective_shear_correction`) and the shear strain's
         second difference (:func:`second_difference_weight`; ``discretization.shear_strain``)."""
         mat, disc = scene.material, scene.discretization
-        c2 = 0.0
-        if disc.shear_strain == "second-order":
-            c2 = second_difference_weight(scene.plate.thickness, disc.spacing, disc.shear_stabilization)
         return cls.of(mat.E, mat.nu, scene.plate.thickness, disc.horizon * disc.spacing,
-                      effective_shear_correction(scene), second_difference=c2)
-
-    def shear_opposites(self, grid, block: str) -> np.ndarray:
-        """The kernels' ``opp`` argument: :func:`pd_implicit.core.grid.opposite_offsets` for the out-of-plane block
-        with the second-order shear strain, else empty (the trapezoid strain; in plane there is no shear)."""
-        if block == "out_of_plane" and self.shear_second_difference > 0.0:
-            from .grid import opposite_offsets
-            return opposite_offsets(grid)
-        return np.zeros(0, dtype=np.int64)
+                      effective_shear_correction(scene), second_difference=scene_second_difference(scene))
 
     def block(self, name: str) -> tuple[float, float, float, float]:
         """(a, b, d, C_s) of a DOF block; C_s = 0 in plane."""

@@ -40,7 +40,7 @@ from ..linalg.parallel import n_chunks, use_threads
 from .energy import _abs_rows, _bond_coefficients, _bond_coefficients_rows, _pick_rows
 from .internal_force import _internal_force, _internal_force_serial
 from .grid import Grid, block_size
-from .stiffness import _max_slots, block_signs, block_signs2, kernel_mu
+from .stiffness import _max_slots, block_signs, block_signs2, kernel_mu, shear_opposites
 
 
 class MatrixFreeOperator:
@@ -71,7 +71,7 @@ class MatrixFreeOperator:
         self._args = (grid.fam_ptr, grid.fam_j, grid.fam_off, 1.0 / grid.off_xi, grid.off_c, grid.off_s)
         self._threads = use_threads(grid.n_real)
         self._nchunks = n_chunks(grid.n_all)
-        self._opp = consts.shear_opposites(grid, block)
+        self._opp = shear_opposites(grid, consts, block)
         second = self._opp.size > 0
         self._c2 = float(consts.shear_second_difference)
         args = (self.op, grid.n_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s,
@@ -88,11 +88,10 @@ class MatrixFreeOperator:
         self._has = np.zeros((grid.n_all if second else 0, n_off), dtype=np.bool_)
         self._full = np.zeros(grid.n_all if second else 0, dtype=np.bool_)
         self._col = np.zeros(n_off, dtype=np.int64)     # sig's column of each offset: a line's two side by side
-        if second:
+        if second:      # a point's bonds by offset (the kernel reads a neighbour's by offset, not by search)
             first = np.flatnonzero(np.arange(n_off) < self._opp)
             self._col[first] = 2 * np.arange(first.size)
             self._col[self._opp[first]] = 2 * np.arange(first.size) + 1
-        if second:      # a point's bonds by offset (the kernel reads a neighbour's by offset, not by search)
             owner = np.repeat(np.arange(grid.n_all), np.diff(grid.fam_ptr))
             self._has[owner, grid.fam_off] = True
             self._full[:] = np.diff(grid.fam_ptr) == n_off

@@ -16,7 +16,7 @@ import scipy.sparse as sp
 from ..linalg.parallel import n_chunks, use_threads
 from .energy import _assemble_bsr, _assemble_bsr_chunk, _assemble_chunk, _assemble_csr, _bself
 from .rows import _row_sizes, _row_sizes_chunk
-from .grid import BLOCK_COMPONENTS, Grid, block_size
+from .grid import BLOCK_COMPONENTS, Grid, block_size, opposite_offsets
 
 
 def _max_slots(grid: Grid) -> int:
@@ -24,6 +24,15 @@ def _max_slots(grid: Grid) -> int:
     # second entries of clamped ghosts)
     R = int(math.ceil(grid.delta / grid.dx + 0.5))
     return (4 * R + (7 if (grid.rep2 >= 0).any() else 3)) ** 2
+
+
+def shear_opposites(grid: Grid, consts, block: str) -> np.ndarray:
+    """The kernels' ``opp`` argument: :func:`pd_implicit.core.grid.opposite_offsets` for the out-of-plane block
+    with the second-order shear strain (``consts.shear_second_difference > 0``), else empty (the trapezoid strain;
+    in plane there is no shear)."""
+    if block == "out_of_plane" and consts.shear_second_difference > 0.0:
+        return opposite_offsets(grid)
+    return np.zeros(0, dtype=np.int64)
 
 
 def block_signs(grid: Grid, block: str) -> np.ndarray:
@@ -50,7 +59,7 @@ def assemble(grid: Grid, consts, fac: np.ndarray, mu: float, block: str, *,
     if dilatation:
         bself = _bself(op, nc, d, float(mu), grid.n_all, is_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi,
                        grid.off_c, grid.off_s, grid.off_vol, fac)
-    opp = consts.shear_opposites(grid, block)
+    opp = shear_opposites(grid, consts, block)
     row_nnz = _row_nnz(grid, op, nc, is_real, bool(dilatation), threads, nchunks, bool(dilatation and opp.size))
     args = (op, nc, b, d, cs, grid.area, 2.0 * grid.area * a, grid.n_real, grid.rep, block_signs(grid, block),
             grid.rep2, block_signs2(grid, block), is_real,

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.constants import SHEAR_SECOND_DIFFERENCE, PDConstants, effective_shear_correction
+from ..core.constants import SHEAR_SECOND_DIFFERENCE, effective_shear_correction, scene_second_difference
 from .gradient import bond_shear_strain, nonlocal_gradient, shape_inverse
 
 #: names of the fields :func:`resultant_fields` returns
@@ -107,7 +107,7 @@ def scene_kinematics(scene, grid, u: np.ndarray, *, shear: str = "bond", rows=No
     k_s times the stabilisation factor min(1, h^2 / (alpha dx^2))), so that the EDI matches this energy."""
     mat = scene.material
     return kinematics(grid, u, mat.E, mat.nu, effective_shear_correction(scene), shear=shear, rows=rows,
-                      second_difference=PDConstants.of_scene(scene).shear_second_difference)
+                      second_difference=scene_second_difference(scene))
 
 
 def result_kinematics(result, *, shear: str = "bond") -> Kinematics:

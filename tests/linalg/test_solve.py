@@ -27,7 +27,7 @@ def system(n=40, h=0.5, second_order_shear=True):
     sc = load_scene_text(central_crack(spacing=2.0 / n, thickness=h))
     g = build_grid(sc)
     fac, mu, _ = surface_factors(g)
-    c = PDConstants.of(1e6, 0.3, h, g.delta, second_order_shear=second_order_shear)
+    c = PDConstants.of(1e6, 0.3, h, g.delta, second_difference=1.0 / 12.0 if second_order_shear else 0.0)
     K = assemble(g, c, fac, mu, "out_of_plane")
     Kp = assemble(g, c, fac, mu, "out_of_plane", dilatation=False)
     return g, K, Kp, load_vector(sc, g, "out_of_plane")
