@@ -27,7 +27,8 @@ def one(n: int, h: float, rtol: float, superlu_max: int, maxiter: int, methods=M
     for m in methods:    # each on a copy of base (a direct one assembles K, outside its r.seconds)
         r, wall, system = run_method(base, m, rtol, 0, max_iterations=maxiter)
         if m == "amg":       # as in the pipeline: the bond-only assembly, the matrix-free operator, AMG setup + CG
-            dt, mem = wall, r.precond_bytes + system.operator()._coef.nbytes   # the hierarchy, per-bond coefficients
+            op = system.operator()
+            dt, mem = wall, r.precond_bytes + getattr(op, "op", op).memory_bytes   # the hierarchy, the operator
         else:
             dt, mem = r.seconds, r.factor_bytes      # analysis + factorization + solve (+ refinement)
         rows.append((m, dt, r.iterations, r.relative_residual, r.converged, mem))

@@ -33,12 +33,14 @@ each row built from the assembler's own terms one at a time (:func:`pd_implicit.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import scipy.sparse as sp
 
 from ..linalg.parallel import n_chunks, use_threads
 from .energy import _abs_rows, _bond_coefficients, _bond_coefficients_rows, _pick_rows
-from .internal_force import _internal_force, _internal_force_serial
+from .internal_force import _internal_force, _internal_force_serial, coefficient_patterns
 from .grid import Grid, block_size
 from .stiffness import _max_slots, block_signs, block_signs2, kernel_mu, shear_opposites
 
@@ -77,10 +79,14 @@ class MatrixFreeOperator:
         args = (self.op, grid.n_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s,
                 grid.off_vol, fac, kernel_mu(fac, mu), d, b, cs, grid.area, second)
         if self._threads:
-            self._coef = _bond_coefficients(*args, self._nchunks)
+            coef = _bond_coefficients(*args, self._nchunks)
         else:
-            self._coef = np.zeros((grid.fam_j.shape[0], 4))
-            _bond_coefficients_rows(0, grid.n_all, *args, self._coef)
+            coef = np.zeros((grid.fam_j.shape[0], 4))
+            _bond_coefficients_rows(0, grid.n_all, *args, coef)
+        # stored once per distinct point (most points' rows are the bulk's, bit for bit): the kernel reads them
+        # from a table that stays in cache, and the operator holds KBs instead of 32 B a bond
+        self._cptr, self._coef = coefficient_patterns(grid.fam_ptr, coef)
+        del coef
         self._ua = np.zeros((grid.n_all, self.nc))
         self._th = np.zeros(grid.n_all)
         n_off = grid.off_xi.shape[0] if second else 0
@@ -96,6 +102,25 @@ class MatrixFreeOperator:
             self._has[owner, grid.fam_off] = True
             self._full[:] = np.diff(grid.fam_ptr) == n_off
         self._consts, self._fac, self._mu = consts, fac, float(mu)
+        self._smoother = None
+
+    @property
+    def memory_bytes(self) -> int:
+        """Bytes of the arrays the operator holds beside the grid's (coefficient patterns, work arrays, flags)."""
+        return int(sum(a.nbytes for a in (self._cptr, self._coef, self._ua, self._th, self._sig, self._has,
+                                          self._full, self._sgn, self._sgn2)))
+
+    def smoother(self) -> "MatrixFreeOperator":
+        """The operator the multigrid smooths with (:func:`pd_implicit.linalg.amg.solve_amg`): with the
+        second-order shear strain the same model with the trapezoid strain (``c2 = 0``; the V-cycle stays
+        symmetric positive definite and CG still solves this operator's system; one product 0.65x of this
+        one's, the same CG iterations on the seed's plate: docs/performance.md), else this operator."""
+        if self._opp.size == 0:
+            return self
+        if self._smoother is None:
+            c = dataclasses.replace(self._consts, shear_second_difference=0.0)
+            self._smoother = MatrixFreeOperator(self.grid, c, self._fac, self._mu, self.block)
+        return self._smoother
 
     def matvec(self, u: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """Internal force ``K u`` (same shape as ``u``: flat point-major, or (n_real, nc))."""
@@ -111,7 +136,7 @@ class MatrixFreeOperator:
         g = self.grid
         kernel = _internal_force if self._threads else _internal_force_serial   # pd_implicit.linalg.parallel
         kernel(self.op, u2, self._alpha, g.n_real, g.rep, self._sgn, g.rep2, self._sgn2, fam_ptr, fam_j, fam_off, o_ixi, o_c, o_s,
-               self._coef, self._opp, self._c2, g.img_ptr, g.img, self._ua, self._th, self._sig, self._col, self._has, self._full, res)
+               self._coef, self._cptr, self._opp, self._c2, g.img_ptr, g.img, self._ua, self._th, self._sig, self._col, self._has, self._full, res)
         return res.reshape(u.shape)
 
     __matmul__ = matvec

@@ -6,6 +6,7 @@ evaluated here, so this kernel's cache does not hold ``bond_factor`` (``pd_impli
 from __future__ import annotations
 
 import numba as nb
+import numpy as np
 
 from ..linalg.parallel import serial_twin
 from .rows import _bond_index
@@ -13,10 +14,12 @@ from .rows import _bond_index
 
 @nb.njit(cache=True, parallel=True)
 def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, fam_off, o_ixi, o_c, o_s,
-                    coef, opp, c2, img_ptr, img, ua, th, sig, col, has, full, out):
+                    coef, cptr, opp, c2, img_ptr, img, ua, th, sig, col, has, full, out):
     """out = K u for the block (op: out of plane, 3 components; else in plane, 2).
 
     ``u`` is (n_real, nc); ``ua`` (n_all, nc) and ``th`` (n_all,) are work arrays; ``alpha = 2 A a``;
+    ``coef`` the table of coefficient patterns and ``cptr`` each point's first row in it (point k's bond b, of
+    ``fam_ptr[k] <= b < fam_ptr[k + 1]``, has ``coef[cptr[k] + b - fam_ptr[k]]``; :func:`coefficient_patterns`);
     out of plane with ``opp`` non-empty, the second-order shear strain with weight ``c2``
     (``pd_implicit.core.energy._shear_terms``; ``coef`` from ``_bond_coefficients`` with ``own_t``): ``sig``
     (n_all, n_off) a work array for each plate point's ``dPi/dGamma`` on its bond of each offset o, in column
@@ -55,6 +58,7 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
             k1 = ua[k, 1]
             k2 = ua[k, 2] if op else 0.0
             lo = fam_ptr[k]
+            cb = cptr[k] - lo           # k's coefficients: rows cb + b of the pattern table
             if second and fam_ptr[k + 1] - lo == n_off:
                 # a complete family: bond o at lo + o; each line (o, opp[o]) once, its second difference shared
                 for o in range(n_off):
@@ -71,14 +75,15 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
                     m1 = ua[m, 1]
                     m2 = ua[m, 2]
                     # direction e of bond o; the opposite bond's ds, psi and D change sign with e
-                    t += coef[b1, 0] * (s * (j1 - k1) - c * (j2 - k2)) - coef[b2, 0] * (s * (m1 - k1) - c * (m2 - k2))
+                    t += (coef[cb + b1, 0] * (s * (j1 - k1) - c * (j2 - k2))
+                          - coef[cb + b2, 0] * (s * (m1 - k1) - c * (m2 - k2)))
                     pk = s * k1 - c * k2
                     pj = s * j1 - c * j2
                     pm = s * m1 - c * m2
                     d2 = c2 * (pj - 2.0 * pk + pm)
                     ix = o_ixi[o]
-                    sig[k, col[o]] = coef[b1, 3] * ((ua[j, 0] - k0) * ix - 0.5 * (pk + pj) + d2)
-                    sig[k, col[o2]] = coef[b2, 3] * ((ua[m, 0] - k0) * ix + 0.5 * (pk + pm) - d2)
+                    sig[k, col[o]] = coef[cb + b1, 3] * ((ua[j, 0] - k0) * ix - 0.5 * (pk + pj) + d2)
+                    sig[k, col[o2]] = coef[cb + b2, 3] * ((ua[m, 0] - k0) * ix + 0.5 * (pk + pm) - d2)
             else:
                 for b in range(lo, fam_ptr[k + 1]):
                     j = fam_j[b]
@@ -88,7 +93,7 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
                         ds = s * (ua[j, 1] - k1) - c * (ua[j, 2] - k2)
                     else:
                         ds = c * (ua[j, 0] - k0) + s * (ua[j, 1] - k1)
-                    t += coef[b, 0] * ds
+                    t += coef[cb + b, 0] * ds
                     if second:
                         pk = s * k1 - c * k2
                         pj = s * ua[j, 1] - c * ua[j, 2]
@@ -96,7 +101,7 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
                         if has[k, opp[o]]:
                             m = fam_j[_bond_index(fam_ptr, fam_off, k, opp[o], n_off)]
                             gam += c2 * (pj - 2.0 * pk + s * ua[m, 1] - c * ua[m, 2])
-                        sig[k, col[o]] = coef[b, 3] * gam
+                        sig[k, col[o]] = coef[cb + b, 3] * gam
         th[k] = t
     # ---- pass 3: gradient at every image of each plate point, folded back with P^T
     for r in nb.prange(n_real):
@@ -112,6 +117,7 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
             p0 = ua[p, 0]
             p1 = ua[p, 1]
             p2 = ua[p, 2] if op else 0.0
+            cb = cptr[p] - fam_ptr[p]
             for b in range(fam_ptr[p], fam_ptr[p + 1]):
                 j = fam_j[b]
                 o = fam_off[b]
@@ -123,7 +129,7 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
                     ds = s * (j1 - p1) - c * (j2 - p2)
                 else:
                     ds = c * (ua[j, 0] - p0) + s * (ua[j, 1] - p1)
-                q = -coef[b, 2] * ds * ix - alpha * (thp * coef[b, 0] + th[j] * coef[b, 1])
+                q = -coef[cb + b, 2] * ds * ix - alpha * (thp * coef[cb + b, 0] + th[j] * coef[cb + b, 1])
                 if second:
                     # (a) p's strain on p -> j, (b) j's on j -> p, (c) j's on j -> 2j - p (energy._shear_terms);
                     # a ghost's sig is 0, a missing bond's too
@@ -140,7 +146,7 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
                 elif op:
                     # e = (0, s, -c); shear gamma = (w_j - w_p)/xi - (thbar_p + thbar_j)/2
                     gam = (ua[j, 0] - p0) * ix - 0.5 * (s * (p1 + j1) - c * (p2 + j2))
-                    sg = coef[b, 3] * gam
+                    sg = coef[cb + b, 3] * gam
                     g0 += -sg * ix
                     g1 += q * s - 0.5 * s * sg
                     g2 += -q * c + 0.5 * c * sg
@@ -161,6 +167,71 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
         out[r, 1] = f1
         if op:
             out[r, 2] = f2
+
+
+_FNV_OFFSET = np.uint64(0xCBF29CE484222325)
+_FNV_PRIME = np.uint64(0x100000001B3)
+
+
+@nb.njit(cache=True, parallel=True)
+def _pattern_hashes(fam_ptr, bits, out):
+    """out[k] = an FNV-1a hash of point k's coefficient rows (``bits``: the coefficients' bit patterns) and their
+    number."""
+    for k in nb.prange(fam_ptr.shape[0] - 1):
+        h = _FNV_OFFSET ^ np.uint64(fam_ptr[k + 1] - fam_ptr[k])
+        for b in range(fam_ptr[k], fam_ptr[k + 1]):
+            for c in range(bits.shape[1]):
+                h = (h ^ bits[b, c]) * _FNV_PRIME
+        out[k] = h
+
+
+@nb.njit(cache=True)
+def _pattern_table(fam_ptr, bits, first, coef, cptr):
+    """cptr[k] = point k's first row in the table, which it returns: the rows of the points that are the first of
+    their hash (``first[k]``) or whose rows differ from that point's bit for bit (a collision), in point order."""
+    n = fam_ptr.shape[0] - 1
+    own = np.zeros(n, dtype=np.bool_)
+    rows = 0
+    for k in range(n):
+        r = first[k]
+        lo, ln = fam_ptr[k], fam_ptr[k + 1] - fam_ptr[k]
+        same = r != k and fam_ptr[r + 1] - fam_ptr[r] == ln
+        if same:
+            ro = fam_ptr[r]
+            for b in range(ln):
+                for c in range(bits.shape[1]):
+                    if bits[lo + b, c] != bits[ro + b, c]:
+                        same = False
+        if same:
+            cptr[k] = cptr[r]
+        else:
+            own[k] = True
+            cptr[k] = rows
+            rows += ln
+    table = np.empty((rows, coef.shape[1]))
+    for k in range(n):
+        if own[k]:
+            for b in range(fam_ptr[k + 1] - fam_ptr[k]):
+                for c in range(coef.shape[1]):
+                    table[cptr[k] + b, c] = coef[fam_ptr[k] + b, c]
+    return table
+
+
+def coefficient_patterns(fam_ptr: np.ndarray, coef: np.ndarray):
+    """``(cptr, table)``: per-bond coefficients (one row a bond, points' bonds consecutive by ``fam_ptr``) stored
+    once per distinct point: ``table[cptr[k] + i]`` is ``coef[fam_ptr[k] + i]`` bit for bit.  Points whose rows are
+    equal share them (hashed, then compared exactly).  On a plate most points do (their surface-correction factors
+    and families are the bulk's): 11,282 rows for the 954,408 bonds of the seed's quarter plate at dx = 0.00625."""
+    n = fam_ptr.shape[0] - 1
+    coef = np.ascontiguousarray(coef, dtype=np.float64)
+    bits = coef.view(np.uint64)
+    h = np.empty(n, dtype=np.uint64)
+    _pattern_hashes(fam_ptr, bits, h)
+    _u, idx, inv = np.unique(h, return_index=True, return_inverse=True)
+    first = idx[inv.ravel()].astype(np.int64)
+    cptr = np.zeros(n, dtype=np.int64)
+    table = _pattern_table(fam_ptr, bits, first, coef, cptr)
+    return cptr, table
 
 
 #: :func:`_internal_force` without threads (:func:`pd_implicit.linalg.parallel.serial_twin`)

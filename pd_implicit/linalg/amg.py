@@ -14,7 +14,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import multigrid
-from .constraints import has_abs_matvec
+from .constraints import has_abs_matvec, op_smoother
 from .operators import as_apply
 from .options import AMG_ENGINES
 from .result import SolveResult, accept_at_floor, matrix_of, relative_residual
@@ -147,7 +147,9 @@ def _amg_engine(K, precond, B, blocksize: int, h_over_dx, operator, engine: str 
             name = "pd-sa"
         else:
             name = "pd-sa (matrix-free)"
-        M = multigrid.vcycle(fine, Dinv, P, coarse, levels, lam_max=lam)
+        # smoothed with op_smoother(fine): the trapezoid strain's operator when K has the second-order one (0.65x a
+        # product, the same iterations: docs/performance.md); CG's products stay K's
+        M = multigrid.vcycle(op_smoother(fine), Dinv, P, coarse, levels, lam_max=lam)
         if cache is not None and key not in cache:
             cache[key] = (Dinv, P, coarse, levels, M.hi / multigrid.CHEBYSHEV_SAFETY)
         apply_K = as_apply(fine)

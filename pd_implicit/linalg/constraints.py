@@ -55,6 +55,12 @@ class ReducedOperator:
         return self.op.diag_abs_rowsum(drop=drop)[self.keep]
 
 
+def op_smoother(op):
+    """The operator a multigrid smooths ``op``'s system with: ``op.smoother()`` when it has one, else ``op``."""
+    get = getattr(op, "smoother", None)
+    return get() if get is not None else op
+
+
 class PinnedOperator:
     """``op`` with the DOFs ``pins`` held at zero, keeping the system's size: ``x -> m * op(m * x) + (1 - m) * x``
     with ``m`` the 0/1 mask of the free DOFs (the pinned rows and columns replaced by the identity, as
@@ -77,6 +83,16 @@ class PinnedOperator:
         return y
 
     __matmul__ = matvec
+
+    def smoother(self) -> "PinnedOperator":
+        """``op.smoother()`` with the same pins (:meth:`pd_implicit.core.force.MatrixFreeOperator.smoother`);
+        this operator when ``op`` has no other."""
+        inner = op_smoother(self.op)
+        if inner is self.op:
+            return self
+        if getattr(self, "_smoother", None) is None:
+            self._smoother = PinnedOperator(inner, self.pins)
+        return self._smoother
 
     def abs_matvec(self, x, out=None):
         """``|K_p| x`` of the pinned matrix (``pinned_matrix(K, pins)``: the pinned rows and columns those of

@@ -303,3 +303,80 @@ def test_pinned_matrix_and_operator_match_the_reduced_system():
     with pytest.raises(ValueError, match="diagonal"):
         pinned_matrix(Kbad, pins)
     pinned_matrix(Kbad, np.array([0, 31]))    # the other pins still have theirs
+
+
+def _full_coefficients(grid, consts, fac, mu, block):
+    """Every bond's coefficients, one row a bond (the table before :func:`coefficient_patterns`)."""
+    from pd_implicit.core.energy import _bond_coefficients_rows
+    from pd_implicit.core.stiffness import kernel_mu, shear_opposites
+
+    a, b, d, cs = consts.block(block)
+    coef = np.zeros((grid.fam_j.shape[0], 4))
+    _bond_coefficients_rows(0, grid.n_all, block == "out_of_plane", grid.n_real, grid.fam_ptr, grid.fam_j,
+                            grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol, fac, kernel_mu(fac, mu),
+                            d, b, cs, grid.area, shear_opposites(grid, consts, block).size > 0, coef)
+    return coef
+
+
+@pytest.mark.parametrize("text, shared",
+                         [(MIXED, True), (FREE, False), (central_crack(spacing=0.1, thickness=0.5), True)], ids=["mixed_edges_cracks", "free_plate", "central_crack"])
+def test_coefficient_patterns_hold_every_bonds_coefficients(text, shared):
+    # expected: the per-bond rows themselves (bit for bit) and, for the row count, a naive dedupe by the rows' bytes
+    from pd_implicit.core.internal_force import _pattern_table, coefficient_patterns
+
+    grid, consts, fac, mu = _setup(text, "moments")
+    coef = _full_coefficients(grid, consts, fac, mu, "out_of_plane")
+    cptr, table = coefficient_patterns(grid.fam_ptr, coef)
+    lens = np.diff(grid.fam_ptr)
+    rows = np.concatenate([cptr[k] + np.arange(n) for k, n in enumerate(lens)])
+    assert np.array_equal(table[rows].view(np.uint64), coef.view(np.uint64))
+    naive = {coef[grid.fam_ptr[k]:grid.fam_ptr[k + 1]].tobytes(): n for k, n in enumerate(lens)}
+    assert table.shape[0] == sum(naive.values())
+    assert (table.shape[0] < coef.shape[0]) == shared      # the 6 x 5 free plate has no two points alike
+    # every point told that point 0 is the first of its hash (all hashes colliding): the rows are still exact
+    cp2 = np.zeros_like(cptr)
+    t2 = _pattern_table(grid.fam_ptr, coef.view(np.uint64), np.zeros(grid.n_all, dtype=np.int64), coef, cp2)
+    rows2 = np.concatenate([cp2[k] + np.arange(n) for k, n in enumerate(lens)])
+    assert np.array_equal(t2[rows2].view(np.uint64), coef.view(np.uint64))
+
+
+def test_matrix_free_product_is_unchanged_by_the_patterns():
+    # expected: the same kernel reading every bond's own row (cptr = fam_ptr, the full table), bit for bit
+    from pd_implicit.core.internal_force import _internal_force_serial
+
+    grid, consts, fac, mu = _setup(MIXED, "moments")
+    op = MatrixFreeOperator(grid, consts, fac, mu, "out_of_plane")
+    coef = _full_coefficients(grid, consts, fac, mu, "out_of_plane")
+    u = np.random.default_rng(3).standard_normal(op.shape[0])
+    got = op.matvec(u)
+    ref = np.empty((grid.n_real, 3))
+    g = grid
+    _internal_force_serial(True, u.reshape(g.n_real, 3), op._alpha, g.n_real, g.rep, op._sgn, g.rep2, op._sgn2,
+                           g.fam_ptr, g.fam_j, g.fam_off, 1.0 / g.off_xi, g.off_c, g.off_s, coef,
+                           np.ascontiguousarray(g.fam_ptr[:-1]), op._opp, op._c2, g.img_ptr, g.img,
+                           np.zeros_like(op._ua), np.zeros_like(op._th), np.zeros_like(op._sig), op._col, op._has,
+                           op._full, ref)
+    assert np.array_equal(got, ref.ravel())
+
+
+def test_smoother_is_the_trapezoid_strains_operator():
+    # expected: the operator built with shear_second_difference = 0 (the trapezoid strain), bit for bit
+    import dataclasses
+    from pd_implicit.linalg.constraints import PinnedOperator, op_smoother
+
+    grid, consts, fac, mu = _setup(MIXED, "moments")
+    assert consts.second_order_shear
+    op = MatrixFreeOperator(grid, consts, fac, mu, "out_of_plane")
+    trap = MatrixFreeOperator(grid, dataclasses.replace(consts, shear_second_difference=0.0), fac, mu, "out_of_plane")
+    u = np.random.default_rng(4).standard_normal(op.shape[0])
+    sm = op.smoother()
+    assert sm is op.smoother() and op_smoother(op) is sm and trap.smoother() is trap
+    assert np.array_equal(sm.matvec(u), trap.matvec(u)) and not np.array_equal(op.matvec(u), trap.matvec(u))
+    inp = MatrixFreeOperator(grid, consts, fac, mu, "in_plane")
+    assert inp.smoother() is inp                 # no shear in plane
+    pins = np.array([0, 5, 31])
+    pop = PinnedOperator(op, pins)
+    assert np.array_equal(pop.smoother().matvec(u), PinnedOperator(trap, pins).matvec(u))
+    assert PinnedOperator(trap, pins).smoother().op is trap
+    assert op._coef.nbytes < 8 * 4 * grid.fam_j.shape[0]      # fewer rows than bonds (patterns shared)
+    assert op.memory_bytes >= op._coef.nbytes + op._sig.nbytes

@@ -436,3 +436,34 @@ def test_pd_sa_rounding_floor_is_matrix_free():
     assert res.relative_residual > 1e-12 and res.converged and any("rounding floor" in n for n in res.notes)
     assert not b.system.assembled
     assert res.tolerance == rounding_floor(b.system.K, res.u, b.f)
+
+
+@pytest.mark.parametrize("h", [0.5, 0.1])
+def test_pd_sa_smoothing_with_the_trapezoid_operator(h, monkeypatch):
+    # The second-order K's V-cycle smooths with the trapezoid strain's operator (op.smoother()): CG still solves K
+    # (expected: the direct solution of the assembled K, to the solve's tolerance), in the iterations that smoothing
+    # with K itself takes, +1 (measured on this 40 x 40 plate at rtol 1e-10, 2026-12-25: 18 and 18 at h/dx = 10,
+    # 15 against 14 at h/dx = 2)
+    from pd_implicit.core.force import MatrixFreeOperator
+
+    sc = load_scene_text(central_crack(spacing=0.05, thickness=h))
+    g = build_grid(sc)
+    fac, mu, _ = surface_factors(g)
+    c = PDConstants.of(1e6, 0.3, h, g.delta)
+    assert c.second_order_shear
+    K = assemble(g, c, fac, mu, "out_of_plane")
+    Kp = assemble(g, c, fac, mu, "out_of_plane", dilatation=False)
+    f = load_vector(sc, g, "out_of_plane")
+    u_ref = direct.solve_direct(K, f, 1e-12, backend="superlu").u
+    its = {}
+    for own in (False, True):
+        op = MatrixFreeOperator(g, c, fac, mu, "out_of_plane")
+        if own:
+            monkeypatch.setattr(op, "smoother", lambda: op)
+        r = solve_amg(K, f, 1e-10, B=near_nullspace(g, "out_of_plane"), blocksize=3, precond_operator=Kp,
+                      operator=op, engine="pd-sa")
+        assert r.converged and r.relative_residual <= 1e-10
+        assert relative_residual(K, r.u, f) <= 2e-10     # the assembled K's residual (rounding differs at 1e-11)
+        assert np.linalg.norm(r.u - u_ref) <= 1e-8 * np.linalg.norm(u_ref)
+        its[own] = r.iterations
+    assert its[False] <= its[True] + 1, its
