@@ -617,6 +617,7 @@ def _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, 
         xi, c, s, V = o_xi[o], o_c[o], o_s[o], o_vol[o]
         gs = 0.0
         gt = 0.0
+        gt2 = 0.0
         # the D, S, T factors of each plate end (p's, then j's): a loop over the ends, bond_factor inlined three
         # times, not six (the kinds stay constants at the calls, see _bond_terms)
         for end in range(2):
@@ -627,11 +628,15 @@ def _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, 
             if real:
                 coef[b, end] = d * bond_factor(fac, k_, m_, 0, mu, c, s) * V / xi
                 gs += bond_factor(fac, k_, m_, 2, mu, c, s)
+                gt_end = bond_factor(fac, k_, m_, 4, mu, c, s)
+                gt2 += gt_end
                 if end == 0 or not own_t:
-                    gt += bond_factor(fac, k_, m_, 4, mu, c, s)
+                    gt += gt_end
         coef[b, 2] = 2.0 * area * b_ * gs * V
         if op:
             coef[b, 3] = 0.5 * area * cs * gt * xi * V
+            if coef.shape[1] > 4:       # both ends' G_T: the trapezoid strain's column beside the own one
+                coef[b, 4] = 0.5 * area * cs * gt2 * xi * V
 
 
 @nb.njit(cache=True, parallel=True)
@@ -639,9 +644,10 @@ def _bond_coefficients(op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vo
                        nchunks):
     """Per bond p->j, ``coef`` (n_bonds, 4): (d G_D(p,j) V/xi [p real], d G_D(j,p) V/xi [j real],
     2 A b (G_S sum) V, (A C_s/2) (G_T sum) xi V), the last with p's G_T alone (0 for a ghost p) when ``own_t``
-    (the second-order shear strain, whose two ends' strains differ); the parallel loop over ``nchunks`` chunks of
-    points (allocated here, see :func:`_assemble_csr`)."""
-    coef = np.zeros((fam_j.shape[0], 4))
+    (the second-order shear strain, whose two ends' strains differ), and then a fifth column with both ends' (the
+    trapezoid strain's ``coef[:, 3]``, bit for bit: :meth:`pd_implicit.core.force.MatrixFreeOperator.smoother`); the
+    parallel loop over ``nchunks`` chunks of points (allocated here, see :func:`_assemble_csr`)."""
+    coef = np.zeros((fam_j.shape[0], 5 if own_t and op else 4))
     n_all = fam_ptr.shape[0] - 1
     chunk = (n_all + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):

@@ -81,12 +81,15 @@ class MatrixFreeOperator:
         if self._threads:
             coef = _bond_coefficients(*args, self._nchunks)
         else:
-            coef = np.zeros((grid.fam_j.shape[0], 4))
+            coef = np.zeros((grid.fam_j.shape[0], 5 if second else 4))
             _bond_coefficients_rows(0, grid.n_all, *args, coef)
         # stored once per distinct point (most points' rows are the bulk's, bit for bit): the kernel reads them
-        # from a table that stays in cache, and the operator holds KBs instead of 32 B a bond
-        self._cptr, self._coef = coefficient_patterns(grid.fam_ptr, coef)
+        # from a table that stays in cache, and the operator holds KBs instead of 32 B a bond.  With the
+        # second-order strain the fifth column is the trapezoid strain's shear coefficient (smoother())
+        self._cptr, table = coefficient_patterns(grid.fam_ptr, coef)
         del coef
+        self._coef = np.ascontiguousarray(table[:, :4])
+        self._twin_coef = np.ascontiguousarray(table[:, [0, 1, 2, 4]]) if second else None
         self._ua = np.zeros((grid.n_all, self.nc))
         self._th = np.zeros(grid.n_all)
         n_off = grid.off_xi.shape[0] if second else 0
@@ -98,17 +101,21 @@ class MatrixFreeOperator:
             first = np.flatnonzero(np.arange(n_off) < self._opp)
             self._col[first] = 2 * np.arange(first.size)
             self._col[self._opp[first]] = 2 * np.arange(first.size) + 1
-            owner = np.repeat(np.arange(grid.n_all), np.diff(grid.fam_ptr))
-            self._has[owner, grid.fam_off] = True
-            self._full[:] = np.diff(grid.fam_ptr) == n_off
+            cnt = np.diff(grid.fam_ptr)
+            self._full[:] = cnt == n_off          # a complete family holds every offset (a family's are distinct)
+            self._has[self._full] = True
+            part = np.repeat(~self._full, cnt)      # the other points' bonds, set one by one (9.4 -> 1.4 ms for all)
+            owner = np.repeat(np.arange(grid.n_all), cnt)[part]
+            self._has.reshape(-1)[owner * n_off + grid.fam_off[part]] = True
         self._consts, self._fac, self._mu = consts, fac, float(mu)
         self._smoother = None
 
     @property
     def memory_bytes(self) -> int:
         """Bytes of the arrays the operator holds beside the grid's (coefficient patterns, work arrays, flags)."""
-        return int(sum(a.nbytes for a in (self._cptr, self._coef, self._ua, self._th, self._sig, self._has,
-                                          self._full, self._sgn, self._sgn2)))
+        arrays = (self._cptr, self._coef, self._twin_coef, self._ua, self._th, self._sig, self._has, self._full,
+                  self._sgn, self._sgn2)
+        return int(sum(a.nbytes for a in arrays if a is not None))
 
     def smoother(self) -> "MatrixFreeOperator":
         """The operator the multigrid smooths with (:func:`pd_implicit.linalg.amg.solve_amg`): with the
@@ -118,8 +125,20 @@ class MatrixFreeOperator:
         if self._opp.size == 0:
             return self
         if self._smoother is None:
-            c = dataclasses.replace(self._consts, shear_second_difference=0.0)
-            self._smoother = MatrixFreeOperator(self.grid, c, self._fac, self._mu, self.block)
+            # the same grid, factors, work arrays and signs (the two products never run at once: one set of them in
+            # cache), the coefficient patterns' trapezoid column; no second-order arrays
+            tw = object.__new__(MatrixFreeOperator)
+            tw.__dict__.update(self.__dict__)
+            tw._consts = dataclasses.replace(self._consts, shear_second_difference=0.0)
+            tw._opp = shear_opposites(self.grid, tw._consts, self.block)
+            tw._c2 = 0.0
+            tw._coef, tw._twin_coef = self._twin_coef, None
+            tw._sig = np.zeros((0, 0))
+            tw._has = np.zeros((0, 0), dtype=np.bool_)
+            tw._full = np.zeros(0, dtype=np.bool_)
+            tw._col = np.zeros(0, dtype=np.int64)
+            tw._smoother = tw
+            self._smoother = tw
         return self._smoother
 
     def matvec(self, u: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
