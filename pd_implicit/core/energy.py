@@ -596,17 +596,17 @@ def _pick_rows(op, a, b_, d, cs, area, n_real, rep, sgn, rep2, sgn2, is_real, fa
 # ------------------------------------------------------------------ gradient (internal force)
 @nb.njit(cache=True)
 def _bond_coefficients_rows(lo, hi, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs,
-                            area, own_t, coef):
-    """The rows of ``coef`` (:func:`_bond_coefficients`) of the bonds of points ``lo <= p < hi``: the serial
-    range helper (:mod:`pd_implicit.linalg.parallel`)."""
+                            area, own_t, base, coef):
+    """The rows of ``coef`` (:func:`_bond_coefficients`) of the bonds of points ``lo <= p < hi``, bond b in row
+    ``b - base``: the serial range helper (:mod:`pd_implicit.linalg.parallel`)."""
     for p in range(lo, hi):
         _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs,
-                                 area, own_t, coef)
+                                 area, own_t, base, coef)
 
 
 @nb.njit(cache=True, inline="always")
 def _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area,
-                             own_t, coef):
+                             own_t, base, coef):
     rp = p < n_real
     for b in range(fam_ptr[p], fam_ptr[p + 1]):
         j = fam_j[b]
@@ -626,31 +626,34 @@ def _bond_coefficients_point(p, op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, 
             else:
                 k_, m_, real = np.int64(j), p, rj
             if real:
-                coef[b, end] = d * bond_factor(fac, k_, m_, 0, mu, c, s) * V / xi
+                coef[b - base, end] = d * bond_factor(fac, k_, m_, 0, mu, c, s) * V / xi
                 gs += bond_factor(fac, k_, m_, 2, mu, c, s)
                 gt_end = bond_factor(fac, k_, m_, 4, mu, c, s)
                 gt2 += gt_end
                 if end == 0 or not own_t:
                     gt += gt_end
-        coef[b, 2] = 2.0 * area * b_ * gs * V
+        coef[b - base, 2] = 2.0 * area * b_ * gs * V
         if op:
-            coef[b, 3] = 0.5 * area * cs * gt * xi * V
+            coef[b - base, 3] = 0.5 * area * cs * gt * xi * V
             if coef.shape[1] > 4:       # both ends' G_T: the trapezoid strain's column beside the own one
-                coef[b, 4] = 0.5 * area * cs * gt2 * xi * V
+                coef[b - base, 4] = 0.5 * area * cs * gt2 * xi * V
 
 
 @nb.njit(cache=True, parallel=True)
 def _bond_coefficients(op, n_real, fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area, own_t,
-                       nchunks):
+                       lo, hi, nchunks):
     """Per bond p->j, ``coef`` (n_bonds, 4): (d G_D(p,j) V/xi [p real], d G_D(j,p) V/xi [j real],
     2 A b (G_S sum) V, (A C_s/2) (G_T sum) xi V), the last with p's G_T alone (0 for a ghost p) when ``own_t``
     (the second-order shear strain, whose two ends' strains differ), and then a fifth column with both ends' (the
     trapezoid strain's ``coef[:, 3]``, bit for bit: :meth:`pd_implicit.core.force.MatrixFreeOperator.smoother`); the
-    parallel loop over ``nchunks`` chunks of points (allocated here, see :func:`_assemble_csr`)."""
-    coef = np.zeros((fam_j.shape[0], 5 if own_t and op else 4))
-    n_all = fam_ptr.shape[0] - 1
-    chunk = (n_all + nchunks - 1) // nchunks
+    parallel loop over ``nchunks`` chunks of points (allocated here, see :func:`_assemble_csr`).  Only the bonds of
+    points ``lo <= p < hi``, bond b in row ``b - fam_ptr[lo]`` (a block of points at a time:
+    :func:`pd_implicit.core.internal_force.coefficient_patterns`)."""
+    base = fam_ptr[lo]
+    coef = np.zeros((fam_ptr[hi] - base, 5 if own_t and op else 4))
+    chunk = (hi - lo + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
-        _bond_coefficients_rows(np.int64(ch) * chunk, min(n_all, (np.int64(ch) + 1) * chunk), op, n_real, fam_ptr,
-                                fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area, own_t, coef)
+        _bond_coefficients_rows(lo + np.int64(ch) * chunk, min(hi, lo + (np.int64(ch) + 1) * chunk), op, n_real,
+                                fam_ptr, fam_j, fam_off, o_xi, o_c, o_s, o_vol, fac, mu, d, b_, cs, area, own_t, base,
+                                coef)
     return coef

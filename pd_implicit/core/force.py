@@ -78,16 +78,19 @@ class MatrixFreeOperator:
         self._c2 = float(consts.shear_second_difference)
         args = (self.op, grid.n_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.off_xi, grid.off_c, grid.off_s,
                 grid.off_vol, fac, kernel_mu(fac, mu), d, b, cs, grid.area, second)
-        if self._threads:
-            coef = _bond_coefficients(*args, self._nchunks)
-        else:
-            coef = np.zeros((grid.fam_j.shape[0], 5 if second else 4))
-            _bond_coefficients_rows(0, grid.n_all, *args, coef)
+
+        def coef_of(lo, hi):
+            if self._threads:
+                return _bond_coefficients(*args, lo, hi, n_chunks(hi - lo))
+            coef = np.zeros((grid.fam_ptr[hi] - grid.fam_ptr[lo], 5 if second else 4))
+            _bond_coefficients_rows(lo, hi, *args, grid.fam_ptr[lo], coef)
+            return coef
+
         # stored once per distinct point (most points' rows are the bulk's, bit for bit): the kernel reads them
-        # from a table that stays in cache, and the operator holds KBs instead of 32 B a bond.  With the
-        # second-order strain the fifth column is the trapezoid strain's shear coefficient (smoother())
-        self._cptr, table = coefficient_patterns(grid.fam_ptr, coef)
-        del coef
+        # from a table that stays in cache, and the operator holds KBs instead of 32 B a bond (computed a block of
+        # points at a time, never all at once).  With the second-order strain the fifth column is the trapezoid
+        # strain's shear coefficient (smoother())
+        self._cptr, table = coefficient_patterns(grid.fam_ptr, coef_of)
         self._coef = np.ascontiguousarray(table[:, :4])
         self._twin_coef = np.ascontiguousarray(table[:, [0, 1, 2, 4]]) if second else None
         self._ua = np.zeros((grid.n_all, self.nc))

@@ -171,13 +171,16 @@ def _internal_force(op, u, alpha, n_real, rep, sgn, rep2, sgn2, fam_ptr, fam_j, 
 
 _FNV_OFFSET = np.uint64(0xCBF29CE484222325)
 _FNV_PRIME = np.uint64(0x100000001B3)
+#: points whose bond coefficients are computed at a time by :func:`coefficient_patterns` (94 MB of them at most
+#: with 36 bonds a point and five columns, instead of 40 B for every bond of the plate at once)
+PATTERN_CHUNK_POINTS = 1 << 16
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def _pattern_hashes(fam_ptr, bits, out):
     """out[k] = an FNV-1a hash of point k's coefficient rows (``bits``: the coefficients' bit patterns) and their
-    number."""
-    for k in nb.prange(fam_ptr.shape[0] - 1):
+    number.  Serial: it is a few ms a chunk, and a threaded kernel would cost the first run a second of compiling."""
+    for k in range(fam_ptr.shape[0] - 1):
         h = _FNV_OFFSET ^ np.uint64(fam_ptr[k + 1] - fam_ptr[k])
         for b in range(fam_ptr[k], fam_ptr[k + 1]):
             for c in range(bits.shape[1]):
@@ -217,21 +220,61 @@ def _pattern_table(fam_ptr, bits, first, coef, cptr):
     return table
 
 
-def coefficient_patterns(fam_ptr: np.ndarray, coef: np.ndarray):
-    """``(cptr, table)``: per-bond coefficients (one row a bond, points' bonds consecutive by ``fam_ptr``) stored
-    once per distinct point: ``table[cptr[k] + i]`` is ``coef[fam_ptr[k] + i]`` bit for bit.  Points whose rows are
-    equal share them (hashed, then compared exactly).  On a plate most points do (their surface-correction factors
-    and families are the bulk's): 11,282 rows for the 954,408 bonds of the seed's quarter plate at dx = 0.00625."""
-    n = fam_ptr.shape[0] - 1
-    coef = np.ascontiguousarray(coef, dtype=np.float64)
+def _local_patterns(fam_ptr: np.ndarray, coef: np.ndarray):
+    """Within one block of points (``fam_ptr`` from 0): ``(cptr, table, hashes)``, ``table[cptr[k] + i]`` point k's
+    i-th row bit for bit, equal points sharing their rows (hashed, then compared exactly)."""
     bits = coef.view(np.uint64)
-    h = np.empty(n, dtype=np.uint64)
+    h = np.empty(fam_ptr.shape[0] - 1, dtype=np.uint64)
     _pattern_hashes(fam_ptr, bits, h)
     _u, idx, inv = np.unique(h, return_index=True, return_inverse=True)
-    first = idx[inv.ravel()].astype(np.int64)
+    cptr = np.zeros(h.shape[0], dtype=np.int64)
+    table = _pattern_table(fam_ptr, bits, idx[inv.ravel()].astype(np.int64), coef, cptr)
+    return cptr, table, h
+
+
+def coefficient_patterns(fam_ptr: np.ndarray, coef_of, chunk: int = PATTERN_CHUNK_POINTS):
+    """``(cptr, table)``: per-bond coefficients stored once per distinct point: ``table[cptr[k] + i]`` is, bit for
+    bit, the row of point k's i-th bond (``fam_ptr[k] + i``).  ``coef_of(lo, hi)`` gives the rows of the bonds of
+    points ``lo <= k < hi`` (one a bond, from bond ``fam_ptr[lo]``); it is called for ``chunk`` points at a time, so
+    that the plate's rows are never all held.  Equal points share their rows (hashed, then compared exactly, within a
+    block and against the blocks before).  On a plate most points do (their surface-correction factors and families
+    are the bulk's): 11,282 rows for the 954,408 bonds of the seed's quarter plate at dx = 0.00625.  A point without
+    bonds has ``cptr`` 0 (never read)."""
+    n = fam_ptr.shape[0] - 1
     cptr = np.zeros(n, dtype=np.int64)
-    table = _pattern_table(fam_ptr, bits, first, coef, cptr)
-    return cptr, table
+    parts: list = []
+    seen: dict = {}           # hash -> [(first row, rows)] of the table's distinct blocks
+    rows = 0
+    ncol = 4
+    for lo in range(0, n, chunk):
+        hi = min(n, lo + chunk)
+        fp = np.ascontiguousarray(fam_ptr[lo:hi + 1] - fam_ptr[lo])
+        coef = np.ascontiguousarray(coef_of(lo, hi), dtype=np.float64)
+        ncol = coef.shape[1]
+        lc, table, h = _local_patterns(fp, coef)
+        del coef
+        ln = np.diff(fp)
+        nz = np.flatnonzero(ln > 0)
+        starts, at = np.unique(lc[nz], return_index=True)     # the block's distinct rows: one point of each
+        gstart = np.empty(starts.shape[0], dtype=np.int64)
+        for i, (st, k) in enumerate(zip(starts.tolist(), nz[at].tolist())):
+            blk = table[st:st + ln[k]]
+            key = int(h[k])
+            found = -1
+            for g0, gblk in seen.get(key, ()):
+                if gblk.shape == blk.shape and np.array_equal(gblk.view(np.uint64), blk.view(np.uint64)):
+                    found = g0
+                    break
+            if found < 0:
+                blk = blk.copy()
+                parts.append(blk)
+                seen.setdefault(key, []).append((rows, blk))
+                found = rows
+                rows += blk.shape[0]
+            gstart[i] = found
+        cptr[lo + nz] = gstart[np.searchsorted(starts, lc[nz])]
+    table = np.concatenate(parts) if parts else np.zeros((0, ncol))
+    return cptr, np.ascontiguousarray(table)
 
 
 #: :func:`_internal_force` without threads (:func:`pd_implicit.linalg.parallel.serial_twin`)

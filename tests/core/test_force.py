@@ -314,7 +314,7 @@ def _full_coefficients(grid, consts, fac, mu, block):
     coef = np.zeros((grid.fam_j.shape[0], 4))
     _bond_coefficients_rows(0, grid.n_all, block == "out_of_plane", grid.n_real, grid.fam_ptr, grid.fam_j,
                             grid.fam_off, grid.off_xi, grid.off_c, grid.off_s, grid.off_vol, fac, kernel_mu(fac, mu),
-                            d, b, cs, grid.area, shear_opposites(grid, consts, block).size > 0, coef)
+                            d, b, cs, grid.area, shear_opposites(grid, consts, block).size > 0, 0, coef)
     return coef
 
 
@@ -326,12 +326,21 @@ def test_coefficient_patterns_hold_every_bonds_coefficients(text, shared):
 
     grid, consts, fac, mu = _setup(text, "moments")
     coef = _full_coefficients(grid, consts, fac, mu, "out_of_plane")
-    cptr, table = coefficient_patterns(grid.fam_ptr, coef)
     lens = np.diff(grid.fam_ptr)
-    rows = np.concatenate([cptr[k] + np.arange(n) for k, n in enumerate(lens)])
-    assert np.array_equal(table[rows].view(np.uint64), coef.view(np.uint64))
     naive = {coef[grid.fam_ptr[k]:grid.fam_ptr[k + 1]].tobytes(): n for k, n in enumerate(lens)}
-    assert table.shape[0] == sum(naive.values())
+    asked = []
+
+    def coef_of(lo, hi):
+        asked.append((lo, hi))
+        return coef[grid.fam_ptr[lo]:grid.fam_ptr[hi]]
+
+    for chunk in (7, 64, grid.n_all):       # blocks of points merged into one table, or all at once
+        asked.clear()
+        cptr, table = coefficient_patterns(grid.fam_ptr, coef_of, chunk=chunk)
+        assert asked[0][0] == 0 and asked[-1][1] == grid.n_all and max(hi - lo for lo, hi in asked) <= chunk
+        rows = np.concatenate([cptr[k] + np.arange(n) for k, n in enumerate(lens)])
+        assert np.array_equal(table[rows].view(np.uint64), coef.view(np.uint64))
+        assert table.shape[0] == sum(naive.values())
     assert (table.shape[0] < coef.shape[0]) == shared      # the 6 x 5 free plate has no two points alike
     # every point told that point 0 is the first of its hash (all hashes colliding): the rows are still exact
     cp2 = np.zeros_like(cptr)
