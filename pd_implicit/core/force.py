@@ -24,7 +24,8 @@ are symmetric (p in fam(j) iff j in fam(p)), and the ellipse rule is even in the
 j's factor on the bond is ``bond_factor(fac, j, p, ...)`` evaluated with p's (c, s).
 
 Per-bond coefficients are precomputed once (4 floats per bond) so that the per-step kernel does no
-square roots; the per-step cost is about 3 passes over the bond list.
+square roots, and stored once per distinct point (:func:`pd_implicit.core.internal_force.coefficient_patterns`:
+most points' rows are the bulk's, bit for bit); the per-step cost is about 3 passes over the bond list.
 
 Beside ``K u``, the operator gives what needs K's entries without storing K: ``|K| x`` and the Gerschgorin
 row sums ``sum_j |K_ij|`` (ADR's mass, the rounding floor) and a few rows of K (a free plate's pinned rows),
@@ -72,7 +73,6 @@ class MatrixFreeOperator:
         self._sgn2 = block_signs2(grid, block)
         self._args = (grid.fam_ptr, grid.fam_j, grid.fam_off, 1.0 / grid.off_xi, grid.off_c, grid.off_s)
         self._threads = use_threads(grid.n_real)
-        self._nchunks = n_chunks(grid.n_all)
         self._opp = shear_opposites(grid, consts, block)
         second = self._opp.size > 0
         self._c2 = float(consts.shear_second_difference)
@@ -123,8 +123,8 @@ class MatrixFreeOperator:
     def smoother(self) -> "MatrixFreeOperator":
         """The operator the multigrid smooths with (:func:`pd_implicit.linalg.amg.solve_amg`): with the
         second-order shear strain the same model with the trapezoid strain (``c2 = 0``; the V-cycle stays
-        symmetric positive definite and CG still solves this operator's system; one product 0.65x of this
-        one's, the same CG iterations on the seed's plate: docs/performance.md), else this operator."""
+        symmetric positive definite and CG still solves this operator's system; one product 0.8x this one's,
+        the same 18 CG iterations on the seed's plate: docs/performance.md, "Session 18"), else this operator."""
         if self._opp.size == 0:
             return self
         if self._smoother is None:

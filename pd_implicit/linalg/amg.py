@@ -147,7 +147,7 @@ def _amg_engine(K, precond, B, blocksize: int, h_over_dx, operator, engine: str 
             name = "pd-sa"
         else:
             name = "pd-sa (matrix-free)"
-        # smoothed with op_smoother(fine): the trapezoid strain's operator when K has the second-order one (0.65x a
+        # smoothed with op_smoother(fine): the trapezoid strain's operator when K has the second-order one (0.8x a
         # product, the same iterations: docs/performance.md); CG's products stay K's
         M = multigrid.vcycle(op_smoother(fine), Dinv, P, coarse, levels, lam_max=lam)
         if cache is not None and key not in cache:

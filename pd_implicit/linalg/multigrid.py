@@ -6,7 +6,10 @@ of CSR matrix (25 ms, and no faster with a two-thread Numba product), while the 
 Gauss-Seidel on the finest level, single-threaded) took 156 ms.  Here the finest level is smoothed with
 a Chebyshev polynomial in ``D^-1 K`` (``D``: K's nodal ``nc x nc`` diagonal blocks), which needs only
 products with K, so the finest level of one V-cycle costs ``2 * degree`` matrix-free products.
-The coarse levels are PyAMG's (they are 5 % of the work).
+The coarse levels are PyAMG's (they are 5 % of the work).  The smoothing operator may be a cheaper one
+spectrally close to K (:func:`pd_implicit.linalg.constraints.op_smoother`: a second-order-strain K is smoothed with
+the trapezoid strain's, :meth:`pd_implicit.core.force.MatrixFreeOperator.smoother`); the V-cycle is then that
+operator's, still symmetric positive definite, and CG's products stay K's.
 
 Setup (:func:`build`), on the bond-only operator ``Kp`` (spectrally close to K, half its nonzeros):
 
