@@ -37,7 +37,7 @@ def _products(model, block, rng_seed=3):
     P, _, _ = mg.prolongator(Kb, B, bs)
     A32, d32 = assemble_bond_only_bsr(m.grid, m.consts, m.factors, m.mu, block, dtype=np.float32)
     return {"Kpb32": (A32.indptr, A32.indices, A32.data, d32), "K": (K.indptr, K.indices, K.data), "Kp": (Kp.indptr, Kp.indices, Kp.data),
-            "nnz": count_nonzeros(m.grid, block), "Ku": op @ u, "Kpu": y, "P": (P.indptr, P.indices, P.data)}
+            "nnz": count_nonzeros(m.grid, block), "Ku": op @ u, "Ktwin_u": op.smoother() @ u, "Kpu": y, "P": (P.indptr, P.indices, P.data)}
 
 
 @pytest.mark.parametrize("demo", ["crack", "holes"])

@@ -2,7 +2,7 @@
 
 The seed's central crack, whole plate, thick (h = 0.5 mm) and thin (h = dx/2): superlu (skipped above
 ``--superlu-max`` DOFs), pardiso (``pd-implicit[fast]``) and amg (its bond-only assembly included) solve the same
-K u = f to rtol; memory: PARDISO's report, SuperLU's nnz(L + U) x 12 B, AMG's hierarchy and per-bond coefficients.
+K u = f to rtol; memory: PARDISO's report, SuperLU's nnz(L + U) x 12 B, AMG's hierarchy and the matrix-free operator's arrays.
 Figures: docs/performance.md ("Direct backends against AMG, one run"). Prints a Markdown table, a row per solve.
 
     python -m validation.bench_direct [--grids 80 160 320] [--superlu-max 20000] [--rtol 1e-8]

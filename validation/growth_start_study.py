@@ -19,6 +19,7 @@ from pd_implicit import gallery
 from pd_implicit.core.system import block_system, discretize
 from pd_implicit.linalg import multigrid
 from pd_implicit.linalg.amg import hierarchy_key
+from pd_implicit.linalg.constraints import op_smoother
 from pd_implicit.pipeline import _restricted, run
 from pd_implicit.scene import load_scene_text
 from pd_implicit.study import timed
@@ -41,7 +42,7 @@ def main():
     op, f = system.operator(), system.f
     u0, u1, u2 = (_restricted(u, model, BLOCK) for u in sols)
     Dinv, P, coarse, levels, lam = cache[hierarchy_key(system.n, system.blocksize)]
-    M = multigrid.vcycle(op, Dinv, P, coarse, levels, lam_max=lam)
+    M = multigrid.vcycle(op_smoother(op), Dinv, P, coarse, levels, lam_max=lam)   # as the pipeline's (amg.py)
     nf, rtol = float(np.linalg.norm(f)), scenes[3].solver.rtol
 
     def apply(v, out):

@@ -140,7 +140,7 @@ class MatrixFreeOperator:
             tw._has = np.zeros((0, 0), dtype=np.bool_)
             tw._full = np.zeros(0, dtype=np.bool_)
             tw._col = np.zeros(0, dtype=np.int64)
-            tw._smoother = tw
+            tw._smoother = None      # never read (its smoother() is itself); no reference cycle
             self._smoother = tw
         return self._smoother
 

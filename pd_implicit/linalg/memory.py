@@ -31,7 +31,8 @@ def memory_budget() -> float:
 
 #: peak bytes of a pd-sa solve per stored entry of the bond-only operator: everything the solve holds (the
 #: bond-only operator in float32 BSR while the hierarchy's finest level is built, then the matrix-free operator's
-#: bond coefficients, the grid, the hierarchy, CG's vectors). Measured on the seed's plate, whole, out of plane
+#: bond coefficients (since 2026-12-25 stored once per distinct point: KBs, so this is now conservative), the
+#: grid, the hierarchy, CG's vectors). Measured on the seed's plate, whole, out of plane
 #: (2026-12-25, docs/performance.md "Memory a point"): 2.98 GiB at 1000 x 1000 points (331 M entries, 9.7 B),
 #: 1.02 GiB at 500 x 500 one change earlier (13.2 B, the interpreter's 0.12 GiB included). It was 16 B (14.3-16.0 measured) with
 #: the float64 operator assembled in CSR and converted to BSR (issue 30), 22 B before issue 17's changes.

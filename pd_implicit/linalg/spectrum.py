@@ -5,7 +5,7 @@ residual r, ``||e||_Lam <= ||Lam^-1/2 r|| / omega_min^2`` (:mod:`pd_implicit.ver
 Two methods, both on the same pencil:
 
 ``lobpcg``  (default) LOBPCG (SciPy) with a block of :data:`LOBPCG_BLOCK` vectors, preconditioned by one pd-sa
-            V-cycle of K (:func:`pd_implicit.linalg.multigrid.build`, the hierarchy the implicit solve uses,
+            V-cycle of K (:func:`pd_implicit.linalg.multigrid.build`, the hierarchy the implicit solve uses, smoothed with K,
             built on the bond-only operator when given).  Measured on the seed's plate (quarter, h/dx = 0.2):
             4,800 DOFs 7 iterations, 0.28 s; 19,200 DOFs 6 iterations, 0.66 s, against 1.5 s and 25 s for
             ``eigsh`` (docs/adr.md, "omega_min^2").
