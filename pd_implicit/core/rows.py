@@ -197,13 +197,14 @@ def _structural(op, lev, ci, cj):
 
 
 @nb.njit(cache=True)
-def _row_sizes_chunk(lo, hi, op, nc, n_real, rep, rep2, is_real, fam_ptr, fam_j, fam_off, img_ptr, img, maxs, with_dil,
-                     line, row_nnz):
-    """Rows ``lo <= r < hi`` of :func:`_row_sizes` (the serial range helper: the parallel loop only calls it)."""
+def _row_sizes_chunk(rows, lo, hi, op, nc, n_real, rep, rep2, is_real, fam_ptr, fam_j, fam_off, img_ptr, img, maxs,
+                     with_dil, line, row_nnz):
+    """Rows ``rows[lo:hi]`` of :func:`_row_sizes` (the serial range helper: the parallel loop only calls it)."""
     slot = -np.ones(n_real, dtype=np.int64)
     pts = np.empty(maxs, dtype=np.int64)
     levs = np.empty(maxs, dtype=np.int64)
-    for r in range(lo, hi):
+    for t0 in range(lo, hi):
+        r = rows[t0]
         ns = _collect(r, rep, rep2, is_real, fam_ptr, fam_j, fam_off, img_ptr, img, slot, pts, levs, with_dil, line)
         n1 = 0
         n2 = 0
@@ -222,12 +223,14 @@ def _row_sizes_chunk(lo, hi, op, nc, n_real, rep, rep2, is_real, fam_ptr, fam_j,
 
 
 @nb.njit(cache=True, parallel=True)
-def _row_sizes(op, nc, n_real, rep, rep2, is_real, fam_ptr, fam_j, fam_off, img_ptr, img, nchunks, maxs, with_dil, line):
-    """Pass 1 of the assembly: the number of stored entries of every row (CSR ``indptr`` increments), on
-    threads (the serial path calls :func:`_row_sizes_chunk` from Python)."""
+def _row_sizes(rows, op, nc, n_real, rep, rep2, is_real, fam_ptr, fam_j, fam_off, img_ptr, img, nchunks, maxs, with_dil,
+               line):
+    """Pass 1 of the assembly: the number of stored entries of the block rows ``rows`` (CSR ``indptr`` increments,
+    0 for the other rows), on threads (the serial path calls :func:`_row_sizes_chunk` from Python)."""
     row_nnz = np.zeros(n_real * nc + 1, dtype=np.int64)
-    chunk = (n_real + nchunks - 1) // nchunks
+    n = rows.shape[0]
+    chunk = (n + nchunks - 1) // nchunks
     for ch in nb.prange(nchunks):
-        _row_sizes_chunk(np.int64(ch) * chunk, min(n_real, (np.int64(ch) + 1) * chunk), op, nc, n_real, rep, rep2,
+        _row_sizes_chunk(rows, np.int64(ch) * chunk, min(n, (np.int64(ch) + 1) * chunk), op, nc, n_real, rep, rep2,
                          is_real, fam_ptr, fam_j, fam_off, img_ptr, img, maxs, with_dil, line, row_nnz)
     return row_nnz

@@ -140,11 +140,36 @@ def _row_nnz(grid: Grid, op: bool, nc: int, is_real, dilatation: bool, threads: 
     second-order shear strain's couplings along the bond lines (:func:`pd_implicit.core.rows._collect`)."""
     args = (op, nc, grid.n_real, grid.rep, grid.rep2, is_real, grid.fam_ptr, grid.fam_j, grid.fam_off, grid.img_ptr,
             grid.img, _max_slots(grid), dilatation, bool(line and op))
+    bulk = bulk_rows(grid)
+    first = np.flatnonzero(bulk)[:1]
+    rows = np.union1d(np.flatnonzero(~bulk), first)     # every other row, and one bulk row for all of them
     if threads:
-        return _row_sizes(*args[:11], int(nchunks), *args[11:])
-    row_nnz = np.zeros(grid.n_real * nc + 1, dtype=np.int64)
-    _row_sizes_chunk(0, grid.n_real, *args, row_nnz)
+        row_nnz = _row_sizes(rows, *args[:11], int(nchunks), *args[11:])
+    else:
+        row_nnz = np.zeros(grid.n_real * nc + 1, dtype=np.int64)
+        _row_sizes_chunk(rows, 0, rows.shape[0], *args, row_nnz)
+    if first.size:
+        sizes = row_nnz[1:].reshape(grid.n_real, nc)
+        sizes[bulk] = sizes[first[0]]
     return row_nnz
+
+
+def bulk_rows(grid: Grid) -> np.ndarray:
+    """Plate points whose block row of K has the bulk's pattern: no ghost image, and every point within one bond
+    (the point itself included) a plate point with a complete family of plate points.  The columns a row collects
+    (:func:`pd_implicit.core.rows._collect`: neighbours, their neighbours through the dilatations, the points on the
+    bond lines) then form the same lattice stencil about every such row, so one row's counts serve them all (the
+    count of the seed's quarter plate at dx = 0.00625: 210 -> ... ms, the same entries: tests/core/test_stiffness.py)."""
+    n_real = grid.n_real
+    cnt = np.diff(grid.fam_ptr)
+    n_off = grid.off_xi.shape[0]
+    owner = np.repeat(np.arange(grid.n_all), cnt)
+    outside = np.bincount(owner[grid.fam_j >= n_real], minlength=grid.n_all) > 0
+    good = (cnt == n_off) & ~outside          # a complete family of plate points
+    good[n_real:] = False
+    bad_near = np.bincount(owner[~good[grid.fam_j]], minlength=grid.n_all) > 0
+    single = np.diff(grid.img_ptr) == 1
+    return good[:n_real] & ~bad_near[:n_real] & single
 
 
 def count_nonzeros(grid: Grid, block: str, *, dilatation: bool = True, second_order_shear: bool = True) -> int:

@@ -406,3 +406,62 @@ def test_default_scheme_semi_definite_at_lowest_accepted_nu():
         ev = np.linalg.eigvalsh(assemble(grid, consts, fac, mu, block).toarray())
         lam = ev / ev[-1]
         assert lam[0] > -1e-11 and lam[3] > 1e-6, (block, lam[:4])
+
+
+MIXED_FINE = """
+[plate]
+width = 1.0
+length = 0.8
+thickness = 0.1
+[material]
+E = 1.0e6
+nu = 0.3
+[discretization]
+spacing = 0.02
+[[crack]]
+start = [-0.25, 0.03]
+end = [0.21, 0.03]
+[[crack]]
+start = [0.6, -0.17]
+end = [0.3, -0.17]
+[[support]]
+edge = "left"
+kind = "clamped"
+[[support]]
+edge = "bottom"
+kind = "simply_supported"
+from = -0.2
+to = 0.3
+[[load]]
+kind = "pressure"
+value = 1.0
+"""
+
+
+@pytest.mark.parametrize("name", ["crack", "holes", "mixed"])
+def test_bulk_rows_take_one_rows_count(name):
+    # expected: the assembler's first pass run on every row (no shortcut), row by row; and the assembled K's nnz
+    from pd_implicit.core.rows import _row_sizes_chunk
+    from pd_implicit.core.stiffness import _max_slots, _row_nnz, bulk_rows, count_nonzeros
+    from pd_implicit.core.system import discretize
+    from pd_implicit.gallery import DEMOS
+    from pd_implicit.scene import load_scene_text
+
+    model = discretize(load_scene_text(MIXED_FINE if name == "mixed" else DEMOS[name]))
+    g = model.grid
+    bulk = bulk_rows(g)
+    assert 0 < bulk.sum() < g.n_real
+    is_real = np.zeros(g.n_all, dtype=np.bool_)
+    is_real[: g.n_real] = True
+    for op, nc in ((True, 3), (False, 2)):
+        for dil, line in ((True, True), (True, False), (False, False)):
+            if line and not op:
+                continue
+            got = _row_nnz(g, op, nc, is_real, dil, False, 1, line)
+            full = np.zeros_like(got)
+            _row_sizes_chunk(np.arange(g.n_real), 0, g.n_real, op, nc, g.n_real, g.rep, g.rep2, is_real, g.fam_ptr,
+                             g.fam_j, g.fam_off, g.img_ptr, g.img, _max_slots(g), dil, line, full)
+            assert np.array_equal(got, full), (op, dil, line)
+    if name == "mixed":
+        K = assemble(g, model.consts, model.factors, model.mu, "out_of_plane")
+        assert K.nnz == count_nonzeros(g, "out_of_plane", second_order_shear=model.consts.second_order_shear)
