@@ -159,7 +159,8 @@ def bulk_rows(grid: Grid) -> np.ndarray:
     (the point itself included) a plate point with a complete family of plate points.  The columns a row collects
     (:func:`pd_implicit.core.rows._collect`: neighbours, their neighbours through the dilatations, the points on the
     bond lines) then form the same lattice stencil about every such row, so one row's counts serve them all (the
-    count of the seed's quarter plate at dx = 0.00625: 210 -> ... ms, the same entries: tests/core/test_stiffness.py)."""
+    count of the seed's quarter plate at dx = 0.00625, 86 % of its rows: 206-216 -> 36 ms, the same entries:
+    tests/core/test_stiffness.py)."""
     n_real = grid.n_real
     cnt = np.diff(grid.fam_ptr)
     n_off = grid.off_xi.shape[0]
