@@ -20,38 +20,7 @@ from pd_implicit.core.stiffness import assemble
 from pd_implicit.scene import load_scene_text
 from pd_implicit.gallery import central_crack
 
-# A 10 x 8 plate with every kind of edge (clamped left, simply supported bottom and top, free right),
-# an interior crack off the grid lines and an edge crack from the free edge: exercises mirrored and fixed
-# ghosts, corner ghosts, cut bonds and truncated families.
-MIXED = """
-[plate]
-width = 1.0
-length = 0.8
-thickness = 0.1
-[material]
-E = 1.0e6
-nu = 0.3
-[discretization]
-spacing = 0.1
-[[crack]]
-start = [-0.25, 0.03]
-end = [0.21, 0.03]
-[[crack]]
-start = [0.6, -0.17]
-end = [0.3, -0.17]
-[[support]]
-edge = "left"
-kind = "clamped"
-[[support]]
-edge = "bottom"
-kind = "simply_supported"
-[[support]]
-edge = "top"
-kind = "simply_supported"
-[[load]]
-kind = "pressure"
-value = 1.0
-"""
+from conftest import MIXED_EDGES as MIXED  # noqa: E402  (every kind of edge, two cracks)
 
 FREE = """
 [plate]

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import reference as ref  # noqa: E402
+from conftest import MIXED_EDGES  # noqa: E402
 
 from pd_implicit.core import correction  # noqa: E402
 from pd_implicit.core.correction import surface_factors  # noqa: E402
@@ -408,34 +409,10 @@ def test_default_scheme_semi_definite_at_lowest_accepted_nu():
         assert lam[0] > -1e-11 and lam[3] > 1e-6, (block, lam[:4])
 
 
-MIXED_FINE = """
-[plate]
-width = 1.0
-length = 0.8
-thickness = 0.1
-[material]
-E = 1.0e6
-nu = 0.3
-[discretization]
-spacing = 0.02
-[[crack]]
-start = [-0.25, 0.03]
-end = [0.21, 0.03]
-[[crack]]
-start = [0.6, -0.17]
-end = [0.3, -0.17]
-[[support]]
-edge = "left"
-kind = "clamped"
-[[support]]
-edge = "bottom"
-kind = "simply_supported"
-from = -0.2
-to = 0.3
-[[load]]
-kind = "pressure"
-value = 1.0
-"""
+# MIXED_EDGES at 50 x 40 points, the bottom edge supported on -0.2 <= x <= 0.3 only and the top edge free
+MIXED_FINE = MIXED_EDGES.replace("spacing = 0.1\n", "spacing = 0.02\n").replace(
+    'edge = "bottom"\nkind = "simply_supported"\n[[support]]\nedge = "top"\nkind = "simply_supported"\n',
+    'edge = "bottom"\nkind = "simply_supported"\nfrom = -0.2\nto = 0.3\n')
 
 
 @pytest.mark.parametrize("name", ["crack", "holes", "mixed"])
